@@ -1,0 +1,6 @@
+//! `thinning`: catastrophic thinning of dielectric elastomer films.
+//!
+//! Conventions (MODEL 1): lengths in undeformed film thicknesses, stresses and energies in the
+//! infinitesimal shear modulus mu = 2 W'(3), E = sqrt(eps/mu) V/h, time in eta/mu.
+
+pub mod model;

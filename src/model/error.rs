@@ -1,0 +1,69 @@
+//! Typed errors of the model: each names the offending value and what is allowed.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when the model is asked for a state or a threshold.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ModelError {
+    /// A material spec string that is not one of the four families.
+    #[error("unknown material '{spec}': allowed are neo-hookean, arruda-boyce:n=N, gent:jm=JM, wlc-gent:b=B,jm=JM")]
+    UnknownMaterial { spec: String },
+
+    /// A material spec whose family is known but whose parameters are malformed.
+    #[error("malformed material spec '{spec}': {reason}")]
+    MalformedSpec { spec: String, reason: String },
+
+    /// A parameter outside its allowed range.
+    #[error("{name} = {value} is not allowed: {allowed}")]
+    InvalidParameter {
+        name: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+
+    /// A state beyond the material's domain (e.g. past the Gent locking stretch).
+    #[error("{material}: invariant I - 3 = {excess} is outside the material's domain ({allowed})")]
+    OutsideDomain {
+        material: String,
+        excess: f64,
+        allowed: String,
+    },
+
+    /// A bracketing search found no root in the range it was allowed to scan.
+    #[error("no {what} found for {variable} in [{from}, {to}]")]
+    NoRoot {
+        what: &'static str,
+        variable: &'static str,
+        from: f64,
+        to: f64,
+    },
+}
+
+/// Shorthand for results of the model.
+pub type Result<T> = std::result::Result<T, ModelError>;
+
+/// Check that a stretch (or any strictly positive, finite parameter) is admissible.
+pub fn positive(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ModelError::InvalidParameter {
+            name,
+            value,
+            allowed: "must be finite and > 0",
+        })
+    }
+}
+
+/// Check that a parameter is finite (any sign).
+pub fn finite(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ModelError::InvalidParameter {
+            name,
+            value,
+            allowed: "must be finite",
+        })
+    }
+}

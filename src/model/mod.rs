@@ -1,0 +1,18 @@
+//! The model of `../shared/MODEL.md` sections 1-4: materials, film energies and thresholds.
+//! Everything here is pure: no printing, no files.
+
+pub mod error;
+pub mod film;
+pub mod jet;
+pub mod material;
+pub mod roots;
+pub mod threshold;
+
+pub use error::{ModelError, Result};
+pub use film::{Closure, Density, Film};
+pub use jet::Jet;
+pub use material::Material;
+pub use threshold::{
+    constrained_onset, ec_incompressible, ec_uniaxial_creasing, Branch, ConstrainedOnset, Direction, Mechanism,
+    UnconstrainedOnset,
+};
