@@ -2,5 +2,8 @@
 //!
 //! Conventions (MODEL 1): lengths in undeformed film thicknesses, stresses and energies in the
 //! infinitesimal shear modulus mu = 2 W'(3), E = sqrt(eps/mu) V/h, time in eta/mu.
+//!
+//! Layers: [`model`] (materials, films, thresholds; pure), [`io`] (plots, units, files).
 
+pub mod io;
 pub mod model;

@@ -1,0 +1,1 @@
+//! Input and output: everything that touches files or text formats lives here, never in the model.
