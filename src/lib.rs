@@ -3,7 +3,11 @@
 //! Conventions (MODEL 1): lengths in undeformed film thicknesses, stresses and energies in the
 //! infinitesimal shear modulus mu = 2 W'(3), E = sqrt(eps/mu) V/h, time in eta/mu.
 //!
-//! Layers: [`model`] (materials, films, thresholds; pure), [`io`] (plots, units, files).
+//! Layers: [`model`] (materials, films, thresholds; pure), [`engine`] (grid, transforms, flow,
+//! schemes, stepper), [`protocol`] (voltage), [`observe`] (diagnostics), [`run`] (a problem
+//! driven to its end), [`io`] (scenes, plots, units, files).
 
+pub mod engine;
 pub mod io;
 pub mod model;
+pub mod protocol;

@@ -1,0 +1,110 @@
+//! The periodic grid and its wavenumbers.
+//!
+//! Conventions: a real field has shape `[ny, nx]` (row-major, X1 contiguous). Its spectrum is
+//! the real-to-complex transform along X1 (`nc = nx/2 + 1` modes m1 = 0..nx/2) followed by the
+//! complex transform along X2, stored *transposed*, shape `[nc, ny]`, X2 modes contiguous in the
+//! FFT order m2 = 0, 1, .., ny/2, -(ny/2 - 1), .., -1. Wavenumbers k = 2 pi m / L.
+//!
+//! Nyquist modes (m1 = nx/2 for even nx, m2 = ny/2 for even ny) are real cosine modes on the
+//! grid: first derivatives (odd in k) are set to zero there, second derivatives keep k^2. A
+//! one-dimensional scene has ny = 1: k2 = 0 and no transform along X2 is done.
+
+use std::f64::consts::PI;
+
+/// A periodic rectangle of `length[0] x length[1]` thicknesses on `n[0] x n[1]` points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid {
+    /// points along X1, X2
+    pub n: [usize; 2],
+    /// periods along X1, X2 (in film thicknesses)
+    pub length: [f64; 2],
+    /// k1 for m1 = 0..nc (first-derivative multiplier: zero at Nyquist)
+    pub k1: Vec<f64>,
+    /// k2 in FFT order (first-derivative multiplier: zero at Nyquist)
+    pub k2: Vec<f64>,
+    /// k1^2 (Nyquist kept)
+    pub k1sq: Vec<f64>,
+    /// k2^2 (Nyquist kept)
+    pub k2sq: Vec<f64>,
+}
+
+/// Signed FFT-order mode number of index `i` on `n` points.
+pub fn mode_number(i: usize, n: usize) -> i64 {
+    if i <= n / 2 {
+        i as i64
+    } else {
+        i as i64 - n as i64
+    }
+}
+
+impl Grid {
+    /// A grid; `n` >= 1 and `length` > 0 are the caller's contract (scenes validate them).
+    pub fn new(n: [usize; 2], length: [f64; 2]) -> Self {
+        let [nx, ny] = n;
+        let nc = nx / 2 + 1;
+        let wave = |m: i64, l: f64| 2.0 * PI * m as f64 / l;
+        let k1sq: Vec<f64> = (0..nc).map(|i| wave(i as i64, length[0]).powi(2)).collect();
+        let k1: Vec<f64> = (0..nc)
+            .map(|i| {
+                if nx % 2 == 0 && i == nx / 2 {
+                    0.0
+                } else {
+                    wave(i as i64, length[0])
+                }
+            })
+            .collect();
+        let k2sq: Vec<f64> = (0..ny).map(|i| wave(mode_number(i, ny), length[1]).powi(2)).collect();
+        let k2: Vec<f64> = (0..ny)
+            .map(|i| {
+                if ny % 2 == 0 && i == ny / 2 {
+                    0.0
+                } else {
+                    wave(mode_number(i, ny), length[1])
+                }
+            })
+            .collect();
+        Self {
+            n,
+            length,
+            k1,
+            k2,
+            k1sq,
+            k2sq,
+        }
+    }
+
+    /// Number of X1 modes of the half spectrum, nx/2 + 1.
+    pub fn nc(&self) -> usize {
+        self.n[0] / 2 + 1
+    }
+
+    /// Number of grid points.
+    pub fn len(&self) -> usize {
+        self.n[0] * self.n[1]
+    }
+
+    /// Never empty: n >= 1 along both axes.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Is this a one-dimensional scene (ny = 1)?
+    pub fn is_1d(&self) -> bool {
+        self.n[1] == 1
+    }
+
+    /// Grid spacings.
+    pub fn spacing(&self) -> [f64; 2] {
+        [self.length[0] / self.n[0] as f64, self.length[1] / self.n[1] as f64]
+    }
+
+    /// Weight of X1 mode `m1` in sums over the full spectrum from the half spectrum: modes
+    /// 0 < m1 < nx/2 stand for themselves and their conjugates.
+    pub fn half_weight(&self, m1: usize) -> f64 {
+        if m1 == 0 || (self.n[0] % 2 == 0 && m1 == self.n[0] / 2) {
+            1.0
+        } else {
+            2.0
+        }
+    }
+}

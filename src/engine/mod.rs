@@ -1,0 +1,16 @@
+//! The time-dependent engine: spectral grid and transforms, the flow (5.1), the stabilised
+//! linear operator, the schemes and the stepper (MODEL 5-6).
+
+pub mod control;
+pub mod fft;
+pub mod flow;
+pub mod grid;
+pub mod linear;
+pub mod scheme;
+pub mod stepper;
+pub mod transpose;
+
+pub use flow::{Bounds, Evaluation, Flow};
+pub use grid::Grid;
+pub use scheme::{by_name, Scheme, REGISTRY};
+pub use stepper::{Advance, StepSize, Stepper};

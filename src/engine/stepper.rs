@@ -1,0 +1,260 @@
+//! The stepper: owns the state, the scheme and the operator; advances to a target time with
+//! accepted and rejected steps; reports why it stopped.
+//!
+//! A step writes a candidate spectrum, which is then evaluated at t + dt (the next step's first
+//! evaluation, first-same-as-last). The candidate is rejected, and retried with half the step,
+//! when that evaluation finds a point outside the model (lambda3 <= 0 or non-finite, or past a
+//! material lock), when a stage evaluation does, when the stabilisation constants in force were
+//! less than half what the candidate needs (they are raised first), or when the embedded error
+//! exceeds the tolerance. Buffers rotate by swapping: no field is copied and no step allocates.
+
+use rustfft::num_complex::Complex64;
+
+use super::control::{Controller, Verdict};
+use super::flow::{Evaluation, Flow};
+use super::linear::Linear;
+use super::scheme::{Context, Scheme, State};
+use crate::model::ModelError;
+use crate::protocol::Voltage;
+
+/// Fixed step or adaptive with a tolerance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepSize {
+    /// constant dt
+    Fixed(f64),
+    /// PI control on the scheme's embedded estimate, starting from `initial`
+    Adaptive {
+        /// tolerance on the RMS local error of lambda3
+        tolerance: f64,
+        /// first trial step
+        initial: f64,
+    },
+}
+
+/// Why [`Stepper::advance_to`] returned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Advance {
+    /// the target time was reached
+    Reached,
+    /// min lambda3 fell below the runaway threshold
+    Runaway,
+    /// no step, however small, keeps lambda3 inside the model's domain
+    LeftDomain,
+}
+
+/// Smallest step tried before a run is declared to have left the domain.
+const DT_MIN: f64 = 1e-13;
+
+/// Owner of the state and everything that advances it.
+pub struct Stepper {
+    flow: Flow,
+    lin: Linear,
+    scheme: Box<dyn Scheme>,
+    voltage: Voltage,
+    cur: State,
+    next: State,
+    prev: State,
+    /// dt of the step that produced `cur` from `prev`, if that step was accepted
+    prev_dt: Option<f64>,
+    t: f64,
+    nominal: f64,
+    trial: f64,
+    control: Option<Controller>,
+    eval: Evaluation,
+    steps: u64,
+    rejected: u64,
+}
+
+impl Stepper {
+    /// A stepper from the initial physical field `u0` at t = 0.
+    pub fn new(
+        mut flow: Flow,
+        scheme: Box<dyn Scheme>,
+        voltage: Voltage,
+        u0: &[f64],
+        step: StepSize,
+    ) -> Result<Self, ModelError> {
+        let n = flow.grid().nc() * flow.grid().n[1];
+        let mut cur = State::zeros(n);
+        flow.forward_copy(u0, &mut cur.u_hat);
+        let eval = flow.evaluate(&cur.u_hat, voltage.at(0.0), &mut cur.g_hat, true)?;
+        let lin = Linear::new(flow.grid(), flow.beta(), &eval.bounds);
+        let (nominal, control) = match step {
+            StepSize::Fixed(dt) => (dt, None),
+            StepSize::Adaptive { tolerance, initial } => {
+                let c = Controller::new(tolerance, scheme.order() - 1);
+                (initial, Some(c))
+            }
+        };
+        Ok(Self {
+            flow,
+            lin,
+            scheme,
+            voltage,
+            cur,
+            next: State::zeros(n),
+            prev: State::zeros(n),
+            prev_dt: None,
+            t: 0.0,
+            nominal,
+            trial: nominal,
+            control,
+            eval,
+            steps: 0,
+            rejected: 0,
+        })
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// E at the current time.
+    pub fn field_strength(&self) -> f64 {
+        self.voltage.at(self.t)
+    }
+
+    /// The physical lambda3 of the current state.
+    pub fn lambda3(&self) -> &[f64] {
+        self.flow.field()
+    }
+
+    /// The current spectrum (unnormalised DFT of lambda3, transposed layout).
+    pub fn spectrum(&self) -> &[Complex64] {
+        &self.cur.u_hat
+    }
+
+    /// The evaluation of the current state (bounds; energy if it was asked for).
+    pub fn evaluation(&self) -> &Evaluation {
+        &self.eval
+    }
+
+    /// The evaluator (grid, film).
+    pub fn flow(&self) -> &Flow {
+        &self.flow
+    }
+
+    /// The scheme.
+    pub fn scheme(&self) -> &dyn Scheme {
+        self.scheme.as_ref()
+    }
+
+    /// Accepted steps so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Rejected steps so far.
+    pub fn rejected(&self) -> u64 {
+        self.rejected
+    }
+
+    /// The step size the stepper would try next.
+    pub fn next_dt(&self) -> f64 {
+        self.trial
+    }
+
+    /// Advance to exactly `target` (energy evaluated there if `energy`), stopping early with
+    /// [`Advance::Runaway`] once min lambda3 < `runaway_below`.
+    pub fn advance_to(&mut self, target: f64, energy: bool, runaway_below: f64) -> Result<Advance, ModelError> {
+        if target <= self.t {
+            if energy && self.eval.energy.is_none() {
+                self.reevaluate(true)?;
+            }
+            return Ok(Advance::Reached);
+        }
+        while self.t < target {
+            let remaining = target - self.t;
+            let lands = remaining <= self.trial * (1.0 + 1e-9);
+            let dt = if lands && (remaining - self.trial).abs() > 1e-9 * self.trial {
+                remaining
+            } else {
+                self.trial.min(remaining.max(self.trial))
+            };
+            match self.try_step(dt, lands && energy)? {
+                Some(next_trial) => {
+                    self.t = if lands { target } else { self.t + dt };
+                    self.steps += 1;
+                    if self.control.is_some() {
+                        self.trial = next_trial;
+                    } else if !lands || dt == self.trial {
+                        // grow back towards the nominal step after rejections
+                        self.trial = (2.0 * self.trial).min(self.nominal);
+                    }
+                    if self.eval.bounds.min_u < runaway_below {
+                        return Ok(Advance::Runaway);
+                    }
+                }
+                None => {
+                    self.rejected += 1;
+                    if self.trial < DT_MIN {
+                        self.reevaluate(true)?;
+                        return Ok(Advance::LeftDomain);
+                    }
+                }
+            }
+        }
+        Ok(Advance::Reached)
+    }
+
+    /// Evaluate the current state again (restores the physical field after rejections).
+    fn reevaluate(&mut self, energy: bool) -> Result<(), ModelError> {
+        let e = self.voltage.at(self.t);
+        self.eval = self.flow.evaluate(&self.cur.u_hat, e, &mut self.cur.g_hat, energy)?;
+        Ok(())
+    }
+
+    /// One trial step of size `dt`: `Some(next trial dt)` if accepted, `None` if rejected (and
+    /// `self.trial` reduced).
+    fn try_step(&mut self, dt: f64, energy: bool) -> Result<Option<f64>, ModelError> {
+        let voltage = &self.voltage;
+        let field = |t: f64| voltage.at(t);
+        let prev = (self.prev_dt == Some(dt)).then_some(&self.prev);
+        let ctx = Context {
+            flow: &mut self.flow,
+            lin: &self.lin,
+            field: &field,
+            t: self.t,
+            dt,
+            cur: &self.cur,
+            prev,
+        };
+        let estimate = match self.scheme.step(ctx, &mut self.next.u_hat) {
+            Ok(est) => est,
+            Err(_) => return Ok(self.reject(dt, 0.5 * dt)),
+        };
+        let e_new = voltage.at(self.t + dt);
+        let eval = match self.flow.evaluate(&self.next.u_hat, e_new, &mut self.next.g_hat, energy) {
+            Ok(ev) => ev,
+            Err(_) => return Ok(self.reject(dt, 0.5 * dt)),
+        };
+        let st = self.lin.stabilisation();
+        let b = eval.bounds;
+        let underestimated = b.s_need > 2.0 * st.s || b.a1_need > 2.0 * st.a1 || b.a2_need > 2.0 * st.a2;
+        if underestimated {
+            self.lin.cover(self.flow.grid(), &b);
+            return Ok(self.reject(dt, dt));
+        }
+        let next_trial = match (&mut self.control, estimate) {
+            (Some(c), Some(est)) => match c.judge(dt, est) {
+                Verdict::Accept(next) => next,
+                Verdict::Reject(smaller) => return Ok(self.reject(dt, smaller)),
+            },
+            _ => self.trial,
+        };
+        // accept: rotate prev <- cur <- next
+        std::mem::swap(&mut self.prev, &mut self.cur);
+        std::mem::swap(&mut self.cur, &mut self.next);
+        self.prev_dt = Some(dt);
+        self.eval = eval;
+        self.lin.cover(self.flow.grid(), &b);
+        Ok(Some(next_trial))
+    }
+
+    fn reject(&mut self, _dt: f64, retry: f64) -> Option<f64> {
+        self.trial = retry;
+        self.prev_dt = None;
+        None
+    }
+}
