@@ -54,7 +54,7 @@ fn constrained_rates_match_sigma_both_signs_beta_zero_and_positive() {
     let (mut grew, mut decayed) = (0, 0);
     for beta in [0.0, 1e-3] {
         for e in [0.9 * ec, 1.1 * ec] {
-            for m in [[2, 0], [7, 0], [13, 0]] {
+            for m in [[2, 0], [7, 0], [13, 0], [15, 0]] {
                 let s = check(film, e, beta, [32, 1], [10.0, 1.0], m);
                 if s > 0.0 {
                     grew += 1
