@@ -11,3 +11,6 @@ pub mod engine;
 pub mod io;
 pub mod model;
 pub mod protocol;
+pub mod observe;
+pub mod run;
+pub mod scene;

@@ -1,0 +1,103 @@
+//! Amplitude, linear growth rate and pattern of a state.
+
+use serde::Serialize;
+
+use crate::engine::Grid;
+use crate::model::{Film, ModelError};
+use rustfft::num_complex::Complex64;
+
+/// RMS of lambda3 - mean, from the half spectrum (Parseval; the mean mode excluded).
+pub fn amplitude(grid: &Grid, spec: &[Complex64]) -> f64 {
+    let ny = grid.n[1];
+    let mut sum = 0.0;
+    for (m1, row) in spec.chunks(ny).enumerate() {
+        let w = grid.half_weight(m1);
+        for (m2, c) in row.iter().enumerate() {
+            if m1 != 0 || m2 != 0 {
+                sum += w * c.norm_sqr();
+            }
+        }
+    }
+    sum.sqrt() / grid.len() as f64
+}
+
+/// The largest growth rate (5.2) over the grid's wavevectors at the homogeneous state
+/// `lambda3_0` of field `e`: max_k -[phi'' + 2 a1 k1^2 + 2 a2 k2^2 + 2 beta |k|^4].
+pub fn max_growth_rate(film: &Film, beta: f64, grid: &Grid, lambda3_0: f64, e: f64) -> Result<f64, ModelError> {
+    let d = film.density(lambda3_0, e)?;
+    let mut best = f64::NEG_INFINITY;
+    for &q1 in &grid.k1sq {
+        for &q2 in &grid.k2sq {
+            let q = q1 + q2;
+            best = best.max(-(d.phi.dd + 2.0 * d.a1.v * q1 + 2.0 * d.a2.v * q2 + 2.0 * beta * q * q));
+        }
+    }
+    Ok(best)
+}
+
+/// What the thinning pattern looks like.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PatternKind {
+    /// an isotropic mixture of wavevectors: circular spots
+    Spots,
+    /// wavevectors along one axis
+    Stripes,
+    /// no pattern grew
+    None,
+}
+
+/// The pattern of a state, from its power spectrum.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Pattern {
+    /// spots, stripes or none
+    pub kind: PatternKind,
+    /// <k2^2>/<k1^2> over the power spectrum of lambda3 - mean (null if <k1^2> = 0)
+    pub anisotropy: Option<f64>,
+    /// [k1, k2] of the strongest mode (k1 >= 0)
+    pub wavevector: [f64; 2],
+    /// 2 pi / |k| of the strongest mode
+    pub wavelength: Option<f64>,
+}
+
+/// Anisotropy beyond which (or below whose inverse) a pattern counts as stripes.
+const STRIPES_BEYOND: f64 = 4.0;
+
+/// The pattern of the spectrum `spec`; `grew` says whether the amplitude grew at all.
+pub fn pattern(grid: &Grid, spec: &[Complex64], grew: bool) -> Pattern {
+    let ny = grid.n[1];
+    let (mut s1, mut s2) = (0.0, 0.0);
+    let mut best = (0.0, [0.0, 0.0]);
+    for (m1, row) in spec.chunks(ny).enumerate() {
+        let w = grid.half_weight(m1);
+        for (m2, c) in row.iter().enumerate() {
+            if m1 == 0 && m2 == 0 {
+                continue;
+            }
+            let p = w * c.norm_sqr();
+            s1 += p * grid.k1sq[m1];
+            s2 += p * grid.k2sq[m2];
+            if p > best.0 {
+                let k2 = if grid.k2[m2] == 0.0 { grid.k2sq[m2].sqrt() } else { grid.k2[m2] };
+                best = (p, [grid.k1sq[m1].sqrt(), k2]);
+            }
+        }
+    }
+    let anisotropy = (s1 > 0.0).then(|| s2 / s1);
+    let kind = if !grew {
+        PatternKind::None
+    } else {
+        match anisotropy {
+            Some(a) if (1.0 / STRIPES_BEYOND..=STRIPES_BEYOND).contains(&a) => PatternKind::Spots,
+            _ => PatternKind::Stripes,
+        }
+    };
+    let k = best.1;
+    let kn = (k[0] * k[0] + k[1] * k[1]).sqrt();
+    Pattern {
+        kind,
+        anisotropy,
+        wavevector: k,
+        wavelength: (kn > 0.0).then(|| 2.0 * std::f64::consts::PI / kn),
+    }
+}

@@ -1,0 +1,329 @@
+//! A problem driven to its end: the initial state, the stepper, outputs at a fixed cadence
+//! (counted, never by floating-point modulo), the runaway test, and the summary.
+//!
+//! Outputs are handed to an observer registered by the caller (the CLI's progress bar, a
+//! recorder); the observer may stop the run. Nothing here prints or writes files.
+
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper};
+use crate::model::{constrained_onset, Branch, Film, ModelError};
+use crate::observe::{amplitude, max_growth_rate, pattern, Pattern};
+use crate::protocol::Voltage;
+
+/// The initial perturbation on top of the homogeneous state at E(0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Initial {
+    /// amplitude of uniform noise in [-noise, noise] at every point
+    pub noise: f64,
+    /// seed of the noise (ChaCha8)
+    pub seed: u64,
+    /// (m1, m2, amplitude) of amplitude cos(2 pi (m1 X1/Lx + m2 X2/Ly))
+    pub modes: Vec<(i64, i64, f64)>,
+}
+
+/// A validated problem: film, grid, initial state, protocol, scheme and outputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// scene name
+    pub name: String,
+    /// the film
+    pub film: Film,
+    /// beta of (3.1)
+    pub beta: f64,
+    /// the periodic grid
+    pub grid: Grid,
+    /// initial perturbation
+    pub initial: Initial,
+    /// E(t)
+    pub voltage: Voltage,
+    /// registry name of the scheme
+    pub scheme: String,
+    /// fixed or adaptive steps
+    pub step: StepSize,
+    /// final time
+    pub t_end: f64,
+    /// stop when min lambda3 falls below this (default: 0.1 x the homogeneous value)
+    pub runaway_lambda3: Option<f64>,
+    /// simulated time between outputs
+    pub every: f64,
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// t_end reached
+    Completed,
+    /// lambda3 thinned below the runaway threshold or left the model's domain
+    Runaway,
+    /// stopped by the observer (e.g. Ctrl-C)
+    Interrupted,
+}
+
+/// One output: what observers see.
+pub struct Frame<'a> {
+    /// simulated time
+    pub t: f64,
+    /// E(t)
+    pub e: f64,
+    /// E / E_c (null if the model has no E_c for the film)
+    pub e_over_ec: Option<f64>,
+    /// mean psi
+    pub energy: f64,
+    /// psi of the homogeneous state at E (none beyond a snap-through)
+    pub energy_homogeneous: Option<f64>,
+    /// lambda3^0(E)
+    pub lambda3_homogeneous: Option<f64>,
+    /// RMS of lambda3 - mean
+    pub amplitude: f64,
+    /// min lambda3
+    pub min_lambda3: f64,
+    /// max lambda3
+    pub max_lambda3: f64,
+    /// the field, `[ny, nx]` row-major
+    pub lambda3: &'a [f64],
+    /// the grid
+    pub grid: &'a Grid,
+    /// accepted steps so far
+    pub steps: u64,
+    /// rejected steps so far
+    pub rejected_steps: u64,
+    /// wall-clock seconds so far
+    pub wall_seconds: f64,
+}
+
+/// The per-output series of the summary.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Series {
+    /// output times
+    pub t: Vec<f64>,
+    /// E
+    pub e: Vec<f64>,
+    /// mean psi
+    pub energy: Vec<f64>,
+    /// psi of the homogeneous state
+    pub energy_homogeneous: Vec<Option<f64>>,
+    /// lambda3^0(E)
+    pub lambda3_homogeneous: Vec<Option<f64>>,
+    /// RMS of lambda3 - mean
+    pub amplitude: Vec<f64>,
+    /// min lambda3
+    pub min_lambda3: Vec<f64>,
+    /// max lambda3
+    pub max_lambda3: Vec<f64>,
+    /// largest linear growth rate over the grid at the homogeneous state
+    pub max_growth_rate: Vec<Option<f64>>,
+}
+
+/// The summary of a run (pinned fields; see the README).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// scene name
+    pub name: String,
+    /// completed, runaway or interrupted
+    pub status: Status,
+    /// why a runaway stopped, in words
+    pub reason: Option<String>,
+    /// accepted steps
+    pub steps: u64,
+    /// rejected steps
+    pub rejected_steps: u64,
+    /// final time
+    pub t_final: f64,
+    /// final E
+    pub e_final: f64,
+    /// the model's threshold for the film
+    pub e_c: Option<f64>,
+    /// first output E at which the amplitude exceeds 10 x max(its minimum so far, 1e-9)
+    pub e_onset: Option<f64>,
+    /// time of that output
+    pub t_onset: Option<f64>,
+    /// first output E at which the largest linear growth rate turns positive
+    pub e_linear_onset: Option<f64>,
+    /// wall-clock seconds
+    pub wall_seconds: f64,
+    /// the final pattern
+    pub pattern: Pattern,
+    /// the scheme
+    pub scheme: String,
+    /// transforms per evaluation of G
+    pub transforms_per_evaluation: usize,
+    /// one entry per output
+    pub series: Series,
+}
+
+/// What can stop a run before it starts or in its middle.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// the model refused a state (e.g. no homogeneous state at E(0))
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// an unknown scheme
+    #[error("unknown scheme '{0}'")]
+    UnknownScheme(String),
+    /// adaptive stepping asked of a scheme without an error estimate
+    #[error("scheme '{0}' has no embedded error estimate: give time.dt, or use scheme = \"etdrk2\" with time.tolerance")]
+    NotAdaptive(String),
+    /// the observer failed (e.g. a recorder could not write)
+    #[error("observer failed: {0}")]
+    Observer(String),
+}
+
+/// The model's E_c for a film (none if the model finds no crossing).
+pub fn threshold(film: &Film) -> Option<f64> {
+    match *film {
+        Film::Constrained {
+            material,
+            lambda1,
+            lambda2,
+            kappa,
+        } => constrained_onset(&material, lambda1, lambda2, Some(kappa)).ok().map(|o| o.e_c),
+        Film::Unconstrained { .. } => Branch::of(film)?.onset().ok().map(|o| o.e_c),
+    }
+}
+
+/// The initial field: homogeneous at E(0) plus seeded noise and modes.
+pub fn initial_field(problem: &Problem) -> Result<Vec<f64>, ModelError> {
+    let l3 = problem.film.homogeneous_lambda3(problem.voltage.at(0.0))?;
+    let [nx, ny] = problem.grid.n;
+    let [lx, ly] = problem.grid.length;
+    let [dx, dy] = problem.grid.spacing();
+    let mut rng = ChaCha8Rng::seed_from_u64(problem.initial.seed);
+    let mut u = vec![l3; nx * ny];
+    for y in 0..ny {
+        for x in 0..nx {
+            let v = &mut u[y * nx + x];
+            if problem.initial.noise > 0.0 {
+                *v += problem.initial.noise * (2.0 * rng.gen::<f64>() - 1.0);
+            }
+            for &(m1, m2, a) in &problem.initial.modes {
+                let ph = 2.0 * std::f64::consts::PI * (m1 as f64 * x as f64 * dx / lx + m2 as f64 * y as f64 * dy / ly);
+                *v += a * ph.cos();
+            }
+        }
+    }
+    Ok(u)
+}
+
+/// Run `problem` to t_end (or runaway, or until `observer` breaks), calling `observer` at t = 0,
+/// at every output time and at the final state.
+pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>) -> Result<Summary, RunError> {
+    let start = Instant::now();
+    let film = problem.film;
+    let n_spec = problem.grid.nc() * problem.grid.n[1];
+    let scheme = by_name(&problem.scheme, n_spec).ok_or_else(|| RunError::UnknownScheme(problem.scheme.clone()))?;
+    if matches!(problem.step, StepSize::Adaptive { .. }) && !scheme.has_error_estimate() {
+        return Err(RunError::NotAdaptive(problem.scheme.clone()));
+    }
+    let e_c = threshold(&film);
+    let u0 = initial_field(problem)?;
+    let flow = Flow::new(film, problem.beta, problem.grid.clone());
+    let transforms = flow.transforms_per_evaluation();
+    let mut st = Stepper::new(flow, scheme, problem.voltage.clone(), &u0, problem.step)?;
+
+    let mut series = Series::default();
+    let mut onset: Option<(f64, f64)> = None;
+    let mut linear_onset = None;
+    let mut min_amp = f64::INFINITY;
+    let mut l3_hom: Option<f64> = None;
+    let mut status = Status::Completed;
+    let mut reason = None;
+    let mut k_out: u64 = 0;
+    loop {
+        // the output at the current time
+        let t = st.time();
+        let e = st.field_strength();
+        l3_hom = match l3_hom {
+            Some(prev) => film.homogeneous_lambda3_from(e, prev * 1.2).ok(),
+            None => film.homogeneous_lambda3(e).ok(),
+        };
+        let e_hom = l3_hom.and_then(|l| film.density(l, e).ok()).map(|d| d.phi.v);
+        let rate = l3_hom.and_then(|l| max_growth_rate(&film, problem.beta, &problem.grid, l, e).ok());
+        let amp = amplitude(&problem.grid, st.spectrum());
+        min_amp = min_amp.min(amp);
+        if onset.is_none() && amp > 10.0 * min_amp.max(1e-9) {
+            onset = Some((t, e));
+        }
+        if linear_onset.is_none() && rate.is_some_and(|r| r > 0.0) {
+            linear_onset = Some(e);
+        }
+        let ev = *st.evaluation();
+        let energy = ev.energy.expect("outputs are evaluated with their energy");
+        series.t.push(t);
+        series.e.push(e);
+        series.energy.push(energy);
+        series.energy_homogeneous.push(e_hom);
+        series.lambda3_homogeneous.push(l3_hom);
+        series.amplitude.push(amp);
+        series.min_lambda3.push(ev.bounds.min_u);
+        series.max_lambda3.push(ev.bounds.max_u);
+        series.max_growth_rate.push(rate);
+        let frame = Frame {
+            t,
+            e,
+            e_over_ec: e_c.map(|c| e / c),
+            energy,
+            energy_homogeneous: e_hom,
+            lambda3_homogeneous: l3_hom,
+            amplitude: amp,
+            min_lambda3: ev.bounds.min_u,
+            max_lambda3: ev.bounds.max_u,
+            lambda3: st.lambda3(),
+            grid: &problem.grid,
+            steps: st.steps(),
+            rejected_steps: st.rejected(),
+            wall_seconds: start.elapsed().as_secs_f64(),
+        };
+        if observer(&frame).is_break() {
+            status = Status::Interrupted;
+            break;
+        }
+        if status != Status::Completed || t >= problem.t_end {
+            break;
+        }
+        // advance to the next output
+        k_out += 1;
+        let target = (k_out as f64 * problem.every).min(problem.t_end);
+        let below = problem
+            .runaway_lambda3
+            .unwrap_or_else(|| 0.1 * l3_hom.unwrap_or(ev.bounds.min_u.max(0.0)));
+        match st.advance_to(target, true, below)? {
+            Advance::Reached => {}
+            Advance::Runaway => {
+                status = Status::Runaway;
+                reason = Some(format!("min lambda3 fell below {below:.4}"));
+                st.advance_to(st.time(), true, 0.0)?;
+            }
+            Advance::LeftDomain => {
+                status = Status::Runaway;
+                reason = Some("no step keeps lambda3 inside the model's domain".to_string());
+            }
+        }
+    }
+    let grew = onset.is_some();
+    Ok(Summary {
+        name: problem.name.clone(),
+        status,
+        reason,
+        steps: st.steps(),
+        rejected_steps: st.rejected(),
+        t_final: st.time(),
+        e_final: st.field_strength(),
+        e_c,
+        e_onset: onset.map(|o| o.1),
+        t_onset: onset.map(|o| o.0),
+        e_linear_onset: linear_onset,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        pattern: pattern(&problem.grid, st.spectrum(), grew),
+        scheme: problem.scheme.clone(),
+        transforms_per_evaluation: transforms,
+        series,
+    })
+}

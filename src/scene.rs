@@ -1,0 +1,309 @@
+//! Scene files (TOML) parsed and validated once into a [`Problem`].
+//!
+//! Every unknown key, wrong type or out-of-range value is a [`SceneError`] naming the key and
+//! the allowed range. `--set section.key=value` overrides are applied to the TOML tree before
+//! validation, so they are checked exactly like the file.
+
+use std::path::PathBuf;
+
+use serde::Deserialize;
+use thiserror::Error;
+
+use crate::engine::{Grid, StepSize, REGISTRY};
+use crate::model::{Closure, Film, Material};
+use crate::protocol::Voltage;
+use crate::run::{Initial, Problem};
+
+/// The default scene, embedded so that `thinning run` works from any directory.
+pub const DEFAULT_SCENE: &str = include_str!("../scenarios/creasing-spots.toml");
+
+/// A bad scene.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SceneError {
+    /// TOML syntax, an unknown key or a wrong type (the message names the key)
+    #[error("scene: {0}")]
+    Parse(String),
+    /// a value out of range
+    #[error("scene key {key}: {message}")]
+    Invalid {
+        /// dotted key, e.g. "grid.n"
+        key: String,
+        /// what is wrong and what is allowed
+        message: String,
+    },
+    /// a malformed --set
+    #[error("--set '{0}': expected section.key=value")]
+    MalformedSet(String),
+}
+
+fn invalid(key: &str, message: impl Into<String>) -> SceneError {
+    SceneError::Invalid {
+        key: key.to_string(),
+        message: message.into(),
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    name: String,
+    film: FilmSection,
+    grid: GridSection,
+    #[serde(default)]
+    initial: InitialSection,
+    voltage: VoltageSection,
+    time: TimeSection,
+    #[serde(default)]
+    output: OutputSection,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FilmSection {
+    kind: String,
+    material: String,
+    stretch: Option<[f64; 2]>,
+    kappa: Option<f64>,
+    closure: Option<String>,
+    dead_load: Option<f64>,
+    lambda1: Option<f64>,
+    beta: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GridSection {
+    n: [i64; 2],
+    length: [f64; 2],
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitialSection {
+    noise: Option<f64>,
+    seed: Option<u64>,
+    modes: Option<Vec<(i64, i64, f64)>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VoltageSection {
+    points: Vec<[f64; 2]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TimeSection {
+    scheme: Option<String>,
+    dt: Option<f64>,
+    tolerance: Option<f64>,
+    /// first trial step of adaptive runs
+    dt_initial: Option<f64>,
+    t_end: f64,
+    runaway_lambda3: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OutputSection {
+    every: Option<f64>,
+    summary: Option<PathBuf>,
+    mcap: Option<PathBuf>,
+}
+
+/// A validated scene: the problem and where its outputs go.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// the problem
+    pub problem: Problem,
+    /// output.summary
+    pub summary: Option<PathBuf>,
+    /// output.mcap
+    pub mcap: Option<PathBuf>,
+    /// the scene as TOML, overrides applied (for recordings to reproduce themselves)
+    pub source: String,
+}
+
+/// Apply `section.key=value` overrides to a TOML tree; values are TOML (`[64,64]`, `1e-3`,
+/// `"sbdf2"`), bare words are taken as strings.
+fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), SceneError> {
+    let (path, value) = set.split_once('=').ok_or_else(|| SceneError::MalformedSet(set.to_string()))?;
+    let keys: Vec<&str> = path.trim().split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(SceneError::MalformedSet(set.to_string()));
+    }
+    let value = value.trim();
+    let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(value.to_string()));
+    let mut table = tree;
+    for k in &keys[..keys.len() - 1] {
+        table = table
+            .entry(k.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| invalid(path, format!("{k} is not a section")))?;
+    }
+    table.insert(keys[keys.len() - 1].to_string(), parsed);
+    Ok(())
+}
+
+fn positive(key: &str, v: f64) -> Result<f64, SceneError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(key, format!("must be finite and > 0 (got {v})")))
+    }
+}
+
+fn not_for(kind: &str, key: &str, given: bool) -> Result<(), SceneError> {
+    if given {
+        Err(invalid(key, format!("does not apply to a {kind} film; leave it out")))
+    } else {
+        Ok(())
+    }
+}
+
+impl Scene {
+    /// Parse and validate `text` with `--set` overrides.
+    pub fn parse(text: &str, sets: &[String]) -> Result<Self, SceneError> {
+        let mut tree: toml::Table = toml::from_str(text).map_err(|e| SceneError::Parse(e.message().to_string()))?;
+        for s in sets {
+            apply_set(&mut tree, s)?;
+        }
+        let source = toml::to_string(&tree).map_err(|e| SceneError::Parse(e.to_string()))?;
+        let file: SceneFile = toml::from_str(&source).map_err(|e| SceneError::Parse(e.message().to_string()))?;
+        let problem = file.validate()?;
+        Ok(Scene {
+            problem,
+            summary: file.output.summary,
+            mcap: file.output.mcap,
+            source,
+        })
+    }
+}
+
+impl SceneFile {
+    fn validate(&self) -> Result<Problem, SceneError> {
+        let f = &self.film;
+        let material: Material = f.material.parse().map_err(|e| invalid("film.material", format!("{e}")))?;
+        let film = match f.kind.as_str() {
+            "constrained" => {
+                not_for("constrained", "film.closure", f.closure.is_some())?;
+                not_for("constrained", "film.dead_load", f.dead_load.is_some())?;
+                not_for("constrained", "film.lambda1", f.lambda1.is_some())?;
+                let [l1, l2] = f.stretch.ok_or_else(|| invalid("film.stretch", "required for a constrained film"))?;
+                let l1 = positive("film.stretch", l1)?;
+                let l2 = positive("film.stretch", l2)?;
+                let kappa = positive("film.kappa", f.kappa.unwrap_or(1000.0))?;
+                Film::constrained(material, l1, l2, kappa).map_err(|e| invalid("film", e.to_string()))?
+            }
+            "unconstrained" => {
+                not_for("unconstrained", "film.stretch", f.stretch.is_some())?;
+                not_for("unconstrained", "film.kappa", f.kappa.is_some())?;
+                let load = f.dead_load.unwrap_or(0.0);
+                if !load.is_finite() {
+                    return Err(invalid("film.dead_load", format!("must be finite (got {load})")));
+                }
+                let closure = match f.closure.as_deref() {
+                    Some("equibiaxial") | None => {
+                        not_for("equibiaxial", "film.lambda1", f.lambda1.is_some())?;
+                        Closure::Equibiaxial { dead_load: load }
+                    }
+                    Some("fixed-lambda1") => Closure::FixedLambda1 {
+                        lambda1: positive(
+                            "film.lambda1",
+                            f.lambda1.ok_or_else(|| invalid("film.lambda1", "required for closure fixed-lambda1"))?,
+                        )?,
+                        traction: load,
+                    },
+                    Some(other) => {
+                        return Err(invalid(
+                            "film.closure",
+                            format!("'{other}' is not allowed: equibiaxial or fixed-lambda1"),
+                        ))
+                    }
+                };
+                Film::unconstrained(material, closure).map_err(|e| invalid("film", e.to_string()))?
+            }
+            other => {
+                return Err(invalid(
+                    "film.kind",
+                    format!("'{other}' is not allowed: constrained or unconstrained"),
+                ))
+            }
+        };
+        let beta = f.beta.unwrap_or(0.0);
+        if !(beta.is_finite() && beta >= 0.0) {
+            return Err(invalid("film.beta", format!("must be finite and >= 0 (got {beta})")));
+        }
+        let [nx, ny] = self.grid.n;
+        if nx < 1 || ny < 1 {
+            return Err(invalid("grid.n", format!("both entries must be >= 1 (got [{nx}, {ny}])")));
+        }
+        let lx = positive("grid.length", self.grid.length[0])?;
+        let ly = positive("grid.length", self.grid.length[1])?;
+        let grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
+
+        let noise = self.initial.noise.unwrap_or(1e-4);
+        if !(noise.is_finite() && noise >= 0.0) {
+            return Err(invalid("initial.noise", format!("must be finite and >= 0 (got {noise})")));
+        }
+        let modes = self.initial.modes.clone().unwrap_or_default();
+        if let Some(m) = modes.iter().find(|m| !m.2.is_finite()) {
+            return Err(invalid("initial.modes", format!("amplitude must be finite (got {})", m.2)));
+        }
+        let initial = Initial {
+            noise,
+            seed: self.initial.seed.unwrap_or(1),
+            modes,
+        };
+
+        let points: Vec<(f64, f64)> = self.voltage.points.iter().map(|p| (p[0], p[1])).collect();
+        let voltage = Voltage::new(points).map_err(|e| invalid("voltage.points", e.to_string()))?;
+
+        let t = &self.time;
+        let t_end = positive("time.t_end", t.t_end)?;
+        let step = match (t.dt, t.tolerance) {
+            (Some(dt), None) => StepSize::Fixed(positive("time.dt", dt)?),
+            (None, Some(tol)) => StepSize::Adaptive {
+                tolerance: positive("time.tolerance", tol)?,
+                initial: positive("time.dt_initial", t.dt_initial.unwrap_or(1e-3 * t_end))?,
+            },
+            _ => return Err(invalid("time.dt", "give exactly one of time.dt and time.tolerance")),
+        };
+        let default_scheme = if matches!(step, StepSize::Adaptive { .. }) { "etdrk2" } else { "euler" };
+        let scheme = t.scheme.clone().unwrap_or_else(|| default_scheme.to_string());
+        let Some(entry) = REGISTRY.iter().find(|r| r.0 == scheme) else {
+            let names: Vec<&str> = REGISTRY.iter().map(|r| r.0).collect();
+            return Err(invalid(
+                "time.scheme",
+                format!("'{scheme}' is not allowed: {}", names.join(", ")),
+            ));
+        };
+        if matches!(step, StepSize::Adaptive { .. }) && !entry.2 {
+            return Err(invalid(
+                "time.tolerance",
+                format!("scheme '{scheme}' has no embedded error estimate; use etdrk2 or give time.dt"),
+            ));
+        }
+        if let Some(r) = t.runaway_lambda3 {
+            positive("time.runaway_lambda3", r)?;
+        }
+        let every = positive("output.every", self.output.every.unwrap_or(t_end / 100.0))?;
+        Ok(Problem {
+            name: self.name.clone(),
+            film,
+            beta,
+            grid,
+            initial,
+            voltage,
+            scheme,
+            step,
+            t_end,
+            runaway_lambda3: t.runaway_lambda3,
+            every,
+        })
+    }
+}
