@@ -173,7 +173,11 @@ impl Scene {
             apply_set(&mut tree, s)?;
         }
         let source = toml::to_string(&tree).map_err(|e| SceneError::Parse(e.to_string()))?;
-        let file: SceneFile = toml::from_str(&source).map_err(|e| SceneError::Parse(e.message().to_string()))?;
+        // serde_path_to_error names the key of a wrong type (toml's own message does not)
+        let file: SceneFile = serde_path_to_error::deserialize(toml::Deserializer::new(&source)).map_err(|e| {
+            let path = e.path().to_string();
+            SceneError::Parse(format!("{path}: {}", e.into_inner().message()))
+        })?;
         let problem = file.validate()?;
         Ok(Scene {
             problem,

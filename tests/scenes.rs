@@ -1,0 +1,101 @@
+//! Scenes: every bad-scene class is rejected naming its key; the shipped scenes show what the
+//! README says they show.
+
+use std::ops::ControlFlow;
+
+use thinning::run::{run, Status, Summary};
+use thinning::scene::{Scene, SceneError, DEFAULT_SCENE};
+
+fn scene(name: &str) -> String {
+    std::fs::read_to_string(format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+fn run_scene(text: &str, sets: &[&str]) -> Summary {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let s = Scene::parse(text, &sets).unwrap();
+    run(&s.problem, &mut |_| ControlFlow::Continue(())).unwrap()
+}
+
+fn rejected(sets: &[&str], key: &str) {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let err = Scene::parse(DEFAULT_SCENE, &sets).expect_err("accepted a bad scene");
+    let msg = err.to_string();
+    assert!(msg.contains(key), "{sets:?}: '{msg}' does not name {key}");
+}
+
+#[test]
+fn bad_scenes_are_rejected_naming_the_key() {
+    rejected(&["grid.n=[0,4]"], "grid.n");
+    rejected(&["grid.length=[0.0,1.0]"], "grid.length");
+    rejected(&["film.stretch=[-1.0,1.0]"], "film.stretch");
+    rejected(&["film.kappa=-2.0"], "film.kappa");
+    rejected(&["film.beta=-1e-3"], "film.beta");
+    rejected(&["time.t_end=0.0"], "time.t_end");
+    rejected(&["time.tolerance=1e-6"], "time.dt");
+    rejected(&["voltage.points=[[1.0,0.5],[0.5,0.6]]"], "voltage.points");
+    rejected(&["film.closure=\"equibiaxial\""], "film.closure");
+    rejected(&["film.material=\"rubber\""], "film.material");
+    rejected(&["time.scheme=\"rk45\""], "time.scheme");
+    rejected(&["film.colour=\"red\""], "colour");
+    rejected(&["grid.n=\"big\""], "grid");
+    // neither dt nor tolerance
+    let text = DEFAULT_SCENE.replace("dt = 2e-2\n", "");
+    assert!(matches!(Scene::parse(&text, &[]), Err(SceneError::Invalid { key, .. }) if key == "time.dt"));
+}
+
+#[test]
+fn creasing_spots_ends_in_spots() {
+    let s = run_scene(DEFAULT_SCENE, &[]);
+    let a = s.pattern.anisotropy.unwrap();
+    assert_eq!(format!("{:?}", s.pattern.kind), "Spots");
+    assert!((0.5..=2.0).contains(&a), "anisotropy {a}");
+    assert!(s.e_onset.unwrap() > s.e_c.unwrap(), "onset below E_c");
+}
+
+#[test]
+fn creasing_stripes_ends_in_stripes_along_x2() {
+    let s = run_scene(&scene("creasing-stripes"), &[]);
+    let a = s.pattern.anisotropy.unwrap();
+    assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");
+    assert!(a > 10.0, "anisotropy {a}");
+    let [k1, k2] = s.pattern.wavevector;
+    assert!(k2.abs() > 10.0 * k1.abs(), "wavevector [{k1}, {k2}] not along X2");
+}
+
+#[test]
+fn below_threshold_noise_decays_and_pullin_snap_runs_away_in_window() {
+    let s = run_scene(&scene("creasing-below"), &[]);
+    assert_eq!(s.status, Status::Completed);
+    let amp = &s.series.amplitude;
+    assert!(amp.last().unwrap() < &(1e-3 * amp[0]), "noise did not decay: {} -> {}", amp[0], amp.last().unwrap());
+    let p = run_scene(&scene("pullin-snap"), &[]);
+    assert_eq!(p.status, Status::Runaway);
+    assert!((0.67..=0.70).contains(&p.e_final), "pull-in ran away at {}", p.e_final);
+}
+
+/// A slow ramp with beta = 0: E_c <= e_linear_onset <= e_onset <= 1.02 E_c, and e_linear_onset
+/// approaches E_c as the grid is refined.
+#[test]
+fn slow_ramp_onsets_bracket_the_threshold_and_converge_with_n() {
+    let base = scene("creasing-no-minimiser");
+    let mut gaps = Vec::new();
+    for n in [32, 64, 128] {
+        let s = run_scene(
+            &base,
+            &[
+                &format!("grid.n=[{n},{n}]"),
+                "grid.length=[4.0,4.0]",
+                "voltage.points=[[0.0,0.78],[40.0,0.84]]",
+                "time.t_end=40.0",
+                "time.dt=1e-2",
+                "output.every=0.1",
+            ],
+        );
+        let ec = s.e_c.unwrap();
+        let lin = s.e_linear_onset.expect("no linear onset");
+        let on = s.e_onset.expect("no onset");
+        assert!(ec <= lin && lin <= on && on <= 1.02 * ec, "N={n}: E_c {ec}, linear {lin}, onset {on}");
+        gaps.push(lin - ec);
+    }
+    assert!(gaps[1] < gaps[0] && gaps[2] < gaps[1], "linear onsets do not approach E_c: {gaps:?}");
+}
