@@ -87,8 +87,8 @@ pub struct Frame<'a> {
     pub min_lambda3: f64,
     /// max lambda3
     pub max_lambda3: f64,
-    /// the field, `[ny, nx]` row-major
-    pub lambda3: &'a [f64],
+    /// the field, `[ny, nx]`
+    pub lambda3: ndarray::ArrayView2<'a, f64>,
     /// the grid
     pub grid: &'a Grid,
     /// accepted steps so far
@@ -169,7 +169,9 @@ pub enum RunError {
     #[error("unknown scheme '{0}'")]
     UnknownScheme(String),
     /// adaptive stepping asked of a scheme without an error estimate
-    #[error("scheme '{0}' has no embedded error estimate: give time.dt, or use scheme = \"etdrk2\" with time.tolerance")]
+    #[error(
+        "scheme '{0}' has no embedded error estimate: give time.dt, or use scheme = \"etdrk2\" with time.tolerance"
+    )]
     NotAdaptive(String),
     /// the observer failed (e.g. a recorder could not write)
     #[error("observer failed: {0}")]
@@ -184,7 +186,9 @@ pub fn threshold(film: &Film) -> Option<f64> {
             lambda1,
             lambda2,
             kappa,
-        } => constrained_onset(&material, lambda1, lambda2, Some(kappa)).ok().map(|o| o.e_c),
+        } => constrained_onset(&material, lambda1, lambda2, Some(kappa))
+            .ok()
+            .map(|o| o.e_c),
         Film::Unconstrained { .. } => Branch::of(film)?.onset().ok().map(|o| o.e_c),
     }
 }

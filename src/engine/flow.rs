@@ -17,6 +17,7 @@
 //! The same pointwise pass returns the bounds the stabilisation needs (second variation of
 //! Psi, see [`Bounds`]), min/max of u, and at output times the mean energy density psi (3.1).
 
+use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 
@@ -93,13 +94,13 @@ pub struct Flow {
     layout: Layout,
     /// spectral work buffer (destroyed by each inverse)
     sw: Vec<Complex64>,
-    /// physical fields: u, d1 u, d2 u, h1 (d11 u or Lap u), h2 (d22 u), G
-    u: Vec<f64>,
-    g1: Vec<f64>,
-    g2: Vec<f64>,
-    h1: Vec<f64>,
-    h2: Vec<f64>,
-    r: Vec<f64>,
+    /// physical fields `[ny, nx]`: u, d1 u, d2 u, h1 (d11 u or Lap u), h2 (d22 u), G
+    u: Array2<f64>,
+    g1: Array2<f64>,
+    g2: Array2<f64>,
+    h1: Array2<f64>,
+    h2: Array2<f64>,
+    r: Array2<f64>,
 }
 
 /// Rows of the physical grid per parallel chunk of the pointwise pass.
@@ -116,8 +117,9 @@ impl Flow {
             Layout::Anisotropic
         };
         let fft = Fft2::new(grid.n[0], grid.n[1]);
-        let (n, ns) = (fft.real_len(), fft.spectral_len());
-        let field = || vec![0.0; n];
+        let ns = fft.spectral_len();
+        let shape = (grid.n[1], grid.n[0]);
+        let field = || Array2::zeros(shape);
         Self {
             film,
             beta,
@@ -158,15 +160,15 @@ impl Flow {
         }
     }
 
-    /// The physical field u of the last evaluation.
-    pub fn field(&self) -> &[f64] {
-        &self.u
+    /// The physical field u of the last evaluation, `[ny, nx]`.
+    pub fn field(&self) -> ArrayView2<'_, f64> {
+        self.u.view()
     }
 
     /// Forward transform of a physical field (used for initial conditions): `u` is copied.
     pub fn forward_copy(&mut self, u: &[f64], out: &mut [Complex64]) {
-        self.r.copy_from_slice(u);
-        self.fft.forward(&mut self.r, out);
+        slice(&mut self.r).copy_from_slice(u);
+        self.fft.forward(slice(&mut self.r), out);
     }
 
     /// `sw = u_hat * m(m1, m2) / N`, then inverse into `dst`.
@@ -198,7 +200,7 @@ impl Flow {
             Buffer::H1 => &mut self.h1,
             Buffer::H2 => &mut self.h2,
         };
-        self.fft.inverse(&mut self.sw, dst);
+        self.fft.inverse(&mut self.sw, slice(dst));
     }
 
     /// G^ of the state with spectrum `u_hat` at field `e` into `g_hat`, with the bounds and,
@@ -228,14 +230,20 @@ impl Flow {
         let chunk = ROWS_PER_TASK * self.grid.n[0];
         let (film, beta, two_d) = (&self.film, self.beta, self.layout != Layout::OneD);
         let aniso = self.layout == Layout::Anisotropic;
-        let (bounds, sum) = self
-            .r
+        let (u, g1, g2, h1, h2) = (
+            view(&self.u),
+            view(&self.g1),
+            view(&self.g2),
+            view(&self.h1),
+            view(&self.h2),
+        );
+        let (bounds, sum) = slice(&mut self.r)
             .par_chunks_mut(chunk)
-            .zip(self.u.par_chunks(chunk))
-            .zip(self.g1.par_chunks(chunk))
-            .zip(self.g2.par_chunks(chunk))
-            .zip(self.h1.par_chunks(chunk))
-            .zip(self.h2.par_chunks(chunk))
+            .zip(u.par_chunks(chunk))
+            .zip(g1.par_chunks(chunk))
+            .zip(g2.par_chunks(chunk))
+            .zip(h1.par_chunks(chunk))
+            .zip(h2.par_chunks(chunk))
             .map(|(((((r, u), g1), g2), h1), h2)| {
                 let mut b = Bounds::EMPTY;
                 let mut sum = 0.0;
@@ -262,13 +270,26 @@ impl Flow {
                 }
                 Ok((b, sum))
             })
-            .try_reduce(|| (Bounds::EMPTY, 0.0), |(b1, s1), (b2, s2)| Ok((b1.merge(b2), s1 + s2)))?;
-        self.fft.forward(&mut self.r, g_hat);
+            .try_reduce(
+                || (Bounds::EMPTY, 0.0),
+                |(b1, s1), (b2, s2)| Ok((b1.merge(b2), s1 + s2)),
+            )?;
+        self.fft.forward(slice(&mut self.r), g_hat);
         Ok(Evaluation {
             bounds,
             energy: energy.then(|| sum / self.grid.len() as f64),
         })
     }
+}
+
+/// The contiguous data of a field, read-only.
+fn view(a: &Array2<f64>) -> &[f64] {
+    a.as_slice().expect("fields are in standard layout")
+}
+
+/// The contiguous data of a field (fields are created in standard layout and never reshaped).
+fn slice(a: &mut Array2<f64>) -> &mut [f64] {
+    a.as_slice_mut().expect("fields are in standard layout")
 }
 
 #[derive(Clone, Copy)]

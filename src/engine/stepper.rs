@@ -115,8 +115,8 @@ impl Stepper {
         self.voltage.at(self.t)
     }
 
-    /// The physical lambda3 of the current state.
-    pub fn lambda3(&self) -> &[f64] {
+    /// The physical lambda3 of the current state, `[ny, nx]`.
+    pub fn lambda3(&self) -> ndarray::ArrayView2<'_, f64> {
         self.flow.field()
     }
 
@@ -225,7 +225,10 @@ impl Stepper {
             Err(_) => return Ok(self.reject(dt, 0.5 * dt)),
         };
         let e_new = voltage.at(self.t + dt);
-        let eval = match self.flow.evaluate(&self.next.u_hat, e_new, &mut self.next.g_hat, energy) {
+        let eval = match self
+            .flow
+            .evaluate(&self.next.u_hat, e_new, &mut self.next.g_hat, energy)
+        {
             Ok(ev) => ev,
             Err(_) => return Ok(self.reject(dt, 0.5 * dt)),
         };
