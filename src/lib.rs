@@ -10,7 +10,7 @@
 pub mod engine;
 pub mod io;
 pub mod model;
-pub mod protocol;
 pub mod observe;
+pub mod protocol;
 pub mod run;
 pub mod scene;

@@ -127,7 +127,9 @@ pub struct Scene {
 /// Apply `section.key=value` overrides to a TOML tree; values are TOML (`[64,64]`, `1e-3`,
 /// `"sbdf2"`), bare words are taken as strings.
 fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), SceneError> {
-    let (path, value) = set.split_once('=').ok_or_else(|| SceneError::MalformedSet(set.to_string()))?;
+    let (path, value) = set
+        .split_once('=')
+        .ok_or_else(|| SceneError::MalformedSet(set.to_string()))?;
     let keys: Vec<&str> = path.trim().split('.').collect();
     if keys.iter().any(|k| k.is_empty()) {
         return Err(SceneError::MalformedSet(set.to_string()));
@@ -191,13 +193,18 @@ impl Scene {
 impl SceneFile {
     fn validate(&self) -> Result<Problem, SceneError> {
         let f = &self.film;
-        let material: Material = f.material.parse().map_err(|e| invalid("film.material", format!("{e}")))?;
+        let material: Material = f
+            .material
+            .parse()
+            .map_err(|e| invalid("film.material", format!("{e}")))?;
         let film = match f.kind.as_str() {
             "constrained" => {
                 not_for("constrained", "film.closure", f.closure.is_some())?;
                 not_for("constrained", "film.dead_load", f.dead_load.is_some())?;
                 not_for("constrained", "film.lambda1", f.lambda1.is_some())?;
-                let [l1, l2] = f.stretch.ok_or_else(|| invalid("film.stretch", "required for a constrained film"))?;
+                let [l1, l2] = f
+                    .stretch
+                    .ok_or_else(|| invalid("film.stretch", "required for a constrained film"))?;
                 let l1 = positive("film.stretch", l1)?;
                 let l2 = positive("film.stretch", l2)?;
                 let kappa = positive("film.kappa", f.kappa.unwrap_or(1000.0))?;
@@ -218,7 +225,8 @@ impl SceneFile {
                     Some("fixed-lambda1") => Closure::FixedLambda1 {
                         lambda1: positive(
                             "film.lambda1",
-                            f.lambda1.ok_or_else(|| invalid("film.lambda1", "required for closure fixed-lambda1"))?,
+                            f.lambda1
+                                .ok_or_else(|| invalid("film.lambda1", "required for closure fixed-lambda1"))?,
                         )?,
                         traction: load,
                     },
@@ -244,7 +252,10 @@ impl SceneFile {
         }
         let [nx, ny] = self.grid.n;
         if nx < 1 || ny < 1 {
-            return Err(invalid("grid.n", format!("both entries must be >= 1 (got [{nx}, {ny}])")));
+            return Err(invalid(
+                "grid.n",
+                format!("both entries must be >= 1 (got [{nx}, {ny}])"),
+            ));
         }
         let lx = positive("grid.length", self.grid.length[0])?;
         let ly = positive("grid.length", self.grid.length[1])?;
@@ -252,11 +263,17 @@ impl SceneFile {
 
         let noise = self.initial.noise.unwrap_or(1e-4);
         if !(noise.is_finite() && noise >= 0.0) {
-            return Err(invalid("initial.noise", format!("must be finite and >= 0 (got {noise})")));
+            return Err(invalid(
+                "initial.noise",
+                format!("must be finite and >= 0 (got {noise})"),
+            ));
         }
         let modes = self.initial.modes.clone().unwrap_or_default();
         if let Some(m) = modes.iter().find(|m| !m.2.is_finite()) {
-            return Err(invalid("initial.modes", format!("amplitude must be finite (got {})", m.2)));
+            return Err(invalid(
+                "initial.modes",
+                format!("amplitude must be finite (got {})", m.2),
+            ));
         }
         let initial = Initial {
             noise,
@@ -277,7 +294,11 @@ impl SceneFile {
             },
             _ => return Err(invalid("time.dt", "give exactly one of time.dt and time.tolerance")),
         };
-        let default_scheme = if matches!(step, StepSize::Adaptive { .. }) { "etdrk2" } else { "euler" };
+        let default_scheme = if matches!(step, StepSize::Adaptive { .. }) {
+            "etdrk2"
+        } else {
+            "euler"
+        };
         let scheme = t.scheme.clone().unwrap_or_else(|| default_scheme.to_string());
         let Some(entry) = REGISTRY.iter().find(|r| r.0 == scheme) else {
             let names: Vec<&str> = REGISTRY.iter().map(|r| r.0).collect();

@@ -9,7 +9,10 @@ fn sigma(film: &Film, e: f64, beta: f64, k1: f64, k2: f64) -> (f64, f64) {
     let l3 = film.homogeneous_lambda3(e).unwrap();
     let d = film.density(l3, e).unwrap();
     let k2sum = k1 * k1 + k2 * k2;
-    (-(d.phi.dd + 2.0 * d.a1.v * k1 * k1 + 2.0 * d.a2.v * k2 * k2 + 2.0 * beta * k2sum * k2sum), l3)
+    (
+        -(d.phi.dd + 2.0 * d.a1.v * k1 * k1 + 2.0 * d.a2.v * k2 * k2 + 2.0 * beta * k2sum * k2sum),
+        l3,
+    )
 }
 
 /// Run a single mode (m1, m2) of amplitude 1e-7 and measure its rate over [t1, t2].
@@ -50,7 +53,9 @@ fn check(film: Film, e: f64, beta: f64, n: [usize; 2], length: [f64; 2], m: [usi
 #[test]
 fn constrained_rates_match_sigma_both_signs_beta_zero_and_positive() {
     let film = Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap();
-    let ec = constrained_onset(&Material::NeoHookean, 1.0, 1.0, Some(2.0)).unwrap().e_c;
+    let ec = constrained_onset(&Material::NeoHookean, 1.0, 1.0, Some(2.0))
+        .unwrap()
+        .e_c;
     let (mut grew, mut decayed) = (0, 0);
     for beta in [0.0, 1e-3] {
         for e in [0.9 * ec, 1.1 * ec] {
@@ -70,7 +75,9 @@ fn constrained_rates_match_sigma_both_signs_beta_zero_and_positive() {
 #[test]
 fn anisotropic_two_dimensional_rates_match_sigma() {
     let film = Film::constrained(Material::NeoHookean, 1.5, 1.0, 2.0).unwrap();
-    let ec = constrained_onset(&Material::NeoHookean, 1.5, 1.0, Some(2.0)).unwrap().e_c;
+    let ec = constrained_onset(&Material::NeoHookean, 1.5, 1.0, Some(2.0))
+        .unwrap()
+        .e_c;
     for m in [[3, 0], [0, 4], [2, 3]] {
         check(film, 1.15 * ec, 0.0, [16, 16], [8.0, 8.0], m);
     }
@@ -87,7 +94,14 @@ fn unconstrained_rates_match_sigma() {
             check(eq, e, 2e-3, [32, 1], [10.0, 1.0], mm);
         }
     }
-    let fx = Film::unconstrained(m, Closure::FixedLambda1 { lambda1: 2.0, traction: 0.0 }).unwrap();
+    let fx = Film::unconstrained(
+        m,
+        Closure::FixedLambda1 {
+            lambda1: 2.0,
+            traction: 0.0,
+        },
+    )
+    .unwrap();
     let onset = Branch::of(&fx).unwrap().onset().unwrap();
     for mm in [[0, 2], [3, 1]] {
         check(fx, 0.9 * onset.e_c, 0.0, [8, 16], [10.0, 10.0], mm);

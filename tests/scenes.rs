@@ -67,7 +67,12 @@ fn below_threshold_noise_decays_and_pullin_snap_runs_away_in_window() {
     let s = run_scene(&scene("creasing-below"), &[]);
     assert_eq!(s.status, Status::Completed);
     let amp = &s.series.amplitude;
-    assert!(amp.last().unwrap() < &(1e-3 * amp[0]), "noise did not decay: {} -> {}", amp[0], amp.last().unwrap());
+    assert!(
+        amp.last().unwrap() < &(1e-3 * amp[0]),
+        "noise did not decay: {} -> {}",
+        amp[0],
+        amp.last().unwrap()
+    );
     let p = run_scene(&scene("pullin-snap"), &[]);
     assert_eq!(p.status, Status::Runaway);
     assert!((0.67..=0.70).contains(&p.e_final), "pull-in ran away at {}", p.e_final);
@@ -94,8 +99,14 @@ fn slow_ramp_onsets_bracket_the_threshold_and_converge_with_n() {
         let ec = s.e_c.unwrap();
         let lin = s.e_linear_onset.expect("no linear onset");
         let on = s.e_onset.expect("no onset");
-        assert!(ec <= lin && lin <= on && on <= 1.02 * ec, "N={n}: E_c {ec}, linear {lin}, onset {on}");
+        assert!(
+            ec <= lin && lin <= on && on <= 1.02 * ec,
+            "N={n}: E_c {ec}, linear {lin}, onset {on}"
+        );
         gaps.push(lin - ec);
     }
-    assert!(gaps[1] < gaps[0] && gaps[2] < gaps[1], "linear onsets do not approach E_c: {gaps:?}");
+    assert!(
+        gaps[1] < gaps[0] && gaps[2] < gaps[1],
+        "linear onsets do not approach E_c: {gaps:?}"
+    );
 }

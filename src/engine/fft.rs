@@ -93,7 +93,8 @@ impl Fft2 {
             .zip(self.scratch.par_iter_mut())
             .for_each(|((input, output), scratch)| {
                 for (i, o) in input.chunks_exact_mut(nx).zip(output.chunks_exact_mut(nc)) {
-                    r2c.process_with_scratch(i, o, scratch).expect("row lengths fixed at planning");
+                    r2c.process_with_scratch(i, o, scratch)
+                        .expect("row lengths fixed at planning");
                 }
             });
         if self.ny == 1 {
@@ -141,7 +142,8 @@ impl Fft2 {
                     if even {
                         i[nc - 1].im = 0.0;
                     }
-                    c2r.process_with_scratch(i, o, scratch).expect("row lengths fixed at planning");
+                    c2r.process_with_scratch(i, o, scratch)
+                        .expect("row lengths fixed at planning");
                 }
             });
     }

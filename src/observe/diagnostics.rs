@@ -78,7 +78,11 @@ pub fn pattern(grid: &Grid, spec: &[Complex64], grew: bool) -> Pattern {
             s1 += p * grid.k1sq[m1];
             s2 += p * grid.k2sq[m2];
             if p > best.0 {
-                let k2 = if grid.k2[m2] == 0.0 { grid.k2sq[m2].sqrt() } else { grid.k2[m2] };
+                let k2 = if grid.k2[m2] == 0.0 {
+                    grid.k2sq[m2].sqrt()
+                } else {
+                    grid.k2[m2]
+                };
                 best = (p, [grid.k1sq[m1].sqrt(), k2]);
             }
         }

@@ -70,7 +70,8 @@ impl Scheme for Etdrk2 {
             .zip(ctx.cur.u_hat.par_iter().zip(self.n_u.par_iter()))
             .zip(f.par_iter())
             .for_each(|((a, (u, n)), f)| *a = u * f[0] + n * f[1]);
-        ctx.flow.evaluate(&self.a, (ctx.field)(ctx.t + dt), &mut self.g, false)?;
+        ctx.flow
+            .evaluate(&self.a, (ctx.field)(ctx.t + dt), &mut self.g, false)?;
         ctx.lin.explicit(&self.a, &self.g, &mut self.n_a);
         // n_a <- dt phi2 (N(a) - N(u)), the correction and the error estimate
         self.n_a

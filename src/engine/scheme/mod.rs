@@ -77,8 +77,12 @@ pub trait Scheme: Send {
 }
 
 /// The registered schemes: name, order, whether adaptive.
-pub const REGISTRY: [(&str, u32, bool); 4] =
-    [("euler", 1, false), ("sbdf2", 2, false), ("etdrk2", 2, true), ("etdrk4", 4, false)];
+pub const REGISTRY: [(&str, u32, bool); 4] = [
+    ("euler", 1, false),
+    ("sbdf2", 2, false),
+    ("etdrk2", 2, true),
+    ("etdrk4", 4, false),
+];
 
 /// A scheme by registry name for spectra of length `n`.
 pub fn by_name(name: &str, n: usize) -> Option<Box<dyn Scheme>> {
