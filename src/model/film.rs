@@ -156,11 +156,12 @@ impl Film {
                 let j = lambda1 * lambda2;
                 let big_j = x.scale(j);
                 let i = x.square() + (lambda1 * lambda1 + lambda2 * lambda2);
-                let ibar = i * big_j.powf(-2.0 / 3.0);
+                let j13 = big_j.cbrt();
+                let ibar = i / j13.square();
                 let (w, w1) = material.energy_jets(ibar)?;
                 let phi = w + volumetric(big_j).scale(kappa) - x.recip().scale(0.5 * e2 * j);
                 // (3.3): a_i = [4 J^(1/3) W'(Ibar) - 3 E^2 l_other^2] / (12 J)
-                let elastic = big_j.powf(1.0 / 3.0) * w1 * 4.0;
+                let elastic = j13 * w1 * 4.0;
                 let inv_12j = big_j.recip().scale(1.0 / 12.0);
                 let a1 = (elastic - 3.0 * e2 * lambda2 * lambda2) * inv_12j;
                 let a2 = (elastic - 3.0 * e2 * lambda1 * lambda1) * inv_12j;
@@ -170,7 +171,7 @@ impl Film {
                 // lambda1, lambda2 as jets in l3; work of the edge loads s1 l1 + s2 l2
                 let (l1, l2, work) = match closure {
                     Closure::Equibiaxial { dead_load } => {
-                        let l = x.powf(-0.5);
+                        let l = x.rsqrt();
                         (l, l, l.scale(2.0 * dead_load))
                     }
                     Closure::FixedLambda1 { lambda1, traction } => {

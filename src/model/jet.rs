@@ -46,6 +46,22 @@ impl Jet {
         self.compose(xp, p * xp / x, p * (p - 1.0) * xp / (x * x))
     }
 
+    /// `cbrt(self)`, without a general power: (x^(1/3), x^(1/3)/(3x), -2 x^(1/3)/(9x^2)).
+    pub fn cbrt(self) -> Self {
+        let x = self.v;
+        let c = x.cbrt();
+        let r = 1.0 / x;
+        self.compose(c, c * r / 3.0, -2.0 * c * r * r / 9.0)
+    }
+
+    /// `1/sqrt(self)`: (x^(-1/2), -x^(-1/2)/(2x), 3 x^(-1/2)/(4x^2)).
+    pub fn rsqrt(self) -> Self {
+        let x = self.v;
+        let s = 1.0 / x.sqrt();
+        let r = 1.0 / x;
+        self.compose(s, -0.5 * s * r, 0.75 * s * r * r)
+    }
+
     /// `self^2`.
     pub fn square(self) -> Self {
         self * self
@@ -159,5 +175,17 @@ mod tests {
         assert!((f.v - x0.powi(3) / s.sqrt()).abs() < 1e-15);
         assert!((f.d - exact_d).abs() < 1e-14, "{} vs {}", f.d, exact_d);
         assert!((f.dd - exact_dd).abs() < 1e-14, "{} vs {}", f.dd, exact_dd);
+    }
+
+    #[test]
+    fn cbrt_and_rsqrt_match_powf() {
+        for x0 in [0.05, 0.8, 3.0] {
+            let x = Jet::var(x0) * Jet::var(x0) + 0.5;
+            for (a, b) in [(x.cbrt(), x.powf(1.0 / 3.0)), (x.rsqrt(), x.powf(-0.5))] {
+                assert!((a.v - b.v).abs() < 1e-15 * b.v.abs());
+                assert!((a.d - b.d).abs() < 1e-14 * b.d.abs().max(1.0));
+                assert!((a.dd - b.dd).abs() < 1e-14 * b.dd.abs().max(1.0));
+            }
+        }
     }
 }
