@@ -1,1 +1,24 @@
-fn main() {}
+//! The `thinning` binary: parse the command line, run it, map errors to exit codes
+//! (0 success, 1 runtime failure, 2 bad input; one line on stderr).
+
+mod cli;
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    let args = match cli::Cli::try_parse() {
+        Ok(args) => args,
+        Err(err) => return cli::report_parse_error(err),
+    };
+    let mut stdout = std::io::stdout().lock();
+    match cli::run(args, &mut stdout) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            let _ = writeln!(std::io::stderr(), "error: {err}");
+            ExitCode::from(err.exit_code())
+        }
+    }
+}

@@ -1,1 +1,13 @@
 //! Input and output: everything that touches files or text formats lives here, never in the model.
+//!
+//! - [`units`]: dimensional quantities (`20.5kPa`, `0.5mm`) and the voltage scale of MODEL 1;
+//! - [`table`]: the paper's Table 1, computed from the model;
+//! - [`figures`]: the data behind Fig. 4, Fig. 5 and the supplementary figure, as plain structs;
+//! - [`csv`]: those figures as long-format CSV;
+//! - [`plot`]: those figures as PNG or SVG, with a bundled font.
+
+pub mod csv;
+pub mod figures;
+pub mod plot;
+pub mod table;
+pub mod units;

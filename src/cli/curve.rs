@@ -1,0 +1,136 @@
+//! `thinning curve`: the data and plots behind Fig. 4, Fig. 5 and the supplementary figure.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand};
+use thinning::io::csv::write_figure;
+use thinning::io::figures::{creasing_uniaxial, pullin_deadload, pullin_fixed_lambda1, CurveKind, Figure, MarkerKind};
+use thinning::io::plot::render;
+use thinning::model::Material;
+
+use super::error::CliError;
+use super::parse::{list, material_set, plot_target, List, MaterialSet, PlotTarget};
+
+/// Where the curve goes, and how finely it is sampled.
+#[derive(Debug, Args)]
+pub struct CurveOutput {
+    /// CSV file to write (long format: curve,param,lambda,e).
+    #[arg(long, value_name = "FILE.csv")]
+    out: PathBuf,
+    /// Also plot to this file (.png or .svg).
+    #[arg(long, value_name = "FILE.png|FILE.svg", value_parser = plot_target)]
+    plot: Option<PlotTarget>,
+    /// Samples per curve.
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
+    points: u32,
+}
+
+/// Which figure.
+#[derive(Debug, Subcommand)]
+pub enum CurveCommand {
+    /// Fig. 4: E_c / sqrt(2/3) of a constrained film under uniaxial pre-stretch lambda = 1..6.
+    #[command(name = "creasing-uniaxial")]
+    CreasingUniaxial {
+        /// Material spec; one parameter may be an integer range A..B (one curve each).
+        #[arg(long, value_name = "SPEC", default_value = "arruda-boyce:n=2..7", value_parser = material_set)]
+        material: MaterialSet,
+        #[command(flatten)]
+        output: CurveOutput,
+    },
+    /// Fig. 5: equibiaxial branches E0 under dead loads, the E_c curve, crossings, Hessian peaks.
+    #[command(name = "pullin-deadload")]
+    PullinDeadload {
+        /// Material spec.
+        #[arg(long, value_name = "SPEC", default_value = "wlc-gent:b=-5,jm=65")]
+        material: Material,
+        /// Dead loads s (nominal stress over mu), one branch each.
+        #[arg(long, value_name = "S,...", default_value = "0.5,1,2,3", value_parser = list, allow_hyphen_values = true)]
+        dead_load: List,
+        #[command(flatten)]
+        output: CurveOutput,
+    },
+    /// Supplementary figure: E0(lambda2) and E_c(lambda2) at fixed lambda1, and their crossings.
+    #[command(name = "pullin-fixed-lambda1")]
+    PullinFixedLambda1 {
+        /// Material spec.
+        #[arg(long, value_name = "SPEC", default_value = "neo-hookean")]
+        material: Material,
+        /// Fixed stretches lambda1, one branch each.
+        #[arg(long, value_name = "L1,...", default_value = "1.5,2,3", value_parser = list, allow_hyphen_values = true)]
+        lambda1: List,
+        /// Traction s2 along X2 (over mu).
+        #[arg(long, value_name = "S2", default_value_t = 0.0, allow_hyphen_values = true)]
+        traction: f64,
+        #[command(flatten)]
+        output: CurveOutput,
+    },
+}
+
+/// Run `thinning curve ...`: compute the figure, write its CSV, plot it if asked, summarise.
+pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
+    let (figure, output) = match which {
+        CurveCommand::CreasingUniaxial { material, output } => {
+            (creasing_uniaxial(&material.0, output.points as usize)?, output)
+        }
+        CurveCommand::PullinDeadload {
+            material,
+            dead_load,
+            output,
+        } => (
+            pullin_deadload(*material, &dead_load.0, output.points as usize)?,
+            output,
+        ),
+        CurveCommand::PullinFixedLambda1 {
+            material,
+            lambda1,
+            traction,
+            output,
+        } => (
+            pullin_fixed_lambda1(*material, &lambda1.0, *traction, output.points as usize)?,
+            output,
+        ),
+    };
+    let write_error = |source| CliError::Write {
+        path: output.out.clone(),
+        source,
+    };
+    let file = File::create(&output.out).map_err(write_error)?;
+    let rows = write_figure(&figure, BufWriter::new(file)).map_err(write_error)?;
+    if let Some(target) = &output.plot {
+        render(&figure, &target.path, target.format)?;
+    }
+    summarise(&figure, out)?;
+    writeln!(out, "wrote {rows} rows to {}", output.out.display())?;
+    if let Some(target) = &output.plot {
+        writeln!(out, "wrote plot {}", target.path.display())?;
+    }
+    Ok(())
+}
+
+/// One line per marker, or per curve's minimum where a figure has no markers.
+fn summarise(figure: &Figure, out: &mut dyn Write) -> Result<(), CliError> {
+    writeln!(out, "{}", figure.title)?;
+    let x = figure.x_name;
+    if figure.markers.is_empty() {
+        for c in &figure.curves {
+            let quantity = match c.kind {
+                CurveKind::EcNormalised => "E_c/sqrt(2/3)",
+                CurveKind::E0 => "E0",
+                CurveKind::Ec => "E_c",
+            };
+            if let Some(&(l, e)) = c.points.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
+                writeln!(out, "  {}: lowest {quantity} = {e:.4} at {x} = {l:.3}", c.param)?;
+            }
+        }
+    }
+    for m in &figure.markers {
+        let what = match m.kind {
+            MarkerKind::Crossing => "crossing E0 = E_c",
+            MarkerKind::Hessian => "Hessian peak of E0",
+        };
+        writeln!(out, "  {}: {what} at {x} = {:.6}, E = {:.6}", m.param, m.lambda, m.e)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,88 @@
+//! Errors of the command line and their exit codes: 2 for bad input, 1 for runtime failures.
+
+use std::path::PathBuf;
+
+use thinning::io::plot::PlotError;
+use thinning::io::units::UnitError;
+use thinning::model::ModelError;
+use thiserror::Error;
+
+/// Anything a subcommand can fail with.
+#[derive(Debug, Error)]
+pub enum CliError {
+    /// The model refused the input (or found no root for it).
+    #[error("{0}")]
+    Model(#[from] ModelError),
+    /// The model refused the input given by `at` (e.g. a stretch past a lock), or found no root for it.
+    #[error("{at}: {source}")]
+    ModelAt {
+        /// the flags that led there, e.g. `--stretch 3,3`
+        at: String,
+        /// what the model said
+        source: ModelError,
+    },
+    /// Flags that do not go together.
+    #[error("{0}")]
+    Usage(String),
+    /// A dimensional quantity that cannot be used.
+    #[error("{0}")]
+    Unit(#[from] UnitError),
+    /// An output file could not be written.
+    #[error("cannot write '{}': {source}", path.display())]
+    Write {
+        /// the file
+        path: PathBuf,
+        /// why
+        source: std::io::Error,
+    },
+    /// Standard output could not be written.
+    #[error("cannot write to standard output: {0}")]
+    Stdout(#[from] std::io::Error),
+    /// A plot could not be made.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// A scene that cannot be read.
+    #[error("cannot read scene '{}': {source}", path.display())]
+    ReadScene {
+        /// the file
+        path: PathBuf,
+        /// why
+        source: std::io::Error,
+    },
+    /// A scene that is not valid.
+    #[error(transparent)]
+    Scene(#[from] thinning::scene::SceneError),
+    /// A run that failed in its middle.
+    #[error(transparent)]
+    Run(#[from] thinning::run::RunError),
+    /// A result could not be encoded as JSON.
+    #[error("cannot encode JSON: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+impl CliError {
+    /// A model error with the flags that led to it.
+    pub fn model_at(at: impl Into<String>, source: ModelError) -> Self {
+        CliError::ModelAt { at: at.into(), source }
+    }
+
+    /// 1 for runtime failures (files, no root found), 2 for bad input.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Model(ModelError::NoRoot { .. })
+            | CliError::ModelAt {
+                source: ModelError::NoRoot { .. },
+                ..
+            } => 1,
+            CliError::Model(_)
+            | CliError::ModelAt { .. }
+            | CliError::Usage(_)
+            | CliError::Unit(_)
+            | CliError::ReadScene { .. }
+            | CliError::Scene(_) => 2,
+            CliError::Write { .. } | CliError::Stdout(_) | CliError::Plot(_) | CliError::Json(_) | CliError::Run(_) => {
+                1
+            }
+        }
+    }
+}

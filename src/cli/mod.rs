@@ -1,0 +1,77 @@
+//! The `thinning` command line (binary side): clap definitions and one module per subcommand.
+//! Each subcommand parses into typed values, calls the library, and writes text or JSON to the
+//! given output; errors come back as [`CliError`] with their exit code.
+
+mod curve;
+mod error;
+mod parse;
+mod run;
+mod table;
+mod threshold;
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub use error::CliError;
+
+/// Catastrophic thinning of dielectric elastomer films: thresholds, Table 1 and the paper's figures.
+///
+/// Fields are dimensionless, E = sqrt(eps/mu) V/h; stresses in units of the shear modulus mu.
+#[derive(Debug, Parser)]
+#[command(name = "thinning", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Onset of catastrophic thinning of one film (constrained: creasing; unconstrained: pull-in).
+    Threshold(threshold::ThresholdArgs),
+    /// The paper's Table 1: experiments and other theories beside our computed values.
+    Table(table::TableArgs),
+    /// The data (CSV) and plots (PNG/SVG) behind the paper's Fig. 4, Fig. 5 and the SM figure.
+    Curve {
+        #[command(subcommand)]
+        which: curve::CurveCommand,
+    },
+    /// Simulate a scene: the gradient flow of lambda3 under a voltage protocol (default: creasing-spots).
+    Run(run::RunArgs),
+}
+
+/// Run the parsed command line, writing results to `out`.
+pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
+    match cli.command {
+        Command::Threshold(args) => threshold::run(&args, out),
+        Command::Table(args) => table::run(&args, out),
+        Command::Curve { which } => curve::run(&which, out),
+        Command::Run(args) => run::run(&args, out),
+    }
+}
+
+/// Report a command-line parse error: help and version go out in full; a usage error becomes one
+/// line on stderr (clap's message without its usage block) with clap's exit code, 2.
+pub fn report_parse_error(err: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    let code = u8::try_from(err.exit_code()).unwrap_or(2);
+    if matches!(
+        err.kind(),
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        // nothing sensible is left to do if even this cannot be printed
+        let _ = err.print();
+        return ExitCode::from(code);
+    }
+    let rendered = err.render().to_string();
+    let line = rendered
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let _ = writeln!(std::io::stderr(), "{line} (see --help)");
+    ExitCode::from(code)
+}

@@ -1,0 +1,150 @@
+//! `thinning run [SCENE.toml]`: the main job. Parses and validates the scene (the embedded
+//! creasing-spots scene without a file), runs it with a progress bar on a terminal, writes the
+//! summary JSON where asked, and prints either a short report or, with `--json`, the summary.
+
+use std::io::{IsTerminal, Write};
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use thinning::run::{run as run_problem, Frame, Summary};
+use thinning::scene::{Scene, DEFAULT_SCENE};
+
+use super::CliError;
+
+/// Arguments of `thinning run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scene file (TOML); without it, the embedded creasing-spots scene
+    scene: Option<PathBuf>,
+    /// Override a scene key, e.g. --set grid.n=[64,64] (repeatable)
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    set: Vec<String>,
+    /// Write the summary JSON here (overrides output.summary)
+    #[arg(long, value_name = "PATH")]
+    summary: Option<PathBuf>,
+    /// Print the summary JSON on stdout, and nothing else
+    #[arg(long)]
+    json: bool,
+    /// No progress bar
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Ticks of the progress bar over the simulated time.
+const TICKS: u64 = 1000;
+
+fn progress(t_end: f64, quiet: bool) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = ProgressBar::new(TICKS);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} t {prefix} {msg}")
+            .expect("the template is valid")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("0/{t_end}"));
+    Some(bar)
+}
+
+fn describe(f: &Frame<'_>) -> String {
+    let steps_per_s = if f.wall_seconds > 0.0 {
+        f.steps as f64 / f.wall_seconds
+    } else {
+        0.0
+    };
+    let ratio = f.e_over_ec.map_or("-".to_string(), |r| format!("{r:.4}"));
+    format!(
+        "E {:.4}  E/E_c {ratio}  energy {:.6}  min l3 {:.4}  {:.0} steps/s",
+        f.e, f.energy, f.min_lambda3, steps_per_s
+    )
+}
+
+/// Make sure `path` can be written before the run starts (its directory is created).
+fn prepare_output(path: &Path) -> Result<(), CliError> {
+    let write_err = |source| CliError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(write_err)?;
+    }
+    std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .map(|_| ())
+        .map_err(write_err)
+}
+
+/// Run `thinning run`.
+pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let text = match &args.scene {
+        Some(p) => std::fs::read_to_string(p).map_err(|source| CliError::ReadScene {
+            path: p.clone(),
+            source,
+        })?,
+        None => DEFAULT_SCENE.to_string(),
+    };
+    let scene = Scene::parse(&text, &args.set)?;
+    let summary_path = args.summary.clone().or(scene.summary.clone());
+    if let Some(p) = &summary_path {
+        prepare_output(p)?;
+    }
+    let problem = &scene.problem;
+    let bar = progress(problem.t_end, args.quiet);
+    let summary: Summary = run_problem(problem, &mut |f| {
+        if let Some(b) = &bar {
+            b.set_position(((f.t / problem.t_end) * TICKS as f64) as u64);
+            b.set_prefix(format!("{:.2}/{}", f.t, problem.t_end));
+            b.set_message(describe(f));
+        }
+        ControlFlow::Continue(())
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let json = serde_json::to_string_pretty(&summary)?;
+    if let Some(p) = &summary_path {
+        std::fs::write(p, &json).map_err(|source| CliError::Write {
+            path: p.clone(),
+            source,
+        })?;
+    }
+    if args.json {
+        writeln!(out, "{json}")?;
+        return Ok(());
+    }
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4}"));
+    writeln!(
+        out,
+        "scene      {}  ({} steps, {} rejected, {:.2} s)",
+        summary.name, summary.steps, summary.rejected_steps, summary.wall_seconds
+    )?;
+    let reason = summary.reason.as_deref().map_or(String::new(), |r| format!(": {r}"));
+    writeln!(
+        out,
+        "status     {:?} at t = {:.3}, E = {:.4}{reason}",
+        summary.status, summary.t_final, summary.e_final
+    )?;
+    writeln!(out, "E_c        {} (model)", opt(summary.e_c))?;
+    writeln!(
+        out,
+        "onset      E = {} (amplitude), {} (linear growth on this grid)",
+        opt(summary.e_onset),
+        opt(summary.e_linear_onset)
+    )?;
+    writeln!(
+        out,
+        "pattern    {:?}, anisotropy {}, wavelength {}",
+        summary.pattern.kind,
+        opt(summary.pattern.anisotropy),
+        opt(summary.pattern.wavelength)
+    )?;
+    if let Some(p) = &summary_path {
+        writeln!(out, "summary    {}", p.display())?;
+    }
+    Ok(())
+}

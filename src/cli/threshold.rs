@@ -1,0 +1,332 @@
+//! `thinning threshold`: the onset of catastrophic thinning of one film (MODEL 4).
+
+use std::io::Write;
+
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+use thinning::io::units::{parse_length, parse_pressure, VoltageScale};
+use thinning::model::{
+    constrained_onset, Branch, Closure, ConstrainedOnset, Direction, Material, Mechanism, UnconstrainedOnset,
+};
+
+use super::error::CliError;
+use super::parse::{pair, Pair};
+
+/// Which film.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FilmKind {
+    /// one side bonded to a rigid substrate: creasing (MODEL 3a)
+    Constrained,
+    /// free film under edge loads: pull-in (MODEL 3b)
+    Unconstrained,
+}
+
+/// How the in-plane stretches of an unconstrained film follow its thickness.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ClosureKind {
+    /// lambda1 = lambda2, equal dead loads s (--dead-load)
+    Equibiaxial,
+    /// lambda1 fixed (--lambda1), traction s2 along X2 (--traction)
+    #[value(name = "fixed-lambda1")]
+    FixedLambda1,
+}
+
+/// Arguments of `thinning threshold`.
+#[derive(Debug, Args)]
+pub struct ThresholdArgs {
+    /// Film: constrained (creasing) or unconstrained (pull-in).
+    #[arg(long, value_enum)]
+    film: FilmKind,
+    /// Material: neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM.
+    #[arg(long, value_name = "SPEC", default_value = "neo-hookean")]
+    material: Material,
+    /// In-plane pre-stretches of a constrained film.
+    #[arg(long, value_name = "L1,L2", value_parser = pair, allow_hyphen_values = true,
+          required_if_eq("film", "constrained"))]
+    stretch: Option<Pair>,
+    /// Bulk modulus over mu of a constrained film (omit for the incompressible formula).
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
+    kappa: Option<f64>,
+    /// In-plane closure of an unconstrained film.
+    #[arg(long, value_enum, required_if_eq("film", "unconstrained"))]
+    closure: Option<ClosureKind>,
+    /// Equibiaxial dead load s (nominal stress over mu) [default: 0].
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    dead_load: Option<f64>,
+    /// The fixed in-plane stretch of the fixed-lambda1 closure.
+    #[arg(
+        long,
+        value_name = "L1",
+        allow_hyphen_values = true,
+        required_if_eq("closure", "fixed-lambda1")
+    )]
+    lambda1: Option<f64>,
+    /// Traction s2 along X2 (over mu) of the fixed-lambda1 closure [default: 0].
+    #[arg(long, value_name = "S2", allow_hyphen_values = true)]
+    traction: Option<f64>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Shear modulus with unit (Pa, kPa, MPa), e.g. 20.5kPa; with --eps-r and --thickness adds V_c in kV.
+    #[arg(long, value_name = "MU", value_parser = parse_pressure, allow_hyphen_values = true)]
+    mu: Option<f64>,
+    /// Relative permittivity of the elastomer, e.g. 4.7.
+    #[arg(long = "eps-r", value_name = "EPS_R", allow_hyphen_values = true)]
+    eps_r: Option<f64>,
+    /// Undeformed thickness with unit (m, mm, um, µm), e.g. 0.5mm.
+    #[arg(long, value_name = "H", value_parser = parse_length, allow_hyphen_values = true)]
+    thickness: Option<f64>,
+}
+
+impl ThresholdArgs {
+    /// The voltage scale, if --mu, --eps-r and --thickness are all given; an error naming the
+    /// missing ones if only some are.
+    fn scale(&self) -> Result<Option<VoltageScale>, CliError> {
+        match (self.mu, self.eps_r, self.thickness) {
+            (None, None, None) => Ok(None),
+            (Some(mu), Some(eps_r), Some(h)) => Ok(Some(VoltageScale::new(mu, eps_r, h)?)),
+            (mu, eps_r, h) => {
+                let missing: Vec<&str> = [
+                    (mu.is_none(), "--mu"),
+                    (eps_r.is_none(), "--eps-r"),
+                    (h.is_none(), "--thickness"),
+                ]
+                .into_iter()
+                .filter_map(|(m, flag)| m.then_some(flag))
+                .collect();
+                Err(CliError::Usage(format!(
+                    "--mu, --eps-r and --thickness go together for dimensional output: missing {}",
+                    missing.join(", ")
+                )))
+            }
+        }
+    }
+}
+
+/// Refuse `flag` if it was given but does not apply.
+fn refuse(flag: &str, given: bool, context: &str) -> Result<(), CliError> {
+    if given {
+        Err(CliError::Usage(format!("{flag} does not apply to {context}")))
+    } else {
+        Ok(())
+    }
+}
+
+#[derive(Serialize)]
+struct ConstrainedReport {
+    film: &'static str,
+    material: String,
+    kappa: Option<f64>,
+    #[serde(flatten)]
+    onset: ConstrainedOnset,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    v_c_kv: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct UnconstrainedReport {
+    film: &'static str,
+    material: String,
+    closure: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    dead_load: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    traction: Option<f64>,
+    #[serde(flatten)]
+    onset: UnconstrainedOnset,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    v_c_kv: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    v_hessian_kv: Option<f64>,
+}
+
+/// Run `thinning threshold`.
+pub fn run(args: &ThresholdArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let scale = args.scale()?;
+    match args.film {
+        FilmKind::Constrained => constrained(args, scale, out),
+        FilmKind::Unconstrained => unconstrained(args, scale, out),
+    }
+}
+
+fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn Write) -> Result<(), CliError> {
+    const CONTEXT: &str = "--film constrained";
+    refuse("--closure", args.closure.is_some(), CONTEXT)?;
+    refuse("--dead-load", args.dead_load.is_some(), CONTEXT)?;
+    refuse("--lambda1", args.lambda1.is_some(), CONTEXT)?;
+    refuse("--traction", args.traction.is_some(), CONTEXT)?;
+    let Pair(l1, l2) = args
+        .stretch
+        .ok_or_else(|| CliError::Usage("--film constrained needs --stretch L1,L2".to_string()))?;
+    let at = match args.kappa {
+        Some(k) => format!("--stretch {l1},{l2} --kappa {k}"),
+        None => format!("--stretch {l1},{l2}"),
+    };
+    let onset = constrained_onset(&args.material, l1, l2, args.kappa).map_err(|e| CliError::model_at(at, e))?;
+    let report = ConstrainedReport {
+        film: "constrained",
+        material: args.material.to_string(),
+        kappa: args.kappa,
+        onset,
+        v_c_kv: scale.map(|s| s.kilovolts(onset.e_c)),
+    };
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
+        return Ok(());
+    }
+    let compressibility = match args.kappa {
+        Some(k) => format!("compressible, kappa = {k}"),
+        None => "incompressible".to_string(),
+    };
+    writeln!(
+        out,
+        "constrained film ({compressibility}), {}, lambda1 = {l1}, lambda2 = {l2}",
+        report.material
+    )?;
+    writeln!(
+        out,
+        "catastrophic thinning (creasing): E_c = {:.6} (lambda3 = {:.6})",
+        onset.e_c, onset.lambda3
+    )?;
+    writeln!(out, "unstable direction: {}", direction(onset.unstable_direction))?;
+    if let Some(s) = scale {
+        writeln!(out, "V_c = {:.4} kV ({})", s.kilovolts(onset.e_c), describe(&s))?;
+    }
+    Ok(())
+}
+
+fn unconstrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn Write) -> Result<(), CliError> {
+    refuse(
+        "--stretch",
+        args.stretch.is_some(),
+        "--film unconstrained (use --closure)",
+    )?;
+    refuse(
+        "--kappa",
+        args.kappa.is_some(),
+        "--film unconstrained (it is incompressible)",
+    )?;
+    let kind = args
+        .closure
+        .ok_or_else(|| CliError::Usage("--film unconstrained needs --closure".to_string()))?;
+    let (closure, at) = match kind {
+        ClosureKind::Equibiaxial => {
+            refuse("--lambda1", args.lambda1.is_some(), "--closure equibiaxial")?;
+            refuse(
+                "--traction",
+                args.traction.is_some(),
+                "--closure equibiaxial (use --dead-load)",
+            )?;
+            let s = args.dead_load.unwrap_or(0.0);
+            (
+                Closure::Equibiaxial { dead_load: s },
+                format!("--closure equibiaxial --dead-load {s}"),
+            )
+        }
+        ClosureKind::FixedLambda1 => {
+            refuse(
+                "--dead-load",
+                args.dead_load.is_some(),
+                "--closure fixed-lambda1 (use --traction)",
+            )?;
+            let lambda1 = args
+                .lambda1
+                .ok_or_else(|| CliError::Usage("--closure fixed-lambda1 needs --lambda1".to_string()))?;
+            let s2 = args.traction.unwrap_or(0.0);
+            (
+                Closure::FixedLambda1 { lambda1, traction: s2 },
+                format!("--closure fixed-lambda1 --lambda1 {lambda1} --traction {s2}"),
+            )
+        }
+    };
+    let onset = Branch::new(args.material, closure)
+        .and_then(|b| b.onset())
+        .map_err(|e| CliError::model_at(format!("--material {} {at}", args.material), e))?;
+    let (dead_load, traction) = match closure {
+        Closure::Equibiaxial { dead_load } => (Some(dead_load), None),
+        Closure::FixedLambda1 { traction, .. } => (None, Some(traction)),
+    };
+    let report = UnconstrainedReport {
+        film: "unconstrained",
+        material: args.material.to_string(),
+        closure: match kind {
+            ClosureKind::Equibiaxial => "equibiaxial",
+            ClosureKind::FixedLambda1 => "fixed-lambda1",
+        },
+        dead_load,
+        traction,
+        onset,
+        v_c_kv: scale.map(|s| s.kilovolts(onset.e_c)),
+        v_hessian_kv: scale.zip(onset.e_hessian).map(|(s, e)| s.kilovolts(e)),
+    };
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
+        return Ok(());
+    }
+    let load = match closure {
+        Closure::Equibiaxial { dead_load } => format!("equibiaxial, dead load s = {dead_load}"),
+        Closure::FixedLambda1 { lambda1, traction } => format!("fixed lambda1 = {lambda1}, traction s2 = {traction}"),
+    };
+    let var = if kind == ClosureKind::Equibiaxial {
+        "lambda"
+    } else {
+        "lambda2"
+    };
+    writeln!(out, "unconstrained film, {}, {load}", report.material)?;
+    writeln!(out, "unloaded state: {var} = {:.6}", onset.lambda_unloaded)?;
+    writeln!(
+        out,
+        "catastrophic thinning: E_c = {:.6} at {var} = {:.6} (lambda1 = {:.6}, lambda2 = {:.6}, lambda3 = {:.6})",
+        onset.e_c, onset.lambda_at_onset, onset.lambda1, onset.lambda2, onset.lambda3
+    )?;
+    match (onset.e_hessian, onset.lambda_hessian) {
+        (Some(e), Some(l)) => writeln!(out, "Hessian peak of E0 (snap-through): E = {e:.6} at {var} = {l:.6}")?,
+        _ => writeln!(
+            out,
+            "Hessian: E0 has no peak, the Hessian criterion predicts no failure"
+        )?,
+    }
+    writeln!(
+        out,
+        "first failure: {}; unstable direction: {}",
+        mechanism(onset.mechanism),
+        direction(onset.unstable_direction)
+    )?;
+    if let Some(s) = scale {
+        write!(out, "V_c = {:.4} kV", s.kilovolts(onset.e_c))?;
+        if let Some(e) = onset.e_hessian {
+            write!(out, ", V_hessian = {:.4} kV", s.kilovolts(e))?;
+        }
+        writeln!(out, " ({})", describe(&s))?;
+    }
+    Ok(())
+}
+
+fn direction(d: Direction) -> &'static str {
+    match d {
+        Direction::X1 => "x1 (wavevectors along X1: stripes along X2)",
+        Direction::X2 => "x2 (wavevectors along X2: stripes along X1)",
+        Direction::Both => "both (isotropic ring of wavevectors: circular spots)",
+    }
+}
+
+fn mechanism(m: Mechanism) -> &'static str {
+    match m {
+        Mechanism::CatastrophicThinning => "catastrophic-thinning",
+        Mechanism::SnapThrough => "snap-through",
+    }
+}
+
+fn describe(s: &VoltageScale) -> String {
+    // nine decimals, trailing zeros dropped: the unit conversion's rounding stays out of sight
+    let short = |v: f64| {
+        let t = format!("{v:.9}");
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    format!(
+        "mu = {} kPa, eps_r = {}, h = {} mm",
+        short(s.mu_pa / 1e3),
+        short(s.eps_r),
+        short(s.thickness_m * 1e3)
+    )
+}

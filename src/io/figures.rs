@@ -1,0 +1,344 @@
+//! The data behind the paper's figures, computed from the model (MODEL 4) and kept as plain
+//! structs, so that CSV writing and plotting never touch the physics:
+//! - [`creasing_uniaxial`]: Fig. 4, E_c / sqrt(2/3) of a constrained film under uniaxial pre-stretch;
+//! - [`pullin_deadload`]: Fig. 5, the equibiaxial branches E0(lambda) (4.2) under dead loads, the
+//!   E_c curve (4.1), their first crossings and the Hessian peaks;
+//! - [`pullin_fixed_lambda1`]: the supplementary figure, E0(lambda2) and E_c(lambda2) at fixed lambda1.
+
+use crate::model::{ec_uniaxial_creasing, Branch, Closure, Material, ModelError, Result, UnconstrainedOnset};
+
+/// sqrt(2/3), the neo-Hookean E_c without pre-stretch: the normalisation of Fig. 4.
+const SQRT_TWO_THIRDS: f64 = 0.816_496_580_927_726;
+
+/// Stretch range of Fig. 4.
+const CREASING_STRETCH: (f64, f64) = (1.0, 6.0);
+
+/// How far past the last marked event the pull-in figures extend, as a fraction of the span
+/// from the unloaded stretch to that event.
+const OVERSHOOT: f64 = 0.3;
+
+/// How far above the highest marked event the pull-in figures' field axis extends. E0 and E_c
+/// grow without bound near a locking stretch, so the view is set by the events, not the curves.
+const HEADROOM: f64 = 1.35;
+
+/// What a curve shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CurveKind {
+    /// E_c / sqrt(2/3) of the constrained film (Fig. 4)
+    EcNormalised,
+    /// the homogeneous branch E0 of an unconstrained film
+    E0,
+    /// the catastrophic-thinning threshold E_c (4.1) along a branch
+    Ec,
+}
+
+impl CurveKind {
+    /// The name used in CSV files.
+    pub fn name(self) -> &'static str {
+        match self {
+            CurveKind::EcNormalised => "ec-normalised",
+            CurveKind::E0 => "e0",
+            CurveKind::Ec => "ec",
+        }
+    }
+}
+
+/// One sampled curve: (loading stretch, field) pairs in increasing stretch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// what it shows
+    pub kind: CurveKind,
+    /// the parameter that tells it from its siblings, e.g. `s=0.5` (empty if it has none)
+    pub param: String,
+    /// its legend entry
+    pub legend: String,
+    /// (lambda, E) samples
+    pub points: Vec<(f64, f64)>,
+}
+
+/// What a marked point is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MarkerKind {
+    /// first crossing of E0 with the E_c curve: onset of catastrophic thinning
+    Crossing,
+    /// first local maximum of E0: the Hessian (snap-through) prediction
+    Hessian,
+}
+
+impl MarkerKind {
+    /// The name used in CSV files.
+    pub fn name(self) -> &'static str {
+        match self {
+            MarkerKind::Crossing => "crossing",
+            MarkerKind::Hessian => "hessian",
+        }
+    }
+}
+
+/// A marked point on a branch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marker {
+    /// what it is
+    pub kind: MarkerKind,
+    /// the branch it belongs to (the `param` of its E0 curve)
+    pub param: String,
+    /// loading stretch
+    pub lambda: f64,
+    /// field
+    pub e: f64,
+}
+
+/// A figure's data and the window it is best looked at through.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Figure {
+    /// title, naming the material
+    pub title: String,
+    /// the loading stretch by name (`lambda`, or `lambda2` for fixed-lambda1)
+    pub x_name: &'static str,
+    /// horizontal axis label
+    pub x_label: &'static str,
+    /// vertical axis label
+    pub y_label: &'static str,
+    /// horizontal view range
+    pub x_range: (f64, f64),
+    /// vertical view range
+    pub y_range: (f64, f64),
+    /// the curves
+    pub curves: Vec<Curve>,
+    /// crossings and Hessian points
+    pub markers: Vec<Marker>,
+}
+
+/// A figure needs at least one branch (or material).
+fn at_least_one<T>(name: &'static str, items: &[T]) -> Result<()> {
+    if items.is_empty() {
+        Err(ModelError::InvalidParameter {
+            name,
+            value: 0.0,
+            allowed: "a figure needs at least one",
+        })
+    } else {
+        Ok(())
+    }
+}
+
+/// `n >= 2` equally spaced points from `a` to `b`.
+fn linspace(a: f64, b: f64, n: usize) -> impl Iterator<Item = f64> {
+    let n = n.max(2);
+    (0..n).map(move |k| a + (b - a) * k as f64 / (n - 1) as f64)
+}
+
+/// Sample `f` on `n` points of `[a, b]`, dropping the points where it has no value (`None`) and
+/// ending the curve where the material's domain ends ([`ModelError::OutsideDomain`]).
+fn sample<F>(f: F, a: f64, b: f64, n: usize) -> Result<Vec<(f64, f64)>>
+where
+    F: Fn(f64) -> Result<Option<f64>>,
+{
+    let mut points = Vec::with_capacity(n);
+    for x in linspace(a, b, n) {
+        match f(x) {
+            Ok(Some(y)) => points.push((x, y)),
+            Ok(None) => {}
+            Err(ModelError::OutsideDomain { .. }) => break,
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(points)
+}
+
+/// Fig. 4: E_c / sqrt(2/3) against lambda = 1..6 for lambda1 = lambda, lambda2 = lambda3 = lambda^(-1/2),
+/// one curve per material (each ends at its lock, if it has one).
+pub fn creasing_uniaxial(materials: &[Material], points: usize) -> Result<Figure> {
+    at_least_one("number of materials", materials)?;
+    let (a, b) = CREASING_STRETCH;
+    let curves = materials
+        .iter()
+        .map(|m| {
+            let points = sample(
+                |l| ec_uniaxial_creasing(m, l).map(|e| Some(e / SQRT_TWO_THIRDS)),
+                a,
+                b,
+                points,
+            )?;
+            Ok(Curve {
+                kind: CurveKind::EcNormalised,
+                param: m.to_string(),
+                legend: m.to_string(),
+                points,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (lo, hi) = value_range(&curves);
+    let pad = 0.05 * (hi - lo).max(0.1);
+    Ok(Figure {
+        title: "Creasing under uniaxial pre-stretch (Fig. 4)".to_string(),
+        x_name: "lambda",
+        x_label: "pre-stretch λ",
+        y_label: "E_c / √(2/3)",
+        x_range: (a, b),
+        y_range: ((lo - pad).max(0.0), hi + pad),
+        curves,
+        markers: Vec::new(),
+    })
+}
+
+/// Fig. 5: for each equibiaxial dead load s, the branch E0(lambda) (4.2), its first crossing with
+/// the E_c curve (4.1) and its Hessian peak, if any; one E_c curve (it does not depend on s).
+pub fn pullin_deadload(material: Material, dead_loads: &[f64], points: usize) -> Result<Figure> {
+    at_least_one("number of dead loads", dead_loads)?;
+    let branches = dead_loads
+        .iter()
+        .map(|&s| {
+            let b = Branch::new(material, Closure::Equibiaxial { dead_load: s })?;
+            Ok((format!("s={s}"), format!("E0, s = {s}"), b, b.onset()?))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (lo, hi) = stretch_window(branches.iter().map(|(_, _, _, o)| o));
+    let mut curves = Vec::new();
+    for (param, legend, branch, onset) in &branches {
+        curves.push(Curve {
+            kind: CurveKind::E0,
+            param: param.clone(),
+            legend: legend.clone(),
+            points: sample(
+                |l| e0_from_unloaded(branch, onset, l),
+                onset.lambda_unloaded,
+                hi,
+                points,
+            )?,
+        });
+    }
+    if let Some((_, _, branch, _)) = branches.first() {
+        curves.push(Curve {
+            kind: CurveKind::Ec,
+            param: String::new(),
+            legend: "E_c (4.1)".to_string(),
+            points: sample(|l| branch.ec(l).map(Some), lo, hi, points)?,
+        });
+    }
+    let markers = markers(branches.iter().map(|(p, _, _, o)| (p, o)));
+    let hi = hi.min(last_stretch(&curves));
+    Ok(Figure {
+        title: format!("Pull-in under equibiaxial dead loads, {material} (Fig. 5)"),
+        x_name: "lambda",
+        x_label: "in-plane stretch λ",
+        y_label: "E = √(ε/μ) V/h",
+        x_range: (lo, hi),
+        y_range: (0.0, HEADROOM * highest(&markers, hi)),
+        curves,
+        markers,
+    })
+}
+
+/// Supplementary figure: for each fixed lambda1 (traction s2 along X2), the branch E0(lambda2),
+/// the E_c curve (4.1) along it, their first crossing and the Hessian peak, if any.
+pub fn pullin_fixed_lambda1(material: Material, lambda1s: &[f64], traction: f64, points: usize) -> Result<Figure> {
+    at_least_one("number of lambda1 values", lambda1s)?;
+    let branches = lambda1s
+        .iter()
+        .map(|&lambda1| {
+            let b = Branch::new(material, Closure::FixedLambda1 { lambda1, traction })?;
+            Ok((format!("lambda1={lambda1}"), lambda1, b, b.onset()?))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (lo, hi) = stretch_window(branches.iter().map(|(_, _, _, o)| o));
+    let mut curves = Vec::new();
+    for (param, lambda1, branch, onset) in &branches {
+        curves.push(Curve {
+            kind: CurveKind::E0,
+            param: param.clone(),
+            legend: format!("E0, λ1 = {lambda1}"),
+            points: sample(
+                |l| e0_from_unloaded(branch, onset, l),
+                onset.lambda_unloaded,
+                hi,
+                points,
+            )?,
+        });
+        curves.push(Curve {
+            kind: CurveKind::Ec,
+            param: param.clone(),
+            legend: format!("E_c, λ1 = {lambda1}"),
+            points: sample(|l| branch.ec(l).map(Some), lo, hi, points)?,
+        });
+    }
+    let markers = markers(branches.iter().map(|(p, _, _, o)| (p, o)));
+    let hi = hi.min(last_stretch(&curves));
+    Ok(Figure {
+        title: format!("Pull-in at fixed λ1, traction s2 = {traction}, {material} (SM)"),
+        x_name: "lambda2",
+        x_label: "in-plane stretch λ2",
+        y_label: "E = √(ε/μ) V/h",
+        x_range: (lo, hi),
+        y_range: (0.0, HEADROOM * highest(&markers, hi)),
+        curves,
+        markers,
+    })
+}
+
+/// E0 along a branch, exactly 0 at its unloaded stretch (where rounding could make E0^2 < 0).
+fn e0_from_unloaded(branch: &Branch, onset: &UnconstrainedOnset, lambda: f64) -> Result<Option<f64>> {
+    if lambda == onset.lambda_unloaded {
+        Ok(Some(0.0))
+    } else {
+        branch.e0(lambda)
+    }
+}
+
+/// The stretch window of a pull-in figure: from the smallest unloaded stretch to [`OVERSHOOT`]
+/// past the last crossing (cut back later to where the curves end, if a lock comes first).
+fn stretch_window<'a>(onsets: impl Iterator<Item = &'a UnconstrainedOnset>) -> (f64, f64) {
+    let (mut lo, mut last) = (f64::INFINITY, f64::NEG_INFINITY);
+    for o in onsets {
+        lo = lo.min(o.lambda_unloaded);
+        last = last.max(o.lambda_at_onset);
+    }
+    (lo, last + OVERSHOOT * (last - lo))
+}
+
+/// Crossing and Hessian markers of each branch, labelled by the branch's parameter.
+fn markers<'a>(branches: impl Iterator<Item = (&'a String, &'a UnconstrainedOnset)>) -> Vec<Marker> {
+    let mut out = Vec::new();
+    for (param, o) in branches {
+        out.push(Marker {
+            kind: MarkerKind::Crossing,
+            param: param.clone(),
+            lambda: o.lambda_at_onset,
+            e: o.e_c,
+        });
+        if let (Some(lambda), Some(e)) = (o.lambda_hessian, o.e_hessian) {
+            out.push(Marker {
+                kind: MarkerKind::Hessian,
+                param: param.clone(),
+                lambda,
+                e,
+            });
+        }
+    }
+    out
+}
+
+/// The largest field among the markers that lie inside the stretch window ending at `hi`.
+fn highest(markers: &[Marker], hi: f64) -> f64 {
+    markers
+        .iter()
+        .filter(|m| m.lambda <= hi)
+        .map(|m| m.e)
+        .fold(0.0, f64::max)
+}
+
+/// The largest stretch sampled on any curve (curves end early at a lock).
+fn last_stretch(curves: &[Curve]) -> f64 {
+    curves
+        .iter()
+        .filter_map(|c| c.points.last().map(|p| p.0))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Smallest and largest value over all curves.
+fn value_range(curves: &[Curve]) -> (f64, f64) {
+    curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.1))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| (lo.min(y), hi.max(y)))
+}

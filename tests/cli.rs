@@ -1,0 +1,653 @@
+//! The `thinning` binary from outside: exit codes and one-line messages for bad input, JSON
+//! values against the closed forms of MODEL 4, Table 1, and the files `curve` writes.
+
+use std::ffi::OsStr;
+use std::fmt::Debug;
+use std::path::PathBuf;
+use std::process::Output;
+
+use serde_json::Value;
+
+fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {
+    assert_cmd::cargo::cargo_bin_cmd!("thinning")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Run, expect success, return stdout.
+fn ok<S: AsRef<OsStr> + Debug>(args: &[S]) -> String {
+    let out = thinning(args);
+    assert!(
+        out.status.success(),
+        "{args:?} failed ({:?}): {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn json<S: AsRef<OsStr> + Debug>(args: &[S]) -> Value {
+    serde_json::from_str(&ok(args)).unwrap()
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} is not a number in {v}"))
+}
+
+/// Run, expect exit code `code` and exactly one line on stderr containing every one of `needles`.
+fn fails<S: AsRef<OsStr> + Debug>(code: i32, args: &[S], needles: &[&str]) {
+    let out = thinning(args);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(code), "{args:?}: stderr {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: not one line: {err}");
+    assert!(err.starts_with("error: "), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: '{n}' missing from: {err}");
+    }
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `thinning threshold --film constrained` followed by `extra`.
+fn constrained(extra: &[&str]) -> Vec<String> {
+    ["threshold", "--film", "constrained"]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect()
+}
+
+#[test]
+fn non_positive_stretches_are_bad_input() {
+    fails(
+        2,
+        &constrained(&["--stretch", "0,1"]),
+        &["--stretch 0,1", "lambda1 = 0", "> 0"],
+    );
+    fails(
+        2,
+        &constrained(&["--stretch", "-1,1"]),
+        &["--stretch -1,1", "lambda1 = -1"],
+    );
+    fails(2, &constrained(&["--stretch", "1,-0.5"]), &["lambda2 = -0.5", "> 0"]);
+    fails(
+        2,
+        &[
+            "threshold",
+            "--film",
+            "unconstrained",
+            "--closure",
+            "fixed-lambda1",
+            "--lambda1",
+            "0",
+        ],
+        &["lambda1 = 0", "> 0"],
+    );
+    fails(
+        2,
+        &[
+            "curve",
+            "pullin-fixed-lambda1",
+            "--lambda1",
+            "2,-1",
+            "--out",
+            "unused.csv",
+        ],
+        &["lambda1 = -1"],
+    );
+}
+
+#[test]
+fn unknown_materials_are_bad_input() {
+    fails(
+        2,
+        &constrained(&["--stretch", "1,1", "--material", "rubber"]),
+        &[
+            "'rubber'",
+            "neo-hookean",
+            "arruda-boyce:n=N",
+            "gent:jm=JM",
+            "wlc-gent:b=B,jm=JM",
+        ],
+    );
+    fails(
+        2,
+        &constrained(&["--stretch", "1,1", "--material", "gent:n=3"]),
+        &["gent:n=3", "unknown parameter"],
+    );
+}
+
+#[test]
+fn non_positive_n_and_jm_are_bad_input() {
+    fails(
+        2,
+        &constrained(&["--stretch", "1,1", "--material", "arruda-boyce:n=0"]),
+        &["arruda-boyce:n=0", "n = 0", "> 0"],
+    );
+    fails(
+        2,
+        &constrained(&["--stretch", "1,1", "--material", "arruda-boyce:n=-3"]),
+        &["n = -3"],
+    );
+    fails(
+        2,
+        &constrained(&["--stretch", "1,1", "--material", "gent:jm=0"]),
+        &["gent:jm=0", "jm = 0", "> 0"],
+    );
+    fails(
+        2,
+        &constrained(&["--stretch", "1,1", "--material", "wlc-gent:b=-5,jm=-1"]),
+        &["jm = -1"],
+    );
+    fails(
+        2,
+        &[
+            "curve",
+            "creasing-uniaxial",
+            "--material",
+            "arruda-boyce:n=0..3",
+            "--out",
+            "unused.csv",
+        ],
+        &["arruda-boyce:n=0..3", "n = 0"],
+    );
+}
+
+#[test]
+fn a_stretch_past_the_lock_is_bad_input() {
+    fails(
+        2,
+        &constrained(&["--stretch", "3,3", "--material", "gent:jm=0.1"]),
+        &[
+            "--stretch 3,3",
+            "gent:jm=0.1",
+            "outside the material's domain",
+            "I - 3 < 0.1",
+        ],
+    );
+}
+
+#[test]
+fn malformed_lists_are_bad_input() {
+    fails(
+        2,
+        &constrained(&["--stretch", "1,x"]),
+        &["'1,x'", "'x' is not a number", "L1,L2"],
+    );
+    fails(2, &constrained(&["--stretch", "1"]), &["'1'", "1 value(s)", "L1,L2"]);
+    fails(2, &constrained(&["--stretch", "1,2,3"]), &["3 value(s)"]);
+    fails(
+        2,
+        &["curve", "pullin-deadload", "--dead-load", "1,,2", "--out", "unused.csv"],
+        &["'1,,2'", "'' is not a number"],
+    );
+    fails(
+        2,
+        &[
+            "curve",
+            "creasing-uniaxial",
+            "--material",
+            "arruda-boyce:n=7..2",
+            "--out",
+            "unused.csv",
+        ],
+        &["'7..2'", "A <= B"],
+    );
+}
+
+#[test]
+fn bad_units_and_incomplete_dimensions_are_bad_input() {
+    let dims =
+        |mu: &str, eps: &str, h: &str| constrained(&["--stretch", "1,1", "--mu", mu, "--eps-r", eps, "--thickness", h]);
+    fails(2, &dims("20psi", "4.7", "0.5mm"), &["'20psi'", "psi", "Pa, kPa, MPa"]);
+    fails(2, &dims("20.5", "4.7", "0.5mm"), &["'20.5'", "Pa, kPa, MPa"]);
+    fails(2, &dims("20.5kPa", "4.7", "1km"), &["'1km'", "m, mm, um, µm"]);
+    fails(2, &dims("20.5kPa", "-4.7", "0.5mm"), &["-4.7", "> 0"]);
+    fails(2, &dims("-1kPa", "4.7", "0.5mm"), &["-1kPa", "> 0"]);
+    fails(
+        2,
+        &constrained(&["--stretch", "1,1", "--mu", "20.5kPa"]),
+        &["missing --eps-r, --thickness"],
+    );
+    fails(
+        2,
+        &constrained(&["--stretch", "1,1", "--eps-r", "4.7", "--thickness", "0.5mm"]),
+        &["missing --mu"],
+    );
+}
+
+#[test]
+fn misused_flags_are_bad_input() {
+    fails(2, &["threshold", "--film", "constrained"], &["--stretch"]);
+    fails(2, &["threshold", "--film", "unconstrained"], &["--closure"]);
+    fails(
+        2,
+        &["threshold", "--film", "sideways"],
+        &["'sideways'", "constrained, unconstrained"],
+    );
+    fails(
+        2,
+        &[
+            "threshold",
+            "--film",
+            "unconstrained",
+            "--closure",
+            "equibiaxial",
+            "--stretch",
+            "1,1",
+        ],
+        &["--stretch does not apply"],
+    );
+    fails(2, &constrained(&["--stretch", "1,1", "--kappa", "0"]), &["kappa = 0"]);
+    fails(
+        2,
+        &["curve", "pullin-deadload", "--out", "unused.csv", "--plot", "fig.jpg"],
+        &["'fig.jpg'", ".png, .svg"],
+    );
+    fails(2, &["curve", "pullin-deadload"], &["--out"]);
+}
+
+#[test]
+fn runtime_failures_exit_one() {
+    let missing = scratch("runtime").join("no/such/dir");
+    let csv = missing.join("x.csv");
+    fails(
+        1,
+        &[
+            "curve",
+            "pullin-deadload",
+            "--points",
+            "20",
+            "--out",
+            csv.to_str().unwrap(),
+        ],
+        &["cannot write", "x.csv"],
+    );
+    let ok_csv = scratch("runtime-plot").join("x.csv");
+    let png = missing.join("x.png");
+    fails(
+        1,
+        &[
+            "curve",
+            "pullin-deadload",
+            "--points",
+            "20",
+            "--out",
+            ok_csv.to_str().unwrap(),
+            "--plot",
+            png.to_str().unwrap(),
+        ],
+        &["cannot write", "x.png"],
+    );
+}
+
+/// MODEL 4.1, neo-Hookean: E_c = sqrt(2/3) / max(lambda1, lambda2).
+#[test]
+fn constrained_json_matches_the_closed_form() {
+    let v = json(&constrained(&["--stretch", "1,1", "--json"]));
+    assert!((num(&v, "e_c") - (2.0f64 / 3.0).sqrt()).abs() < 1e-12, "{v}");
+    assert_eq!(num(&v, "lambda1"), 1.0);
+    assert_eq!(num(&v, "lambda2"), 1.0);
+    assert!((num(&v, "lambda3") - 1.0).abs() < 1e-15);
+    assert_eq!(v["unstable_direction"], "both");
+    assert!(v.get("v_c_kv").is_none(), "{v}");
+
+    let v = json(&constrained(&["--stretch", "1.5,1.2", "--json"]));
+    assert!((num(&v, "e_c") - (2.0f64 / 3.0).sqrt() / 1.5).abs() < 1e-12, "{v}");
+    assert!((num(&v, "lambda3") - 1.0 / 1.8).abs() < 1e-12);
+    assert_eq!(v["unstable_direction"], "x2");
+    let v = json(&constrained(&["--stretch", "1,2", "--json"]));
+    assert_eq!(v["unstable_direction"], "x1");
+}
+
+/// With --kappa: the compressible root, within O(1/kappa) of the incompressible value but not equal.
+#[test]
+fn constrained_with_kappa_is_the_compressible_root() {
+    let v = json(&constrained(&["--stretch", "1,1", "--kappa", "1000", "--json"]));
+    let gap = (num(&v, "e_c") - (2.0f64 / 3.0).sqrt()).abs();
+    assert!(gap > 1e-6 && gap < 2e-3, "gap {gap}: {v}");
+    assert_eq!(num(&v, "kappa"), 1000.0);
+    assert!((num(&v, "lambda3") - 1.0).abs() < 1e-2);
+}
+
+/// Table 1: E_c = sqrt(2)/3^(2/3) at lambda = 3^(1/6); Hessian sqrt(3)/2 2^(-1/3) at 2^(1/3).
+#[test]
+fn equibiaxial_json_matches_table_one() {
+    let v = json(&[
+        "threshold",
+        "--film",
+        "unconstrained",
+        "--closure",
+        "equibiaxial",
+        "--json",
+    ]);
+    assert!(
+        (num(&v, "e_c") - 2f64.sqrt() / 3f64.powf(2.0 / 3.0)).abs() < 1e-9,
+        "{v}"
+    );
+    assert!((num(&v, "e_c") - 0.679_883).abs() < 1e-6);
+    assert!((num(&v, "lambda_at_onset") - 3f64.powf(1.0 / 6.0)).abs() < 1e-9);
+    assert!((num(&v, "lambda1") - 3f64.powf(1.0 / 6.0)).abs() < 1e-9);
+    assert!((num(&v, "lambda3") - 3f64.powf(-1.0 / 3.0)).abs() < 1e-9);
+    assert!((num(&v, "e_hessian") - 0.75f64.sqrt() * 2f64.powf(-1.0 / 3.0)).abs() < 1e-9);
+    assert!((num(&v, "lambda_hessian") - 2f64.cbrt()).abs() < 1e-9);
+    assert_eq!(v["mechanism"], "catastrophic-thinning");
+    assert_eq!(v["unstable_direction"], "both");
+}
+
+/// SM, neo-Hookean, fixed lambda1 = 2: no Hessian peak; the crossing lies where
+/// E0(l2) = (l1 l2)^-2 sqrt(l1^2 l2^4 - 1) equals sqrt(2/3)/l1 (l2 < l1 there).
+#[test]
+fn fixed_lambda1_json_matches_the_supplementary_closed_form() {
+    let v = json(&[
+        "threshold",
+        "--film",
+        "unconstrained",
+        "--closure",
+        "fixed-lambda1",
+        "--lambda1",
+        "2",
+        "--json",
+    ]);
+    assert!(v["e_hessian"].is_null() && v["lambda_hessian"].is_null(), "{v}");
+    let (l1, l2) = (num(&v, "lambda1"), num(&v, "lambda2"));
+    assert_eq!(l1, 2.0);
+    assert_eq!(num(&v, "lambda_at_onset"), l2);
+    let e0 = (l1 * l1 * l2.powi(4) - 1.0).sqrt() / (l1 * l2).powi(2);
+    let ec = (2.0f64 / 3.0).sqrt() / l1;
+    assert!((num(&v, "e_c") - ec).abs() < 1e-12, "{v}");
+    assert!((e0 - ec).abs() < 1e-9, "E0 = {e0} at the crossing, E_c = {ec}");
+    assert_eq!(v["mechanism"], "catastrophic-thinning");
+    assert_eq!(v["unstable_direction"], "x2");
+}
+
+/// V = E h sqrt(mu / (eps_r eps_0)), by hand, in two spellings of the same units.
+#[test]
+fn dimensional_output_by_hand() {
+    let by_hand = (2.0f64 / 3.0).sqrt() * 0.5e-3 * (20.5e3f64 / (4.7 * 8.854_187_812_8e-12)).sqrt() / 1e3;
+    assert!((by_hand - 9.061).abs() < 1e-3, "hand calculation itself: {by_hand}");
+    for (mu, h) in [("20.5kPa", "0.5mm"), ("0.0205MPa", "500um"), ("20500Pa", "500µm")] {
+        let args = constrained(&[
+            "--stretch",
+            "1,1",
+            "--json",
+            "--mu",
+            mu,
+            "--eps-r",
+            "4.7",
+            "--thickness",
+            h,
+        ]);
+        let v = json(&args);
+        assert!((num(&v, "v_c_kv") - by_hand).abs() < 1e-9 * by_hand, "{mu} {h}: {v}");
+    }
+    let text = ok(&constrained(&[
+        "--stretch",
+        "1,1",
+        "--mu",
+        "20.5kPa",
+        "--eps-r",
+        "4.7",
+        "--thickness",
+        "0.5mm",
+    ]));
+    assert!(text.contains("V_c = 9.0610 kV"), "{text}");
+    let v = json(&[
+        "threshold",
+        "--film",
+        "unconstrained",
+        "--closure",
+        "equibiaxial",
+        "--json",
+        "--mu",
+        "20.5kPa",
+        "--eps-r",
+        "4.7",
+        "--thickness",
+        "0.5mm",
+    ]);
+    let scale = by_hand / (2.0f64 / 3.0).sqrt();
+    assert!((num(&v, "v_c_kv") - num(&v, "e_c") * scale).abs() < 1e-9, "{v}");
+}
+
+#[test]
+fn human_output_names_the_threshold() {
+    let text = ok(&constrained(&["--stretch", "1,1"]));
+    assert!(text.contains("E_c = 0.816497"), "{text}");
+    assert!(text.contains("both"), "{text}");
+    let text = ok(&["threshold", "--film", "unconstrained", "--closure", "equibiaxial"]);
+    assert!(text.contains("E_c = 0.679883 at lambda = 1.200937"), "{text}");
+    assert!(text.contains("E = 0.687365 at lambda = 1.259921"), "{text}");
+    assert!(text.contains("first failure: catastrophic-thinning"), "{text}");
+}
+
+#[test]
+fn table_holds_the_published_and_computed_numbers() {
+    let text = ok(&["table"]);
+    for n in [
+        "0.85",
+        "1.03",
+        "0.816497",
+        "sqrt(2/3)",
+        "0.678-0.686",
+        "0.687365",
+        "1.259921",
+        "2^(1/3)",
+        "0.679883",
+        "1.200937",
+        "3^(1/6)",
+        "sqrt(2)/3^(2/3)",
+    ] {
+        assert!(text.contains(n), "'{n}' missing from:\n{text}");
+    }
+    let v = json(&["table", "--json"]);
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    let creasing = &cases[0]["this_theory"];
+    assert!((num(creasing, "e_c") - (2.0f64 / 3.0).sqrt()).abs() < 1e-12);
+    let pullin = &cases[1]["this_theory"];
+    assert!((num(pullin, "e_c") - 2f64.sqrt() / 3f64.powf(2.0 / 3.0)).abs() < 1e-9);
+    assert!((num(pullin, "lambda") - 3f64.powf(1.0 / 6.0)).abs() < 1e-9);
+    let hessian = &cases[1]["other_theory"];
+    assert!((num(hessian, "e_c") - 0.75f64.sqrt() * 2f64.powf(-1.0 / 3.0)).abs() < 1e-9);
+    assert!((num(hessian, "lambda") - 2f64.cbrt()).abs() < 1e-9);
+    assert_eq!(cases[1]["experiment"]["published"]["text"], "0.678-0.686");
+}
+
+/// One parsed CSV row: curve, param, lambda, e.
+struct Row {
+    curve: String,
+    param: String,
+    lambda: f64,
+    e: f64,
+}
+
+/// Read a CSV written by `curve`; params never contain quotes in these tests, but may be quoted.
+fn read_csv(path: &std::path::Path) -> Vec<Row> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("curve,param,lambda,e"));
+    lines
+        .map(|l| {
+            let (curve, rest) = l.split_once(',').unwrap();
+            let (param, rest) = if let Some(q) = rest.strip_prefix('"') {
+                let end = q.find('"').unwrap();
+                (&q[..end], &q[end + 2..])
+            } else {
+                rest.split_once(',').unwrap()
+            };
+            let (lambda, e) = rest.split_once(',').unwrap();
+            Row {
+                curve: curve.to_string(),
+                param: param.to_string(),
+                lambda: lambda.parse().unwrap(),
+                e: e.parse().unwrap(),
+            }
+        })
+        .collect()
+}
+
+fn assert_png(path: &std::path::Path) {
+    let bytes = std::fs::read(path).unwrap();
+    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG: {}", path.display());
+    assert!(bytes.len() > 20_000, "suspiciously small PNG: {} bytes", bytes.len());
+    // IHDR: width and height
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    assert_eq!((w, h), (1200, 800));
+}
+
+/// Fig. 4 through the CLI: six curves of --points samples, all starting at 1; n = 2 dips below 1
+/// and is back above 1 before lambda = 4.
+#[test]
+fn creasing_curve_writes_fig4() {
+    let dir = scratch("fig4");
+    let (csv, png) = (dir.join("fig4.csv"), dir.join("fig4.png"));
+    let text = ok(&[
+        "curve",
+        "creasing-uniaxial",
+        "--material",
+        "arruda-boyce:n=2..7",
+        "--points",
+        "200",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(text.contains("wrote 1200 rows"), "{text}");
+    let rows = read_csv(&csv);
+    assert_eq!(rows.len(), 6 * 200);
+    for n in 2..=7 {
+        let param = format!("arruda-boyce:n={n}");
+        let curve: Vec<&Row> = rows.iter().filter(|r| r.param == param).collect();
+        assert_eq!(curve.len(), 200, "{param}");
+        assert!(curve.iter().all(|r| r.curve == "ec-normalised"));
+        assert_eq!(curve[0].lambda, 1.0);
+        assert!((curve[0].e - 1.0).abs() < 1e-12);
+        assert_eq!(curve[199].lambda, 6.0);
+    }
+    let n2: Vec<&Row> = rows.iter().filter(|r| r.param == "arruda-boyce:n=2").collect();
+    let below = n2.iter().position(|r| r.e < 1.0).unwrap();
+    let back = n2[below..].iter().find(|r| r.e > 1.0).unwrap();
+    assert!(back.lambda < 4.0, "n=2 back above 1 at {}", back.lambda);
+    assert_png(&png);
+}
+
+/// Fig. 5 through the CLI, with the neo-Hookean film without dead load, whose crossing and
+/// Hessian peak are Table 1's closed forms; the default WLC-Gent branches give one crossing each.
+#[test]
+fn pullin_deadload_curve_marks_crossings_and_peaks() {
+    let dir = scratch("fig5");
+    let (csv, svg) = (dir.join("nh.csv"), dir.join("nh.svg"));
+    ok(&[
+        "curve",
+        "pullin-deadload",
+        "--material",
+        "neo-hookean",
+        "--dead-load",
+        "0",
+        "--points",
+        "100",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    let rows = read_csv(&csv);
+    let crossing: Vec<&Row> = rows.iter().filter(|r| r.curve == "crossing").collect();
+    assert_eq!(crossing.len(), 1);
+    assert_eq!(crossing[0].param, "s=0");
+    assert!((crossing[0].e - 2f64.sqrt() / 3f64.powf(2.0 / 3.0)).abs() < 1e-9);
+    assert!((crossing[0].lambda - 3f64.powf(1.0 / 6.0)).abs() < 1e-9);
+    let hessian: Vec<&Row> = rows.iter().filter(|r| r.curve == "hessian").collect();
+    assert_eq!(hessian.len(), 1);
+    assert!((hessian[0].lambda - 2f64.cbrt()).abs() < 1e-9);
+    assert_eq!(rows.iter().filter(|r| r.curve == "e0").count(), 100);
+    assert_eq!(rows.iter().filter(|r| r.curve == "ec").count(), 100);
+    // E0 = sqrt(lambda^-2 - lambda^-8) on every sample (4.2 with W' = 1/2, s = 0)
+    for r in rows.iter().filter(|r| r.curve == "e0") {
+        let exact = (r.lambda.powi(-2) - r.lambda.powi(-8)).sqrt();
+        assert!((r.e - exact).abs() < 1e-12, "lambda {}: {} vs {exact}", r.lambda, r.e);
+    }
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.starts_with("<svg") && svg_text.trim_end().ends_with("</svg>"));
+    assert!(svg_text.contains("crossing E0 = E_c"), "legend missing from the SVG");
+
+    let (csv, png) = (dir.join("fig5.csv"), dir.join("fig5.png"));
+    let text = ok(&[
+        "curve",
+        "pullin-deadload",
+        "--points",
+        "300",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(text.contains("wlc-gent:b=-5,jm=65"), "{text}");
+    let rows = read_csv(&csv);
+    for s in ["s=0.5", "s=1", "s=2", "s=3"] {
+        let c: Vec<&Row> = rows.iter().filter(|r| r.curve == "crossing" && r.param == s).collect();
+        assert_eq!(c.len(), 1, "{s}");
+        // the crossing lies on its E0 curve: between the neighbouring samples
+        let e0: Vec<&Row> = rows.iter().filter(|r| r.curve == "e0" && r.param == s).collect();
+        let k = e0.iter().position(|r| r.lambda > c[0].lambda).unwrap();
+        let (a, b) = (e0[k - 1], e0[k]);
+        let t = (c[0].lambda - a.lambda) / (b.lambda - a.lambda);
+        let interpolated = a.e + t * (b.e - a.e);
+        assert!(
+            (interpolated - c[0].e).abs() < 1e-2,
+            "{s}: {interpolated} vs {}",
+            c[0].e
+        );
+    }
+    assert_png(&png);
+}
+
+/// SM figure through the CLI: each crossing is at E_c = sqrt(2/3)/lambda1 (lambda2 < lambda1).
+#[test]
+fn fixed_lambda1_curve_crosses_at_the_closed_form() {
+    let dir = scratch("sm");
+    let (csv, png) = (dir.join("sm.csv"), dir.join("sm.png"));
+    ok(&[
+        "curve",
+        "pullin-fixed-lambda1",
+        "--lambda1",
+        "1.5,2,3",
+        "--points",
+        "150",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    let rows = read_csv(&csv);
+    assert_eq!(rows.iter().filter(|r| r.curve == "hessian").count(), 0);
+    for l1 in [1.5f64, 2.0, 3.0] {
+        let param = format!("lambda1={l1}");
+        let c: Vec<&Row> = rows
+            .iter()
+            .filter(|r| r.curve == "crossing" && r.param == param)
+            .collect();
+        assert_eq!(c.len(), 1, "{param}");
+        assert!(c[0].lambda < l1);
+        assert!(
+            (c[0].e - (2.0f64 / 3.0).sqrt() / l1).abs() < 1e-12,
+            "{param}: {}",
+            c[0].e
+        );
+        assert_eq!(rows.iter().filter(|r| r.curve == "ec" && r.param == param).count(), 150);
+    }
+    assert_png(&png);
+}
