@@ -131,7 +131,7 @@ impl Fft2 {
             spec
         };
         let c2r = &self.c2r;
-        let even = nx % 2 == 0;
+        let even = nx.is_multiple_of(2);
         rows_in
             .par_chunks_mut(self.row_chunk * nc)
             .zip(real.par_chunks_mut(self.row_chunk * nx))

@@ -46,7 +46,7 @@ impl Grid {
         let k1sq: Vec<f64> = (0..nc).map(|i| wave(i as i64, length[0]).powi(2)).collect();
         let k1: Vec<f64> = (0..nc)
             .map(|i| {
-                if nx % 2 == 0 && i == nx / 2 {
+                if nx.is_multiple_of(2) && i == nx / 2 {
                     0.0
                 } else {
                     wave(i as i64, length[0])
@@ -56,7 +56,7 @@ impl Grid {
         let k2sq: Vec<f64> = (0..ny).map(|i| wave(mode_number(i, ny), length[1]).powi(2)).collect();
         let k2: Vec<f64> = (0..ny)
             .map(|i| {
-                if ny % 2 == 0 && i == ny / 2 {
+                if ny.is_multiple_of(2) && i == ny / 2 {
                     0.0
                 } else {
                     wave(mode_number(i, ny), length[1])
@@ -101,7 +101,7 @@ impl Grid {
     /// Weight of X1 mode `m1` in sums over the full spectrum from the half spectrum: modes
     /// 0 < m1 < nx/2 stand for themselves and their conjugates.
     pub fn half_weight(&self, m1: usize) -> f64 {
-        if m1 == 0 || (self.n[0] % 2 == 0 && m1 == self.n[0] / 2) {
+        if m1 == 0 || (self.n[0].is_multiple_of(2) && m1 == self.n[0] / 2) {
             1.0
         } else {
             2.0
