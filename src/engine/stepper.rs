@@ -167,10 +167,12 @@ impl Stepper {
         while self.t < target {
             let remaining = target - self.t;
             let lands = remaining <= self.trial * (1.0 + 1e-9);
+            // land exactly on the target; a step within 1e-9 of the trial keeps the trial (and
+            // its factors)
             let dt = if lands && (remaining - self.trial).abs() > 1e-9 * self.trial {
                 remaining
             } else {
-                self.trial.min(remaining.max(self.trial))
+                self.trial
             };
             match self.try_step(dt, lands && energy)? {
                 Some(next_trial) => {
@@ -222,7 +224,7 @@ impl Stepper {
         };
         let estimate = match self.scheme.step(ctx, &mut self.next.u_hat) {
             Ok(est) => est,
-            Err(_) => return Ok(self.reject(dt, 0.5 * dt)),
+            Err(_) => return Ok(self.reject(0.5 * dt)),
         };
         let e_new = voltage.at(self.t + dt);
         let eval = match self
@@ -230,19 +232,19 @@ impl Stepper {
             .evaluate(&self.next.u_hat, e_new, &mut self.next.g_hat, energy)
         {
             Ok(ev) => ev,
-            Err(_) => return Ok(self.reject(dt, 0.5 * dt)),
+            Err(_) => return Ok(self.reject(0.5 * dt)),
         };
         let st = self.lin.stabilisation();
         let b = eval.bounds;
         let underestimated = b.s_need > 2.0 * st.s || b.a1_need > 2.0 * st.a1 || b.a2_need > 2.0 * st.a2;
         if underestimated {
             self.lin.cover(self.flow.grid(), &b);
-            return Ok(self.reject(dt, dt));
+            return Ok(self.reject(dt));
         }
         let next_trial = match (&mut self.control, estimate) {
             (Some(c), Some(est)) => match c.judge(dt, est) {
                 Verdict::Accept(next) => next,
-                Verdict::Reject(smaller) => return Ok(self.reject(dt, smaller)),
+                Verdict::Reject(smaller) => return Ok(self.reject(smaller)),
             },
             _ => self.trial,
         };
@@ -255,7 +257,7 @@ impl Stepper {
         Ok(Some(next_trial))
     }
 
-    fn reject(&mut self, _dt: f64, retry: f64) -> Option<f64> {
+    fn reject(&mut self, retry: f64) -> Option<f64> {
         self.trial = retry;
         self.prev_dt = None;
         None
