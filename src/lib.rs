@@ -5,7 +5,8 @@
 //!
 //! Layers: [`model`] (materials, films, thresholds; pure), [`engine`] (grid, transforms, flow,
 //! schemes, stepper), [`protocol`] (voltage), [`observe`] (diagnostics), [`run`] (a problem
-//! driven to its end), [`io`] (scenes, plots, units, files).
+//! driven to its end), [`record`] (MCAP recordings of runs, read back and rendered), [`io`]
+//! (scenes, plots, units, files).
 
 pub mod engine;
 pub mod io;
@@ -14,3 +15,4 @@ pub mod observe;
 pub mod protocol;
 pub mod run;
 pub mod scene;
+pub mod stress;

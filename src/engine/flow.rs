@@ -1,21 +1,29 @@
-//! The gradient flow (5.1) in Fourier space: G(u) = dPsi/dlambda3 without the beta term.
-//!
-//! With u = lambda3 and g_i = d_i u, expanding -2 d_i(a_i g_i) = -2 a_i d_ii u - 2 a_i' g_i^2:
+//! The gradient flow (5.1) in Fourier space: G(u) = dPsi/dlambda3 without the beta term,
+//! in the flux (variational) form
 //!
 //! ```text
-//! dPsi/du = G(u) + 2 beta Lap^2 u,   G = phi' - a1' g1^2 - a2' g2^2 - 2 a1 d11 u - 2 a2 d22 u
+//! dPsi/du = G(u) + 2 beta Lap^2 u,   G = phi' + a1' g1^2 + a2' g2^2 - 2 D1(a1 g1) - 2 D2(a2 g2)
 //! ```
 //!
-//! The beta term is linear and is treated exactly by every scheme (part of the operator
-//! Lambda of [`super::linear`]). When a1 = a2 (equal pre-stretch, equibiaxial closure) the last
-//! two terms are -2 a Lap u, so one Laplacian replaces two second derivatives.
+//! with u = lambda3, g_i = D_i u and D_i the spectral derivative (i k_i, Nyquist zeroed).
+//! This is exactly N times the gradient of the discrete energy
+//! Psi_N(u) = mean_x [phi(u) + a1(u) (D1 u)^2 + a2(u) (D2 u)^2 + beta (L u)^2] (L the spectral
+//! Laplacian), because D_i^T = -D_i on the periodic grid. The expanded form
+//! -2 a_i D_ii u - 2 a_i' g_i^2 is the same in the continuum but not on the grid (the product rule
+//! fails for spectral derivatives of products), and with it the discrete energy can rise under the
+//! flow of rough data; the flux form makes the stabilised schemes energy-stable for the energy
+//! they report.
 //!
-//! One evaluation from the spectrum u^ costs: inverse transforms of u, d1 u, d2 u and
-//! Lap u (isotropic) or d11 u, d22 u (anisotropic), and one forward transform of G:
-//! 5 transforms isotropic, 6 anisotropic, 3 on one-dimensional grids (u, d1 u, d11 u + forward).
+//! The beta term is linear and is treated exactly by every scheme (part of the operator Lambda of
+//! [`super::linear`]).
 //!
-//! The same pointwise pass returns the bounds the stabilisation needs (second variation of
-//! Psi, see [`Bounds`]), min/max of u, and at output times the mean energy density psi (3.1).
+//! One evaluation from the spectrum u^ costs inverse transforms of u, D1 u, D2 u and forward
+//! transforms of r = phi' + a1' g1^2 + a2' g2^2, a1 g1 and a2 g2: 6 transforms on 2D grids, 4 on
+//! one-dimensional grids (no D2). At output times with beta > 0 one more inverse gives L u for the
+//! energy.
+//!
+//! The same pointwise pass returns the bounds the stabilisation needs (second variation of Psi,
+//! see [`Bounds`]), min/max of u, and at output times the mean energy density psi (3.1).
 
 use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
@@ -74,16 +82,6 @@ pub struct Evaluation {
     pub energy: Option<f64>,
 }
 
-/// How many second-derivative fields the film needs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Layout {
-    /// ny = 1: d1 u and d11 u only
-    OneD,
-    /// a1 = a2: d1 u, d2 u, Lap u
-    Isotropic,
-    /// a1 != a2: d1 u, d2 u, d11 u, d22 u
-    Anisotropic,
-}
 
 /// Evaluator of G for one film on one grid, with its transforms and work buffers.
 pub struct Flow {
@@ -91,15 +89,16 @@ pub struct Flow {
     beta: f64,
     grid: Grid,
     fft: Fft2,
-    layout: Layout,
-    /// spectral work buffer (destroyed by each inverse)
+    /// ny > 1
+    two_d: bool,
+    /// spectral work buffers (staging of inverses; spectra of the fluxes)
     sw: Vec<Complex64>,
-    /// physical fields `[ny, nx]`: u, d1 u, d2 u, h1 (d11 u or Lap u), h2 (d22 u), G
+    sw2: Vec<Complex64>,
+    /// physical fields `[ny, nx]`: u, g1 = D1 u (then a1 g1), g2 = D2 u (then a2 g2), L u, r
     u: Array2<f64>,
     g1: Array2<f64>,
     g2: Array2<f64>,
-    h1: Array2<f64>,
-    h2: Array2<f64>,
+    lap: Array2<f64>,
     r: Array2<f64>,
 }
 
@@ -109,13 +108,6 @@ const ROWS_PER_TASK: usize = 4;
 impl Flow {
     /// An evaluator; plans and buffers are made here, once.
     pub fn new(film: Film, beta: f64, grid: Grid) -> Self {
-        let layout = if grid.is_1d() {
-            Layout::OneD
-        } else if film.is_isotropic() {
-            Layout::Isotropic
-        } else {
-            Layout::Anisotropic
-        };
         let fft = Fft2::new(grid.n[0], grid.n[1]);
         let ns = fft.spectral_len();
         let shape = (grid.n[1], grid.n[0]);
@@ -123,14 +115,14 @@ impl Flow {
         Self {
             film,
             beta,
+            two_d: !grid.is_1d(),
             grid,
-            layout,
             sw: vec![Complex64::default(); ns],
+            sw2: vec![Complex64::default(); ns],
             u: field(),
             g1: field(),
             g2: field(),
-            h1: field(),
-            h2: field(),
+            lap: field(),
             r: field(),
             fft,
         }
@@ -153,10 +145,10 @@ impl Flow {
 
     /// Transforms per evaluation (see the module doc).
     pub fn transforms_per_evaluation(&self) -> usize {
-        match self.layout {
-            Layout::OneD => 3,
-            Layout::Isotropic => 5,
-            Layout::Anisotropic => 6,
+        if self.two_d {
+            6
+        } else {
+            4
         }
     }
 
@@ -187,8 +179,6 @@ impl Flow {
                         Derivative::Value => v * inv_n,
                         Derivative::D1 => Complex64::new(-v.im, v.re) * (grid.k1[m1] * inv_n),
                         Derivative::D2 => Complex64::new(-v.im, v.re) * (grid.k2[m2] * inv_n),
-                        Derivative::D11 => v * (-grid.k1sq[m1] * inv_n),
-                        Derivative::D22 => v * (-grid.k2sq[m2] * inv_n),
                         Derivative::Lap => v * (-(grid.k1sq[m1] + grid.k2sq[m2]) * inv_n),
                     };
                 }
@@ -197,8 +187,7 @@ impl Flow {
             Buffer::U => &mut self.u,
             Buffer::G1 => &mut self.g1,
             Buffer::G2 => &mut self.g2,
-            Buffer::H1 => &mut self.h1,
-            Buffer::H2 => &mut self.h2,
+            Buffer::Lap => &mut self.lap,
         };
         self.fft.inverse(&mut self.sw, slice(dst));
     }
@@ -215,43 +204,33 @@ impl Flow {
     ) -> Result<Evaluation, ModelError> {
         self.derivative(u_hat, Derivative::Value, Buffer::U);
         self.derivative(u_hat, Derivative::D1, Buffer::G1);
-        match self.layout {
-            Layout::OneD => self.derivative(u_hat, Derivative::D11, Buffer::H1),
-            Layout::Isotropic => {
-                self.derivative(u_hat, Derivative::D2, Buffer::G2);
-                self.derivative(u_hat, Derivative::Lap, Buffer::H1);
-            }
-            Layout::Anisotropic => {
-                self.derivative(u_hat, Derivative::D2, Buffer::G2);
-                self.derivative(u_hat, Derivative::D11, Buffer::H1);
-                self.derivative(u_hat, Derivative::D22, Buffer::H2);
-            }
+        if self.two_d {
+            self.derivative(u_hat, Derivative::D2, Buffer::G2);
+        }
+        let with_lap = energy && self.beta > 0.0;
+        if with_lap {
+            self.derivative(u_hat, Derivative::Lap, Buffer::Lap);
         }
         let chunk = ROWS_PER_TASK * self.grid.n[0];
-        let (film, beta, two_d) = (&self.film, self.beta, self.layout != Layout::OneD);
-        let aniso = self.layout == Layout::Anisotropic;
-        let (u, g1, g2, h1, h2) = (
-            view(&self.u),
-            view(&self.g1),
-            view(&self.g2),
-            view(&self.h1),
-            view(&self.h2),
-        );
+        let (film, beta, two_d) = (&self.film, self.beta, self.two_d);
+        let (u, lap) = (view(&self.u), view(&self.lap));
+        let (g1, g2) = (slice(&mut self.g1), slice(&mut self.g2));
         let (bounds, sum) = slice(&mut self.r)
             .par_chunks_mut(chunk)
             .zip(u.par_chunks(chunk))
-            .zip(g1.par_chunks(chunk))
-            .zip(g2.par_chunks(chunk))
-            .zip(h1.par_chunks(chunk))
-            .zip(h2.par_chunks(chunk))
-            .map(|(((((r, u), g1), g2), h1), h2)| {
+            .zip(g1.par_chunks_mut(chunk))
+            .zip(g2.par_chunks_mut(chunk))
+            .zip(lap.par_chunks(chunk))
+            .map(|((((r, u), g1), g2), lap)| {
                 let mut b = Bounds::EMPTY;
                 let mut sum = 0.0;
                 for k in 0..r.len() {
                     let d = film.density(u[k], e)?;
                     let (x1, x2) = (g1[k], if two_d { g2[k] } else { 0.0 });
-                    let (y1, y2) = (h1[k], if aniso { h2[k] } else { 0.0 });
-                    r[k] = d.phi.d - d.a1.d * x1 * x1 - d.a2.d * x2 * x2 - 2.0 * (d.a1.v * y1 + d.a2.v * y2);
+                    r[k] = d.phi.d + d.a1.d * x1 * x1 + d.a2.d * x2 * x2;
+                    // the fluxes overwrite the gradients
+                    g1[k] = d.a1.v * x1;
+                    g2[k] = d.a2.v * x2;
                     b.s_need = b.s_need.max(
                         d.phi.dd.abs()
                             + d.a1.dd.abs() * x1 * x1
@@ -264,17 +243,31 @@ impl Flow {
                     b.min_u = b.min_u.min(u[k]);
                     b.max_u = b.max_u.max(u[k]);
                     if energy {
-                        let lap = y1 + y2;
-                        sum += d.phi.v + d.a1.v * x1 * x1 + d.a2.v * x2 * x2 + beta * lap * lap;
+                        let l = if with_lap { lap[k] } else { 0.0 };
+                        sum += d.phi.v + d.a1.v * x1 * x1 + d.a2.v * x2 * x2 + beta * l * l;
                     }
                 }
                 Ok((b, sum))
             })
-            .try_reduce(
-                || (Bounds::EMPTY, 0.0),
-                |(b1, s1), (b2, s2)| Ok((b1.merge(b2), s1 + s2)),
-            )?;
+            .try_reduce(|| (Bounds::EMPTY, 0.0), |(b1, s1), (b2, s2)| Ok((b1.merge(b2), s1 + s2)))?;
+        // G^ = r^ - 2 i k1 (a1 g1)^ - 2 i k2 (a2 g2)^
         self.fft.forward(slice(&mut self.r), g_hat);
+        self.fft.forward(slice(&mut self.g1), &mut self.sw);
+        if self.two_d {
+            self.fft.forward(slice(&mut self.g2), &mut self.sw2);
+        }
+        let grid = &self.grid;
+        let ny = grid.n[1];
+        let (q1, q2) = (&self.sw, &self.sw2);
+        g_hat.par_chunks_mut(ny).enumerate().for_each(|(m1, row)| {
+            let k1 = grid.k1[m1];
+            for (m2, g) in row.iter_mut().enumerate() {
+                let (a, b) = (q1[m1 * ny + m2], if two_d { q2[m1 * ny + m2] } else { Complex64::default() });
+                let flux = a * k1 + b * grid.k2[m2];
+                // -2 i (k . q^) = (2 Im, -2 Re)
+                *g += Complex64::new(2.0 * flux.im, -2.0 * flux.re);
+            }
+        });
         Ok(Evaluation {
             bounds,
             energy: energy.then(|| sum / self.grid.len() as f64),
@@ -297,8 +290,6 @@ enum Derivative {
     Value,
     D1,
     D2,
-    D11,
-    D22,
     Lap,
 }
 
@@ -307,6 +298,5 @@ enum Buffer {
     U,
     G1,
     G2,
-    H1,
-    H2,
+    Lap,
 }
