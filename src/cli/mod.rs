@@ -6,6 +6,7 @@ mod curve;
 mod error;
 mod parse;
 mod run;
+mod stress;
 mod table;
 mod threshold;
 
@@ -39,6 +40,8 @@ enum Command {
     },
     /// Simulate a scene: the gradient flow of lambda3 under a voltage protocol (default: creasing-spots).
     Run(run::RunArgs),
+    /// Stability stress: dt 1e-6..1e2, kappa 1..1e6, stretches 0.5..6, E up to 10 E_c, beta 0..1.
+    Stress(stress::StressArgs),
 }
 
 /// Run the parsed command line, writing results to `out`.
@@ -48,6 +51,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Table(args) => table::run(&args, out),
         Command::Curve { which } => curve::run(&which, out),
         Command::Run(args) => run::run(&args, out),
+        Command::Stress(args) => stress::run(&args, out),
     }
 }
 
