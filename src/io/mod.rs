@@ -11,3 +11,4 @@ pub mod figures;
 pub mod plot;
 pub mod table;
 pub mod units;
+pub mod work_precision;

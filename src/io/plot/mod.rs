@@ -23,7 +23,7 @@ mod legend;
 /// The bundled font.
 const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 /// The family name the bundled font is registered under.
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 /// Pixel size of every plot.
 const SIZE: (u32, u32) = (1200, 800);
 /// Stroke width of curves and markers, pixels.
@@ -95,7 +95,7 @@ pub enum PlotError {
 }
 
 /// Register the bundled font once per process.
-fn register_font() -> Result<(), PlotError> {
+pub(crate) fn register_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
     ok.then_some(()).ok_or(PlotError::Font)
