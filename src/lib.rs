@@ -13,6 +13,7 @@ pub mod io;
 pub mod model;
 pub mod observe;
 pub mod protocol;
+pub mod record;
 pub mod precision;
 pub mod run;
 pub mod scene;

@@ -1,10 +1,12 @@
-//! Errors of the command line and their exit codes: 2 for bad input, 1 for runtime failures.
+//! Errors of the command line and their exit codes: 2 for bad input (including an output that
+//! exists without `--overwrite` and a recording that cannot be opened), 1 for runtime failures.
 
 use std::path::PathBuf;
 
 use thinning::io::plot::PlotError;
 use thinning::io::units::UnitError;
 use thinning::model::ModelError;
+use thinning::record::RecordError;
 use thiserror::Error;
 
 /// Anything a subcommand can fail with.
@@ -55,6 +57,12 @@ pub enum CliError {
     /// A run that failed in its middle.
     #[error(transparent)]
     Run(#[from] thinning::run::RunError),
+    /// A recording could not be written, read or rendered.
+    #[error(transparent)]
+    Record(#[from] thinning::record::RecordError),
+    /// The Ctrl-C handler could not be installed.
+    #[error("cannot handle Ctrl-C: {0}")]
+    Signal(#[from] ctrlc::Error),
     /// A result could not be encoded as JSON.
     #[error("cannot encode JSON: {0}")]
     Json(#[from] serde_json::Error),
@@ -79,10 +87,22 @@ impl CliError {
             | CliError::Usage(_)
             | CliError::Unit(_)
             | CliError::ReadScene { .. }
-            | CliError::Scene(_) => 2,
-            CliError::Write { .. } | CliError::Stdout(_) | CliError::Plot(_) | CliError::Json(_) | CliError::Run(_) => {
-                1
-            }
+            | CliError::Scene(_)
+            | CliError::Record(
+                RecordError::Exists { .. }
+                | RecordError::Open { .. }
+                | RecordError::NotMcap { .. }
+                | RecordError::Missing { .. }
+                | RecordError::TimeRange { .. }
+                | RecordError::Range(_),
+            ) => 2,
+            CliError::Write { .. }
+            | CliError::Stdout(_)
+            | CliError::Plot(_)
+            | CliError::Json(_)
+            | CliError::Run(_)
+            | CliError::Record(_)
+            | CliError::Signal(_) => 1,
         }
     }
 }

@@ -4,7 +4,9 @@
 
 mod curve;
 mod error;
+mod inspect;
 mod parse;
+mod render;
 mod run;
 mod stress;
 mod table;
@@ -42,6 +44,10 @@ enum Command {
     Run(run::RunArgs),
     /// Stability stress: dt 1e-6..1e2, kappa 1..1e6, stretches 0.5..6, E up to 10 E_c, beta 0..1.
     Stress(stress::StressArgs),
+    /// What a recording (MCAP) holds: topics, message counts, time and E ranges, how the run ended.
+    Inspect(inspect::InspectArgs),
+    /// A recording as an animated GIF, or PNG frames: lambda3 with a colour bar, t and E/E_c.
+    Render(render::RenderArgs),
 }
 
 /// Run the parsed command line, writing results to `out`.
@@ -52,6 +58,8 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Curve { which } => curve::run(&which, out),
         Command::Run(args) => run::run(&args, out),
         Command::Stress(args) => stress::run(&args, out),
+        Command::Inspect(args) => inspect::run(&args, out),
+        Command::Render(args) => render::run(&args, out),
     }
 }
 

@@ -1,13 +1,20 @@
 //! `thinning run [SCENE.toml]`: the main job. Parses and validates the scene (the embedded
-//! creasing-spots scene without a file), runs it with a progress bar on a terminal, writes the
-//! summary JSON where asked, and prints either a short report or, with `--json`, the summary.
+//! creasing-spots scene without a file, or the scene attached to a recording with `--from-mcap`),
+//! runs it with a progress bar on a terminal, records it to MCAP where asked, writes the summary
+//! JSON where asked, and prints either a short report or, with `--json`, the summary.
+//!
+//! Ctrl-C stops the run at its next output: the recording is finished with every output so far and
+//! the summary says `interrupted`. A second Ctrl-C exits at once (exit code 130).
 
 use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use thinning::record::reader::scene_source;
+use thinning::record::Recorder;
 use thinning::run::{run as run_problem, Frame, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
@@ -17,13 +24,23 @@ use super::CliError;
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// Scene file (TOML); without it, the embedded creasing-spots scene
+    #[arg(conflicts_with = "from_mcap")]
     scene: Option<PathBuf>,
+    /// Re-run the scene attached to this recording (its output paths are not reused)
+    #[arg(long = "from-mcap", value_name = "REC.mcap")]
+    from_mcap: Option<PathBuf>,
     /// Override a scene key, e.g. --set grid.n=[64,64] (repeatable)
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     set: Vec<String>,
     /// Write the summary JSON here (overrides output.summary)
     #[arg(long, value_name = "PATH")]
     summary: Option<PathBuf>,
+    /// Record the run to this MCAP file (overrides output.mcap)
+    #[arg(long, value_name = "PATH")]
+    mcap: Option<PathBuf>,
+    /// Replace an existing recording
+    #[arg(long)]
+    overwrite: bool,
     /// Print the summary JSON on stdout, and nothing else
     #[arg(long)]
     json: bool,
@@ -79,33 +96,79 @@ fn prepare_output(path: &Path) -> Result<(), CliError> {
         .map_err(write_err)
 }
 
+/// Set by the first Ctrl-C.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Make Ctrl-C ask the run to stop at its next output; a second one exits at once.
+fn handle_ctrl_c() -> Result<(), CliError> {
+    ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    })?;
+    Ok(())
+}
+
+/// Is `a` the same file as `b` (both existing)?
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+}
+
 /// Run `thinning run`.
 pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let text = match &args.scene {
-        Some(p) => std::fs::read_to_string(p).map_err(|source| CliError::ReadScene {
+    let text = match (&args.scene, &args.from_mcap) {
+        (_, Some(rec)) => scene_source(rec)?,
+        (Some(p), None) => std::fs::read_to_string(p).map_err(|source| CliError::ReadScene {
             path: p.clone(),
             source,
         })?,
-        None => DEFAULT_SCENE.to_string(),
+        (None, None) => DEFAULT_SCENE.to_string(),
     };
     let scene = Scene::parse(&text, &args.set)?;
-    let summary_path = args.summary.clone().or(scene.summary.clone());
+    // a re-run from a recording writes only where this command line says
+    let from_scene = |p: &Option<PathBuf>| if args.from_mcap.is_some() { None } else { p.clone() };
+    let summary_path = args.summary.clone().or(from_scene(&scene.summary));
+    let mcap_path = args.mcap.clone().or(from_scene(&scene.mcap));
+    if let (Some(m), Some(rec)) = (&mcap_path, &args.from_mcap) {
+        if same_file(m, rec) {
+            return Err(CliError::Usage(format!(
+                "--mcap '{}' is the recording being re-run; record to another file",
+                m.display()
+            )));
+        }
+    }
     if let Some(p) = &summary_path {
         prepare_output(p)?;
     }
+    let mut recorder = mcap_path
+        .as_deref()
+        .map(|p| Recorder::create(p, &scene, args.overwrite))
+        .transpose()?;
+    handle_ctrl_c()?;
     let problem = &scene.problem;
     let bar = progress(problem.t_end, args.quiet);
-    let summary: Summary = run_problem(problem, &mut |f| {
+    let result = run_problem(problem, &mut |f| {
         if let Some(b) = &bar {
             b.set_position(((f.t / problem.t_end) * TICKS as f64) as u64);
             b.set_prefix(format!("{:.2}/{}", f.t, problem.t_end));
             b.set_message(describe(f));
         }
-        ControlFlow::Continue(())
-    })?;
+        let recorded = recorder.as_mut().map_or(ControlFlow::Continue(()), |r| r.observe(f));
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            recorded
+        }
+    });
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    // the recording is finished whatever happened to the run, and says how it ended
+    let failure = result.as_ref().err().map(ToString::to_string);
+    let recorded = recorder
+        .map(|r| r.finish(result.as_ref().map_err(|_| failure.as_deref().unwrap_or_default())))
+        .transpose();
+    let summary: Summary = result?;
     let json = serde_json::to_string_pretty(&summary)?;
     if let Some(p) = &summary_path {
         std::fs::write(p, &json).map_err(|source| CliError::Write {
@@ -113,6 +176,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
             source,
         })?;
     }
+    let recorded = recorded?;
     if args.json {
         writeln!(out, "{json}")?;
         return Ok(());
@@ -145,6 +209,9 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     )?;
     if let Some(p) = &summary_path {
         writeln!(out, "summary    {}", p.display())?;
+    }
+    if let (Some(p), Some(n)) = (&mcap_path, recorded) {
+        writeln!(out, "recording  {} ({n} outputs)", p.display())?;
     }
     Ok(())
 }

@@ -1,0 +1,100 @@
+//! `thinning inspect REC.mcap [--json]`: what a recording holds and how its run ended, read in one
+//! streaming pass (a file without its footer is read up to its last complete chunk).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use thinning::record::{inspect, Inspection, META_RANGE};
+
+use super::CliError;
+
+/// Arguments of `thinning inspect`.
+#[derive(Debug, Args)]
+pub struct InspectArgs {
+    /// The recording
+    recording: PathBuf,
+    /// Print JSON instead of text
+    #[arg(long)]
+    json: bool,
+}
+
+fn range(r: Option<[f64; 2]>, digits: usize) -> String {
+    r.map_or("-".to_string(), |[a, b]| format!("{a:.digits$} .. {b:.digits$}"))
+}
+
+fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), CliError> {
+    let state = if i.finished {
+        "finished".to_string()
+    } else {
+        format!(
+            "UNFINISHED: {} (killed, or still being written); read up to the last complete chunk",
+            i.unfinished_reason.as_deref().unwrap_or("no footer")
+        )
+    };
+    writeln!(out, "recording  {} ({state})", args.recording.display())?;
+    let get = |k: &str| i.run.get(k).map_or("?", String::as_str);
+    // numbers are stored exactly; shown rounded
+    let rounded = |v: Option<&String>, digits: usize| match v.map(|s| s.parse::<f64>()) {
+        Some(Ok(x)) => format!("{x:.digits$}"),
+        Some(Err(_)) => v.cloned().unwrap_or_default(),
+        None => "?".to_string(),
+    };
+    writeln!(
+        out,
+        "scene      {}  (thinning {}, grid {}, length {}, scheme {}, {}, seed {}, E_c {})",
+        i.scene.as_deref().unwrap_or("?"),
+        get("version"),
+        get("grid"),
+        get("length"),
+        get("scheme"),
+        get("step"),
+        get("seed"),
+        rounded(i.run.get("e_c"), 4)
+    )?;
+    let ended = match i.status.as_str() {
+        "unfinished" => "unfinished: no end record (the run was killed, or is still running)".to_string(),
+        status => {
+            let reason = i.reason.as_deref().map_or(String::new(), |r| format!(": {r}"));
+            let steps = i.end.get("steps").map_or("?", String::as_str);
+            format!(
+                "{status} at t = {}, {steps} steps{reason}",
+                rounded(i.end.get("t_final"), 3)
+            )
+        }
+    };
+    writeln!(out, "ended      {ended}")?;
+    writeln!(out, "outputs    {}, t = {}", i.outputs, range(i.t_range, 3))?;
+    writeln!(
+        out,
+        "E          {}  (E/E_c {})",
+        range(i.e_range, 4),
+        range(i.e_over_ec_range, 4)
+    )?;
+    writeln!(out, "topics")?;
+    for t in &i.topics {
+        let colours = match (t.metadata.get(META_RANGE[0]), t.metadata.get(META_RANGE[1])) {
+            (Some(lo), Some(hi)) => format!("  lambda3 range {lo} .. {hi}"),
+            _ => String::new(),
+        };
+        writeln!(
+            out,
+            "  {:<16} {:<18} {:<9} {:>6} messages{colours}",
+            t.topic, t.schema, t.encoding, t.messages
+        )?;
+    }
+    for a in &i.attachments {
+        writeln!(out, "attachment {}  {}  {} bytes", a.name, a.media_type, a.bytes)?;
+    }
+    Ok(())
+}
+
+/// Run `thinning inspect`.
+pub fn run(args: &InspectArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let i = inspect(&args.recording)?;
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&i)?)?;
+        return Ok(());
+    }
+    text(args, &i, out)
+}

@@ -1,0 +1,68 @@
+//! `thinning render REC.mcap --out onset.gif [--every K] [--scale S] [--fps F]`: a recording as an
+//! animated GIF (or PNG frames with `--out frames/%04d.png`), streaming one output at a time.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use thinning::record::{render, Ending, RenderOptions, RenderTarget};
+
+use super::CliError;
+
+/// Arguments of `thinning render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The recording
+    recording: PathBuf,
+    /// Output: a .gif file, or a PNG frame pattern such as frames/%04d.png
+    #[arg(long, value_name = "PATH")]
+    out: String,
+    /// Render every K-th output (and the last)
+    #[arg(long, value_name = "K", default_value_t = 1,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    every: u32,
+    /// Pixels per grid point (default: the field about 384 pixels across)
+    #[arg(long, value_name = "S", value_parser = clap::value_parser!(u32).range(1..=64))]
+    scale: Option<u32>,
+    /// GIF frames per second, (0, 100]
+    #[arg(long, value_name = "F", default_value_t = 10.0, value_parser = fps)]
+    fps: f64,
+}
+
+fn fps(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v > 0.0 && v <= 100.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} is not in (0, 100]"))
+    }
+}
+
+/// Run `thinning render`.
+pub fn run(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let target = RenderTarget::parse(&args.out).map_err(CliError::Usage)?;
+    let options = RenderOptions {
+        every: args.every as usize,
+        scale: args.scale.map(|s| s as usize),
+        fps: args.fps,
+    };
+    let r = render(&args.recording, &target, &options)?;
+    if let Ending::Unfinished { reason } = &r.ending {
+        writeln!(
+            out,
+            "recording  {} is UNFINISHED ({reason}): rendered its complete chunks",
+            args.recording.display()
+        )?;
+    }
+    let [w, h] = r.size;
+    let what = match &target {
+        RenderTarget::Gif(p) => p.display().to_string(),
+        RenderTarget::Png(pattern) => format!("{pattern} ({} files)", r.files.len()),
+    };
+    writeln!(
+        out,
+        "rendered   {} frames of {w}x{h} from {} outputs to {what}",
+        r.frames, r.outputs
+    )?;
+    Ok(())
+}

@@ -1,0 +1,159 @@
+//! What a recording holds, from one streaming pass: topics and their message counts, the time
+//! and E ranges of `/stats`, the scene, and how the run ended.
+
+use std::collections::BTreeMap;
+use std::ops::ControlFlow;
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::messages::{decode_stats, sim_time};
+use super::reader::{read, Ending, Item};
+use super::{RecordError, META_END, META_RUN, TOPIC_STATS};
+
+/// One topic of a recording.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Topic {
+    /// topic name
+    pub topic: String,
+    /// schema name
+    pub schema: String,
+    /// message encoding
+    pub encoding: String,
+    /// messages read
+    pub messages: u64,
+    /// channel metadata
+    pub metadata: BTreeMap<String, String>,
+}
+
+/// One attachment of a recording.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AttachmentInfo {
+    /// name
+    pub name: String,
+    /// media type
+    pub media_type: String,
+    /// size in bytes
+    pub bytes: usize,
+}
+
+/// A summary of a recording.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Inspection {
+    /// did the writer finish the file (summary section and footer present)?
+    pub finished: bool,
+    /// why the read stopped short of a footer, if it did
+    pub unfinished_reason: Option<String>,
+    /// how the run ended: completed, runaway, interrupted, failed (from the end record), or
+    /// unfinished (no end record: the writer was killed, or is still running)
+    pub status: String,
+    /// the run's own reason for stopping, if any
+    pub reason: Option<String>,
+    /// scene name
+    pub scene: Option<String>,
+    /// the start metadata (version, seed, grid, scheme, E_c, ...)
+    pub run: BTreeMap<String, String>,
+    /// the end metadata (status, steps, t_final, ...)
+    pub end: BTreeMap<String, String>,
+    /// topics in the order their channels appear
+    pub topics: Vec<Topic>,
+    /// attachments
+    pub attachments: Vec<AttachmentInfo>,
+    /// output times recorded (messages on /stats)
+    pub outputs: u64,
+    /// first and last simulated time of a message
+    pub t_range: Option<[f64; 2]>,
+    /// least and largest E on /stats
+    pub e_range: Option<[f64; 2]>,
+    /// least and largest E/E_c on /stats
+    pub e_over_ec_range: Option<[f64; 2]>,
+}
+
+fn widen(range: &mut Option<[f64; 2]>, v: f64) {
+    *range = Some(match *range {
+        Some([lo, hi]) => [lo.min(v), hi.max(v)],
+        None => [v, v],
+    });
+}
+
+/// Inspect the recording at `path` in one streaming pass.
+pub fn inspect(path: &Path) -> Result<Inspection, RecordError> {
+    let mut topics: Vec<Topic> = Vec::new();
+    let mut attachments = Vec::new();
+    let mut run = BTreeMap::new();
+    let mut end = BTreeMap::new();
+    let mut t_range = None;
+    let mut e_range = None;
+    let mut ratio_range = None;
+    let mut outputs = 0;
+    let mut bad = None;
+    let ending = read(path, |item| {
+        match item {
+            Item::Channel {
+                topic,
+                schema,
+                encoding,
+                metadata,
+            } => topics.push(Topic {
+                topic: topic.to_string(),
+                schema: schema.to_string(),
+                encoding: encoding.to_string(),
+                messages: 0,
+                metadata: metadata.clone(),
+            }),
+            Item::Message { topic, log_time, data } => {
+                if let Some(t) = topics.iter_mut().find(|t| t.topic == topic) {
+                    t.messages += 1;
+                }
+                widen(&mut t_range, sim_time(log_time));
+                if topic == TOPIC_STATS {
+                    match decode_stats(data) {
+                        Ok(s) => {
+                            outputs += 1;
+                            widen(&mut e_range, s.e);
+                            if let Some(r) = s.e_over_ec {
+                                widen(&mut ratio_range, r);
+                            }
+                        }
+                        Err(e) => {
+                            bad = Some(e);
+                            return ControlFlow::Break(());
+                        }
+                    }
+                }
+            }
+            Item::Attachment { name, media_type, data } => attachments.push(AttachmentInfo {
+                name: name.to_string(),
+                media_type: media_type.to_string(),
+                bytes: data.len(),
+            }),
+            Item::Metadata { name, metadata } if name == META_RUN => run = metadata.clone(),
+            Item::Metadata { name, metadata } if name == META_END => end = metadata.clone(),
+            Item::Metadata { .. } => {}
+        }
+        ControlFlow::Continue(())
+    })?;
+    if let Some(e) = bad {
+        return Err(e);
+    }
+    let (finished, unfinished_reason) = match ending {
+        Ending::Finished => (true, None),
+        Ending::Unfinished { reason } => (false, Some(reason)),
+        Ending::Stopped => unreachable!("the visitor stops only on a bad message, handled above"),
+    };
+    Ok(Inspection {
+        finished,
+        unfinished_reason,
+        status: end.get("status").cloned().unwrap_or_else(|| "unfinished".to_string()),
+        reason: end.get("reason").cloned(),
+        scene: run.get("name").cloned(),
+        run,
+        end,
+        topics,
+        attachments,
+        outputs,
+        t_range,
+        e_range,
+        e_over_ec_range: ratio_range,
+    })
+}

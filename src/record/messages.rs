@@ -1,0 +1,268 @@
+//! What one output time becomes on the three topics, and back.
+//!
+//! - `/lambda3`: [`foxglove::schemas::Grid`] with one `FLOAT32` field `lambda3` (little-endian),
+//!   `column_count` = nx, rows = ny, `cell_size` = the grid spacings (in film thicknesses), data in
+//!   the field's own order: row `j` is X2 = j dy, X1 contiguous, the origin corner at (0, 0) in
+//!   frame [`FRAME_ID`] with the identity pose.
+//! - `/lambda3/image`: [`foxglove::schemas::RawImage`], `rgb8`, nx x ny pixels, lambda3 through the
+//!   run's [`Colormap`]. Image rows run top to bottom, so the picture is flipped: its top row is the
+//!   last grid row (X2 up, X1 to the right, as in the 3D panel seen from above).
+//! - `/stats`: [`Stats`] as JSON with the JSON Schema [`STATS_SCHEMA`].
+//!
+//! Every message of an output carries the same timestamp, [`log_time`] of the simulated time.
+
+use foxglove::bytes::Bytes;
+use foxglove::schemas::packed_element_field::NumericType;
+use foxglove::schemas::{Grid, PackedElementField, Pose, Quaternion, RawImage, Timestamp, Vector2, Vector3};
+use foxglove::{Decode, Encode};
+use serde::{Deserialize, Serialize};
+
+use super::colormap::Colormap;
+use super::RecordError;
+
+/// The Foxglove frame every message is in.
+pub const FRAME_ID: &str = "film";
+/// Name of the float field of `/lambda3`.
+pub const FIELD: &str = "lambda3";
+/// Name of the `/stats` schema.
+pub const STATS_SCHEMA_NAME: &str = "thinning.Stats";
+/// JSON Schema of `/stats` (every field required; null where the model has no value).
+pub const STATS_SCHEMA: &str = r#"{
+  "$schema": "https://json-schema.org/draft/2020-12/schema",
+  "title": "thinning.Stats",
+  "description": "Diagnostics of one output time of a thinning run (units: time eta/mu, E = sqrt(eps/mu) V/h, energies over mu)",
+  "type": "object",
+  "properties": {
+    "t": { "type": "number", "description": "simulated time" },
+    "e": { "type": "number", "description": "E(t)" },
+    "e_over_ec": { "type": ["number", "null"], "description": "E / E_c of the film (null without E_c)" },
+    "energy": { "type": "number", "description": "mean free-energy density psi" },
+    "energy_homogeneous": { "type": ["number", "null"], "description": "psi of the homogeneous state at E (null beyond a snap-through)" },
+    "amplitude": { "type": "number", "description": "RMS of lambda3 - mean" },
+    "min_lambda3": { "type": "number", "description": "min of lambda3 over the grid" },
+    "max_lambda3": { "type": "number", "description": "max of lambda3 over the grid" }
+  },
+  "required": ["t", "e", "e_over_ec", "energy", "energy_homogeneous", "amplitude", "min_lambda3", "max_lambda3"],
+  "additionalProperties": false
+}"#;
+
+/// Unix time of simulated t = 0: 2026-01-01T00:00:00Z, in nanoseconds. Foxglove reads `log_time`
+/// as Unix time, so its timeline shows simulated time as seconds after this instant.
+pub const EPOCH_NS: u64 = 1_767_225_600 * 1_000_000_000;
+/// The epoch as text, for the recording's metadata.
+pub const EPOCH: &str = "2026-01-01T00:00:00Z";
+/// Largest simulated time a timestamp can hold (Foxglove timestamps are u32 seconds).
+pub const T_MAX: f64 = (u32::MAX as u64 - EPOCH_NS / 1_000_000_000) as f64;
+
+/// `log_time` of simulated time `t` >= 0: [`EPOCH_NS`] + t in nanoseconds (never 0).
+pub fn log_time(t: f64) -> u64 {
+    EPOCH_NS + (t.max(0.0) * 1e9).round() as u64
+}
+
+/// Simulated time of a `log_time`.
+pub fn sim_time(log_time: u64) -> f64 {
+    log_time.saturating_sub(EPOCH_NS) as f64 * 1e-9
+}
+
+fn timestamp(log_time: u64) -> Timestamp {
+    Timestamp::new((log_time / 1_000_000_000) as u32, (log_time % 1_000_000_000) as u32)
+}
+
+/// The `/stats` message (pinned field names).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stats {
+    /// simulated time
+    pub t: f64,
+    /// E(t)
+    pub e: f64,
+    /// E / E_c
+    pub e_over_ec: Option<f64>,
+    /// mean psi
+    pub energy: f64,
+    /// psi of the homogeneous state
+    pub energy_homogeneous: Option<f64>,
+    /// RMS of lambda3 - mean
+    pub amplitude: f64,
+    /// min lambda3
+    pub min_lambda3: f64,
+    /// max lambda3
+    pub max_lambda3: f64,
+}
+
+/// The `/lambda3` grid as read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridField {
+    /// points along X1, X2
+    pub n: [usize; 2],
+    /// spacings along X1, X2
+    pub cell_size: [f64; 2],
+    /// lambda3, `[ny, nx]` row-major
+    pub values: Vec<f32>,
+}
+
+/// Encode the `/lambda3` message of `values` (`[ny, nx]`) into `out` (cleared first).
+pub fn encode_grid(n: [usize; 2], spacing: [f64; 2], values: &[f32], log_time: u64, out: &mut Vec<u8>) {
+    let mut data = Vec::with_capacity(values.len() * 4);
+    for v in values {
+        data.extend_from_slice(&v.to_le_bytes());
+    }
+    let grid = Grid {
+        timestamp: Some(timestamp(log_time)),
+        frame_id: FRAME_ID.to_string(),
+        pose: Some(Pose {
+            position: Some(Vector3 { x: 0.0, y: 0.0, z: 0.0 }),
+            orientation: Some(Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                w: 1.0,
+            }),
+        }),
+        column_count: n[0] as u32,
+        cell_size: Some(Vector2 {
+            x: spacing[0],
+            y: spacing[1],
+        }),
+        row_stride: (n[0] * 4) as u32,
+        cell_stride: 4,
+        fields: vec![PackedElementField {
+            name: FIELD.to_string(),
+            offset: 0,
+            r#type: NumericType::Float32 as i32,
+        }],
+        data: Bytes::from(data),
+    };
+    out.clear();
+    // a Vec grows as needed: encoding into it cannot run out of space
+    grid.encode(out).expect("encoding into a Vec never fails");
+}
+
+/// Encode the `/lambda3/image` message of `values` (`[ny, nx]`) into `out` (cleared first).
+pub fn encode_image(n: [usize; 2], values: &[f32], map: &Colormap, log_time: u64, out: &mut Vec<u8>) {
+    let [nx, ny] = n;
+    let mut data = Vec::with_capacity(nx * ny * 3);
+    for row in values.chunks_exact(nx).rev() {
+        for &v in row {
+            data.extend_from_slice(&map.rgb(v as f64));
+        }
+    }
+    let image = RawImage {
+        timestamp: Some(timestamp(log_time)),
+        frame_id: FRAME_ID.to_string(),
+        width: nx as u32,
+        height: ny as u32,
+        encoding: "rgb8".to_string(),
+        step: (nx * 3) as u32,
+        data: Bytes::from(data),
+    };
+    out.clear();
+    image.encode(out).expect("encoding into a Vec never fails");
+}
+
+/// Decode a `/lambda3` message.
+pub fn decode_grid(data: &[u8]) -> Result<GridField, RecordError> {
+    let bad = |message: String| RecordError::Decode {
+        topic: super::TOPIC_GRID,
+        message,
+    };
+    let grid = Grid::decode(data).map_err(|e| bad(e.to_string()))?;
+    let one_float = matches!(grid.fields.as_slice(),
+        [f] if f.name == FIELD && f.r#type == NumericType::Float32 as i32 && f.offset == 0);
+    if !one_float {
+        return Err(bad(format!("expected one FLOAT32 field '{FIELD}' at offset 0")));
+    }
+    let nx = grid.column_count as usize;
+    if nx == 0 || grid.cell_stride != 4 || grid.row_stride as usize != 4 * nx || grid.data.len() % (4 * nx) != 0 {
+        return Err(bad(format!(
+            "layout column_count {nx}, cell_stride {}, row_stride {}, {} bytes",
+            grid.cell_stride,
+            grid.row_stride,
+            grid.data.len()
+        )));
+    }
+    let ny = grid.data.len() / (4 * nx);
+    let cell = grid.cell_size.unwrap_or_default();
+    let values = grid
+        .data
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    Ok(GridField {
+        n: [nx, ny],
+        cell_size: [cell.x, cell.y],
+        values,
+    })
+}
+
+/// Decode a `/stats` message.
+pub fn decode_stats(data: &[u8]) -> Result<Stats, RecordError> {
+    serde_json::from_slice(data).map_err(|e| RecordError::Decode {
+        topic: super::TOPIC_STATS,
+        message: e.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_time_is_offset_by_the_epoch() {
+        assert_eq!(log_time(0.0), 1_767_225_600_000_000_000);
+        assert_eq!(log_time(1.5) - log_time(0.0), 1_500_000_000);
+        assert_eq!(sim_time(log_time(12.25)), 12.25);
+    }
+
+    #[test]
+    fn grid_round_trip() {
+        let values: Vec<f32> = (0..12).map(|i| 0.5 + i as f32 / 100.0).collect();
+        let mut buf = Vec::new();
+        encode_grid([4, 3], [0.25, 0.5], &values, log_time(2.0), &mut buf);
+        let back = decode_grid(&buf).unwrap();
+        assert_eq!(back.n, [4, 3]);
+        assert_eq!(back.cell_size, [0.25, 0.5]);
+        assert_eq!(back.values, values);
+    }
+
+    #[test]
+    fn image_is_flipped_to_put_x2_up() {
+        // rows 0 (low) and 1 (high): the top image row is the high one
+        let values = [0.0f32, 0.0, 1.0, 1.0];
+        let map = Colormap::new(0.0, 1.0);
+        let mut buf = Vec::new();
+        encode_image([2, 2], &values, &map, log_time(0.0), &mut buf);
+        let image = RawImage::decode(buf.as_slice()).unwrap();
+        assert_eq!((image.width, image.height, image.step), (2, 2, 6));
+        assert_eq!(&image.data[..3], &map.rgb(1.0));
+        assert_eq!(&image.data[6..9], &map.rgb(0.0));
+    }
+
+    #[test]
+    fn stats_schema_is_json_naming_every_field() {
+        let schema: serde_json::Value = serde_json::from_str(STATS_SCHEMA).unwrap();
+        let stats = Stats {
+            t: 1.0,
+            e: 0.8,
+            e_over_ec: None,
+            energy: 0.1,
+            energy_homogeneous: Some(0.2),
+            amplitude: 1e-4,
+            min_lambda3: 0.7,
+            max_lambda3: 0.9,
+        };
+        let value = serde_json::to_value(&stats).unwrap();
+        let keys: Vec<&str> = value.as_object().unwrap().keys().map(String::as_str).collect();
+        let mut required: Vec<&str> = schema["required"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_str().unwrap())
+            .collect();
+        required.sort_unstable();
+        let mut keys_sorted = keys.clone();
+        keys_sorted.sort_unstable();
+        assert_eq!(keys_sorted, required);
+        assert_eq!(decode_stats(&serde_json::to_vec(&stats).unwrap()).unwrap(), stats);
+    }
+}

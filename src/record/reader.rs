@@ -1,0 +1,214 @@
+//! Streaming reads: the file record by record, from the start, with memory bounded by one chunk.
+//!
+//! Built on mcap's sans-io [`LinearReader`], which needs neither the summary section nor the
+//! footer: a file whose writer was killed reads up to its last complete chunk (chunk CRCs are
+//! checked before a chunk's messages are handed out, so a torn chunk yields nothing) and the read
+//! ends with [`Ending::Unfinished`].
+
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::Read;
+use std::ops::ControlFlow;
+use std::path::Path;
+
+use mcap::records::Record;
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+
+use super::RecordError;
+
+/// Longest record the reader accepts (guards memory against a corrupt length field).
+const RECORD_LIMIT: usize = 1 << 30;
+
+/// One thing read from a recording, in file order.
+#[derive(Debug)]
+pub enum Item<'a> {
+    /// A channel (before its first message).
+    Channel {
+        /// topic name
+        topic: &'a str,
+        /// schema name (empty without a schema)
+        schema: &'a str,
+        /// message encoding
+        encoding: &'a str,
+        /// channel metadata
+        metadata: &'a BTreeMap<String, String>,
+    },
+    /// A message.
+    Message {
+        /// its channel's topic
+        topic: &'a str,
+        /// log time, ns
+        log_time: u64,
+        /// the encoded message
+        data: &'a [u8],
+    },
+    /// An attachment.
+    Attachment {
+        /// attachment name
+        name: &'a str,
+        /// media type
+        media_type: &'a str,
+        /// content
+        data: &'a [u8],
+    },
+    /// A metadata record.
+    Metadata {
+        /// record name
+        name: &'a str,
+        /// its key-value pairs
+        metadata: &'a BTreeMap<String, String>,
+    },
+}
+
+/// How a read ended.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Ending {
+    /// The file has its summary section and footer: the writer finished it.
+    Finished,
+    /// The file stops before its footer (a killed or still running writer) or is damaged after
+    /// some point; everything before that was read.
+    Unfinished {
+        /// what the reader met instead of the footer
+        reason: String,
+    },
+    /// The visitor stopped the read.
+    Stopped,
+}
+
+struct ChannelInfo {
+    topic: String,
+    schema_id: u16,
+    encoding: String,
+    metadata: BTreeMap<String, String>,
+}
+
+/// Read `path` from the start, calling `visit` with each channel, message, attachment and
+/// metadata record of its data section until the end or until `visit` breaks.
+///
+/// A file that does not start as an MCAP is an error; one that breaks off later is read up to
+/// there and ends [`Ending::Unfinished`].
+pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> Result<Ending, RecordError> {
+    let io = |source| RecordError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut file = File::open(path).map_err(|source| RecordError::Open {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_prevalidate_chunk_crcs(true)
+            .with_record_length_limit(RECORD_LIMIT),
+    );
+    let mut schemas: HashMap<u16, String> = HashMap::new();
+    let mut channels: HashMap<u16, ChannelInfo> = HashMap::new();
+    let mut started = false;
+    let mut in_summary = false;
+    let mut footer = false;
+    while let Some(event) = reader.next_event() {
+        let (opcode, data) = match event {
+            Ok(LinearReadEvent::ReadRequest(n)) => {
+                let got = file.read(reader.insert(n)).map_err(io)?;
+                reader.notify_read(got);
+                continue;
+            }
+            Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
+            Err(e) if !started => {
+                return Err(RecordError::NotMcap {
+                    path: path.to_path_buf(),
+                    source: e,
+                })
+            }
+            Err(e) => return Ok(Ending::Unfinished { reason: e.to_string() }),
+        };
+        started = true;
+        let record = match mcap::parse_record(opcode, data) {
+            Ok(r) => r,
+            Err(e) => return Ok(Ending::Unfinished { reason: e.to_string() }),
+        };
+        if in_summary {
+            footer |= matches!(record, Record::Footer(_));
+            continue;
+        }
+        let flow = match record {
+            Record::Schema { header, .. } => {
+                schemas.insert(header.id, header.name);
+                ControlFlow::Continue(())
+            }
+            Record::Channel(c) => {
+                let info = ChannelInfo {
+                    topic: c.topic,
+                    schema_id: c.schema_id,
+                    encoding: c.message_encoding,
+                    metadata: c.metadata,
+                };
+                let flow = visit(Item::Channel {
+                    topic: &info.topic,
+                    schema: schemas.get(&info.schema_id).map_or("", String::as_str),
+                    encoding: &info.encoding,
+                    metadata: &info.metadata,
+                });
+                channels.insert(c.id, info);
+                flow
+            }
+            Record::Message { header, data } => match channels.get(&header.channel_id) {
+                Some(ch) => visit(Item::Message {
+                    topic: &ch.topic,
+                    log_time: header.log_time,
+                    data: &data,
+                }),
+                None => {
+                    return Ok(Ending::Unfinished {
+                        reason: format!("message on unknown channel {}", header.channel_id),
+                    })
+                }
+            },
+            Record::Attachment { header, data, .. } => visit(Item::Attachment {
+                name: &header.name,
+                media_type: &header.media_type,
+                data: &data,
+            }),
+            Record::Metadata(m) => visit(Item::Metadata {
+                name: &m.name,
+                metadata: &m.metadata,
+            }),
+            Record::DataEnd(_) => {
+                in_summary = true;
+                ControlFlow::Continue(())
+            }
+            Record::Footer(_) => {
+                footer = true;
+                ControlFlow::Continue(())
+            }
+            _ => ControlFlow::Continue(()),
+        };
+        if flow.is_break() {
+            return Ok(Ending::Stopped);
+        }
+    }
+    Ok(if footer {
+        Ending::Finished
+    } else {
+        Ending::Unfinished {
+            reason: "no footer".to_string(),
+        }
+    })
+}
+
+/// The scene TOML attached to a recording (read up to the attachment only).
+pub fn scene_source(path: &Path) -> Result<String, RecordError> {
+    let mut scene = None;
+    read(path, |item| match item {
+        Item::Attachment { name, data, .. } if name == super::SCENE_ATTACHMENT => {
+            scene = Some(String::from_utf8_lossy(data).into_owned());
+            ControlFlow::Break(())
+        }
+        Item::Message { .. } => ControlFlow::Break(()),
+        _ => ControlFlow::Continue(()),
+    })?;
+    scene.ok_or_else(|| RecordError::Missing {
+        path: path.to_path_buf(),
+        what: format!("scene attachment '{}'", super::SCENE_ATTACHMENT),
+    })
+}

@@ -1,0 +1,424 @@
+//! The recorder: an observer that queues each output for a writer thread.
+//!
+//! The solver's side ([`Recorder::observe`]) only copies lambda3 into an f32 buffer (recycled from
+//! the writer thread once written) and sends it down a bounded queue of [`QUEUE`] outputs: when the
+//! writer falls behind the solver waits, so nothing is ever dropped. The writer thread builds the
+//! three messages of the output, writes them as one zstd chunk and flushes it to the file.
+
+use std::collections::BTreeMap;
+use std::fs::{File, OpenOptions};
+use std::io::BufWriter;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender};
+use std::thread::JoinHandle;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use foxglove::schemas::{Grid, RawImage};
+use foxglove::Encode;
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Attachment, Compression, WriteOptions, Writer};
+
+use super::colormap::Colormap;
+use super::messages::{
+    encode_grid, encode_image, log_time, Stats, EPOCH, EPOCH_NS, STATS_SCHEMA, STATS_SCHEMA_NAME, T_MAX,
+};
+use super::{
+    RecordError, META_END, META_RANGE, META_RUN, SCENE_ATTACHMENT, SCENE_MEDIA_TYPE, TOPIC_GRID, TOPIC_IMAGE,
+    TOPIC_STATS,
+};
+use crate::engine::StepSize;
+use crate::model::ModelError;
+use crate::run::{initial_field, threshold, Frame, Problem, Status, Summary};
+use crate::scene::Scene;
+
+/// Outputs that may wait for the writer before the solver blocks.
+const QUEUE: usize = 4;
+/// Upper end of the colormap over the largest initial lambda3: room for the crests that rise as
+/// the troughs thin (creasing-stripes ends with crests at 1.46 x its initial thickness).
+const RANGE_HEADROOM: f64 = 1.5;
+
+/// The colormap range of a problem, fixed before the run: [0, 1.5 x max of the initial field].
+/// lambda3 = 0 is total thinning; the initial field is the thickest the film is at E(0).
+pub fn colour_range(problem: &Problem) -> Result<(f64, f64), ModelError> {
+    let u0 = initial_field(problem)?;
+    let max = u0.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Ok((0.0, RANGE_HEADROOM * max))
+}
+
+/// One output on its way to the writer.
+struct Output {
+    t: f64,
+    stats: Stats,
+    values: Vec<f32>,
+}
+
+/// What the writer thread is sent: an output, or how the run ended (the [`META_END`] record).
+enum Job {
+    Output(Output),
+    End(BTreeMap<String, String>),
+}
+
+/// Channel ids.
+struct Channels {
+    grid: u16,
+    image: u16,
+    stats: u16,
+}
+
+/// What the writer thread owns.
+struct Work {
+    path: PathBuf,
+    writer: Writer<BufWriter<File>>,
+    channels: Channels,
+    map: Colormap,
+    n: [usize; 2],
+    spacing: [f64; 2],
+}
+
+/// A recording in progress.
+pub struct Recorder {
+    path: PathBuf,
+    queue: Option<SyncSender<Job>>,
+    spare: Receiver<Vec<f32>>,
+    thread: Option<JoinHandle<Result<u64, RecordError>>>,
+}
+
+fn mcap_err(path: &Path) -> impl Fn(mcap::McapError) -> RecordError + '_ {
+    move |source| RecordError::Mcap {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> RecordError + '_ {
+    move |source| RecordError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Open `path` for writing: its directory is created; an existing file is an error unless
+/// `overwrite`.
+fn open(path: &Path, overwrite: bool) -> Result<File, RecordError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io_err(path))?;
+    }
+    let mut options = OpenOptions::new();
+    options.write(true);
+    if overwrite {
+        options.create(true).truncate(true);
+    } else {
+        options.create_new(true);
+    }
+    options.open(path).map_err(|source| {
+        if source.kind() == std::io::ErrorKind::AlreadyExists {
+            RecordError::Exists {
+                path: path.to_path_buf(),
+            }
+        } else {
+            io_err(path)(source)
+        }
+    })
+}
+
+/// The [`META_RUN`] record of a scene.
+fn run_metadata(scene: &Scene) -> BTreeMap<String, String> {
+    let p = &scene.problem;
+    let step = match p.step {
+        StepSize::Fixed(dt) => format!("dt={dt}"),
+        StepSize::Adaptive { tolerance, .. } => format!("tolerance={tolerance}"),
+    };
+    let e_c = threshold(&p.film).map_or("none".to_string(), |e| e.to_string());
+    [
+        ("version", env!("CARGO_PKG_VERSION").to_string()),
+        ("name", p.name.clone()),
+        ("seed", p.initial.seed.to_string()),
+        ("grid", format!("{}x{}", p.grid.n[0], p.grid.n[1])),
+        ("length", format!("{}x{}", p.grid.length[0], p.grid.length[1])),
+        ("scheme", p.scheme.clone()),
+        ("step", step),
+        ("t_end", p.t_end.to_string()),
+        ("every", p.every.to_string()),
+        ("e_c", e_c),
+        ("epoch", EPOCH.to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
+}
+
+/// The [`META_END`] record of a summary (or of a run that failed with `error`).
+fn end_metadata(ending: Result<&Summary, &str>) -> BTreeMap<String, String> {
+    let mut m = BTreeMap::new();
+    match ending {
+        Ok(s) => {
+            let status = match s.status {
+                Status::Completed => "completed",
+                Status::Runaway => "runaway",
+                Status::Interrupted => "interrupted",
+            };
+            m.insert("status".to_string(), status.to_string());
+            if let Some(r) = &s.reason {
+                m.insert("reason".to_string(), r.clone());
+            }
+            m.insert("steps".to_string(), s.steps.to_string());
+            m.insert("rejected_steps".to_string(), s.rejected_steps.to_string());
+            m.insert("t_final".to_string(), s.t_final.to_string());
+            m.insert("e_final".to_string(), s.e_final.to_string());
+            m.insert("wall_seconds".to_string(), s.wall_seconds.to_string());
+        }
+        Err(error) => {
+            m.insert("status".to_string(), "failed".to_string());
+            m.insert("reason".to_string(), error.to_string());
+        }
+    }
+    m
+}
+
+impl Recorder {
+    /// Create the recording of `scene` at `path` and write its header, channels, scene attachment
+    /// and [`META_RUN`] record. Fails before the run if the path exists (without `overwrite`) or
+    /// cannot be written.
+    pub fn create(path: &Path, scene: &Scene, overwrite: bool) -> Result<Self, RecordError> {
+        let problem = &scene.problem;
+        if problem.t_end > T_MAX {
+            return Err(RecordError::TimeRange {
+                t_end: problem.t_end,
+                max: T_MAX,
+            });
+        }
+        let (lo, hi) = colour_range(problem)?;
+        let file = open(path, overwrite)?;
+        let merr = mcap_err(path);
+        // one chunk per output (flushed by hand below), compressed on the writer thread itself
+        let mut writer = WriteOptions::new()
+            .compression(Some(Compression::Zstd))
+            .compression_threads(0)
+            .chunk_size(None)
+            .library(format!("thinning {}", env!("CARGO_PKG_VERSION")))
+            .create(BufWriter::new(file))
+            .map_err(&merr)?;
+        let schema = |s: Option<foxglove::Schema>| s.expect("foxglove's well-known types carry their schema");
+        let grid_schema = schema(Grid::get_schema());
+        let image_schema = schema(RawImage::get_schema());
+        let grid_id = writer
+            .add_schema(&grid_schema.name, &grid_schema.encoding, &grid_schema.data)
+            .map_err(&merr)?;
+        let image_id = writer
+            .add_schema(&image_schema.name, &image_schema.encoding, &image_schema.data)
+            .map_err(&merr)?;
+        let stats_id = writer
+            .add_schema(STATS_SCHEMA_NAME, "jsonschema", STATS_SCHEMA.as_bytes())
+            .map_err(&merr)?;
+        let mut range = BTreeMap::new();
+        range.insert(META_RANGE[0].to_string(), lo.to_string());
+        range.insert(META_RANGE[1].to_string(), hi.to_string());
+        let mut image_meta = range.clone();
+        image_meta.insert("colormap".to_string(), "viridis".to_string());
+        image_meta.insert(
+            "orientation".to_string(),
+            "top row = largest X2, X1 to the right".to_string(),
+        );
+        let channels = Channels {
+            grid: writer
+                .add_channel(grid_id, TOPIC_GRID, &Grid::get_message_encoding(), &range)
+                .map_err(&merr)?,
+            image: writer
+                .add_channel(image_id, TOPIC_IMAGE, &RawImage::get_message_encoding(), &image_meta)
+                .map_err(&merr)?,
+            stats: writer
+                .add_channel(stats_id, TOPIC_STATS, "json", &BTreeMap::new())
+                .map_err(&merr)?,
+        };
+        let now = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(EPOCH_NS, |d| d.as_nanos() as u64);
+        writer
+            .attach(&Attachment {
+                log_time: EPOCH_NS,
+                create_time: now,
+                name: SCENE_ATTACHMENT.to_string(),
+                media_type: SCENE_MEDIA_TYPE.to_string(),
+                data: scene.source.as_bytes().into(),
+            })
+            .map_err(&merr)?;
+        writer
+            .write_metadata(&Metadata {
+                name: META_RUN.to_string(),
+                metadata: run_metadata(scene),
+            })
+            .map_err(&merr)?;
+        writer.flush().map_err(&merr)?;
+
+        let work = Work {
+            path: path.to_path_buf(),
+            writer,
+            channels,
+            map: Colormap::new(lo, hi),
+            n: problem.grid.n,
+            spacing: problem.grid.spacing(),
+        };
+        let (queue, jobs) = sync_channel(QUEUE);
+        let (give_back, spare) = channel();
+        let thread = std::thread::Builder::new()
+            .name("mcap-writer".to_string())
+            .spawn(move || work.run(jobs, give_back))
+            .map_err(io_err(path))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            queue: Some(queue),
+            spare,
+            thread: Some(thread),
+        })
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Queue one output. Breaks (stopping the run) if the writer has failed; [`Self::finish`] then
+    /// says why.
+    pub fn observe(&mut self, f: &Frame<'_>) -> ControlFlow<()> {
+        let Some(queue) = &self.queue else {
+            return ControlFlow::Break(());
+        };
+        let mut values = self.spare.try_recv().unwrap_or_default();
+        values.clear();
+        values.extend(f.lambda3.iter().map(|&v| v as f32));
+        let output = Output {
+            t: f.t,
+            stats: Stats {
+                t: f.t,
+                e: f.e,
+                e_over_ec: f.e_over_ec,
+                energy: f.energy,
+                energy_homogeneous: f.energy_homogeneous,
+                amplitude: f.amplitude,
+                min_lambda3: f.min_lambda3,
+                max_lambda3: f.max_lambda3,
+            },
+            values,
+        };
+        match queue.send(Job::Output(output)) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(_) => {
+                // the writer thread has stopped on an error
+                self.queue = None;
+                ControlFlow::Break(())
+            }
+        }
+    }
+
+    /// Write how the run ended (its summary, or the error that stopped it), the summary section
+    /// and the footer; wait for the writer. Returns the number of outputs written.
+    pub fn finish(mut self, ending: Result<&Summary, &str>) -> Result<u64, RecordError> {
+        if let Some(queue) = self.queue.take() {
+            // a failed send means the writer stopped on an error, which join reports
+            let _ = queue.send(Job::End(end_metadata(ending)));
+        }
+        let thread = self.thread.take().expect("finish consumes the recorder");
+        thread.join().map_err(|_| RecordError::Panicked {
+            path: self.path.clone(),
+        })?
+    }
+}
+
+impl Work {
+    /// Write outputs until the end; also finish the file if the recorder is dropped unfinished.
+    fn run(mut self, jobs: Receiver<Job>, give_back: Sender<Vec<f32>>) -> Result<u64, RecordError> {
+        let mut written: u64 = 0;
+        let mut buf = Vec::new();
+        let mut end = None;
+        for job in jobs {
+            match job {
+                Job::Output(out) => {
+                    self.write(&out, written as u32, &mut buf)?;
+                    written += 1;
+                    // the recorder may be gone already: then nobody needs the buffer
+                    let _ = give_back.send(out.values);
+                }
+                Job::End(meta) => {
+                    end = Some(meta);
+                    break;
+                }
+            }
+        }
+        let merr = mcap_err(&self.path);
+        if let Some(metadata) = end {
+            self.writer
+                .write_metadata(&Metadata {
+                    name: META_END.to_string(),
+                    metadata,
+                })
+                .map_err(&merr)?;
+        }
+        self.writer.finish().map_err(&merr)?;
+        let file = self
+            .writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| io_err(&self.path)(e.into_error()))?;
+        file.sync_data().map_err(io_err(&self.path))?;
+        Ok(written)
+    }
+
+    /// The three messages of one output, as one chunk flushed to the file.
+    fn write(&mut self, out: &Output, sequence: u32, buf: &mut Vec<u8>) -> Result<(), RecordError> {
+        let merr = mcap_err(&self.path);
+        let time = log_time(out.t);
+        let header = |channel_id| MessageHeader {
+            channel_id,
+            sequence,
+            log_time: time,
+            publish_time: time,
+        };
+        // /stats first: a reader has the diagnostics of an output before its field
+        buf.clear();
+        serde_json::to_writer(&mut *buf, &out.stats).expect("stats are plain numbers");
+        self.writer
+            .write_to_known_channel(&header(self.channels.stats), buf)
+            .map_err(&merr)?;
+        encode_grid(self.n, self.spacing, &out.values, time, buf);
+        self.writer
+            .write_to_known_channel(&header(self.channels.grid), buf)
+            .map_err(&merr)?;
+        encode_image(self.n, &out.values, &self.map, time, buf);
+        self.writer
+            .write_to_known_channel(&header(self.channels.image), buf)
+            .map_err(&merr)?;
+        self.writer.flush().map_err(&merr)?;
+        Ok(())
+    }
+}
+
+impl Drop for Recorder {
+    /// Dropped without [`Recorder::finish`] (a panic in the run): let the writer finish the file.
+    fn drop(&mut self) {
+        self.queue.take();
+        if let Some(thread) = self.thread.take() {
+            // nothing is left to report to
+            let _ = thread.join();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_existing_file_is_kept_without_overwrite() {
+        let dir = std::env::temp_dir().join(format!("thinning-open-{}", std::process::id()));
+        let path = dir.join("a/b/rec.mcap");
+        let _ = std::fs::remove_dir_all(&dir);
+        drop(open(&path, false).unwrap());
+        std::fs::write(&path, b"keep").unwrap();
+        assert!(matches!(open(&path, false), Err(RecordError::Exists { .. })));
+        assert_eq!(std::fs::read(&path).unwrap(), b"keep");
+        drop(open(&path, true).unwrap());
+        assert_eq!(std::fs::read(&path).unwrap().len(), 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

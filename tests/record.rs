@@ -1,0 +1,548 @@
+//! Recordings: what the solver produced is what the file holds (round trip through our reader),
+//! a truncated file reads up to its last complete chunk, the scene reproduces itself, and the
+//! command line's `--mcap`, `--overwrite`, `--from-mcap`, `inspect` and `render` do what they say.
+
+use std::collections::BTreeMap;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use foxglove::schemas::RawImage;
+use foxglove::Decode;
+use serde_json::Value;
+use thinning::record::messages::{decode_grid, decode_stats, log_time, sim_time, Stats, EPOCH_NS};
+use thinning::record::reader::scene_source;
+use thinning::record::{
+    colour_range, inspect, read, Colormap, Ending, Item, Recorder, META_RANGE, META_RUN, SCENE_ATTACHMENT,
+    SCENE_MEDIA_TYPE, TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS,
+};
+use thinning::run::{run, threshold, Status, Summary};
+use thinning::scene::Scene;
+
+fn scene_text(name: &str) -> String {
+    std::fs::read_to_string(format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("record-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn parse(name: &str, sets: &[&str]) -> Scene {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scene::parse(&scene_text(name), &sets).unwrap()
+}
+
+/// Run `scene` recording to `path`; return the summary and the solver's fields at each output.
+fn record(scene: &Scene, path: &Path) -> (Summary, Vec<Vec<f64>>) {
+    let mut rec = Recorder::create(path, scene, true).unwrap();
+    let mut fields = Vec::new();
+    let summary = run(&scene.problem, &mut |f| {
+        fields.push(f.lambda3.iter().copied().collect());
+        rec.observe(f)
+    })
+    .unwrap();
+    let written = rec.finish(Ok(&summary)).unwrap();
+    assert_eq!(written as usize, fields.len());
+    (summary, fields)
+}
+
+/// Everything our reader sees in a recording.
+#[derive(Default)]
+struct Contents {
+    channels: BTreeMap<String, (String, String, BTreeMap<String, String>)>,
+    messages: Vec<(String, u64, Vec<u8>)>,
+    attachments: Vec<(String, String, Vec<u8>)>,
+    metadata: Vec<(String, BTreeMap<String, String>)>,
+}
+
+fn contents(path: &Path) -> (Contents, Ending) {
+    let mut c = Contents::default();
+    let ending = read(path, |item| {
+        match item {
+            Item::Channel {
+                topic,
+                schema,
+                encoding,
+                metadata,
+            } => {
+                c.channels.insert(
+                    topic.to_string(),
+                    (schema.to_string(), encoding.to_string(), metadata.clone()),
+                );
+            }
+            Item::Message { topic, log_time, data } => c.messages.push((topic.to_string(), log_time, data.to_vec())),
+            Item::Attachment { name, media_type, data } => {
+                c.attachments
+                    .push((name.to_string(), media_type.to_string(), data.to_vec()))
+            }
+            Item::Metadata { name, metadata } => c.metadata.push((name.to_string(), metadata.clone())),
+        }
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    (c, ending)
+}
+
+impl Contents {
+    fn on(&self, topic: &str) -> Vec<(u64, &[u8])> {
+        self.messages
+            .iter()
+            .filter(|m| m.0 == topic)
+            .map(|m| (m.1, m.2.as_slice()))
+            .collect()
+    }
+}
+
+/// The field read back equals the solver's at every output within float32 rounding, and in
+/// exactly the order of the outputs.
+fn assert_fields_match(c: &Contents, fields: &[Vec<f64>], n: [usize; 2], spacing: [f64; 2]) {
+    let grids = c.on(TOPIC_GRID);
+    assert_eq!(grids.len(), fields.len());
+    for (k, ((_, data), want)) in grids.iter().zip(fields).enumerate() {
+        let g = decode_grid(data).unwrap();
+        assert_eq!(g.n, n);
+        assert_eq!(g.cell_size, spacing);
+        assert_eq!(g.values.len(), want.len());
+        for (i, (&got, &w)) in g.values.iter().zip(want).enumerate() {
+            assert_eq!(got, w as f32, "output {k}, point {i}");
+            assert!(
+                (got as f64 - w).abs() <= f32::EPSILON as f64 * w.abs(),
+                "output {k}, point {i}"
+            );
+        }
+    }
+}
+
+fn stats_series(c: &Contents) -> Vec<Stats> {
+    c.on(TOPIC_STATS)
+        .iter()
+        .map(|(_, d)| decode_stats(d).unwrap())
+        .collect()
+}
+
+fn assert_stats_match(stats: &[Stats], s: &Summary) {
+    let e_c = s.e_c;
+    assert_eq!(stats.len(), s.series.t.len());
+    for (k, st) in stats.iter().enumerate() {
+        assert_eq!(st.t, s.series.t[k], "t at {k}");
+        assert_eq!(st.e, s.series.e[k], "e at {k}");
+        assert_eq!(st.e_over_ec, e_c.map(|c| s.series.e[k] / c), "e_over_ec at {k}");
+        assert_eq!(st.energy, s.series.energy[k], "energy at {k}");
+        assert_eq!(
+            st.energy_homogeneous, s.series.energy_homogeneous[k],
+            "energy_homogeneous at {k}"
+        );
+        assert_eq!(st.amplitude, s.series.amplitude[k], "amplitude at {k}");
+        assert_eq!(st.min_lambda3, s.series.min_lambda3[k], "min_lambda3 at {k}");
+        assert_eq!(st.max_lambda3, s.series.max_lambda3[k], "max_lambda3 at {k}");
+    }
+}
+
+#[test]
+fn round_trip_of_a_completed_run() {
+    let dir = scratch("round-trip");
+    let path = dir.join("spots.mcap");
+    let scene = parse(
+        "creasing-spots",
+        &[
+            "grid.n=[32,24]",
+            "grid.length=[8.0,6.0]",
+            "time.t_end=20.0",
+            "output.every=1.0",
+        ],
+    );
+    let (summary, fields) = record(&scene, &path);
+    assert_eq!(summary.status, Status::Completed);
+    assert_eq!(fields.len(), 21);
+    let (c, ending) = contents(&path);
+    assert_eq!(ending, Ending::Finished);
+
+    // the three topics with their schemas and encodings
+    let ch = |t: &str| c.channels.get(t).unwrap_or_else(|| panic!("no channel {t}"));
+    assert_eq!(
+        (ch(TOPIC_GRID).0.as_str(), ch(TOPIC_GRID).1.as_str()),
+        ("foxglove.Grid", "protobuf")
+    );
+    assert_eq!(
+        (ch(TOPIC_IMAGE).0.as_str(), ch(TOPIC_IMAGE).1.as_str()),
+        ("foxglove.RawImage", "protobuf")
+    );
+    assert_eq!(ch(TOPIC_STATS).1, "json");
+    assert_eq!(c.channels.len(), 3);
+
+    // one message per output time on every topic, at log_time = epoch + t, never 0
+    for topic in [TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS] {
+        let times: Vec<u64> = c.on(topic).iter().map(|m| m.0).collect();
+        let want: Vec<u64> = summary.series.t.iter().map(|&t| log_time(t)).collect();
+        assert_eq!(times, want, "{topic}");
+        assert!(times.iter().all(|&t| t >= EPOCH_NS));
+        assert!(times.windows(2).all(|w| w[1] > w[0]), "{topic}: times not increasing");
+    }
+    assert_eq!(sim_time(c.on(TOPIC_GRID).last().unwrap().0), 20.0);
+
+    assert_fields_match(&c, &fields, [32, 24], scene.problem.grid.spacing());
+    assert_stats_match(&stats_series(&c), &summary);
+
+    // the image is the field through the recorded colormap, X2 up (top row = last grid row)
+    let meta = &ch(TOPIC_IMAGE).2;
+    let bound = |k: &str| meta[k].parse::<f64>().unwrap();
+    let (lo, hi) = colour_range(&scene.problem).unwrap();
+    assert_eq!((bound(META_RANGE[0]), bound(META_RANGE[1])), (lo, hi));
+    assert_eq!(ch(TOPIC_GRID).2[META_RANGE[1]], meta[META_RANGE[1]]);
+    let map = Colormap::new(lo, hi);
+    let images = c.on(TOPIC_IMAGE);
+    for (k, (_, data)) in images.iter().enumerate() {
+        let img = RawImage::decode(*data).unwrap();
+        assert_eq!(
+            (img.width, img.height, img.step, img.encoding.as_str()),
+            (32, 24, 96, "rgb8")
+        );
+        let f = &fields[k];
+        for (x, y) in [(0, 0), (31, 0), (5, 23), (17, 11)] {
+            let px = &img.data[(y * 32 + x) * 3..(y * 32 + x) * 3 + 3];
+            assert_eq!(
+                px,
+                map.rgb(f[(23 - y) * 32 + x] as f32 as f64),
+                "output {k} pixel ({x}, {y})"
+            );
+        }
+    }
+
+    // the scene attached reproduces the problem; the metadata names version, seed, grid, scheme, E_c
+    assert_eq!(c.attachments.len(), 1);
+    let (name, media, data) = &c.attachments[0];
+    assert_eq!((name.as_str(), media.as_str()), (SCENE_ATTACHMENT, SCENE_MEDIA_TYPE));
+    let source = String::from_utf8(data.clone()).unwrap();
+    assert_eq!(source, scene.source);
+    assert_eq!(Scene::parse(&source, &[]).unwrap().problem, scene.problem);
+    assert_eq!(scene_source(&path).unwrap(), scene.source);
+    let run_meta = &c.metadata.iter().find(|m| m.0 == META_RUN).unwrap().1;
+    assert_eq!(run_meta["version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(run_meta["seed"], "1");
+    assert_eq!(run_meta["grid"], "32x24");
+    assert_eq!(run_meta["scheme"], "euler");
+    let e_c: f64 = run_meta["e_c"].parse().unwrap();
+    assert_eq!(Some(e_c), threshold(&scene.problem.film));
+
+    // inspect agrees and knows how the run ended
+    let i = inspect(&path).unwrap();
+    assert!(i.finished);
+    assert_eq!(i.status, "completed");
+    assert_eq!(i.scene.as_deref(), Some("creasing-spots"));
+    assert_eq!(i.outputs, 21);
+    assert!(i.topics.iter().all(|t| t.messages == 21));
+    assert_eq!(i.t_range, Some([0.0, 20.0]));
+    let e = &summary.series.e;
+    assert_eq!(i.e_range, Some([e[0], e[20]]));
+}
+
+#[test]
+fn round_trip_of_a_runaway_keeps_the_final_state_between_outputs() {
+    let dir = scratch("runaway");
+    let path = dir.join("runaway.mcap");
+    let scene = parse("creasing-no-minimiser", &["grid.n=[32,32]", "grid.length=[4.0,4.0]"]);
+    let (summary, fields) = record(&scene, &path);
+    assert_eq!(summary.status, Status::Runaway);
+    let t = &summary.series.t;
+    let last = t[t.len() - 1];
+    assert!(
+        (last / scene.problem.every - (last / scene.problem.every).round()).abs() > 1e-9,
+        "the runaway landed on an output time ({last}): the test needs one between outputs"
+    );
+    let (c, ending) = contents(&path);
+    assert_eq!(ending, Ending::Finished);
+    assert_fields_match(&c, &fields, [32, 32], scene.problem.grid.spacing());
+    assert_stats_match(&stats_series(&c), &summary);
+    let i = inspect(&path).unwrap();
+    assert_eq!(i.status, "runaway");
+    assert!(i.reason.unwrap().contains("lambda3"));
+}
+
+#[test]
+fn a_truncated_recording_reads_up_to_its_last_complete_chunk() {
+    let dir = scratch("truncated");
+    let path = dir.join("full.mcap");
+    let scene = parse(
+        "creasing-spots",
+        &["grid.n=[32,32]", "time.t_end=10.0", "output.every=0.5"],
+    );
+    let (summary, fields) = record(&scene, &path);
+    let bytes = std::fs::read(&path).unwrap();
+    let (full, _) = contents(&path);
+    let mut seen = Vec::new();
+    for frac in [0.1, 0.35, 0.5, 0.77, 0.95] {
+        let cut = dir.join(format!("cut-{frac}.mcap"));
+        std::fs::write(&cut, &bytes[..(bytes.len() as f64 * frac) as usize]).unwrap();
+        let (c, ending) = contents(&cut);
+        assert!(matches!(ending, Ending::Unfinished { .. }), "{frac}: {ending:?}");
+        let k = c.on(TOPIC_GRID).len();
+        // whole outputs only: every topic has the same count, a prefix of the full file's
+        assert_eq!(c.on(TOPIC_STATS).len(), k, "{frac}");
+        assert_eq!(c.on(TOPIC_IMAGE).len(), k, "{frac}");
+        assert_eq!(c.messages[..], full.messages[..c.messages.len()], "{frac}");
+        assert_fields_match(&c, &fields[..k], [32, 32], scene.problem.grid.spacing());
+        let i = inspect(&cut).unwrap();
+        assert!(!i.finished);
+        assert_eq!(i.outputs as usize, k);
+        // the end record follows the last output: a cut after it knows how the run ended
+        let want = if k < summary.series.t.len() {
+            "unfinished"
+        } else {
+            "completed"
+        };
+        assert_eq!(i.status, want, "{frac}");
+        seen.push(k);
+    }
+    assert!(seen.windows(2).all(|w| w[1] >= w[0]), "{seen:?}");
+    // one chunk per output: as the cut moves through the file, outputs become readable one at a
+    // time, and all of them before the summary section
+    let n = summary.series.t.len();
+    let cut = dir.join("sweep.mcap");
+    let mut counts = Vec::new();
+    for step in 0..=400 {
+        std::fs::write(&cut, &bytes[..bytes.len() * step / 400]).unwrap();
+        counts.push(inspect(&cut).map_or(0, |i| i.outputs as usize));
+    }
+    assert!(
+        counts.windows(2).all(|w| w[1] == w[0] || w[1] == w[0] + 1),
+        "{counts:?}"
+    );
+    assert_eq!(*counts.last().unwrap(), n);
+    assert!(counts.iter().filter(|&&k| k == n).count() >= 2, "{counts:?}");
+}
+
+fn thinning(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_thinning"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = thinning(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {:?} {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn fails(code: i32, args: &[&str], needles: &[&str]) {
+    let out = thinning(args);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: '{n}' not in {err}");
+    }
+}
+
+const SMALL: [&str; 6] = [
+    "--set",
+    "grid.n=[32,32]",
+    "--set",
+    "time.t_end=12.0",
+    "--set",
+    "output.every=1.0",
+];
+
+fn run_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec!["run", "scenarios/creasing-spots.toml", "--quiet"];
+    a.extend(SMALL);
+    a.extend(extra);
+    a
+}
+
+#[test]
+fn outputs_are_not_overwritten_without_asking_and_directories_are_created() {
+    let dir = scratch("overwrite");
+    let rec = dir.join("new/sub/dir/spots.mcap");
+    let rec_s = rec.to_str().unwrap();
+    ok(&run_args(&["--mcap", rec_s]));
+    let before = std::fs::read(&rec).unwrap();
+    fails(2, &run_args(&["--mcap", rec_s]), &[rec_s, "exists", "--overwrite"]);
+    assert_eq!(
+        std::fs::read(&rec).unwrap(),
+        before,
+        "the existing recording was touched"
+    );
+    let report = ok(&run_args(&["--mcap", rec_s, "--overwrite", "--set", "time.t_end=6.0"]));
+    assert!(report.contains("(7 outputs)"), "{report}");
+    assert_eq!(inspect(&rec).unwrap().outputs, 7);
+
+    // an unwritable path (its parent is a file) fails before the run, naming the path
+    let blocker = dir.join("file");
+    std::fs::write(&blocker, "not a directory").unwrap();
+    let bad = blocker.join("x.mcap");
+    let started = std::time::Instant::now();
+    fails(
+        1,
+        &run_args(&["--mcap", bad.to_str().unwrap(), "--set", "time.t_end=1e4"]),
+        &[bad.to_str().unwrap()],
+    );
+    assert!(
+        started.elapsed().as_secs_f64() < 20.0,
+        "the run started before the error"
+    );
+}
+
+#[test]
+fn a_recording_reruns_itself() {
+    let dir = scratch("from-mcap");
+    let rec = dir.join("spots.mcap");
+    let rec_s = rec.to_str().unwrap();
+    let first: Value = serde_json::from_str(&ok(&run_args(&["--mcap", rec_s, "--json"]))).unwrap();
+    let again: Value = serde_json::from_str(&ok(&["run", "--from-mcap", rec_s, "--json", "--quiet"])).unwrap();
+    for key in [
+        "status", "steps", "t_final", "e_final", "e_c", "e_onset", "series", "pattern",
+    ] {
+        assert_eq!(first[key], again[key], "{key}");
+    }
+    // the re-run may record itself elsewhere, never over its source
+    fails(
+        2,
+        &["run", "--from-mcap", rec_s, "--mcap", rec_s, "--overwrite"],
+        &["re-run"],
+    );
+    let copy = dir.join("copy.mcap");
+    ok(&["run", "--from-mcap", rec_s, "--mcap", copy.to_str().unwrap(), "--quiet"]);
+    let (a, b) = (inspect(&rec).unwrap(), inspect(&copy).unwrap());
+    assert_eq!(a.outputs, b.outputs);
+    fails(
+        2,
+        &["run", "--from-mcap", dir.join("none.mcap").to_str().unwrap()],
+        &["none.mcap"],
+    );
+    let toml = dir.join("scene.toml");
+    std::fs::write(&toml, scene_text("creasing-spots")).unwrap();
+    fails(2, &["inspect", toml.to_str().unwrap()], &["not an MCAP"]);
+}
+
+#[test]
+fn inspect_reports_topics_counts_ranges_and_the_ending() {
+    let dir = scratch("inspect");
+    let rec = dir.join("spots.mcap");
+    let rec_s = rec.to_str().unwrap();
+    ok(&run_args(&["--mcap", rec_s]));
+    let v: Value = serde_json::from_str(&ok(&["inspect", rec_s, "--json"])).unwrap();
+    assert_eq!(v["finished"], true);
+    assert_eq!(v["status"], "completed");
+    assert_eq!(v["scene"], "creasing-spots");
+    assert_eq!(v["outputs"], 13);
+    assert_eq!(v["t_range"], serde_json::json!([0.0, 12.0]));
+    assert_eq!(v["run"]["grid"], "32x32");
+    let topics: Vec<(String, String, u64)> = v["topics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            (
+                t["topic"].as_str().unwrap().to_string(),
+                t["schema"].as_str().unwrap().to_string(),
+                t["messages"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        topics,
+        [
+            (TOPIC_GRID.to_string(), "foxglove.Grid".to_string(), 13),
+            (TOPIC_IMAGE.to_string(), "foxglove.RawImage".to_string(), 13),
+            (TOPIC_STATS.to_string(), "thinning.Stats".to_string(), 13),
+        ]
+    );
+    let e = v["e_range"].as_array().unwrap();
+    assert!((e[0].as_f64().unwrap() - 0.70).abs() < 1e-12);
+    assert!((e[1].as_f64().unwrap() - 0.76).abs() < 1e-12);
+    let text = ok(&["inspect", rec_s]);
+    for needle in [
+        "finished",
+        "creasing-spots",
+        "completed",
+        "/lambda3/image",
+        "application/toml",
+        "13 messages",
+    ] {
+        assert!(text.contains(needle), "'{needle}' not in {text}");
+    }
+}
+
+#[test]
+fn render_writes_a_gif_with_the_expected_frames_and_png_frames_that_decode() {
+    let dir = scratch("render");
+    let rec = dir.join("spots.mcap");
+    let rec_s = rec.to_str().unwrap();
+    ok(&run_args(&["--mcap", rec_s])); // 13 outputs on 32 x 32
+    let gif_path = dir.join("out/onset.gif");
+    let report = ok(&[
+        "render",
+        rec_s,
+        "--out",
+        gif_path.to_str().unwrap(),
+        "--every",
+        "5",
+        "--scale",
+        "4",
+        "--fps",
+        "20",
+    ]);
+    // outputs 0, 5, 10 and the last, 12
+    assert!(report.contains("4 frames"), "{report}");
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::Indexed);
+    let mut d = opts.read_info(std::fs::File::open(&gif_path).unwrap()).unwrap();
+    // the field is 128 px, the colour bar and its labels beside it, a header line above and the
+    // bar's title below
+    let (w, h) = (d.width() as usize, d.height() as usize);
+    assert_eq!((w, h), (370, 34 + 128 + 24));
+    assert!(report.contains(&format!("{w}x{h}")), "{report}");
+    let palette = d.global_palette().unwrap().to_vec();
+    assert_eq!(palette.len(), 256 * 3);
+    let map = Colormap::new(0.0, 1.0);
+    assert_eq!(&palette[..3], &map.levels()[0]);
+    assert_eq!(&palette[239 * 3..240 * 3], &map.levels()[239]);
+    let scene = parse("creasing-spots", &["grid.n=[32,32]"]);
+    let (lo, hi) = colour_range(&scene.problem).unwrap();
+    let map = Colormap::new(lo, hi);
+    let l3 = scene.problem.film.homogeneous_lambda3(0.7).unwrap();
+    let mut frames = 0;
+    while let Some(f) = d.read_next_frame().unwrap() {
+        assert_eq!((f.width as usize, f.height as usize), (w, h));
+        assert_eq!(f.delay, 5);
+        assert!(f.palette.is_none(), "a frame has its own palette");
+        // the first frame: the homogeneous film, one colour up to the noise
+        if frames == 0 {
+            let px = f.buffer[(34 + 64) * w + 10 + 64];
+            assert!((px as i32 - map.level(l3) as i32).abs() <= 1, "{px} for lambda3 = {l3}");
+        }
+        frames += 1;
+    }
+    assert_eq!(frames, 4);
+
+    let pattern = dir.join("frames/%03d.png");
+    let report = ok(&["render", rec_s, "--out", pattern.to_str().unwrap(), "--every", "4"]);
+    assert!(report.contains("4 frames"), "{report}"); // 0, 4, 8, 12
+    for k in 0..4 {
+        let file = dir.join(format!("frames/{k:03}.png"));
+        let decoder = png::Decoder::new(std::fs::File::open(&file).unwrap());
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Indexed);
+        assert!(
+            info.width >= 370 && info.height > 100,
+            "{file:?}: {}x{}",
+            info.width,
+            info.height
+        );
+    }
+    assert!(!dir.join("frames/004.png").exists());
+    fails(2, &["render", rec_s, "--out", "x.mp4"], &["x.mp4"]);
+    fails(2, &["render", rec_s, "--out", "x.gif", "--every", "0"], &["every"]);
+}
