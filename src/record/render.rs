@@ -106,16 +106,6 @@ pub struct RenderOptions {
     pub fps: f64,
 }
 
-impl Default for RenderOptions {
-    fn default() -> Self {
-        Self {
-            every: 1,
-            scale: None,
-            fps: 10.0,
-        }
-    }
-}
-
 /// What a rendering wrote.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rendered {

@@ -273,11 +273,6 @@ impl Recorder {
         })
     }
 
-    /// The file being written.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
     /// Queue one output. Breaks (stopping the run) if the writer has failed; [`Self::finish`] then
     /// says why.
     pub fn observe(&mut self, f: &Frame<'_>) -> ControlFlow<()> {
