@@ -66,6 +66,9 @@ pub enum CliError {
     /// A result could not be encoded as JSON.
     #[error("cannot encode JSON: {0}")]
     Json(#[from] serde_json::Error),
+    /// The worker threads could not be started.
+    #[error("cannot start the worker threads: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
 }
 
 impl CliError {
@@ -100,6 +103,7 @@ impl CliError {
             | CliError::Stdout(_)
             | CliError::Plot(_)
             | CliError::Json(_)
+            | CliError::Threads(_)
             | CliError::Run(_)
             | CliError::Record(_)
             | CliError::Signal(_) => 1,

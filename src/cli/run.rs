@@ -147,18 +147,23 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     handle_ctrl_c()?;
     let problem = &scene.problem;
     let bar = progress(problem.t_end, args.quiet);
-    let result = run_problem(problem, &mut |f| {
-        if let Some(b) = &bar {
-            b.set_position(((f.t / problem.t_end) * TICKS as f64) as u64);
-            b.set_prefix(format!("{:.2}/{}", f.t, problem.t_end));
-            b.set_message(describe(f));
-        }
-        let recorded = recorder.as_mut().map_or(ControlFlow::Continue(()), |r| r.observe(f));
-        if INTERRUPTED.load(Ordering::SeqCst) {
-            ControlFlow::Break(())
-        } else {
-            recorded
-        }
+    // run on a worker of our own pool: jobs injected from outside a rayon pool allocate in its
+    // queue (tests/alloc.rs), inside it the step loop allocates nothing
+    let pool = rayon::ThreadPoolBuilder::new().build()?;
+    let result = pool.install(|| {
+        run_problem(problem, &mut |f| {
+            if let Some(b) = &bar {
+                b.set_position(((f.t / problem.t_end) * TICKS as f64) as u64);
+                b.set_prefix(format!("{:.2}/{}", f.t, problem.t_end));
+                b.set_message(describe(f));
+            }
+            let recorded = recorder.as_mut().map_or(ControlFlow::Continue(()), |r| r.observe(f));
+            if INTERRUPTED.load(Ordering::SeqCst) {
+                ControlFlow::Break(())
+            } else {
+                recorded
+            }
+        })
     });
     if let Some(b) = bar {
         b.finish_and_clear();
