@@ -25,7 +25,10 @@ pub struct StressArgs {
 fn row(out: &mut dyn Write, label: &str, cases: &[&Case]) -> std::io::Result<()> {
     let completed = cases.iter().filter(|c| c.status == "completed").count();
     let rejected: u64 = cases.iter().map(|c| c.rejected).sum();
-    let worst = cases.iter().map(|c| c.worst_energy_rise).fold(f64::NEG_INFINITY, f64::max);
+    let worst = cases
+        .iter()
+        .map(|c| c.worst_energy_rise)
+        .fold(f64::NEG_INFINITY, f64::max);
     let nan = cases.iter().filter(|c| c.non_finite).count();
     writeln!(
         out,
@@ -69,7 +72,11 @@ pub fn run(args: &StressArgs, out: &mut dyn Write) -> Result<(), CliError> {
         "{:<28} {:>6} {:>10} {:>8} {:>9} {:>12} {:>5}",
         "film", "cases", "completed", "runaway", "rejected", "worst rise", "NaN"
     )?;
-    for label in ["constrained", "unconstrained equibiaxial", "unconstrained fixed-lambda1"] {
+    for label in [
+        "constrained",
+        "unconstrained equibiaxial",
+        "unconstrained fixed-lambda1",
+    ] {
         let group: Vec<&Case> = cases.iter().filter(|c| c.film.starts_with(label)).collect();
         row(out, label, &group)?;
     }

@@ -82,7 +82,6 @@ pub struct Evaluation {
     pub energy: Option<f64>,
 }
 
-
 /// Evaluator of G for one film on one grid, with its transforms and work buffers.
 pub struct Flow {
     film: Film,
@@ -249,7 +248,10 @@ impl Flow {
                 }
                 Ok((b, sum))
             })
-            .try_reduce(|| (Bounds::EMPTY, 0.0), |(b1, s1), (b2, s2)| Ok((b1.merge(b2), s1 + s2)))?;
+            .try_reduce(
+                || (Bounds::EMPTY, 0.0),
+                |(b1, s1), (b2, s2)| Ok((b1.merge(b2), s1 + s2)),
+            )?;
         // G^ = r^ - 2 i k1 (a1 g1)^ - 2 i k2 (a2 g2)^
         self.fft.forward(slice(&mut self.r), g_hat);
         self.fft.forward(slice(&mut self.g1), &mut self.sw);
@@ -262,7 +264,10 @@ impl Flow {
         g_hat.par_chunks_mut(ny).enumerate().for_each(|(m1, row)| {
             let k1 = grid.k1[m1];
             for (m2, g) in row.iter_mut().enumerate() {
-                let (a, b) = (q1[m1 * ny + m2], if two_d { q2[m1 * ny + m2] } else { Complex64::default() });
+                let (a, b) = (
+                    q1[m1 * ny + m2],
+                    if two_d { q2[m1 * ny + m2] } else { Complex64::default() },
+                );
                 let flux = a * k1 + b * grid.k2[m2];
                 // -2 i (k . q^) = (2 Im, -2 Re)
                 *g += Complex64::new(2.0 * flux.im, -2.0 * flux.re);
