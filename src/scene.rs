@@ -9,6 +9,7 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use thiserror::Error;
 
+use crate::engine::fft::{Strategy, StrategyError};
 use crate::engine::{Grid, StepSize, REGISTRY};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
@@ -75,6 +76,8 @@ struct FilmSection {
 struct GridSection {
     n: [i64; 2],
     length: [f64; 2],
+    /// transform strategy (`transposed`, `strided`, `packed`, with `/bBLOCK`, `/serial`); default: fastest
+    fft: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -259,7 +262,17 @@ impl SceneFile {
         }
         let lx = positive("grid.length", self.grid.length[0])?;
         let ly = positive("grid.length", self.grid.length[1])?;
-        let grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
+        let mut grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
+        if let Some(name) = &self.grid.fft {
+            let strategy: Strategy = name.parse().map_err(|e: StrategyError| invalid("grid.fft", e.to_string()))?;
+            if !strategy.for_solver() {
+                return Err(invalid(
+                    "grid.fft",
+                    format!("'{name}' is a benchmark-only kernel; the solver takes transposed, strided or packed"),
+                ));
+            }
+            grid = grid.with_fft(strategy);
+        }
 
         let noise = self.initial.noise.unwrap_or(1e-4);
         if !(noise.is_finite() && noise >= 0.0) {

@@ -69,6 +69,9 @@ pub enum CliError {
     /// The worker threads could not be started.
     #[error("cannot start the worker threads: {0}")]
     Threads(#[from] rayon::ThreadPoolBuildError),
+    /// A benchmark could not be run.
+    #[error(transparent)]
+    Bench(#[from] thinning::engine::fft::bench::BenchError),
 }
 
 impl CliError {
@@ -107,6 +110,10 @@ impl CliError {
             | CliError::Run(_)
             | CliError::Record(_)
             | CliError::Signal(_) => 1,
+            CliError::Bench(e) => match e {
+                thinning::engine::fft::bench::BenchError::Empty { .. } => 2,
+                thinning::engine::fft::bench::BenchError::Pool { .. } => 1,
+            },
         }
     }
 }

@@ -2,6 +2,7 @@
 //! Each subcommand parses into typed values, calls the library, and writes text or JSON to the
 //! given output; errors come back as [`CliError`] with their exit code.
 
+mod bench;
 mod curve;
 mod error;
 mod inspect;
@@ -48,6 +49,11 @@ enum Command {
     Inspect(inspect::InspectArgs),
     /// A recording as an animated GIF, or PNG frames: lambda3 with a colour bar, t and E/E_c.
     Render(render::RenderArgs),
+    /// Benchmarks on this machine: `bench fft` times the 2D transform pair of every strategy.
+    Bench {
+        #[command(subcommand)]
+        which: bench::BenchCommand,
+    },
 }
 
 /// Run the parsed command line, writing results to `out`.
@@ -60,6 +66,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Stress(args) => stress::run(&args, out),
         Command::Inspect(args) => inspect::run(&args, out),
         Command::Render(args) => render::run(&args, out),
+        Command::Bench { which } => bench::run(&which, out),
     }
 }
 

@@ -107,7 +107,7 @@ const ROWS_PER_TASK: usize = 4;
 impl Flow {
     /// An evaluator; plans and buffers are made here, once.
     pub fn new(film: Film, beta: f64, grid: Grid) -> Self {
-        let fft = Fft2::new(grid.n[0], grid.n[1]);
+        let fft = Fft2::with_strategy(grid.n[0], grid.n[1], grid.fft_strategy());
         let ns = fft.spectral_len();
         let shape = (grid.n[1], grid.n[0]);
         let field = || Array2::zeros(shape);

@@ -1,75 +1,269 @@
-//! The 2D real transform pair on the grid's layout (see [`super::grid`]).
+//! The 2D real transform pair (r2c + c2r, f64) on the grid's layout (see [`super::grid`]),
+//! with interchangeable kernels, RustFFT-style: one file per kernel behind one private trait,
+//! plans and buffers made once by [`Fft2::with_strategy`], no allocation per transform.
 //!
-//! Forward: realfft r2c along every row (X1), a blocked transpose, then rustfft along every row
-//! of the transposed array (X2). Inverse: the same backwards. Two transposes per pair; the
-//! spectrum stays transposed, which costs nothing because every spectral operation is diagonal.
-//! Neither direction normalises: inverse(forward(f)) = nx ny f. Rows are split into one chunk
-//! per rayon thread, each chunk with its own scratch, so a transform allocates nothing.
-//! One-dimensional grids (ny = 1) run the row transforms only.
+//! Conventions, for every kernel: the real field is `[ny, nx]` row-major and is used as scratch
+//! by the forward transform; the spectrum is used as scratch by the inverse; neither direction
+//! normalises, inverse(forward(f)) = nx ny f; the imaginary parts of the m1 = 0 and Nyquist
+//! modes are dropped by the inverse (round-off for a real field). The solver's kernels
+//! (`transposed`, `strided`, `packed`) leave the spectrum transposed, `[nc, ny]` with nc = nx/2 + 1 and X2
+//! modes contiguous in FFT order ([`Layout::Transposed`]); every spectral operation is diagonal,
+//! so the layout costs nothing. Two reference kernels are for benchmarks only: `natural`
+//! (four transposes, `[ny, nc]`) and `complex` (the full complex 2D FFT). On a one-dimensional
+//! grid (ny = 1) every solver kernel runs the row transforms only.
+//!
+//! Work is split statically into one part per thread of the rayon pool current when the plan
+//! is made (build the plan inside `pool.install` to plan for that pool), each part with its own
+//! scratch; a serial plan runs inline without rayon.
+//!
+//! | kernel | forward passes over the data | transposes per pair |
+//! |---|---|---|
+//! | `transposed` | r2c rows -> tmp; blocked transpose -> spec; FFT in place on spec rows | 2 |
+//! | `strided` | r2c rows -> tmp; gather bands of columns + FFT out of place -> spec | 0 (folded) |
+//! | `packed` | complex rows FFT in place; gather bands + FFT -> spec; split pass in place | 0 (folded) |
+//! | `natural` | as `transposed`, then a transpose back | 4 |
+//! | `complex` | copy -> complex rows FFT; transpose; FFT on rows | 2 (of the full spectrum) |
 
-use std::sync::Arc;
+mod complex;
+#[cfg(feature = "fftw")]
+pub mod fftw;
+mod natural;
+mod packed;
+mod rows;
+mod split;
+mod strided;
+mod transposed;
 
-use rayon::prelude::*;
-use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+pub mod bench;
+
+use std::fmt;
+use std::str::FromStr;
+
 use rustfft::num_complex::Complex64;
-use rustfft::{Fft, FftPlanner};
+use thiserror::Error;
 
-use super::transpose::transpose;
+use crate::engine::transpose::BLOCK;
 
-/// Plans and buffers of the 2D real transform pair for one grid size.
+/// One kernel of the pair: forward and inverse on its own plans and buffers.
+trait Pair: Send + Sync {
+    fn forward(&mut self, real: &mut [f64], spec: &mut [Complex64]);
+    fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]);
+}
+
+/// The algorithm of a pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Kernel {
+    /// realfft rows, blocked transpose, in-place column FFTs on the transposed rows
+    Transposed,
+    /// realfft rows, column bands gathered into out-of-place FFTs (transposes folded in)
+    Strided,
+    /// the field as a complex field of half the width: complex 2D FFT, then one split pass
+    Packed,
+    /// reference: four transposes, natural layout (benchmark only)
+    Natural,
+    /// reference: full complex 2D FFT of the real data (benchmark only)
+    Complex,
+}
+
+impl Kernel {
+    /// Every kernel, solver kernels first.
+    pub const ALL: [Kernel; 5] = [
+        Kernel::Transposed,
+        Kernel::Strided,
+        Kernel::Packed,
+        Kernel::Natural,
+        Kernel::Complex,
+    ];
+
+    /// Name in strategy strings.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Transposed => "transposed",
+            Kernel::Strided => "strided",
+            Kernel::Packed => "packed",
+            Kernel::Natural => "natural",
+            Kernel::Complex => "complex",
+        }
+    }
+}
+
+/// Layout of a kernel's spectrum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// half spectrum `[nc, ny]`, the solver's layout
+    Transposed,
+    /// half spectrum `[ny, nc]`
+    Natural,
+    /// full spectrum `[nx, ny]`
+    Full,
+}
+
+/// A kernel with its tuning: the tile or band edge `block`, and whether the passes run in
+/// parallel over the current rayon pool. Written `kernel[/bBLOCK][/serial]`, e.g. `strided`,
+/// `transposed/b32`, `strided/b8/serial`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Strategy {
+    /// the algorithm
+    pub kernel: Kernel,
+    /// transpose tile edge (`transposed`, `natural`, `complex`) or band width (`strided`)
+    pub block: usize,
+    /// split passes over the rayon pool (else run inline on the calling thread)
+    pub parallel: bool,
+}
+
+/// A strategy string that names no strategy.
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+#[error("FFT strategy '{given}' is not known: expected KERNEL[/bBLOCK][/serial] with KERNEL one of {allowed} and BLOCK >= 1")]
+pub struct StrategyError {
+    /// the string given
+    pub given: String,
+    /// the kernels allowed there
+    pub allowed: String,
+}
+
+/// Default band width of the `strided` kernel (see [`Strategy::fastest_for`]).
+const STRIDED_BAND: usize = 8;
+
+impl Strategy {
+    /// `kernel` with its default block, parallel.
+    pub fn new(kernel: Kernel) -> Self {
+        let block = match kernel {
+            Kernel::Strided | Kernel::Packed => STRIDED_BAND,
+            _ => BLOCK,
+        };
+        Self {
+            kernel,
+            block,
+            parallel: true,
+        }
+    }
+
+    /// The same strategy with block `block`.
+    pub fn with_block(self, block: usize) -> Self {
+        Self { block, ..self }
+    }
+
+    /// The same strategy, serial.
+    pub fn serial(self) -> Self {
+        Self {
+            parallel: false,
+            ..self
+        }
+    }
+
+    /// The layout of the spectrum this strategy writes.
+    pub fn layout(&self) -> Layout {
+        match self.kernel {
+            Kernel::Transposed | Kernel::Strided | Kernel::Packed => Layout::Transposed,
+            Kernel::Natural => Layout::Natural,
+            Kernel::Complex => Layout::Full,
+        }
+    }
+
+    /// Can the solver use it (does it write the transposed half spectrum)?
+    pub fn for_solver(&self) -> bool {
+        self.layout() == Layout::Transposed
+    }
+
+    /// The solver's default for an `nx x ny` grid, from the measurements in BENCHMARKS.md
+    /// (`thinning bench fft`, interleaved rounds on this project's 2-core Xeon with AVX-512, a
+    /// shared machine: differences under ~10% were within the noise):
+    ///
+    /// - up to 64 x 64 points: `transposed/b16/serial`. A pair takes ~14 us; splitting it over
+    ///   two threads costs more in wake-ups than it saves (2 threads: 17-24 us).
+    /// - up to 256 x 256: `transposed/b16`, parallel: 1.6x over one thread when the machine was
+    ///   quiet, and slightly ahead of `strided` (0.27 vs 0.29 ms at 256).
+    /// - up to 512 x 512: `strided/b8`: level with `transposed` in wall time, the least memory
+    ///   traffic (two passes per transform instead of three).
+    /// - larger (even nx): `packed/b8`: 10-15% faster than the others on one thread at 1024
+    ///   (no realfft post-processing per row, one column FFT fewer), level or ahead on two.
+    ///
+    /// A table rather than timing at plan time (FFTW_MEASURE-style): on a shared machine a
+    /// measured choice changes with the load from one run to the next, and kernels differ in
+    /// round-off, so the same scene would not give the same bits twice.
+    pub fn fastest_for(nx: usize, ny: usize) -> Self {
+        let points = nx * ny;
+        if points <= 64 * 64 {
+            Strategy::new(Kernel::Transposed).serial()
+        } else if points <= 256 * 256 {
+            Strategy::new(Kernel::Transposed)
+        } else if points <= 512 * 512 {
+            Strategy::new(Kernel::Strided)
+        } else {
+            Strategy::new(Kernel::Packed)
+        }
+    }
+}
+
+impl fmt::Display for Strategy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/b{}", self.kernel.name(), self.block)?;
+        if !self.parallel {
+            write!(f, "/serial")?;
+        }
+        Ok(())
+    }
+}
+
+impl FromStr for Strategy {
+    type Err = StrategyError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let err = || StrategyError {
+            given: s.to_string(),
+            allowed: Kernel::ALL.map(Kernel::name).join(", "),
+        };
+        let mut parts = s.split('/');
+        let name = parts.next().unwrap_or_default();
+        let kernel = *Kernel::ALL.iter().find(|k| k.name() == name).ok_or_else(err)?;
+        let mut st = Strategy::new(kernel);
+        for p in parts {
+            if p == "serial" && st.parallel {
+                st.parallel = false;
+            } else if let Some(b) = p.strip_prefix('b') {
+                st.block = b.parse().ok().filter(|&b| b >= 1).ok_or_else(err)?;
+            } else {
+                return Err(err());
+            }
+        }
+        Ok(st)
+    }
+}
+
+/// Plans and buffers of the 2D real transform pair for one grid size and strategy.
 pub struct Fft2 {
     nx: usize,
     ny: usize,
-    nc: usize,
-    r2c: Arc<dyn RealToComplex<f64>>,
-    c2r: Arc<dyn ComplexToReal<f64>>,
-    col_fwd: Arc<dyn Fft<f64>>,
-    col_inv: Arc<dyn Fft<f64>>,
-    /// row-major `[ny, nc]` half spectra between the row pass and the transpose
-    tmp: Vec<Complex64>,
-    /// one scratch buffer per chunk
-    scratch: Vec<Vec<Complex64>>,
-    /// rows of the real field per chunk
-    row_chunk: usize,
-    /// rows of the transposed spectrum per chunk
-    col_chunk: usize,
+    strategy: Strategy,
+    imp: Box<dyn Pair>,
 }
 
 impl Fft2 {
-    /// Plans for an `nx x ny` grid, chunked for the current rayon pool.
+    /// Plans for an `nx x ny` grid with the default strategy ([`Strategy::fastest_for`]),
+    /// split for the current rayon pool.
     pub fn new(nx: usize, ny: usize) -> Self {
-        let nc = nx / 2 + 1;
-        let mut rp = RealFftPlanner::<f64>::new();
-        let r2c = rp.plan_fft_forward(nx);
-        let c2r = rp.plan_fft_inverse(nx);
-        let mut cp = FftPlanner::<f64>::new();
-        let col_fwd = cp.plan_fft_forward(ny);
-        let col_inv = cp.plan_fft_inverse(ny);
-        let threads = rayon::current_num_threads().max(1);
-        let row_chunk = ny.div_ceil(threads).max(1);
-        let col_chunk = nc.div_ceil(threads).max(1);
-        let scratch_len = [
-            r2c.get_scratch_len(),
-            c2r.get_scratch_len(),
-            col_fwd.get_inplace_scratch_len(),
-            col_inv.get_inplace_scratch_len(),
-        ]
-        .into_iter()
-        .max()
-        .unwrap_or(0);
-        Self {
-            nx,
-            ny,
-            nc,
-            r2c,
-            c2r,
-            col_fwd,
-            col_inv,
-            tmp: vec![Complex64::default(); if ny > 1 { ny * nc } else { 0 }],
-            scratch: vec![vec![Complex64::default(); scratch_len]; threads],
-            row_chunk,
-            col_chunk,
-        }
+        Self::with_strategy(nx, ny, Strategy::fastest_for(nx, ny))
+    }
+
+    /// Plans for an `nx x ny` grid (both >= 1) with `strategy`, split for the current rayon pool.
+    pub fn with_strategy(nx: usize, ny: usize, strategy: Strategy) -> Self {
+        let (b, par) = (strategy.block.max(1), strategy.parallel);
+        let imp: Box<dyn Pair> = match strategy.kernel {
+            Kernel::Transposed | Kernel::Strided | Kernel::Packed | Kernel::Natural if ny == 1 => {
+                Box::new(rows::RowsOnly::new(nx, par))
+            }
+            Kernel::Transposed => Box::new(transposed::Transposed::new(nx, ny, b, par)),
+            Kernel::Packed if nx.is_multiple_of(2) => Box::new(packed::Packed::new(nx, ny, b, par)),
+            Kernel::Strided | Kernel::Packed => Box::new(strided::Strided::new(nx, ny, b, par)),
+            Kernel::Natural => Box::new(natural::Natural::new(nx, ny, b, par)),
+            Kernel::Complex => Box::new(complex::Complex::new(nx, ny, b, par)),
+        };
+        Self { nx, ny, strategy, imp }
+    }
+
+    /// The strategy in use.
+    pub fn strategy(&self) -> Strategy {
+        self.strategy
     }
 
     /// Length of a real field.
@@ -77,110 +271,154 @@ impl Fft2 {
         self.nx * self.ny
     }
 
-    /// Length of a (transposed half) spectrum.
+    /// Length of a spectrum (half spectrum, or the full one for [`Layout::Full`]).
     pub fn spectral_len(&self) -> usize {
-        self.nc * self.ny
+        match self.strategy.layout() {
+            Layout::Full => self.nx * self.ny,
+            _ => (self.nx / 2 + 1) * self.ny,
+        }
     }
 
     /// Forward transform of `real` (`[ny, nx]`, used as scratch: garbage afterwards) into
-    /// `spec` (`[nc, ny]`).
+    /// `spec` (the strategy's [`Layout`]; `[nc, ny]` for the solver's kernels).
     pub fn forward(&mut self, real: &mut [f64], spec: &mut [Complex64]) {
-        let (nx, nc) = (self.nx, self.nc);
-        let r2c = &self.r2c;
-        let rows_out: &mut [Complex64] = if self.ny > 1 { &mut self.tmp } else { spec };
-        real.par_chunks_mut(self.row_chunk * nx)
-            .zip(rows_out.par_chunks_mut(self.row_chunk * nc))
-            .zip(self.scratch.par_iter_mut())
-            .for_each(|((input, output), scratch)| {
-                for (i, o) in input.chunks_exact_mut(nx).zip(output.chunks_exact_mut(nc)) {
-                    r2c.process_with_scratch(i, o, scratch)
-                        .expect("row lengths fixed at planning");
-                }
-            });
-        if self.ny == 1 {
-            return;
-        }
-        transpose(&self.tmp, spec, self.ny, nc);
-        let (ny, col) = (self.ny, &self.col_fwd);
-        spec.par_chunks_mut(self.col_chunk * ny)
-            .zip(self.scratch.par_iter_mut())
-            .for_each(|(rows, scratch)| {
-                for r in rows.chunks_exact_mut(ny) {
-                    col.process_with_scratch(r, scratch);
-                }
-            });
+        assert_eq!(real.len(), self.real_len(), "real field length");
+        assert_eq!(spec.len(), self.spectral_len(), "spectrum length");
+        self.imp.forward(real, spec);
     }
 
-    /// Inverse transform of `spec` (`[nc, ny]`, used as scratch) into `real` (`[ny, nx]`),
-    /// unnormalised. The imaginary parts of the m1 = 0 and Nyquist columns, round-off for a real
-    /// field, are set to zero before the c2r pass.
+    /// Inverse transform of `spec` (used as scratch) into `real` (`[ny, nx]`), unnormalised.
     pub fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]) {
-        let (nx, nc, ny) = (self.nx, self.nc, self.ny);
-        let rows_in: &mut [Complex64] = if ny > 1 {
-            let col = &self.col_inv;
-            spec.par_chunks_mut(self.col_chunk * ny)
-                .zip(self.scratch.par_iter_mut())
-                .for_each(|(rows, scratch)| {
-                    for r in rows.chunks_exact_mut(ny) {
-                        col.process_with_scratch(r, scratch);
-                    }
-                });
-            transpose(spec, &mut self.tmp, nc, ny);
-            &mut self.tmp
-        } else {
-            spec
-        };
-        let c2r = &self.c2r;
-        let even = nx.is_multiple_of(2);
-        rows_in
-            .par_chunks_mut(self.row_chunk * nc)
-            .zip(real.par_chunks_mut(self.row_chunk * nx))
-            .zip(self.scratch.par_iter_mut())
-            .for_each(|((input, output), scratch)| {
-                for (i, o) in input.chunks_exact_mut(nc).zip(output.chunks_exact_mut(nx)) {
-                    i[0].im = 0.0;
-                    if even {
-                        i[nc - 1].im = 0.0;
-                    }
-                    c2r.process_with_scratch(i, o, scratch)
-                        .expect("row lengths fixed at planning");
-                }
-            });
+        assert_eq!(real.len(), self.real_len(), "real field length");
+        assert_eq!(spec.len(), self.spectral_len(), "spectrum length");
+        self.imp.inverse(spec, real);
     }
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    /// Against a naive 2D DFT, in the transposed layout, for even and odd sizes.
-    #[test]
-    fn forward_matches_naive_dft_and_inverse_round_trips() {
-        for (nx, ny) in [(8, 6), (7, 5), (16, 1), (5, 1), (4, 9)] {
-            let nc = nx / 2 + 1;
-            let f: Vec<f64> = (0..nx * ny).map(|i| ((i * 7919) % 13) as f64 / 13.0 - 0.4).collect();
-            let mut fft = Fft2::new(nx, ny);
-            let mut spec = vec![Complex64::default(); nc * ny];
-            let mut work = f.clone();
-            fft.forward(&mut work, &mut spec);
-            for m1 in 0..nc {
-                for m2 in 0..ny {
-                    let mut s = Complex64::default();
-                    for y in 0..ny {
-                        for x in 0..nx {
-                            let ph = -2.0 * PI * ((m1 * x) as f64 / nx as f64 + (m2 * y) as f64 / ny as f64);
-                            s += f[y * nx + x] * Complex64::from_polar(1.0, ph);
+    /// Forward against a naive 2D DFT in the strategy's layout, for even and odd sizes and
+    /// sizes that split into several parts and bands, in a 3-thread pool; and the round trip.
+    pub(crate) fn check_against_naive(strategy: Strategy) {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+        pool.install(|| {
+            for (nx, ny) in [(8, 6), (7, 5), (16, 1), (5, 1), (4, 9), (34, 21)] {
+                let nc = nx / 2 + 1;
+                let f: Vec<f64> = (0..nx * ny).map(|i| ((i * 7919) % 13) as f64 / 13.0 - 0.4).collect();
+                let mut fft = Fft2::with_strategy(nx, ny, strategy);
+                let mut spec = vec![Complex64::default(); fft.spectral_len()];
+                let mut work = f.clone();
+                fft.forward(&mut work, &mut spec);
+                let layout = if ny == 1 && strategy.kernel != Kernel::Complex {
+                    Layout::Transposed
+                } else {
+                    strategy.layout()
+                };
+                let m1_max = if layout == Layout::Full { nx } else { nc };
+                for m1 in 0..m1_max {
+                    for m2 in 0..ny {
+                        let mut s = Complex64::default();
+                        for y in 0..ny {
+                            for x in 0..nx {
+                                let ph = -2.0 * PI * ((m1 * x) as f64 / nx as f64 + (m2 * y) as f64 / ny as f64);
+                                s += f[y * nx + x] * Complex64::from_polar(1.0, ph);
+                            }
                         }
+                        let got = match layout {
+                            Layout::Transposed | Layout::Full => spec[m1 * ny + m2],
+                            Layout::Natural => spec[m2 * nc + m1],
+                        };
+                        assert!(
+                            (got - s).norm() < 1e-11,
+                            "{strategy} ({nx},{ny}) mode ({m1},{m2}): {got} vs {s}"
+                        );
                     }
-                    assert!((spec[m1 * ny + m2] - s).norm() < 1e-12, "({nx},{ny}) mode ({m1},{m2})");
+                }
+                let mut back = vec![0.0; nx * ny];
+                fft.inverse(&mut spec, &mut back);
+                for (b, a) in back.iter().zip(&f) {
+                    assert!(
+                        (b / (nx * ny) as f64 - a).abs() < 1e-14,
+                        "{strategy} ({nx},{ny}) round trip"
+                    );
                 }
             }
+        });
+    }
+
+    #[test]
+    fn default_plan_matches_naive_dft() {
+        for n in [64, 128, 512, 1024] {
+            check_against_naive(Strategy::fastest_for(n, n));
+        }
+        let mut fft = Fft2::new(8, 6);
+        assert_eq!((fft.real_len(), fft.spectral_len()), (48, 30));
+        let mut spec = vec![Complex64::default(); 30];
+        fft.forward(&mut vec![1.0; 48], &mut spec);
+        assert!((spec[0].re - 48.0).abs() < 1e-12);
+    }
+
+    /// The solver's kernels agree with each other to round-off on a large grid, in every split.
+    #[test]
+    fn solver_kernels_agree_at_256() {
+        let (nx, ny) = (256, 192);
+        let f: Vec<f64> = (0..nx * ny).map(|i| ((i * 7919) % 101) as f64 / 101.0).collect();
+        let reference = {
+            let mut fft = Fft2::with_strategy(nx, ny, Strategy::new(Kernel::Transposed).serial());
+            let mut spec = vec![Complex64::default(); fft.spectral_len()];
+            fft.forward(&mut f.clone(), &mut spec);
+            spec
+        };
+        let scale = reference[0].norm();
+        for st in [
+            Strategy::new(Kernel::Strided),
+            Strategy::new(Kernel::Strided).with_block(5).serial(),
+            Strategy::new(Kernel::Transposed).with_block(32),
+            Strategy::new(Kernel::Packed),
+            Strategy::new(Kernel::Packed).with_block(7).serial(),
+        ] {
+            let mut fft = Fft2::with_strategy(nx, ny, st);
+            let mut spec = vec![Complex64::default(); fft.spectral_len()];
+            fft.forward(&mut f.clone(), &mut spec);
+            let worst = spec
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-13 * scale, "{st}: {worst}");
             let mut back = vec![0.0; nx * ny];
             fft.inverse(&mut spec, &mut back);
-            for (b, a) in back.iter().zip(&f) {
-                assert!((b / (nx * ny) as f64 - a).abs() < 1e-14);
-            }
+            let err = back
+                .iter()
+                .zip(&f)
+                .map(|(b, a)| (b / (nx * ny) as f64 - a).abs())
+                .fold(0.0, f64::max);
+            assert!(err < 1e-14, "{st} round trip {err}");
         }
+    }
+
+    #[test]
+    fn strategy_strings_round_trip_and_bad_ones_name_the_kernels() {
+        for s in [
+            "strided/b8",
+            "transposed/b32/serial",
+            "natural/b16",
+            "complex/b4/serial",
+        ] {
+            assert_eq!(s.parse::<Strategy>().unwrap().to_string(), s);
+        }
+        assert_eq!("strided".parse::<Strategy>().unwrap(), Strategy::new(Kernel::Strided));
+        for bad in ["fftw", "strided/b0", "strided/x", "strided/serial/serial", ""] {
+            let e = bad.parse::<Strategy>().unwrap_err();
+            assert!(
+                e.to_string().contains("transposed, strided, packed, natural, complex"),
+                "{e}"
+            );
+        }
+        assert!(!Strategy::new(Kernel::Natural).for_solver());
+        assert!(Strategy::new(Kernel::Strided).for_solver());
     }
 }

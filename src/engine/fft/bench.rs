@@ -1,0 +1,341 @@
+//! Timing of the transform pair without criterion, for `thinning bench fft`: for each N, every
+//! subject (our strategies, and FFTW with the `fftw` feature) is planned in a rayon pool of each
+//! thread count and timed in interleaved rounds (one sample of every subject on every pool per
+//! round, so the machine's load falls on all of them alike). A sample is the mean
+//! over enough back-to-back pairs (forward then inverse, unnormalised, on the plan's own
+//! buffers) to last `min_sample`; the table gives the median over rounds and the quartiles.
+//! The input is refreshed before every sample; within a sample it grows by N^2 per pair, which
+//! costs nothing (no denormals, and inf/NaN run at full speed on x86 SIMD).
+
+use std::time::{Duration, Instant};
+
+use rustfft::num_complex::Complex64;
+use thiserror::Error;
+
+use super::{Fft2, Strategy};
+
+/// What is timed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Subject {
+    /// one of our strategies
+    Ours(Strategy),
+    /// FFTW 3 r2c/c2r 2D plans, FFTW_MEASURE, threads = the pool's
+    #[cfg(feature = "fftw")]
+    Fftw,
+}
+
+impl Subject {
+    /// Label in tables.
+    pub fn label(&self) -> String {
+        match self {
+            Subject::Ours(s) => s.to_string(),
+            #[cfg(feature = "fftw")]
+            Subject::Fftw => "fftw3 (measure)".to_string(),
+        }
+    }
+}
+
+/// The strategies worth comparing: both solver kernels at a few block sizes, the two reference
+/// kernels.
+pub fn default_subjects() -> Vec<Subject> {
+    use super::Kernel::*;
+    #[cfg_attr(not(feature = "fftw"), allow(unused_mut))]
+    let mut v: Vec<Subject> = [
+        Strategy::new(Transposed).with_block(8),
+        Strategy::new(Transposed).with_block(16),
+        Strategy::new(Transposed).with_block(32),
+        Strategy::new(Strided).with_block(4),
+        Strategy::new(Strided).with_block(8),
+        Strategy::new(Strided).with_block(16),
+        Strategy::new(Strided).with_block(32),
+        Strategy::new(Packed).with_block(8),
+        Strategy::new(Packed).with_block(16),
+        Strategy::new(Packed).with_block(32),
+        Strategy::new(Natural),
+        Strategy::new(Complex),
+    ]
+    .into_iter()
+    .map(Subject::Ours)
+    .collect();
+    #[cfg(feature = "fftw")]
+    v.push(Subject::Fftw);
+    v
+}
+
+/// One row of the table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Timing {
+    /// grid edge (N x N)
+    pub n: usize,
+    /// rayon pool size
+    pub threads: usize,
+    /// what was timed
+    pub subject: String,
+    /// median seconds per pair
+    pub median: f64,
+    /// first quartile
+    pub q1: f64,
+    /// third quartile
+    pub q3: f64,
+    /// pairs per sample
+    pub reps: usize,
+}
+
+impl Timing {
+    /// GFLOP/s at the median, counting [`flops_per_pair`].
+    pub fn gflops(&self) -> f64 {
+        flops_per_pair(self.n, self.n) / self.median * 1e-9
+    }
+}
+
+/// A measured table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// rounds per (N, threads)
+    pub rounds: usize,
+    /// rows, by N, then threads, then subject
+    pub rows: Vec<Timing>,
+}
+
+impl Table {
+    /// The row of `subject` at (n, threads).
+    pub fn get(&self, n: usize, threads: usize, subject: &str) -> Option<&Timing> {
+        self.rows
+            .iter()
+            .find(|r| r.n == n && r.threads == threads && r.subject == subject)
+    }
+}
+
+/// Why a table could not be measured.
+#[derive(Debug, Error)]
+pub enum BenchError {
+    /// a size or thread count of zero, or no subject
+    #[error("{what} must be >= 1 (got {got})")]
+    Empty {
+        /// which list
+        what: &'static str,
+        /// the offending value
+        got: usize,
+    },
+    /// the rayon pool could not be built
+    #[error("cannot build a pool of {threads} threads: {source}")]
+    Pool {
+        /// requested size
+        threads: usize,
+        /// rayon's reason
+        source: rayon::ThreadPoolBuildError,
+    },
+}
+
+/// The conventional flop count of a pair: 2.5 n log2(n) per real transform of n = nx ny
+/// points, two transforms.
+pub fn flops_per_pair(nx: usize, ny: usize) -> f64 {
+    let n = (nx * ny) as f64;
+    2.0 * 2.5 * n * n.log2()
+}
+
+/// A subject planned in the current pool, with its buffers.
+trait Runner: Send {
+    /// refresh the input
+    fn reset(&mut self);
+    /// one forward + inverse
+    fn pair(&mut self);
+}
+
+struct OursRunner {
+    fft: Fft2,
+    input: Vec<f64>,
+    real: Vec<f64>,
+    spec: Vec<Complex64>,
+}
+
+impl Runner for OursRunner {
+    fn reset(&mut self) {
+        self.real.copy_from_slice(&self.input);
+    }
+
+    fn pair(&mut self) {
+        self.fft.forward(&mut self.real, &mut self.spec);
+        self.fft.inverse(&mut self.spec, &mut self.real);
+    }
+}
+
+#[cfg(feature = "fftw")]
+impl Runner for super::fftw::FftwPair {
+    fn reset(&mut self) {
+        super::fftw::FftwPair::reset(self)
+    }
+
+    fn pair(&mut self) {
+        super::fftw::FftwPair::pair(self)
+    }
+}
+
+/// A field of O(1) values with every mode present.
+fn input(n: usize) -> Vec<f64> {
+    (0..n).map(|i| ((i * 7919) % 1009) as f64 / 1009.0 - 0.5).collect()
+}
+
+/// A subject planned for an N x N grid in the current rayon pool, with its buffers (for the
+/// criterion benches, which time [`Planned::pair`] themselves).
+pub struct Planned(Box<dyn Runner>);
+
+impl Planned {
+    /// Plan `subject` for an `n x n` grid in the current pool.
+    pub fn new(subject: Subject, n: usize) -> Self {
+        Self(plan(subject, n))
+    }
+
+    /// Restore the input field.
+    pub fn reset(&mut self) {
+        self.0.reset()
+    }
+
+    /// One forward and one inverse transform.
+    pub fn pair(&mut self) {
+        self.0.pair()
+    }
+}
+
+fn plan(subject: Subject, n: usize) -> Box<dyn Runner> {
+    match subject {
+        Subject::Ours(st) => {
+            let fft = Fft2::with_strategy(n, n, st);
+            let spec = vec![Complex64::default(); fft.spectral_len()];
+            Box::new(OursRunner {
+                input: input(n * n),
+                real: input(n * n),
+                spec,
+                fft,
+            })
+        }
+        #[cfg(feature = "fftw")]
+        Subject::Fftw => Box::new(super::fftw::FftwPair::new(
+            n,
+            n,
+            rayon::current_num_threads(),
+            &input(n * n),
+        )),
+    }
+}
+
+/// Seconds per pair over one sample of `reps` pairs.
+fn sample(r: &mut dyn Runner, reps: usize) -> f64 {
+    r.reset();
+    let start = Instant::now();
+    for _ in 0..reps {
+        r.pair();
+    }
+    start.elapsed().as_secs_f64() / reps as f64
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let x = q * (sorted.len() - 1) as f64;
+    let (i, f) = (x.floor() as usize, x - x.floor());
+    let j = (i + 1).min(sorted.len() - 1);
+    sorted[i] * (1.0 - f) + sorted[j] * f
+}
+
+/// Measure every subject at every N (N x N grids) and thread count, `rounds` interleaved
+/// rounds each, samples of at least `min_sample`.
+pub fn pair_table(
+    ns: &[usize],
+    threads: &[usize],
+    subjects: &[Subject],
+    rounds: usize,
+    min_sample: Duration,
+) -> Result<Table, BenchError> {
+    for (what, list) in [("--n", ns), ("--threads", threads)] {
+        if let Some(&bad) = list.iter().find(|&&v| v == 0) {
+            return Err(BenchError::Empty { what, got: bad });
+        }
+    }
+    for (what, got) in [("rounds", rounds), ("subjects", subjects.len())] {
+        if got == 0 {
+            return Err(BenchError::Empty { what, got });
+        }
+    }
+    let pools = threads
+        .iter()
+        .map(|&t| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|source| BenchError::Pool { threads: t, source })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut rows = Vec::new();
+    for &n in ns {
+        // every subject planned in every pool, calibrated there
+        let mut runners: Vec<Vec<(Box<dyn Runner>, usize)>> = pools
+            .iter()
+            .map(|pool| {
+                pool.install(|| {
+                    subjects
+                        .iter()
+                        .map(|&s| {
+                            let mut r = plan(s, n);
+                            let one = sample(r.as_mut(), 1).min(sample(r.as_mut(), 1));
+                            let reps = ((min_sample.as_secs_f64() / one.max(1e-9)).ceil() as usize).max(1);
+                            (r, reps)
+                        })
+                        .collect()
+                })
+            })
+            .collect();
+        // rounds interleave the thread counts as well as the subjects
+        let mut times = vec![vec![Vec::with_capacity(rounds); subjects.len()]; pools.len()];
+        for _ in 0..rounds {
+            for (p, pool) in pools.iter().enumerate() {
+                pool.install(|| {
+                    for (i, (r, reps)) in runners[p].iter_mut().enumerate() {
+                        times[p][i].push(sample(r.as_mut(), *reps));
+                    }
+                });
+            }
+        }
+        for (p, &t) in threads.iter().enumerate() {
+            for (i, s) in subjects.iter().enumerate() {
+                let v = &mut times[p][i];
+                v.sort_by(f64::total_cmp);
+                rows.push(Timing {
+                    n,
+                    threads: t,
+                    subject: s.label(),
+                    median: quantile(v, 0.5),
+                    q1: quantile(v, 0.25),
+                    q3: quantile(v, 0.75),
+                    reps: runners[p][i].1,
+                });
+            }
+        }
+    }
+    Ok(Table { rounds, rows })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flop_count_is_the_conventional_one() {
+        // 2 transforms x 2.5 x 4096 x 12
+        assert_eq!(flops_per_pair(64, 64), 2.0 * 2.5 * 4096.0 * 12.0);
+    }
+
+    #[test]
+    fn table_has_one_ordered_row_per_case_and_rejects_empty_lists() {
+        let subjects = [Subject::Ours(Strategy::new(super::super::Kernel::Strided))];
+        let t = pair_table(&[8, 16], &[1, 2], &subjects, 3, Duration::from_micros(50)).unwrap();
+        assert_eq!(t.rows.len(), 4);
+        for r in &t.rows {
+            assert!(r.q1 <= r.median && r.median <= r.q3 && r.median > 0.0 && r.reps >= 1);
+        }
+        assert!(t.get(16, 2, "strided/b8").is_some());
+        assert!(matches!(
+            pair_table(&[0], &[1], &subjects, 3, Duration::ZERO),
+            Err(BenchError::Empty { what: "--n", got: 0 })
+        ));
+        assert!(pair_table(&[8], &[1], &[], 3, Duration::ZERO).is_err());
+    }
+}

@@ -1,0 +1,92 @@
+//! Static splitting of a pass into one contiguous part per thread, each part with its own
+//! scratch, so that a transform allocates nothing. One part runs inline, without rayon.
+
+use rayon::prelude::*;
+
+/// Run `f(first_unit, a_part, b_part, scratch)` over `scratch.len()` parts of whole units:
+/// `a` is made of units of `ua` elements, `b` of units of `ub` elements, the same number of units
+/// (the last unit may be short, as with `chunks`).
+pub(super) fn split2<A: Send, B: Send, S: Send>(
+    a: &mut [A],
+    ua: usize,
+    b: &mut [B],
+    ub: usize,
+    scratch: &mut [S],
+    f: impl Fn(usize, &mut [A], &mut [B], &mut S) + Sync,
+) {
+    let units = a.len().div_ceil(ua);
+    if scratch.len() == 1 || units <= 1 {
+        f(0, a, b, &mut scratch[0]);
+        return;
+    }
+    let per = units.div_ceil(scratch.len());
+    a.par_chunks_mut(per * ua)
+        .zip(b.par_chunks_mut(per * ub))
+        .zip(scratch.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, ((a, b), s))| f(i * per, a, b, s));
+}
+
+/// [`split2`] over one slice.
+pub(super) fn split1<A: Send, S: Send>(
+    a: &mut [A],
+    ua: usize,
+    scratch: &mut [S],
+    f: impl Fn(usize, &mut [A], &mut S) + Sync,
+) {
+    let units = a.len().div_ceil(ua);
+    if scratch.len() == 1 || units <= 1 {
+        f(0, a, &mut scratch[0]);
+        return;
+    }
+    let per = units.div_ceil(scratch.len());
+    a.par_chunks_mut(per * ua)
+        .zip(scratch.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (a, s))| f(i * per, a, s));
+}
+
+/// Parts for a plan made now: one per thread of the current rayon pool when `parallel`.
+pub(super) fn parts(parallel: bool) -> usize {
+    if parallel {
+        rayon::current_num_threads().max(1)
+    } else {
+        1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every unit is visited once, with its own index, in parts of whole units.
+    #[test]
+    fn parts_cover_every_unit_once() {
+        for parts in [1, 2, 3, 7] {
+            let (ua, ub) = (3, 2);
+            let mut a = vec![0usize; 10 * ua];
+            let mut b = vec![0usize; 10 * ub];
+            let mut scratch = vec![0usize; parts];
+            split2(&mut a, ua, &mut b, ub, &mut scratch, |first, a, b, _| {
+                for (u, (x, y)) in a.chunks_mut(ua).zip(b.chunks_mut(ub)).enumerate() {
+                    x.fill(first + u + 1);
+                    y.fill(first + u + 1);
+                }
+            });
+            for u in 0..10 {
+                assert!(
+                    a[u * ua..(u + 1) * ua].iter().all(|&v| v == u + 1),
+                    "{parts} parts, unit {u}"
+                );
+                assert!(b[u * ub..(u + 1) * ub].iter().all(|&v| v == u + 1));
+            }
+            let mut c = vec![0usize; 10 * ua];
+            split1(&mut c, ua, &mut scratch, |first, c, _| {
+                for (u, x) in c.chunks_mut(ua).enumerate() {
+                    x.fill(first + u + 1);
+                }
+            });
+            assert_eq!(a, c);
+        }
+    }
+}

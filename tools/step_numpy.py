@@ -1,0 +1,176 @@
+#!/usr/bin/env python3
+"""What a user would write instead: one stabilised semi-implicit Euler step of the flow (5.1)
+in numpy + scipy.fft (workers=2), timed per step, for comparison with `cargo bench --bench step`
+(issue 5, section 2). Not part of CI.
+
+Needs numpy and scipy: `pip install numpy scipy`, or Debian's `apt-get install python3-numpy
+python3-scipy` (then run with /usr/bin/python3).
+
+The algebra is the simulator's (src/engine/flow.rs, linear.rs, scheme/euler.rs): constrained
+neo-Hookean film without pre-stretch (lambda1 = lambda2 = 1, J = l3), u = lambda3,
+
+    phi(u) = (Ibar - 3)/2 + kappa (J^2 + J^-2 - 2)/8 - E^2/(2 u),  Ibar = (u^2 + 2) u^(-2/3)
+    a(u)   = (2 u^(1/3) - 3 E^2)/(12 u)                            (a1 = a2 = a)
+    G      = phi' + a' (g1^2 + g2^2) - 2 D1(a g1) - 2 D2(a g2),    g_i = D_i u (spectral, Nyquist 0)
+    Lambda_s = S + 2 A (k1^2 + k2^2),  Lambda = Lambda_s + 2 beta |k|^4
+    u^{n+1} = (u^n + dt (Lambda_s u^n - G^n)) / (1 + dt Lambda)
+
+and, like the simulator, each step evaluates G at the new state (3 inverse + 3 forward real 2D
+transforms) together with the stabilisation bounds max(|phi''| + |a''| |g|^2 + 2 |a'| (|g1| + |g2|))
+and max(|a| + |a' g_i|), raising S, A (with headroom 1.25) when the state needs more.
+Scene: creasing-spots (kappa = 2, beta = 2e-4, E = 0.7, dt = 2e-2), grid spacing 1/8.
+
+    /usr/bin/python3 tools/step_numpy.py [--n 256] [--steps 60] [--workers 2] [--check]
+"""
+
+import argparse
+import time
+
+import numpy as np
+import scipy.fft as sfft
+
+KAPPA, BETA, E, DT, HEADROOM = 2.0, 2e-4, 0.7, 2e-2, 1.25
+
+
+def density(u):
+    """phi', phi'', a, a', a'' of the constrained neo-Hookean film (lambda1 = lambda2 = 1)."""
+    e2 = E * E
+    r = 1.0 / u
+    u13 = np.cbrt(u)  # u^(1/3)
+    um23 = 1.0 / (u13 * u13)  # u^(-2/3)
+    um53 = um23 * r  # u^(-5/3)
+    um83 = um53 * r  # u^(-8/3)
+    dibar = (4.0 / 3.0) * (u13 - um53)
+    d2ibar = (4.0 / 9.0) * um23 + (20.0 / 9.0) * um83
+    r3 = r * r * r
+    phi_d = 0.5 * dibar + KAPPA * 0.25 * (u - r3) + 0.5 * e2 * r * r
+    phi_dd = 0.5 * d2ibar + KAPPA * 0.25 * (1.0 + 3.0 * r3 * r) - e2 * r3
+    a = um23 / 6.0 - 0.25 * e2 * r
+    a_d = -um53 / 9.0 + 0.25 * e2 * r * r
+    a_dd = (5.0 / 27.0) * um83 - 0.5 * e2 * r3
+    return phi_d, phi_dd, a, a_d, a_dd
+
+
+class Film:
+    def __init__(self, n, workers):
+        self.n, self.workers = n, workers
+        length = n / 8.0
+        k1 = 2 * np.pi * np.fft.rfftfreq(n, d=length / n)
+        k2 = 2 * np.pi * np.fft.fftfreq(n, d=length / n)
+        self.k1sq, self.k2sq = k1[None, :] ** 2, k2[:, None] ** 2
+        k1d, k2d = k1.copy(), k2.copy()
+        k1d[-1] = 0.0  # Nyquist: first derivatives zero
+        k2d[n // 2] = 0.0
+        self.ik1, self.ik2 = 1j * k1d[None, :], 1j * k2d[:, None]
+        self.s = self.a = 0.0
+        self.lam_s = self.lam = None
+
+    def irfft2(self, x):
+        return sfft.irfft2(x, s=(self.n, self.n), workers=self.workers)
+
+    def rfft2(self, x):
+        return sfft.rfft2(x, workers=self.workers)
+
+    def evaluate(self, uh):
+        """G^ and the bounds (s_need, a_need) at the state with spectrum uh."""
+        u = self.irfft2(uh)
+        g1 = self.irfft2(self.ik1 * uh)
+        g2 = self.irfft2(self.ik2 * uh)
+        if not np.all(u > 0):
+            raise FloatingPointError("lambda3 <= 0")
+        phi_d, phi_dd, a, a_d, a_dd = density(u)
+        gsq = g1 * g1 + g2 * g2
+        r = phi_d + a_d * gsq
+        gh = self.rfft2(r) - 2.0 * (self.ik1 * self.rfft2(a * g1) + self.ik2 * self.rfft2(a * g2))
+        ag1, ag2 = np.abs(a_d * g1), np.abs(a_d * g2)
+        s_need = np.max(np.abs(phi_dd) + np.abs(a_dd) * gsq + 2.0 * (ag1 + ag2))
+        a_need = max(np.max(np.abs(a) + ag1), np.max(np.abs(a) + ag2))
+        return gh, s_need, a_need
+
+    def cover(self, s_need, a_need):
+        changed = self.lam is None
+        if s_need > self.s:
+            self.s, changed = HEADROOM * s_need, True
+        if a_need > self.a:
+            self.a, changed = HEADROOM * a_need, True
+        if changed:
+            q = self.k1sq + self.k2sq
+            self.lam_s = self.s + 2.0 * self.a * q
+            self.lam = self.lam_s + 2.0 * BETA * q * q
+            self.inv = 1.0 / (1.0 + DT * self.lam)
+
+    def step(self, uh, gh):
+        """One Euler step: the new spectrum and G^ there."""
+        new = (uh + DT * (self.lam_s * uh - gh)) * self.inv
+        g_new, s_need, a_need = self.evaluate(new)
+        self.cover(s_need, a_need)
+        return new, g_new
+
+
+def homogeneous_lambda3():
+    """Largest root of phi'(u) = 0 below the reference state, by bisection on [0.5, 1]."""
+    lo, hi = 0.5, 1.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if density(np.array([mid]))[0][0] > 0:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
+
+
+def check_derivatives():
+    """Central differences of phi, a against the closed-form derivatives."""
+    e2 = E * E
+
+    def phi(u):
+        ibar = (u * u + 2.0) * u ** (-2.0 / 3.0)
+        return 0.5 * (ibar - 3.0) + KAPPA * (u * u + u**-2 - 2.0) / 8.0 - 0.5 * e2 / u
+
+    def a(u):
+        return (2.0 * u ** (1.0 / 3.0) - 3.0 * e2) / (12.0 * u)
+
+    for u in (0.6, 0.9, 1.3):
+        h = 1e-5
+        phi_d, phi_dd, av, a_d, a_dd = (float(x[0]) for x in density(np.array([u])))
+        assert abs(phi_d - (phi(u + h) - phi(u - h)) / (2 * h)) < 1e-7
+        assert abs(phi_dd - (phi(u + h) - 2 * phi(u) + phi(u - h)) / h**2) < 1e-4
+        assert abs(av - a(u)) < 1e-14
+        assert abs(a_d - (a(u + h) - a(u - h)) / (2 * h)) < 1e-7
+        assert abs(a_dd - (a(u + h) - 2 * a(u) + a(u - h)) / h**2) < 1e-4
+    print("derivatives: closed forms match central differences")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--n", type=int, default=256)
+    p.add_argument("--steps", type=int, default=60)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--check", action="store_true", help="check the derivatives first")
+    args = p.parse_args()
+    if args.check:
+        check_derivatives()
+    n = args.n
+    film = Film(n, args.workers)
+    rng = np.random.default_rng(1)
+    u0 = homogeneous_lambda3() + 1e-4 * (2.0 * rng.random((n, n)) - 1.0)
+    uh = film.rfft2(u0)
+    gh, s_need, a_need = film.evaluate(uh)
+    film.cover(s_need, a_need)
+    for _ in range(5):  # warm-up (plans, caches)
+        uh, gh = film.step(uh, gh)
+    times = []
+    for _ in range(args.steps):
+        t0 = time.perf_counter()
+        uh, gh = film.step(uh, gh)
+        times.append(time.perf_counter() - t0)
+    times.sort()
+    q = lambda f: times[int(f * (len(times) - 1))]  # noqa: E731
+    print(
+        f"numpy {np.__version__} / scipy {__import__('scipy').__version__}, N = {n}, workers = {args.workers}: "
+        f"euler step median {q(0.5):.4e} s [q1 {q(0.25):.4e}, q3 {q(0.75):.4e}] over {len(times)} steps"
+    )
+
+
+if __name__ == "__main__":
+    main()
