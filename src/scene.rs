@@ -264,7 +264,9 @@ impl SceneFile {
         let ly = positive("grid.length", self.grid.length[1])?;
         let mut grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
         if let Some(name) = &self.grid.fft {
-            let strategy: Strategy = name.parse().map_err(|e: StrategyError| invalid("grid.fft", e.to_string()))?;
+            let strategy: Strategy = name
+                .parse()
+                .map_err(|e: StrategyError| invalid("grid.fft", e.to_string()))?;
             if !strategy.for_solver() {
                 return Err(invalid(
                     "grid.fft",
