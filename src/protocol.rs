@@ -56,11 +56,6 @@ impl Voltage {
         let ((t0, e0), (t1, e1)) = (p[k - 1], p[k]);
         e0 + (e1 - e0) * (t - t0) / (t1 - t0)
     }
-
-    /// The largest E the protocol reaches.
-    pub fn max_field(&self) -> f64 {
-        self.points.iter().map(|p| p.1).fold(0.0, f64::max)
-    }
 }
 
 #[cfg(test)]

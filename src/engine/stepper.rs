@@ -150,11 +150,6 @@ impl Stepper {
         self.rejected
     }
 
-    /// The step size the stepper would try next.
-    pub fn next_dt(&self) -> f64 {
-        self.trial
-    }
-
     /// Advance to exactly `target` (energy evaluated there if `energy`), stopping early with
     /// [`Advance::Runaway`] once min lambda3 < `runaway_below`.
     pub fn advance_to(&mut self, target: f64, energy: bool, runaway_below: f64) -> Result<Advance, ModelError> {

@@ -115,14 +115,6 @@ impl Film {
         }
     }
 
-    /// Does the film have a1 = a2 identically (equal pre-stretch or equibiaxial closure)?
-    pub fn is_isotropic(&self) -> bool {
-        match *self {
-            Film::Constrained { lambda1, lambda2, .. } => lambda1 == lambda2,
-            Film::Unconstrained { closure, .. } => matches!(closure, Closure::Equibiaxial { .. }),
-        }
-    }
-
     /// A natural starting guess for the homogeneous lambda3: the incompressible unloaded state.
     pub fn reference_lambda3(&self) -> f64 {
         match *self {
