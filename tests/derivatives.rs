@@ -246,6 +246,94 @@ proptest! {
 }
 
 // ---------------------------------------------------------------------------------------------
+// the flow's closed forms (Film::pointwise) against the jets
+
+/// Relative tolerance of the closed forms against the jets, in units of each component's scale:
+/// both are exact formulas evaluated in different orders, so they agree to round-off, amplified
+/// at most by the cancellations inside a_i (the elastic and electric parts nearly cancel near
+/// the onset). A wrong term of relative size 1e-10 fails.
+const CLOSED_FORM_RTOL: f64 = 1e-10;
+
+fn check_pointwise(film: &Film, l3: f64, e: f64) -> Result<(), TestCaseError> {
+    let jets = match film.density(l3, e) {
+        Ok(d) => d,
+        Err(_) => return Err(TestCaseError::reject("outside the domain")),
+    };
+    let kernel = film.pointwise(e);
+    let closed = kernel.density(l3).expect("the jets accept this state");
+    let unshared = kernel
+        .without_shortcut()
+        .density(l3)
+        .expect("the jets accept this state");
+    prop_assert_eq!(closed, unshared, "the equal-coefficient shortcut changed a value");
+    for (name, a, b) in [
+        ("phi", jets.phi, closed.phi),
+        ("a1", jets.a1, closed.a1),
+        ("a2", jets.a2, closed.a2),
+    ] {
+        let scale = a.v.abs() + a.d.abs() * l3 + a.dd.abs() * l3 * l3 + ATOL;
+        for (part, x, y, s) in [
+            ("", a.v, b.v, scale),
+            ("'", a.d, b.d, scale / l3),
+            ("''", a.dd, b.dd, scale / (l3 * l3)),
+        ] {
+            prop_assert!(
+                (x - y).abs() <= CLOSED_FORM_RTOL * s,
+                "{}{} at lambda3 = {}, E = {}: jets {} closed form {} ({:?})",
+                name,
+                part,
+                l3,
+                e,
+                x,
+                y,
+                film
+            );
+        }
+    }
+    Ok(())
+}
+
+/// A constrained film with equal pre-stretch (a1 = a2).
+fn equal_stretch_film() -> impl Strategy<Value = Film> {
+    (any_material(), 0.6..=3.0f64, log_uniform(1.0, 1e4))
+        .prop_map(|(m, l, kappa)| Film::constrained(m, l, l, kappa).unwrap())
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn constrained_closed_forms_match_the_jets((film, e, l3) in film_state(constrained_film())) {
+        check_pointwise(&film, l3, e)?;
+    }
+
+    #[test]
+    fn equal_stretch_closed_forms_match_the_jets((film, e, l3) in film_state(equal_stretch_film())) {
+        prop_assert!(film.pointwise(e).equal_coefficients());
+        check_pointwise(&film, l3, e)?;
+    }
+
+    #[test]
+    fn equibiaxial_closed_forms_match_the_jets((film, e, l3) in film_state(equibiaxial_film())) {
+        check_pointwise(&film, l3, e)?;
+    }
+
+    #[test]
+    fn fixed_lambda1_closed_forms_match_the_jets((film, e, l3) in film_state(fixed_lambda1_film())) {
+        check_pointwise(&film, l3, e)?;
+    }
+}
+
+#[test]
+fn closed_forms_reject_what_the_jets_reject() {
+    let gent = Film::constrained(Material::gent(5.0).unwrap(), 1.0, 1.0, 2.0).unwrap();
+    for l3 in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-3] {
+        let (a, b) = (gent.density(l3, 0.5), gent.pointwise(0.5).density(l3));
+        assert!(a.is_err() && b.is_err(), "lambda3 = {l3}: {a:?} {b:?}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
 // branches
 
 /// d(E0^2)/dlambda against the difference of E0^2 at loading stretch `lambda`.

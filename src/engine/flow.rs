@@ -33,6 +33,28 @@ use super::fft::Fft2;
 use super::grid::Grid;
 use crate::model::{Film, ModelError};
 
+/// Work the flow leaves out when the scene allows it (issue 5, section 4). The defaults skip;
+/// turning a skip off computes the general case, which the tests use to show the result does not
+/// change.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Skips {
+    /// On a one-dimensional grid (ny = 1): no D2 derivative, no a2 flux, 4 transforms per
+    /// evaluation instead of 6 (the transforms themselves run rows only, see [`super::fft`]).
+    pub one_dimensional: bool,
+    /// With a2 = a1 identically (equal pre-stretch, equibiaxial closure): one coefficient per
+    /// point ([`crate::model::Pointwise::equal_coefficients`]).
+    pub equal_coefficients: bool,
+}
+
+impl Default for Skips {
+    fn default() -> Self {
+        Self {
+            one_dimensional: true,
+            equal_coefficients: true,
+        }
+    }
+}
+
 /// Pointwise bounds from one evaluation.
 ///
 /// The second variation of Psi in a direction v is
@@ -85,6 +107,7 @@ pub struct Evaluation {
 /// Evaluator of G for one film on one grid, with its transforms and work buffers.
 pub struct Flow {
     film: Film,
+    skips: Skips,
     beta: f64,
     grid: Grid,
     fft: Fft2,
@@ -105,16 +128,22 @@ pub struct Flow {
 const ROWS_PER_TASK: usize = 4;
 
 impl Flow {
-    /// An evaluator; plans and buffers are made here, once.
+    /// An evaluator with the default [`Skips`]; plans and buffers are made here, once.
     pub fn new(film: Film, beta: f64, grid: Grid) -> Self {
+        Self::with_skips(film, beta, grid, Skips::default())
+    }
+
+    /// An evaluator that skips only what `skips` allows.
+    pub fn with_skips(film: Film, beta: f64, grid: Grid, skips: Skips) -> Self {
         let fft = Fft2::with_strategy(grid.n[0], grid.n[1], grid.fft_strategy());
         let ns = fft.spectral_len();
         let shape = (grid.n[1], grid.n[0]);
         let field = || Array2::zeros(shape);
         Self {
             film,
+            skips,
             beta,
-            two_d: !grid.is_1d(),
+            two_d: !(grid.is_1d() && skips.one_dimensional),
             grid,
             sw: vec![Complex64::default(); ns],
             sw2: vec![Complex64::default(); ns],
@@ -162,8 +191,40 @@ impl Flow {
         self.fft.forward(slice(&mut self.r), out);
     }
 
-    /// `sw = u_hat * m(m1, m2) / N`, then inverse into `dst`.
-    fn derivative(&mut self, u_hat: &[Complex64], which: Derivative, dst: Buffer) {
+    /// u, D1 u and (2D) D2 u from `u_hat` into `u`, `g1`, `g2`: one pass over the spectrum
+    /// writes the three scaled spectra (`sw`, `sw2`, and `scratch` for D2), then three inverses.
+    fn gradients(&mut self, u_hat: &[Complex64], scratch: &mut [Complex64]) {
+        let grid = &self.grid;
+        let ny = grid.n[1];
+        let inv_n = 1.0 / grid.len() as f64;
+        let two_d = self.two_d;
+        self.sw
+            .par_chunks_mut(ny)
+            .zip(self.sw2.par_chunks_mut(ny))
+            .zip(scratch.par_chunks_mut(ny))
+            .zip(u_hat.par_chunks(ny))
+            .enumerate()
+            .for_each(|(m1, (((s_u, s_1), s_2), inp))| {
+                let k1 = grid.k1[m1] * inv_n;
+                for m2 in 0..ny {
+                    let v = inp[m2];
+                    let iv = Complex64::new(-v.im, v.re);
+                    s_u[m2] = v * inv_n;
+                    s_1[m2] = iv * k1;
+                    if two_d {
+                        s_2[m2] = iv * (grid.k2[m2] * inv_n);
+                    }
+                }
+            });
+        self.fft.inverse(&mut self.sw, slice(&mut self.u));
+        self.fft.inverse(&mut self.sw2, slice(&mut self.g1));
+        if two_d {
+            self.fft.inverse(scratch, slice(&mut self.g2));
+        }
+    }
+
+    /// The spectral Laplacian L u into `lap` (output times with beta > 0 only).
+    fn laplacian(&mut self, u_hat: &[Complex64]) {
         let grid = &self.grid;
         let ny = grid.n[1];
         let inv_n = 1.0 / grid.len() as f64;
@@ -173,22 +234,10 @@ impl Flow {
             .enumerate()
             .for_each(|(m1, (out, inp))| {
                 for m2 in 0..ny {
-                    let v = inp[m2];
-                    out[m2] = match which {
-                        Derivative::Value => v * inv_n,
-                        Derivative::D1 => Complex64::new(-v.im, v.re) * (grid.k1[m1] * inv_n),
-                        Derivative::D2 => Complex64::new(-v.im, v.re) * (grid.k2[m2] * inv_n),
-                        Derivative::Lap => v * (-(grid.k1sq[m1] + grid.k2sq[m2]) * inv_n),
-                    };
+                    out[m2] = inp[m2] * (-(grid.k1sq[m1] + grid.k2sq[m2]) * inv_n);
                 }
             });
-        let dst = match dst {
-            Buffer::U => &mut self.u,
-            Buffer::G1 => &mut self.g1,
-            Buffer::G2 => &mut self.g2,
-            Buffer::Lap => &mut self.lap,
-        };
-        self.fft.inverse(&mut self.sw, slice(dst));
+        self.fft.inverse(&mut self.sw, slice(&mut self.lap));
     }
 
     /// G^ of the state with spectrum `u_hat` at field `e` into `g_hat`, with the bounds and,
@@ -201,17 +250,18 @@ impl Flow {
         g_hat: &mut [Complex64],
         energy: bool,
     ) -> Result<Evaluation, ModelError> {
-        self.derivative(u_hat, Derivative::Value, Buffer::U);
-        self.derivative(u_hat, Derivative::D1, Buffer::G1);
-        if self.two_d {
-            self.derivative(u_hat, Derivative::D2, Buffer::G2);
-        }
+        // g_hat is free until the forward transform of r below: scratch for D2 u
+        self.gradients(u_hat, g_hat);
         let with_lap = energy && self.beta > 0.0;
         if with_lap {
-            self.derivative(u_hat, Derivative::Lap, Buffer::Lap);
+            self.laplacian(u_hat);
         }
         let chunk = ROWS_PER_TASK * self.grid.n[0];
-        let (film, beta, two_d) = (&self.film, self.beta, self.two_d);
+        let kernel = match self.film.pointwise(e) {
+            k if self.skips.equal_coefficients => k,
+            k => k.without_shortcut(),
+        };
+        let (beta, two_d) = (self.beta, self.two_d);
         let (u, lap) = (view(&self.u), view(&self.lap));
         let (g1, g2) = (slice(&mut self.g1), slice(&mut self.g2));
         let (bounds, sum) = slice(&mut self.r)
@@ -224,7 +274,7 @@ impl Flow {
                 let mut b = Bounds::EMPTY;
                 let mut sum = 0.0;
                 for k in 0..r.len() {
-                    let d = film.density(u[k], e)?;
+                    let d = kernel.density(u[k])?;
                     let (x1, x2) = (g1[k], if two_d { g2[k] } else { 0.0 });
                     r[k] = d.phi.d + d.a1.d * x1 * x1 + d.a2.d * x2 * x2;
                     // the fluxes overwrite the gradients
@@ -288,20 +338,4 @@ fn view(a: &Array2<f64>) -> &[f64] {
 /// The contiguous data of a field (fields are created in standard layout and never reshaped).
 fn slice(a: &mut Array2<f64>) -> &mut [f64] {
     a.as_slice_mut().expect("fields are in standard layout")
-}
-
-#[derive(Clone, Copy)]
-enum Derivative {
-    Value,
-    D1,
-    D2,
-    Lap,
-}
-
-#[derive(Clone, Copy)]
-enum Buffer {
-    U,
-    G1,
-    G2,
-    Lap,
 }

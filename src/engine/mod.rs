@@ -10,7 +10,7 @@ pub mod scheme;
 pub mod stepper;
 pub mod transpose;
 
-pub use flow::{Bounds, Evaluation, Flow};
+pub use flow::{Bounds, Evaluation, Flow, Skips};
 pub use grid::Grid;
 pub use scheme::{by_name, Scheme, REGISTRY};
 pub use stepper::{Advance, StepSize, Stepper};

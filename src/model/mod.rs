@@ -5,6 +5,7 @@ pub mod error;
 pub mod film;
 pub mod jet;
 pub mod material;
+pub mod pointwise;
 pub mod roots;
 pub mod threshold;
 
@@ -12,6 +13,7 @@ pub use error::{ModelError, Result};
 pub use film::{Closure, Density, Film};
 pub use jet::Jet;
 pub use material::Material;
+pub use pointwise::Pointwise;
 pub use threshold::{
     constrained_onset, ec_incompressible, ec_uniaxial_creasing, Branch, ConstrainedOnset, Direction, Mechanism,
     UnconstrainedOnset,

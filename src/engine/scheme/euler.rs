@@ -5,7 +5,7 @@
 //! ```
 //!
 //! No stage evaluations: with the stepper's evaluation at the candidate, one evaluation of G
-//! per step, i.e. 5 transforms (isotropic 2D), 6 (anisotropic), 3 (1D).
+//! per step, i.e. 6 transforms on 2D grids, 4 on 1D grids (see [`crate::engine::flow`]).
 
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;

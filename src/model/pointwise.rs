@@ -1,0 +1,303 @@
+//! The film densities of [`Film::density`] in closed form, prepared once per field value for
+//! evaluation at every grid point: the flow's pointwise pass.
+//!
+//! [`Film::density`] composes forward jets, which keeps the chain rules out of sight and is the
+//! reference every threshold uses; at ~40 ns a point it was also most of a solver step. Here the
+//! same phi, a1, a2 (value, first and second lambda3-derivative) are written out once by hand,
+//! with every factor that depends on the film and on E alone computed in [`Film::pointwise`], one
+//! division and one division-free inverse cube root per point, and a2 not computed at all when the
+//! in-plane stretches make it equal to a1. The tests check every component against the jets to
+//! round-off, on every material and both films.
+//!
+//! Derivation, with x = lambda3 and r = 1/x:
+//!
+//! *Constrained film* (3.2)-(3.3), j = l1 l2, c = l1^2 + l2^2, q = j^(-2/3), m = x^(-2/3):
+//! ```text
+//! Ibar   = q (x^2 + c) m
+//! Ibar'  = q m r (4/3 x^2 - 2/3 c)                       (x^(-5/3) = m r)
+//! Ibar'' = q m (4/9 + 10/9 c r^2)                         (x^(-8/3) = m r^2)
+//! phi    = W(Ibar) + kappa Phi(j x) - (E^2 j / 2) r,       Phi(J) = (J^2 + J^-2 - 2)/8
+//! phi'   = W1 Ibar' + kappa j (J - J^-3)/4 + (E^2 j/2) r^2
+//! phi''  = W2 Ibar'^2 + W1 Ibar'' + kappa j^2 (1 + 3 J^-4)/4 - E^2 j r^3
+//! a_i    = (q/3) f - b_i r,   f = m W1(Ibar),   b_i = E^2 l_other^2 / (4 j)
+//! f'     = m (W2 Ibar' - 2/3 r W1)
+//! f''    = m (W3 Ibar'^2 + W2 Ibar'' - 4/3 r W2 Ibar' + 10/9 r^2 W1)
+//! ```
+//! (a_i = J^(-2/3) W1/3 - E^2 l_other^2/(4J) is (3.3) divided through by 12 J.)
+//!
+//! *Unconstrained film* (3.4)-(3.5): a_i = W1(I)/12 - (E^2/16) l_other^2 and
+//! phi = W(I) - (E^2/2) r^2 - work, with, for the equibiaxial closure (l1 = l2 = x^(-1/2), dead
+//! load s on both edges, work = 2 s x^(-1/2))
+//! ```text
+//! I = 2 r + x^2,  I' = 2 x - 2 r^2,  I'' = 2 + 4 r^3,  l_other^2 = r
+//! ```
+//! and for the fixed-lambda1 closure (l2 = r/L, traction s2, work = s2 r / L)
+//! ```text
+//! I = L^2 + r^2/L^2 + x^2,  I' = 2 x - 2 r^3/L^2,  I'' = 2 + 6 r^4/L^2,
+//! l_other^2 = r^2/L^2 for a1, L^2 for a2.
+//! ```
+
+use super::error::{ModelError, Result};
+use super::film::{Closure, Density, Film};
+use super::jet::Jet;
+use super::material::Material;
+
+/// phi, a1, a2 of one film at one field E, ready for [`Pointwise::density`] at many points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pointwise {
+    material: Material,
+    geometry: Geometry,
+    /// a2 = a1 identically (equal in-plane stretches, or the equibiaxial closure)
+    equal: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Geometry {
+    Constrained {
+        /// l1^2 + l2^2
+        c: f64,
+        /// j^(-2/3)
+        q: f64,
+        /// j
+        j: f64,
+        /// kappa
+        kappa: f64,
+        /// E^2 j / 2
+        p: f64,
+        /// E^2 l2^2 / (4 j), E^2 l1^2 / (4 j)
+        b: [f64; 2],
+    },
+    Equibiaxial {
+        /// E^2
+        e2: f64,
+        /// dead load s
+        s: f64,
+    },
+    FixedLambda1 {
+        /// L^2
+        l_sq: f64,
+        /// 1 / L^2
+        inv_l_sq: f64,
+        /// E^2
+        e2: f64,
+        /// s2 / L
+        t: f64,
+    },
+}
+
+impl Film {
+    /// The film's densities at field `e`, prepared for evaluation at many points.
+    pub fn pointwise(&self, e: f64) -> Pointwise {
+        let e2 = e * e;
+        let (material, geometry, equal) = match *self {
+            Film::Constrained {
+                material,
+                lambda1,
+                lambda2,
+                kappa,
+            } => {
+                let j = lambda1 * lambda2;
+                let geometry = Geometry::Constrained {
+                    c: lambda1 * lambda1 + lambda2 * lambda2,
+                    q: j.cbrt().powi(-2),
+                    j,
+                    kappa,
+                    p: 0.5 * e2 * j,
+                    b: [0.25 * e2 * lambda2 * lambda2 / j, 0.25 * e2 * lambda1 * lambda1 / j],
+                };
+                (material, geometry, lambda1 == lambda2)
+            }
+            Film::Unconstrained { material, closure } => match closure {
+                Closure::Equibiaxial { dead_load } => (material, Geometry::Equibiaxial { e2, s: dead_load }, true),
+                Closure::FixedLambda1 { lambda1, traction } => {
+                    let l_sq = lambda1 * lambda1;
+                    let geometry = Geometry::FixedLambda1 {
+                        l_sq,
+                        inv_l_sq: 1.0 / l_sq,
+                        e2,
+                        t: traction / lambda1,
+                    };
+                    (material, geometry, false)
+                }
+            },
+        };
+        Pointwise {
+            material,
+            geometry,
+            equal,
+        }
+    }
+}
+
+impl Pointwise {
+    /// Does the film have a2 = a1 identically? Then [`Pointwise::density`] computes one.
+    pub fn equal_coefficients(&self) -> bool {
+        self.equal
+    }
+
+    /// Compute a2 on its own even when it equals a1 (to check the shortcut).
+    pub fn without_shortcut(self) -> Self {
+        Self { equal: false, ..self }
+    }
+
+    /// phi, a1, a2 with their lambda3-derivatives at `l3`: [`Film::density`], in closed form.
+    #[inline]
+    pub fn density(&self, l3: f64) -> Result<Density> {
+        if !(l3.is_finite() && l3 > 0.0) {
+            return Err(ModelError::InvalidParameter {
+                name: "lambda3",
+                value: l3,
+                allowed: "the thickness stretch must be finite and > 0",
+            });
+        }
+        let x = l3;
+        let r = 1.0 / x;
+        match self.geometry {
+            Geometry::Constrained { c, q, j, kappa, p, b } => {
+                let y = inv_cbrt(x);
+                let m = y * y;
+                let x2 = x * x;
+                let i0 = q * (x2 + c) * m;
+                let i1 = q * m * r * (4.0 / 3.0 * x2 - 2.0 / 3.0 * c);
+                let i2 = q * m * (4.0 / 9.0 + 10.0 / 9.0 * c * r * r);
+                let [w, w1, w2, w3] = self.material.derivatives(i0)?;
+                // J = j x and its inverse powers
+                let big_j = j * x;
+                let ij = r / j;
+                let ij2 = ij * ij;
+                let phi = Jet {
+                    v: w + 0.125 * kappa * (big_j * big_j + ij2 - 2.0) - p * r,
+                    d: w1 * i1 + 0.25 * kappa * j * (big_j - ij2 * ij) + p * r * r,
+                    dd: w2 * i1 * i1 + w1 * i2 + 0.25 * kappa * j * j * (1.0 + 3.0 * ij2 * ij2) - 2.0 * p * r * r * r,
+                };
+                let f = Jet {
+                    v: m * w1,
+                    d: m * (w2 * i1 - 2.0 / 3.0 * r * w1),
+                    dd: m * (w3 * i1 * i1 + w2 * i2 - 4.0 / 3.0 * r * w2 * i1 + 10.0 / 9.0 * r * r * w1),
+                };
+                let g = Jet {
+                    v: r,
+                    d: -r * r,
+                    dd: 2.0 * r * r * r,
+                };
+                let a = |b: f64| f.scale(q / 3.0) - g.scale(b);
+                Ok(self.pair(phi, a(b[0]), || a(b[1])))
+            }
+            Geometry::Equibiaxial { e2, s } => {
+                // x^(-1/2) and its derivatives for the work of the dead loads
+                let h = r.sqrt();
+                let i = Jet {
+                    v: 2.0 * r + x * x,
+                    d: 2.0 * x - 2.0 * r * r,
+                    dd: 2.0 + 4.0 * r * r * r,
+                };
+                let (w, w1) = self.energy(i)?;
+                let electric = Jet {
+                    v: r * r,
+                    d: -2.0 * r * r * r,
+                    dd: 6.0 * r * r * r * r,
+                };
+                let work = Jet {
+                    v: h,
+                    d: -0.5 * h * r,
+                    dd: 0.75 * h * r * r,
+                };
+                let phi = w - electric.scale(0.5 * e2) - work.scale(2.0 * s);
+                let other = Jet {
+                    v: r,
+                    d: -r * r,
+                    dd: 2.0 * r * r * r,
+                };
+                let a1 = (w1 - other.scale(0.75 * e2)).scale(1.0 / 12.0);
+                Ok(self.pair(phi, a1, || a1))
+            }
+            Geometry::FixedLambda1 { l_sq, inv_l_sq, e2, t } => {
+                let r2 = r * r;
+                let i = Jet {
+                    v: l_sq + r2 * inv_l_sq + x * x,
+                    d: 2.0 * x - 2.0 * r2 * r * inv_l_sq,
+                    dd: 2.0 + 6.0 * r2 * r2 * inv_l_sq,
+                };
+                let (w, w1) = self.energy(i)?;
+                let electric = Jet {
+                    v: r2,
+                    d: -2.0 * r2 * r,
+                    dd: 6.0 * r2 * r2,
+                };
+                let recip = Jet {
+                    v: r,
+                    d: -r2,
+                    dd: 2.0 * r2 * r,
+                };
+                let phi = w - electric.scale(0.5 * e2) - recip.scale(t);
+                let a1 = (w1 - electric.scale(0.75 * e2 * inv_l_sq)).scale(1.0 / 12.0);
+                Ok(self.pair(phi, a1, || (w1 - 0.75 * e2 * l_sq).scale(1.0 / 12.0)))
+            }
+        }
+    }
+
+    /// W(I) and W'(I) as jets through the jet of the invariant I.
+    #[inline]
+    fn energy(&self, i: Jet) -> Result<(Jet, Jet)> {
+        let [w, w1, w2, w3] = self.material.derivatives(i.v)?;
+        Ok((i.compose(w, w1, w2), i.compose(w1, w2, w3)))
+    }
+
+    /// The density with a2 = a1 when the film has equal coefficients, else a2 from `a2`.
+    #[inline]
+    fn pair(&self, phi: Jet, a1: Jet, a2: impl FnOnce() -> Jet) -> Density {
+        let a2 = if self.equal { a1 } else { a2() };
+        Density { phi, a1, a2 }
+    }
+}
+
+/// x^(-1/3) for finite x > 0, without a division: a bit-level first guess (exponent divided by
+/// -3, relative error below 4%) and four Newton steps y <- y (4 - x y^3)/3, each squaring the
+/// relative error (with a factor 2); the last leaves round-off only. Subnormal and huge x, which
+/// no film state reaches, go through `cbrt`.
+#[inline]
+fn inv_cbrt(x: f64) -> f64 {
+    if !(1e-300..=1e300).contains(&x) {
+        return 1.0 / x.cbrt();
+    }
+    // bits(x^(-1/3)) ~ (4/3) bits(1) - bits(x)/3, tuned
+    let mut y = f64::from_bits(0x553e_f0ff_289d_d796 - x.to_bits() / 3);
+    for _ in 0..4 {
+        y *= (4.0 - x * y * y * y) * (1.0 / 3.0);
+    }
+    y
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Relative error in units of the unit roundoff.
+    fn ulps(a: f64, b: f64) -> f64 {
+        ((a - b) / b).abs() / f64::EPSILON
+    }
+
+    #[test]
+    fn inv_cbrt_is_accurate_to_a_few_ulps() {
+        let mut worst: f64 = 0.0;
+        let mut x: f64 = 1e-12;
+        while x < 1e12 {
+            worst = worst.max(ulps(inv_cbrt(x), 1.0 / x.cbrt()));
+            x *= 1.000_37;
+        }
+        for x in [1e-310, 5e-324, 1e305, f64::MAX] {
+            assert_eq!(inv_cbrt(x), 1.0 / x.cbrt(), "{x}");
+        }
+        assert!(worst < 4.0, "worst {worst} ulps");
+    }
+
+    #[test]
+    fn the_magic_guess_is_within_four_percent() {
+        let mut x: f64 = 1e-6;
+        while x < 1e6 {
+            let y = f64::from_bits(0x553e_f0ff_289d_d796 - x.to_bits() / 3);
+            assert!((y * x.cbrt() - 1.0).abs() < 0.04, "{x}");
+            x *= 1.0123;
+        }
+    }
+}
