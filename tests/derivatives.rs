@@ -260,11 +260,11 @@ fn check_pointwise(film: &Film, l3: f64, e: f64) -> Result<(), TestCaseError> {
         Err(_) => return Err(TestCaseError::reject("outside the domain")),
     };
     let kernel = film.pointwise(e);
-    let closed = kernel.density(l3).expect("the jets accept this state");
-    let unshared = kernel
-        .without_shortcut()
-        .density(l3)
-        .expect("the jets accept this state");
+    let closed = kernel
+        .closed_form(l3)
+        .expect("the closed forms take every state the jets accept");
+    let unshared = kernel.without_shortcut().closed_form(l3).expect("as above");
+    prop_assert_eq!(kernel.density(l3), Ok(closed));
     prop_assert_eq!(closed, unshared, "the equal-coefficient shortcut changed a value");
     for (name, a, b) in [
         ("phi", jets.phi, closed.phi),
@@ -330,6 +330,7 @@ fn closed_forms_reject_what_the_jets_reject() {
     for l3 in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-3] {
         let (a, b) = (gent.density(l3, 0.5), gent.pointwise(0.5).density(l3));
         assert!(a.is_err() && b.is_err(), "lambda3 = {l3}: {a:?} {b:?}");
+        assert_eq!(gent.pointwise(0.5).closed_form(l3), None, "lambda3 = {l3}");
     }
 }
 

@@ -206,13 +206,14 @@ impl Flow {
             .enumerate()
             .for_each(|(m1, (((s_u, s_1), s_2), inp))| {
                 let k1 = grid.k1[m1] * inv_n;
-                for m2 in 0..ny {
-                    let v = inp[m2];
-                    let iv = Complex64::new(-v.im, v.re);
-                    s_u[m2] = v * inv_n;
-                    s_1[m2] = iv * k1;
-                    if two_d {
-                        s_2[m2] = iv * (grid.k2[m2] * inv_n);
+                let i_times = |v: &Complex64| Complex64::new(-v.im, v.re);
+                for ((u, d1), v) in s_u.iter_mut().zip(s_1.iter_mut()).zip(inp) {
+                    *u = v * inv_n;
+                    *d1 = i_times(v) * k1;
+                }
+                if two_d {
+                    for ((d2, v), k2) in s_2.iter_mut().zip(inp).zip(&grid.k2) {
+                        *d2 = i_times(v) * (k2 * inv_n);
                     }
                 }
             });
@@ -310,19 +311,24 @@ impl Flow {
         }
         let grid = &self.grid;
         let ny = grid.n[1];
-        let (q1, q2) = (&self.sw, &self.sw2);
-        g_hat.par_chunks_mut(ny).enumerate().for_each(|(m1, row)| {
-            let k1 = grid.k1[m1];
-            for (m2, g) in row.iter_mut().enumerate() {
-                let (a, b) = (
-                    q1[m1 * ny + m2],
-                    if two_d { q2[m1 * ny + m2] } else { Complex64::default() },
-                );
-                let flux = a * k1 + b * grid.k2[m2];
-                // -2 i (k . q^) = (2 Im, -2 Re)
-                *g += Complex64::new(2.0 * flux.im, -2.0 * flux.re);
-            }
-        });
+        // -2 i (k . q^) = (2 Im, -2 Re) of k . q^
+        let add = |g: &mut Complex64, flux: Complex64| *g += Complex64::new(2.0 * flux.im, -2.0 * flux.re);
+        let rows = g_hat.par_chunks_mut(ny).zip(self.sw.par_chunks(ny)).enumerate();
+        if two_d {
+            rows.zip(self.sw2.par_chunks(ny)).for_each(|((m1, (row, q1)), q2)| {
+                let k1 = grid.k1[m1];
+                for (((g, a), b), k2) in row.iter_mut().zip(q1).zip(q2).zip(&grid.k2) {
+                    add(g, a * k1 + b * k2);
+                }
+            });
+        } else {
+            rows.for_each(|(m1, (row, q1))| {
+                let k1 = grid.k1[m1];
+                for (g, a) in row.iter_mut().zip(q1) {
+                    add(g, a * k1);
+                }
+            });
+        }
         Ok(Evaluation {
             bounds,
             energy: energy.then(|| sum / self.grid.len() as f64),

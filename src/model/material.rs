@@ -113,8 +113,15 @@ impl Material {
         if !self.admits(i) {
             return Err(self.outside(i));
         }
+        Ok(self.derivatives_unchecked(i))
+    }
+
+    /// [`Material::derivatives`] without the domain check: meaningless (not undefined) outside
+    /// the domain, for callers that check [`Material::admits`] themselves.
+    #[inline]
+    pub fn derivatives_unchecked(&self, i: f64) -> [f64; 4] {
         let x = i - 3.0;
-        Ok(match *self {
+        match *self {
             Material::NeoHookean => [0.5 * x, 0.5, 0.0, 0.0],
             Material::ArrudaBoyce { n, c0 } => {
                 let c = arruda_boyce_coefficients(n);
@@ -158,7 +165,7 @@ impl Material {
                     c * (2.0 * bb.powi(3) * p.powi(3) + 2.0 * q.powi(3)),
                 ]
             }
-        })
+        }
     }
 
     /// W(I).

@@ -37,7 +37,7 @@
 //! l_other^2 = r^2/L^2 for a1, L^2 for a2.
 //! ```
 
-use super::error::{ModelError, Result};
+use super::error::Result;
 use super::film::{Closure, Density, Film};
 use super::jet::Jet;
 use super::material::Material;
@@ -45,6 +45,9 @@ use super::material::Material;
 /// phi, a1, a2 of one film at one field E, ready for [`Pointwise::density`] at many points.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pointwise {
+    /// the film and field, for points the closed forms leave to the jets ([`Pointwise::density`])
+    film: Film,
+    e: f64,
     material: Material,
     geometry: Geometry,
     /// a2 = a1 identically (equal in-plane stretches, or the equibiaxial closure)
@@ -122,6 +125,8 @@ impl Film {
             },
         };
         Pointwise {
+            film: *self,
+            e,
             material,
             geometry,
             equal,
@@ -140,17 +145,31 @@ impl Pointwise {
         Self { equal: false, ..self }
     }
 
-    /// phi, a1, a2 with their lambda3-derivatives at `l3`: [`Film::density`], in closed form.
+    /// phi, a1, a2 with their lambda3-derivatives at `l3`: [`Film::density`], in closed form
+    /// where [`Pointwise::closed_form`] takes the point, through the jets (which return the
+    /// value or the typed error) where it does not.
     #[inline]
     pub fn density(&self, l3: f64) -> Result<Density> {
-        if !(l3.is_finite() && l3 > 0.0) {
-            return Err(ModelError::InvalidParameter {
-                name: "lambda3",
-                value: l3,
-                allowed: "the thickness stretch must be finite and > 0",
-            });
+        match self.closed_form(l3) {
+            Some(d) => Ok(d),
+            None => self.film.density(l3, self.e),
         }
-        let x = l3;
+    }
+
+    /// The closed forms at `l3`, if they take it: l3 in [`NORMAL`] and its invariant inside the
+    /// material's domain.
+    #[inline]
+    pub fn closed_form(&self, l3: f64) -> Option<Density> {
+        match self.unchecked(l3) {
+            (d, true) => Some(d),
+            (_, false) => None,
+        }
+    }
+
+    /// The closed forms at `x`, and whether they apply: x in [`NORMAL`] and the invariant in
+    /// the material's domain.
+    #[inline(always)]
+    fn unchecked(&self, x: f64) -> (Density, bool) {
         let r = 1.0 / x;
         match self.geometry {
             Geometry::Constrained { c, q, j, kappa, p, b } => {
@@ -160,7 +179,7 @@ impl Pointwise {
                 let i0 = q * (x2 + c) * m;
                 let i1 = q * m * r * (4.0 / 3.0 * x2 - 2.0 / 3.0 * c);
                 let i2 = q * m * (4.0 / 9.0 + 10.0 / 9.0 * c * r * r);
-                let [w, w1, w2, w3] = self.material.derivatives(i0)?;
+                let [w, w1, w2, w3] = self.material.derivatives_unchecked(i0);
                 // J = j x and its inverse powers
                 let big_j = j * x;
                 let ij = r / j;
@@ -181,7 +200,7 @@ impl Pointwise {
                     dd: 2.0 * r * r * r,
                 };
                 let a = |b: f64| f.scale(q / 3.0) - g.scale(b);
-                Ok(self.pair(phi, a(b[0]), || a(b[1])))
+                (self.pair(phi, a(b[0]), || a(b[1])), self.takes(x, i0))
             }
             Geometry::Equibiaxial { e2, s } => {
                 // x^(-1/2) and its derivatives for the work of the dead loads
@@ -191,7 +210,7 @@ impl Pointwise {
                     d: 2.0 * x - 2.0 * r * r,
                     dd: 2.0 + 4.0 * r * r * r,
                 };
-                let (w, w1) = self.energy(i)?;
+                let (w, w1) = self.energy(i);
                 let electric = Jet {
                     v: r * r,
                     d: -2.0 * r * r * r,
@@ -209,7 +228,7 @@ impl Pointwise {
                     dd: 2.0 * r * r * r,
                 };
                 let a1 = (w1 - other.scale(0.75 * e2)).scale(1.0 / 12.0);
-                Ok(self.pair(phi, a1, || a1))
+                (self.pair(phi, a1, || a1), self.takes(x, i.v))
             }
             Geometry::FixedLambda1 { l_sq, inv_l_sq, e2, t } => {
                 let r2 = r * r;
@@ -218,7 +237,7 @@ impl Pointwise {
                     d: 2.0 * x - 2.0 * r2 * r * inv_l_sq,
                     dd: 2.0 + 6.0 * r2 * r2 * inv_l_sq,
                 };
-                let (w, w1) = self.energy(i)?;
+                let (w, w1) = self.energy(i);
                 let electric = Jet {
                     v: r2,
                     d: -2.0 * r2 * r,
@@ -231,16 +250,23 @@ impl Pointwise {
                 };
                 let phi = w - electric.scale(0.5 * e2) - recip.scale(t);
                 let a1 = (w1 - electric.scale(0.75 * e2 * inv_l_sq)).scale(1.0 / 12.0);
-                Ok(self.pair(phi, a1, || (w1 - 0.75 * e2 * l_sq).scale(1.0 / 12.0)))
+                let a2 = || (w1 - 0.75 * e2 * l_sq).scale(1.0 / 12.0);
+                (self.pair(phi, a1, a2), self.takes(x, i.v))
             }
         }
     }
 
-    /// W(I) and W'(I) as jets through the jet of the invariant I.
-    #[inline]
-    fn energy(&self, i: Jet) -> Result<(Jet, Jet)> {
-        let [w, w1, w2, w3] = self.material.derivatives(i.v)?;
-        Ok((i.compose(w, w1, w2), i.compose(w1, w2, w3)))
+    /// W(I) and W'(I) as jets through the jet of the invariant I (unchecked).
+    #[inline(always)]
+    fn energy(&self, i: Jet) -> (Jet, Jet) {
+        let [w, w1, w2, w3] = self.material.derivatives_unchecked(i.v);
+        (i.compose(w, w1, w2), i.compose(w1, w2, w3))
+    }
+
+    /// Do the closed forms take thickness stretch `x` with invariant `i`?
+    #[inline(always)]
+    fn takes(&self, x: f64, i: f64) -> bool {
+        NORMAL.contains(&x) && self.material.admits(i)
     }
 
     /// The density with a2 = a1 when the film has equal coefficients, else a2 from `a2`.
@@ -251,17 +277,18 @@ impl Pointwise {
     }
 }
 
-/// x^(-1/3) for finite x > 0, without a division: a bit-level first guess (exponent divided by
-/// -3, relative error below 4%) and four Newton steps y <- y (4 - x y^3)/3, each squaring the
-/// relative error (with a factor 2); the last leaves round-off only. Subnormal and huge x, which
-/// no film state reaches, go through `cbrt`.
-#[inline]
+/// The thickness stretches the closed forms take: far inside the normal floats, so that
+/// [`inv_cbrt`]'s bit-level guess holds and no power overflows. Others (non-positive, NaN,
+/// infinite, absurdly thin or thick) go through the jets.
+pub const NORMAL: std::ops::RangeInclusive<f64> = 1e-30..=1e30;
+
+/// x^(-1/3) for x in [`NORMAL`], without a division: a bit-level first guess (exponent divided
+/// by -3, relative error below 4%) and four Newton steps y <- y (4 - x y^3)/3, each squaring the
+/// relative error (with a factor 2); the last leaves round-off only.
+#[inline(always)]
 fn inv_cbrt(x: f64) -> f64 {
-    if !(1e-300..=1e300).contains(&x) {
-        return 1.0 / x.cbrt();
-    }
     // bits(x^(-1/3)) ~ (4/3) bits(1) - bits(x)/3, tuned
-    let mut y = f64::from_bits(0x553e_f0ff_289d_d796 - x.to_bits() / 3);
+    let mut y = f64::from_bits(0x553e_f0ff_289d_d796_u64.wrapping_sub(x.to_bits() / 3));
     for _ in 0..4 {
         y *= (4.0 - x * y * y * y) * (1.0 / 3.0);
     }
@@ -280,21 +307,18 @@ mod tests {
     #[test]
     fn inv_cbrt_is_accurate_to_a_few_ulps() {
         let mut worst: f64 = 0.0;
-        let mut x: f64 = 1e-12;
-        while x < 1e12 {
+        let mut x: f64 = *NORMAL.start();
+        while x < *NORMAL.end() {
             worst = worst.max(ulps(inv_cbrt(x), 1.0 / x.cbrt()));
-            x *= 1.000_37;
-        }
-        for x in [1e-310, 5e-324, 1e305, f64::MAX] {
-            assert_eq!(inv_cbrt(x), 1.0 / x.cbrt(), "{x}");
+            x *= 1.0001;
         }
         assert!(worst < 4.0, "worst {worst} ulps");
     }
 
     #[test]
     fn the_magic_guess_is_within_four_percent() {
-        let mut x: f64 = 1e-6;
-        while x < 1e6 {
+        let mut x: f64 = *NORMAL.start();
+        while x < *NORMAL.end() {
             let y = f64::from_bits(0x553e_f0ff_289d_d796 - x.to_bits() / 3);
             assert!((y * x.cbrt() - 1.0).abs() < 0.04, "{x}");
             x *= 1.0123;
