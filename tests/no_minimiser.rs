@@ -113,9 +113,13 @@ fn below_threshold_noise_decays_on_every_grid() {
             (mean - l3).abs() <= 1.01 * bound * (mean0 - l3).abs() + 1e-12,
             "N = {n}: the mean {mean} does not relax to the homogeneous state {l3}"
         );
+        // the flow's energy is summed from the closed forms, the minimiser's from the jets:
+        // the two agree to round-off, a few ulps of phi
+        let energy = st.evaluation().energy.unwrap();
         assert!(
-            st.evaluation().energy.unwrap() >= d.phi.v,
-            "N = {n}: energy below the minimiser's"
+            energy >= d.phi.v - 8.0 * f64::EPSILON * d.phi.v.abs(),
+            "N = {n}: energy {energy:e} below the minimiser's {:e}",
+            d.phi.v
         );
     }
 }
