@@ -9,10 +9,11 @@ use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rustfft::num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper};
+use crate::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper, REGISTRY};
 use crate::model::{constrained_onset, Branch, Film, ModelError};
 use crate::observe::{amplitude, max_growth_rate, pattern, Pattern};
 use crate::protocol::Voltage;
@@ -221,16 +222,22 @@ pub fn initial_field(problem: &Problem) -> Result<Vec<f64>, ModelError> {
 pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>) -> Result<Summary, RunError> {
     let start = Instant::now();
     let film = problem.film;
-    let n_spec = problem.grid.nc() * problem.grid.n[1];
-    let scheme = by_name(&problem.scheme, n_spec).ok_or_else(|| RunError::UnknownScheme(problem.scheme.clone()))?;
-    if matches!(problem.step, StepSize::Adaptive { .. }) && !scheme.has_error_estimate() {
+    let &(_, _, adaptive) = REGISTRY
+        .iter()
+        .find(|(name, ..)| *name == problem.scheme)
+        .ok_or_else(|| RunError::UnknownScheme(problem.scheme.clone()))?;
+    if matches!(problem.step, StepSize::Adaptive { .. }) && !adaptive {
         return Err(RunError::NotAdaptive(problem.scheme.clone()));
     }
     let e_c = threshold(&film);
-    let u0 = initial_field(problem)?;
-    let flow = Flow::new(film, problem.beta, problem.grid.clone());
+    let mut flow = Flow::new(film, problem.beta, problem.grid.clone());
     let transforms = flow.transforms_per_evaluation();
-    let mut st = Stepper::new(flow, scheme, problem.voltage.clone(), &u0, problem.step)?;
+    // the physical initial field is gone before the scheme's buffers are made (peak memory)
+    let n_spec = problem.grid.nc() * problem.grid.n[1];
+    let mut u_hat = vec![Complex64::default(); n_spec];
+    flow.forward_copy(&initial_field(problem)?, &mut u_hat);
+    let scheme = by_name(&problem.scheme, n_spec).expect("the scheme is registered");
+    let mut st = Stepper::from_spectrum(flow, scheme, problem.voltage.clone(), u_hat, problem.step)?;
 
     let mut series = Series::default();
     let mut onset: Option<(f64, f64)> = None;

@@ -11,7 +11,6 @@
 //! scheme are rebuilt rarely (and when dt changes).
 
 use rayon::prelude::*;
-use rustfft::num_complex::Complex64;
 
 use super::flow::Bounds;
 use super::grid::Grid;
@@ -30,12 +29,15 @@ pub struct Stabilisation {
     pub a2: f64,
 }
 
-/// Lambda and Lambda_s per mode, in the transposed spectral layout.
+/// Lambda_s per mode, in the transposed spectral layout; Lambda from it on demand (half a
+/// field-sized array: only the rare factor rebuilds of the schemes read Lambda).
 pub struct Linear {
     stab: Stabilisation,
     beta: f64,
     lam_s: Vec<f64>,
-    lam: Vec<f64>,
+    /// k1^2 per X1 mode and k2^2 per X2 mode, for Lambda
+    k1sq: Vec<f64>,
+    k2sq: Vec<f64>,
     version: u64,
     ny: usize,
 }
@@ -52,7 +54,8 @@ impl Linear {
             },
             beta,
             lam_s: vec![0.0; n],
-            lam: vec![0.0; n],
+            k1sq: grid.k1sq.clone(),
+            k2sq: grid.k2sq.clone(),
             version: 0,
             ny: grid.n[1],
         };
@@ -73,18 +76,13 @@ impl Linear {
         }
         self.stab = next;
         self.version += 1;
-        let (st, beta, ny) = (self.stab, self.beta, self.ny);
-        self.lam_s
-            .par_chunks_mut(ny)
-            .zip(self.lam.par_chunks_mut(ny))
-            .enumerate()
-            .for_each(|(m1, (ls, l))| {
-                for m2 in 0..ny {
-                    let (q1, q2) = (grid.k1sq[m1], grid.k2sq[m2]);
-                    ls[m2] = st.s + 2.0 * st.a1 * q1 + 2.0 * st.a2 * q2;
-                    l[m2] = ls[m2] + 2.0 * beta * (q1 + q2) * (q1 + q2);
-                }
-            });
+        let (st, ny) = (self.stab, self.ny);
+        self.lam_s.par_chunks_mut(ny).enumerate().for_each(|(m1, ls)| {
+            let q1 = grid.k1sq[m1];
+            for (l, &q2) in ls.iter_mut().zip(&grid.k2sq) {
+                *l = st.s + 2.0 * st.a1 * q1 + 2.0 * st.a2 * q2;
+            }
+        });
         true
     }
 
@@ -98,16 +96,18 @@ impl Linear {
         self.version
     }
 
-    /// Lambda per mode.
-    pub fn lambda(&self) -> &[f64] {
-        &self.lam
+    /// Lambda = Lambda_s + 2 beta |k|^4 per mode, computed as it is read.
+    pub fn lambda(&self) -> impl IndexedParallelIterator<Item = f64> + '_ {
+        let (beta, ny) = (self.beta, self.ny);
+        self.lam_s.par_iter().enumerate().map(move |(i, &ls)| {
+            let q = self.k1sq[i / ny] + self.k2sq[i % ny];
+            ls + 2.0 * beta * q * q
+        })
     }
 
-    /// `out = Lambda_s u^ - G^` (the explicit part N^).
-    pub fn explicit(&self, u_hat: &[Complex64], g_hat: &[Complex64], out: &mut [Complex64]) {
-        out.par_iter_mut()
-            .zip(u_hat.par_iter().zip(g_hat.par_iter()))
-            .zip(self.lam_s.par_iter())
-            .for_each(|((o, (u, g)), ls)| *o = u * ls - g);
+    /// Lambda_s per mode (the explicit part is N^ = Lambda_s u^ - G^, formed mode by mode by the
+    /// schemes, [`super::scheme`], so that no scheme stores it).
+    pub fn lambda_s(&self) -> &[f64] {
+        &self.lam_s
     }
 }

@@ -7,6 +7,11 @@
 //! material lock), when a stage evaluation does, when the stabilisation constants in force were
 //! less than half what the candidate needs (they are raised first), or when the embedded error
 //! exceeds the tolerance. Buffers rotate by swapping: no field is copied and no step allocates.
+//!
+//! Memory: the current state and the candidate (u^ and G^ each, 4 field-sized arrays at N x N),
+//! the previous state only for a scheme that uses it (sbdf2, 2 more), the operator (Lambda and
+//! Lambda_s, 1), the scheme's own (see [`super::scheme`]) and the evaluator's
+//! ([`super::flow`]: 5 real fields and 2 spectra).
 
 use rustfft::num_complex::Complex64;
 
@@ -53,7 +58,8 @@ pub struct Stepper {
     voltage: Voltage,
     cur: State,
     next: State,
-    prev: State,
+    /// kept only for a scheme that [uses it](Scheme::uses_previous)
+    prev: Option<State>,
     /// dt of the step that produced `cur` from `prev`, if that step was accepted
     prev_dt: Option<f64>,
     t: f64,
@@ -75,8 +81,26 @@ impl Stepper {
         step: StepSize,
     ) -> Result<Self, ModelError> {
         let n = flow.grid().nc() * flow.grid().n[1];
-        let mut cur = State::zeros(n);
-        flow.forward_copy(u0, &mut cur.u_hat);
+        let mut u_hat = vec![Complex64::default(); n];
+        flow.forward_copy(u0, &mut u_hat);
+        Self::from_spectrum(flow, scheme, voltage, u_hat, step)
+    }
+
+    /// A stepper from the spectrum `u_hat` of the initial field at t = 0 (unnormalised DFT,
+    /// the flow's layout, as [`Flow::forward_copy`] writes it), which becomes the state: a caller
+    /// that drops the physical field first never holds both.
+    pub fn from_spectrum(
+        mut flow: Flow,
+        scheme: Box<dyn Scheme>,
+        voltage: Voltage,
+        u_hat: Vec<Complex64>,
+        step: StepSize,
+    ) -> Result<Self, ModelError> {
+        let n = u_hat.len();
+        let mut cur = State {
+            u_hat,
+            g_hat: vec![Complex64::default(); n],
+        };
         let eval = flow.evaluate(&cur.u_hat, voltage.at(0.0), &mut cur.g_hat, true)?;
         let lin = Linear::new(flow.grid(), flow.beta(), &eval.bounds);
         let (nominal, control) = match step {
@@ -86,6 +110,7 @@ impl Stepper {
                 (initial, Some(c))
             }
         };
+        let prev = scheme.uses_previous().then(|| State::zeros(n));
         Ok(Self {
             flow,
             lin,
@@ -93,7 +118,7 @@ impl Stepper {
             voltage,
             cur,
             next: State::zeros(n),
-            prev: State::zeros(n),
+            prev,
             prev_dt: None,
             t: 0.0,
             nominal,
@@ -207,7 +232,7 @@ impl Stepper {
     fn try_step(&mut self, dt: f64, energy: bool) -> Result<Option<f64>, ModelError> {
         let voltage = &self.voltage;
         let field = |t: f64| voltage.at(t);
-        let prev = (self.prev_dt == Some(dt)).then_some(&self.prev);
+        let prev = self.prev.as_ref().filter(|_| self.prev_dt == Some(dt));
         let ctx = Context {
             flow: &mut self.flow,
             lin: &self.lin,
@@ -217,7 +242,7 @@ impl Stepper {
             cur: &self.cur,
             prev,
         };
-        let estimate = match self.scheme.step(ctx, &mut self.next.u_hat) {
+        let estimate = match self.scheme.step(ctx, &mut self.next) {
             Ok(est) => est,
             Err(_) => return Ok(self.reject(0.5 * dt)),
         };
@@ -244,7 +269,9 @@ impl Stepper {
             _ => self.trial,
         };
         // accept: rotate prev <- cur <- next
-        std::mem::swap(&mut self.prev, &mut self.cur);
+        if let Some(prev) = &mut self.prev {
+            std::mem::swap(prev, &mut self.cur);
+        }
         std::mem::swap(&mut self.cur, &mut self.next);
         self.prev_dt = Some(dt);
         self.eval = eval;

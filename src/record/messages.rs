@@ -102,11 +102,11 @@ pub struct GridField {
 }
 
 /// Encode the `/lambda3` message of `values` (`[ny, nx]`) into `out` (cleared first).
+///
+/// The field is written straight into `out` (no intermediate copy of the payload): the message
+/// is encoded without its `data`, then `data`, its last field (tag 9), is appended as protobuf
+/// writes it, so the bytes are those of encoding the whole message.
 pub fn encode_grid(n: [usize; 2], spacing: [f64; 2], values: &[f32], log_time: u64, out: &mut Vec<u8>) {
-    let mut data = Vec::with_capacity(values.len() * 4);
-    for v in values {
-        data.extend_from_slice(&v.to_le_bytes());
-    }
     let grid = Grid {
         timestamp: Some(timestamp(log_time)),
         frame_id: FRAME_ID.to_string(),
@@ -131,22 +131,23 @@ pub fn encode_grid(n: [usize; 2], spacing: [f64; 2], values: &[f32], log_time: u
             offset: 0,
             r#type: NumericType::Float32 as i32,
         }],
-        data: Bytes::from(data),
+        data: Bytes::new(),
     };
     out.clear();
     // a Vec grows as needed: encoding into it cannot run out of space
     grid.encode(out).expect("encoding into a Vec never fails");
+    append_bytes_field(GRID_DATA_TAG, values.len() * 4, out);
+    for v in values {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
 }
 
-/// Encode the `/lambda3/image` message of `values` (`[ny, nx]`) into `out` (cleared first).
+/// Encode the `/lambda3/image` message of `values` (`[ny, nx]`) into `out` (cleared first),
+/// the pixels written straight into `out` as in [`encode_grid`]. `data` (tag 6) then follows
+/// `frame_id` (tag 7): protobuf fields may come in any order, and every reader decodes the same
+/// message.
 pub fn encode_image(n: [usize; 2], values: &[f32], map: &Colormap, log_time: u64, out: &mut Vec<u8>) {
     let [nx, ny] = n;
-    let mut data = Vec::with_capacity(nx * ny * 3);
-    for row in values.chunks_exact(nx).rev() {
-        for &v in row {
-            data.extend_from_slice(&map.rgb(v as f64));
-        }
-    }
     let image = RawImage {
         timestamp: Some(timestamp(log_time)),
         frame_id: FRAME_ID.to_string(),
@@ -154,10 +155,32 @@ pub fn encode_image(n: [usize; 2], values: &[f32], map: &Colormap, log_time: u64
         height: ny as u32,
         encoding: "rgb8".to_string(),
         step: (nx * 3) as u32,
-        data: Bytes::from(data),
+        data: Bytes::new(),
     };
     out.clear();
     image.encode(out).expect("encoding into a Vec never fails");
+    append_bytes_field(IMAGE_DATA_TAG, nx * ny * 3, out);
+    for row in values.chunks_exact(nx).rev() {
+        for &v in row {
+            out.extend_from_slice(&map.rgb(v as f64));
+        }
+    }
+}
+
+/// Protobuf field numbers of `data` in `foxglove.Grid` and `foxglove.RawImage`.
+const GRID_DATA_TAG: u64 = 9;
+const IMAGE_DATA_TAG: u64 = 6;
+
+/// Append the key and length of a length-delimited protobuf field (its bytes follow).
+fn append_bytes_field(tag: u64, len: usize, out: &mut Vec<u8>) {
+    const LENGTH_DELIMITED: u64 = 2;
+    for mut v in [(tag << 3) | LENGTH_DELIMITED, len as u64] {
+        while v >= 0x80 {
+            out.push((v as u8 & 0x7f) | 0x80);
+            v >>= 7;
+        }
+        out.push(v as u8);
+    }
 }
 
 /// Decode a `/lambda3` message.
@@ -223,6 +246,34 @@ mod tests {
         assert_eq!(back.n, [4, 3]);
         assert_eq!(back.cell_size, [0.25, 0.5]);
         assert_eq!(back.values, values);
+    }
+
+    #[test]
+    fn appended_payloads_decode_as_the_whole_message() {
+        // 1200 payload bytes: a two-byte length
+        let values: Vec<f32> = (0..300).map(|i| 0.5 + i as f32 / 1000.0).collect();
+        let map = Colormap::new(0.0, 1.0);
+        let mut buf = Vec::new();
+        let mut whole = Vec::new();
+        // the grid's data is its highest tag: the bytes are prost's own
+        encode_grid([30, 10], [0.25, 0.5], &values, log_time(2.0), &mut buf);
+        Grid::decode(buf.as_slice()).unwrap().encode(&mut whole).unwrap();
+        assert_eq!(buf, whole);
+        // the image's data (tag 6) comes after frame_id (tag 7): same message, other field order
+        encode_image([30, 10], &values, &map, log_time(2.0), &mut buf);
+        let image = RawImage::decode(buf.as_slice()).unwrap();
+        let pixels: Vec<u8> = values
+            .chunks_exact(30)
+            .rev()
+            .flatten()
+            .flat_map(|&v| map.rgb(v as f64))
+            .collect();
+        assert_eq!(image.data.as_ref(), pixels.as_slice());
+        assert_eq!(
+            (image.width, image.height, image.step, image.frame_id.as_str()),
+            (30, 10, 90, FRAME_ID)
+        );
+        assert_eq!(image.encoding, "rgb8");
     }
 
     #[test]

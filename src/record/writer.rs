@@ -32,8 +32,10 @@ use crate::model::ModelError;
 use crate::run::{initial_field, threshold, Frame, Problem, Status, Summary};
 use crate::scene::Scene;
 
-/// Outputs that may wait for the writer before the solver blocks.
-const QUEUE: usize = 4;
+/// Outputs that may wait for the writer before the solver blocks. One: at most three f32 copies
+/// of lambda3 exist (being written, queued, being queued) and one encoded message, 4 + 4 + 4 + 4
+/// MB at 1024^2 (issue 5, section 5); a deeper queue only absorbs jitter, at 4 MB an output.
+const QUEUE: usize = 1;
 /// Upper end of the colormap over the largest initial lambda3: room for the crests that rise as
 /// the troughs thin (creasing-stripes ends with crests at 1.46 x its initial thickness).
 const RANGE_HEADROOM: f64 = 1.5;

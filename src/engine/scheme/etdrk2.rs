@@ -10,32 +10,27 @@
 //! One stage evaluation plus the stepper's: 10 transforms per step isotropic, 12 anisotropic.
 
 use rayon::prelude::*;
-use rustfft::num_complex::Complex64;
 
 use super::phi::{phi1, phi2};
-use super::{rms, Context, Factors, Scheme};
+use super::{explicit, rms_of_rows, Context, Factors, Scheme, State};
 use crate::model::ModelError;
 
-/// ETD2RK with embedded ETD1.
+/// ETD2RK with embedded ETD1. The stage a is formed in the candidate's u^ and evaluated into
+/// its G^; N^ is formed mode by mode, so the scheme stores only its factors.
 pub struct Etdrk2 {
     /// [e^{-Lambda dt}, dt phi1, dt phi2]
     factors: Factors<3>,
-    n_u: Vec<Complex64>,
-    a: Vec<Complex64>,
-    g: Vec<Complex64>,
-    n_a: Vec<Complex64>,
+    /// sum of |u^{n+1} - a|^2 over each X1 mode's row (sized at the first step: one per row of
+    /// the layout), for the error estimate
+    row_sums: Vec<f64>,
 }
 
 impl Etdrk2 {
-    /// Buffers for spectra of length `n`.
+    /// Factors for spectra of length `n`.
     pub fn new(n: usize) -> Self {
-        let z = || vec![Complex64::default(); n];
         Self {
             factors: Factors::new(n),
-            n_u: z(),
-            a: z(),
-            g: z(),
-            n_a: z(),
+            row_sums: Vec::new(),
         }
     }
 }
@@ -57,32 +52,37 @@ impl Scheme for Etdrk2 {
         true
     }
 
-    fn step(&mut self, ctx: Context<'_>, out: &mut [Complex64]) -> Result<Option<f64>, ModelError> {
+    fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError> {
         let dt = ctx.dt;
         self.factors.ensure(ctx.lin, dt, |l, dt| {
             let z = -l * dt;
             [z.exp(), dt * phi1(z), dt * phi2(z)]
         });
-        let f = &self.factors.f;
-        ctx.lin.explicit(&ctx.cur.u_hat, &ctx.cur.g_hat, &mut self.n_u);
-        self.a
+        let (f, cur, ls) = (&self.factors.f, ctx.cur, ctx.lin.lambda_s());
+        // a = e^{-Lambda dt} u + dt phi1 N(u), in the candidate
+        out.u_hat
             .par_iter_mut()
-            .zip(ctx.cur.u_hat.par_iter().zip(self.n_u.par_iter()))
-            .zip(f.par_iter())
-            .for_each(|((a, (u, n)), f)| *a = u * f[0] + n * f[1]);
+            .zip(cur.u_hat.par_iter().zip(cur.g_hat.par_iter()))
+            .zip(ls.par_iter().zip(f.par_iter()))
+            .for_each(|((a, (&u, &g)), (&ls, f))| *a = u * f[0] + explicit(u, g, ls) * f[1]);
         ctx.flow
-            .evaluate(&self.a, (ctx.field)(ctx.t + dt), &mut self.g, false)?;
-        ctx.lin.explicit(&self.a, &self.g, &mut self.n_a);
-        // n_a <- dt phi2 (N(a) - N(u)), the correction and the error estimate
-        self.n_a
+            .evaluate(&out.u_hat, (ctx.field)(ctx.t + dt), &mut out.g_hat, false)?;
+        // u^{n+1} = a + d, d = dt phi2 (N(a) - N(u)), the correction and the error estimate
+        let ny = ctx.flow.grid().n[1];
+        self.row_sums.resize(cur.u_hat.len() / ny, 0.0);
+        self.row_sums
             .par_iter_mut()
-            .zip(self.n_u.par_iter())
-            .zip(f.par_iter())
-            .for_each(|((na, nu), f)| *na = (*na - nu) * f[2]);
-        let err = rms(ctx.flow, &self.n_a);
-        out.par_iter_mut()
-            .zip(self.a.par_iter().zip(self.n_a.par_iter()))
-            .for_each(|(o, (a, d))| *o = a + d);
-        Ok(Some(err))
+            .zip(out.u_hat.par_chunks_mut(ny).zip(out.g_hat.par_chunks(ny)))
+            .zip(cur.u_hat.par_chunks(ny).zip(cur.g_hat.par_chunks(ny)))
+            .zip(ls.par_chunks(ny).zip(f.par_chunks(ny)))
+            .for_each(|(((sum, (a, ga)), (u, gu)), (ls, f))| {
+                *sum = 0.0;
+                for m2 in 0..a.len() {
+                    let d = (explicit(a[m2], ga[m2], ls[m2]) - explicit(u[m2], gu[m2], ls[m2])) * f[m2][2];
+                    *sum += d.norm_sqr();
+                    a[m2] += d;
+                }
+            });
+        Ok(Some(rms_of_rows(ctx.flow, &self.row_sums)))
     }
 }

@@ -11,40 +11,32 @@
 //! ```
 //!
 //! Three stage evaluations plus the stepper's: 20 transforms per step isotropic, 24 anisotropic.
+//!
+//! In memory: one stage spectrum (a, then b, then c written over it) and five factors (E = E2^2). The
+//! candidate's u^ accumulates the sum as the stages come, its G^ receives the stage evaluations,
+//! and c recomputes a = E2 u + Q N(u) from the current state instead of keeping it.
 
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 
 use super::phi::contour_mean;
-use super::{Context, Factors, Scheme};
+use super::{explicit, Context, Factors, Scheme, State};
 use crate::model::ModelError;
 
 /// ETDRK4.
 pub struct Etdrk4 {
-    /// [E, E2, Q, f1, f2, f3]
-    factors: Factors<6>,
-    n_u: Vec<Complex64>,
-    a: Vec<Complex64>,
-    b: Vec<Complex64>,
-    g: Vec<Complex64>,
-    n_a: Vec<Complex64>,
-    n_b: Vec<Complex64>,
-    n_c: Vec<Complex64>,
+    /// [E2, Q, f1, f2, f3]; E = E2^2 is formed as it is read
+    factors: Factors<5>,
+    /// the stage state: a, then b, then c
+    stage: Vec<Complex64>,
 }
 
 impl Etdrk4 {
     /// Buffers for spectra of length `n`.
     pub fn new(n: usize) -> Self {
-        let z = || vec![Complex64::default(); n];
         Self {
             factors: Factors::new(n),
-            n_u: z(),
-            a: z(),
-            b: z(),
-            g: z(),
-            n_a: z(),
-            n_b: z(),
-            n_c: z(),
+            stage: vec![Complex64::default(); n],
         }
     }
 }
@@ -62,12 +54,11 @@ impl Scheme for Etdrk4 {
         3
     }
 
-    fn step(&mut self, ctx: Context<'_>, out: &mut [Complex64]) -> Result<Option<f64>, ModelError> {
+    fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError> {
         let (t, dt) = (ctx.t, ctx.dt);
         self.factors.ensure(ctx.lin, dt, |l, dt| {
             let z = -l * dt;
             [
-                z.exp(),
                 (0.5 * z).exp(),
                 dt * contour_mean(z, |w| ((0.5 * w).exp() - 1.0) / w),
                 dt * contour_mean(z, |w| (-4.0 - w + w.exp() * (4.0 - 3.0 * w + w * w)) / (w * w * w)),
@@ -75,41 +66,51 @@ impl Scheme for Etdrk4 {
                 dt * contour_mean(z, |w| (-4.0 - 3.0 * w - w * w + w.exp() * (4.0 - w)) / (w * w * w)),
             ]
         });
-        let f = &self.factors.f;
-        let lin = ctx.lin;
+        let (f, cur, ls) = (&self.factors.f, ctx.cur, ctx.lin.lambda_s());
         let half = (ctx.field)(t + 0.5 * dt);
-        lin.explicit(&ctx.cur.u_hat, &ctx.cur.g_hat, &mut self.n_u);
-        // a = E2 u + Q N(u)
-        self.a
+        let u_modes = || cur.u_hat.par_iter().zip(cur.g_hat.par_iter());
+        // a = E2 u + Q N(u); the sum starts as E u + f1 N(u)
+        self.stage
             .par_iter_mut()
-            .zip(ctx.cur.u_hat.par_iter().zip(self.n_u.par_iter()))
-            .zip(f.par_iter())
-            .for_each(|((a, (u, n)), f)| *a = u * f[1] + n * f[2]);
-        ctx.flow.evaluate(&self.a, half, &mut self.g, false)?;
-        lin.explicit(&self.a, &self.g, &mut self.n_a);
-        // b = E2 u + Q N(a)
-        self.b
-            .par_iter_mut()
-            .zip(ctx.cur.u_hat.par_iter().zip(self.n_a.par_iter()))
-            .zip(f.par_iter())
-            .for_each(|((b, (u, n)), f)| *b = u * f[1] + n * f[2]);
-        ctx.flow.evaluate(&self.b, half, &mut self.g, false)?;
-        lin.explicit(&self.b, &self.g, &mut self.n_b);
-        // c = E2 a + Q (2 N(b) - N(u)), written over b
-        self.b
-            .par_iter_mut()
-            .zip(self.a.par_iter().zip(self.n_b.par_iter().zip(self.n_u.par_iter())))
-            .zip(f.par_iter())
-            .for_each(|((c, (a, (nb, nu))), f)| *c = a * f[1] + (nb * 2.0 - nu) * f[2]);
-        ctx.flow.evaluate(&self.b, (ctx.field)(t + dt), &mut self.g, false)?;
-        lin.explicit(&self.b, &self.g, &mut self.n_c);
-        out.par_iter_mut()
-            .zip(ctx.cur.u_hat.par_iter().zip(self.n_u.par_iter()))
-            .zip(self.n_a.par_iter().zip(self.n_b.par_iter().zip(self.n_c.par_iter())))
-            .zip(f.par_iter())
-            .for_each(|(((o, (u, nu)), (na, (nb, nc))), f)| {
-                *o = u * f[0] + nu * f[3] + (na + nb) * (2.0 * f[4]) + nc * f[5];
+            .zip(out.u_hat.par_iter_mut())
+            .zip(u_modes().zip(ls.par_iter().zip(f.par_iter())))
+            .for_each(|((a, o), ((&u, &g), (&ls, f)))| {
+                let nu = explicit(u, g, ls);
+                *a = u * f[0] + nu * f[1];
+                *o = u * (f[0] * f[0]) + nu * f[2];
             });
+        ctx.flow.evaluate(&self.stage, half, &mut out.g_hat, false)?;
+        // b = E2 u + Q N(a), over a; the sum gains 2 f2 N(a)
+        self.stage
+            .par_iter_mut()
+            .zip(out.u_hat.par_iter_mut().zip(out.g_hat.par_iter()))
+            .zip(cur.u_hat.par_iter().zip(ls.par_iter().zip(f.par_iter())))
+            .for_each(|((s, (o, &ga)), (&u, (&ls, f)))| {
+                let na = explicit(*s, ga, ls);
+                *o += na * (2.0 * f[3]);
+                *s = u * f[0] + na * f[1];
+            });
+        ctx.flow.evaluate(&self.stage, half, &mut out.g_hat, false)?;
+        // c = E2 a + Q (2 N(b) - N(u)) with a recomputed, over b; the sum gains 2 f2 N(b)
+        self.stage
+            .par_iter_mut()
+            .zip(out.u_hat.par_iter_mut().zip(out.g_hat.par_iter()))
+            .zip(u_modes().zip(ls.par_iter().zip(f.par_iter())))
+            .for_each(|((s, (o, &gb)), ((&u, &g), (&ls, f)))| {
+                let nb = explicit(*s, gb, ls);
+                *o += nb * (2.0 * f[3]);
+                let nu = explicit(u, g, ls);
+                let a = u * f[0] + nu * f[1];
+                *s = a * f[0] + (nb * 2.0 - nu) * f[1];
+            });
+        ctx.flow
+            .evaluate(&self.stage, (ctx.field)(t + dt), &mut out.g_hat, false)?;
+        // u^{n+1} = E u + f1 N(u) + 2 f2 (N(a) + N(b)) + f3 N(c)
+        out.u_hat
+            .par_iter_mut()
+            .zip(self.stage.par_iter().zip(out.g_hat.par_iter()))
+            .zip(ls.par_iter().zip(f.par_iter()))
+            .for_each(|((o, (&c, &gc)), (&ls, f))| *o += explicit(c, gc, ls) * f[4]);
         Ok(None)
     }
 }

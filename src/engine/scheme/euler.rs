@@ -7,26 +7,21 @@
 //! No stage evaluations: with the stepper's evaluation at the candidate, one evaluation of G
 //! per step, i.e. 5 transforms (isotropic 2D), 6 (anisotropic), 3 (1D).
 
-use rayon::prelude::*;
-use rustfft::num_complex::Complex64;
-
-use super::{Context, Factors, Scheme};
+use super::{explicit, Context, Factors, Scheme, State};
 use crate::model::ModelError;
+use rayon::prelude::*;
 
 /// Stabilised semi-implicit Euler.
 pub struct Euler {
     /// [1/(1 + dt Lambda)] per mode
     factors: Factors<1>,
-    /// Lambda_s u^ - G^
-    n_hat: Vec<Complex64>,
 }
 
 impl Euler {
-    /// Buffers for spectra of length `n`.
+    /// Factors for spectra of length `n`.
     pub fn new(n: usize) -> Self {
         Self {
             factors: Factors::new(n),
-            n_hat: vec![Complex64::default(); n],
         }
     }
 }
@@ -44,14 +39,15 @@ impl Scheme for Euler {
         0
     }
 
-    fn step(&mut self, ctx: Context<'_>, out: &mut [Complex64]) -> Result<Option<f64>, ModelError> {
+    fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError> {
         let dt = ctx.dt;
         self.factors.ensure(ctx.lin, dt, |l, dt| [1.0 / (1.0 + dt * l)]);
-        ctx.lin.explicit(&ctx.cur.u_hat, &ctx.cur.g_hat, &mut self.n_hat);
-        out.par_iter_mut()
-            .zip(ctx.cur.u_hat.par_iter().zip(self.n_hat.par_iter()))
-            .zip(self.factors.f.par_iter())
-            .for_each(|((o, (u, n)), f)| *o = (u + n * dt) * f[0]);
+        let cur = ctx.cur;
+        out.u_hat
+            .par_iter_mut()
+            .zip(cur.u_hat.par_iter().zip(cur.g_hat.par_iter()))
+            .zip(ctx.lin.lambda_s().par_iter().zip(self.factors.f.par_iter()))
+            .for_each(|((o, (&u, &g)), (&ls, f))| *o = (u + explicit(u, g, ls) * dt) * f[0]);
         Ok(None)
     }
 }

@@ -5,6 +5,15 @@
 //! candidate spectrum for t + dt. The stepper owns the state, evaluates G at the candidate
 //! (first-same-as-last: that evaluation is the next step's first) and accepts or rejects.
 //! Each scheme declares its order; `tests/schemes.rs` measures it.
+//!
+//! Memory (issue 5, section 5): a scheme keeps only what it cannot recompute. The explicit part
+//! N^ = Lambda_s u^ - G^ is formed mode by mode from a state ([`explicit`]), never stored; the
+//! candidate's own buffers serve as work space (its u^ accumulates the result, its G^ receives
+//! stage evaluations until the stepper evaluates the candidate). In field-sized arrays at
+//! N x N (a spectrum of N (N/2 + 1) complex values is one, a factor array of K reals K/2):
+//! euler 0.5 (factors), sbdf2 1 (two factor arrays; the stepper keeps the previous state for
+//! it), etdrk2 1.5 (three factors), etdrk4 3.5 (five factors, E = E2^2 formed as read, and one stage
+//! spectrum).
 
 mod etdrk2;
 mod etdrk4;
@@ -71,9 +80,14 @@ pub trait Scheme: Send {
     fn has_error_estimate(&self) -> bool {
         false
     }
-    /// Write the candidate u^ at t + dt into `out`; return the embedded error estimate (RMS of
-    /// the difference of the embedded pair, in lambda3 units) if the scheme has one.
-    fn step(&mut self, ctx: Context<'_>, out: &mut [Complex64]) -> Result<Option<f64>, ModelError>;
+    /// Does `step` use the previous state ([`Context::prev`])? Only then does the stepper keep it.
+    fn uses_previous(&self) -> bool {
+        false
+    }
+    /// Write the candidate u^ at t + dt into `out.u_hat`; return the embedded error estimate (RMS
+    /// of the difference of the embedded pair, in lambda3 units) if the scheme has one.
+    /// `out.g_hat` is work space: the stepper overwrites it with G^ of the candidate.
+    fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError>;
 }
 
 /// The registered schemes: name, order, whether adaptive.
@@ -121,19 +135,22 @@ impl<const K: usize> Factors<K> {
         self.key = Some(key);
         self.f
             .par_iter_mut()
-            .zip(lin.lambda().par_iter())
-            .for_each(|(f, &l)| *f = build(l, dt));
+            .zip(lin.lambda())
+            .for_each(|(f, l)| *f = build(l, dt));
     }
 }
 
-/// RMS in physical space of a field given by its half spectrum (Parseval, unnormalised DFT).
-pub(crate) fn rms(flow: &Flow, spec: &[Complex64]) -> f64 {
+/// The explicit part of one mode, N^ = Lambda_s u^ - G^ ([`super::linear`]).
+#[inline]
+pub(crate) fn explicit(u: Complex64, g: Complex64, lambda_s: f64) -> Complex64 {
+    u * lambda_s - g
+}
+
+/// RMS in physical space of a field given by its half spectrum, from the sums of |c|^2 over
+/// each X1 mode's row of the transposed layout (Parseval, unnormalised DFT). Summed in row
+/// order, so the result does not depend on how the rows were split among threads.
+pub(crate) fn rms_of_rows(flow: &Flow, row_sums: &[f64]) -> f64 {
     let g = flow.grid();
-    let ny = g.n[1];
-    let sum: f64 = spec
-        .chunks(ny)
-        .enumerate()
-        .map(|(m1, row)| g.half_weight(m1) * row.iter().map(|c| c.norm_sqr()).sum::<f64>())
-        .sum();
+    let sum: f64 = row_sums.iter().enumerate().map(|(m1, s)| g.half_weight(m1) * s).sum();
     sum.sqrt() / g.len() as f64
 }

@@ -9,27 +9,22 @@
 //! (no previous state at the same dt), is a stabilised Euler step, which keeps global order 2.
 //! One evaluation per step (the stepper's): 5 transforms isotropic, 6 anisotropic, 3 in 1D.
 
-use rayon::prelude::*;
-use rustfft::num_complex::Complex64;
-
-use super::{Context, Euler, Factors, Scheme};
+use super::{explicit, Context, Euler, Factors, Scheme, State};
 use crate::model::ModelError;
+use rayon::prelude::*;
 
 /// Stabilised SBDF2.
 pub struct Sbdf2 {
+    /// [1/(3 + 2 dt Lambda)] per mode
     factors: Factors<1>,
-    n_cur: Vec<Complex64>,
-    n_prev: Vec<Complex64>,
     start: Euler,
 }
 
 impl Sbdf2 {
-    /// Buffers for spectra of length `n`.
+    /// Factors for spectra of length `n`.
     pub fn new(n: usize) -> Self {
         Self {
             factors: Factors::new(n),
-            n_cur: vec![Complex64::default(); n],
-            n_prev: vec![Complex64::default(); n],
             start: Euler::new(n),
         }
     }
@@ -48,19 +43,26 @@ impl Scheme for Sbdf2 {
         0
     }
 
-    fn step(&mut self, ctx: Context<'_>, out: &mut [Complex64]) -> Result<Option<f64>, ModelError> {
+    fn uses_previous(&self) -> bool {
+        true
+    }
+
+    fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError> {
         let Some(prev) = ctx.prev else {
             return self.start.step(ctx, out);
         };
         let dt = ctx.dt;
         self.factors.ensure(ctx.lin, dt, |l, dt| [1.0 / (3.0 + 2.0 * dt * l)]);
-        ctx.lin.explicit(&ctx.cur.u_hat, &ctx.cur.g_hat, &mut self.n_cur);
-        ctx.lin.explicit(&prev.u_hat, &prev.g_hat, &mut self.n_prev);
-        out.par_iter_mut()
-            .zip(ctx.cur.u_hat.par_iter().zip(prev.u_hat.par_iter()))
-            .zip(self.n_cur.par_iter().zip(self.n_prev.par_iter()))
-            .zip(self.factors.f.par_iter())
-            .for_each(|(((o, (u, up)), (n, np)), f)| *o = (u * 4.0 - up + (n * 2.0 - np) * (2.0 * dt)) * f[0]);
+        let cur = ctx.cur;
+        out.u_hat
+            .par_iter_mut()
+            .zip(cur.u_hat.par_iter().zip(cur.g_hat.par_iter()))
+            .zip(prev.u_hat.par_iter().zip(prev.g_hat.par_iter()))
+            .zip(ctx.lin.lambda_s().par_iter().zip(self.factors.f.par_iter()))
+            .for_each(|(((o, (&u, &g)), (&up, &gp)), (&ls, f))| {
+                let (n, np) = (explicit(u, g, ls), explicit(up, gp, ls));
+                *o = (u * 4.0 - up + (n * 2.0 - np) * (2.0 * dt)) * f[0];
+            });
         Ok(None)
     }
 }
