@@ -56,6 +56,33 @@ pub struct Problem {
     pub every: f64,
 }
 
+/// Work a run does only where its result needs it (issue 5, section 4). The default skips; a
+/// field set to `false` turns its skip off and does the work anyway, which `tests/skips.rs` uses
+/// to show that the result is the same. Passed to [`run_with`]; [`run`] uses the default.
+///
+/// The other skips of section 4 are not fields here: MCAP is encoded only by the recorder, an
+/// observer that the caller registers where a recording is asked for (no recorder, nothing
+/// converted or encoded); the quasi-static approach below E_c takes large steps because the
+/// step-size controller grows the step while the estimate allows it. The skips of the evaluator
+/// (one-dimensional transforms on n = [N, 1], one gradient coefficient for equal pre-stretch)
+/// belong to [`Flow`]: their switches go here as one more field, handed to the flow where
+/// [`run_with`] builds it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Work {
+    /// Energy, spectrum (amplitude) and pattern diagnostics only at output times. Turned off,
+    /// every step evaluates the energy of its state and the run computes the amplitude and the
+    /// pattern of every step's spectrum, then drops them: nothing between outputs reads them.
+    pub diagnostics_at_outputs_only: bool,
+}
+
+impl Default for Work {
+    fn default() -> Self {
+        Self {
+            diagnostics_at_outputs_only: true,
+        }
+    }
+}
+
 /// How a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -220,6 +247,15 @@ pub fn initial_field(problem: &Problem) -> Result<Vec<f64>, ModelError> {
 /// Run `problem` to t_end (or runaway, or until `observer` breaks), calling `observer` at t = 0,
 /// at every output time and at the final state.
 pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>) -> Result<Summary, RunError> {
+    run_with(problem, Work::default(), observer)
+}
+
+/// [`run`], skipping only the work that `work` allows.
+pub fn run_with(
+    problem: &Problem,
+    work: Work,
+    observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>,
+) -> Result<Summary, RunError> {
     let start = Instant::now();
     let film = problem.film;
     let &(_, _, adaptive) = REGISTRY
@@ -305,7 +341,12 @@ pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlo
         let below = problem
             .runaway_lambda3
             .unwrap_or_else(|| 0.1 * l3_hom.unwrap_or(ev.bounds.min_u.max(0.0)));
-        match st.advance_to(target, true, below)? {
+        let how = if work.diagnostics_at_outputs_only {
+            st.advance_to(target, true, below)?
+        } else {
+            advance_with_diagnostics(&mut st, &problem.grid, target, below)?
+        };
+        match how {
             Advance::Reached => {}
             Advance::Runaway => {
                 status = Status::Runaway;
@@ -337,4 +378,21 @@ pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlo
         transforms_per_evaluation: transforms,
         series,
     })
+}
+
+/// [`Stepper::advance_to`] with the diagnostics of an output evaluated at every step and
+/// dropped ([`Work::diagnostics_at_outputs_only`] turned off): the same steps, the same states.
+fn advance_with_diagnostics(st: &mut Stepper, grid: &Grid, target: f64, below: f64) -> Result<Advance, ModelError> {
+    while st.time() < target {
+        if let Some(stop) = st.step_toward(target, below)? {
+            return Ok(stop);
+        }
+        let spectrum = st.spectrum();
+        std::hint::black_box((
+            st.evaluation().energy,
+            amplitude(grid, spectrum),
+            pattern(grid, spectrum, true),
+        ));
+    }
+    Ok(Advance::Reached)
 }

@@ -47,6 +47,15 @@ pub enum Advance {
     LeftDomain,
 }
 
+/// Which steps evaluate the energy of their new state.
+#[derive(Clone, Copy)]
+enum Energy {
+    Never,
+    /// the step that lands on the target
+    AtTarget,
+    Always,
+}
+
 /// Smallest step tried before a run is declared to have left the domain.
 const DT_MIN: f64 = 1e-13;
 
@@ -184,40 +193,65 @@ impl Stepper {
             }
             return Ok(Advance::Reached);
         }
+        let energy = if energy { Energy::AtTarget } else { Energy::Never };
         while self.t < target {
-            let remaining = target - self.t;
-            let lands = remaining <= self.trial * (1.0 + 1e-9);
-            // land exactly on the target; a step within 1e-9 of the trial keeps the trial (and
-            // its factors)
-            let dt = if lands && (remaining - self.trial).abs() > 1e-9 * self.trial {
-                remaining
-            } else {
-                self.trial
-            };
-            match self.try_step(dt, lands && energy)? {
-                Some(next_trial) => {
-                    self.t = if lands { target } else { self.t + dt };
-                    self.steps += 1;
-                    if self.control.is_some() {
-                        self.trial = next_trial;
-                    } else if !lands || dt == self.trial {
-                        // grow back towards the nominal step after rejections
-                        self.trial = (2.0 * self.trial).min(self.nominal);
-                    }
-                    if self.eval.bounds.min_u < runaway_below {
-                        return Ok(Advance::Runaway);
-                    }
-                }
-                None => {
-                    self.rejected += 1;
-                    if self.trial < DT_MIN {
-                        self.reevaluate(true)?;
-                        return Ok(Advance::LeftDomain);
-                    }
-                }
+            if let Some(stop) = self.attempt(target, energy, runaway_below)? {
+                return Ok(stop);
             }
         }
         Ok(Advance::Reached)
+    }
+
+    /// One attempt of [`Self::advance_to`]: the step it would take next towards `target`,
+    /// accepted or rejected ([`Self::steps`], [`Self::rejected`] tell which), with the energy of
+    /// the new state evaluated whether or not it lands on `target`. `Some` if the run must stop
+    /// there ([`Advance::Runaway`], [`Advance::LeftDomain`]). Repeated until the time reaches
+    /// `target`, it takes exactly the steps of `advance_to(target, true, runaway_below)`.
+    pub fn step_toward(&mut self, target: f64, runaway_below: f64) -> Result<Option<Advance>, ModelError> {
+        if target <= self.t {
+            return Ok(None);
+        }
+        self.attempt(target, Energy::Always, runaway_below)
+    }
+
+    fn attempt(&mut self, target: f64, energy: Energy, runaway_below: f64) -> Result<Option<Advance>, ModelError> {
+        let remaining = target - self.t;
+        let lands = remaining <= self.trial * (1.0 + 1e-9);
+        // land exactly on the target; a step within 1e-9 of the trial keeps the trial (and
+        // its factors)
+        let dt = if lands && (remaining - self.trial).abs() > 1e-9 * self.trial {
+            remaining
+        } else {
+            self.trial
+        };
+        let with_energy = match energy {
+            Energy::Never => false,
+            Energy::AtTarget => lands,
+            Energy::Always => true,
+        };
+        match self.try_step(dt, with_energy)? {
+            Some(next_trial) => {
+                self.t = if lands { target } else { self.t + dt };
+                self.steps += 1;
+                if self.control.is_some() {
+                    self.trial = next_trial;
+                } else if !lands || dt == self.trial {
+                    // grow back towards the nominal step after rejections
+                    self.trial = (2.0 * self.trial).min(self.nominal);
+                }
+                if self.eval.bounds.min_u < runaway_below {
+                    return Ok(Some(Advance::Runaway));
+                }
+            }
+            None => {
+                self.rejected += 1;
+                if self.trial < DT_MIN {
+                    self.reevaluate(true)?;
+                    return Ok(Some(Advance::LeftDomain));
+                }
+            }
+        }
+        Ok(None)
     }
 
     /// Evaluate the current state again (restores the physical field after rejections).
