@@ -9,10 +9,11 @@ use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rustfft::num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper};
+use crate::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper, REGISTRY};
 use crate::model::{constrained_onset, Branch, Film, ModelError};
 use crate::observe::{amplitude, max_growth_rate, pattern, Pattern};
 use crate::protocol::Voltage;
@@ -53,6 +54,33 @@ pub struct Problem {
     pub runaway_lambda3: Option<f64>,
     /// simulated time between outputs
     pub every: f64,
+}
+
+/// Work a run does only where its result needs it (issue 5, section 4). The default skips; a
+/// field set to `false` turns its skip off and does the work anyway, which `tests/skips.rs` uses
+/// to show that the result is the same. Passed to [`run_with`]; [`run`] uses the default.
+///
+/// The other skips of section 4 are not fields here: MCAP is encoded only by the recorder, an
+/// observer that the caller registers where a recording is asked for (no recorder, nothing
+/// converted or encoded); the quasi-static approach below E_c takes large steps because the
+/// step-size controller grows the step while the estimate allows it. The skips of the evaluator
+/// (one-dimensional transforms on n = [N, 1], one gradient coefficient for equal pre-stretch)
+/// belong to [`Flow`]: their switches go here as one more field, handed to the flow where
+/// [`run_with`] builds it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Work {
+    /// Energy, spectrum (amplitude) and pattern diagnostics only at output times. Turned off,
+    /// every step evaluates the energy of its state and the run computes the amplitude and the
+    /// pattern of every step's spectrum, then drops them: nothing between outputs reads them.
+    pub diagnostics_at_outputs_only: bool,
+}
+
+impl Default for Work {
+    fn default() -> Self {
+        Self {
+            diagnostics_at_outputs_only: true,
+        }
+    }
 }
 
 /// How a run ended.
@@ -219,18 +247,33 @@ pub fn initial_field(problem: &Problem) -> Result<Vec<f64>, ModelError> {
 /// Run `problem` to t_end (or runaway, or until `observer` breaks), calling `observer` at t = 0,
 /// at every output time and at the final state.
 pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>) -> Result<Summary, RunError> {
+    run_with(problem, Work::default(), observer)
+}
+
+/// [`run`], skipping only the work that `work` allows.
+pub fn run_with(
+    problem: &Problem,
+    work: Work,
+    observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>,
+) -> Result<Summary, RunError> {
     let start = Instant::now();
     let film = problem.film;
-    let n_spec = problem.grid.nc() * problem.grid.n[1];
-    let scheme = by_name(&problem.scheme, n_spec).ok_or_else(|| RunError::UnknownScheme(problem.scheme.clone()))?;
-    if matches!(problem.step, StepSize::Adaptive { .. }) && !scheme.has_error_estimate() {
+    let &(_, _, adaptive) = REGISTRY
+        .iter()
+        .find(|(name, ..)| *name == problem.scheme)
+        .ok_or_else(|| RunError::UnknownScheme(problem.scheme.clone()))?;
+    if matches!(problem.step, StepSize::Adaptive { .. }) && !adaptive {
         return Err(RunError::NotAdaptive(problem.scheme.clone()));
     }
     let e_c = threshold(&film);
-    let u0 = initial_field(problem)?;
-    let flow = Flow::new(film, problem.beta, problem.grid.clone());
+    let mut flow = Flow::new(film, problem.beta, problem.grid.clone());
     let transforms = flow.transforms_per_evaluation();
-    let mut st = Stepper::new(flow, scheme, problem.voltage.clone(), &u0, problem.step)?;
+    // the physical initial field is gone before the scheme's buffers are made (peak memory)
+    let n_spec = problem.grid.nc() * problem.grid.n[1];
+    let mut u_hat = vec![Complex64::default(); n_spec];
+    flow.forward_copy(&initial_field(problem)?, &mut u_hat);
+    let scheme = by_name(&problem.scheme, n_spec).expect("the scheme is registered");
+    let mut st = Stepper::from_spectrum(flow, scheme, problem.voltage.clone(), u_hat, problem.step)?;
 
     let mut series = Series::default();
     let mut onset: Option<(f64, f64)> = None;
@@ -298,7 +341,12 @@ pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlo
         let below = problem
             .runaway_lambda3
             .unwrap_or_else(|| 0.1 * l3_hom.unwrap_or(ev.bounds.min_u.max(0.0)));
-        match st.advance_to(target, true, below)? {
+        let how = if work.diagnostics_at_outputs_only {
+            st.advance_to(target, true, below)?
+        } else {
+            advance_with_diagnostics(&mut st, &problem.grid, target, below)?
+        };
+        match how {
             Advance::Reached => {}
             Advance::Runaway => {
                 status = Status::Runaway;
@@ -330,4 +378,21 @@ pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlo
         transforms_per_evaluation: transforms,
         series,
     })
+}
+
+/// [`Stepper::advance_to`] with the diagnostics of an output evaluated at every step and
+/// dropped ([`Work::diagnostics_at_outputs_only`] turned off): the same steps, the same states.
+fn advance_with_diagnostics(st: &mut Stepper, grid: &Grid, target: f64, below: f64) -> Result<Advance, ModelError> {
+    while st.time() < target {
+        if let Some(stop) = st.step_toward(target, below)? {
+            return Ok(stop);
+        }
+        let spectrum = st.spectrum();
+        std::hint::black_box((
+            st.evaluation().energy,
+            amplitude(grid, spectrum),
+            pattern(grid, spectrum, true),
+        ));
+    }
+    Ok(Advance::Reached)
 }

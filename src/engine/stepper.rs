@@ -7,6 +7,11 @@
 //! material lock), when a stage evaluation does, when the stabilisation constants in force were
 //! less than half what the candidate needs (they are raised first), or when the embedded error
 //! exceeds the tolerance. Buffers rotate by swapping: no field is copied and no step allocates.
+//!
+//! Memory: the current state and the candidate (u^ and G^ each, 4 field-sized arrays at N x N),
+//! the previous state only for a scheme that uses it (sbdf2, 2 more), the operator (Lambda and
+//! Lambda_s, 1), the scheme's own (see [`super::scheme`]) and the evaluator's
+//! ([`super::flow`]: 5 real fields and 2 spectra).
 
 use rustfft::num_complex::Complex64;
 
@@ -42,6 +47,15 @@ pub enum Advance {
     LeftDomain,
 }
 
+/// Which steps evaluate the energy of their new state.
+#[derive(Clone, Copy)]
+enum Energy {
+    Never,
+    /// the step that lands on the target
+    AtTarget,
+    Always,
+}
+
 /// Smallest step tried before a run is declared to have left the domain.
 const DT_MIN: f64 = 1e-13;
 
@@ -53,7 +67,8 @@ pub struct Stepper {
     voltage: Voltage,
     cur: State,
     next: State,
-    prev: State,
+    /// kept only for a scheme that [uses it](Scheme::uses_previous)
+    prev: Option<State>,
     /// dt of the step that produced `cur` from `prev`, if that step was accepted
     prev_dt: Option<f64>,
     t: f64,
@@ -75,8 +90,26 @@ impl Stepper {
         step: StepSize,
     ) -> Result<Self, ModelError> {
         let n = flow.grid().nc() * flow.grid().n[1];
-        let mut cur = State::zeros(n);
-        flow.forward_copy(u0, &mut cur.u_hat);
+        let mut u_hat = vec![Complex64::default(); n];
+        flow.forward_copy(u0, &mut u_hat);
+        Self::from_spectrum(flow, scheme, voltage, u_hat, step)
+    }
+
+    /// A stepper from the spectrum `u_hat` of the initial field at t = 0 (unnormalised DFT,
+    /// the flow's layout, as [`Flow::forward_copy`] writes it), which becomes the state: a caller
+    /// that drops the physical field first never holds both.
+    pub fn from_spectrum(
+        mut flow: Flow,
+        scheme: Box<dyn Scheme>,
+        voltage: Voltage,
+        u_hat: Vec<Complex64>,
+        step: StepSize,
+    ) -> Result<Self, ModelError> {
+        let n = u_hat.len();
+        let mut cur = State {
+            u_hat,
+            g_hat: vec![Complex64::default(); n],
+        };
         let eval = flow.evaluate(&cur.u_hat, voltage.at(0.0), &mut cur.g_hat, true)?;
         let lin = Linear::new(flow.grid(), flow.beta(), &eval.bounds);
         let (nominal, control) = match step {
@@ -86,6 +119,7 @@ impl Stepper {
                 (initial, Some(c))
             }
         };
+        let prev = scheme.uses_previous().then(|| State::zeros(n));
         Ok(Self {
             flow,
             lin,
@@ -93,7 +127,7 @@ impl Stepper {
             voltage,
             cur,
             next: State::zeros(n),
-            prev: State::zeros(n),
+            prev,
             prev_dt: None,
             t: 0.0,
             nominal,
@@ -159,40 +193,65 @@ impl Stepper {
             }
             return Ok(Advance::Reached);
         }
+        let energy = if energy { Energy::AtTarget } else { Energy::Never };
         while self.t < target {
-            let remaining = target - self.t;
-            let lands = remaining <= self.trial * (1.0 + 1e-9);
-            // land exactly on the target; a step within 1e-9 of the trial keeps the trial (and
-            // its factors)
-            let dt = if lands && (remaining - self.trial).abs() > 1e-9 * self.trial {
-                remaining
-            } else {
-                self.trial
-            };
-            match self.try_step(dt, lands && energy)? {
-                Some(next_trial) => {
-                    self.t = if lands { target } else { self.t + dt };
-                    self.steps += 1;
-                    if self.control.is_some() {
-                        self.trial = next_trial;
-                    } else if !lands || dt == self.trial {
-                        // grow back towards the nominal step after rejections
-                        self.trial = (2.0 * self.trial).min(self.nominal);
-                    }
-                    if self.eval.bounds.min_u < runaway_below {
-                        return Ok(Advance::Runaway);
-                    }
-                }
-                None => {
-                    self.rejected += 1;
-                    if self.trial < DT_MIN {
-                        self.reevaluate(true)?;
-                        return Ok(Advance::LeftDomain);
-                    }
-                }
+            if let Some(stop) = self.attempt(target, energy, runaway_below)? {
+                return Ok(stop);
             }
         }
         Ok(Advance::Reached)
+    }
+
+    /// One attempt of [`Self::advance_to`]: the step it would take next towards `target`,
+    /// accepted or rejected ([`Self::steps`], [`Self::rejected`] tell which), with the energy of
+    /// the new state evaluated whether or not it lands on `target`. `Some` if the run must stop
+    /// there ([`Advance::Runaway`], [`Advance::LeftDomain`]). Repeated until the time reaches
+    /// `target`, it takes exactly the steps of `advance_to(target, true, runaway_below)`.
+    pub fn step_toward(&mut self, target: f64, runaway_below: f64) -> Result<Option<Advance>, ModelError> {
+        if target <= self.t {
+            return Ok(None);
+        }
+        self.attempt(target, Energy::Always, runaway_below)
+    }
+
+    fn attempt(&mut self, target: f64, energy: Energy, runaway_below: f64) -> Result<Option<Advance>, ModelError> {
+        let remaining = target - self.t;
+        let lands = remaining <= self.trial * (1.0 + 1e-9);
+        // land exactly on the target; a step within 1e-9 of the trial keeps the trial (and
+        // its factors)
+        let dt = if lands && (remaining - self.trial).abs() > 1e-9 * self.trial {
+            remaining
+        } else {
+            self.trial
+        };
+        let with_energy = match energy {
+            Energy::Never => false,
+            Energy::AtTarget => lands,
+            Energy::Always => true,
+        };
+        match self.try_step(dt, with_energy)? {
+            Some(next_trial) => {
+                self.t = if lands { target } else { self.t + dt };
+                self.steps += 1;
+                if self.control.is_some() {
+                    self.trial = next_trial;
+                } else if !lands || dt == self.trial {
+                    // grow back towards the nominal step after rejections
+                    self.trial = (2.0 * self.trial).min(self.nominal);
+                }
+                if self.eval.bounds.min_u < runaway_below {
+                    return Ok(Some(Advance::Runaway));
+                }
+            }
+            None => {
+                self.rejected += 1;
+                if self.trial < DT_MIN {
+                    self.reevaluate(true)?;
+                    return Ok(Some(Advance::LeftDomain));
+                }
+            }
+        }
+        Ok(None)
     }
 
     /// Evaluate the current state again (restores the physical field after rejections).
@@ -207,7 +266,7 @@ impl Stepper {
     fn try_step(&mut self, dt: f64, energy: bool) -> Result<Option<f64>, ModelError> {
         let voltage = &self.voltage;
         let field = |t: f64| voltage.at(t);
-        let prev = (self.prev_dt == Some(dt)).then_some(&self.prev);
+        let prev = self.prev.as_ref().filter(|_| self.prev_dt == Some(dt));
         let ctx = Context {
             flow: &mut self.flow,
             lin: &self.lin,
@@ -217,7 +276,7 @@ impl Stepper {
             cur: &self.cur,
             prev,
         };
-        let estimate = match self.scheme.step(ctx, &mut self.next.u_hat) {
+        let estimate = match self.scheme.step(ctx, &mut self.next) {
             Ok(est) => est,
             Err(_) => return Ok(self.reject(0.5 * dt)),
         };
@@ -244,7 +303,9 @@ impl Stepper {
             _ => self.trial,
         };
         // accept: rotate prev <- cur <- next
-        std::mem::swap(&mut self.prev, &mut self.cur);
+        if let Some(prev) = &mut self.prev {
+            std::mem::swap(prev, &mut self.cur);
+        }
         std::mem::swap(&mut self.cur, &mut self.next);
         self.prev_dt = Some(dt);
         self.eval = eval;
