@@ -13,7 +13,7 @@ use rustfft::num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper, REGISTRY};
+use crate::engine::{by_name, Advance, Flow, Grid, Skips, StepSize, Stepper, REGISTRY};
 use crate::model::{constrained_onset, Branch, Film, ModelError};
 use crate::observe::{amplitude, max_growth_rate, pattern, Pattern};
 use crate::protocol::Voltage;
@@ -65,10 +65,11 @@ pub struct Problem {
 /// converted or encoded); the quasi-static approach below E_c takes large steps because the
 /// step-size controller grows the step while the estimate allows it. The skips of the evaluator
 /// (one-dimensional transforms on n = [N, 1], one gradient coefficient for equal pre-stretch)
-/// belong to [`Flow`]: their switches go here as one more field, handed to the flow where
-/// [`run_with`] builds it.
+/// are the flow's [`Skips`], handed to the flow that [`run_with`] builds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Work {
+    /// The evaluator's skips (`tests/flow_skips.rs` checks each against the skip turned off).
+    pub flow: Skips,
     /// Energy, spectrum (amplitude) and pattern diagnostics only at output times. Turned off,
     /// every step evaluates the energy of its state and the run computes the amplitude and the
     /// pattern of every step's spectrum, then drops them: nothing between outputs reads them.
@@ -78,6 +79,7 @@ pub struct Work {
 impl Default for Work {
     fn default() -> Self {
         Self {
+            flow: Skips::default(),
             diagnostics_at_outputs_only: true,
         }
     }
@@ -266,7 +268,7 @@ pub fn run_with(
         return Err(RunError::NotAdaptive(problem.scheme.clone()));
     }
     let e_c = threshold(&film);
-    let mut flow = Flow::new(film, problem.beta, problem.grid.clone());
+    let mut flow = Flow::with_skips(film, problem.beta, problem.grid.clone(), work.flow);
     let transforms = flow.transforms_per_evaluation();
     // the physical initial field is gone before the scheme's buffers are made (peak memory)
     let n_spec = problem.grid.nc() * problem.grid.n[1];

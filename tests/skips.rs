@@ -7,6 +7,7 @@
 
 use std::ops::ControlFlow;
 
+use thinning::engine::Skips;
 use thinning::record::{read, Item, Recorder, TOPIC_GRID};
 use thinning::run::{run, run_with, Frame, Status, Summary, Work};
 use thinning::scene::{Scene, DEFAULT_SCENE};
@@ -49,6 +50,7 @@ fn diagnostics_every_step_give_the_same_run_as_diagnostics_at_outputs() {
     let sc = scene(DEFAULT_SCENE, &["time.dt=0.05"]);
     let every_step = Work {
         diagnostics_at_outputs_only: false,
+        ..Work::default()
     };
     let (skipped, computed) = one_thread(|| {
         let a = run(&sc.problem, &mut quiet()).unwrap();
@@ -146,8 +148,12 @@ fn the_approach_below_09_ec_takes_under_10_percent_of_the_adaptive_steps_and_cha
     let (a, b) = (large.e_onset.unwrap(), small.e_onset.unwrap());
     assert!((a - b).abs() <= 0.0025 + 1e-12, "onset E {a} vs {b}");
     assert_eq!(large.pattern.kind, small.pattern.kind);
+    // the dominant wavevector of a ring of near-equal unstable modes is picked by round-off:
+    // the same ring, |k| to within one mode spacing 2 pi / L
     let (la, lb) = (large.pattern.wavelength.unwrap(), small.pattern.wavelength.unwrap());
-    assert!((la / lb - 1.0).abs() < 0.02, "wavelength {la} vs {lb}");
+    let spacing = std::f64::consts::TAU / sc.problem.grid.length[0];
+    let (ka, kb) = (std::f64::consts::TAU / la, std::f64::consts::TAU / lb);
+    assert!((ka - kb).abs() <= spacing, "wavelength {la} vs {lb}");
     assert_eq!(small.status, Status::Runaway);
     assert!(
         (large.t_final / small.t_final - 1.0).abs() < 0.01,
@@ -155,4 +161,58 @@ fn the_approach_below_09_ec_takes_under_10_percent_of_the_adaptive_steps_and_cha
         large.t_final,
         small.t_final
     );
+}
+
+/// The flow's skips through a whole run (their bit-level checks on the stepper are in
+/// tests/flow_skips.rs): a one-dimensional creasing run to the runaway, and the equal
+/// pre-stretch of the default scene, each with the skip off.
+#[test]
+fn the_flows_skips_give_the_same_run_turned_off() {
+    let one_d = scene(
+        DEFAULT_SCENE,
+        &[
+            "grid.n=[256,1]",
+            "grid.length=[32.0,1.0]",
+            "film.beta=0.0",
+            "time.dt=0.05",
+        ],
+    );
+    let equal = scene(DEFAULT_SCENE, &["time.t_end=30.0"]);
+    for (sc, off) in [
+        (
+            &one_d,
+            Skips {
+                one_dimensional: false,
+                ..Skips::default()
+            },
+        ),
+        (
+            &equal,
+            Skips {
+                equal_coefficients: false,
+                ..Skips::default()
+            },
+        ),
+    ] {
+        let work = Work {
+            flow: off,
+            ..Work::default()
+        };
+        let (skipped, computed) = one_thread(|| {
+            let a = run(&sc.problem, &mut quiet()).unwrap();
+            let b = run_with(&sc.problem, work, &mut quiet()).unwrap();
+            (a, b)
+        });
+        assert!(skipped.steps > 100, "{} steps", skipped.steps);
+        // the one-dimensional skip shows in the transforms per evaluation and nowhere else
+        let (mut skipped, computed) = (unclocked(skipped), unclocked(computed));
+        if !off.one_dimensional {
+            assert_eq!(
+                (skipped.transforms_per_evaluation, computed.transforms_per_evaluation),
+                (4, 6)
+            );
+            skipped.transforms_per_evaluation = 6;
+        }
+        assert!(skipped == computed, "{off:?}: the runs differ");
+    }
 }
