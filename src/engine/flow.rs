@@ -19,8 +19,9 @@
 //!
 //! One evaluation from the spectrum u^ costs inverse transforms of u, D1 u, D2 u and forward
 //! transforms of r = phi' + a1' g1^2 + a2' g2^2, a1 g1 and a2 g2: 6 transforms on 2D grids, 4 on
-//! one-dimensional grids (no D2). At output times with beta > 0 one more inverse gives L u for the
-//! energy.
+//! one-dimensional grids (no D2). The beta part of the energy at output times needs no transform:
+//! by Parseval, mean_x (L u)^2 = sum_k w |k|^4 |u^_k|^2 / N^2 over the half spectrum (w = 1 on the
+//! m1 = 0 and Nyquist columns, 2 elsewhere; N points, unnormalised DFT).
 //!
 //! The same pointwise pass returns the bounds the stabilisation needs (second variation of Psi,
 //! see [`Bounds`]), min/max of u, and at output times the mean energy density psi (3.1).
@@ -116,11 +117,10 @@ pub struct Flow {
     /// spectral work buffers (staging of inverses; spectra of the fluxes)
     sw: Vec<Complex64>,
     sw2: Vec<Complex64>,
-    /// physical fields `[ny, nx]`: u, g1 = D1 u (then a1 g1), g2 = D2 u (then a2 g2), L u, r
+    /// physical fields `[ny, nx]`: u, g1 = D1 u (then a1 g1), g2 = D2 u (then a2 g2), r
     u: Array2<f64>,
     g1: Array2<f64>,
     g2: Array2<f64>,
-    lap: Array2<f64>,
     r: Array2<f64>,
 }
 
@@ -150,7 +150,6 @@ impl Flow {
             u: field(),
             g1: field(),
             g2: field(),
-            lap: field(),
             r: field(),
             fft,
         }
@@ -224,21 +223,25 @@ impl Flow {
         }
     }
 
-    /// The spectral Laplacian L u into `lap` (output times with beta > 0 only).
-    fn laplacian(&mut self, u_hat: &[Complex64]) {
+    /// mean_x (L u)^2 from the spectrum (Parseval, see the module doc).
+    fn laplacian_energy(&self, u_hat: &[Complex64]) -> f64 {
         let grid = &self.grid;
         let ny = grid.n[1];
-        let inv_n = 1.0 / grid.len() as f64;
-        self.sw
-            .par_chunks_mut(ny)
-            .zip(u_hat.par_chunks(ny))
+        let n = grid.len() as f64;
+        let sum: f64 = u_hat
+            .par_chunks(ny)
             .enumerate()
-            .for_each(|(m1, (out, inp))| {
-                for m2 in 0..ny {
-                    out[m2] = inp[m2] * (-(grid.k1sq[m1] + grid.k2sq[m2]) * inv_n);
-                }
-            });
-        self.fft.inverse(&mut self.sw, slice(&mut self.lap));
+            .map(|(m1, row)| {
+                let k1sq = grid.k1sq[m1];
+                grid.half_weight(m1)
+                    * row
+                        .iter()
+                        .zip(&grid.k2sq)
+                        .map(|(v, k2sq)| (k1sq + k2sq).powi(2) * v.norm_sqr())
+                        .sum::<f64>()
+            })
+            .sum();
+        sum / (n * n)
     }
 
     /// G^ of the state with spectrum `u_hat` at field `e` into `g_hat`, with the bounds and,
@@ -253,25 +256,20 @@ impl Flow {
     ) -> Result<Evaluation, ModelError> {
         // g_hat is free until the forward transform of r below: scratch for D2 u
         self.gradients(u_hat, g_hat);
-        let with_lap = energy && self.beta > 0.0;
-        if with_lap {
-            self.laplacian(u_hat);
-        }
         let chunk = ROWS_PER_TASK * self.grid.n[0];
         let kernel = match self.film.pointwise(e) {
             k if self.skips.equal_coefficients => k,
             k => k.without_shortcut(),
         };
-        let (beta, two_d) = (self.beta, self.two_d);
-        let (u, lap) = (view(&self.u), view(&self.lap));
+        let two_d = self.two_d;
+        let u = view(&self.u);
         let (g1, g2) = (slice(&mut self.g1), slice(&mut self.g2));
         let (bounds, sum) = slice(&mut self.r)
             .par_chunks_mut(chunk)
             .zip(u.par_chunks(chunk))
             .zip(g1.par_chunks_mut(chunk))
             .zip(g2.par_chunks_mut(chunk))
-            .zip(lap.par_chunks(chunk))
-            .map(|((((r, u), g1), g2), lap)| {
+            .map(|(((r, u), g1), g2)| {
                 let mut b = Bounds::EMPTY;
                 let mut sum = 0.0;
                 for k in 0..r.len() {
@@ -293,8 +291,7 @@ impl Flow {
                     b.min_u = b.min_u.min(u[k]);
                     b.max_u = b.max_u.max(u[k]);
                     if energy {
-                        let l = if with_lap { lap[k] } else { 0.0 };
-                        sum += d.phi.v + d.a1.v * x1 * x1 + d.a2.v * x2 * x2 + beta * l * l;
+                        sum += d.phi.v + d.a1.v * x1 * x1 + d.a2.v * x2 * x2;
                     }
                 }
                 Ok((b, sum))
@@ -329,9 +326,14 @@ impl Flow {
                 }
             });
         }
+        let beta_energy = if energy && self.beta > 0.0 {
+            self.beta * self.laplacian_energy(u_hat)
+        } else {
+            0.0
+        };
         Ok(Evaluation {
             bounds,
-            energy: energy.then(|| sum / self.grid.len() as f64),
+            energy: energy.then(|| sum / self.grid.len() as f64 + beta_energy),
         })
     }
 }
