@@ -1,13 +1,24 @@
 //! `thinning bench fft`: the transform-pair table of [`thinning::engine::fft::bench`] (medians of
 //! interleaved rounds, no criterion), printed in seconds per pair with GFLOP/s, the speedup over
 //! one thread and, with `--fftw`, the ratio to FFTW.
+//!
+//! `thinning bench work-precision SCENE`: the ladder of [`thinning::precision`] (every scheme over
+//! a ladder of dt, adaptive schemes over tolerances, against a finer reference), as a table on
+//! stdout, `work-precision.csv` and a log-log plot (`.png`, `.svg`) of wall time against error;
+//! progress on stderr.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
 use thinning::engine::fft::bench::{default_subjects, pair_table, Subject, Table};
 use thinning::engine::fft::Strategy;
+use thinning::engine::{StepSize, REGISTRY};
+use thinning::io::work_precision::{plot as plot_ladder, write_csv};
+use thinning::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference};
+use thinning::scene::Scene;
 
 use super::CliError;
 
@@ -16,6 +27,8 @@ use super::CliError;
 pub enum BenchCommand {
     /// The 2D real transform pair (r2c + c2r, f64) of every strategy, N x N grids.
     Fft(FftArgs),
+    /// Wall time against error: each scheme over a ladder of dt (and tolerances) against a reference.
+    WorkPrecision(WorkPrecisionArgs),
 }
 
 /// Arguments of `thinning bench fft`.
@@ -46,6 +59,7 @@ pub struct FftArgs {
 pub fn run(cmd: &BenchCommand, out: &mut dyn Write) -> Result<(), CliError> {
     match cmd {
         BenchCommand::Fft(args) => fft(args, out),
+        BenchCommand::WorkPrecision(args) => work_precision(args, out),
     }
 }
 
@@ -128,5 +142,422 @@ fn print(table: &Table, out: &mut dyn Write) -> Result<(), CliError> {
             vs_fftw
         )?;
     }
+    Ok(())
+}
+
+/// The scenes of `scenarios/`, embedded: SCENE may name one instead of a file.
+const BUILT_IN_SCENES: [(&str, &str); 6] = [
+    ("creasing-spots", include_str!("../../scenarios/creasing-spots.toml")),
+    (
+        "creasing-stripes",
+        include_str!("../../scenarios/creasing-stripes.toml"),
+    ),
+    ("creasing-below", include_str!("../../scenarios/creasing-below.toml")),
+    (
+        "creasing-no-minimiser",
+        include_str!("../../scenarios/creasing-no-minimiser.toml"),
+    ),
+    ("pullin-snap", include_str!("../../scenarios/pullin-snap.toml")),
+    ("pullin-deadload", include_str!("../../scenarios/pullin-deadload.toml")),
+];
+
+/// Rungs of the default ladder: halvings from the largest output.every / 2^m at most
+/// DEFAULT_LARGEST x the scene's time.dt. Steps that divide the output cadence are never shortened
+/// to land on an output, so every rung runs at its own dt.
+const DEFAULT_RUNGS: usize = 6;
+/// Largest default rung, in units of the scene's time.dt.
+const DEFAULT_LARGEST: f64 = 8.0;
+
+/// Tolerances of the default ladder for adaptive schemes.
+const DEFAULT_TOLERANCES: [f64; 5] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
+
+/// Arguments of `thinning bench work-precision`.
+#[derive(Debug, Args)]
+pub struct WorkPrecisionArgs {
+    /// Scene: a TOML file, or a built-in scene (creasing-spots, creasing-stripes, creasing-below,
+    /// creasing-no-minimiser, pullin-snap, pullin-deadload); its time.scheme and time.dt are replaced by the ladder's
+    scene: String,
+    /// Override a scene key, e.g. --set grid.n=[64,64] --set time.t_end=40 (repeatable)
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    set: Vec<String>,
+    /// Schemes, comma-separated
+    #[arg(long, value_delimiter = ',', default_value = "euler,sbdf2,etdrk2,etdrk4")]
+    schemes: Vec<String>,
+    /// Fixed steps, comma-separated; default: the scene's time.dt x 8, 4, 2, 1, 1/2, 1/4
+    #[arg(long = "dt", value_delimiter = ',', value_name = "DT,...")]
+    dt: Vec<f64>,
+    /// Tolerances of the adaptive schemes (etdrk2), comma-separated; default: 1e-3 .. 1e-7 by decades
+    #[arg(long, value_delimiter = ',', value_name = "TOL,...")]
+    tolerances: Vec<f64>,
+    /// Scheme of the reference run
+    #[arg(long = "reference-scheme", default_value = "etdrk4")]
+    reference_scheme: String,
+    /// Step of the reference run; default: the smallest ladder dt / 2 (its own error is estimated
+    /// against twice its step and stated in the output)
+    #[arg(long = "reference-dt", value_name = "DT")]
+    reference_dt: Option<f64>,
+    /// Skip the check of the reference against the same scheme at twice its step
+    #[arg(long = "no-check")]
+    no_check: bool,
+    /// Stop a scheme's ladder once its error is below this (0: run every rung)
+    #[arg(long = "stop-below", default_value_t = 1e-10, value_name = "ERROR")]
+    stop_below: f64,
+    /// The error at which wall times are compared (table footer, guide line in the plot)
+    #[arg(long, default_value_t = 1e-6, value_name = "ERROR")]
+    target: f64,
+    /// Directory for work-precision.csv, .png and .svg (created)
+    #[arg(long, default_value = ".", value_name = "DIR")]
+    out: PathBuf,
+    /// No progress on stderr
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// The scene text of `spec`: a file if one exists there, else a built-in scene by name.
+fn scene_text(spec: &str) -> Result<String, CliError> {
+    let path = Path::new(spec);
+    if path.is_file() {
+        return std::fs::read_to_string(path).map_err(|source| CliError::ReadScene {
+            path: path.to_path_buf(),
+            source,
+        });
+    }
+    let name = spec.strip_suffix(".toml").unwrap_or(spec);
+    if let Some((_, text)) = BUILT_IN_SCENES.iter().find(|s| s.0 == name) {
+        return Ok(text.to_string());
+    }
+    let names: Vec<&str> = BUILT_IN_SCENES.iter().map(|s| s.0).collect();
+    Err(CliError::Usage(format!(
+        "scene '{spec}': no such file, and not a built-in scene ({})",
+        names.join(", ")
+    )))
+}
+
+fn known_scheme(flag: &str, name: &str) -> Result<(), CliError> {
+    if REGISTRY.iter().any(|r| r.0 == name) {
+        return Ok(());
+    }
+    let names: Vec<&str> = REGISTRY.iter().map(|r| r.0).collect();
+    Err(CliError::Usage(format!(
+        "{flag}: unknown scheme '{name}' (known: {})",
+        names.join(", ")
+    )))
+}
+
+fn positive_values(flag: &str, values: &[f64]) -> Result<(), CliError> {
+    match values.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        Some(v) => Err(CliError::Usage(format!("{flag}: must be finite and > 0 (got {v})"))),
+        None => Ok(()),
+    }
+}
+
+/// Create `dir` and make sure the outputs can be written there, before the (long) ladder runs.
+fn prepare_dir(dir: &Path, files: &[PathBuf]) -> Result<(), CliError> {
+    let bad = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| CliError::OutputDir { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(bad(dir))?;
+    for f in files {
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(f)
+            .map_err(bad(f))?;
+    }
+    Ok(())
+}
+
+/// The ladder the flags ask for (validated: bad input is exit code 2, naming the value).
+fn ladder(args: &WorkPrecisionArgs, scene: &Scene) -> Result<Ladder, CliError> {
+    let mut schemes: Vec<String> = Vec::new();
+    for s in &args.schemes {
+        let s = s.trim();
+        known_scheme("--schemes", s)?;
+        if !schemes.iter().any(|x| x == s) {
+            schemes.push(s.to_string());
+        }
+    }
+    if schemes.is_empty() {
+        return Err(CliError::Usage("--schemes: give at least one scheme".to_string()));
+    }
+    known_scheme("--reference-scheme", &args.reference_scheme)?;
+    let problem = &scene.problem;
+    let (base, initial) = match problem.step {
+        StepSize::Fixed(dt) => (dt, 1e-3 * problem.t_end),
+        StepSize::Adaptive { initial, .. } => (1e-3 * problem.t_end, initial),
+    };
+    let dts: Vec<f64> = if args.dt.is_empty() {
+        let mut largest = problem.every;
+        while largest > DEFAULT_LARGEST * base {
+            largest /= 2.0;
+        }
+        (0..DEFAULT_RUNGS).map(|k| largest / f64::from(1u32 << k)).collect()
+    } else {
+        positive_values("--dt", &args.dt)?;
+        args.dt.clone()
+    };
+    let adaptive = schemes.iter().any(|s| REGISTRY.iter().any(|r| r.0 == s && r.2));
+    let tolerances = if args.tolerances.is_empty() {
+        if adaptive {
+            DEFAULT_TOLERANCES.to_vec()
+        } else {
+            Vec::new()
+        }
+    } else {
+        positive_values("--tolerances", &args.tolerances)?;
+        if !adaptive {
+            return Err(CliError::Usage(
+                "--tolerances: no adaptive scheme in --schemes (only etdrk2 has an error estimate)".to_string(),
+            ));
+        }
+        args.tolerances.clone()
+    };
+    let smallest = dts.iter().copied().fold(f64::INFINITY, f64::min);
+    let reference_dt = match args.reference_dt {
+        Some(dt) => {
+            positive_values("--reference-dt", &[dt])?;
+            dt
+        }
+        None => smallest / 2.0,
+    };
+    if !(args.stop_below.is_finite() && args.stop_below >= 0.0) {
+        return Err(CliError::Usage(format!(
+            "--stop-below: must be finite and >= 0 (got {})",
+            args.stop_below
+        )));
+    }
+    positive_values("--target", &[args.target])?;
+    Ok(Ladder {
+        schemes,
+        dts,
+        tolerances,
+        adaptive_initial: initial,
+        reference_scheme: args.reference_scheme.clone(),
+        reference_dt,
+        check_reference: !args.no_check,
+        stop_below: (args.stop_below > 0.0).then_some(args.stop_below),
+    })
+}
+
+/// Ticks of the progress bar per run.
+const RUN_TICKS: u64 = 1000;
+
+/// "dt 0.05" or "tol 1e-6".
+fn step_label(p: &Point) -> String {
+    match (p.dt, p.tolerance) {
+        (Some(dt), _) => format!("dt {dt}"),
+        (_, Some(tol)) => format!("tol {tol:.0e}"),
+        _ => "-".to_string(),
+    }
+}
+
+fn sci(v: Option<f64>) -> String {
+    v.map_or("-".to_string(), |x| format!("{x:.3e}"))
+}
+
+/// One line per finished run, for stderr.
+fn done_line(index: usize, runs: usize, label: &str, wall: f64, point: Option<&Point>) -> String {
+    let detail = point.map_or(String::new(), |p| {
+        format!(
+            ", {} steps, error {}, onset error {}",
+            p.steps,
+            sci(p.error),
+            sci(p.onset_error)
+        )
+    });
+    format!("[{}/{runs}] {label}: {wall:.2} s{detail}", index + 1)
+}
+
+/// Run `thinning bench work-precision`.
+fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let scene = Scene::parse(&scene_text(&args.scene)?, &args.set)?;
+    let ladder = ladder(args, &scene)?;
+    let every = scene.problem.every;
+    let off: Vec<String> = std::iter::once(ladder.reference_dt)
+        .chain(ladder.dts.iter().copied())
+        .filter(|dt| {
+            let r = every / dt;
+            (r - r.round()).abs() > 1e-9 * r
+        })
+        .map(|dt| dt.to_string())
+        .collect();
+    if !off.is_empty() && !args.quiet {
+        eprintln!(
+            "note: dt {} does not divide output.every = {every}: steps are shortened to land on outputs, \
+             which blurs the measured order",
+            off.join(", ")
+        );
+    }
+    let csv_path = args.out.join("work-precision.csv");
+    let png_path = args.out.join("work-precision.png");
+    let svg_path = args.out.join("work-precision.svg");
+    prepare_dir(&args.out, &[csv_path.clone(), png_path.clone(), svg_path.clone()])?;
+    let problem = &scene.problem;
+
+    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = ProgressBar::new(RUN_TICKS);
+        b.set_style(
+            ProgressStyle::with_template("{bar:30} {prefix} {msg}")
+                .expect("the template is valid")
+                .progress_chars("=> "),
+        );
+        b
+    });
+    let lines = !args.quiet && bar.is_none();
+    // run on a worker of our own pool, as `thinning run` does (the step loop allocates nothing there)
+    let pool = rayon::ThreadPoolBuilder::new().build()?;
+    let threads = pool.current_num_threads();
+    let result = pool.install(|| {
+        run_ladder(problem, &ladder, &mut |p| match p {
+            Progress::Output {
+                index,
+                runs,
+                label,
+                t,
+                t_end,
+            } => {
+                if let Some(b) = &bar {
+                    b.set_length(*runs as u64 * RUN_TICKS);
+                    b.set_position(*index as u64 * RUN_TICKS + ((t / t_end) * RUN_TICKS as f64) as u64);
+                    b.set_prefix(format!("run {}/{runs}", index + 1));
+                    b.set_message(format!("{label}  t {t:.2}/{t_end}"));
+                }
+            }
+            Progress::Done {
+                index,
+                runs,
+                label,
+                wall_seconds,
+                point,
+            } => {
+                let line = done_line(*index, *runs, label, *wall_seconds, *point);
+                if let Some(b) = &bar {
+                    b.println(line);
+                } else if lines {
+                    eprintln!("{line}");
+                }
+            }
+            Progress::Skipped { label, rungs } => {
+                let line = format!(
+                    "{label}: error below --stop-below {:e}, its last {rungs} rung(s) skipped",
+                    args.stop_below
+                );
+                if let Some(b) = &bar {
+                    b.println(line);
+                } else if lines {
+                    eprintln!("{line}");
+                }
+            }
+        })
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let (reference, points) = result?;
+
+    let [nx, ny] = problem.grid.n;
+    let [lx, ly] = problem.grid.length;
+    let context = vec![
+        format!(
+            "thinning bench work-precision: scene {}, grid {nx}x{ny}, length {lx}x{ly}, t_end {}, outputs every {}, \
+             {threads} threads",
+            problem.name, problem.t_end, problem.every
+        ),
+        "error_l2: ||lambda3 - lambda3_ref||_2 / ||lambda3_ref||_2 at t_end; e_onset: first crossing of the \
+         amplitude threshold, interpolated in log amplitude between outputs; wall_seconds: the run's own"
+            .to_string(),
+    ];
+    let mut csv = Vec::new();
+    write_csv(&points, &reference, &context, &mut csv)?;
+    std::fs::write(&csv_path, csv).map_err(|source| CliError::Write {
+        path: csv_path.clone(),
+        source,
+    })?;
+    let title = format!(
+        "{} {nx}x{ny}, t_end {}: wall time against error (reference {} dt {})",
+        problem.name, problem.t_end, reference.scheme, reference.dt
+    );
+    plot_ladder(&points, &title, Some(args.target), &png_path)?;
+    plot_ladder(&points, &title, Some(args.target), &svg_path)?;
+    print_table(&points, &reference, &ladder, args.target, &context[0], out)?;
+    writeln!(
+        out,
+        "wrote {}, {}, {}",
+        csv_path.display(),
+        png_path.display(),
+        svg_path.display()
+    )?;
+    Ok(())
+}
+
+fn print_table(
+    points: &[Point],
+    reference: &Reference,
+    ladder: &Ladder,
+    target: f64,
+    context: &str,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
+    writeln!(
+        out,
+        "# {}",
+        context.trim_start_matches("thinning bench work-precision: ")
+    )?;
+    writeln!(
+        out,
+        "# reference {} dt {} ({} s), e_onset {}; vs dt {}: {} (reference error about {})",
+        reference.scheme,
+        reference.dt,
+        format_args!("{:.2}", reference.wall_seconds),
+        reference.e_onset.map_or("-".to_string(), |e| format!("{e:.6}")),
+        2.0 * reference.dt,
+        sci(reference.check),
+        sci(reference.estimated_error()),
+    )?;
+    writeln!(
+        out,
+        "{:<8} {:<14} {:>8} {:>6} {:>9} {:>10} {:>9} {:>10}",
+        "scheme", "dt/tol", "steps", "rej", "wall s", "error", "e_onset", "onset err"
+    )?;
+    for p in points {
+        writeln!(
+            out,
+            "{:<8} {:<14} {:>8} {:>6} {:>9.3} {:>10} {:>9} {:>10}",
+            p.scheme,
+            step_label(p),
+            p.steps,
+            p.rejected_steps,
+            p.wall_seconds,
+            sci(p.error),
+            p.e_onset.map_or("-".to_string(), |e| format!("{e:.5}")),
+            sci(p.onset_error)
+        )?;
+    }
+    // wall time at the target error, per line, against fixed-step euler
+    let euler = wall_at_error(points, "euler", false, target);
+    let mut at = Vec::new();
+    for s in &ladder.schemes {
+        for adaptive in [false, true] {
+            if adaptive && !points.iter().any(|p| p.scheme == *s && p.tolerance.is_some()) {
+                continue;
+            }
+            let name = if adaptive { format!("{s} (tol)") } else { s.clone() };
+            let w = wall_at_error(points, s, adaptive, target);
+            let vs = match (w, euler) {
+                (Some(w), Some(e)) if s != "euler" || adaptive => format!(" ({:.1}x faster than euler)", e / w),
+                _ => String::new(),
+            };
+            at.push(format!(
+                "{name} {}{vs}",
+                w.map_or("not bracketed".to_string(), |w| format!("{w:.3} s"))
+            ));
+        }
+    }
+    writeln!(
+        out,
+        "# wall time at error {target:.0e} (log-log between the two rungs that bracket it): {}",
+        at.join("; ")
+    )?;
     Ok(())
 }

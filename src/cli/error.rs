@@ -72,6 +72,17 @@ pub enum CliError {
     /// A benchmark could not be run.
     #[error(transparent)]
     Bench(#[from] thinning::engine::fft::bench::BenchError),
+    /// An output directory that cannot be created or written into (checked before long runs).
+    #[error("output '{}' cannot be written: {source}", path.display())]
+    OutputDir {
+        /// the directory or file
+        path: PathBuf,
+        /// why
+        source: std::io::Error,
+    },
+    /// A work-precision ladder that could not be run.
+    #[error(transparent)]
+    Precision(#[from] thinning::precision::PrecisionError),
 }
 
 impl CliError {
@@ -94,6 +105,8 @@ impl CliError {
             | CliError::Unit(_)
             | CliError::ReadScene { .. }
             | CliError::Scene(_)
+            | CliError::OutputDir { .. }
+            | CliError::Precision(thinning::precision::PrecisionError::ReferenceIncomplete { .. })
             | CliError::Record(
                 RecordError::Exists { .. }
                 | RecordError::Open { .. }
@@ -108,6 +121,7 @@ impl CliError {
             | CliError::Json(_)
             | CliError::Threads(_)
             | CliError::Run(_)
+            | CliError::Precision(thinning::precision::PrecisionError::Run(_))
             | CliError::Record(_)
             | CliError::Signal(_) => 1,
             CliError::Bench(e) => match e {

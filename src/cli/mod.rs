@@ -49,7 +49,7 @@ enum Command {
     Inspect(inspect::InspectArgs),
     /// A recording as an animated GIF, or PNG frames: lambda3 with a colour bar, t and E/E_c.
     Render(render::RenderArgs),
-    /// Benchmarks on this machine: `bench fft` times the 2D transform pair of every strategy.
+    /// Benchmarks on this machine: `bench fft` (transform pairs), `bench work-precision` (wall time against error).
     Bench {
         #[command(subcommand)]
         which: bench::BenchCommand,

@@ -1,36 +1,64 @@
 //! CSV and log-log plot of a work-precision ladder ([`crate::precision`]).
+//!
+//! The plot has two panels, both wall time (s, x) against error (y), log-log: the relative L2
+//! error of lambda3 at t_end (with a dashed guide at the target error, if given) and the error of
+//! the onset field e_onset. One colour per scheme; fixed steps solid with circles, tolerance
+//! ladders dashed with squares.
 
 use std::io::Write;
+use std::ops::Range;
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::plot::{register_font, PlotError, FAMILY};
 use crate::precision::{Point, Reference};
 
-/// Write the ladder as CSV: scheme, dt, tolerance, steps, rejected, wall, error, onset error.
-pub fn write_csv(points: &[Point], reference: &Reference, out: &mut dyn Write) -> std::io::Result<()> {
-    writeln!(
-        out,
-        "# reference: {} dt = {} (e_onset {:?})",
-        reference.scheme, reference.dt, reference.e_onset
-    )?;
-    writeln!(
-        out,
-        "scheme,dt,tolerance,steps,rejected_steps,wall_seconds,error_l2,error_onset,completed"
-    )?;
+/// Write the ladder as CSV: comment lines (`# ...`) with the reference and `context` (one line
+/// each), then scheme, dt, tolerance, steps, rejected, wall, error, e_onset, onset error, completed.
+/// An empty cell is a value that does not apply (dt of an adaptive run) or does not exist (no
+/// error for a run that did not reach t_end, no onset).
+pub fn write_csv(
+    points: &[Point],
+    reference: &Reference,
+    context: &[String],
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
     let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:e}"));
+    for c in context {
+        writeln!(out, "# {c}")?;
+    }
+    writeln!(
+        out,
+        "# reference: {} dt = {} (order {}), e_onset = {}, wall {:.3} s; vs {} at dt = {}: relative L2 {} \
+         (reference error about {})",
+        reference.scheme,
+        reference.dt,
+        reference.order,
+        opt(reference.e_onset),
+        reference.wall_seconds,
+        reference.scheme,
+        2.0 * reference.dt,
+        opt(reference.check),
+        opt(reference.estimated_error()),
+    )?;
+    writeln!(
+        out,
+        "scheme,dt,tolerance,steps,rejected_steps,wall_seconds,error_l2,e_onset,error_onset,completed"
+    )?;
     for p in points {
         writeln!(
             out,
-            "{},{},{},{},{},{:e},{:e},{},{}",
+            "{},{},{},{},{},{:e},{},{},{},{}",
             p.scheme,
             opt(p.dt),
             opt(p.tolerance),
             p.steps,
             p.rejected_steps,
             p.wall_seconds,
-            p.error,
+            opt(p.error),
+            opt(p.e_onset),
             opt(p.onset_error),
             p.completed
         )?;
@@ -38,100 +66,229 @@ pub fn write_csv(points: &[Point], reference: &Reference, out: &mut dyn Write) -
     Ok(())
 }
 
-/// Series of the plot: each scheme at fixed steps, and each adaptive scheme by tolerance.
-fn series(points: &[Point]) -> Vec<(String, Vec<(f64, f64)>)> {
-    let mut out: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    for p in points.iter().filter(|p| p.error > 0.0 && p.wall_seconds > 0.0) {
-        let label = if p.tolerance.is_some() {
-            format!("{} (adaptive)", p.scheme)
-        } else {
-            p.scheme.clone()
+/// One line of the plot: a scheme's fixed-step or tolerance ladder.
+struct Line {
+    label: String,
+    scheme: String,
+    adaptive: bool,
+    points: Vec<(f64, f64)>,
+}
+
+/// The lines of one panel, error chosen by `error`; non-positive values cannot go on a log axis
+/// and are left out.
+fn lines(points: &[Point], error: impl Fn(&Point) -> Option<f64>) -> Vec<Line> {
+    let mut out: Vec<Line> = Vec::new();
+    for p in points {
+        let Some(e) = error(p).filter(|&e| e > 0.0 && p.wall_seconds > 0.0) else {
+            continue;
         };
-        match out.iter_mut().find(|s| s.0 == label) {
-            Some(s) => s.1.push((p.wall_seconds, p.error)),
-            None => out.push((label, vec![(p.wall_seconds, p.error)])),
+        let adaptive = p.tolerance.is_some();
+        match out.iter_mut().find(|l| l.scheme == p.scheme && l.adaptive == adaptive) {
+            Some(l) => l.points.push((p.wall_seconds, e)),
+            None => out.push(Line {
+                label: if adaptive {
+                    format!("{} (tolerance)", p.scheme)
+                } else {
+                    format!("{} (fixed dt)", p.scheme)
+                },
+                scheme: p.scheme.clone(),
+                adaptive,
+                points: vec![(p.wall_seconds, e)],
+            }),
         }
     }
     out
 }
 
-/// Log-log plot of wall time against the relative L2 error, PNG or SVG by extension.
-pub fn plot(points: &[Point], title: &str, path: &Path) -> Result<(), PlotError> {
+/// Colours (Tableau 10), one per scheme in the order the schemes first appear.
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+/// Pixel size of the plot (two panels side by side).
+const SIZE: (u32, u32) = (1600, 700);
+
+/// A log range covering `values` (and `extra`), padded by a factor `pad` on each side.
+fn log_range(values: impl Iterator<Item = f64>, extra: Option<f64>, pad: f64) -> Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for v in values.chain(extra) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !(lo.is_finite() && hi > 0.0) {
+        return 1e-3..1.0;
+    }
+    if hi / lo < 10.0 {
+        let mid = (hi * lo).sqrt();
+        (lo, hi) = (mid / 3.2, mid * 3.2);
+    }
+    lo / pad..hi * pad
+}
+
+/// Log-log plot of wall time against the relative L2 error (left) and the onset error (right),
+/// PNG or SVG by extension; `target` draws a dashed guide at that L2 error.
+pub fn plot(points: &[Point], title: &str, target: Option<f64>, path: &Path) -> Result<(), PlotError> {
     register_font()?;
-    let s = series(points);
-    let all: Vec<(f64, f64)> = s.iter().flat_map(|x| x.1.iter().cloned()).collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
-    for &(x, y) in &all {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
-    }
-    if all.is_empty() {
-        (x0, x1, y0, y1) = (1e-3, 1.0, 1e-12, 1.0);
-    }
+    std::fs::File::create(path).map_err(|source| PlotError::Create {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let backend_err = |e: String| PlotError::Backend {
         path: path.to_path_buf(),
         message: e,
     };
-    let ranges = (x0 / 1.5..x1 * 1.5, y0 / 3.0..y1 * 3.0);
+    let mut schemes: Vec<String> = Vec::new();
+    for p in points {
+        if !schemes.contains(&p.scheme) {
+            schemes.push(p.scheme.clone());
+        }
+    }
+    let panels = [
+        Panel {
+            lines: lines(points, |p| p.error),
+            y_desc: "relative L2 error of lambda3 at t_end",
+            target,
+        },
+        Panel {
+            lines: lines(points, |p| p.onset_error),
+            y_desc: "|e_onset - e_onset(reference)|",
+            target: None,
+        },
+    ];
+    // one wall-time axis for both panels
+    let walls = points.iter().map(|p| p.wall_seconds).filter(|&w| w > 0.0);
+    let xr = log_range(walls, None, 1.6);
     if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
-        draw(SVGBackend::new(path, SIZE).into_drawing_area(), title, &s, ranges).map_err(backend_err)
+        let root = SVGBackend::new(path, SIZE).into_drawing_area();
+        draw(&root, title, &panels, &schemes, xr).map_err(backend_err)?;
+        root.present().map_err(|e| backend_err(e.to_string()))
     } else {
-        draw(BitMapBackend::new(path, SIZE).into_drawing_area(), title, &s, ranges).map_err(backend_err)
+        let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+        draw(&root, title, &panels, &schemes, xr).map_err(backend_err)?;
+        root.present().map_err(|e| backend_err(e.to_string()))
     }
 }
 
-/// Pixel size of the plot.
-const SIZE: (u32, u32) = (1000, 700);
-
-type Series = [(String, Vec<(f64, f64)>)];
+struct Panel {
+    lines: Vec<Line>,
+    y_desc: &'static str,
+    target: Option<f64>,
+}
 
 fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
+    root: &DrawingArea<DB, Shift>,
     title: &str,
-    s: &Series,
-    (xr, yr): (std::ops::Range<f64>, std::ops::Range<f64>),
+    panels: &[Panel],
+    schemes: &[String],
+    xr: Range<f64>,
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 28))
-        .margin(20)
-        .x_label_area_size(60)
-        .y_label_area_size(90)
-        .build_cartesian_2d(xr.log_scale(), yr.log_scale())
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("wall time (s)")
-        .y_desc("relative L2 error of lambda3 at t_end")
-        .label_style((FAMILY, 18))
-        .axis_desc_style((FAMILY, 20))
-        .x_label_formatter(&|v| format!("{v:.0e}"))
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .draw()
-        .map_err(err)?;
-    for (k, (label, pts)) in s.iter().enumerate() {
-        let c = Palette99::pick(k).to_rgba();
-        let mut pts = pts.clone();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        chart
-            .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
-            .map_err(err)?
-            .label(label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-        chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))
+    let root = root.titled(title, (FAMILY, 26)).map_err(err)?;
+    let halves = root.split_evenly((1, 2));
+    for (area, panel) in halves.iter().zip(panels) {
+        let ys = panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1));
+        let yr = log_range(ys, panel.target, 2.5);
+        // more than three decades: label the decades only
+        let wide = yr.end / yr.start > 1e3;
+        let mut chart = ChartBuilder::on(area)
+            .margin(20)
+            .x_label_area_size(60)
+            .y_label_area_size(90)
+            .build_cartesian_2d(xr.clone().log_scale(), yr.clone().log_scale())
             .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("wall time (s)")
+            .y_desc(panel.y_desc)
+            .label_style((FAMILY, 18))
+            .axis_desc_style((FAMILY, 20))
+            .x_label_formatter(&|v| tick(*v, false))
+            .y_label_formatter(&|v| tick(*v, wide))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(err)?;
+        if let Some(t) = panel.target {
+            let guide = BLACK.mix(0.6).stroke_width(1);
+            chart
+                .draw_series(DashedLineSeries::new(vec![(xr.start, t), (xr.end, t)], 10, 6, guide))
+                .map_err(err)?
+                .label(format!("error {t:.0e}"))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], guide));
+        }
+        if panel.lines.is_empty() {
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    "no run has an onset error (no onset before t_end?)",
+                    (xr.start * (xr.end / xr.start).powf(0.1), (yr.start * yr.end).sqrt()),
+                    (FAMILY, 20),
+                )))
+                .map_err(err)?;
+        }
+        for line in &panel.lines {
+            let k = schemes.iter().position(|s| *s == line.scheme).unwrap_or(0);
+            let c = COLOURS[k % COLOURS.len()];
+            let style = c.stroke_width(2);
+            let pts = line.points.clone();
+            if line.adaptive {
+                chart
+                    .draw_series(DashedLineSeries::new(pts.clone(), 10, 5, style))
+                    .map_err(err)?
+                    .label(line.label.clone())
+                    .legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (24, 0)], style)
+                            + Rectangle::new([(8, -4), (16, 4)], c.filled())
+                    });
+                chart
+                    .draw_series(
+                        pts.iter()
+                            .map(|&p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], c.filled())),
+                    )
+                    .map_err(err)?;
+            } else {
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), style))
+                    .map_err(err)?
+                    .label(line.label.clone())
+                    .legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (24, 0)], style)
+                            + Circle::new((12, 0), 4, c.filled())
+                    });
+                chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))
+                    .map_err(err)?;
+            }
+        }
+        if panel.target.is_some() || !panel.lines.is_empty() {
+            chart
+                .configure_series_labels()
+                .label_font((FAMILY, 18))
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(err)?;
+        }
     }
-    chart
-        .configure_series_labels()
-        .label_font((FAMILY, 18))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)
+    Ok(())
+}
+
+/// Tick label of a log axis: 1, 2 and 5 times a power of ten (only the powers if `decades`),
+/// as `2e-3`; nothing at the other ticks, which would crowd.
+fn tick(v: f64, decades: bool) -> String {
+    let exponent = v.log10().floor();
+    let mantissa = v / 10f64.powf(exponent);
+    let shown: &[f64] = if decades { &[1.0, 10.0] } else { &[1.0, 2.0, 5.0, 10.0] };
+    if shown.iter().any(|m| (mantissa / m - 1.0).abs() < 1e-6) {
+        format!("{v:.0e}")
+    } else {
+        String::new()
+    }
 }
