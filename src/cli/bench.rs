@@ -199,9 +199,10 @@ pub struct WorkPrecisionArgs {
     /// Skip the check of the reference against the same scheme at twice its step
     #[arg(long = "no-check")]
     no_check: bool,
-    /// Stop a scheme's ladder once its error is below this (0: run every rung)
-    #[arg(long = "stop-below", default_value_t = 1e-10, value_name = "ERROR")]
-    stop_below: f64,
+    /// Stop a scheme's ladder once its error is below this (0: run every rung); default: the
+    /// target / 100, two decades of order below the target are enough to bracket it
+    #[arg(long = "stop-below", value_name = "ERROR")]
+    stop_below: Option<f64>,
     /// The error at which wall times are compared (table footer, guide line in the plot)
     #[arg(long, default_value_t = 1e-6, value_name = "ERROR")]
     target: f64,
@@ -321,13 +322,13 @@ fn ladder(args: &WorkPrecisionArgs, scene: &Scene) -> Result<Ladder, CliError> {
         }
         None => smallest / 2.0,
     };
-    if !(args.stop_below.is_finite() && args.stop_below >= 0.0) {
+    positive_values("--target", &[args.target])?;
+    let stop_below = args.stop_below.unwrap_or(args.target / 100.0);
+    if !(stop_below.is_finite() && stop_below >= 0.0) {
         return Err(CliError::Usage(format!(
-            "--stop-below: must be finite and >= 0 (got {})",
-            args.stop_below
+            "--stop-below: must be finite and >= 0 (got {stop_below})"
         )));
     }
-    positive_values("--target", &[args.target])?;
     Ok(Ladder {
         schemes,
         dts,
@@ -336,7 +337,7 @@ fn ladder(args: &WorkPrecisionArgs, scene: &Scene) -> Result<Ladder, CliError> {
         reference_scheme: args.reference_scheme.clone(),
         reference_dt,
         check_reference: !args.no_check,
-        stop_below: (args.stop_below > 0.0).then_some(args.stop_below),
+        stop_below: (stop_below > 0.0).then_some(stop_below),
     })
 }
 
@@ -441,7 +442,7 @@ fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
             Progress::Skipped { label, rungs } => {
                 let line = format!(
                     "{label}: error below --stop-below {:e}, its last {rungs} rung(s) skipped",
-                    args.stop_below
+                    ladder.stop_below.unwrap_or(0.0)
                 );
                 if let Some(b) = &bar {
                     b.println(line);
@@ -467,6 +468,12 @@ fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
         "error_l2: ||lambda3 - lambda3_ref||_2 / ||lambda3_ref||_2 at t_end; e_onset: first crossing of the \
          amplitude threshold, interpolated in log amplitude between outputs; wall_seconds: the run's own"
             .to_string(),
+        format!(
+            "ladder: dt {:?}, tolerances {:?}; a scheme's ladder stops once its error is below {}",
+            ladder.dts,
+            ladder.tolerances,
+            ladder.stop_below.map_or("- (never)".to_string(), |e| format!("{e:e}"))
+        ),
     ];
     let mut csv = Vec::new();
     write_csv(&points, &reference, &context, &mut csv)?;
@@ -480,7 +487,7 @@ fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
     );
     plot_ladder(&points, &title, Some(args.target), &png_path)?;
     plot_ladder(&points, &title, Some(args.target), &svg_path)?;
-    print_table(&points, &reference, &ladder, args.target, &context[0], out)?;
+    print_table(&points, &reference, &ladder, args.target, &context, out)?;
     writeln!(
         out,
         "wrote {}, {}, {}",
@@ -496,14 +503,12 @@ fn print_table(
     reference: &Reference,
     ladder: &Ladder,
     target: f64,
-    context: &str,
+    context: &[String],
     out: &mut dyn Write,
 ) -> Result<(), CliError> {
-    writeln!(
-        out,
-        "# {}",
-        context.trim_start_matches("thinning bench work-precision: ")
-    )?;
+    let scene = context[0].trim_start_matches("thinning bench work-precision: ");
+    writeln!(out, "# {scene}")?;
+    writeln!(out, "# {}", context[2])?;
     writeln!(
         out,
         "# reference {} dt {} ({} s), e_onset {}; vs dt {}: {} (reference error about {})",
