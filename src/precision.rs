@@ -414,23 +414,43 @@ pub fn work_precision(
     run_ladder(problem, &ladder, &mut |_| {})
 }
 
+/// The wall time a scheme needs for a given error ([`wall_at_error`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WallAt {
+    /// log-log interpolation between the two consecutive rungs whose errors bracket the target
+    Interpolated(f64),
+    /// every rung is below the target: the cheapest rung's wall time, an upper bound
+    AtMost(f64),
+}
+
+impl WallAt {
+    /// The seconds, exact or bound.
+    pub fn seconds(self) -> f64 {
+        match self {
+            WallAt::Interpolated(w) | WallAt::AtMost(w) => w,
+        }
+    }
+}
+
 /// Wall time at which the series of `scheme` (fixed steps, or tolerances if `adaptive`) reaches
 /// relative L2 error `target`: log-log interpolation between the two consecutive rungs (in ladder
-/// order) whose errors bracket it; none if no two rungs do (never extrapolated).
-pub fn wall_at_error(points: &[Point], scheme: &str, adaptive: bool, target: f64) -> Option<f64> {
+/// order) whose errors bracket it; if even the first (cheapest) rung is below the target, its
+/// wall time as an upper bound; none if every rung is above it (never extrapolated).
+pub fn wall_at_error(points: &[Point], scheme: &str, adaptive: bool, target: f64) -> Option<WallAt> {
     let rungs: Vec<(f64, f64)> = points
         .iter()
         .filter(|p| p.scheme == scheme && p.tolerance.is_some() == adaptive)
         .filter_map(|p| p.error.filter(|&e| e > 0.0).map(|e| (p.wall_seconds, e)))
         .collect();
-    rungs.windows(2).find_map(|w| {
+    let bracketed = rungs.windows(2).find_map(|w| {
         let ((w0, e0), (w1, e1)) = (w[0], w[1]);
         let brackets = (e0 - target) * (e1 - target) <= 0.0 && e0 != e1;
         brackets.then(|| {
             let s = (target.ln() - e0.ln()) / (e1.ln() - e0.ln());
-            (w0.ln() + s * (w1.ln() - w0.ln())).exp()
+            WallAt::Interpolated((w0.ln() + s * (w1.ln() - w0.ln())).exp())
         })
-    })
+    });
+    bracketed.or_else(|| rungs.first().filter(|r| r.1 <= target).map(|r| WallAt::AtMost(r.0)))
 }
 
 #[cfg(test)]
@@ -459,10 +479,14 @@ mod tests {
             .iter()
             .map(|&dt| point("euler", dt, 1.0 / dt, 1e-3 * dt))
             .collect();
-        let w = wall_at_error(&pts, "euler", false, 1e-6).unwrap();
+        let Some(WallAt::Interpolated(w)) = wall_at_error(&pts, "euler", false, 1e-6) else {
+            panic!("1e-6 is bracketed");
+        };
         assert!((w / 1000.0 - 1.0).abs() < 1e-12, "{w}");
         assert_eq!(wall_at_error(&pts, "euler", false, 1e-8), None);
         assert_eq!(wall_at_error(&pts, "euler", true, 1e-6), None);
+        // every rung below the target: the cheapest one bounds the wall time
+        assert_eq!(wall_at_error(&pts, "euler", false, 1e-3), Some(WallAt::AtMost(10.0)));
     }
 
     #[test]

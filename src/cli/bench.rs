@@ -17,7 +17,7 @@ use thinning::engine::fft::bench::{default_subjects, pair_table, Subject, Table}
 use thinning::engine::fft::Strategy;
 use thinning::engine::{StepSize, REGISTRY};
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
-use thinning::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference};
+use thinning::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 use thinning::scene::Scene;
 
 use super::CliError;
@@ -549,20 +549,31 @@ fn print_table(
             }
             let name = if adaptive { format!("{s} (tol)") } else { s.clone() };
             let w = wall_at_error(points, s, adaptive, target);
+            let time = match w {
+                Some(WallAt::Interpolated(w)) => format!("{w:.3} s"),
+                Some(WallAt::AtMost(w)) => format!("<= {w:.3} s (its cheapest rung is below the target)"),
+                None => "not reached".to_string(),
+            };
+            // a bound on this scheme's time is a bound on the speed-up; a bound on euler's is not
             let vs = match (w, euler) {
-                (Some(w), Some(e)) if s != "euler" || adaptive => format!(" ({:.1}x faster than euler)", e / w),
+                (Some(w), Some(WallAt::Interpolated(e))) if s != "euler" || adaptive => {
+                    let ratio = e / w.seconds();
+                    match w {
+                        WallAt::Interpolated(_) => format!(", {ratio:.1}x faster than euler"),
+                        WallAt::AtMost(_) => format!(", >= {ratio:.1}x faster than euler"),
+                    }
+                }
                 _ => String::new(),
             };
-            at.push(format!(
-                "{name} {}{vs}",
-                w.map_or("not bracketed".to_string(), |w| format!("{w:.3} s"))
-            ));
+            at.push(format!("{name} {time}{vs}"));
         }
     }
     writeln!(
         out,
-        "# wall time at error {target:.0e} (log-log between the two rungs that bracket it): {}",
-        at.join("; ")
+        "# wall time at error {target:.0e} (log-log between the two rungs that bracket it, never extrapolated):"
     )?;
+    for a in at {
+        writeln!(out, "#   {a}")?;
+    }
     Ok(())
 }
