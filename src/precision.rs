@@ -9,7 +9,7 @@
 //!   bracket it, linear in log amplitude ([`interpolated_onset`]), with the same threshold.
 //!
 //! Wall time is the run's own (`Summary::wall_seconds`: stepper set-up, steps and per-output
-//! diagnostics). The reference is checked against the same scheme at twice its step: for a scheme
+//! diagnostics), the least over `Ladder::repeat` runs of the rung. The reference is checked against the same scheme at twice its step: for a scheme
 //! of order p the reference's own error is about that difference / (2^p - 1).
 //!
 //! Nothing here prints; progress goes to an observer.
@@ -93,6 +93,9 @@ pub struct Ladder {
     /// a scheme's ladder stops once its error falls below this (it is then measuring the
     /// reference, not itself)
     pub stop_below: Option<f64>,
+    /// runs per rung: the rung's wall time is the least of them (on a shared machine the
+    /// least is the run that was interrupted least); results are the first run's
+    pub repeat: usize,
 }
 
 /// Where the ladder is, for progress reports.
@@ -335,6 +338,21 @@ pub fn run_ladder(
                 t_end,
             })
         })?;
+        // the same run again: only the wall time can differ; keep the least
+        let mut wall_seconds = s.wall_seconds;
+        for r in 1..ladder.repeat.max(1) {
+            let rlabel = format!("{plabel} (repeat {}/{})", r + 1, ladder.repeat);
+            let (again, _) = final_state(problem, scheme, *step, &mut |t| {
+                progress(&Progress::Output {
+                    index,
+                    runs,
+                    label: &rlabel,
+                    t,
+                    t_end,
+                })
+            })?;
+            wall_seconds = wall_seconds.min(again.wall_seconds);
+        }
         let completed = s.status == Status::Completed;
         let error = completed.then(|| relative_l2(&u, &ru));
         let e_onset = interpolated_onset(&s.series);
@@ -348,7 +366,7 @@ pub fn run_ladder(
             tolerance,
             steps: s.steps,
             rejected_steps: s.rejected_steps,
-            wall_seconds: s.wall_seconds,
+            wall_seconds,
             error,
             e_onset,
             onset_error: e_onset.zip(reference.e_onset).map(|(a, b)| (a - b).abs()),
@@ -358,7 +376,7 @@ pub fn run_ladder(
             index,
             runs,
             label: &plabel,
-            wall_seconds: s.wall_seconds,
+            wall_seconds,
             point: Some(&point),
         });
         index += 1;
@@ -410,6 +428,7 @@ pub fn work_precision(
         reference_dt,
         check_reference: false,
         stop_below: None,
+        repeat: 1,
     };
     run_ladder(problem, &ladder, &mut |_| {})
 }

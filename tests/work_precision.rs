@@ -75,6 +75,8 @@ fn csv_has_every_rung_and_the_measured_orders_of_euler_and_sbdf2() {
         "0.25,0.125,0.0625",
         "--reference-dt",
         "0.03125",
+        "--repeat",
+        "2",
         "--out",
         d,
     ]);
@@ -86,8 +88,10 @@ fn csv_has_every_rung_and_the_measured_orders_of_euler_and_sbdf2() {
         String::from_utf8_lossy(&out.stderr)
     );
     let stdout = String::from_utf8(out.stdout).unwrap();
-    // the reference is stated, with its own estimated error
+    // the reference is stated, with its own estimated error, and so are the ladder and its repeats
     assert!(stdout.contains("reference etdrk4 dt 0.03125"), "{stdout}");
+    assert!(stdout.contains("reference error about"), "{stdout}");
+    assert!(stdout.contains("least of 2 run(s)"), "{stdout}");
 
     let (header, rows) = read_csv(&dir.join("work-precision.csv"));
     for c in [
@@ -203,6 +207,8 @@ fn bad_input_is_exit_code_2_naming_the_value() {
     bad(&wp(&["--reference-scheme", "exact"]), &["unknown scheme 'exact'"]);
     bad(&wp(&["--dt", "0.1,-0.05"]), &["--dt", "-0.05"]);
     bad(&wp(&["--dt", "0"]), &["--dt", "got 0"]);
+    bad(&wp(&["--repeat", "0"]), &["--repeat", "0"]);
+    bad(&wp(&["--stop-below=-1"]), &["--stop-below", "-1"]);
     bad(&wp(&["--reference-dt", "nan"]), &["--reference-dt", "NaN"]);
     bad(
         &wp(&["--schemes", "euler", "--tolerances", "1e-6"]),

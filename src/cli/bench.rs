@@ -203,6 +203,9 @@ pub struct WorkPrecisionArgs {
     /// target / 100, two decades of order below the target are enough to bracket it
     #[arg(long = "stop-below", value_name = "ERROR")]
     stop_below: Option<f64>,
+    /// Runs per rung; its wall time is the least of them (for a shared machine)
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
+    repeat: u64,
     /// The error at which wall times are compared (table footer, guide line in the plot)
     #[arg(long, default_value_t = 1e-6, value_name = "ERROR")]
     target: f64,
@@ -338,6 +341,7 @@ fn ladder(args: &WorkPrecisionArgs, scene: &Scene) -> Result<Ladder, CliError> {
         reference_dt,
         check_reference: !args.no_check,
         stop_below: (stop_below > 0.0).then_some(stop_below),
+        repeat: args.repeat as usize,
     })
 }
 
@@ -469,10 +473,12 @@ fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
          amplitude threshold, interpolated in log amplitude between outputs; wall_seconds: the run's own"
             .to_string(),
         format!(
-            "ladder: dt {:?}, tolerances {:?}; a scheme's ladder stops once its error is below {}",
+            "ladder: dt {:?}, tolerances {:?}; a scheme's ladder stops once its error is below {}; \
+             wall time the least of {} run(s) per rung",
             ladder.dts,
             ladder.tolerances,
-            ladder.stop_below.map_or("- (never)".to_string(), |e| format!("{e:e}"))
+            ladder.stop_below.map_or("- (never)".to_string(), |e| format!("{e:e}")),
+            ladder.repeat
         ),
     ];
     let mut csv = Vec::new();

@@ -2,7 +2,7 @@
 //!
 //! The plot has two panels, both wall time (s, x) against error (y), log-log: the relative L2
 //! error of lambda3 at t_end (with a dashed guide at the target error, if given) and the error of
-//! the onset field e_onset. One colour per scheme; fixed steps solid with circles, tolerance
+//! the onset field e_onset (left out when no run has one, e.g. no onset before t_end). One colour per scheme; fixed steps solid with circles, tolerance
 //! ladders dashed with squares.
 
 use std::io::Write;
@@ -190,8 +190,15 @@ fn draw<DB: DrawingBackend>(
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, (FAMILY, 26)).map_err(err)?;
-    let halves = root.split_evenly((1, 2));
-    for (area, panel) in halves.iter().zip(panels) {
+    // the onset panel only if some run has an onset error
+    let shown: Vec<&Panel> = panels
+        .iter()
+        .enumerate()
+        .filter(|(k, p)| *k == 0 || !p.lines.is_empty())
+        .map(|(_, p)| p)
+        .collect();
+    let areas = root.split_evenly((1, shown.len()));
+    for (area, panel) in areas.iter().zip(shown) {
         let ys = panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1));
         let yr = log_range(ys, panel.target, 2.5);
         // more than three decades: label the decades only
@@ -220,15 +227,6 @@ fn draw<DB: DrawingBackend>(
                 .map_err(err)?
                 .label(format!("error {t:.0e}"))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], guide));
-        }
-        if panel.lines.is_empty() {
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    "no run has an onset error (no onset before t_end?)",
-                    (xr.start * (xr.end / xr.start).powf(0.1), (yr.start * yr.end).sqrt()),
-                    (FAMILY, 20),
-                )))
-                .map_err(err)?;
         }
         for line in &panel.lines {
             let k = schemes.iter().position(|s| *s == line.scheme).unwrap_or(0);
