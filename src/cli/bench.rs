@@ -183,7 +183,8 @@ pub struct WorkPrecisionArgs {
     /// Schemes, comma-separated
     #[arg(long, value_delimiter = ',', default_value = "euler,sbdf2,etdrk2,etdrk4")]
     schemes: Vec<String>,
-    /// Fixed steps, comma-separated; default: the scene's time.dt x 8, 4, 2, 1, 1/2, 1/4
+    /// Fixed steps, comma-separated; default: six halvings from the largest output.every / 2^m
+    /// that is at most 8 x the scene's time.dt
     #[arg(long = "dt", value_delimiter = ',', value_name = "DT,...")]
     dt: Vec<f64>,
     /// Tolerances of the adaptive schemes (etdrk2), comma-separated; default: 1e-3 .. 1e-7 by decades
@@ -263,11 +264,16 @@ fn prepare_dir(dir: &Path, files: &[PathBuf]) -> Result<(), CliError> {
     };
     std::fs::create_dir_all(dir).map_err(bad(dir))?;
     for f in files {
+        let existed = f.exists();
         std::fs::OpenOptions::new()
             .create(true)
             .append(true)
             .open(f)
             .map_err(bad(f))?;
+        // leave no empty file behind if the ladder fails
+        if !existed {
+            std::fs::remove_file(f).map_err(bad(f))?;
+        }
     }
     Ok(())
 }
