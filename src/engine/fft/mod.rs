@@ -349,6 +349,19 @@ pub(super) mod tests {
         });
     }
 
+    /// [`check_against_naive`] for `kernel` at every block in `blocks`, serial and parallel.
+    pub(crate) fn check_every_block(kernel: Kernel, blocks: &[usize]) {
+        for &block in blocks {
+            for parallel in [false, true] {
+                check_against_naive(Strategy {
+                    kernel,
+                    block,
+                    parallel,
+                });
+            }
+        }
+    }
+
     #[test]
     fn default_plan_matches_naive_dft() {
         for n in [64, 128, 512, 1024] {

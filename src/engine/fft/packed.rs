@@ -1,8 +1,9 @@
 //! Kernel `packed` (even nx): the real field read as a complex field of half the width, one
-//! complex 2D FFT of `ny x nx/2`, and one pass that splits the result into the real field's half
-//! spectrum. Against `strided`/`transposed` this replaces realfft's per-row post-processing
-//! (a scalar twiddle loop that costs about as much as the row FFT itself) by plain batched complex
-//! row FFTs done in place in the field, and saves one column FFT (nx/2 columns instead of nx/2 + 1).
+//! complex 2D FFT of `ny x nx/2`, and a split of the result into the real field's half spectrum,
+//! fused into the column pass. Against `strided`/`transposed` this replaces realfft's per-row
+//! post-processing (a scalar twiddle loop that costs about as much as the row FFT itself) by plain
+//! batched complex row FFTs done in place in the field, and saves one column FFT (nx/2 columns
+//! instead of nx/2 + 1).
 //!
 //! With z[y, j] = f[y, 2j] + i f[y, 2j+1] and Z its 2D DFT (transposed, `Z[m1][m2]`, m1 < h = nx/2),
 //! the even and odd samples have `Fe = (Z[m1][m2] + conj Z[h-m1][-m2]) / 2` and
@@ -18,23 +19,28 @@
 //! Z' = (X[m1] + conj X[h-m1](-m2)) + i conj(w^m1) (X[m1] - conj X[h-m1](-m2))  (= 2 Z)
 //! ```
 //!
-//! so the unnormalised inverse complex FFT of size `ny x h` gives nx ny f. Rows m1 = 0 and h are first replaced by their Hermitian
-//! parts in m2, which is what dropping the imaginary parts of those modes after the column pass
-//! means in the other kernels.
+//! so the unnormalised inverse complex FFT of size `ny x h` gives nx ny f. Rows m1 = 0 and h are
+//! first replaced by their Hermitian parts in m2, which is what dropping the imaginary parts of
+//! those modes after the column pass means in the other kernels.
 //!
-//! Passes, forward: complex FFTs along the rows in place in the field; bands of `block` columns
-//! gathered into padded buffers and transformed out of place into the spectrum's rows 0..h; the
-//! split pass in place over row pairs (m1, h - m1). Inverse: the merge pass; column FFTs in place;
-//! blocks of `block` field rows gathered from the spectrum straight into the field, FFT in place.
-//! An odd nx has no such packing: the plan falls back to `strided`.
+//! Both formulas couple only the column pair (m1, h - m1), so the column pass works on *units*
+//! m1 = 0..=h/2, each the columns m1 and h - m1 (unit 0: column 0, which gives rows 0 and h; unit
+//! h/2, h even: one self-paired column). A part of the pass owns a range of units, i.e. a
+//! contiguous range of low spectrum rows and the mirrored contiguous range of high rows, so the
+//! split (merge) runs on rows that the column FFT has just written (is about to read) while they
+//! are in cache. Passes, forward: complex FFTs along the rows in place in the field; for bands
+//! of `block` units, both column groups gathered into a padded buffer, transformed out of place
+//! into the spectrum's rows and split in place. Inverse: per unit, merge in place and column FFTs
+//! in place; then blocks of `block` field rows gathered from the spectrum straight into the field,
+//! FFT in place. Two passes over the data per transform. An odd nx has no such packing: the plan
+//! falls back to `strided`.
 
 use std::sync::Arc;
 
-use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
-use super::split::{parts, split1};
+use super::split::{gather_columns, parts, split1};
 use super::Pair;
 
 /// Padding between gathered columns (see the `strided` kernel).
@@ -55,8 +61,12 @@ pub(super) struct Packed {
     row_inv: Arc<dyn Fft<f64>>,
     col_fwd: Arc<dyn Fft<f64>>,
     col_inv: Arc<dyn Fft<f64>>,
-    /// w^m1 for m1 = 0..=h
-    twiddles: Vec<Complex64>,
+    /// per m1 = 0..=h, the split's c = -i w^m1 / 2 (w = exp(-2 pi i / nx))
+    split_c: Vec<Complex64>,
+    /// per m1 = 0..=h, the merge's c = i conj(w^m1)
+    merge_c: Vec<Complex64>,
+    /// first unit of each part, and h/2 + 1 at the end
+    bounds: Vec<usize>,
     work: Vec<Work>,
 }
 
@@ -67,6 +77,126 @@ fn as_complex(real: &mut [f64]) -> &mut [Complex64] {
     // that of f64, so pairs of consecutive f64 of the slice are valid Complex64 values; the new
     // slice covers exactly the same memory and borrows `real` mutably for its lifetime.
     unsafe { std::slice::from_raw_parts_mut(real.as_mut_ptr().cast::<Complex64>(), real.len() / 2) }
+}
+
+/// First unit of each of `parts` parts of the units 0..=h/2, balanced by columns (unit 0 and
+/// the self-paired unit h/2 carry one column, the others two), and h/2 + 1 at the end.
+fn unit_bounds(h: usize, parts: usize) -> Vec<usize> {
+    let units = h / 2 + 1;
+    let mut b: Vec<usize> = (0..parts)
+        .map(|t| if t == 0 { 0 } else { t * h / parts / 2 + 1 })
+        .map(|u| u.min(units))
+        .collect();
+    b.push(units);
+    b
+}
+
+/// The spectrum's rows owned by units `a..b`: low rows a..b and high rows
+/// `high_start(b)..high_start(a)` (row h belongs to unit 0).
+fn high_start(h: usize, u: usize) -> usize {
+    if u == 0 {
+        h + 1
+    } else {
+        (h + 1 - u).max(h / 2 + 1)
+    }
+}
+
+/// `s (z + zc) + c (z - zc)`: the split (s = 1/2, c = -i w / 2) or the merge (s = 1, c = i conj w)
+/// of z = row[m2] with zc = conj mirror[-m2].
+#[inline(always)]
+fn combine(z: Complex64, zc: Complex64, s: f64, c: Complex64) -> Complex64 {
+    let (p, m) = (z + zc, z - zc);
+    Complex64::new(
+        s * p.re + c.re * m.re - c.im * m.im,
+        s * p.im + c.re * m.im + c.im * m.re,
+    )
+}
+
+/// [`combine`] in place over the row pair a = row m1, b = row h - m1 (distinct rows): a[m2]
+/// pairs with b[-m2], and each pair is read and written by one iteration only.
+fn pair_rows(a: &mut [Complex64], b: &mut [Complex64], s: f64, ca: Complex64, cb: Complex64) {
+    let (a0, b0) = (a[0], b[0]);
+    a[0] = combine(a0, b0.conj(), s, ca);
+    b[0] = combine(b0, a0.conj(), s, cb);
+    for (x, y) in a[1..].iter_mut().zip(b[1..].iter_mut().rev()) {
+        let (p, q) = (*x, *y);
+        *x = combine(p, q.conj(), s, ca);
+        *y = combine(q, p.conj(), s, cb);
+    }
+}
+
+/// [`combine`] in place over the self-paired row m1 = h/2: a[m2] pairs with a[-m2].
+fn self_row(a: &mut [Complex64], s: f64, c: Complex64) {
+    let ny = a.len();
+    a[0] = combine(a[0], a[0].conj(), s, c);
+    for m2 in 1..=ny / 2 {
+        let n2 = ny - m2;
+        let (am, an) = (a[m2], a[n2]);
+        a[m2] = combine(am, an.conj(), s, c);
+        a[n2] = combine(an, am.conj(), s, c);
+    }
+}
+
+/// Forward split of unit 0: row 0 holds Z[0]; X[0] = Fe + Fo goes to row 0, X[h] = Fe - Fo to
+/// `nyquist`.
+fn split_zero(zero: &mut [Complex64], nyquist: &mut [Complex64]) {
+    let ny = zero.len();
+    let (c0, ch) = (Complex64::new(0.0, -0.5), Complex64::new(0.0, 0.5));
+    let z = zero[0];
+    zero[0] = combine(z, z.conj(), 0.5, c0);
+    nyquist[0] = combine(z, z.conj(), 0.5, ch);
+    for m2 in 1..=ny / 2 {
+        let n2 = ny - m2;
+        let (zm, zn) = (zero[m2], zero[n2]);
+        zero[m2] = combine(zm, zn.conj(), 0.5, c0);
+        nyquist[m2] = combine(zm, zn.conj(), 0.5, ch);
+        zero[n2] = combine(zn, zm.conj(), 0.5, c0);
+        nyquist[n2] = combine(zn, zm.conj(), 0.5, ch);
+    }
+}
+
+/// Inverse merge of unit 0: Hermitian parts x0 of X[0] and xh of X[h], then
+/// Z'[0] = (x0 + xh) + i (x0 - xh) into row 0.
+fn merge_zero(zero: &mut [Complex64], nyquist: &[Complex64]) {
+    let ny = zero.len();
+    let i = Complex64::new(0.0, 1.0);
+    for m2 in 0..=ny / 2 {
+        let n2 = (ny - m2) % ny;
+        let x0 = (zero[m2] + zero[n2].conj()) * 0.5;
+        let xh = (nyquist[m2] + nyquist[n2].conj()) * 0.5;
+        zero[m2] = (x0 + xh) + i * (x0 - xh);
+        zero[n2] = (x0.conj() + xh.conj()) + i * (x0.conj() - xh.conj());
+    }
+}
+
+/// Run `f(a, b, low, high, work)` for each part: units a..b, `low` the spectrum's rows a..b and
+/// `high` its rows `high_start(b)..high_start(a)`, in parallel by recursive halving (one rayon job
+/// per part, nothing allocated).
+fn for_units<F>(
+    h: usize,
+    ny: usize,
+    bounds: &[usize],
+    low: &mut [Complex64],
+    high: &mut [Complex64],
+    work: &mut [Work],
+    f: &F,
+) where
+    F: Fn(usize, usize, &mut [Complex64], &mut [Complex64], &mut Work) + Sync,
+{
+    let (a, b) = (bounds[0], bounds[bounds.len() - 1]);
+    if work.len() == 1 {
+        f(a, b, low, high, &mut work[0]);
+        return;
+    }
+    let m = work.len() / 2;
+    let mid = bounds[m];
+    let (low_a, low_b) = low.split_at_mut((mid - a) * ny);
+    let (high_b, high_a) = high.split_at_mut((high_start(h, mid) - high_start(h, b)) * ny);
+    let (work_a, work_b) = work.split_at_mut(m);
+    rayon::join(
+        || for_units(h, ny, &bounds[..=m], low_a, high_a, work_a, f),
+        || for_units(h, ny, &bounds[m..], low_b, high_b, work_b, f),
+    );
 }
 
 impl Packed {
@@ -87,12 +217,13 @@ impl Packed {
         .into_iter()
         .max()
         .unwrap_or(0);
-        let twiddles = (0..=h)
-            .map(|m| Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * m as f64 / nx as f64))
-            .collect();
-        let work = (0..parts(parallel))
+        let w = |m: usize| Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * m as f64 / nx as f64);
+        let split_c = (0..=h).map(|m| Complex64::new(0.0, -0.5) * w(m)).collect();
+        let merge_c = (0..=h).map(|m| Complex64::new(0.0, 1.0) * w(m).conj()).collect();
+        let n = parts(parallel).min(h / 2 + 1);
+        let work = (0..n)
             .map(|_| Work {
-                band: vec![Complex64::default(); block * (ny + PAD)],
+                band: vec![Complex64::default(); 2 * block * (ny + PAD)],
                 fft: vec![Complex64::default(); fft_len],
             })
             .collect();
@@ -104,96 +235,11 @@ impl Packed {
             row_inv,
             col_fwd,
             col_inv,
-            twiddles,
+            split_c,
+            merge_c,
+            bounds: unit_bounds(h, n),
             work,
         }
-    }
-
-    /// The rows of the spectrum in the groups the split and merge passes need: row 0, rows
-    /// 1..=q, the self-paired row h/2 (h even), rows h-q..h-1, and the Nyquist row h.
-    fn groups<'a>(&self, spec: &'a mut [Complex64]) -> Groups<'a> {
-        let (h, ny) = (self.h, self.ny);
-        let q = (h - 1) / 2;
-        let (zero, rest) = spec.split_at_mut(ny);
-        let (lower, rest) = rest.split_at_mut(q * ny);
-        let (middle, rest) = rest.split_at_mut((h - 1 - 2 * q) * ny);
-        let (upper, nyquist) = rest.split_at_mut(q * ny);
-        Groups {
-            zero,
-            lower,
-            middle,
-            upper,
-            nyquist,
-        }
-    }
-}
-
-struct Groups<'a> {
-    zero: &'a mut [Complex64],
-    lower: &'a mut [Complex64],
-    middle: &'a mut [Complex64],
-    upper: &'a mut [Complex64],
-    nyquist: &'a mut [Complex64],
-}
-
-/// -i z
-fn minus_i(z: Complex64) -> Complex64 {
-    Complex64::new(z.im, -z.re)
-}
-
-/// i z
-fn times_i(z: Complex64) -> Complex64 {
-    Complex64::new(-z.im, z.re)
-}
-
-/// X = Fe + w Fo from z = Z[m1][m2] and zc = conj Z[h-m1][-m2].
-#[inline(always)]
-fn split(z: Complex64, zc: Complex64, w: Complex64) -> Complex64 {
-    let fe = (z + zc) * 0.5;
-    let fo = minus_i(z - zc) * 0.5;
-    fe + w * fo
-}
-
-/// 2 Z = (x + xc) + i conj(w) (x - xc) from x = X[m1][m2] and xc = conj X[h-m1][-m2].
-#[inline(always)]
-fn merge(x: Complex64, xc: Complex64, w: Complex64) -> Complex64 {
-    (x + xc) + times_i(w.conj() * (x - xc))
-}
-
-/// Index of -m2 on ny points.
-fn neg(m2: usize, ny: usize) -> usize {
-    (ny - m2) % ny
-}
-
-/// Apply `op` (split or merge) to the row pair a = row m1, b = row h - m1, in place.
-fn pair_rows<F: Fn(Complex64, Complex64, Complex64) -> Complex64>(
-    a: &mut [Complex64],
-    b: &mut [Complex64],
-    wa: Complex64,
-    wb: Complex64,
-    op: F,
-) {
-    let ny = a.len();
-    for m2 in 0..=ny / 2 {
-        let n2 = neg(m2, ny);
-        let (am, an, bm, bn) = (a[m2], a[n2], b[m2], b[n2]);
-        a[m2] = op(am, bn.conj(), wa);
-        b[n2] = op(bn, am.conj(), wb);
-        if n2 != m2 {
-            a[n2] = op(an, bm.conj(), wa);
-            b[m2] = op(bm, an.conj(), wb);
-        }
-    }
-}
-
-/// [`pair_rows`] for the self-paired row m1 = h/2.
-fn self_row<F: Fn(Complex64, Complex64, Complex64) -> Complex64>(a: &mut [Complex64], w: Complex64, op: F) {
-    let ny = a.len();
-    for m2 in 0..=ny / 2 {
-        let n2 = neg(m2, ny);
-        let (am, an) = (a[m2], a[n2]);
-        a[m2] = op(am, an.conj(), w);
-        a[n2] = op(an, am.conj(), w);
     }
 }
 
@@ -206,92 +252,61 @@ impl Pair for Packed {
             row.process_with_scratch(rows, &mut w.fft)
         });
         let z: &[Complex64] = z;
-        let col = &self.col_fwd;
+        let (col, sc) = (&self.col_fwd, &self.split_c);
         let stride = ny + PAD;
-        split1(&mut spec[..h * ny], k * ny, &mut self.work, |first_band, out, w| {
-            for (b, out) in out.chunks_mut(k * ny).enumerate() {
-                let c0 = (first_band + b) * k;
-                let width = out.len() / ny;
-                for y in 0..ny {
-                    for (j, v) in z[y * h + c0..y * h + c0 + width].iter().enumerate() {
-                        w.band[j * stride + y] = *v;
-                    }
-                }
-                for (j, o) in out.chunks_exact_mut(ny).enumerate() {
+        let (low, high) = spec.split_at_mut((h / 2 + 1) * ny);
+        for_units(h, ny, &self.bounds, low, high, &mut self.work, &|a, b, low, high, w| {
+            let hb = high_start(h, b);
+            for u0 in (a..b).step_by(k) {
+                let u1 = (u0 + k).min(b);
+                // columns u0..u1, and their mirrors h0..h1 (= h - u for u in u0..u1, u >= 1)
+                let (h0, h1) = (high_start(h, u1), high_start(h, u0).min(h));
+                let (nl, nh) = (u1 - u0, h1.saturating_sub(h0));
+                gather_columns(z, h, u0, nl, &mut w.band, stride);
+                gather_columns(z, h, h0, nh, &mut w.band[nl * stride..], stride);
+                let lows = &mut low[(u0 - a) * ny..(u1 - a) * ny];
+                for (j, o) in lows.chunks_exact_mut(ny).enumerate() {
                     col.process_outofplace_with_scratch(&mut w.band[j * stride..j * stride + ny], o, &mut w.fft);
+                }
+                let highs = &mut high[(h0 - hb) * ny..(h0 - hb + nh) * ny];
+                for (j, o) in highs.chunks_exact_mut(ny).enumerate() {
+                    let c = (nl + j) * stride;
+                    col.process_outofplace_with_scratch(&mut w.band[c..c + ny], o, &mut w.fft);
+                }
+                for u in u0..u1 {
+                    let row = &mut low[(u - a) * ny..(u - a + 1) * ny];
+                    if u == 0 {
+                        split_zero(row, &mut high[(h - hb) * ny..(h + 1 - hb) * ny]);
+                    } else if 2 * u == h {
+                        self_row(row, 0.5, sc[u]);
+                    } else {
+                        let mirror = &mut high[(h - u - hb) * ny..(h - u + 1 - hb) * ny];
+                        pair_rows(row, mirror, 0.5, sc[u], sc[h - u]);
+                    }
                 }
             }
         });
-        let tw = &self.twiddles;
-        let parallel = self.work.len() > 1;
-        let g = self.groups(spec);
-        // m1 = 0 gives X[0] = Fe + Fo and X[h] = Fe - Fo
-        for m2 in 0..=ny / 2 {
-            let n2 = neg(m2, ny);
-            let (zm, zn) = (g.zero[m2], g.zero[n2]);
-            for (m, z, zc) in [(m2, zm, zn.conj()), (n2, zn, zm.conj())] {
-                let fe = (z + zc) * 0.5;
-                let fo = minus_i(z - zc) * 0.5;
-                g.zero[m] = fe + fo;
-                g.nyquist[m] = fe - fo;
-            }
-        }
-        if !g.middle.is_empty() {
-            self_row(g.middle, tw[h / 2], split);
-        }
-        let pair = |(i, (a, b)): (usize, (&mut [Complex64], &mut [Complex64]))| {
-            pair_rows(a, b, tw[1 + i], tw[h - 1 - i], split)
-        };
-        if parallel {
-            g.lower
-                .par_chunks_mut(ny)
-                .zip(g.upper.par_chunks_mut(ny).rev())
-                .enumerate()
-                .for_each(pair);
-        } else {
-            g.lower
-                .chunks_mut(ny)
-                .zip(g.upper.chunks_mut(ny).rev())
-                .enumerate()
-                .for_each(pair);
-        }
     }
 
     fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]) {
         let (h, ny, k) = (self.h, self.ny, self.block);
-        let tw = &self.twiddles;
-        let parallel = self.work.len() > 1;
-        let g = self.groups(spec);
-        // rows 0 and h: Hermitian parts, then Z'[0] = (X0 + Xh) + i (X0 - Xh)
-        for m2 in 0..=ny / 2 {
-            let n2 = neg(m2, ny);
-            let x0 = (g.zero[m2] + g.zero[n2].conj()) * 0.5;
-            let xh = (g.nyquist[m2] + g.nyquist[n2].conj()) * 0.5;
-            g.zero[m2] = (x0 + xh) + times_i(x0 - xh);
-            g.zero[n2] = (x0.conj() + xh.conj()) + times_i(x0.conj() - xh.conj());
-        }
-        if !g.middle.is_empty() {
-            self_row(g.middle, tw[h / 2], merge);
-        }
-        let pair = |(i, (a, b)): (usize, (&mut [Complex64], &mut [Complex64]))| {
-            pair_rows(a, b, tw[1 + i], tw[h - 1 - i], merge)
-        };
-        if parallel {
-            g.lower
-                .par_chunks_mut(ny)
-                .zip(g.upper.par_chunks_mut(ny).rev())
-                .enumerate()
-                .for_each(pair);
-        } else {
-            g.lower
-                .chunks_mut(ny)
-                .zip(g.upper.chunks_mut(ny).rev())
-                .enumerate()
-                .for_each(pair);
-        }
-        let col = &self.col_inv;
-        split1(&mut spec[..h * ny], ny, &mut self.work, |_, c, w| {
-            col.process_with_scratch(c, &mut w.fft)
+        let (col, mc) = (&self.col_inv, &self.merge_c);
+        let (low, high) = spec.split_at_mut((h / 2 + 1) * ny);
+        for_units(h, ny, &self.bounds, low, high, &mut self.work, &|a, b, low, high, w| {
+            let hb = high_start(h, b);
+            for u in a..b {
+                let row = &mut low[(u - a) * ny..(u - a + 1) * ny];
+                if u == 0 {
+                    merge_zero(row, &high[(h - hb) * ny..(h + 1 - hb) * ny]);
+                } else if 2 * u == h {
+                    self_row(row, 1.0, mc[u]);
+                } else {
+                    let mirror = &mut high[(h - u - hb) * ny..(h - u + 1 - hb) * ny];
+                    pair_rows(row, mirror, 1.0, mc[u], mc[h - u]);
+                    col.process_with_scratch(mirror, &mut w.fft);
+                }
+                col.process_with_scratch(row, &mut w.fft);
+            }
         });
         let spec: &[Complex64] = spec;
         let row = &self.row_inv;
@@ -314,18 +329,31 @@ impl Pair for Packed {
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::check_against_naive;
-    use super::super::{Kernel, Strategy};
+    use super::super::tests::check_every_block;
+    use super::super::Kernel;
+    use super::*;
 
     #[test]
     fn packed_matches_naive_dft_for_every_block() {
-        for block in [1, 3, 8, 32] {
-            for parallel in [false, true] {
-                check_against_naive(Strategy {
-                    kernel: Kernel::Packed,
-                    block,
-                    parallel,
-                });
+        check_every_block(Kernel::Packed, &[1, 3, 8, 32]);
+    }
+
+    /// Parts cover the units once, in order, balanced by columns to within two.
+    #[test]
+    fn unit_bounds_balance_columns() {
+        let columns =
+            |h: usize, a: usize, b: usize| (a..b).map(|u| if u == 0 || 2 * u == h { 1 } else { 2 }).sum::<usize>();
+        for h in [1, 2, 3, 4, 17, 64, 512] {
+            for parts in 1..=4 {
+                let b = unit_bounds(h, parts);
+                assert_eq!((b[0], b[parts], b.len()), (0, h / 2 + 1, parts + 1));
+                assert!(b.windows(2).all(|w| w[0] <= w[1]), "{h} {parts}: {b:?}");
+                if h >= 2 * parts {
+                    for w in b.windows(2) {
+                        let c = columns(h, w[0], w[1]) as f64;
+                        assert!((c - h as f64 / parts as f64).abs() <= 2.0, "{h} {parts}: {b:?}");
+                    }
+                }
             }
         }
     }

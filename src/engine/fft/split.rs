@@ -46,6 +46,19 @@ pub(super) fn split1<A: Send, S: Send>(
         .for_each(|(i, (a, s))| f(i * per, a, s));
 }
 
+/// Gather columns `c0..c0 + width` of the row-major matrix `src` (rows of `cols` values) into
+/// `band`, column j at `band[j * stride..]` (the column passes of `strided` and `packed`).
+pub(super) fn gather_columns<T: Copy>(src: &[T], cols: usize, c0: usize, width: usize, band: &mut [T], stride: usize) {
+    if width == 0 {
+        return;
+    }
+    for (y, row) in src.chunks_exact(cols).enumerate() {
+        for (j, v) in row[c0..c0 + width].iter().enumerate() {
+            band[j * stride + y] = *v;
+        }
+    }
+}
+
 /// Parts for a plan made now: one per thread of the current rayon pool when `parallel`.
 pub(super) fn parts(parallel: bool) -> usize {
     if parallel {

@@ -16,7 +16,7 @@ use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
 use super::rows::Rows;
-use super::split::{parts, split1, split2};
+use super::split::{gather_columns, parts, split1, split2};
 use super::Pair;
 
 /// Padding (complex values) between the gathered columns of a band: a power-of-two ny would put
@@ -88,13 +88,7 @@ impl Pair for Strided {
         split1(spec, k * ny, &mut self.work, |first_band, out, w| {
             for (b, out) in out.chunks_mut(k * ny).enumerate() {
                 let c0 = (first_band + b) * k;
-                let width = out.len() / ny;
-                for y in 0..ny {
-                    let src = &tmp[y * nc + c0..y * nc + c0 + width];
-                    for (j, v) in src.iter().enumerate() {
-                        w.band[j * stride + y] = *v;
-                    }
-                }
+                gather_columns(tmp, nc, c0, out.len() / ny, &mut w.band, stride);
                 for (j, o) in out.chunks_exact_mut(ny).enumerate() {
                     col.process_outofplace_with_scratch(&mut w.band[j * stride..j * stride + ny], o, &mut w.fft);
                 }
@@ -129,19 +123,11 @@ impl Pair for Strided {
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::check_against_naive;
-    use super::super::{Kernel, Strategy};
+    use super::super::tests::check_every_block;
+    use super::super::Kernel;
 
     #[test]
     fn strided_matches_naive_dft_for_every_block() {
-        for block in [1, 3, 8, 32] {
-            for parallel in [false, true] {
-                check_against_naive(Strategy {
-                    kernel: Kernel::Strided,
-                    block,
-                    parallel,
-                });
-            }
-        }
+        check_every_block(Kernel::Strided, &[1, 3, 8, 32]);
     }
 }

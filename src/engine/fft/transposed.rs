@@ -77,19 +77,11 @@ impl Pair for Transposed {
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::check_against_naive;
-    use super::super::{Kernel, Strategy};
+    use super::super::tests::check_every_block;
+    use super::super::Kernel;
 
     #[test]
     fn transposed_matches_naive_dft_for_every_block() {
-        for block in [1, 4, 16, 64] {
-            for parallel in [false, true] {
-                check_against_naive(Strategy {
-                    kernel: Kernel::Transposed,
-                    block,
-                    parallel,
-                });
-            }
-        }
+        check_every_block(Kernel::Transposed, &[1, 4, 16, 64]);
     }
 }
