@@ -20,7 +20,7 @@
 //! |---|---|---|
 //! | `transposed` | r2c rows -> tmp; blocked transpose -> spec; FFT in place on spec rows | 2 |
 //! | `strided` | r2c rows -> tmp; gather bands of columns + FFT out of place -> spec | 0 (folded) |
-//! | `packed` | complex rows FFT in place; gather bands + FFT -> spec; split pass in place | 0 (folded) |
+//! | `packed` | complex rows FFT in place; gather bands of column pairs + FFT -> spec, split in cache | 0 (folded) |
 //! | `natural` | as `transposed`, then a transpose back | 4 |
 //! | `complex` | copy -> complex rows FFT; transpose; FFT on rows | 2 (of the full spectrum) |
 
@@ -172,11 +172,12 @@ impl Strategy {
     /// - up to 64 x 64 points: `transposed/b16/serial`. A pair takes ~14 us; splitting it over
     ///   two threads costs more in wake-ups than it saves (2 threads: 17-24 us).
     /// - up to 256 x 256: `transposed/b16`, parallel: 1.6x over one thread when the machine was
-    ///   quiet, and slightly ahead of `strided` (0.27 vs 0.29 ms at 256).
-    /// - up to 512 x 512: `strided/b8`: level with `transposed` in wall time, the least memory
-    ///   traffic (two passes per transform instead of three).
-    /// - larger (even nx): `packed/b8`: 10-15% faster than the others on one thread at 1024
-    ///   (no realfft post-processing per row, one column FFT fewer), level or ahead on two.
+    ///   quiet, and slightly ahead of `strided` (0.27 vs 0.29 ms at 256); the fused `packed`
+    ///   is level with it at 128 and 256 (within 5%, loaded machine).
+    /// - larger (even nx): `packed/b8`. Its split pass is fused into the column pass (two passes
+    ///   over the data per transform, none serial): 25-30% less CPU time per pair than the
+    ///   unfused `packed` at 512 and 1024, and below `transposed`/`strided` there (one thread,
+    ///   CPU time of repeated runs, the machine loaded). Odd nx falls back to `strided`.
     ///
     /// A table rather than timing at plan time (FFTW_MEASURE-style): on a shared machine a
     /// measured choice changes with the load from one run to the next, and kernels differ in
@@ -187,8 +188,6 @@ impl Strategy {
             Strategy::new(Kernel::Transposed).serial()
         } else if points <= 256 * 256 {
             Strategy::new(Kernel::Transposed)
-        } else if points <= 512 * 512 {
-            Strategy::new(Kernel::Strided)
         } else {
             Strategy::new(Kernel::Packed)
         }

@@ -40,7 +40,7 @@ use std::sync::Arc;
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
-use super::split::{gather_columns, parts, split1};
+use super::split::{gather_columns, parts, prefetch_range, split1};
 use super::Pair;
 
 /// Padding between gathered columns (see the `strided` kernel).
@@ -317,6 +317,9 @@ impl Pair for Packed {
                 let z = as_complex(out);
                 let height = z.len() / h;
                 for m1 in 0..h {
+                    if m1 + 8 < h {
+                        prefetch_range(&spec[(m1 + 8) * ny + y0..(m1 + 8) * ny + y0 + height]);
+                    }
                     for (i, v) in spec[m1 * ny + y0..m1 * ny + y0 + height].iter().enumerate() {
                         z[i * h + m1] = *v;
                     }

@@ -52,9 +52,41 @@ pub(super) fn gather_columns<T: Copy>(src: &[T], cols: usize, c0: usize, width: 
     if width == 0 {
         return;
     }
+    let rows = src.len() / cols;
     for (y, row) in src.chunks_exact(cols).enumerate() {
+        if y + AHEAD < rows {
+            prefetch_range(&src[(y + AHEAD) * cols + c0..(y + AHEAD) * cols + c0 + width]);
+        }
         for (j, v) in row[c0..c0 + width].iter().enumerate() {
             band[j * stride + y] = *v;
+        }
+    }
+}
+
+/// Rows ahead that [`gather_columns`] prefetches.
+const AHEAD: usize = 8;
+
+/// Prefetch the cache lines of `s` into L1. The column gathers read a few cache lines from each
+/// of many rows 4 KiB or more apart; the hardware prefetchers do not follow strides across pages,
+/// so the gathers ask for the rows a few iterations ahead themselves.
+#[inline(always)]
+pub(super) fn prefetch_range<T>(s: &[T]) {
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = s;
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let p = s.as_ptr().cast::<i8>();
+        let bytes = std::mem::size_of_val(s);
+        let mut o = 0;
+        while o < bytes {
+            // SAFETY: a prefetch is a hint; it never faults, whatever the address
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(o)) };
+            o += 64;
+        }
+        if bytes > 0 {
+            // SAFETY: as above
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(bytes - 1)) };
         }
     }
 }
