@@ -67,6 +67,8 @@ pub(super) struct Packed {
     merge_c: Vec<Complex64>,
     /// first unit of each part, and h/2 + 1 at the end
     bounds: Vec<usize>,
+    /// the CPU has AVX2 and FMA (see [`pair_rows`])
+    avx: bool,
     work: Vec<Work>,
 }
 
@@ -114,7 +116,8 @@ fn combine(z: Complex64, zc: Complex64, s: f64, c: Complex64) -> Complex64 {
 
 /// [`combine`] in place over the row pair a = row m1, b = row h - m1 (distinct rows): a[m2]
 /// pairs with b[-m2], and each pair is read and written by one iteration only.
-fn pair_rows(a: &mut [Complex64], b: &mut [Complex64], s: f64, ca: Complex64, cb: Complex64) {
+#[inline(always)]
+fn pair_rows_body(a: &mut [Complex64], b: &mut [Complex64], s: f64, ca: Complex64, cb: Complex64) {
     let (a0, b0) = (a[0], b[0]);
     a[0] = combine(a0, b0.conj(), s, ca);
     b[0] = combine(b0, a0.conj(), s, cb);
@@ -123,6 +126,33 @@ fn pair_rows(a: &mut [Complex64], b: &mut [Complex64], s: f64, ca: Complex64, cb
         *x = combine(p, q.conj(), s, ca);
         *y = combine(q, p.conj(), s, cb);
     }
+}
+
+/// [`pair_rows_body`] compiled for AVX2 + FMA, where LLVM vectorises the loop two complex values
+/// per register (the same operations in the same order: the same bits as the generic build).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn pair_rows_avx(a: &mut [Complex64], b: &mut [Complex64], s: f64, ca: Complex64, cb: Complex64) {
+    pair_rows_body(a, b, s, ca, cb)
+}
+
+/// [`pair_rows_body`], through the AVX2 build when `avx` (the CPU has AVX2 and FMA).
+fn pair_rows(avx: bool, a: &mut [Complex64], b: &mut [Complex64], s: f64, ca: Complex64, cb: Complex64) {
+    #[cfg(target_arch = "x86_64")]
+    if avx {
+        // SAFETY: `avx` is true only when the CPU was detected to have AVX2 and FMA
+        return unsafe { pair_rows_avx(a, b, s, ca, cb) };
+    }
+    let _ = avx;
+    pair_rows_body(a, b, s, ca, cb)
+}
+
+/// Does this CPU run [`pair_rows_avx`]?
+fn has_avx2_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
 }
 
 /// [`combine`] in place over the self-paired row m1 = h/2: a[m2] pairs with a[-m2].
@@ -238,6 +268,7 @@ impl Packed {
             split_c,
             merge_c,
             bounds: unit_bounds(h, n),
+            avx: has_avx2_fma(),
             work,
         }
     }
@@ -245,7 +276,7 @@ impl Packed {
 
 impl Pair for Packed {
     fn forward(&mut self, real: &mut [f64], spec: &mut [Complex64]) {
-        let (h, ny, k) = (self.h, self.ny, self.block);
+        let (h, ny, k, avx) = (self.h, self.ny, self.block, self.avx);
         let z = as_complex(real);
         let row = &self.row_fwd;
         split1(z, h, &mut self.work, |_, rows, w| {
@@ -281,7 +312,7 @@ impl Pair for Packed {
                         self_row(row, 0.5, sc[u]);
                     } else {
                         let mirror = &mut high[(h - u - hb) * ny..(h - u + 1 - hb) * ny];
-                        pair_rows(row, mirror, 0.5, sc[u], sc[h - u]);
+                        pair_rows(avx, row, mirror, 0.5, sc[u], sc[h - u]);
                     }
                 }
             }
@@ -289,7 +320,7 @@ impl Pair for Packed {
     }
 
     fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]) {
-        let (h, ny, k) = (self.h, self.ny, self.block);
+        let (h, ny, k, avx) = (self.h, self.ny, self.block, self.avx);
         let (col, mc) = (&self.col_inv, &self.merge_c);
         let (low, high) = spec.split_at_mut((h / 2 + 1) * ny);
         for_units(h, ny, &self.bounds, low, high, &mut self.work, &|a, b, low, high, w| {
@@ -302,7 +333,7 @@ impl Pair for Packed {
                     self_row(row, 1.0, mc[u]);
                 } else {
                     let mirror = &mut high[(h - u - hb) * ny..(h - u + 1 - hb) * ny];
-                    pair_rows(row, mirror, 1.0, mc[u], mc[h - u]);
+                    pair_rows(avx, row, mirror, 1.0, mc[u], mc[h - u]);
                     col.process_with_scratch(mirror, &mut w.fft);
                 }
                 col.process_with_scratch(row, &mut w.fft);
