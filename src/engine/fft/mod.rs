@@ -177,7 +177,9 @@ impl Strategy {
     /// - larger (even nx): `packed/b8`. Its split pass is fused into the column pass (two passes
     ///   over the data per transform, none serial): 25-30% less CPU time per pair than the
     ///   unfused `packed` at 512 and 1024, and below `transposed`/`strided` there (one thread,
-    ///   CPU time of repeated runs, the machine loaded). Odd nx falls back to `strided`.
+    ///   CPU time of repeated runs, the machine loaded). Odd nx falls back to `strided`. In one
+    ///   run of 61 interleaved rounds (load 3.3-5.7 on 2 cores) it took 0.72x FFTW's time at
+    ///   512 and 0.81x at 1024 on 2 threads, 0.87x and 0.79x on one.
     ///
     /// A table rather than timing at plan time (FFTW_MEASURE-style): on a shared machine a
     /// measured choice changes with the load from one run to the next, and kernels differ in
