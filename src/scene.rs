@@ -15,8 +15,28 @@ use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
 use crate::run::{Initial, Problem};
 
-/// The default scene, embedded so that `thinning run` works from any directory.
-pub const DEFAULT_SCENE: &str = include_str!("../scenarios/creasing-spots.toml");
+/// The scenes of `scenarios/`, embedded so that a command can name one from any directory; the
+/// first is the default.
+pub const BUILT_IN: [(&str, &str); 6] = [
+    ("creasing-spots", include_str!("../scenarios/creasing-spots.toml")),
+    ("creasing-stripes", include_str!("../scenarios/creasing-stripes.toml")),
+    ("creasing-below", include_str!("../scenarios/creasing-below.toml")),
+    (
+        "creasing-no-minimiser",
+        include_str!("../scenarios/creasing-no-minimiser.toml"),
+    ),
+    ("pullin-snap", include_str!("../scenarios/pullin-snap.toml")),
+    ("pullin-deadload", include_str!("../scenarios/pullin-deadload.toml")),
+];
+
+/// The default scene (creasing-spots).
+pub const DEFAULT_SCENE: &str = BUILT_IN[0].1;
+
+/// The text of the built-in scene `name` (with or without `.toml`).
+pub fn built_in(name: &str) -> Option<&'static str> {
+    let name = name.strip_suffix(".toml").unwrap_or(name);
+    BUILT_IN.iter().find(|s| s.0 == name).map(|s| s.1)
+}
 
 /// A bad scene.
 #[derive(Debug, Error, Clone, PartialEq)]

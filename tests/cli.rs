@@ -651,3 +651,26 @@ fn fixed_lambda1_curve_crosses_at_the_closed_form() {
     }
     assert_png(&png);
 }
+
+/// `thinning run NAME` runs a built-in scene from any directory; an unknown name is bad input
+/// that lists the built-in scenes.
+#[test]
+fn run_takes_a_built_in_scene_by_name() {
+    let v = json(&[
+        "run",
+        "creasing-stripes",
+        "--set",
+        "grid.n=[16,16]",
+        "--set",
+        "time.t_end=1.0",
+        "--json",
+        "--quiet",
+    ]);
+    assert_eq!(v["name"], "creasing-stripes");
+    assert_eq!(v["status"], "completed");
+    fails(
+        2,
+        &["run", "no-such-scene"],
+        &["no-such-scene", "creasing-spots", "pullin-deadload"],
+    );
+}

@@ -110,3 +110,26 @@ fn slow_ramp_onsets_bracket_the_threshold_and_converge_with_n() {
         "linear onsets do not approach E_c: {gaps:?}"
     );
 }
+
+/// Every file in scenarios/ is a built-in scene with the same text, and nothing else is.
+#[test]
+fn the_built_in_scenes_are_the_scenario_files() {
+    let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_stem().unwrap().to_str().unwrap().to_string();
+        assert_eq!(
+            thinning::scene::built_in(&name),
+            Some(std::fs::read_to_string(&path).unwrap().as_str()),
+            "{name}"
+        );
+        names.push(name);
+    }
+    assert_eq!(names.len(), thinning::scene::BUILT_IN.len());
+    assert_eq!(
+        thinning::scene::built_in("creasing-spots.toml"),
+        Some(thinning::scene::DEFAULT_SCENE)
+    );
+    assert_eq!(thinning::scene::built_in("no-such-scene"), None);
+}

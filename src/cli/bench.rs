@@ -20,6 +20,7 @@ use thinning::io::work_precision::{plot as plot_ladder, write_csv};
 use thinning::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 use thinning::scene::Scene;
 
+use super::run::scene_text;
 use super::CliError;
 
 /// What to benchmark.
@@ -145,22 +146,6 @@ fn print(table: &Table, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The scenes of `scenarios/`, embedded: SCENE may name one instead of a file.
-const BUILT_IN_SCENES: [(&str, &str); 6] = [
-    ("creasing-spots", include_str!("../../scenarios/creasing-spots.toml")),
-    (
-        "creasing-stripes",
-        include_str!("../../scenarios/creasing-stripes.toml"),
-    ),
-    ("creasing-below", include_str!("../../scenarios/creasing-below.toml")),
-    (
-        "creasing-no-minimiser",
-        include_str!("../../scenarios/creasing-no-minimiser.toml"),
-    ),
-    ("pullin-snap", include_str!("../../scenarios/pullin-snap.toml")),
-    ("pullin-deadload", include_str!("../../scenarios/pullin-deadload.toml")),
-];
-
 /// Rungs of the default ladder: halvings from the largest output.every / 2^m at most
 /// DEFAULT_LARGEST x the scene's time.dt. Steps that divide the output cadence are never shortened
 /// to land on an output, so every rung runs at its own dt.
@@ -216,26 +201,6 @@ pub struct WorkPrecisionArgs {
     /// No progress on stderr
     #[arg(long)]
     quiet: bool,
-}
-
-/// The scene text of `spec`: a file if one exists there, else a built-in scene by name.
-fn scene_text(spec: &str) -> Result<String, CliError> {
-    let path = Path::new(spec);
-    if path.is_file() {
-        return std::fs::read_to_string(path).map_err(|source| CliError::ReadScene {
-            path: path.to_path_buf(),
-            source,
-        });
-    }
-    let name = spec.strip_suffix(".toml").unwrap_or(spec);
-    if let Some((_, text)) = BUILT_IN_SCENES.iter().find(|s| s.0 == name) {
-        return Ok(text.to_string());
-    }
-    let names: Vec<&str> = BUILT_IN_SCENES.iter().map(|s| s.0).collect();
-    Err(CliError::Usage(format!(
-        "scene '{spec}': no such file, and not a built-in scene ({})",
-        names.join(", ")
-    )))
 }
 
 fn known_scheme(flag: &str, name: &str) -> Result<(), CliError> {
@@ -382,7 +347,7 @@ fn done_line(index: usize, runs: usize, label: &str, wall: f64, point: Option<&P
 
 /// Run `thinning bench work-precision`.
 fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let scene = Scene::parse(&scene_text(&args.scene)?, &args.set)?;
+    let scene = Scene::parse(&scene_text(Path::new(&args.scene))?, &args.set)?;
     let ladder = ladder(args, &scene)?;
     let every = scene.problem.every;
     let off: Vec<String> = std::iter::once(ladder.reference_dt)

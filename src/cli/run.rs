@@ -16,14 +16,16 @@ use indicatif::{ProgressBar, ProgressStyle};
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
 use thinning::run::{run as run_problem, Frame, Summary};
-use thinning::scene::{Scene, DEFAULT_SCENE};
+use thinning::scene::{built_in, Scene, BUILT_IN, DEFAULT_SCENE};
 
 use super::CliError;
 
 /// Arguments of `thinning run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Scene file (TOML); without it, the embedded creasing-spots scene
+    /// Scene: a TOML file, or a built-in scene by name (creasing-spots, creasing-stripes,
+    /// creasing-below, creasing-no-minimiser, pullin-snap, pullin-deadload); without it,
+    /// creasing-spots
     #[arg(conflicts_with = "from_mcap")]
     scene: Option<PathBuf>,
     /// Re-run the scene attached to this recording (its output paths are not reused)
@@ -118,10 +120,7 @@ fn same_file(a: &Path, b: &Path) -> bool {
 pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let text = match (&args.scene, &args.from_mcap) {
         (_, Some(rec)) => scene_source(rec)?,
-        (Some(p), None) => std::fs::read_to_string(p).map_err(|source| CliError::ReadScene {
-            path: p.clone(),
-            source,
-        })?,
+        (Some(p), None) => scene_text(p)?,
         (None, None) => DEFAULT_SCENE.to_string(),
     };
     let scene = Scene::parse(&text, &args.set)?;
@@ -219,4 +218,24 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         writeln!(out, "recording  {} ({n} outputs)", p.display())?;
     }
     Ok(())
+}
+
+/// The scene text of `spec`: the file there if there is one, else the built-in scene of that
+/// name ([`thinning::scene::BUILT_IN`]).
+pub(crate) fn scene_text(spec: &Path) -> Result<String, CliError> {
+    if spec.is_file() {
+        return std::fs::read_to_string(spec).map_err(|source| CliError::ReadScene {
+            path: spec.to_path_buf(),
+            source,
+        });
+    }
+    if let Some(text) = spec.to_str().and_then(built_in) {
+        return Ok(text.to_string());
+    }
+    let names: Vec<&str> = BUILT_IN.iter().map(|s| s.0).collect();
+    Err(CliError::Usage(format!(
+        "scene '{}': no such file, and not a built-in scene ({})",
+        spec.display(),
+        names.join(", ")
+    )))
 }

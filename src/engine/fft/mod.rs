@@ -171,9 +171,11 @@ impl Strategy {
     ///
     /// - up to 64 x 64 points: `transposed/b16/serial`. A pair takes ~14 us; splitting it over
     ///   two threads costs more in wake-ups than it saves (2 threads: 17-24 us).
-    /// - up to 256 x 256: `transposed/b16`, parallel: 1.6x over one thread when the machine was
-    ///   quiet, and slightly ahead of `strided` (0.27 vs 0.29 ms at 256); the fused `packed`
-    ///   is level with it at 128 and 256 (within 5%, loaded machine).
+    /// - up to 128 x 128: `packed/b16`, parallel: in two runs of 41 and 61 interleaved rounds
+    ///   the fastest of ours on 2 threads (0.049 ms against 0.061 for `transposed/b16` and
+    ///   0.062 for FFTW; 0.074 against 0.079) and level on one.
+    /// - up to 256 x 256: `transposed/b16`, parallel: level with `packed/b16` (within 5% either
+    ///   way in both runs) and slightly ahead of `strided`.
     /// - larger (even nx): `packed/b8`. Its split pass is fused into the column pass (two passes
     ///   over the data per transform, none serial): 25-30% less CPU time per pair than the
     ///   unfused `packed` at 512 and 1024, and below `transposed`/`strided` there (one thread,
@@ -188,6 +190,8 @@ impl Strategy {
         let points = nx * ny;
         if points <= 64 * 64 {
             Strategy::new(Kernel::Transposed).serial()
+        } else if points <= 128 * 128 {
+            Strategy::new(Kernel::Packed).with_block(16)
         } else if points <= 256 * 256 {
             Strategy::new(Kernel::Transposed)
         } else {
