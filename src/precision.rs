@@ -183,6 +183,27 @@ pub fn interpolated_onset(series: &Series) -> Option<f64> {
     None
 }
 
+/// [`final_state`] reporting each output as [`Progress::Output`] of run `at` = (index, runs).
+fn traced(
+    problem: &Problem,
+    scheme: &str,
+    step: StepSize,
+    at: (usize, usize),
+    label: &str,
+    progress: &mut dyn FnMut(&Progress<'_>),
+) -> Result<(Summary, Array2<f64>), RunError> {
+    let ((index, runs), t_end) = (at, problem.t_end);
+    final_state(problem, scheme, step, &mut |t| {
+        progress(&Progress::Output {
+            index,
+            runs,
+            label,
+            t,
+            t_end,
+        })
+    })
+}
+
 /// Run `problem` with `scheme` and `step` at the scene's output cadence; the summary and the
 /// final field. `output` sees the time of every output.
 fn final_state(
@@ -263,15 +284,14 @@ pub fn run_ladder(
 
     let rs = &ladder.reference_scheme;
     let rlabel = format!("reference {}", label(rs, StepSize::Fixed(ladder.reference_dt)));
-    let (summary, ru) = final_state(problem, rs, StepSize::Fixed(ladder.reference_dt), &mut |t| {
-        progress(&Progress::Output {
-            index,
-            runs,
-            label: &rlabel,
-            t,
-            t_end,
-        })
-    })?;
+    let (summary, ru) = traced(
+        problem,
+        rs,
+        StepSize::Fixed(ladder.reference_dt),
+        (index, runs),
+        &rlabel,
+        progress,
+    )?;
     if summary.status != Status::Completed {
         return Err(PrecisionError::ReferenceIncomplete {
             scheme: rs.clone(),
@@ -300,15 +320,7 @@ pub fn run_ladder(
     if ladder.check_reference {
         let step = StepSize::Fixed(2.0 * ladder.reference_dt);
         let clabel = format!("check {}", label(rs, step));
-        let (s, u) = final_state(problem, rs, step, &mut |t| {
-            progress(&Progress::Output {
-                index,
-                runs,
-                label: &clabel,
-                t,
-                t_end,
-            })
-        })?;
+        let (s, u) = traced(problem, rs, step, (index, runs), &clabel, progress)?;
         reference.check = (s.status == Status::Completed).then(|| relative_l2(&u, &ru));
         progress(&Progress::Done {
             index,
@@ -329,28 +341,12 @@ pub fn run_ladder(
             continue;
         }
         let plabel = label(scheme, *step);
-        let (s, u) = final_state(problem, scheme, *step, &mut |t| {
-            progress(&Progress::Output {
-                index,
-                runs,
-                label: &plabel,
-                t,
-                t_end,
-            })
-        })?;
+        let (s, u) = traced(problem, scheme, *step, (index, runs), &plabel, progress)?;
         // the same run again: only the wall time can differ; keep the least
         let mut wall_seconds = s.wall_seconds;
         for r in 1..ladder.repeat.max(1) {
             let rlabel = format!("{plabel} (repeat {}/{})", r + 1, ladder.repeat);
-            let (again, _) = final_state(problem, scheme, *step, &mut |t| {
-                progress(&Progress::Output {
-                    index,
-                    runs,
-                    label: &rlabel,
-                    t,
-                    t_end,
-                })
-            })?;
+            let (again, _) = traced(problem, scheme, *step, (index, runs), &rlabel, progress)?;
             wall_seconds = wall_seconds.min(again.wall_seconds);
         }
         let completed = s.status == Status::Completed;

@@ -12,7 +12,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::{register_font, PlotError, FAMILY};
+use super::plot::{register_font, PlotError, FAMILY, PALETTE};
 use crate::precision::{Point, Reference};
 
 /// Write the ladder as CSV: comment lines (`# ...`) with the reference and `context` (one line
@@ -99,16 +99,6 @@ fn lines(points: &[Point], error: impl Fn(&Point) -> Option<f64>) -> Vec<Line> {
     }
     out
 }
-
-/// Colours (Tableau 10), one per scheme in the order the schemes first appear.
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
 
 /// Pixel size of the plot (two panels side by side).
 const SIZE: (u32, u32) = (1600, 700);
@@ -230,7 +220,8 @@ fn draw<DB: DrawingBackend>(
         }
         for line in &panel.lines {
             let k = schemes.iter().position(|s| *s == line.scheme).unwrap_or(0);
-            let c = COLOURS[k % COLOURS.len()];
+            // one colour per scheme, in the order the schemes first appear
+            let c = PALETTE[k % PALETTE.len()];
             let style = c.stroke_width(2);
             let pts = line.points.clone();
             if line.adaptive {

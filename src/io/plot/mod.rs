@@ -37,7 +37,7 @@ const LEGEND_SYMBOL: f64 = 30.0;
 /// Line spacing of plotters' multi-line legend text, in font sizes.
 const LINE_SPACING: f64 = 1.25;
 /// Line colours (the Tableau 10 palette), one per branch or material.
-const PALETTE: [RGBColor; 10] = [
+pub(crate) const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
