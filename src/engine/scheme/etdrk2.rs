@@ -7,7 +7,7 @@
 //! error   = RMS of dt phi2 (N(a) - N(u^n)) = u^{n+1} - a
 //! ```
 //!
-//! One stage evaluation plus the stepper's: 10 transforms per step isotropic, 12 anisotropic.
+//! One stage evaluation plus the stepper's: 12 transforms per step on 2D grids, 8 on 1D grids.
 
 use rayon::prelude::*;
 

@@ -10,7 +10,7 @@
 //! f3 = dt (-4 - 3z - z^2 + e^z (4 - z))/z^3
 //! ```
 //!
-//! Three stage evaluations plus the stepper's: 20 transforms per step isotropic, 24 anisotropic.
+//! Three stage evaluations plus the stepper's: 24 transforms per step on 2D grids, 16 on 1D grids.
 //!
 //! In memory: one stage spectrum (a, then b, then c written over it) and five factors (E = E2^2). The
 //! candidate's u^ accumulates the sum as the stages come, its G^ receives the stage evaluations,

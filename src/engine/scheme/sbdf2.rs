@@ -7,7 +7,7 @@
 //!
 //! with N = Lambda_s u - G. The first step, and any step after a change of dt or a rejection
 //! (no previous state at the same dt), is a stabilised Euler step, which keeps global order 2.
-//! One evaluation per step (the stepper's): 5 transforms isotropic, 6 anisotropic, 3 in 1D.
+//! One evaluation per step (the stepper's): 6 transforms on 2D grids, 4 on 1D grids.
 
 use super::{explicit, Context, Euler, Factors, Scheme, State};
 use crate::model::ModelError;
