@@ -119,7 +119,7 @@ impl Material {
     /// [`Material::derivatives`] without the domain check: meaningless (not undefined) outside
     /// the domain, for callers that check [`Material::admits`] themselves.
     #[inline]
-    pub fn derivatives_unchecked(&self, i: f64) -> [f64; 4] {
+    pub(crate) fn derivatives_unchecked(&self, i: f64) -> [f64; 4] {
         let x = i - 3.0;
         match *self {
             Material::NeoHookean => [0.5 * x, 0.5, 0.0, 0.0],
