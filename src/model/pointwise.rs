@@ -40,7 +40,6 @@
 use super::error::Result;
 use super::film::{Closure, Density, Film};
 use super::jet::Jet;
-use super::material::Material;
 
 /// phi, a1, a2 of one film at one field E, ready for [`Pointwise::density`] at many points.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,7 +47,6 @@ pub struct Pointwise {
     /// the film and field, for points the closed forms leave to the jets ([`Pointwise::density`])
     film: Film,
     e: f64,
-    material: Material,
     geometry: Geometry,
     /// a2 = a1 identically (equal in-plane stretches, or the equibiaxial closure)
     equal: bool,
@@ -92,12 +90,12 @@ impl Film {
     /// The film's densities at field `e`, prepared for evaluation at many points.
     pub fn pointwise(&self, e: f64) -> Pointwise {
         let e2 = e * e;
-        let (material, geometry, equal) = match *self {
+        let (geometry, equal) = match *self {
             Film::Constrained {
-                material,
                 lambda1,
                 lambda2,
                 kappa,
+                ..
             } => {
                 let j = lambda1 * lambda2;
                 let geometry = Geometry::Constrained {
@@ -108,10 +106,10 @@ impl Film {
                     p: 0.5 * e2 * j,
                     b: [0.25 * e2 * lambda2 * lambda2 / j, 0.25 * e2 * lambda1 * lambda1 / j],
                 };
-                (material, geometry, lambda1 == lambda2)
+                (geometry, lambda1 == lambda2)
             }
-            Film::Unconstrained { material, closure } => match closure {
-                Closure::Equibiaxial { dead_load } => (material, Geometry::Equibiaxial { e2, s: dead_load }, true),
+            Film::Unconstrained { closure, .. } => match closure {
+                Closure::Equibiaxial { dead_load } => (Geometry::Equibiaxial { e2, s: dead_load }, true),
                 Closure::FixedLambda1 { lambda1, traction } => {
                     let l_sq = lambda1 * lambda1;
                     let geometry = Geometry::FixedLambda1 {
@@ -120,14 +118,13 @@ impl Film {
                         e2,
                         t: traction / lambda1,
                     };
-                    (material, geometry, false)
+                    (geometry, false)
                 }
             },
         };
         Pointwise {
             film: *self,
             e,
-            material,
             geometry,
             equal,
         }
@@ -179,7 +176,7 @@ impl Pointwise {
                 let i0 = q * (x2 + c) * m;
                 let i1 = q * m * r * (4.0 / 3.0 * x2 - 2.0 / 3.0 * c);
                 let i2 = q * m * (4.0 / 9.0 + 10.0 / 9.0 * c * r * r);
-                let [w, w1, w2, w3] = self.material.derivatives_unchecked(i0);
+                let [w, w1, w2, w3] = self.film.material().derivatives_unchecked(i0);
                 // J = j x and its inverse powers
                 let big_j = j * x;
                 let ij = r / j;
@@ -259,14 +256,14 @@ impl Pointwise {
     /// W(I) and W'(I) as jets through the jet of the invariant I (unchecked).
     #[inline(always)]
     fn energy(&self, i: Jet) -> (Jet, Jet) {
-        let [w, w1, w2, w3] = self.material.derivatives_unchecked(i.v);
+        let [w, w1, w2, w3] = self.film.material().derivatives_unchecked(i.v);
         (i.compose(w, w1, w2), i.compose(w1, w2, w3))
     }
 
     /// Do the closed forms take thickness stretch `x` with invariant `i`?
     #[inline(always)]
     fn takes(&self, x: f64, i: f64) -> bool {
-        NORMAL.contains(&x) && self.material.admits(i)
+        NORMAL.contains(&x) && self.film.material().admits(i)
     }
 
     /// The density with a2 = a1 when the film has equal coefficients, else a2 from `a2`.
