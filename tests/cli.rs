@@ -1,61 +1,13 @@
 //! The `thinning` binary from outside: exit codes and one-line messages for bad input, JSON
 //! values against the closed forms of MODEL 4, Table 1, and the files `curve` writes.
 
-use std::ffi::OsStr;
-use std::fmt::Debug;
-use std::path::PathBuf;
-use std::process::Output;
-
+use crate::common::{fails, json, ok, scratch};
 use serde_json::Value;
-
-fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {
-    assert_cmd::cargo::cargo_bin_cmd!("thinning")
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-/// Run, expect success, return stdout.
-fn ok<S: AsRef<OsStr> + Debug>(args: &[S]) -> String {
-    let out = thinning(args);
-    assert!(
-        out.status.success(),
-        "{args:?} failed ({:?}): {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-fn json<S: AsRef<OsStr> + Debug>(args: &[S]) -> Value {
-    serde_json::from_str(&ok(args)).unwrap()
-}
 
 fn num(v: &Value, key: &str) -> f64 {
     v[key]
         .as_f64()
         .unwrap_or_else(|| panic!("{key} is not a number in {v}"))
-}
-
-/// Run, expect exit code `code` and exactly one line on stderr containing every one of `needles`.
-fn fails<S: AsRef<OsStr> + Debug>(code: i32, args: &[S], needles: &[&str]) {
-    let out = thinning(args);
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(out.status.code(), Some(code), "{args:?}: stderr {err}");
-    assert_eq!(err.lines().count(), 1, "{args:?}: not one line: {err}");
-    assert!(err.starts_with("error: "), "{args:?}: {err}");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: '{n}' missing from: {err}");
-    }
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// `thinning threshold --film constrained` followed by `extra`.
@@ -259,7 +211,7 @@ fn misused_flags_are_bad_input() {
 
 #[test]
 fn runtime_failures_exit_one() {
-    let missing = scratch("runtime").join("no/such/dir");
+    let missing = scratch("cli-runtime").join("no/such/dir");
     let csv = missing.join("x.csv");
     fails(
         1,
@@ -273,7 +225,7 @@ fn runtime_failures_exit_one() {
         ],
         &["cannot write", "x.csv"],
     );
-    let ok_csv = scratch("runtime-plot").join("x.csv");
+    let ok_csv = scratch("cli-runtime-plot").join("x.csv");
     let png = missing.join("x.png");
     fails(
         1,
@@ -511,7 +463,7 @@ fn assert_png(path: &std::path::Path) {
 /// and is back above 1 before lambda = 4.
 #[test]
 fn creasing_curve_writes_fig4() {
-    let dir = scratch("fig4");
+    let dir = scratch("cli-fig4");
     let (csv, png) = (dir.join("fig4.csv"), dir.join("fig4.png"));
     let text = ok(&[
         "curve",
@@ -548,7 +500,7 @@ fn creasing_curve_writes_fig4() {
 /// Hessian peak are Table 1's closed forms; the default WLC-Gent branches give one crossing each.
 #[test]
 fn pullin_deadload_curve_marks_crossings_and_peaks() {
-    let dir = scratch("fig5");
+    let dir = scratch("cli-fig5");
     let (csv, svg) = (dir.join("nh.csv"), dir.join("nh.svg"));
     ok(&[
         "curve",
@@ -618,7 +570,7 @@ fn pullin_deadload_curve_marks_crossings_and_peaks() {
 /// SM figure through the CLI: each crossing is at E_c = sqrt(2/3)/lambda1 (lambda2 < lambda1).
 #[test]
 fn fixed_lambda1_curve_crosses_at_the_closed_form() {
-    let dir = scratch("sm");
+    let dir = scratch("cli-sm");
     let (csv, png) = (dir.join("sm.csv"), dir.join("sm.png"));
     ok(&[
         "curve",

@@ -19,11 +19,12 @@
 
 use std::f64::consts::PI;
 
+use crate::common;
 use faer::{Mat, Side};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
-use thinning::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper};
+use thinning::engine::{Advance, Flow, Grid, StepSize, Stepper};
 use thinning::model::{constrained_onset, Density, Film, Material};
 use thinning::observe::amplitude;
 use thinning::protocol::Voltage;
@@ -46,9 +47,14 @@ fn homogeneous(film: &Film, e: f64) -> (f64, Density) {
 }
 
 fn stepper(film: Film, grid: &Grid, e: f64, u0: &[f64], dt: f64) -> Stepper {
-    let flow = Flow::new(film, 0.0, grid.clone());
-    let scheme = by_name("etdrk4", grid.nc() * grid.n[1]).unwrap();
-    Stepper::new(flow, scheme, Voltage::constant(e).unwrap(), u0, StepSize::Fixed(dt)).unwrap()
+    let voltage = Voltage::constant(e).unwrap();
+    common::stepper(
+        Flow::new(film, 0.0, grid.clone()),
+        "etdrk4",
+        voltage,
+        u0,
+        StepSize::Fixed(dt),
+    )
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -4,9 +4,9 @@
 
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
+use crate::common::{fails, ok, scene_text, scratch};
 use foxglove::schemas::RawImage;
 use foxglove::Decode;
 use serde_json::Value;
@@ -18,17 +18,6 @@ use thinning::record::{
 };
 use thinning::run::{run, threshold, Status, Summary};
 use thinning::scene::Scene;
-
-fn scene_text(name: &str) -> String {
-    std::fs::read_to_string(format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("record-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn parse(name: &str, sets: &[&str]) -> Scene {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -143,7 +132,7 @@ fn assert_stats_match(stats: &[Stats], s: &Summary) {
 
 #[test]
 fn round_trip_of_a_completed_run() {
-    let dir = scratch("round-trip");
+    let dir = scratch("record-round-trip");
     let path = dir.join("spots.mcap");
     let scene = parse(
         "creasing-spots",
@@ -241,7 +230,7 @@ fn round_trip_of_a_completed_run() {
 
 #[test]
 fn round_trip_of_a_runaway_keeps_the_final_state_between_outputs() {
-    let dir = scratch("runaway");
+    let dir = scratch("record-runaway");
     let path = dir.join("runaway.mcap");
     let scene = parse("creasing-no-minimiser", &["grid.n=[32,32]", "grid.length=[4.0,4.0]"]);
     let (summary, fields) = record(&scene, &path);
@@ -263,7 +252,7 @@ fn round_trip_of_a_runaway_keeps_the_final_state_between_outputs() {
 
 #[test]
 fn a_truncated_recording_reads_up_to_its_last_complete_chunk() {
-    let dir = scratch("truncated");
+    let dir = scratch("record-truncated");
     let path = dir.join("full.mcap");
     let scene = parse(
         "creasing-spots",
@@ -314,35 +303,6 @@ fn a_truncated_recording_reads_up_to_its_last_complete_chunk() {
     assert!(counts.iter().filter(|&&k| k == n).count() >= 2, "{counts:?}");
 }
 
-fn thinning(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_thinning"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = thinning(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {:?} {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-fn fails(code: i32, args: &[&str], needles: &[&str]) {
-    let out = thinning(args);
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
-    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: '{n}' not in {err}");
-    }
-}
-
 const SMALL: [&str; 6] = [
     "--set",
     "grid.n=[32,32]",
@@ -361,7 +321,7 @@ fn run_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
 
 #[test]
 fn outputs_are_not_overwritten_without_asking_and_directories_are_created() {
-    let dir = scratch("overwrite");
+    let dir = scratch("record-overwrite");
     let rec = dir.join("new/sub/dir/spots.mcap");
     let rec_s = rec.to_str().unwrap();
     ok(&run_args(&["--mcap", rec_s]));
@@ -394,7 +354,7 @@ fn outputs_are_not_overwritten_without_asking_and_directories_are_created() {
 
 #[test]
 fn a_recording_reruns_itself() {
-    let dir = scratch("from-mcap");
+    let dir = scratch("record-from-mcap");
     let rec = dir.join("spots.mcap");
     let rec_s = rec.to_str().unwrap();
     let first: Value = serde_json::from_str(&ok(&run_args(&["--mcap", rec_s, "--json"]))).unwrap();
@@ -426,7 +386,7 @@ fn a_recording_reruns_itself() {
 
 #[test]
 fn inspect_reports_topics_counts_ranges_and_the_ending() {
-    let dir = scratch("inspect");
+    let dir = scratch("record-inspect");
     let rec = dir.join("spots.mcap");
     let rec_s = rec.to_str().unwrap();
     ok(&run_args(&["--mcap", rec_s]));
@@ -475,7 +435,7 @@ fn inspect_reports_topics_counts_ranges_and_the_ending() {
 
 #[test]
 fn render_writes_a_gif_with_the_expected_frames_and_png_frames_that_decode() {
-    let dir = scratch("render");
+    let dir = scratch("record-render");
     let rec = dir.join("spots.mcap");
     let rec_s = rec.to_str().unwrap();
     ok(&run_args(&["--mcap", rec_s])); // 13 outputs on 32 x 32

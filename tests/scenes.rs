@@ -3,12 +3,9 @@
 
 use std::ops::ControlFlow;
 
+use crate::common::scene_text;
 use thinning::run::{run, Status, Summary};
 use thinning::scene::{Scene, SceneError, DEFAULT_SCENE};
-
-fn scene(name: &str) -> String {
-    std::fs::read_to_string(format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
-}
 
 fn run_scene(text: &str, sets: &[&str]) -> Summary {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -54,7 +51,7 @@ fn creasing_spots_ends_in_spots() {
 
 #[test]
 fn creasing_stripes_ends_in_stripes_along_x2() {
-    let s = run_scene(&scene("creasing-stripes"), &[]);
+    let s = run_scene(&scene_text("creasing-stripes"), &[]);
     let a = s.pattern.anisotropy.unwrap();
     assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");
     assert!(a > 10.0, "anisotropy {a}");
@@ -64,7 +61,7 @@ fn creasing_stripes_ends_in_stripes_along_x2() {
 
 #[test]
 fn below_threshold_noise_decays_and_pullin_snap_runs_away_in_window() {
-    let s = run_scene(&scene("creasing-below"), &[]);
+    let s = run_scene(&scene_text("creasing-below"), &[]);
     assert_eq!(s.status, Status::Completed);
     let amp = &s.series.amplitude;
     assert!(
@@ -73,7 +70,7 @@ fn below_threshold_noise_decays_and_pullin_snap_runs_away_in_window() {
         amp[0],
         amp.last().unwrap()
     );
-    let p = run_scene(&scene("pullin-snap"), &[]);
+    let p = run_scene(&scene_text("pullin-snap"), &[]);
     assert_eq!(p.status, Status::Runaway);
     assert!((0.67..=0.70).contains(&p.e_final), "pull-in ran away at {}", p.e_final);
 }
@@ -82,7 +79,7 @@ fn below_threshold_noise_decays_and_pullin_snap_runs_away_in_window() {
 /// approaches E_c as the grid is refined.
 #[test]
 fn slow_ramp_onsets_bracket_the_threshold_and_converge_with_n() {
-    let base = scene("creasing-no-minimiser");
+    let base = scene_text("creasing-no-minimiser");
     let mut gaps = Vec::new();
     for n in [32, 64, 128] {
         let s = run_scene(

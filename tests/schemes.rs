@@ -15,6 +15,7 @@
 //! rejects a step whose needs exceed twice the constants in force). This holds for every dt, but
 //! only if G_full is exactly the gradient of the discrete energy, hence the gradient check.
 
+use crate::common;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
@@ -48,9 +49,7 @@ fn noisy(film: &Film, e: f64, n: [usize; 2], amp: f64, seed: u64) -> Vec<f64> {
 }
 
 fn stepper(film: Film, beta: f64, grid: &Grid, voltage: Voltage, u0: &[f64], scheme: &str, step: StepSize) -> Stepper {
-    let flow = Flow::new(film, beta, grid.clone());
-    let scheme = by_name(scheme, grid.nc() * grid.n[1]).unwrap();
-    Stepper::new(flow, scheme, voltage, u0, step).unwrap()
+    common::stepper(Flow::new(film, beta, grid.clone()), scheme, voltage, u0, step)
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -7,19 +7,13 @@
 #![cfg(unix)]
 
 use std::ops::ControlFlow;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::common::scratch;
 use serde_json::Value;
 use thinning::record::{read, Item, TOPIC_GRID};
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("signals-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// A recording run that would go on for hours: held below E_c, outputs every 5 steps.
 fn spawn(rec: &Path, summary: &Path) -> Child {
@@ -108,7 +102,7 @@ fn thinning_json(args: &[&str]) -> Value {
 
 #[test]
 fn sigint_finishes_the_recording_with_every_output() {
-    let dir = scratch("sigint");
+    let dir = scratch("signals-sigint");
     let (rec, summary) = (dir.join("run.mcap"), dir.join("summary.json"));
     let mut child = spawn(&rec, &summary);
     let seen = wait_for_outputs(&mut child, &rec, 5);
@@ -150,7 +144,7 @@ fn sigint_finishes_the_recording_with_every_output() {
 
 #[test]
 fn sigkill_leaves_complete_chunks_that_inspect_and_render_read() {
-    let dir = scratch("sigkill");
+    let dir = scratch("signals-sigkill");
     let (rec, summary) = (dir.join("run.mcap"), dir.join("summary.json"));
     let mut child = spawn(&rec, &summary);
     let seen = wait_for_outputs(&mut child, &rec, 5);

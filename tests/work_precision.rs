@@ -2,22 +2,8 @@
 //! orders of euler and sbdf2), the plot (a valid PNG), the onset column, and exit code 2 naming
 //! the bad value for bad input.
 
-use std::ffi::OsStr;
-use std::path::{Path, PathBuf};
-use std::process::Output;
-
-fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {
-    assert_cmd::cargo::cargo_bin_cmd!("thinning")
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("work-precision-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
+use crate::common::{scratch, thinning};
+use std::path::Path;
 
 /// The CSV as (header, rows of cells), comment lines dropped.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
@@ -64,7 +50,7 @@ const SMALL: [&str; 5] = ["creasing-spots", "--set", "grid.n=[32,32]", "--set", 
 
 #[test]
 fn csv_has_every_rung_and_the_measured_orders_of_euler_and_sbdf2() {
-    let dir = scratch("orders");
+    let dir = scratch("work-precision-orders");
     let mut args: Vec<&str> = vec!["bench", "work-precision"];
     args.extend(SMALL);
     let d = dir.to_str().unwrap();
@@ -142,7 +128,7 @@ fn onset_error_is_measured_when_the_film_creases_before_t_end() {
     // creasing-spots on 64 x 64 grows from round-off once E passes 0.88 (t = 36) and crosses the
     // amplitude threshold near E = 0.92 (t = 44.5); the onset is interpolated between outputs.
     // Measured: reference 0.92158, sbdf2 0.93344 at dt 0.125 and 0.92583 at dt 0.0625.
-    let dir = scratch("onset");
+    let dir = scratch("work-precision-onset");
     let d = dir.to_str().unwrap();
     let out = thinning(&[
         "bench",
@@ -191,7 +177,7 @@ fn bad(args: &[&str], needles: &[&str]) {
 
 #[test]
 fn bad_input_is_exit_code_2_naming_the_value() {
-    let dir = scratch("bad");
+    let dir = scratch("work-precision-bad");
     let d = dir.to_str().unwrap();
     let wp = |extra: &[&'static str]| -> Vec<&str> {
         let mut a = vec!["bench", "work-precision"];

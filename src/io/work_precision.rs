@@ -12,7 +12,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::{register_font, PlotError, FAMILY, PALETTE};
+use super::plot::{draw_png, register_font, PlotError, FAMILY, PALETTE};
 use crate::precision::{Point, Reference};
 
 /// Write the ladder as CSV: comment lines (`# ...`) with the reference and `context` (one line
@@ -158,9 +158,7 @@ pub fn plot(points: &[Point], title: &str, target: Option<f64>, path: &Path) -> 
         draw(&root, title, &panels, &schemes, xr).map_err(backend_err)?;
         root.present().map_err(|e| backend_err(e.to_string()))
     } else {
-        let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-        draw(&root, title, &panels, &schemes, xr).map_err(backend_err)?;
-        root.present().map_err(|e| backend_err(e.to_string()))
+        draw_png(path, SIZE, |root| draw(root, title, &panels, &schemes, xr))
     }
 }
 

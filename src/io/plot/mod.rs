@@ -115,17 +115,43 @@ pub fn render(figure: &Figure, path: &Path, format: PlotFormat) -> Result<(), Pl
         message: e,
     };
     match format {
-        PlotFormat::Png => {
-            let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-            draw(figure, &root).map_err(|e| backend(e.to_string()))?;
-            root.present().map_err(|e| backend(e.to_string()))
-        }
+        PlotFormat::Png => draw_png(path, SIZE, |root| draw(figure, root).map_err(|e| e.to_string())),
         PlotFormat::Svg => {
             let root = SVGBackend::new(path, SIZE).into_drawing_area();
             draw(figure, &root).map_err(|e| backend(e.to_string()))?;
             root.present().map_err(|e| backend(e.to_string()))
         }
     }
+}
+
+/// Draw with `paint` on an RGB canvas of `size` pixels and write it to `path` as a PNG (encoded by
+/// the `png` crate, so plotters needs no image encoder of its own).
+pub(crate) fn draw_png(
+    path: &Path,
+    size: (u32, u32),
+    paint: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<(), PlotError> {
+    let backend = |message: String| PlotError::Backend {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        paint(&root).map_err(backend)?;
+        root.present().map_err(|e| backend(e.to_string()))?;
+    }
+    let create = |source| PlotError::Create {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::create(path).map_err(create)?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut writer = enc.write_header().map_err(|e| backend(e.to_string()))?;
+    writer.write_image_data(&rgb).map_err(|e| backend(e.to_string()))?;
+    writer.finish().map_err(|e| backend(e.to_string()))
 }
 
 /// Colour of each curve: by the order in which its `param` first appears; an E_c curve without a

@@ -1,0 +1,70 @@
+//! Helpers shared by the integration tests: the built binary, scratch directories, the scene
+//! files and a stepper built from a flow and a scheme name.
+
+use std::ffi::OsStr;
+use std::fmt::Debug;
+use std::path::PathBuf;
+use std::process::Output;
+
+use serde_json::Value;
+use thinning::engine::{by_name, Flow, StepSize, Stepper};
+use thinning::protocol::Voltage;
+
+/// Run the built `thinning` binary with `args`, capturing its output.
+pub fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {
+    assert_cmd::cargo::cargo_bin_cmd!("thinning")
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+/// Run, expect success, return stdout.
+pub fn ok<S: AsRef<OsStr> + Debug>(args: &[S]) -> String {
+    let out = thinning(args);
+    assert!(
+        out.status.success(),
+        "{args:?} failed ({:?}): {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Run, expect success, parse stdout as JSON.
+pub fn json<S: AsRef<OsStr> + Debug>(args: &[S]) -> Value {
+    serde_json::from_str(&ok(args)).unwrap()
+}
+
+/// Run, expect exit code `code` and exactly one line on stderr containing every one of `needles`.
+pub fn fails<S: AsRef<OsStr> + Debug>(code: i32, args: &[S], needles: &[&str]) {
+    let out = thinning(args);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(code), "{args:?}: stderr {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: not one line: {err}");
+    assert!(err.starts_with("error: "), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: '{n}' missing from: {err}");
+    }
+}
+
+/// A fresh, empty directory `name` under cargo's scratch directory for integration tests.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The text of `scenarios/NAME.toml`.
+pub fn scene_text(name: &str) -> String {
+    std::fs::read_to_string(format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+/// A stepper for `flow` with the registered scheme `scheme`, from the field `u0`.
+pub fn stepper(flow: Flow, scheme: &str, voltage: Voltage, u0: &[f64], step: StepSize) -> Stepper {
+    let grid = flow.grid();
+    let scheme = by_name(scheme, grid.nc() * grid.n[1]).unwrap();
+    Stepper::new(flow, scheme, voltage, u0, step).unwrap()
+}

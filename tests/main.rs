@@ -1,0 +1,21 @@
+//! The integration tests, one module a concern, linked into one test binary (the crate links
+//! once, not once a file). `tests/alloc.rs` is a binary of its own: its counting global allocator
+//! must see only the step loop it measures.
+
+mod common;
+
+mod cli;
+mod derivatives;
+mod fft_scene;
+mod flow_skips;
+mod growth;
+mod memory;
+mod no_minimiser;
+mod record;
+mod scenes;
+mod schemes;
+mod signals;
+mod skips;
+mod stress;
+mod thresholds;
+mod work_precision;
