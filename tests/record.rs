@@ -228,6 +228,41 @@ fn round_trip_of_a_completed_run() {
     assert_eq!(i.e_range, Some([e[0], e[20]]));
 }
 
+/// Foxglove starts its timeline at the earliest chunk index's message_start_time: no chunk may
+/// start before the first output (a chunk of schemas and channels alone is indexed at 0, 1970),
+/// and the summary's statistics start at the first output.
+#[test]
+fn the_timeline_starts_at_the_first_output() {
+    let dir = scratch("record-timeline");
+    let path = dir.join("spots.mcap");
+    let scene = parse(
+        "creasing-spots",
+        &["grid.n=[16,16]", "time.t_end=4.0", "output.every=1.0"],
+    );
+    let (summary, _) = record(&scene, &path);
+    let (c, ending) = contents(&path);
+    assert_eq!(ending, Ending::Finished);
+    let first = c.messages.iter().map(|m| m.1).min().unwrap();
+    assert_eq!(first, log_time(summary.series.t[0]));
+    assert!(first > 0);
+    let bytes = std::fs::read(&path).unwrap();
+    let s = mcap::Summary::read(&bytes).unwrap().expect("a finished file has a summary");
+    let starts: Vec<u64> = s.chunk_indexes.iter().map(|i| i.message_start_time).collect();
+    assert!(
+        starts.iter().all(|&t| t >= first && t > 0),
+        "chunks start at {starts:?}, the first output at {first}"
+    );
+    // one chunk per output, each holding exactly its output's messages
+    let want: Vec<u64> = summary.series.t.iter().map(|&t| log_time(t)).collect();
+    assert_eq!(starts, want);
+    let ends: Vec<u64> = s.chunk_indexes.iter().map(|i| i.message_end_time).collect();
+    assert_eq!(ends, want);
+    let stats = s.stats.expect("the summary has statistics");
+    assert_eq!(stats.message_start_time, first);
+    assert_eq!(stats.message_end_time, *want.last().unwrap());
+    assert_eq!(stats.chunk_count as usize, want.len());
+}
+
 #[test]
 fn round_trip_of_a_runaway_keeps_the_final_state_between_outputs() {
     let dir = scratch("record-runaway");

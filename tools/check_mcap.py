@@ -2,8 +2,9 @@
 """An independent reader of a `thinning` recording: the PyPI `mcap` package (and
 `mcap-protobuf-support` to decode the protobuf messages from the schemas in the file), not our
 Rust reader. Checks topics, schema names and encodings, one message per output time on every
-topic, timestamps, the /stats JSON against its JSON Schema's required fields, the decoded Grid and
-RawImage, the scene attachment and the `thinning` metadata.
+topic, timestamps (every chunk and the statistics start at or after the first message), the
+/stats JSON against its JSON Schema's required fields, the decoded Grid and RawImage, the scene
+attachment and the `thinning` metadata.
 
     python3 tools/check_mcap.py REC.mcap [--outputs N]
 
@@ -113,6 +114,15 @@ def main():
                 "log_time >= the 2026-01-01 epoch and increasing")
         c.check(grid_ok, "/lambda3: one FLOAT32 field 'lambda3', consistent strides and data")
         c.check(image_ok, "/lambda3/image: rgb8 with consistent step and data")
+
+        # Foxglove starts its timeline at the earliest chunk's message_start_time: no chunk may
+        # start before the first message (a chunk of schemas and channels alone is indexed at 0)
+        first = min((t for v in times.values() for t in v), default=None)
+        starts = [ci.message_start_time for ci in summary.chunk_indexes]
+        c.check(first is not None and first > 0 and bool(starts) and all(s >= first for s in starts),
+                f"every chunk starts at or after the first log_time {first}: earliest {min(starts, default=None)}")
+        c.check(summary.statistics.message_start_time == first,
+                f"statistics.message_start_time {summary.statistics.message_start_time} == the first log_time")
 
         stats_schema = json.loads(summary.schemas[channels["/stats"].schema_id].data)
         c.check(set(stats_schema.get("required", [])) == STATS_FIELDS, "/stats schema requires the pinned fields")

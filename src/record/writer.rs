@@ -178,9 +178,54 @@ fn end_metadata(ending: Result<&Summary, &str>) -> BTreeMap<String, String> {
     m
 }
 
+/// The scene attachment ([`SCENE_ATTACHMENT`]) and the [`META_RUN`] record. Each is written
+/// outside any chunk (the mcap writer closes the open chunk first).
+fn write_scene_records(writer: &mut Writer<BufWriter<File>>, scene: &Scene) -> Result<(), mcap::McapError> {
+    let now = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(EPOCH_NS, |d| d.as_nanos() as u64);
+    writer.attach(&Attachment {
+        log_time: EPOCH_NS,
+        create_time: now,
+        name: SCENE_ATTACHMENT.to_string(),
+        media_type: SCENE_MEDIA_TYPE.to_string(),
+        data: scene.source.as_bytes().into(),
+    })?;
+    writer.write_metadata(&Metadata {
+        name: META_RUN.to_string(),
+        metadata: run_metadata(scene),
+    })
+}
+
+/// The three schemas and channels, the colormap range `(lo, hi)` in the lambda3 channels'
+/// metadata. The mcap writer puts them in the open chunk (opening one if needed).
+fn add_channels(writer: &mut Writer<BufWriter<File>>, (lo, hi): (f64, f64)) -> Result<Channels, mcap::McapError> {
+    let schema = |s: Option<foxglove::Schema>| s.expect("foxglove's well-known types carry their schema");
+    let grid_schema = schema(Grid::get_schema());
+    let image_schema = schema(RawImage::get_schema());
+    let grid_id = writer.add_schema(&grid_schema.name, &grid_schema.encoding, &grid_schema.data)?;
+    let image_id = writer.add_schema(&image_schema.name, &image_schema.encoding, &image_schema.data)?;
+    let stats_id = writer.add_schema(STATS_SCHEMA_NAME, "jsonschema", STATS_SCHEMA.as_bytes())?;
+    let mut range = BTreeMap::new();
+    range.insert(META_RANGE[0].to_string(), lo.to_string());
+    range.insert(META_RANGE[1].to_string(), hi.to_string());
+    let mut image_meta = range.clone();
+    image_meta.insert("colormap".to_string(), "viridis".to_string());
+    image_meta.insert(
+        "orientation".to_string(),
+        "top row = largest X2, X1 to the right".to_string(),
+    );
+    Ok(Channels {
+        grid: writer.add_channel(grid_id, TOPIC_GRID, &Grid::get_message_encoding(), &range)?,
+        image: writer.add_channel(image_id, TOPIC_IMAGE, &RawImage::get_message_encoding(), &image_meta)?,
+        stats: writer.add_channel(stats_id, TOPIC_STATS, "json", &BTreeMap::new())?,
+    })
+}
+
 impl Recorder {
-    /// Create the recording of `scene` at `path` and write its header, channels, scene attachment
-    /// and [`META_RUN`] record. Fails before the run if the path exists (without `overwrite`) or
+    /// Create the recording of `scene` at `path` and write its header, scene attachment,
+    /// [`META_RUN`] record, schemas and channels (the last two in the first output's chunk).
+    /// Fails before the run if the path exists (without `overwrite`) or
     /// cannot be written.
     pub fn create(path: &Path, scene: &Scene, overwrite: bool) -> Result<Self, RecordError> {
         let problem = &scene.problem;
@@ -201,57 +246,14 @@ impl Recorder {
             .library(format!("thinning {}", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
             .map_err(&merr)?;
-        let schema = |s: Option<foxglove::Schema>| s.expect("foxglove's well-known types carry their schema");
-        let grid_schema = schema(Grid::get_schema());
-        let image_schema = schema(RawImage::get_schema());
-        let grid_id = writer
-            .add_schema(&grid_schema.name, &grid_schema.encoding, &grid_schema.data)
-            .map_err(&merr)?;
-        let image_id = writer
-            .add_schema(&image_schema.name, &image_schema.encoding, &image_schema.data)
-            .map_err(&merr)?;
-        let stats_id = writer
-            .add_schema(STATS_SCHEMA_NAME, "jsonschema", STATS_SCHEMA.as_bytes())
-            .map_err(&merr)?;
-        let mut range = BTreeMap::new();
-        range.insert(META_RANGE[0].to_string(), lo.to_string());
-        range.insert(META_RANGE[1].to_string(), hi.to_string());
-        let mut image_meta = range.clone();
-        image_meta.insert("colormap".to_string(), "viridis".to_string());
-        image_meta.insert(
-            "orientation".to_string(),
-            "top row = largest X2, X1 to the right".to_string(),
-        );
-        let channels = Channels {
-            grid: writer
-                .add_channel(grid_id, TOPIC_GRID, &Grid::get_message_encoding(), &range)
-                .map_err(&merr)?,
-            image: writer
-                .add_channel(image_id, TOPIC_IMAGE, &RawImage::get_message_encoding(), &image_meta)
-                .map_err(&merr)?,
-            stats: writer
-                .add_channel(stats_id, TOPIC_STATS, "json", &BTreeMap::new())
-                .map_err(&merr)?,
-        };
-        let now = SystemTime::now()
-            .duration_since(UNIX_EPOCH)
-            .map_or(EPOCH_NS, |d| d.as_nanos() as u64);
-        writer
-            .attach(&Attachment {
-                log_time: EPOCH_NS,
-                create_time: now,
-                name: SCENE_ATTACHMENT.to_string(),
-                media_type: SCENE_MEDIA_TYPE.to_string(),
-                data: scene.source.as_bytes().into(),
-            })
-            .map_err(&merr)?;
-        writer
-            .write_metadata(&Metadata {
-                name: META_RUN.to_string(),
-                metadata: run_metadata(scene),
-            })
-            .map_err(&merr)?;
+        // The attachment and the run record first: each closes the open chunk, and a chunk closed
+        // before any message is indexed with message_start_time 0 (Foxglove then starts its
+        // timeline in 1970). The schemas and channels then open the first chunk, which the first
+        // output's messages join and close: every chunk starts at an output's log time.
+        write_scene_records(&mut writer, scene).map_err(&merr)?;
+        // no chunk is open yet: this only hands the records so far to the file
         writer.flush().map_err(&merr)?;
+        let channels = add_channels(&mut writer, (lo, hi)).map_err(&merr)?;
 
         let work = Work {
             path: path.to_path_buf(),
