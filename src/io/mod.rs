@@ -4,8 +4,10 @@
 //! - [`table`]: the paper's Table 1, computed from the model;
 //! - [`figures`]: the data behind Fig. 4, Fig. 5 and the supplementary figure, as plain structs;
 //! - [`csv`]: those figures as long-format CSV;
-//! - [`plot`]: those figures as PNG or SVG, with a bundled font.
+//! - [`plot`]: those figures as PNG or SVG, with a bundled font;
+//! - [`atomic`]: files replaced whole (a temporary beside them, renamed into place).
 
+pub mod atomic;
 pub mod csv;
 pub mod figures;
 pub mod plot;

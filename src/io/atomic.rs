@@ -1,0 +1,98 @@
+//! Files replaced whole: written beside their place, then renamed into it.
+
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Temporary files made by this process so far (their names must differ).
+static TEMPORARIES: AtomicU64 = AtomicU64::new(0);
+
+/// A fresh name beside `path`: `.NAME.PID.K.tmp` in the same directory.
+fn temporary(path: &Path) -> std::io::Result<PathBuf> {
+    let name = path.file_name().ok_or_else(|| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("'{}' names no file", path.display()),
+        )
+    })?;
+    let k = TEMPORARIES.fetch_add(1, Ordering::Relaxed);
+    let tmp = format!(".{}.{}.{k}.tmp", name.to_string_lossy(), std::process::id());
+    Ok(path.with_file_name(tmp))
+}
+
+/// Write `bytes` to `path` so that `path` holds either its old content or all of `bytes`, never a
+/// part: they go to a new temporary file in the same directory (same file system), which is
+/// synced and renamed over `path` (`rename(2)` replaces the name atomically). An existing file is
+/// replaced (the caller decides whether it may be); a symlink at `path` is replaced by the file,
+/// its target left alone. On an error the temporary file is removed and `path` is untouched. The
+/// directory must exist.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temporary(path)?;
+    let written = (|| {
+        let mut file = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        file.write_all(bytes)?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if written.is_err() {
+        // the error to report is the write's; a temporary that cannot be removed stays behind
+        let _ = std::fs::remove_file(&tmp);
+        return written;
+    }
+    // make the rename itself durable; a file system that cannot sync a directory still has the file
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        let _ = File::open(dir).and_then(|d| d.sync_all());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("thinning-atomic-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn writes_and_replaces_whole_files_leaving_no_temporary() {
+        let dir = scratch("replace");
+        let path = dir.join("layout.json");
+        write_atomic(&path, b"first").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"first");
+        write_atomic(&path, b"second, longer").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"second, longer");
+        assert_eq!(names(&dir), ["layout.json"]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_failed_write_leaves_the_place_and_the_directory_as_they_were() {
+        let dir = scratch("fail");
+        // a directory in the way: the rename fails after the temporary was written
+        let blocked = dir.join("blocked");
+        std::fs::create_dir(&blocked).unwrap();
+        std::fs::write(blocked.join("inside"), b"keep").unwrap();
+        assert!(write_atomic(&blocked, b"new").is_err());
+        assert_eq!(std::fs::read(blocked.join("inside")).unwrap(), b"keep");
+        assert_eq!(names(&dir), ["blocked"]);
+        // a missing directory: nothing is created
+        assert!(write_atomic(&dir.join("none/x.json"), b"new").is_err());
+        assert_eq!(names(&dir), ["blocked"]);
+        assert!(write_atomic(Path::new("/"), b"new").is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
