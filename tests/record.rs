@@ -246,7 +246,9 @@ fn the_timeline_starts_at_the_first_output() {
     assert_eq!(first, log_time(summary.series.t[0]));
     assert!(first > 0);
     let bytes = std::fs::read(&path).unwrap();
-    let s = mcap::Summary::read(&bytes).unwrap().expect("a finished file has a summary");
+    let s = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a finished file has a summary");
     let starts: Vec<u64> = s.chunk_indexes.iter().map(|i| i.message_start_time).collect();
     assert!(
         starts.iter().all(|&t| t >= first && t > 0),
@@ -540,4 +542,185 @@ fn render_writes_a_gif_with_the_expected_frames_and_png_frames_that_decode() {
     assert!(!dir.join("frames/004.png").exists());
     fails(2, &["render", rec_s, "--out", "x.mp4"], &["x.mp4"]);
     fails(2, &["render", rec_s, "--out", "x.gif", "--every", "0"], &["every"]);
+}
+
+/// Every object under `v`, with the key path leading to it.
+fn objects<'a>(v: &'a Value, at: String, out: &mut Vec<(String, &'a serde_json::Map<String, Value>)>) {
+    match v {
+        Value::Object(m) => {
+            out.push((at.clone(), m));
+            for (k, x) in m {
+                objects(x, format!("{at}/{k}"), out);
+            }
+        }
+        Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .for_each(|(i, x)| objects(x, format!("{at}/{i}"), out)),
+        _ => {}
+    }
+}
+
+/// What Foxglove reads and what it ignores: every panel has `foxglovePanelTitle`, nothing has a
+/// `title` or a camera `target`, and every panel is placed in the layout tree.
+fn assert_foxglove_keys(v: &Value) {
+    let panels = v["configById"].as_object().expect("configById");
+    assert_eq!(panels.len(), 4);
+    for (id, config) in panels {
+        let title = config["foxglovePanelTitle"].as_str().unwrap_or_default();
+        assert!(!title.is_empty(), "{id} has no foxglovePanelTitle");
+        assert!(
+            v["layout"].to_string().contains(&format!("\"{id}\"")),
+            "{id} is not placed"
+        );
+    }
+    let mut all = Vec::new();
+    objects(v, String::new(), &mut all);
+    for (at, m) in all {
+        assert!(!m.contains_key("title"), "{at} has 'title'");
+        assert!(!m.contains_key("target"), "{at} has 'target'");
+    }
+}
+
+/// The lambda3 range of a recording's /stats, read with our reader.
+fn stats_lambda3_range(path: &Path) -> (f64, f64) {
+    let (c, _) = contents(path);
+    let stats = stats_series(&c);
+    assert!(!stats.is_empty());
+    let lo = stats.iter().map(|s| s.min_lambda3).fold(f64::INFINITY, f64::min);
+    let hi = stats.iter().map(|s| s.max_lambda3).fold(f64::NEG_INFINITY, f64::max);
+    (lo, hi)
+}
+
+/// Record creasing-spots on `grid` (n, length) to `path` and return `thinning layout`'s JSON of it,
+/// from the file and from `--out -` (the same).
+fn layout_of(path: &Path, n: &str, length: &str) -> Value {
+    let (n, length) = (format!("grid.n={n}"), format!("grid.length={length}"));
+    let rec = path.to_str().unwrap();
+    ok(&run_args(&[
+        "--set",
+        &n,
+        "--set",
+        &length,
+        "--set",
+        "time.t_end=6.0",
+        "--mcap",
+        rec,
+    ]));
+    let out = path.with_extension("json");
+    let report = ok(&["layout", rec, "--out", out.to_str().unwrap()]);
+    assert!(report.contains(out.to_str().unwrap()), "{report}");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let piped: Value = serde_json::from_str(&ok(&["layout", rec, "--out", "-"])).unwrap();
+    assert_eq!(piped, v);
+    v
+}
+
+fn assert_fitted(v: &Value, rec: &Path, length: [f64; 2]) {
+    assert_foxglove_keys(v);
+    let panel = &v["configById"]["3D!lambda3grid"];
+    // the grid's corner is at the frame's origin and it spans one period: its centre is L / 2
+    let camera = &panel["cameraState"];
+    let offset: Vec<f64> = camera["targetOffset"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let want = [length[0] / 2.0, length[1] / 2.0, 0.0];
+    assert!(
+        offset.len() == 3 && offset.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12),
+        "targetOffset {offset:?}, grid centre {want:?}"
+    );
+    assert_eq!(panel["followTf"], "film");
+    // framed: the view (fovy) at that distance shows the larger side, with a margin under 2x
+    let side = length[0].max(length[1]);
+    let d = camera["distance"].as_f64().unwrap();
+    let height = 2.0 * d * (camera["fovy"].as_f64().unwrap().to_radians() / 2.0).tan();
+    assert!(
+        height > side && height < 2.0 * side,
+        "view {height} high for a side {side}"
+    );
+    let topic = &panel["topics"][TOPIC_GRID];
+    let (lo, hi) = stats_lambda3_range(rec);
+    assert!(lo < hi);
+    assert_eq!(topic["minValue"].as_f64(), Some(lo));
+    assert_eq!(topic["maxValue"].as_f64(), Some(hi));
+    assert_eq!(topic["colorField"], "lambda3");
+}
+
+#[test]
+fn layout_is_fitted_to_the_recordings_grid_and_lambda3_range() {
+    let dir = scratch("record-layout");
+    // non-square: 32 x 16 points on 8 x 4
+    let wide = dir.join("wide.mcap");
+    let v = layout_of(&wide, "[32,16]", "[8.0,4.0]");
+    let scene = parse("creasing-spots", &["grid.n=[32,16]", "grid.length=[8.0,4.0]"]);
+    assert_fitted(&v, &wide, scene.problem.grid.length);
+    // one-dimensional: one row, 0.5 high
+    let line = dir.join("line.mcap");
+    let v = layout_of(&line, "[64,1]", "[16.0,0.5]");
+    assert_fitted(&v, &line, [16.0, 0.5]);
+    // the layout in the repository is one of these, of the default scene (16 x 16)
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tools/foxglove-layout.json")).unwrap();
+    let shipped: Value = serde_json::from_str(&text).unwrap();
+    assert_foxglove_keys(&shipped);
+    let camera = &shipped["configById"]["3D!lambda3grid"]["cameraState"];
+    assert_eq!(camera["targetOffset"], serde_json::json!([8.0, 8.0, 0.0]));
+}
+
+#[test]
+fn layout_refuses_bad_input_and_keeps_files() {
+    let dir = scratch("record-layout-bad");
+    let rec = dir.join("spots.mcap");
+    let rec_s = rec.to_str().unwrap();
+    ok(&run_args(&["--mcap", rec_s, "--set", "time.t_end=2.0"]));
+    let before = std::fs::read(&rec).unwrap();
+    let out = dir.join("layout.json");
+    let out_s = out.to_str().unwrap();
+
+    let none = dir.join("none.mcap");
+    fails(2, &["layout", none.to_str().unwrap(), "--out", out_s], &["none.mcap"]);
+    let toml = dir.join("scene.toml");
+    std::fs::write(&toml, scene_text("creasing-spots")).unwrap();
+    fails(
+        2,
+        &["layout", toml.to_str().unwrap(), "--out", out_s],
+        &["scene.toml", "not an MCAP"],
+    );
+    assert!(!out.exists());
+
+    // the recording itself, by its name or through a symlink, even with --overwrite
+    fails(
+        2,
+        &["layout", rec_s, "--out", rec_s, "--overwrite"],
+        &[rec_s, "is the recording"],
+    );
+    let link = dir.join("link.json");
+    std::os::unix::fs::symlink(&rec, &link).unwrap();
+    fails(
+        2,
+        &["layout", rec_s, "--out", link.to_str().unwrap(), "--overwrite"],
+        &["link.json", "is the recording"],
+    );
+    assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
+    assert_eq!(std::fs::read(&rec).unwrap(), before, "the recording was touched");
+
+    // an existing output is kept without --overwrite, replaced with it
+    std::fs::write(&out, "keep").unwrap();
+    fails(2, &["layout", rec_s, "--out", out_s], &[out_s, "exists", "--overwrite"]);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "keep");
+    ok(&["layout", rec_s, "--out", out_s, "--overwrite"]);
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_foxglove_keys(&v);
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["layout.json", "link.json", "scene.toml", "spots.mcap"],
+        "a temporary was left"
+    );
 }

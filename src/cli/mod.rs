@@ -6,6 +6,7 @@ mod bench;
 mod curve;
 mod error;
 mod inspect;
+mod layout;
 mod parse;
 mod render;
 mod run;
@@ -47,6 +48,8 @@ enum Command {
     Stress(stress::StressArgs),
     /// What a recording (MCAP) holds: topics, message counts, time and E ranges, how the run ended.
     Inspect(inspect::InspectArgs),
+    /// A Foxglove layout fitted to a recording: 3D camera on its grid, /lambda3 coloured over the min..max lambda3 of /stats.
+    Layout(layout::LayoutArgs),
     /// A recording as an animated GIF, or PNG frames: lambda3 with a colour bar, t and E/E_c.
     Render(render::RenderArgs),
     /// Benchmarks on this machine: `bench fft` (transform pairs), `bench work-precision` (wall time against error).
@@ -65,6 +68,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Run(args) => run::run(&args, out),
         Command::Stress(args) => stress::run(&args, out),
         Command::Inspect(args) => inspect::run(&args, out),
+        Command::Layout(args) => layout::run(&args, out),
         Command::Render(args) => render::run(&args, out),
         Command::Bench { which } => bench::run(&which, out),
     }

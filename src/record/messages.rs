@@ -22,6 +22,9 @@ use super::RecordError;
 
 /// The Foxglove frame every message is in.
 pub const FRAME_ID: &str = "film";
+/// Position in [`FRAME_ID`] of the `/lambda3` grid's origin corner, the pose of every Grid
+/// message (identity orientation): the grid covers [`grid_rectangle`].
+pub const GRID_ORIGIN: [f64; 2] = [0.0, 0.0];
 /// Name of the float field of `/lambda3`.
 pub const FIELD: &str = "lambda3";
 /// Name of the `/stats` schema.
@@ -111,7 +114,11 @@ pub fn encode_grid(n: [usize; 2], spacing: [f64; 2], values: &[f32], log_time: u
         timestamp: Some(timestamp(log_time)),
         frame_id: FRAME_ID.to_string(),
         pose: Some(Pose {
-            position: Some(Vector3 { x: 0.0, y: 0.0, z: 0.0 }),
+            position: Some(Vector3 {
+                x: GRID_ORIGIN[0],
+                y: GRID_ORIGIN[1],
+                z: 0.0,
+            }),
             orientation: Some(Quaternion {
                 x: 0.0,
                 y: 0.0,
@@ -140,6 +147,17 @@ pub fn encode_grid(n: [usize; 2], spacing: [f64; 2], values: &[f32], log_time: u
     for v in values {
         out.extend_from_slice(&v.to_le_bytes());
     }
+}
+
+/// The rectangle of [`FRAME_ID`] a `/lambda3` grid of `n` = [nx, ny] cells of `cell_size` =
+/// [dx, dy] covers, as (centre, size). A `foxglove.Grid` puts the corner of cell (0, 0) at its
+/// pose's position ([`GRID_ORIGIN`]), columns along x and rows along y, so the grid spans
+/// [0, nx dx] x [0, ny dy] from there: one period of the film, [0, L1] x [0, L2]. A 1D scene
+/// (ny = 1) is one row, dy = L2 high.
+pub fn grid_rectangle(n: [usize; 2], cell_size: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    let size = [n[0] as f64 * cell_size[0], n[1] as f64 * cell_size[1]];
+    let centre = [GRID_ORIGIN[0] + size[0] / 2.0, GRID_ORIGIN[1] + size[1] / 2.0];
+    (centre, size)
 }
 
 /// Encode the `/lambda3/image` message of `values` (`[ny, nx]`) into `out` (cleared first),
@@ -246,6 +264,10 @@ mod tests {
         assert_eq!(back.n, [4, 3]);
         assert_eq!(back.cell_size, [0.25, 0.5]);
         assert_eq!(back.values, values);
+        let pose = Grid::decode(buf.as_slice()).unwrap().pose.unwrap().position.unwrap();
+        assert_eq!([pose.x, pose.y], GRID_ORIGIN);
+        // 4 columns of 0.25 by 3 rows of 0.5: [0, 1] x [0, 1.5]
+        assert_eq!(grid_rectangle(back.n, back.cell_size), ([0.5, 0.75], [1.0, 1.5]));
     }
 
     #[test]

@@ -18,10 +18,12 @@
 //!   start and [`META_END`] (status, reason, steps, final time and field) at the end.
 //!
 //! Reading ([`reader`]) streams the file record by record with memory bounded by one chunk, and
-//! reads a file without its footer (a killed run) up to its last complete chunk.
+//! reads a file without its footer (a killed run) up to its last complete chunk. [`layout`] fits a
+//! Foxglove layout to a recording (the camera on its grid, colours over its lambda3 range).
 
 pub mod colormap;
 pub mod inspect;
+pub mod layout;
 pub mod messages;
 pub mod reader;
 pub mod render;
@@ -33,6 +35,7 @@ use thiserror::Error;
 
 pub use colormap::Colormap;
 pub use inspect::{inspect, Inspection};
+pub use layout::{fit, layout, Fit};
 pub use messages::{GridField, Stats};
 pub use reader::{read, Ending, Item};
 pub use render::{render, RenderOptions, RenderTarget};

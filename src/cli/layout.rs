@@ -1,0 +1,90 @@
+//! `thinning layout REC.mcap --out layout.json [--overwrite]`: a Foxglove layout fitted to one
+//! recording ([`thinning::record::layout`]), written whole (a temporary file renamed into place)
+//! or, with `--out -`, to standard output.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use thinning::io::atomic::write_atomic;
+use thinning::record::{fit, layout, Ending, RecordError};
+
+use super::CliError;
+
+/// Arguments of `thinning layout`.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "The 3D panel's camera looks down on the centre of the recording's /lambda3 grid \
+(its size and cell size, from the first /lambda3 message) from a distance that frames it. /lambda3 is \
+coloured (turbo) from the least min_lambda3 to the largest max_lambda3 of the /stats messages: every \
+value the run's field took. Import the file in Foxglove: Layouts, Import from file."
+)]
+pub struct LayoutArgs {
+    /// The recording
+    recording: PathBuf,
+    /// Write the layout JSON here; `-` for standard output
+    #[arg(long, value_name = "PATH")]
+    out: PathBuf,
+    /// Replace an existing output file
+    #[arg(long)]
+    overwrite: bool,
+}
+
+/// Is `out` the file `recording` (through symlinks too)?
+fn same_file(out: &Path, recording: &Path) -> bool {
+    matches!((out.canonicalize(), recording.canonicalize()), (Ok(a), Ok(b)) if a == b)
+}
+
+/// Refuse an output that is the recording itself, or that exists without `--overwrite`.
+fn check_output(args: &LayoutArgs) -> Result<(), CliError> {
+    if same_file(&args.out, &args.recording) {
+        return Err(CliError::Usage(format!(
+            "--out '{}' is the recording '{}'; write the layout to another file",
+            args.out.display(),
+            args.recording.display()
+        )));
+    }
+    // a dangling symlink exists too: it is not replaced without asking
+    if !args.overwrite && args.out.symlink_metadata().is_ok() {
+        return Err(RecordError::Exists { path: args.out.clone() }.into());
+    }
+    Ok(())
+}
+
+/// Run `thinning layout`.
+pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let to_stdout = args.out.as_os_str() == "-";
+    if !to_stdout {
+        check_output(args)?;
+    }
+    let fitted = fit(&args.recording)?;
+    let mut json = serde_json::to_string_pretty(&layout(&fitted))?;
+    json.push('\n');
+    if to_stdout {
+        out.write_all(json.as_bytes())?;
+        return Ok(());
+    }
+    let write_err = |source| CliError::Write {
+        path: args.out.clone(),
+        source,
+    };
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(write_err)?;
+    }
+    write_atomic(&args.out, json.as_bytes()).map_err(write_err)?;
+    if let Ending::Unfinished { reason } = &fitted.ending {
+        writeln!(
+            out,
+            "recording  {} is UNFINISHED ({reason}): fitted to its complete chunks",
+            args.recording.display()
+        )?;
+    }
+    let ([cx, cy], [lx, ly], [lo, hi]) = (fitted.centre, fitted.size, fitted.lambda3);
+    writeln!(
+        out,
+        "layout     {} (grid {lx} x {ly} centred at ({cx}, {cy}); lambda3 {lo:.4} .. {hi:.4} over {} outputs)",
+        args.out.display(),
+        fitted.outputs
+    )?;
+    Ok(())
+}

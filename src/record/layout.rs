@@ -1,0 +1,262 @@
+//! A Foxglove layout fitted to one recording: the panels of `tools/foxglove-layout.json`, with the
+//! 3D panel's camera centred on the `/lambda3` grid and framing it, and `/lambda3` coloured over
+//! the lambda3 range the run went through.
+//!
+//! Two steps, both pure (nothing is printed or written): [`fit`] reads what the layout needs from
+//! the recording in one streaming pass, [`layout`] builds the layout JSON from that.
+//!
+//! The Foxglove layout keys used here (the app's own names): a panel's title is
+//! `foxglovePanelTitle`; the 3D panel's camera looks at the display frame's origin plus
+//! `targetOffset` (a `target` key is not read, so none is written) from `distance` away, straight
+//! down (`phi` = 0); a Grid topic's colormap spans `minValue`..`maxValue` of its `colorField`.
+
+use std::ops::ControlFlow;
+use std::path::Path;
+
+use serde_json::{json, Value};
+
+use super::messages::{decode_grid, decode_stats, grid_rectangle, FIELD, FRAME_ID};
+use super::reader::{read, Ending, Item};
+use super::{RecordError, TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS};
+
+/// The camera's vertical field of view, degrees (Foxglove's default).
+const FOVY_DEGREES: f64 = 45.0;
+/// Camera distance over the grid's larger side. The view at distance d is 2 d tan(fovy / 2)
+/// = 0.83 d high, so 1.5 shows the larger side with a 12% margin each way (24 for the 16 x 16
+/// default scene, as in the hand-written layout).
+const FRAMING: f64 = 1.5;
+
+/// What a layout is fitted to, read from one recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fit {
+    /// Centre of the `/lambda3` grid in its frame ([`FRAME_ID`]), from its first message
+    /// ([`grid_rectangle`] of its size and cell size).
+    pub centre: [f64; 2],
+    /// Size of the grid along x and y, the film's period [L1, L2].
+    pub size: [f64; 2],
+    /// lambda3 over the whole run: the least `min_lambda3` and the largest `max_lambda3` of the
+    /// `/stats` messages.
+    pub lambda3: [f64; 2],
+    /// Output times read (messages on `/stats`).
+    pub outputs: u64,
+    /// How the read ended: a file without its footer is fitted to its complete chunks.
+    pub ending: Ending,
+}
+
+/// Read the grid of the first `/lambda3` message and the lambda3 range of all `/stats` messages
+/// of the recording at `path`. A recording without either is [`RecordError::Missing`].
+pub fn fit(path: &Path) -> Result<Fit, RecordError> {
+    let mut rectangle = None;
+    let mut lambda3: Option<[f64; 2]> = None;
+    let mut outputs = 0;
+    let mut bad = None;
+    let ending = read(path, |item| {
+        let Item::Message { topic, data, .. } = item else {
+            return ControlFlow::Continue(());
+        };
+        let decoded = match topic {
+            TOPIC_GRID if rectangle.is_none() => {
+                decode_grid(data).map(|g| rectangle = Some(grid_rectangle(g.n, g.cell_size)))
+            }
+            TOPIC_STATS => decode_stats(data).map(|s| {
+                outputs += 1;
+                lambda3 = Some(match lambda3 {
+                    Some([lo, hi]) => [lo.min(s.min_lambda3), hi.max(s.max_lambda3)],
+                    None => [s.min_lambda3, s.max_lambda3],
+                });
+            }),
+            _ => Ok(()),
+        };
+        match decoded {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                bad = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    })?;
+    if let Some(e) = bad {
+        return Err(e);
+    }
+    let missing = |what: &str| RecordError::Missing {
+        path: path.to_path_buf(),
+        what: what.to_string(),
+    };
+    let (centre, size) = rectangle.ok_or_else(|| missing(&format!("message on {TOPIC_GRID}")))?;
+    let lambda3 = lambda3.ok_or_else(|| missing(&format!("message on {TOPIC_STATS}")))?;
+    Ok(Fit {
+        centre,
+        size,
+        lambda3,
+        outputs,
+        ending,
+    })
+}
+
+/// A plot line of a `/stats` field.
+fn stats_path(field: &str, label: &str) -> Value {
+    json!({
+        "value": format!("{TOPIC_STATS}.{field}"),
+        "enabled": true,
+        "timestampMethod": "receiveTime",
+        "label": label,
+    })
+}
+
+/// The Foxglove layout of a recording fitted as `fit`: an Image panel on `/lambda3/image`, a 3D
+/// panel on `/lambda3` seen from above (centred on the grid, framing it, turbo over
+/// [`Fit::lambda3`]), a plot of E/E_c, min and max lambda3 and the amplitude, and a plot of the
+/// energies. Import it in Foxglove with *Layouts*, *Import from file*.
+pub fn layout(fit: &Fit) -> Value {
+    let [cx, cy] = fit.centre;
+    let distance = FRAMING * fit.size[0].max(fit.size[1]);
+    let [lo, hi] = fit.lambda3;
+    json!({
+        "configById": {
+            "Image!lambda3image": {
+                "foxglovePanelTitle": "lambda3 (viridis, fixed range)",
+                "imageMode": {
+                    "imageTopic": TOPIC_IMAGE,
+                    "synchronize": false,
+                    "rotation": 0,
+                    "flipHorizontal": false,
+                    "flipVertical": false
+                },
+                "topics": {},
+                "layers": {},
+                "transforms": {},
+                "scene": {}
+            },
+            "3D!lambda3grid": {
+                "foxglovePanelTitle": "lambda3 grid (turbo, the run's range)",
+                "cameraState": {
+                    "perspective": false,
+                    "distance": distance,
+                    "phi": 0,
+                    "thetaOffset": 0,
+                    "targetOffset": [cx, cy, 0.0],
+                    "targetOrientation": [0, 0, 0, 1],
+                    "fovy": FOVY_DEGREES,
+                    "near": 0.01,
+                    "far": 1000
+                },
+                "followMode": "follow-none",
+                "followTf": FRAME_ID,
+                "scene": {
+                    "backgroundColor": "#ffffff",
+                    "transforms": { "showLabel": false }
+                },
+                "transforms": {},
+                "topics": {
+                    TOPIC_GRID: {
+                        "visible": true,
+                        "frameLocked": true,
+                        "colorField": FIELD,
+                        "colorMode": "colormap",
+                        "colorMap": "turbo",
+                        "minValue": lo,
+                        "maxValue": hi,
+                        "explicitAlpha": 1
+                    }
+                },
+                "layers": {}
+            },
+            "Plot!stats": {
+                "foxglovePanelTitle": "E/E_c and lambda3",
+                "paths": [
+                    stats_path("e_over_ec", "E/E_c"),
+                    stats_path("min_lambda3", "min lambda3"),
+                    stats_path("max_lambda3", "max lambda3"),
+                    stats_path("amplitude", "RMS amplitude")
+                ],
+                "showXAxisLabels": true,
+                "showYAxisLabels": true,
+                "showLegend": true,
+                "legendDisplay": "floating",
+                "showPlotValuesInLegend": true,
+                "isSynced": true,
+                "xAxisVal": "timestamp",
+                "minYValue": 0
+            },
+            "Plot!energy": {
+                "foxglovePanelTitle": "energy",
+                "paths": [
+                    stats_path("energy", "energy (mean psi)"),
+                    stats_path("energy_homogeneous", "homogeneous state")
+                ],
+                "showXAxisLabels": true,
+                "showYAxisLabels": true,
+                "showLegend": true,
+                "legendDisplay": "floating",
+                "showPlotValuesInLegend": true,
+                "isSynced": true,
+                "xAxisVal": "timestamp"
+            }
+        },
+        "globalVariables": {},
+        "userNodes": {},
+        "playbackConfig": { "speed": 1 },
+        "layout": {
+            "direction": "column",
+            "splitPercentage": 62,
+            "first": {
+                "direction": "row",
+                "splitPercentage": 50,
+                "first": "Image!lambda3image",
+                "second": "3D!lambda3grid"
+            },
+            "second": {
+                "direction": "row",
+                "splitPercentage": 55,
+                "first": "Plot!stats",
+                "second": "Plot!energy"
+            }
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wide() -> Fit {
+        Fit {
+            centre: [4.0, 1.0],
+            size: [8.0, 2.0],
+            lambda3: [0.25, 1.3],
+            outputs: 3,
+            ending: Ending::Finished,
+        }
+    }
+
+    #[test]
+    fn the_camera_looks_at_the_grid_centre_and_frames_its_larger_side() {
+        let v = layout(&wide());
+        let camera = &v["configById"]["3D!lambda3grid"]["cameraState"];
+        assert_eq!(camera["targetOffset"], json!([4.0, 1.0, 0.0]));
+        assert!(camera.get("target").is_none());
+        let distance = camera["distance"].as_f64().unwrap();
+        let height = 2.0 * distance * (FOVY_DEGREES.to_radians() / 2.0).tan();
+        assert!(height > 8.0 && height < 1.5 * 8.0, "view {height} high for a side of 8");
+        let grid = &v["configById"]["3D!lambda3grid"]["topics"][TOPIC_GRID];
+        assert_eq!(
+            (grid["minValue"].as_f64(), grid["maxValue"].as_f64()),
+            (Some(0.25), Some(1.3))
+        );
+    }
+
+    #[test]
+    fn every_panel_has_a_title_and_is_placed() {
+        let v = layout(&wide());
+        let panels = v["configById"].as_object().unwrap();
+        for (id, config) in panels {
+            assert!(
+                config["foxglovePanelTitle"].as_str().is_some_and(|t| !t.is_empty()),
+                "{id}"
+            );
+            assert!(config.get("title").is_none(), "{id}");
+        }
+        let text = v["layout"].to_string();
+        assert!(panels.keys().all(|id| text.contains(&format!("\"{id}\""))), "{text}");
+    }
+}
