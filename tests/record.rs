@@ -706,6 +706,12 @@ fn layout_refuses_bad_input_and_keeps_files() {
     assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
     assert_eq!(std::fs::read(&rec).unwrap(), before, "the recording was touched");
 
+    // a directory is no output, even with --overwrite
+    fails(
+        2,
+        &["layout", rec_s, "--out", dir.to_str().unwrap(), "--overwrite"],
+        &["is a directory"],
+    );
     // an existing output is kept without --overwrite, replaced with it
     std::fs::write(&out, "keep").unwrap();
     fails(2, &["layout", rec_s, "--out", out_s], &[out_s, "exists", "--overwrite"]);

@@ -35,13 +35,20 @@ fn same_file(out: &Path, recording: &Path) -> bool {
     matches!((out.canonicalize(), recording.canonicalize()), (Ok(a), Ok(b)) if a == b)
 }
 
-/// Refuse an output that is the recording itself, or that exists without `--overwrite`.
+/// Refuse an output that is the recording itself or a directory, or that exists without
+/// `--overwrite`.
 fn check_output(args: &LayoutArgs) -> Result<(), CliError> {
     if same_file(&args.out, &args.recording) {
         return Err(CliError::Usage(format!(
             "--out '{}' is the recording '{}'; write the layout to another file",
             args.out.display(),
             args.recording.display()
+        )));
+    }
+    if args.out.is_dir() {
+        return Err(CliError::Usage(format!(
+            "--out '{}' is a directory; name the layout file",
+            args.out.display()
         )));
     }
     // a dangling symlink exists too: it is not replaced without asking
