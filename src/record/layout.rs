@@ -21,9 +21,9 @@ use super::{RecordError, TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS};
 
 /// The camera's vertical field of view, degrees (Foxglove's default).
 const FOVY_DEGREES: f64 = 45.0;
-/// Camera distance over the grid's larger side. The view at distance d is 2 d tan(fovy / 2)
-/// = 0.83 d high, so 1.5 shows the larger side with a 12% margin each way (24 for the 16 x 16
-/// default scene, as in the hand-written layout).
+/// Camera distance over the grid's larger side. In the 3D panel's top-down view (`perspective`
+/// false) the orthographic camera spans distance/2 either side of the target, so 1.5 shows the
+/// larger side with a sixth of the view to spare each way (24 for the 16 x 16 default scene).
 const FRAMING: f64 = 1.5;
 
 /// What a layout is fitted to, read from one recording.
