@@ -1,6 +1,9 @@
 //! The `thinning` binary from outside: exit codes and one-line messages for bad input, JSON
 //! values against the closed forms of MODEL 4, Table 1, and the files `curve` writes.
 
+use std::path::Path;
+use std::process::Output;
+
 use crate::common::{fails, json, ok, scratch};
 use serde_json::Value;
 
@@ -426,7 +429,11 @@ struct Row {
 
 /// Read a CSV written by `curve`; params never contain quotes in these tests, but may be quoted.
 fn read_csv(path: &std::path::Path) -> Vec<Row> {
-    let text = std::fs::read_to_string(path).unwrap();
+    parse_csv(&std::fs::read_to_string(path).unwrap())
+}
+
+/// Parse the text of a CSV written by `curve` (see [`read_csv`]).
+fn parse_csv(text: &str) -> Vec<Row> {
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("curve,param,lambda,e"));
     lines
@@ -624,5 +631,103 @@ fn run_takes_a_built_in_scene_by_name() {
         2,
         &["run", "no-such-scene"],
         &["no-such-scene", "creasing-spots", "pullin-deadload"],
+    );
+}
+
+/// Run the binary in `dir` (not the repository), capturing its output.
+fn thinning_in(dir: &Path, args: &[&str]) -> Output {
+    assert_cmd::cargo::cargo_bin_cmd!("thinning")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+/// `curve ... --out -` writes the CSV, and nothing else, to stdout (the summary to stderr) and
+/// creates no file named `-`.
+#[test]
+fn curve_out_dash_writes_the_csv_to_stdout() {
+    let dir = scratch("cli-out-dash");
+    let args = [
+        "curve",
+        "pullin-deadload",
+        "--material",
+        "neo-hookean",
+        "--dead-load",
+        "0",
+        "--points",
+        "50",
+    ];
+    let out = thinning_in(&dir, &[&args[..], &["--out", "-"]].concat());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let rows = parse_csv(&stdout);
+    // 50 E0 samples, 50 E_c samples, a crossing and a Hessian peak
+    assert_eq!(rows.len(), 102, "{stdout}");
+    assert_eq!(rows.iter().filter(|r| r.curve == "e0").count(), 50);
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(stderr.contains("crossing E0 = E_c"), "no summary on stderr: {stderr}");
+    assert!(stderr.contains("wrote 102 rows to stdout"), "{stderr}");
+    assert!(!dir.join("-").exists(), "a file named '-' was created");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    // the same rows as a file
+    let csv = dir.join("nh.csv");
+    ok(&[&args[..], &["--out", csv.to_str().unwrap()]].concat());
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), stdout);
+}
+
+/// `curve ... --json` holds the figure's curves and markers with the CSV's values, bit for bit;
+/// `--json` with `--out -` is bad input (both would go to stdout).
+#[test]
+fn curve_json_matches_the_csv() {
+    let dir = scratch("cli-curve-json");
+    let csv = dir.join("sm.csv");
+    let out = thinning_in(
+        &dir,
+        &[
+            "curve",
+            "pullin-fixed-lambda1",
+            "--lambda1",
+            "1.5,2",
+            "--points",
+            "40",
+            "--out",
+            csv.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["x_name"], "lambda2");
+    let mut from_json = Vec::new();
+    for c in v["curves"].as_array().unwrap() {
+        for p in c["points"].as_array().unwrap() {
+            from_json.push((
+                c["kind"].as_str().unwrap().to_string(),
+                c["param"].as_str().unwrap().to_string(),
+                p[0].as_f64().unwrap(),
+                p[1].as_f64().unwrap(),
+            ));
+        }
+    }
+    for m in v["markers"].as_array().unwrap() {
+        from_json.push((
+            m["kind"].as_str().unwrap().to_string(),
+            m["param"].as_str().unwrap().to_string(),
+            num(m, "lambda"),
+            num(m, "e"),
+        ));
+    }
+    let from_csv: Vec<(String, String, f64, f64)> = read_csv(&csv)
+        .into_iter()
+        .map(|r| (r.curve, r.param, r.lambda, r.e))
+        .collect();
+    // 2 branches x (E0 + E_c) x 40 samples, and one crossing each
+    assert_eq!(from_csv.len(), 2 * 2 * 40 + 2);
+    assert_eq!(from_json, from_csv);
+    fails(
+        2,
+        &["curve", "pullin-deadload", "--out", "-", "--json"],
+        &["--out -", "--json"],
     );
 }

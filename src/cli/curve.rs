@@ -1,8 +1,8 @@
-//! `thinning curve`: the data and plots behind Fig. 4, Fig. 5 and the supplementary figure.
+//! `thinning curve`: the data and plots behind Fig. 4, Fig. 5 and the supplementary figure, as CSV
+//! (to a file, or stdout with `--out -`), JSON (`--json`, the [`Figure`] itself) and PNG/SVG.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 use thinning::io::csv::write_figure;
@@ -11,14 +11,17 @@ use thinning::io::plot::render;
 use thinning::model::Material;
 
 use super::error::CliError;
-use super::parse::{list, material_set, plot_target, List, MaterialSet, PlotTarget};
+use super::parse::{csv_target, list, material_set, plot_target, CsvTarget, List, MaterialSet, PlotTarget};
 
 /// Where the curve goes, and how finely it is sampled.
 #[derive(Debug, Args)]
 pub struct CurveOutput {
-    /// CSV file to write (long format: curve,param,lambda,e).
-    #[arg(long, value_name = "FILE.csv")]
-    out: PathBuf,
+    /// CSV file to write (long format: curve,param,lambda,e); `-` writes it to stdout
+    #[arg(long, value_name = "FILE.csv", value_parser = csv_target, required_unless_present = "json")]
+    out: Option<CsvTarget>,
+    /// Print the curves' points and markers as JSON on stdout (with or without --out FILE.csv)
+    #[arg(long)]
+    json: bool,
     /// Also plot to this file (.png or .svg).
     #[arg(long, value_name = "FILE.png|FILE.svg", value_parser = plot_target)]
     plot: Option<PlotTarget>,
@@ -68,9 +71,54 @@ pub enum CurveCommand {
     },
 }
 
-/// Run `thinning curve ...`: compute the figure, write its CSV, plot it if asked, summarise.
+/// Run `thinning curve ...`: compute the figure, write its CSV (to a file or stdout) and its
+/// JSON where asked, plot it if asked, summarise. Whenever stdout carries the CSV or the JSON, the
+/// summary goes to stderr, so that stdout holds the data and nothing else.
 pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
-    let (figure, output) = match which {
+    let (figure, output) = figure(which)?;
+    let csv_on_stdout = output.out == Some(CsvTarget::Stdout);
+    if csv_on_stdout && output.json {
+        return Err(CliError::Usage(
+            "--out - and --json would both write to stdout: give --out a file".to_string(),
+        ));
+    }
+    let mut report = Vec::new();
+    summarise(&figure, &mut report)?;
+    match &output.out {
+        Some(CsvTarget::Stdout) => {
+            let rows = write_figure(&figure, BufWriter::new(&mut *out))?;
+            writeln!(report, "wrote {rows} rows to stdout")?;
+        }
+        Some(CsvTarget::File(path)) => {
+            let write_error = |source| CliError::Write {
+                path: path.clone(),
+                source,
+            };
+            let file = File::create(path).map_err(write_error)?;
+            let rows = write_figure(&figure, BufWriter::new(file)).map_err(write_error)?;
+            writeln!(report, "wrote {rows} rows to {}", path.display())?;
+        }
+        None => {}
+    }
+    if output.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&figure)?)?;
+    }
+    if let Some(target) = &output.plot {
+        render(&figure, &target.path, target.format)?;
+        writeln!(report, "wrote plot {}", target.path.display())?;
+    }
+    if csv_on_stdout || output.json {
+        // stderr is the last resort for messages: if even it fails, there is nowhere to say so
+        let _ = std::io::stderr().write_all(&report);
+    } else {
+        out.write_all(&report)?;
+    }
+    Ok(())
+}
+
+/// The figure asked for, and where it goes.
+fn figure(which: &CurveCommand) -> Result<(Figure, &CurveOutput), CliError> {
+    Ok(match which {
         CurveCommand::CreasingUniaxial { material, output } => {
             (creasing_uniaxial(&material.0, output.points as usize)?, output)
         }
@@ -91,22 +139,7 @@ pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
             pullin_fixed_lambda1(*material, &lambda1.0, *traction, output.points as usize)?,
             output,
         ),
-    };
-    let write_error = |source| CliError::Write {
-        path: output.out.clone(),
-        source,
-    };
-    let file = File::create(&output.out).map_err(write_error)?;
-    let rows = write_figure(&figure, BufWriter::new(file)).map_err(write_error)?;
-    if let Some(target) = &output.plot {
-        render(&figure, &target.path, target.format)?;
-    }
-    summarise(&figure, out)?;
-    writeln!(out, "wrote {rows} rows to {}", output.out.display())?;
-    if let Some(target) = &output.plot {
-        writeln!(out, "wrote plot {}", target.path.display())?;
-    }
-    Ok(())
+    })
 }
 
 /// One line per marker, or per curve's minimum where a figure has no markers.

@@ -116,6 +116,23 @@ pub fn material_set(spec: &str) -> Result<MaterialSet, ParseError> {
     Ok(MaterialSet(materials))
 }
 
+/// Where a CSV goes: a file, or standard output (`-`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum CsvTarget {
+    /// standard output, given as `-`
+    Stdout,
+    /// this file
+    File(PathBuf),
+}
+
+/// A CSV path, `-` meaning standard output.
+pub fn csv_target(text: &str) -> Result<CsvTarget, std::convert::Infallible> {
+    Ok(match text {
+        "-" => CsvTarget::Stdout,
+        path => CsvTarget::File(PathBuf::from(path)),
+    })
+}
+
 /// A `.png` or `.svg` path.
 pub fn plot_target(text: &str) -> Result<PlotTarget, ParseError> {
     let path = PathBuf::from(text);

@@ -5,6 +5,8 @@
 //!   E_c curve (4.1), their first crossings and the Hessian peaks;
 //! - [`pullin_fixed_lambda1`]: the supplementary figure, E0(lambda2) and E_c(lambda2) at fixed lambda1.
 
+use serde::Serialize;
+
 use crate::model::{ec_uniaxial_creasing, Branch, Closure, Material, ModelError, Result, UnconstrainedOnset};
 
 /// sqrt(2/3), the neo-Hookean E_c without pre-stretch: the normalisation of Fig. 4.
@@ -21,8 +23,9 @@ const OVERSHOOT: f64 = 0.3;
 /// grow without bound near a locking stretch, so the view is set by the events, not the curves.
 const HEADROOM: f64 = 1.35;
 
-/// What a curve shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What a curve shows; serialised as its CSV name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum CurveKind {
     /// E_c / sqrt(2/3) of the constrained film (Fig. 4)
     EcNormalised,
@@ -44,7 +47,7 @@ impl CurveKind {
 }
 
 /// One sampled curve: (loading stretch, field) pairs in increasing stretch.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Curve {
     /// what it shows
     pub kind: CurveKind,
@@ -56,8 +59,9 @@ pub struct Curve {
     pub points: Vec<(f64, f64)>,
 }
 
-/// What a marked point is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What a marked point is; serialised as its CSV name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum MarkerKind {
     /// first crossing of E0 with the E_c curve: onset of catastrophic thinning
     Crossing,
@@ -76,7 +80,7 @@ impl MarkerKind {
 }
 
 /// A marked point on a branch.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Marker {
     /// what it is
     pub kind: MarkerKind,
@@ -88,8 +92,9 @@ pub struct Marker {
     pub e: f64,
 }
 
-/// A figure's data and the window it is best looked at through.
-#[derive(Clone, Debug, PartialEq)]
+/// A figure's data and the window it is best looked at through (`thinning curve --json` writes it
+/// as it is: points as `[lambda, e]` pairs, kinds by their CSV names).
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Figure {
     /// title, naming the material
     pub title: String,
