@@ -15,27 +15,61 @@ use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
 use crate::run::{Initial, Problem};
 
+/// A scene of `scenarios/`, embedded in the binary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BuiltIn {
+    /// its name, the file name without `.toml`
+    pub name: &'static str,
+    /// what it shows, in one line (`thinning scenes`)
+    pub description: &'static str,
+    /// the TOML text of `scenarios/NAME.toml`
+    pub text: &'static str,
+}
+
 /// The scenes of `scenarios/`, embedded so that a command can name one from any directory; the
 /// first is the default.
-pub const BUILT_IN: [(&str, &str); 6] = [
-    ("creasing-spots", include_str!("../scenarios/creasing-spots.toml")),
-    ("creasing-stripes", include_str!("../scenarios/creasing-stripes.toml")),
-    ("creasing-below", include_str!("../scenarios/creasing-below.toml")),
-    (
-        "creasing-no-minimiser",
-        include_str!("../scenarios/creasing-no-minimiser.toml"),
-    ),
-    ("pullin-snap", include_str!("../scenarios/pullin-snap.toml")),
-    ("pullin-deadload", include_str!("../scenarios/pullin-deadload.toml")),
+pub const BUILT_IN: [BuiltIn; 6] = [
+    BuiltIn {
+        name: "creasing-spots",
+        description: "constrained film ramped slowly through E_c: circular thinning spots that run away",
+        text: include_str!("../scenarios/creasing-spots.toml"),
+    },
+    BuiltIn {
+        name: "creasing-stripes",
+        description: "constrained film pre-stretched along X1 (lambda1 = 1.5): stripes whose crests run along X1",
+        text: include_str!("../scenarios/creasing-stripes.toml"),
+    },
+    BuiltIn {
+        name: "creasing-below",
+        description: "constrained film held at 0.95 E_c: the noise dies out, the homogeneous state is the minimiser",
+        text: include_str!("../scenarios/creasing-below.toml"),
+    },
+    BuiltIn {
+        name: "creasing-no-minimiser",
+        description: "constrained film without regularisation (beta = 0) at 1.05 E_c: runaway at the grid scale",
+        text: include_str!("../scenarios/creasing-no-minimiser.toml"),
+    },
+    BuiltIn {
+        name: "pullin-snap",
+        description:
+            "free neo-Hookean film, equibiaxial: catastrophic thinning at 0.680 just before snap-through at 0.687",
+        text: include_str!("../scenarios/pullin-snap.toml"),
+    },
+    BuiltIn {
+        name: "pullin-deadload",
+        description:
+            "free WLC-Gent film under dead load s = 2: no Hessian peak, yet catastrophic thinning at E = 0.2127",
+        text: include_str!("../scenarios/pullin-deadload.toml"),
+    },
 ];
 
 /// The default scene (creasing-spots).
-pub const DEFAULT_SCENE: &str = BUILT_IN[0].1;
+pub const DEFAULT_SCENE: &str = BUILT_IN[0].text;
 
 /// The text of the built-in scene `name` (with or without `.toml`).
 pub fn built_in(name: &str) -> Option<&'static str> {
     let name = name.strip_suffix(".toml").unwrap_or(name);
-    BUILT_IN.iter().find(|s| s.0 == name).map(|s| s.1)
+    BUILT_IN.iter().find(|s| s.name == name).map(|s| s.text)
 }
 
 /// A bad scene.

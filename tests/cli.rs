@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::Output;
 
-use crate::common::{fails, json, ok, scratch};
+use crate::common::{fails, json, ok, scene_text, scratch};
 use serde_json::Value;
 
 fn num(v: &Value, key: &str) -> f64 {
@@ -630,6 +630,38 @@ fn run_takes_a_built_in_scene_by_name() {
     fails(
         2,
         &["run", "no-such-scene"],
+        &["no-such-scene", "creasing-spots", "pullin-deadload"],
+    );
+}
+
+/// `thinning scenes` lists exactly the built-in scenes, in the table's order, each with a
+/// description.
+#[test]
+fn scenes_lists_the_built_in_scenes() {
+    let text = ok(&["scenes"]);
+    let listed: Vec<(&str, &str)> = text
+        .lines()
+        .map(|l| l.split_once(' ').unwrap_or((l, "")))
+        .map(|(name, description)| (name, description.trim()))
+        .collect();
+    let names: Vec<&str> = listed.iter().map(|(n, _)| *n).collect();
+    let built_in: Vec<&str> = thinning::scene::BUILT_IN.iter().map(|s| s.name).collect();
+    assert_eq!(names, built_in, "{text}");
+    for (name, description) in &listed {
+        assert!(!description.is_empty(), "{name} has no description:\n{text}");
+    }
+}
+
+/// `thinning scenes show NAME` prints scenarios/NAME.toml exactly, for every built-in scene; an
+/// unknown name is bad input naming it and the known scenes.
+#[test]
+fn scenes_show_prints_the_scene_files() {
+    for s in &thinning::scene::BUILT_IN {
+        assert_eq!(ok(&["scenes", "show", s.name]), scene_text(s.name), "{}", s.name);
+    }
+    fails(
+        2,
+        &["scenes", "show", "no-such-scene"],
         &["no-such-scene", "creasing-spots", "pullin-deadload"],
     );
 }

@@ -9,6 +9,7 @@ mod inspect;
 mod parse;
 mod render;
 mod run;
+mod scenes;
 mod stress;
 mod table;
 mod threshold;
@@ -43,6 +44,8 @@ enum Command {
     },
     /// Simulate a scene: the gradient flow of lambda3 under a voltage protocol (default: creasing-spots).
     Run(run::RunArgs),
+    /// The built-in scenes, one a line with what each shows; `scenes show NAME` prints one's TOML.
+    Scenes(scenes::ScenesArgs),
     /// Stability stress: dt 1e-6..1e2, kappa 1..1e6, stretches 0.5..6, E up to 10 E_c, beta 0..1.
     Stress(stress::StressArgs),
     /// What a recording (MCAP) holds: topics, message counts, time and E ranges, how the run ended.
@@ -67,6 +70,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Inspect(args) => inspect::run(&args, out),
         Command::Render(args) => render::run(&args, out),
         Command::Bench { which } => bench::run(&which, out),
+        Command::Scenes(args) => scenes::run(&args, out),
     }
 }
 

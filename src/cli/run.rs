@@ -16,15 +16,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
 use thinning::run::{run as run_problem, Frame, Summary};
-use thinning::scene::{built_in, Scene, BUILT_IN, DEFAULT_SCENE};
+use thinning::scene::{built_in, Scene, DEFAULT_SCENE};
 
 use super::CliError;
 
 /// Arguments of `thinning run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Scene: a TOML file, or a built-in scene by name (creasing-spots, creasing-stripes,
-    /// creasing-below, creasing-no-minimiser, pullin-snap, pullin-deadload); without it,
+    /// Scene: a TOML file, or a built-in scene by name (`thinning scenes` lists them); without it,
     /// creasing-spots
     #[arg(conflicts_with = "from_mcap")]
     scene: Option<PathBuf>,
@@ -232,10 +231,9 @@ pub(crate) fn scene_text(spec: &Path) -> Result<String, CliError> {
     if let Some(text) = spec.to_str().and_then(built_in) {
         return Ok(text.to_string());
     }
-    let names: Vec<&str> = BUILT_IN.iter().map(|s| s.0).collect();
     Err(CliError::Usage(format!(
         "scene '{}': no such file, and not a built-in scene ({})",
         spec.display(),
-        names.join(", ")
+        super::scenes::names()
     )))
 }
