@@ -1,6 +1,7 @@
 //! The `thinning` binary from outside: exit codes and one-line messages for bad input, JSON
 //! values against the closed forms of MODEL 4, Table 1, and the files `curve` writes.
 
+use std::collections::HashSet;
 use std::path::Path;
 use std::process::Output;
 
@@ -666,6 +667,63 @@ fn scenes_show_prints_the_scene_files() {
     );
 }
 
+/// The words of a text: runs of letters, digits and hyphens.
+fn words(text: &str) -> HashSet<&str> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+        .filter(|w| !w.is_empty())
+        .collect()
+}
+
+/// Every shell gets a script that knows the subcommands, the nested ones too; an unknown shell is
+/// bad input.
+#[test]
+fn completions_know_the_subcommands() {
+    for shell in ["bash", "zsh", "fish", "powershell", "elvish"] {
+        let script = ok(&["completions", shell]);
+        let w = words(&script);
+        for sub in ["threshold", "run", "scenes", "curve", "creasing-uniaxial", "manpage"] {
+            assert!(w.contains(sub), "{shell}: '{sub}' missing from the script");
+        }
+    }
+    fails(2, &["completions", "ksh"], &["ksh", "bash", "zsh"]);
+}
+
+/// `thinning manpage` is a roff page whose first line is the `.TH` line of thinning.
+#[test]
+fn manpage_is_roff_for_thinning() {
+    let page = ok(&["manpage"]);
+    let first = page.lines().next().unwrap();
+    assert!(first.starts_with(".TH thinning 1"), "first line: {first}");
+    assert!(page.contains("\n.SH SYNOPSIS"), "no SYNOPSIS section");
+    assert!(page.contains("RAYON_NUM_THREADS"), "the environment is not in the page");
+}
+
+/// `thinning manpage --out DIR` writes thinning.1 and a page per subcommand, each titled by its
+/// command, and leaves no temporary file behind.
+#[test]
+fn manpage_out_writes_a_page_per_command() {
+    let dir = scratch("cli-manpage").join("man1");
+    ok(&["manpage", "--out", dir.to_str().unwrap()]);
+    for (file, title) in [
+        ("thinning.1", ".TH thinning 1"),
+        ("thinning-run.1", ".TH thinning-run 1"),
+        (
+            "thinning-curve-pullin-deadload.1",
+            ".TH thinning-curve-pullin-deadload 1",
+        ),
+    ] {
+        let page = std::fs::read_to_string(dir.join(file)).unwrap();
+        assert!(page.starts_with(title), "{file}: {}", page.lines().next().unwrap());
+    }
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        assert!(
+            name.starts_with("thinning") && name.ends_with(".1"),
+            "stray file {name}"
+        );
+    }
+}
+
 /// Run the binary in `dir` (not the repository), capturing its output.
 fn thinning_in(dir: &Path, args: &[&str]) -> Output {
     assert_cmd::cargo::cargo_bin_cmd!("thinning")
@@ -762,4 +820,20 @@ fn curve_json_matches_the_csv() {
         &["curve", "pullin-deadload", "--out", "-", "--json"],
         &["--out -", "--json"],
     );
+}
+
+/// The top-level `--help` documents the exit codes and RAYON_NUM_THREADS.
+#[test]
+fn help_documents_exit_codes_and_threads() {
+    let help = ok(&["--help"]);
+    for needle in [
+        "RAYON_NUM_THREADS",
+        "Exit codes",
+        "0  success",
+        "1  runtime failure",
+        "2  bad input",
+        "E = sqrt(eps/mu) V/h",
+    ] {
+        assert!(help.contains(needle), "'{needle}' missing from --help:\n{help}");
+    }
 }

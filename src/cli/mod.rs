@@ -3,9 +3,11 @@
 //! given output; errors come back as [`CliError`] with their exit code.
 
 mod bench;
+mod completions;
 mod curve;
 mod error;
 mod inspect;
+mod manpage;
 mod parse;
 mod render;
 mod run;
@@ -21,11 +23,53 @@ use clap::{Parser, Subcommand};
 
 pub use error::CliError;
 
-/// Catastrophic thinning of dielectric elastomer films: thresholds, Table 1 and the paper's figures.
+/// The top-level examples, shown by `-h` and, with exit codes and environment, by `--help`.
+macro_rules! examples {
+    () => {
+        "Examples:
+  thinning threshold --film constrained --stretch 1.5,1
+  thinning threshold --film unconstrained --closure equibiaxial --mu 20.5kPa --eps-r 4.7 --thickness 0.5mm
+  thinning table
+  thinning curve pullin-deadload --out fig5.csv --plot fig5.png
+  thinning scenes
+  thinning run creasing-stripes --mcap stripes.mcap
+  thinning render stripes.mcap --out stripes.gif"
+    };
+}
+
+/// Catastrophic thinning of dielectric elastomer films: thresholds, the paper's Table 1 and
+/// figures, and a spectral simulator of the thinning
 ///
-/// Fields are dimensionless, E = sqrt(eps/mu) V/h; stresses in units of the shear modulus mu.
+/// A film squeezed by the voltage across its compliant electrodes thins catastrophically once its
+/// energy has no minimiser (Zurlo, Destrade, DeTommasi, Puglisi, PRL 118, 078001, 2017). The onset is
+/// E_c = (2/sqrt 3) sqrt(W'(I)/mu) min(1/lambda1, 1/lambda2): by creasing for a film bonded to a
+/// rigid substrate (constrained), by pull-in for a free film (unconstrained).
+///
+/// Conventions: fields are dimensionless, E = sqrt(eps/mu) V/h, with V the voltage and h the
+/// undeformed thickness; stresses and loads (dead load s, traction s2) are nominal, in units of the
+/// shear modulus mu, and every material is normalised to mu = 2 W'(3) = 1; stretches lambda1,
+/// lambda2 are in plane, lambda3 through the thickness. In simulations lengths are in film
+/// thicknesses and time in units of the relaxation time eta/mu.
 #[derive(Debug, Parser)]
-#[command(name = "thinning", version, about, long_about = None)]
+#[command(
+    name = "thinning",
+    version,
+    verbatim_doc_comment,
+    after_help = concat!(examples!(), "\n\nExit codes and environment: see --help."),
+    after_long_help = concat!(
+        examples!(),
+        "
+
+Exit codes:
+  0  success
+  1  runtime failure: a file that cannot be written, a root not found in range, a run that failed
+  2  bad input: a value out of range, an unknown name, flags that do not go together, an output
+     that exists (one line on stderr names the value and what is allowed)
+
+Environment:
+  RAYON_NUM_THREADS  the number of worker threads (default: all cores)"
+    )
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -33,16 +77,59 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Onset of catastrophic thinning of one film (constrained: creasing; unconstrained: pull-in).
+    /// Onset of catastrophic thinning of one film (constrained: creasing; unconstrained: pull-in)
+    ///
+    /// Prints the critical field E_c (dimensionless, E = sqrt(eps/mu) V/h) and the stretches at
+    /// onset; for an unconstrained film also the unloaded state, the Hessian peak of the loading
+    /// branch E0 (snap-through), if it has one, and which comes first. With --mu, --eps-r and
+    /// --thickness, the voltage V_c = E_c h sqrt(mu / (eps_r eps_0)) in kV.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning threshold --film constrained --stretch 1,1
+  thinning threshold --film constrained --material gent:jm=97 --stretch 2,1 --kappa 1000
+  thinning threshold --film unconstrained --closure equibiaxial --dead-load 0.5 --json
+  thinning threshold --film unconstrained --closure fixed-lambda1 --lambda1 2 --traction 0.1
+  thinning threshold --film constrained --stretch 1,1 --mu 20.5kPa --eps-r 4.7 --thickness 0.5mm"
+    )]
     Threshold(threshold::ThresholdArgs),
     /// The paper's Table 1: experiments and other theories beside our computed values.
     Table(table::TableArgs),
-    /// The data (CSV) and plots (PNG/SVG) behind the paper's Fig. 4, Fig. 5 and the SM figure.
+    /// The data (CSV) and plots (PNG/SVG) behind the paper's Fig. 4, Fig. 5 and the SM figure
+    ///
+    /// The CSV is in long format, one row per sample or marker: curve (ec-normalised, e0, ec, or the
+    /// markers crossing and hessian), param (which curve of the family), lambda (the loading
+    /// stretch; lambda2 for pullin-fixed-lambda1) and e (the dimensionless field). `--out -` writes
+    /// it to stdout; `--json` prints the same curves and markers as JSON. Whenever stdout carries
+    /// data, the summary goes to stderr.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning curve creasing-uniaxial --out fig4.csv --plot fig4.png
+  thinning curve pullin-deadload --dead-load 0.5,1,2,3 --out fig5.csv --plot fig5.svg
+  thinning curve pullin-fixed-lambda1 --lambda1 1.5,2,3 --points 200 --out -
+  thinning curve pullin-deadload --material neo-hookean --dead-load 0 --json"
+    )]
     Curve {
         #[command(subcommand)]
         which: curve::CurveCommand,
     },
-    /// Simulate a scene: the gradient flow of lambda3 under a voltage protocol (default: creasing-spots).
+    /// Simulate a scene: the gradient flow of lambda3 under a voltage protocol (default: creasing-spots)
+    ///
+    /// Evolves the thickness stretch lambda3(X1, X2) on a periodic grid by the gradient flow of the
+    /// film energy, d lambda3/dt = -dPsi/dlambda3, while the field E(t) follows the scene's voltage
+    /// protocol; lengths in film thicknesses, time in units of the relaxation time eta/mu. Prints
+    /// how the run ended, E_c, the onset and the pattern (or, with --json, the summary). Ctrl-C
+    /// stops at the next output and finishes the recording; a second Ctrl-C exits at once (130).
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning run
+  thinning run creasing-stripes --set grid.n=[64,64] --set time.scheme=etdrk4
+  thinning run my-scene.toml --mcap out/run.mcap --summary out/run.json
+  thinning run --from-mcap out/run.mcap --set time.t_end=80 --mcap out/longer.mcap
+  thinning scenes show pullin-snap > my-scene.toml"
+    )]
     Run(run::RunArgs),
     /// The built-in scenes, one a line with what each shows; `scenes show NAME` prints one's TOML.
     Scenes(scenes::ScenesArgs),
@@ -50,13 +137,36 @@ enum Command {
     Stress(stress::StressArgs),
     /// What a recording (MCAP) holds: topics, message counts, time and E ranges, how the run ended.
     Inspect(inspect::InspectArgs),
-    /// A recording as an animated GIF, or PNG frames: lambda3 with a colour bar, t and E/E_c.
+    /// A recording as an animated GIF, or PNG frames: lambda3 with a colour bar, t and E/E_c
+    ///
+    /// Streams the recording one output at a time (an unfinished recording is rendered up to its
+    /// last complete chunk); colours follow the recording's lambda3 range, the same in every frame.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning render out/run.mcap --out out/run.gif
+  thinning render out/run.mcap --out out/run.gif --every 2 --scale 2 --fps 8
+  thinning render out/run.mcap --out frames/%04d.png --every 1000"
+    )]
     Render(render::RenderArgs),
     /// Benchmarks on this machine: `bench fft` (transform pairs), `bench work-precision` (wall time against error).
     Bench {
         #[command(subcommand)]
         which: bench::BenchCommand,
     },
+    /// Shell completions on stdout (bash, zsh, fish, powershell, elvish)
+    ///
+    /// For example, bash: `thinning completions bash > ~/.local/share/bash-completion/completions/thinning`;
+    /// zsh: `thinning completions zsh > ~/.zfunc/_thinning` (with ~/.zfunc in fpath); fish:
+    /// `thinning completions fish > ~/.config/fish/completions/thinning.fish`.
+    #[command(verbatim_doc_comment)]
+    Completions(completions::CompletionsArgs),
+    /// The manual page (roff) on stdout, or with `--out DIR` one page per command in DIR
+    ///
+    /// `thinning manpage | man -l -` reads it; `--out DIR` writes thinning.1, thinning-run.1, ...
+    /// (each to a temporary file in DIR, then renamed into place).
+    #[command(verbatim_doc_comment)]
+    Manpage(manpage::ManpageArgs),
 }
 
 /// Run the parsed command line, writing results to `out`.
@@ -71,6 +181,8 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Render(args) => render::run(&args, out),
         Command::Bench { which } => bench::run(&which, out),
         Command::Scenes(args) => scenes::run(&args, out),
+        Command::Completions(args) => completions::run(&args, out),
+        Command::Manpage(args) => manpage::run(&args, out),
     }
 }
 
