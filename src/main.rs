@@ -1,5 +1,6 @@
 //! The `thinning` binary: parse the command line, run it, map errors to exit codes
-//! (0 success, 1 runtime failure, 2 bad input; one line on stderr).
+//! (0 success, 1 runtime failure, 2 bad input; one line on stderr). Standard output closed by its
+//! reader is success.
 
 mod cli;
 
@@ -16,6 +17,8 @@ fn main() -> ExitCode {
     let mut stdout = std::io::stdout().lock();
     match cli::run(args, &mut stdout) {
         Ok(()) => ExitCode::SUCCESS,
+        // a reader that stopped early (`| head`) has what it wanted
+        Err(err) if err.is_broken_pipe() => ExitCode::SUCCESS,
         Err(err) => {
             let _ = writeln!(std::io::stderr(), "error: {err}");
             ExitCode::from(err.exit_code())

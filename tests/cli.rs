@@ -837,3 +837,22 @@ fn help_documents_exit_codes_and_threads() {
         assert!(help.contains(needle), "'{needle}' missing from --help:\n{help}");
     }
 }
+
+/// A reader that stops early (`thinning ... --out - | head`) is not a failure: exit 0, nothing
+/// on stderr about it. The CSV (6 x 20000 rows) is far larger than a pipe's buffer.
+#[test]
+fn a_closed_stdout_is_not_an_error() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_thinning"))
+        .args(["curve", "creasing-uniaxial", "--points", "20000", "--out", "-"])
+        .current_dir(scratch("cli-closed-stdout"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert!(!stderr.contains("error"), "{stderr}");
+}

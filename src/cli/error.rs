@@ -91,6 +91,12 @@ impl CliError {
         CliError::ModelAt { at: at.into(), source }
     }
 
+    /// Standard output was closed by its reader (`thinning ... | head`): the reader has what it
+    /// wanted, so this is no failure (as in ripgrep).
+    pub fn is_broken_pipe(&self) -> bool {
+        matches!(self, CliError::Stdout(e) if e.kind() == std::io::ErrorKind::BrokenPipe)
+    }
+
     /// 1 for runtime failures (files, no root found), 2 for bad input.
     pub fn exit_code(&self) -> u8 {
         match self {
