@@ -347,3 +347,19 @@ fn value_range(curves: &[Curve]) -> (f64, f64) {
         .flat_map(|c| c.points.iter().map(|p| p.1))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| (lo.min(y), hi.max(y)))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// JSON (`thinning curve --json`) and CSV name every kind alike.
+    #[test]
+    fn kinds_serialise_as_their_csv_names() {
+        for k in [CurveKind::EcNormalised, CurveKind::E0, CurveKind::Ec] {
+            assert_eq!(serde_json::to_value(k).unwrap(), k.name());
+        }
+        for k in [MarkerKind::Crossing, MarkerKind::Hessian] {
+            assert_eq!(serde_json::to_value(k).unwrap(), k.name());
+        }
+    }
+}
