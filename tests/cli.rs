@@ -1,7 +1,11 @@
 //! The `thinning` binary from outside: exit codes and one-line messages for bad input, JSON
 //! values against the closed forms of MODEL 4, Table 1, and the files `curve` writes.
 
-use crate::common::{fails, json, ok, scratch};
+use std::collections::HashSet;
+use std::path::Path;
+use std::process::Output;
+
+use crate::common::{fails, json, ok, scene_text, scratch};
 use serde_json::Value;
 
 fn num(v: &Value, key: &str) -> f64 {
@@ -426,7 +430,11 @@ struct Row {
 
 /// Read a CSV written by `curve`; params never contain quotes in these tests, but may be quoted.
 fn read_csv(path: &std::path::Path) -> Vec<Row> {
-    let text = std::fs::read_to_string(path).unwrap();
+    parse_csv(&std::fs::read_to_string(path).unwrap())
+}
+
+/// Parse the text of a CSV written by `curve` (see [`read_csv`]).
+fn parse_csv(text: &str) -> Vec<Row> {
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("curve,param,lambda,e"));
     lines
@@ -625,4 +633,226 @@ fn run_takes_a_built_in_scene_by_name() {
         &["run", "no-such-scene"],
         &["no-such-scene", "creasing-spots", "pullin-deadload"],
     );
+}
+
+/// `thinning scenes` lists exactly the built-in scenes, in the table's order, each with a
+/// description.
+#[test]
+fn scenes_lists_the_built_in_scenes() {
+    let text = ok(&["scenes"]);
+    let listed: Vec<(&str, &str)> = text
+        .lines()
+        .map(|l| l.split_once(' ').unwrap_or((l, "")))
+        .map(|(name, description)| (name, description.trim()))
+        .collect();
+    let names: Vec<&str> = listed.iter().map(|(n, _)| *n).collect();
+    let built_in: Vec<&str> = thinning::scene::BUILT_IN.iter().map(|s| s.name).collect();
+    assert_eq!(names, built_in, "{text}");
+    for (name, description) in &listed {
+        assert!(!description.is_empty(), "{name} has no description:\n{text}");
+    }
+}
+
+/// `thinning scenes show NAME` prints scenarios/NAME.toml exactly, for every built-in scene; an
+/// unknown name is bad input naming it and the known scenes.
+#[test]
+fn scenes_show_prints_the_scene_files() {
+    for s in &thinning::scene::BUILT_IN {
+        assert_eq!(ok(&["scenes", "show", s.name]), scene_text(s.name), "{}", s.name);
+    }
+    fails(
+        2,
+        &["scenes", "show", "no-such-scene"],
+        &["no-such-scene", "creasing-spots", "pullin-deadload"],
+    );
+}
+
+/// The words of a text: runs of letters, digits and hyphens.
+fn words(text: &str) -> HashSet<&str> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+        .filter(|w| !w.is_empty())
+        .collect()
+}
+
+/// Every shell gets a script that knows the subcommands, the nested ones too; an unknown shell is
+/// bad input.
+#[test]
+fn completions_know_the_subcommands() {
+    for shell in ["bash", "zsh", "fish", "powershell", "elvish"] {
+        let script = ok(&["completions", shell]);
+        let w = words(&script);
+        for sub in ["threshold", "run", "scenes", "curve", "creasing-uniaxial", "manpage"] {
+            assert!(w.contains(sub), "{shell}: '{sub}' missing from the script");
+        }
+    }
+    fails(2, &["completions", "ksh"], &["ksh", "bash", "zsh"]);
+}
+
+/// `thinning manpage` is a roff page whose first line is the `.TH` line of thinning.
+#[test]
+fn manpage_is_roff_for_thinning() {
+    let page = ok(&["manpage"]);
+    let first = page.lines().next().unwrap();
+    assert!(first.starts_with(".TH thinning 1"), "first line: {first}");
+    assert!(page.contains("\n.SH SYNOPSIS"), "no SYNOPSIS section");
+    assert!(page.contains("RAYON_NUM_THREADS"), "the environment is not in the page");
+}
+
+/// `thinning manpage --out DIR` writes thinning.1 and a page per subcommand, each titled by its
+/// command, and leaves no temporary file behind.
+#[test]
+fn manpage_out_writes_a_page_per_command() {
+    let dir = scratch("cli-manpage").join("man1");
+    ok(&["manpage", "--out", dir.to_str().unwrap()]);
+    for (file, title) in [
+        ("thinning.1", ".TH thinning 1"),
+        ("thinning-run.1", ".TH thinning-run 1"),
+        (
+            "thinning-curve-pullin-deadload.1",
+            ".TH thinning-curve-pullin-deadload 1",
+        ),
+    ] {
+        let page = std::fs::read_to_string(dir.join(file)).unwrap();
+        assert!(page.starts_with(title), "{file}: {}", page.lines().next().unwrap());
+    }
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        assert!(
+            name.starts_with("thinning") && name.ends_with(".1"),
+            "stray file {name}"
+        );
+    }
+}
+
+/// Run the binary in `dir` (not the repository), capturing its output.
+fn thinning_in(dir: &Path, args: &[&str]) -> Output {
+    assert_cmd::cargo::cargo_bin_cmd!("thinning")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+/// `curve ... --out -` writes the CSV, and nothing else, to stdout (the summary to stderr) and
+/// creates no file named `-`.
+#[test]
+fn curve_out_dash_writes_the_csv_to_stdout() {
+    let dir = scratch("cli-out-dash");
+    let args = [
+        "curve",
+        "pullin-deadload",
+        "--material",
+        "neo-hookean",
+        "--dead-load",
+        "0",
+        "--points",
+        "50",
+    ];
+    let out = thinning_in(&dir, &[&args[..], &["--out", "-"]].concat());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let rows = parse_csv(&stdout);
+    // 50 E0 samples, 50 E_c samples, a crossing and a Hessian peak
+    assert_eq!(rows.len(), 102, "{stdout}");
+    assert_eq!(rows.iter().filter(|r| r.curve == "e0").count(), 50);
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(stderr.contains("crossing E0 = E_c"), "no summary on stderr: {stderr}");
+    assert!(stderr.contains("wrote 102 rows to stdout"), "{stderr}");
+    assert!(!dir.join("-").exists(), "a file named '-' was created");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    // the same rows as a file
+    let csv = dir.join("nh.csv");
+    ok(&[&args[..], &["--out", csv.to_str().unwrap()]].concat());
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), stdout);
+}
+
+/// `curve ... --json` holds the figure's curves and markers with the CSV's values, bit for bit;
+/// `--json` with `--out -` is bad input (both would go to stdout).
+#[test]
+fn curve_json_matches_the_csv() {
+    let dir = scratch("cli-curve-json");
+    let csv = dir.join("sm.csv");
+    let out = thinning_in(
+        &dir,
+        &[
+            "curve",
+            "pullin-fixed-lambda1",
+            "--lambda1",
+            "1.5,2",
+            "--points",
+            "40",
+            "--out",
+            csv.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["x_name"], "lambda2");
+    let mut from_json = Vec::new();
+    for c in v["curves"].as_array().unwrap() {
+        for p in c["points"].as_array().unwrap() {
+            from_json.push((
+                c["kind"].as_str().unwrap().to_string(),
+                c["param"].as_str().unwrap().to_string(),
+                p[0].as_f64().unwrap(),
+                p[1].as_f64().unwrap(),
+            ));
+        }
+    }
+    for m in v["markers"].as_array().unwrap() {
+        from_json.push((
+            m["kind"].as_str().unwrap().to_string(),
+            m["param"].as_str().unwrap().to_string(),
+            num(m, "lambda"),
+            num(m, "e"),
+        ));
+    }
+    let from_csv: Vec<(String, String, f64, f64)> = read_csv(&csv)
+        .into_iter()
+        .map(|r| (r.curve, r.param, r.lambda, r.e))
+        .collect();
+    // 2 branches x (E0 + E_c) x 40 samples, and one crossing each
+    assert_eq!(from_csv.len(), 2 * 2 * 40 + 2);
+    assert_eq!(from_json, from_csv);
+    fails(
+        2,
+        &["curve", "pullin-deadload", "--out", "-", "--json"],
+        &["--out -", "--json"],
+    );
+}
+
+/// The top-level `--help` documents the exit codes and RAYON_NUM_THREADS.
+#[test]
+fn help_documents_exit_codes_and_threads() {
+    let help = ok(&["--help"]);
+    for needle in [
+        "RAYON_NUM_THREADS",
+        "Exit codes",
+        "0  success",
+        "1  runtime failure",
+        "2  bad input",
+        "E = sqrt(eps/mu) V/h",
+    ] {
+        assert!(help.contains(needle), "'{needle}' missing from --help:\n{help}");
+    }
+}
+
+/// A reader that stops early (`thinning ... --out - | head`) is not a failure: exit 0, nothing
+/// on stderr about it. The CSV (6 x 20000 rows) is far larger than a pipe's buffer.
+#[test]
+fn a_closed_stdout_is_not_an_error() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_thinning"))
+        .args(["curve", "creasing-uniaxial", "--points", "20000", "--out", "-"])
+        .current_dir(scratch("cli-closed-stdout"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert!(!stderr.contains("error"), "{stderr}");
 }
