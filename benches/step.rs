@@ -16,7 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use thinning::engine::fft::bench::{Planned, Subject};
 use thinning::engine::fft::Strategy;
-use thinning::engine::{by_name, Flow, Grid, StepSize, Stepper};
+use thinning::engine::{lookup, Flow, Grid, StepSize, Stepper};
 use thinning::model::{Film, Material};
 use thinning::protocol::Voltage;
 
@@ -52,7 +52,7 @@ fn stepper(scheme: &str, n: usize) -> Stepper {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let u0: Vec<f64> = (0..n * n).map(|_| l3 + 1e-4 * (2.0 * rng.gen::<f64>() - 1.0)).collect();
     let flow = Flow::new(film, 2e-4, grid.clone());
-    let scheme = by_name(scheme, grid.nc() * n).unwrap();
+    let scheme = lookup(scheme).unwrap().scheme(grid.nc() * n);
     Stepper::new(flow, scheme, Voltage::constant(E).unwrap(), &u0, StepSize::Fixed(DT)).unwrap()
 }
 

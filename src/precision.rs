@@ -20,7 +20,7 @@ use ndarray::Array2;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::engine::{StepSize, REGISTRY};
+use crate::engine::{lookup, StepSize};
 use crate::run::{run, Problem, RunError, Series, Status, Summary};
 
 /// One run of the ladder.
@@ -236,11 +236,11 @@ fn relative_l2(a: &Array2<f64>, b: &Array2<f64>) -> f64 {
 }
 
 fn is_adaptive(scheme: &str) -> bool {
-    REGISTRY.iter().any(|&(n, _, a)| n == scheme && a)
+    lookup(scheme).is_ok_and(|s| s.adaptive)
 }
 
 fn order(scheme: &str) -> u32 {
-    REGISTRY.iter().find(|r| r.0 == scheme).map_or(1, |r| r.1)
+    lookup(scheme).map_or(1, |s| s.order)
 }
 
 /// Label of a ladder point, e.g. "euler dt 0.05" or "etdrk2 tol 1e-6".

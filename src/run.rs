@@ -13,7 +13,7 @@ use rustfft::num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::engine::{by_name, Advance, Flow, Grid, Skips, StepSize, Stepper, REGISTRY};
+use crate::engine::{lookup_for, Advance, Flow, Grid, SchemeError, Skips, StepSize, Stepper};
 use crate::model::{constrained_onset, Branch, Film, ModelError};
 use crate::observe::{amplitude, max_growth_rate, pattern, Pattern};
 use crate::protocol::Voltage;
@@ -195,14 +195,9 @@ pub enum RunError {
     /// the model refused a state (e.g. no homogeneous state at E(0))
     #[error(transparent)]
     Model(#[from] ModelError),
-    /// an unknown scheme
-    #[error("unknown scheme '{0}'")]
-    UnknownScheme(String),
-    /// adaptive stepping asked of a scheme without an error estimate
-    #[error(
-        "scheme '{0}' has no embedded error estimate: give time.dt, or use scheme = \"etdrk2\" with time.tolerance"
-    )]
-    NotAdaptive(String),
+    /// an unknown scheme, or adaptive steps asked of a scheme without an error estimate
+    #[error(transparent)]
+    Scheme(#[from] SchemeError),
     /// the observer failed (e.g. a recorder could not write)
     #[error("observer failed: {0}")]
     Observer(String),
@@ -260,13 +255,7 @@ pub fn run_with(
 ) -> Result<Summary, RunError> {
     let start = Instant::now();
     let film = problem.film;
-    let &(_, _, adaptive) = REGISTRY
-        .iter()
-        .find(|(name, ..)| *name == problem.scheme)
-        .ok_or_else(|| RunError::UnknownScheme(problem.scheme.clone()))?;
-    if matches!(problem.step, StepSize::Adaptive { .. }) && !adaptive {
-        return Err(RunError::NotAdaptive(problem.scheme.clone()));
-    }
+    let scheme = lookup_for(&problem.scheme, &problem.step)?;
     let e_c = threshold(&film);
     let mut flow = Flow::with_skips(film, problem.beta, problem.grid.clone(), work.flow);
     let transforms = flow.transforms_per_evaluation();
@@ -274,8 +263,13 @@ pub fn run_with(
     let n_spec = problem.grid.nc() * problem.grid.n[1];
     let mut u_hat = vec![Complex64::default(); n_spec];
     flow.forward_copy(&initial_field(problem)?, &mut u_hat);
-    let scheme = by_name(&problem.scheme, n_spec).expect("the scheme is registered");
-    let mut st = Stepper::from_spectrum(flow, scheme, problem.voltage.clone(), u_hat, problem.step)?;
+    let mut st = Stepper::from_spectrum(
+        flow,
+        scheme.scheme(n_spec),
+        problem.voltage.clone(),
+        u_hat,
+        problem.step,
+    )?;
 
     let mut series = Series::default();
     let mut onset: Option<(f64, f64)> = None;

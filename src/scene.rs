@@ -10,7 +10,7 @@ use serde::Deserialize;
 use thiserror::Error;
 
 use crate::engine::fft::{Strategy, StrategyError};
-use crate::engine::{Grid, StepSize, REGISTRY};
+use crate::engine::{lookup_for, Grid, SchemeError, StepSize};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
 use crate::run::{Initial, Problem};
@@ -335,19 +335,10 @@ impl SceneFile {
             "euler"
         };
         let scheme = t.scheme.clone().unwrap_or_else(|| default_scheme.to_string());
-        let Some(entry) = REGISTRY.iter().find(|r| r.0 == scheme) else {
-            let names: Vec<&str> = REGISTRY.iter().map(|r| r.0).collect();
-            return Err(invalid(
-                "time.scheme",
-                format!("'{scheme}' is not allowed: {}", names.join(", ")),
-            ));
-        };
-        if matches!(step, StepSize::Adaptive { .. }) && !entry.2 {
-            return Err(invalid(
-                "time.tolerance",
-                format!("scheme '{scheme}' has no embedded error estimate; use etdrk2 or give time.dt"),
-            ));
-        }
+        lookup_for(&scheme, &step).map_err(|e| match e {
+            SchemeError::Unknown { .. } => invalid("time.scheme", e.to_string()),
+            SchemeError::NotAdaptive { .. } => invalid("time.tolerance", e.to_string()),
+        })?;
         if let Some(r) = t.runaway_lambda3 {
             positive("time.runaway_lambda3", r)?;
         }

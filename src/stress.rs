@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use crate::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper};
+use crate::engine::{lookup, Advance, Flow, Grid, StepSize, Stepper};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
 use crate::run::{initial_field, threshold, Initial, Problem};
@@ -149,7 +149,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
     };
     let below = 0.1 * u0.iter().cloned().fold(f64::INFINITY, f64::min);
     let flow = Flow::new(film, beta, grid.clone());
-    let scheme = by_name("euler", grid.nc() * n).expect("euler is registered");
+    let scheme = lookup("euler").expect("euler is in the table").scheme(grid.nc() * n);
     let Ok(mut st) = Stepper::new(flow, scheme, problem.voltage.clone(), &u0, StepSize::Fixed(dt)) else {
         report.status = "runaway";
         return report;

@@ -19,7 +19,7 @@ use std::sync::Mutex;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use thinning::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper};
+use thinning::engine::{lookup, Advance, Flow, Grid, StepSize, Stepper};
 use thinning::model::{constrained_onset, Film, Material};
 use thinning::protocol::Voltage;
 
@@ -135,7 +135,7 @@ fn film_stepper(scheme: &str) -> Stepper {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let u0: Vec<f64> = (0..N * N).map(|_| l3 + 1e-3 * (2.0 * rng.gen::<f64>() - 1.0)).collect();
     let flow = Flow::new(film, 1e-3, grid.clone());
-    let scheme = by_name(scheme, grid.nc() * N).unwrap();
+    let scheme = lookup(scheme).unwrap().scheme(grid.nc() * N);
     Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(DT)).unwrap()
 }
 

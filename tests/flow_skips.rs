@@ -7,7 +7,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
-use thinning::engine::{by_name, Advance, Flow, Grid, Skips, StepSize, Stepper};
+use thinning::engine::{lookup, Advance, Flow, Grid, Skips, StepSize, Stepper};
 use thinning::model::{Film, Material};
 use thinning::protocol::Voltage;
 
@@ -23,7 +23,7 @@ fn run(film: Film, grid: &Grid, skips: Skips, scheme: &str, steps: usize) -> (Ve
         .collect();
     let flow = Flow::with_skips(film, 1e-3, grid.clone(), skips);
     let transforms = flow.transforms_per_evaluation();
-    let scheme = by_name(scheme, grid.nc() * grid.n[1]).unwrap();
+    let scheme = lookup(scheme).unwrap().scheme(grid.nc() * grid.n[1]);
     let mut st = Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(dt)).unwrap();
     for k in 1..=steps {
         assert_eq!(

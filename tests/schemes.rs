@@ -19,7 +19,7 @@ use crate::common;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
-use thinning::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper, REGISTRY};
+use thinning::engine::{lookup, Advance, Flow, Grid, StepSize, Stepper, SCHEMES};
 use thinning::model::{constrained_onset, Branch, Closure, Film, Material};
 use thinning::protocol::Voltage;
 
@@ -285,8 +285,8 @@ fn measured_orders_match_declared_orders() {
     ];
     let mut seen = Vec::new();
     for (name, counts) in ladders {
-        let declared = by_name(name, 1).unwrap().order();
-        assert!(REGISTRY.iter().any(|r| r.0 == name && r.1 == declared));
+        let declared = lookup(name).unwrap().order;
+        assert_eq!(lookup(name).unwrap().scheme(1).order(), declared);
         let ladder: Vec<(f64, f64)> = counts
             .iter()
             .map(|&c| {
@@ -307,7 +307,7 @@ fn measured_orders_match_declared_orders() {
         );
         seen.push(name);
     }
-    assert_eq!(seen.len(), REGISTRY.len(), "every registered scheme is measured");
+    assert_eq!(seen.len(), SCHEMES.len(), "every registered scheme is measured");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -15,7 +15,7 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use thinning::engine::fft::bench::{default_subjects, pair_table, Subject, Table};
 use thinning::engine::fft::Strategy;
-use thinning::engine::{StepSize, REGISTRY};
+use thinning::engine::{lookup, scheme::names, StepSize};
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
 use thinning::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 use thinning::scene::Scene;
@@ -204,14 +204,9 @@ pub struct WorkPrecisionArgs {
 }
 
 fn known_scheme(flag: &str, name: &str) -> Result<(), CliError> {
-    if REGISTRY.iter().any(|r| r.0 == name) {
-        return Ok(());
-    }
-    let names: Vec<&str> = REGISTRY.iter().map(|r| r.0).collect();
-    Err(CliError::Usage(format!(
-        "{flag}: unknown scheme '{name}' (known: {})",
-        names.join(", ")
-    )))
+    lookup(name)
+        .map(|_| ())
+        .map_err(|e| CliError::Usage(format!("{flag}: {e}")))
 }
 
 fn positive_values(flag: &str, values: &[f64]) -> Result<(), CliError> {
@@ -272,7 +267,7 @@ fn ladder(args: &WorkPrecisionArgs, scene: &Scene) -> Result<Ladder, CliError> {
         positive_values("--dt", &args.dt)?;
         args.dt.clone()
     };
-    let adaptive = schemes.iter().any(|s| REGISTRY.iter().any(|r| r.0 == s && r.2));
+    let adaptive = schemes.iter().any(|s| lookup(s).is_ok_and(|s| s.adaptive));
     let tolerances = if args.tolerances.is_empty() {
         if adaptive {
             DEFAULT_TOLERANCES.to_vec()
@@ -282,9 +277,10 @@ fn ladder(args: &WorkPrecisionArgs, scene: &Scene) -> Result<Ladder, CliError> {
     } else {
         positive_values("--tolerances", &args.tolerances)?;
         if !adaptive {
-            return Err(CliError::Usage(
-                "--tolerances: no adaptive scheme in --schemes (only etdrk2 has an error estimate)".to_string(),
-            ));
+            return Err(CliError::Usage(format!(
+                "--tolerances: no adaptive scheme in --schemes (with an error estimate: {})",
+                names(|s| s.adaptive)
+            )));
         }
         args.tolerances.clone()
     };

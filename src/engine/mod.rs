@@ -12,5 +12,5 @@ pub mod transpose;
 
 pub use flow::{Bounds, Evaluation, Flow, Skips};
 pub use grid::Grid;
-pub use scheme::{by_name, Scheme, REGISTRY};
+pub use scheme::{lookup, lookup_for, Scheme, SchemeError, SchemeInfo, SCHEMES};
 pub use stepper::{Advance, StepSize, Stepper};

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::Output;
 
 use serde_json::Value;
-use thinning::engine::{by_name, Flow, StepSize, Stepper};
+use thinning::engine::{lookup, Flow, StepSize, Stepper};
 use thinning::protocol::Voltage;
 
 /// Run the built `thinning` binary with `args`, capturing its output.
@@ -65,6 +65,6 @@ pub fn scene_text(name: &str) -> String {
 /// A stepper for `flow` with the registered scheme `scheme`, from the field `u0`.
 pub fn stepper(flow: Flow, scheme: &str, voltage: Voltage, u0: &[f64], step: StepSize) -> Stepper {
     let grid = flow.grid();
-    let scheme = by_name(scheme, grid.nc() * grid.n[1]).unwrap();
+    let scheme = lookup(scheme).unwrap().scheme(grid.nc() * grid.n[1]);
     Stepper::new(flow, scheme, voltage, u0, step).unwrap()
 }

@@ -4,9 +4,10 @@
 //! dt or the operator's version changes) and stage buffers, and `step`, which writes the
 //! candidate spectrum for t + dt. The stepper owns the state, evaluates G at the candidate
 //! (first-same-as-last: that evaluation is the next step's first) and accepts or rejects.
-//! Each scheme declares its order; `tests/schemes.rs` measures it.
+//! The family is one table, [`SCHEMES`]: name, order, adaptivity and constructor together;
+//! every message that lists schemes is generated from it. `tests/schemes.rs` measures each order.
 //!
-//! Memory (issue 5, section 5): a scheme keeps only what it cannot recompute. The explicit part
+//! Memory: a scheme keeps only what it cannot recompute. The explicit part
 //! N^ = Lambda_s u^ - G^ is formed mode by mode from a state ([`explicit`]), never stored; the
 //! candidate's own buffers serve as work space (its u^ accumulates the result, its G^ receives
 //! stage evaluations until the stepper evaluates the candidate). In field-sized arrays at
@@ -28,8 +29,11 @@ pub use sbdf2::Sbdf2;
 
 use rustfft::num_complex::Complex64;
 
+use thiserror::Error;
+
 use super::flow::Flow;
 use super::linear::Linear;
+use super::stepper::StepSize;
 use crate::model::ModelError;
 
 /// A state: spectrum u^ and G^(u) at its time.
@@ -70,7 +74,7 @@ pub struct Context<'a> {
 
 /// One member of the family of schemes.
 pub trait Scheme: Send {
-    /// Registry name.
+    /// Its name in [`SCHEMES`].
     fn name(&self) -> &'static str;
     /// Order of convergence in dt.
     fn order(&self) -> u32;
@@ -90,23 +94,106 @@ pub trait Scheme: Send {
     fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError>;
 }
 
-/// The registered schemes: name, order, whether adaptive.
-pub const REGISTRY: [(&str, u32, bool); 4] = [
-    ("euler", 1, false),
-    ("sbdf2", 2, false),
-    ("etdrk2", 2, true),
-    ("etdrk4", 4, false),
+/// One row of the family: what a scheme is called, what it guarantees, and how to make one.
+#[derive(Clone, Copy)]
+pub struct SchemeInfo {
+    /// the name scenes and flags use (`time.scheme`, `--schemes`)
+    pub name: &'static str,
+    /// order of convergence in dt (`tests/schemes.rs` measures it)
+    pub order: u32,
+    /// has an embedded error estimate, and so supports adaptive stepping
+    pub adaptive: bool,
+    /// the scheme for spectra of length `n`
+    pub make: fn(usize) -> Box<dyn Scheme>,
+}
+
+impl SchemeInfo {
+    /// A new scheme of this row for spectra of length `n`.
+    pub fn scheme(&self, n: usize) -> Box<dyn Scheme> {
+        (self.make)(n)
+    }
+}
+
+impl std::fmt::Debug for SchemeInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SchemeInfo")
+            .field("name", &self.name)
+            .field("order", &self.order)
+            .field("adaptive", &self.adaptive)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The family of schemes, in the order they are listed to users.
+pub const SCHEMES: [SchemeInfo; 4] = [
+    SchemeInfo {
+        name: "euler",
+        order: 1,
+        adaptive: false,
+        make: |n| Box::new(Euler::new(n)),
+    },
+    SchemeInfo {
+        name: "sbdf2",
+        order: 2,
+        adaptive: false,
+        make: |n| Box::new(Sbdf2::new(n)),
+    },
+    SchemeInfo {
+        name: "etdrk2",
+        order: 2,
+        adaptive: true,
+        make: |n| Box::new(Etdrk2::new(n)),
+    },
+    SchemeInfo {
+        name: "etdrk4",
+        order: 4,
+        adaptive: false,
+        make: |n| Box::new(Etdrk4::new(n)),
+    },
 ];
 
-/// A scheme by registry name for spectra of length `n`.
-pub fn by_name(name: &str, n: usize) -> Option<Box<dyn Scheme>> {
-    Some(match name {
-        "euler" => Box::new(Euler::new(n)),
-        "sbdf2" => Box::new(Sbdf2::new(n)),
-        "etdrk2" => Box::new(Etdrk2::new(n)),
-        "etdrk4" => Box::new(Etdrk4::new(n)),
-        _ => return None,
-    })
+/// A scheme name the table does not hold, or a step size the scheme cannot take.
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+pub enum SchemeError {
+    /// no scheme of that name
+    #[error("unknown scheme '{name}' (known: {})", names(|_| true))]
+    Unknown {
+        /// the name given
+        name: String,
+    },
+    /// adaptive stepping asked of a scheme without an embedded error estimate
+    #[error(
+        "scheme '{name}' has no embedded error estimate: give a fixed dt, or use an adaptive scheme ({})",
+        names(|s| s.adaptive)
+    )]
+    NotAdaptive {
+        /// the name given
+        name: String,
+    },
+}
+
+/// The names of the schemes that satisfy `keep`, comma-separated.
+pub fn names(keep: impl Fn(&SchemeInfo) -> bool) -> String {
+    let names: Vec<&str> = SCHEMES.iter().filter(|s| keep(s)).map(|s| s.name).collect();
+    names.join(", ")
+}
+
+/// The table's row of scheme `name`.
+pub fn lookup(name: &str) -> Result<&'static SchemeInfo, SchemeError> {
+    SCHEMES
+        .iter()
+        .find(|s| s.name == name)
+        .ok_or_else(|| SchemeError::Unknown { name: name.to_string() })
+}
+
+/// The row of scheme `name`, checked to take steps of kind `step` (adaptive steps need an
+/// embedded error estimate).
+pub fn lookup_for(name: &str, step: &StepSize) -> Result<&'static SchemeInfo, SchemeError> {
+    let info = lookup(name)?;
+    if matches!(step, StepSize::Adaptive { .. }) && !info.adaptive {
+        return Err(SchemeError::NotAdaptive { name: name.to_string() });
+    }
+    Ok(info)
 }
 
 /// Factor arrays keyed on (dt, operator version): rebuilt only when either changes.
@@ -153,4 +240,34 @@ pub(crate) fn rms_of_rows(flow: &Flow, row_sums: &[f64]) -> f64 {
     let g = flow.grid();
     let sum: f64 = row_sums.iter().enumerate().map(|(m1, s)| g.half_weight(m1) * s).sum();
     sum.sqrt() / g.len() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_agrees_with_its_schemes() {
+        for info in &SCHEMES {
+            let scheme = info.scheme(4);
+            assert_eq!(scheme.name(), info.name);
+            assert_eq!(scheme.order(), info.order);
+            assert_eq!(scheme.has_error_estimate(), info.adaptive);
+        }
+    }
+
+    #[test]
+    fn lookups_name_what_is_allowed() {
+        assert_eq!(lookup("etdrk4").unwrap().order, 4);
+        let e = lookup("rk45").unwrap_err().to_string();
+        assert_eq!(e, "unknown scheme 'rk45' (known: euler, sbdf2, etdrk2, etdrk4)");
+        let adaptive = StepSize::Adaptive {
+            tolerance: 1e-6,
+            initial: 1e-3,
+        };
+        assert!(lookup_for("etdrk2", &adaptive).is_ok());
+        let e = lookup_for("euler", &adaptive).unwrap_err().to_string();
+        assert!(e.ends_with("(etdrk2)"), "{e}");
+        assert!(lookup_for("euler", &StepSize::Fixed(0.1)).is_ok());
+    }
 }
