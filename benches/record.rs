@@ -15,8 +15,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use ndarray::Array2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use thinning::observe::Diagnostics;
 use thinning::record::Recorder;
-use thinning::run::Frame;
+use thinning::run::{Frame, Output};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
 const N: usize = 512;
@@ -35,15 +36,20 @@ fn record(c: &mut Criterion) {
             b.iter(|| {
                 t += 0.5;
                 let frame = Frame {
-                    t,
-                    e: 0.8,
-                    e_over_ec: Some(1.0),
-                    energy: -0.3,
-                    energy_homogeneous: Some(-0.3),
-                    lambda3_homogeneous: Some(0.92),
-                    amplitude: noise,
-                    min_lambda3: 0.92 - noise,
-                    max_lambda3: 0.92 + noise,
+                    output: Output {
+                        diagnostics: Diagnostics {
+                            t,
+                            e: 0.8,
+                            e_over_ec: Some(1.0),
+                            energy: -0.3,
+                            energy_homogeneous: Some(-0.3),
+                            amplitude: noise,
+                            min_lambda3: 0.92 - noise,
+                            max_lambda3: 0.92 + noise,
+                        },
+                        lambda3_homogeneous: Some(0.92),
+                        max_growth_rate: None,
+                    },
                     lambda3: field.view(),
                     grid: &grid,
                     steps: 0,

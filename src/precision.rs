@@ -21,7 +21,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::engine::{lookup, StepSize};
-use crate::run::{run, Problem, RunError, Series, Status, Summary};
+use crate::run::{run, Output, Problem, RunError, Status, Summary};
 
 /// One run of the ladder.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -164,13 +164,14 @@ pub enum PrecisionError {
 /// The onset field of a run, with the threshold of `run::Summary::e_onset` (amplitude above
 /// 10 x max(its minimum so far, 1e-9)) but located between the outputs i-1 and i that bracket the
 /// first crossing: s = (ln thr - ln a_{i-1}) / (ln a_i - ln a_{i-1}), E = E_{i-1} + s (E_i - E_{i-1}).
-pub fn interpolated_onset(series: &Series) -> Option<f64> {
+pub fn interpolated_onset(series: &[Output]) -> Option<f64> {
     let mut min_amp = f64::INFINITY;
-    for (i, &a) in series.amplitude.iter().enumerate() {
+    for (i, o) in series.iter().enumerate() {
+        let a = o.diagnostics.amplitude;
         let thr = 10.0 * min_amp.max(1e-9);
         if i > 0 && a > thr {
-            let a0 = series.amplitude[i - 1];
-            let (e0, e1) = (series.e[i - 1], series.e[i]);
+            let a0 = series[i - 1].diagnostics.amplitude;
+            let (e0, e1) = (series[i - 1].diagnostics.e, o.diagnostics.e);
             let s = if a0 > 0.0 {
                 ((thr.ln() - a0.ln()) / (a.ln() - a0.ln())).clamp(0.0, 1.0)
             } else {
@@ -219,8 +220,8 @@ fn final_state(
     };
     let mut last = Array2::<f64>::zeros((p.grid.n[1], p.grid.n[0]));
     let summary = run(&p, &mut |f| {
-        output(f.t);
-        if f.t >= p.t_end {
+        output(f.output.diagnostics.t);
+        if f.output.diagnostics.t >= p.t_end {
             last.assign(&f.lambda3);
         }
         ControlFlow::Continue(())
@@ -508,13 +509,16 @@ mod tests {
     fn onset_is_located_between_the_bracketing_outputs() {
         // amplitude e^{t}, threshold 1e-8 (10 x 1e-9): crossing at ln(1e-8) = -18.42, between
         // outputs at t = -19 and -18; E = t here
-        let t: Vec<f64> = (-25..=-15).map(f64::from).collect();
-        let series = Series {
-            amplitude: t.iter().map(|&x| x.exp()).collect(),
-            e: t.clone(),
-            t,
-            ..Series::default()
-        };
+        let series: Vec<Output> = (-25..=-15)
+            .map(|t| {
+                let t = f64::from(t);
+                let mut o = Output::default();
+                o.diagnostics.t = t;
+                o.diagnostics.e = t;
+                o.diagnostics.amplitude = t.exp();
+                o
+            })
+            .collect();
         let e = interpolated_onset(&series).unwrap();
         assert!((e - 1e-8f64.ln()).abs() < 1e-12, "{e}");
     }

@@ -15,7 +15,7 @@ use thiserror::Error;
 
 use crate::engine::{lookup_for, Advance, Flow, Grid, SchemeError, Skips, StepSize, Stepper};
 use crate::model::{constrained_onset, Branch, Film, ModelError};
-use crate::observe::{amplitude, max_growth_rate, pattern, Pattern};
+use crate::observe::{amplitude, max_growth_rate, pattern, Diagnostics, Pattern};
 use crate::protocol::Voltage;
 
 /// The initial perturbation on top of the homogeneous state at E(0).
@@ -97,26 +97,32 @@ pub enum Status {
     Interrupted,
 }
 
-/// One output: what observers see.
-pub struct Frame<'a> {
-    /// simulated time
-    pub t: f64,
-    /// E(t)
-    pub e: f64,
-    /// E / E_c (null if the model has no E_c for the film)
-    pub e_over_ec: Option<f64>,
-    /// mean psi
-    pub energy: f64,
-    /// psi of the homogeneous state at E (none beyond a snap-through)
-    pub energy_homogeneous: Option<f64>,
+impl std::fmt::Display for Status {
+    /// The serde name (as in the summary JSON), so every output says the same.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::String(name)) => f.write_str(&name),
+            _ => Err(std::fmt::Error),
+        }
+    }
+}
+
+/// What the run computes at one output time: one entry of the summary's series.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Output {
+    /// the diagnostics (what `/stats` records)
+    #[serde(flatten)]
+    pub diagnostics: Diagnostics,
     /// lambda3^0(E)
     pub lambda3_homogeneous: Option<f64>,
-    /// RMS of lambda3 - mean
-    pub amplitude: f64,
-    /// min lambda3
-    pub min_lambda3: f64,
-    /// max lambda3
-    pub max_lambda3: f64,
+    /// largest linear growth rate over the grid at the homogeneous state
+    pub max_growth_rate: Option<f64>,
+}
+
+/// One output: what observers see.
+pub struct Frame<'a> {
+    /// the output's diagnostics
+    pub output: Output,
     /// the field, `[ny, nx]`
     pub lambda3: ndarray::ArrayView2<'a, f64>,
     /// the grid
@@ -129,27 +135,30 @@ pub struct Frame<'a> {
     pub wall_seconds: f64,
 }
 
-/// The per-output series of the summary.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct Series {
-    /// output times
-    pub t: Vec<f64>,
-    /// E
-    pub e: Vec<f64>,
-    /// mean psi
-    pub energy: Vec<f64>,
-    /// psi of the homogeneous state
-    pub energy_homogeneous: Vec<Option<f64>>,
-    /// lambda3^0(E)
-    pub lambda3_homogeneous: Vec<Option<f64>>,
-    /// RMS of lambda3 - mean
-    pub amplitude: Vec<f64>,
-    /// min lambda3
-    pub min_lambda3: Vec<f64>,
-    /// max lambda3
-    pub max_lambda3: Vec<f64>,
-    /// largest linear growth rate over the grid at the homogeneous state
-    pub max_growth_rate: Vec<Option<f64>>,
+/// The series as the summary JSON holds it: one array per field of [`Output`] (the pinned
+/// shape, see the README), the keys as serde names them (also for an empty series).
+fn columns<S: serde::Serializer>(rows: &[Output], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::{Error, SerializeMap};
+    use serde_json::Value;
+    let object = |o: &Output| match serde_json::to_value(o) {
+        Ok(Value::Object(m)) => Ok(m),
+        _ => Err(S::Error::custom("an output serialises to an object")),
+    };
+    let mut cols: Vec<(String, Vec<Value>)> = object(&Output::default())?
+        .into_iter()
+        .map(|(k, _)| (k, Vec::with_capacity(rows.len())))
+        .collect();
+    for o in rows {
+        let mut m = object(o)?;
+        for (k, col) in &mut cols {
+            col.push(m.remove(k.as_str()).unwrap_or(Value::Null));
+        }
+    }
+    let mut map = s.serialize_map(Some(cols.len()))?;
+    for (k, col) in &cols {
+        map.serialize_entry(k, col)?;
+    }
+    map.end()
 }
 
 /// The summary of a run (pinned fields; see the README).
@@ -185,8 +194,9 @@ pub struct Summary {
     pub scheme: String,
     /// transforms per evaluation of G
     pub transforms_per_evaluation: usize,
-    /// one entry per output
-    pub series: Series,
+    /// one entry per output (serialised column by column, see [`columns`])
+    #[serde(serialize_with = "columns")]
+    pub series: Vec<Output>,
 }
 
 /// What can stop a run before it starts or in its middle.
@@ -271,7 +281,7 @@ pub fn run_with(
         problem.step,
     )?;
 
-    let mut series = Series::default();
+    let mut series = Vec::new();
     let mut onset: Option<(f64, f64)> = None;
     let mut linear_onset = None;
     let mut min_amp = f64::INFINITY;
@@ -298,26 +308,23 @@ pub fn run_with(
             linear_onset = Some(e);
         }
         let ev = *st.evaluation();
-        let energy = ev.energy.expect("outputs are evaluated with their energy");
-        series.t.push(t);
-        series.e.push(e);
-        series.energy.push(energy);
-        series.energy_homogeneous.push(e_hom);
-        series.lambda3_homogeneous.push(l3_hom);
-        series.amplitude.push(amp);
-        series.min_lambda3.push(ev.bounds.min_u);
-        series.max_lambda3.push(ev.bounds.max_u);
-        series.max_growth_rate.push(rate);
-        let frame = Frame {
-            t,
-            e,
-            e_over_ec: e_c.map(|c| e / c),
-            energy,
-            energy_homogeneous: e_hom,
+        let output = Output {
+            diagnostics: Diagnostics {
+                t,
+                e,
+                e_over_ec: e_c.map(|c| e / c),
+                energy: ev.energy.expect("outputs are evaluated with their energy"),
+                energy_homogeneous: e_hom,
+                amplitude: amp,
+                min_lambda3: ev.bounds.min_u,
+                max_lambda3: ev.bounds.max_u,
+            },
             lambda3_homogeneous: l3_hom,
-            amplitude: amp,
-            min_lambda3: ev.bounds.min_u,
-            max_lambda3: ev.bounds.max_u,
+            max_growth_rate: rate,
+        };
+        series.push(output);
+        let frame = Frame {
+            output,
             lambda3: st.lambda3(),
             grid: &problem.grid,
             steps: st.steps(),
@@ -391,4 +398,47 @@ fn advance_with_diagnostics(st: &mut Stepper, grid: &Grid, target: f64, below: f
         ));
     }
     Ok(Advance::Reached)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_series_serialises_column_by_column() {
+        #[derive(Serialize)]
+        struct S {
+            #[serde(serialize_with = "columns")]
+            series: Vec<Output>,
+        }
+        let mut o = Output::default();
+        o.diagnostics.t = 0.5;
+        o.max_growth_rate = Some(-1.0);
+        let v = serde_json::to_value(S {
+            series: vec![Output::default(), o],
+        })
+        .unwrap();
+        let keys = [
+            "t",
+            "e",
+            "e_over_ec",
+            "energy",
+            "energy_homogeneous",
+            "lambda3_homogeneous",
+            "amplitude",
+            "min_lambda3",
+            "max_lambda3",
+            "max_growth_rate",
+        ];
+        let series = v["series"].as_object().unwrap();
+        assert_eq!(series.len(), keys.len());
+        for k in keys {
+            assert_eq!(series[k].as_array().unwrap().len(), 2, "{k}");
+        }
+        assert_eq!(series["t"][1], 0.5);
+        assert_eq!(series["max_growth_rate"][1], -1.0);
+        assert!(series["max_growth_rate"][0].is_null());
+        let empty = serde_json::to_value(S { series: vec![] }).unwrap();
+        assert_eq!(empty["series"].as_object().unwrap().len(), keys.len());
+    }
 }

@@ -114,19 +114,10 @@ fn stats_series(c: &Contents) -> Vec<Stats> {
 
 fn assert_stats_match(stats: &[Stats], s: &Summary) {
     let e_c = s.e_c;
-    assert_eq!(stats.len(), s.series.t.len());
+    assert_eq!(stats.len(), s.series.len());
     for (k, st) in stats.iter().enumerate() {
-        assert_eq!(st.t, s.series.t[k], "t at {k}");
-        assert_eq!(st.e, s.series.e[k], "e at {k}");
-        assert_eq!(st.e_over_ec, e_c.map(|c| s.series.e[k] / c), "e_over_ec at {k}");
-        assert_eq!(st.energy, s.series.energy[k], "energy at {k}");
-        assert_eq!(
-            st.energy_homogeneous, s.series.energy_homogeneous[k],
-            "energy_homogeneous at {k}"
-        );
-        assert_eq!(st.amplitude, s.series.amplitude[k], "amplitude at {k}");
-        assert_eq!(st.min_lambda3, s.series.min_lambda3[k], "min_lambda3 at {k}");
-        assert_eq!(st.max_lambda3, s.series.max_lambda3[k], "max_lambda3 at {k}");
+        assert_eq!(*st, s.series[k].diagnostics, "output {k}");
+        assert_eq!(st.e_over_ec, e_c.map(|c| st.e / c), "e_over_ec at {k}");
     }
 }
 
@@ -165,7 +156,7 @@ fn round_trip_of_a_completed_run() {
     // one message per output time on every topic, at log_time = epoch + t, never 0
     for topic in [TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS] {
         let times: Vec<u64> = c.on(topic).iter().map(|m| m.0).collect();
-        let want: Vec<u64> = summary.series.t.iter().map(|&t| log_time(t)).collect();
+        let want: Vec<u64> = summary.series.iter().map(|o| log_time(o.diagnostics.t)).collect();
         assert_eq!(times, want, "{topic}");
         assert!(times.iter().all(|&t| t >= EPOCH_NS));
         assert!(times.windows(2).all(|w| w[1] > w[0]), "{topic}: times not increasing");
@@ -224,7 +215,7 @@ fn round_trip_of_a_completed_run() {
     assert_eq!(i.outputs, 21);
     assert!(i.topics.iter().all(|t| t.messages == 21));
     assert_eq!(i.t_range, Some([0.0, 20.0]));
-    let e = &summary.series.e;
+    let e: Vec<f64> = summary.series.iter().map(|o| o.diagnostics.e).collect();
     assert_eq!(i.e_range, Some([e[0], e[20]]));
 }
 
@@ -235,7 +226,7 @@ fn round_trip_of_a_runaway_keeps_the_final_state_between_outputs() {
     let scene = parse("creasing-no-minimiser", &["grid.n=[32,32]", "grid.length=[4.0,4.0]"]);
     let (summary, fields) = record(&scene, &path);
     assert_eq!(summary.status, Status::Runaway);
-    let t = &summary.series.t;
+    let t: Vec<f64> = summary.series.iter().map(|o| o.diagnostics.t).collect();
     let last = t[t.len() - 1];
     assert!(
         (last / scene.problem.every - (last / scene.problem.every).round()).abs() > 1e-9,
@@ -277,7 +268,7 @@ fn a_truncated_recording_reads_up_to_its_last_complete_chunk() {
         assert!(!i.finished);
         assert_eq!(i.outputs as usize, k);
         // the end record follows the last output: a cut after it knows how the run ended
-        let want = if k < summary.series.t.len() {
+        let want = if k < summary.series.len() {
             "unfinished"
         } else {
             "completed"
@@ -288,7 +279,7 @@ fn a_truncated_recording_reads_up_to_its_last_complete_chunk() {
     assert!(seen.windows(2).all(|w| w[1] >= w[0]), "{seen:?}");
     // one chunk per output: as the cut moves through the file, outputs become readable one at a
     // time, and all of them before the summary section
-    let n = summary.series.t.len();
+    let n = summary.series.len();
     let cut = dir.join("sweep.mcap");
     let mut counts = Vec::new();
     for step in 0..=400 {

@@ -63,7 +63,7 @@ fn creasing_stripes_ends_in_stripes_along_x2() {
 fn below_threshold_noise_decays_and_pullin_snap_runs_away_in_window() {
     let s = run_scene(&scene_text("creasing-below"), &[]);
     assert_eq!(s.status, Status::Completed);
-    let amp = &s.series.amplitude;
+    let amp: Vec<f64> = s.series.iter().map(|o| o.diagnostics.amplitude).collect();
     assert!(
         amp.last().unwrap() < &(1e-3 * amp[0]),
         "noise did not decay: {} -> {}",

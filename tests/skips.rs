@@ -59,7 +59,7 @@ fn diagnostics_every_step_give_the_same_run_as_diagnostics_at_outputs() {
     });
     assert_eq!(skipped.status, Status::Runaway);
     assert!(skipped.e_onset.is_some());
-    let outputs = skipped.series.t.len() as u64;
+    let outputs = skipped.series.len() as u64;
     assert!(
         skipped.steps > 5 * outputs,
         "{} steps, {outputs} outputs",
@@ -82,7 +82,7 @@ fn without_a_recorder_nothing_is_converted_and_recording_changes_nothing() {
         })
         .unwrap()
     });
-    assert_eq!(fields.len(), plain.series.t.len());
+    assert_eq!(fields.len(), plain.series.len());
     assert!(
         fields.iter().all(|&p| p == fields[0]),
         "every frame borrows the same field"
@@ -94,7 +94,7 @@ fn without_a_recorder_nothing_is_converted_and_recording_changes_nothing() {
     let mut recorder = Recorder::create(&path, &sc, true).unwrap();
     let recorded = one_thread(|| run(&sc.problem, &mut |f| recorder.observe(f)).unwrap());
     let outputs = recorder.finish(Ok(&recorded)).unwrap();
-    assert_eq!(outputs as usize, recorded.series.t.len());
+    assert_eq!(outputs as usize, recorded.series.len());
     let mut grids = 0;
     read(&path, |item| {
         if matches!(item, Item::Message { topic, .. } if topic == TOPIC_GRID) {
@@ -113,7 +113,7 @@ fn without_a_recorder_nothing_is_converted_and_recording_changes_nothing() {
 fn steps_below_09_ec(sc: &Scene) -> (u64, Summary) {
     let mut below = None;
     let summary = run(&sc.problem, &mut |f| {
-        if below.is_none() && f.e_over_ec.is_some_and(|r| r >= 0.9) {
+        if below.is_none() && f.output.diagnostics.e_over_ec.is_some_and(|r| r >= 0.9) {
             below = Some(f.steps);
         }
         ControlFlow::Continue(())

@@ -74,10 +74,11 @@ fn describe(f: &Frame<'_>) -> String {
     } else {
         0.0
     };
-    let ratio = f.e_over_ec.map_or("-".to_string(), |r| format!("{r:.4}"));
+    let d = &f.output.diagnostics;
+    let ratio = d.e_over_ec.map_or("-".to_string(), |r| format!("{r:.4}"));
     format!(
         "E {:.4}  E/E_c {ratio}  energy {:.6}  min l3 {:.4}  {:.0} steps/s",
-        f.e, f.energy, f.min_lambda3, steps_per_s
+        d.e, d.energy, d.min_lambda3, steps_per_s
     )
 }
 
@@ -152,8 +153,9 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let result = pool.install(|| {
         run_problem(problem, &mut |f| {
             if let Some(b) = &bar {
-                b.set_position(((f.t / problem.t_end) * TICKS as f64) as u64);
-                b.set_prefix(format!("{:.2}/{}", f.t, problem.t_end));
+                let t = f.output.diagnostics.t;
+                b.set_position(((t / problem.t_end) * TICKS as f64) as u64);
+                b.set_prefix(format!("{t:.2}/{}", problem.t_end));
                 b.set_message(describe(f));
             }
             let recorded = recorder.as_mut().map_or(ControlFlow::Continue(()), |r| r.observe(f));

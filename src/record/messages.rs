@@ -15,7 +15,8 @@ use foxglove::bytes::Bytes;
 use foxglove::schemas::packed_element_field::NumericType;
 use foxglove::schemas::{Grid, PackedElementField, Pose, Quaternion, RawImage, Timestamp, Vector2, Vector3};
 use foxglove::{Decode, Encode};
-use serde::{Deserialize, Serialize};
+
+use crate::observe::Diagnostics;
 
 use super::colormap::Colormap;
 use super::RecordError;
@@ -68,27 +69,9 @@ fn timestamp(log_time: u64) -> Timestamp {
     Timestamp::new((log_time / 1_000_000_000) as u32, (log_time % 1_000_000_000) as u32)
 }
 
-/// The `/stats` message (pinned field names).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Stats {
-    /// simulated time
-    pub t: f64,
-    /// E(t)
-    pub e: f64,
-    /// E / E_c
-    pub e_over_ec: Option<f64>,
-    /// mean psi
-    pub energy: f64,
-    /// psi of the homogeneous state
-    pub energy_homogeneous: Option<f64>,
-    /// RMS of lambda3 - mean
-    pub amplitude: f64,
-    /// min lambda3
-    pub min_lambda3: f64,
-    /// max lambda3
-    pub max_lambda3: f64,
-}
+/// The `/stats` message: the run's [`Diagnostics`] of the output, as serde names them (pinned
+/// field names, [`STATS_SCHEMA`]).
+pub type Stats = Diagnostics;
 
 /// The `/lambda3` grid as read back.
 #[derive(Clone, Debug, PartialEq)]

@@ -29,7 +29,7 @@ use super::{
 };
 use crate::engine::StepSize;
 use crate::model::ModelError;
-use crate::run::{initial_field, threshold, Frame, Problem, Status, Summary};
+use crate::run::{initial_field, threshold, Frame, Problem, Summary};
 use crate::scene::Scene;
 
 /// Outputs that may wait for the writer before the solver blocks. One: at most three f32 copies
@@ -155,12 +155,7 @@ fn end_metadata(ending: Result<&Summary, &str>) -> BTreeMap<String, String> {
     let mut m = BTreeMap::new();
     match ending {
         Ok(s) => {
-            let status = match s.status {
-                Status::Completed => "completed",
-                Status::Runaway => "runaway",
-                Status::Interrupted => "interrupted",
-            };
-            m.insert("status".to_string(), status.to_string());
+            m.insert("status".to_string(), s.status.to_string());
             if let Some(r) = &s.reason {
                 m.insert("reason".to_string(), r.clone());
             }
@@ -285,17 +280,8 @@ impl Recorder {
         values.clear();
         values.extend(f.lambda3.iter().map(|&v| v as f32));
         let output = Output {
-            t: f.t,
-            stats: Stats {
-                t: f.t,
-                e: f.e,
-                e_over_ec: f.e_over_ec,
-                energy: f.energy,
-                energy_homogeneous: f.energy_homogeneous,
-                amplitude: f.amplitude,
-                min_lambda3: f.min_lambda3,
-                max_lambda3: f.max_lambda3,
-            },
+            t: f.output.diagnostics.t,
+            stats: f.output.diagnostics,
             values,
         };
         match queue.send(Job::Output(output)) {
