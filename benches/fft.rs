@@ -8,7 +8,7 @@
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use thinning::engine::fft::bench::{default_subjects, flops_per_pair, Planned};
+use thinning::study::fft_timing::{default_subjects, flops_per_pair, Planned};
 
 const SIZES: [usize; 5] = [64, 128, 256, 512, 1024];
 const THREADS: [usize; 2] = [1, 2];

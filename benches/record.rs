@@ -15,7 +15,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use ndarray::Array2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use thinning::observe::Diagnostics;
+use thinning::diagnostics::Diagnostics;
 use thinning::record::Recorder;
 use thinning::run::{Frame, Output};
 use thinning::scene::{Scene, DEFAULT_SCENE};

@@ -14,11 +14,11 @@ use std::time::{Duration, Instant};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use thinning::engine::fft::bench::{Planned, Subject};
 use thinning::engine::fft::Strategy;
 use thinning::engine::{lookup, Flow, Grid, StepSize, Stepper};
 use thinning::model::{Film, Material};
 use thinning::protocol::Voltage;
+use thinning::study::fft_timing::{Planned, Subject};
 
 const SIZES: [usize; 4] = [128, 256, 512, 1024];
 const THREADS: [usize; 2] = [1, 2];

@@ -1,5 +1,6 @@
 //! A problem driven to its end: the initial state, the stepper, outputs at a fixed cadence
-//! (counted, never by floating-point modulo), the runaway test, and the summary.
+//! (counted, never by floating-point modulo), the runaway test, and the summary. Equation
+//! numbers are docs/model.md's.
 //!
 //! Outputs are handed to an observer registered by the caller (the CLI's progress bar, a
 //! recorder); the observer may stop the run. Nothing here prints or writes files.
@@ -13,9 +14,10 @@ use rustfft::num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::diagnostics::{amplitude, max_growth_rate, pattern, Diagnostics, Pattern};
+use crate::engine::fft::Strategy;
 use crate::engine::{lookup_for, Advance, Flow, Grid, SchemeError, Skips, StepSize, Stepper};
-use crate::model::{constrained_onset, Branch, Film, ModelError};
-use crate::observe::{amplitude, max_growth_rate, pattern, Diagnostics, Pattern};
+use crate::model::{Film, ModelError};
 use crate::protocol::Voltage;
 
 /// The initial perturbation on top of the homogeneous state at E(0).
@@ -40,6 +42,8 @@ pub struct Problem {
     pub beta: f64,
     /// the periodic grid
     pub grid: Grid,
+    /// transform strategy forced by the scene (`grid.fft`); `None`: the fastest for the size
+    pub fft: Option<Strategy>,
     /// initial perturbation
     pub initial: Initial,
     /// E(t)
@@ -56,32 +60,11 @@ pub struct Problem {
     pub every: f64,
 }
 
-/// Work a run does only where its result needs it (issue 5, section 4). The default skips; a
-/// field set to `false` turns its skip off and does the work anyway, which `tests/skips.rs` uses
-/// to show that the result is the same. Passed to [`run_with`]; [`run`] uses the default.
-///
-/// The other skips of section 4 are not fields here: MCAP is encoded only by the recorder, an
-/// observer that the caller registers where a recording is asked for (no recorder, nothing
-/// converted or encoded); the quasi-static approach below E_c takes large steps because the
-/// step-size controller grows the step while the estimate allows it. The skips of the evaluator
-/// (one-dimensional transforms on n = [N, 1], one gradient coefficient for equal pre-stretch)
-/// are the flow's [`Skips`], handed to the flow that [`run_with`] builds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Work {
-    /// The evaluator's skips (`tests/flow_skips.rs` checks each against the skip turned off).
-    pub flow: Skips,
-    /// Energy, spectrum (amplitude) and pattern diagnostics only at output times. Turned off,
-    /// every step evaluates the energy of its state and the run computes the amplitude and the
-    /// pattern of every step's spectrum, then drops them: nothing between outputs reads them.
-    pub diagnostics_at_outputs_only: bool,
-}
-
-impl Default for Work {
-    fn default() -> Self {
-        Self {
-            flow: Skips::default(),
-            diagnostics_at_outputs_only: true,
-        }
+impl Problem {
+    /// The transform strategy of the flow: the scene's, or the fastest for the grid.
+    pub fn fft_strategy(&self) -> Strategy {
+        self.fft
+            .unwrap_or_else(|| Strategy::fastest_for(self.grid.n[0], self.grid.n[1]))
     }
 }
 
@@ -213,21 +196,6 @@ pub enum RunError {
     Observer(String),
 }
 
-/// The model's E_c for a film (none if the model finds no crossing).
-pub fn threshold(film: &Film) -> Option<f64> {
-    match *film {
-        Film::Constrained {
-            material,
-            lambda1,
-            lambda2,
-            kappa,
-        } => constrained_onset(&material, lambda1, lambda2, Some(kappa))
-            .ok()
-            .map(|o| o.e_c),
-        Film::Unconstrained { .. } => Branch::of(film)?.onset().ok().map(|o| o.e_c),
-    }
-}
-
 /// The initial field: homogeneous at E(0) plus seeded noise and modes.
 pub fn initial_field(problem: &Problem) -> Result<Vec<f64>, ModelError> {
     let l3 = problem.film.homogeneous_lambda3(problem.voltage.at(0.0))?;
@@ -254,20 +222,20 @@ pub fn initial_field(problem: &Problem) -> Result<Vec<f64>, ModelError> {
 /// Run `problem` to t_end (or runaway, or until `observer` breaks), calling `observer` at t = 0,
 /// at every output time and at the final state.
 pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>) -> Result<Summary, RunError> {
-    run_with(problem, Work::default(), observer)
+    run_with(problem, Skips::default(), observer)
 }
 
-/// [`run`], skipping only the work that `work` allows.
+/// [`run`], skipping only the work that `skips` allows.
 pub fn run_with(
     problem: &Problem,
-    work: Work,
+    skips: Skips,
     observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>,
 ) -> Result<Summary, RunError> {
     let start = Instant::now();
     let film = problem.film;
     let scheme = lookup_for(&problem.scheme, &problem.step)?;
-    let e_c = threshold(&film);
-    let mut flow = Flow::with_skips(film, problem.beta, problem.grid.clone(), work.flow);
+    let e_c = film.threshold();
+    let mut flow = Flow::with(film, problem.beta, problem.grid.clone(), problem.fft_strategy(), skips);
     let transforms = flow.transforms_per_evaluation();
     // the physical initial field is gone before the scheme's buffers are made (peak memory)
     let n_spec = problem.grid.nc() * problem.grid.n[1];
@@ -344,7 +312,7 @@ pub fn run_with(
         let below = problem
             .runaway_lambda3
             .unwrap_or_else(|| 0.1 * l3_hom.unwrap_or(ev.bounds.min_u.max(0.0)));
-        let how = if work.diagnostics_at_outputs_only {
+        let how = if skips.diagnostics_at_outputs_only {
             st.advance_to(target, true, below)?
         } else {
             advance_with_diagnostics(&mut st, &problem.grid, target, below)?
@@ -384,7 +352,7 @@ pub fn run_with(
 }
 
 /// [`Stepper::advance_to`] with the diagnostics of an output evaluated at every step and
-/// dropped ([`Work::diagnostics_at_outputs_only`] turned off): the same steps, the same states.
+/// dropped ([`Skips::diagnostics_at_outputs_only`] turned off): the same steps, the same states.
 fn advance_with_diagnostics(st: &mut Stepper, grid: &Grid, target: f64, below: f64) -> Result<Advance, ModelError> {
     while st.time() < target {
         if let Some(stop) = st.step_toward(target, below)? {

@@ -282,7 +282,8 @@ impl SceneFile {
         }
         let lx = positive("grid.length", self.grid.length[0])?;
         let ly = positive("grid.length", self.grid.length[1])?;
-        let mut grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
+        let grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
+        let mut fft = None;
         if let Some(name) = &self.grid.fft {
             let strategy: Strategy = name
                 .parse()
@@ -293,7 +294,7 @@ impl SceneFile {
                     format!("'{name}' is a benchmark-only kernel; the solver takes transposed, strided or packed"),
                 ));
             }
-            grid = grid.with_fft(strategy);
+            fft = Some(strategy);
         }
 
         let noise = self.initial.noise.unwrap_or(1e-4);
@@ -348,6 +349,7 @@ impl SceneFile {
             film,
             beta,
             grid,
+            fft,
             initial,
             voltage,
             scheme,

@@ -1,4 +1,4 @@
-//! The scene key `grid.fft`: parsed into the grid, benchmark-only kernels and unknown names
+//! The scene key `grid.fft`: parsed into the problem (the flow is built with it), benchmark-only kernels and unknown names
 //! refused with the key named, and a forced strategy gives the default's result to round-off.
 
 use thinning::engine::fft::{Kernel, Strategy};
@@ -12,10 +12,10 @@ fn scene(sets: &[&str]) -> Result<Scene, SceneError> {
 
 #[test]
 fn grid_fft_is_parsed_and_validated() {
-    assert_eq!(scene(&[]).unwrap().problem.grid.fft, None);
+    assert_eq!(scene(&[]).unwrap().problem.fft, None);
     let s = scene(&["grid.fft=\"strided/b16/serial\""]).unwrap();
     assert_eq!(
-        s.problem.grid.fft,
+        s.problem.fft,
         Some(Strategy::new(Kernel::Strided).with_block(16).serial())
     );
     for bad in ["\"natural\"", "\"complex\"", "\"fftw\"", "\"strided/b0\""] {

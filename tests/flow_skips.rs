@@ -7,6 +7,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
+use thinning::engine::fft::Strategy;
 use thinning::engine::{lookup, Advance, Flow, Grid, Skips, StepSize, Stepper};
 use thinning::model::{Film, Material};
 use thinning::protocol::Voltage;
@@ -21,7 +22,8 @@ fn run(film: Film, grid: &Grid, skips: Skips, scheme: &str, steps: usize) -> (Ve
     let u0: Vec<f64> = (0..grid.len())
         .map(|_| l3 + 1e-2 * (2.0 * rng.gen::<f64>() - 1.0))
         .collect();
-    let flow = Flow::with_skips(film, 1e-3, grid.clone(), skips);
+    let strategy = Strategy::fastest_for(grid.n[0], grid.n[1]);
+    let flow = Flow::with(film, 1e-3, grid.clone(), strategy, skips);
     let transforms = flow.transforms_per_evaluation();
     let scheme = lookup(scheme).unwrap().scheme(grid.nc() * grid.n[1]);
     let mut st = Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(dt)).unwrap();

@@ -24,9 +24,9 @@ use faer::{Mat, Side};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
+use thinning::diagnostics::amplitude;
 use thinning::engine::{Advance, Flow, Grid, StepSize, Stepper};
 use thinning::model::{constrained_onset, Density, Film, Material};
-use thinning::observe::amplitude;
 use thinning::protocol::Voltage;
 
 const KAPPA: f64 = 2.0;

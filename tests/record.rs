@@ -16,7 +16,7 @@ use thinning::record::{
     colour_range, inspect, read, Colormap, Ending, Item, Recorder, META_RANGE, META_RUN, SCENE_ATTACHMENT,
     SCENE_MEDIA_TYPE, TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS,
 };
-use thinning::run::{run, threshold, Status, Summary};
+use thinning::run::{run, Status, Summary};
 use thinning::scene::Scene;
 
 fn parse(name: &str, sets: &[&str]) -> Scene {
@@ -205,7 +205,7 @@ fn round_trip_of_a_completed_run() {
     assert_eq!(run_meta["grid"], "32x24");
     assert_eq!(run_meta["scheme"], "euler");
     let e_c: f64 = run_meta["e_c"].parse().unwrap();
-    assert_eq!(Some(e_c), threshold(&scene.problem.film));
+    assert_eq!(Some(e_c), scene.problem.film.threshold());
 
     // inspect agrees and knows how the run ended
     let i = inspect(&path).unwrap();

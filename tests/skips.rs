@@ -9,7 +9,7 @@ use std::ops::ControlFlow;
 
 use thinning::engine::Skips;
 use thinning::record::{read, Item, Recorder, TOPIC_GRID};
-use thinning::run::{run, run_with, Frame, Status, Summary, Work};
+use thinning::run::{run, run_with, Frame, Status, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
 /// creasing-spots at its own resolution on a quarter of its area: 64^2 on [0, 8]^2.
@@ -48,9 +48,9 @@ fn quiet() -> impl FnMut(&Frame<'_>) -> ControlFlow<()> {
 fn diagnostics_every_step_give_the_same_run_as_diagnostics_at_outputs() {
     // to the runaway: onset, pattern and the whole series
     let sc = scene(DEFAULT_SCENE, &["time.dt=0.05"]);
-    let every_step = Work {
+    let every_step = Skips {
         diagnostics_at_outputs_only: false,
-        ..Work::default()
+        ..Skips::default()
     };
     let (skipped, computed) = one_thread(|| {
         let a = run(&sc.problem, &mut quiet()).unwrap();
@@ -194,13 +194,9 @@ fn the_flows_skips_give_the_same_run_turned_off() {
             },
         ),
     ] {
-        let work = Work {
-            flow: off,
-            ..Work::default()
-        };
         let (skipped, computed) = one_thread(|| {
             let a = run(&sc.problem, &mut quiet()).unwrap();
-            let b = run_with(&sc.problem, work, &mut quiet()).unwrap();
+            let b = run_with(&sc.problem, off, &mut quiet()).unwrap();
             (a, b)
         });
         assert!(skipped.steps > 100, "{} steps", skipped.steps);

@@ -1,7 +1,7 @@
 //! The stability sweep at small N: never a NaN, the first-order scheme never raises the energy
 //! at fixed E, every case ends completed or runaway.
 
-use thinning::stress::{run, Sweep};
+use thinning::study::stress::{run, Sweep};
 
 #[test]
 fn the_sweep_is_stable() {

@@ -1,8 +1,8 @@
-//! `thinning bench fft`: the transform-pair table of [`thinning::engine::fft::bench`] (medians of
+//! `thinning bench fft`: the transform-pair table of [`thinning::study::fft_timing`] (medians of
 //! interleaved rounds, no criterion), printed in seconds per pair with GFLOP/s, the speedup over
 //! one thread and, with `--fftw`, the ratio to FFTW.
 //!
-//! `thinning bench work-precision SCENE`: the ladder of [`thinning::precision`] (every scheme over
+//! `thinning bench work-precision SCENE`: the ladder of [`thinning::study::precision`] (every scheme over
 //! a ladder of dt, adaptive schemes over tolerances, against a finer reference), as a table on
 //! stdout, `work-precision.csv` and a log-log plot (`.png`, `.svg`) of wall time against error;
 //! progress on stderr.
@@ -13,12 +13,12 @@ use std::time::Duration;
 
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use thinning::engine::fft::bench::{default_subjects, pair_table, Subject, Table};
 use thinning::engine::fft::Strategy;
 use thinning::engine::{lookup, scheme::names, StepSize};
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
-use thinning::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 use thinning::scene::Scene;
+use thinning::study::fft_timing::{default_subjects, pair_table, Subject, Table};
+use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 
 use super::run::scene_text;
 use super::CliError;

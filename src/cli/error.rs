@@ -71,7 +71,7 @@ pub enum CliError {
     Threads(#[from] rayon::ThreadPoolBuildError),
     /// A benchmark could not be run.
     #[error(transparent)]
-    Bench(#[from] thinning::engine::fft::bench::BenchError),
+    Bench(#[from] thinning::study::fft_timing::BenchError),
     /// An output directory that cannot be created or written into (checked before long runs).
     #[error("output '{}' cannot be written: {source}", path.display())]
     OutputDir {
@@ -82,7 +82,7 @@ pub enum CliError {
     },
     /// A work-precision ladder that could not be run.
     #[error(transparent)]
-    Precision(#[from] thinning::precision::PrecisionError),
+    Precision(#[from] thinning::study::precision::PrecisionError),
 }
 
 impl CliError {
@@ -106,7 +106,7 @@ impl CliError {
             | CliError::ReadScene { .. }
             | CliError::Scene(_)
             | CliError::OutputDir { .. }
-            | CliError::Precision(thinning::precision::PrecisionError::ReferenceIncomplete { .. })
+            | CliError::Precision(thinning::study::precision::PrecisionError::ReferenceIncomplete { .. })
             | CliError::Record(
                 RecordError::Exists { .. }
                 | RecordError::Open { .. }
@@ -121,12 +121,12 @@ impl CliError {
             | CliError::Json(_)
             | CliError::Threads(_)
             | CliError::Run(_)
-            | CliError::Precision(thinning::precision::PrecisionError::Run(_))
+            | CliError::Precision(thinning::study::precision::PrecisionError::Run(_))
             | CliError::Record(_)
             | CliError::Signal(_) => 1,
             CliError::Bench(e) => match e {
-                thinning::engine::fft::bench::BenchError::Empty { .. } => 2,
-                thinning::engine::fft::bench::BenchError::Pool { .. } => 1,
+                thinning::study::fft_timing::BenchError::Empty { .. } => 2,
+                thinning::study::fft_timing::BenchError::Pool { .. } => 1,
             },
         }
     }

@@ -1,9 +1,9 @@
-//! `thinning stress`: the stability sweep of [`thinning::stress`], printed as a table.
+//! `thinning stress`: the stability sweep of [`thinning::study::stress`], printed as a table.
 
 use std::io::Write;
 
 use clap::Args;
-use thinning::stress::{run as sweep, Case, Sweep};
+use thinning::study::stress::{run as sweep, Case, Sweep};
 
 use super::CliError;
 

@@ -1,4 +1,4 @@
-//! The gradient flow (5.1) in Fourier space: G(u) = dPsi/dlambda3 without the beta term,
+//! The gradient flow, docs/model.md (5.1), in Fourier space: G(u) = dPsi/dlambda3 without the beta term,
 //! in the flux (variational) form
 //!
 //! ```text
@@ -30,13 +30,18 @@ use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 
-use super::fft::Fft2;
+use super::fft::{Fft2, Strategy};
 use super::grid::Grid;
 use crate::model::{Film, ModelError};
 
-/// Work the flow leaves out when the scene allows it (issue 5, section 4). The defaults skip;
-/// turning a skip off computes the general case, which the tests use to show the result does not
-/// change.
+/// Work a run leaves out where its result does not need it. The defaults skip; a field set to
+/// `false` turns its skip off and does the general case, which `tests/skips.rs` and
+/// `tests/flow_skips.rs` use to show that the result is the same. The flow reads the first two;
+/// the run ([`crate::run::run_with`]) reads the third.
+///
+/// Other work is skipped without a switch: MCAP is encoded only by the recorder, an observer the
+/// caller registers where a recording is asked for; the quasi-static approach below E_c takes
+/// large steps because the step-size controller grows the step while the estimate allows it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Skips {
     /// On a one-dimensional grid (ny = 1): no D2 derivative, no a2 flux, 4 transforms per
@@ -45,6 +50,10 @@ pub struct Skips {
     /// With a2 = a1 identically (equal pre-stretch, equibiaxial closure): one coefficient per
     /// point ([`crate::model::Pointwise::equal_coefficients`]).
     pub equal_coefficients: bool,
+    /// Energy, amplitude and pattern only at output times. Turned off, every step evaluates the
+    /// energy of its state and the run computes the amplitude and the pattern of every step's
+    /// spectrum, then drops them: nothing between outputs reads them.
+    pub diagnostics_at_outputs_only: bool,
 }
 
 impl Default for Skips {
@@ -52,6 +61,7 @@ impl Default for Skips {
         Self {
             one_dimensional: true,
             equal_coefficients: true,
+            diagnostics_at_outputs_only: true,
         }
     }
 }
@@ -114,9 +124,10 @@ pub struct Flow {
     fft: Fft2,
     /// ny > 1
     two_d: bool,
-    /// spectral work buffers (staging of inverses; spectra of the fluxes)
-    sw: Vec<Complex64>,
-    sw2: Vec<Complex64>,
+    /// u^ / N staged for its inverse, then the spectrum of the flux a1 g1
+    u_then_flux1_hat: Vec<Complex64>,
+    /// (D1 u)^ staged for its inverse, then the spectrum of the flux a2 g2
+    g1_then_flux2_hat: Vec<Complex64>,
     /// physical fields `[ny, nx]`: u, g1 = D1 u (then a1 g1), g2 = D2 u (then a2 g2), r
     u: Array2<f64>,
     g1: Array2<f64>,
@@ -128,14 +139,21 @@ pub struct Flow {
 const ROWS_PER_TASK: usize = 4;
 
 impl Flow {
-    /// An evaluator with the default [`Skips`]; plans and buffers are made here, once.
+    /// An evaluator with the fastest transforms for the grid ([`Strategy::fastest_for`]) and the
+    /// default [`Skips`]; plans and buffers are made here, once.
     pub fn new(film: Film, beta: f64, grid: Grid) -> Self {
-        Self::with_skips(film, beta, grid, Skips::default())
+        let strategy = Strategy::fastest_for(grid.n[0], grid.n[1]);
+        Self::with(film, beta, grid, strategy, Skips::default())
     }
 
-    /// An evaluator that skips only what `skips` allows.
-    pub fn with_skips(film: Film, beta: f64, grid: Grid, skips: Skips) -> Self {
-        let fft = Fft2::with_strategy(grid.n[0], grid.n[1], grid.fft_strategy());
+    /// An evaluator whose transforms use `strategy` and that skips only what `skips` allows.
+    ///
+    /// # Panics
+    /// If `strategy` is a benchmark-only kernel (not [`Strategy::for_solver`]): the contract
+    /// (scenes check it).
+    pub fn with(film: Film, beta: f64, grid: Grid, strategy: Strategy, skips: Skips) -> Self {
+        assert!(strategy.for_solver(), "{strategy} does not write the solver's layout");
+        let fft = Fft2::with_strategy(grid.n[0], grid.n[1], strategy);
         let ns = fft.spectral_len();
         let shape = (grid.n[1], grid.n[0]);
         let field = || Array2::zeros(shape);
@@ -145,8 +163,8 @@ impl Flow {
             beta,
             two_d: !(grid.is_1d() && skips.one_dimensional),
             grid,
-            sw: vec![Complex64::default(); ns],
-            sw2: vec![Complex64::default(); ns],
+            u_then_flux1_hat: vec![Complex64::default(); ns],
+            g1_then_flux2_hat: vec![Complex64::default(); ns],
             u: field(),
             g1: field(),
             g2: field(),
@@ -191,15 +209,16 @@ impl Flow {
     }
 
     /// u, D1 u and (2D) D2 u from `u_hat` into `u`, `g1`, `g2`: one pass over the spectrum
-    /// writes the three scaled spectra (`sw`, `sw2`, and `scratch` for D2), then three inverses.
+    /// writes the three scaled spectra (into the two staging buffers, and `scratch` for D2), then
+    /// three inverses.
     fn gradients(&mut self, u_hat: &[Complex64], scratch: &mut [Complex64]) {
         let grid = &self.grid;
         let ny = grid.n[1];
         let inv_n = 1.0 / grid.len() as f64;
         let two_d = self.two_d;
-        self.sw
+        self.u_then_flux1_hat
             .par_chunks_mut(ny)
-            .zip(self.sw2.par_chunks_mut(ny))
+            .zip(self.g1_then_flux2_hat.par_chunks_mut(ny))
             .zip(scratch.par_chunks_mut(ny))
             .zip(u_hat.par_chunks(ny))
             .enumerate()
@@ -216,8 +235,8 @@ impl Flow {
                     }
                 }
             });
-        self.fft.inverse(&mut self.sw, slice(&mut self.u));
-        self.fft.inverse(&mut self.sw2, slice(&mut self.g1));
+        self.fft.inverse(&mut self.u_then_flux1_hat, slice(&mut self.u));
+        self.fft.inverse(&mut self.g1_then_flux2_hat, slice(&mut self.g1));
         if two_d {
             self.fft.inverse(scratch, slice(&mut self.g2));
         }
@@ -302,22 +321,26 @@ impl Flow {
             )?;
         // G^ = r^ - 2 i k1 (a1 g1)^ - 2 i k2 (a2 g2)^
         self.fft.forward(slice(&mut self.r), g_hat);
-        self.fft.forward(slice(&mut self.g1), &mut self.sw);
+        self.fft.forward(slice(&mut self.g1), &mut self.u_then_flux1_hat);
         if self.two_d {
-            self.fft.forward(slice(&mut self.g2), &mut self.sw2);
+            self.fft.forward(slice(&mut self.g2), &mut self.g1_then_flux2_hat);
         }
         let grid = &self.grid;
         let ny = grid.n[1];
         // -2 i (k . q^) = (2 Im, -2 Re) of k . q^
         let add = |g: &mut Complex64, flux: Complex64| *g += Complex64::new(2.0 * flux.im, -2.0 * flux.re);
-        let rows = g_hat.par_chunks_mut(ny).zip(self.sw.par_chunks(ny)).enumerate();
+        let rows = g_hat
+            .par_chunks_mut(ny)
+            .zip(self.u_then_flux1_hat.par_chunks(ny))
+            .enumerate();
         if two_d {
-            rows.zip(self.sw2.par_chunks(ny)).for_each(|((m1, (row, q1)), q2)| {
-                let k1 = grid.k1[m1];
-                for (((g, a), b), k2) in row.iter_mut().zip(q1).zip(q2).zip(&grid.k2) {
-                    add(g, a * k1 + b * k2);
-                }
-            });
+            rows.zip(self.g1_then_flux2_hat.par_chunks(ny))
+                .for_each(|((m1, (row, q1)), q2)| {
+                    let k1 = grid.k1[m1];
+                    for (((g, a), b), k2) in row.iter_mut().zip(q1).zip(q2).zip(&grid.k2) {
+                        add(g, a * k1 + b * k2);
+                    }
+                });
         } else {
             rows.for_each(|(m1, (row, q1))| {
                 let k1 = grid.k1[m1];

@@ -11,8 +11,6 @@
 
 use std::f64::consts::PI;
 
-use super::fft::Strategy;
-
 /// A periodic rectangle of `length[0] x length[1]` thicknesses on `n[0] x n[1]` points.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
@@ -28,8 +26,6 @@ pub struct Grid {
     pub k1sq: Vec<f64>,
     /// k2^2 (Nyquist kept)
     pub k2sq: Vec<f64>,
-    /// transform strategy forced by the scene (`grid.fft`); `None`: the fastest for the size
-    pub fft: Option<Strategy>,
 }
 
 /// Signed FFT-order mode number of index `i` on `n` points.
@@ -74,25 +70,7 @@ impl Grid {
             k2,
             k1sq,
             k2sq,
-            fft: None,
         }
-    }
-
-    /// The same grid with its transforms forced to `strategy`.
-    ///
-    /// # Panics
-    /// If `strategy` is a benchmark-only kernel (not [`Strategy::for_solver`]): the contract.
-    pub fn with_fft(self, strategy: Strategy) -> Self {
-        assert!(strategy.for_solver(), "{strategy} does not write the solver's layout");
-        Self {
-            fft: Some(strategy),
-            ..self
-        }
-    }
-
-    /// The transform strategy: the forced one, or [`Strategy::fastest_for`] this size.
-    pub fn fft_strategy(&self) -> Strategy {
-        self.fft.unwrap_or_else(|| Strategy::fastest_for(self.n[0], self.n[1]))
     }
 
     /// Number of X1 modes of the half spectrum, nx/2 + 1.

@@ -1,4 +1,4 @@
-//! CSV and log-log plot of a work-precision ladder ([`crate::precision`]).
+//! CSV and log-log plot of a work-precision ladder ([`crate::study::precision`]).
 //!
 //! The plot has two panels, both wall time (s, x) against error (y), log-log: the relative L2
 //! error of lambda3 at t_end (with a dashed guide at the target error, if given) and the error of
@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::plot::{draw_png, register_font, PlotError, FAMILY, PALETTE};
-use crate::precision::{Point, Reference};
+use crate::study::precision::{Point, Reference};
 
 /// Write the ladder as CSV: comment lines (`# ...`) with the reference and `context` (one line
 /// each), then scheme, dt, tolerance, steps, rejected, wall, error, e_onset, onset error, completed.

@@ -1,4 +1,4 @@
-//! Thresholds of MODEL 4, no time stepping: the catastrophic-thinning field E_c (4.1) of a
+//! Thresholds of docs/model.md section 4 (equation numbers are that document's), no time stepping: the catastrophic-thinning field E_c (4.1) of a
 //! constrained film, incompressible or self-consistently compressible; the homogeneous branch
 //! E0 (4.2) of an unconstrained film, its Hessian (snap-through) peak and its first crossing with
 //! the E_c curve; which failure comes first and which direction goes unstable.
@@ -305,5 +305,23 @@ impl Branch {
             lambda_hessian: peak.map(|p| p.0),
             lambda_unloaded,
         })
+    }
+}
+
+impl Film {
+    /// The model's E_c for the film: the constrained onset (creasing) or the onset of the
+    /// unconstrained branch (pull-in); none if the model finds no crossing.
+    pub fn threshold(&self) -> Option<f64> {
+        match *self {
+            Film::Constrained {
+                material,
+                lambda1,
+                lambda2,
+                kappa,
+            } => constrained_onset(&material, lambda1, lambda2, Some(kappa))
+                .ok()
+                .map(|o| o.e_c),
+            Film::Unconstrained { .. } => Branch::of(self)?.onset().ok().map(|o| o.e_c),
+        }
     }
 }

@@ -16,7 +16,7 @@ use foxglove::schemas::packed_element_field::NumericType;
 use foxglove::schemas::{Grid, PackedElementField, Pose, Quaternion, RawImage, Timestamp, Vector2, Vector3};
 use foxglove::{Decode, Encode};
 
-use crate::observe::Diagnostics;
+use crate::diagnostics::Diagnostics;
 
 use super::colormap::Colormap;
 use super::RecordError;

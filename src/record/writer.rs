@@ -29,12 +29,12 @@ use super::{
 };
 use crate::engine::StepSize;
 use crate::model::ModelError;
-use crate::run::{initial_field, threshold, Frame, Problem, Summary};
+use crate::run::{initial_field, Frame, Problem, Summary};
 use crate::scene::Scene;
 
 /// Outputs that may wait for the writer before the solver blocks. One: at most three f32 copies
 /// of lambda3 exist (being written, queued, being queued) and one encoded message, 4 + 4 + 4 + 4
-/// MB at 1024^2 (issue 5, section 5); a deeper queue only absorbs jitter, at 4 MB an output.
+/// MB at 1024^2 (the peak-memory bound); a deeper queue only absorbs jitter, at 4 MB an output.
 const QUEUE: usize = 1;
 /// Upper end of the colormap over the largest initial lambda3: room for the crests that rise as
 /// the troughs thin (creasing-stripes ends with crests at 1.46 x its initial thickness).
@@ -69,7 +69,7 @@ struct Channels {
 }
 
 /// What the writer thread owns.
-struct Work {
+struct WriterThread {
     path: PathBuf,
     writer: Writer<BufWriter<File>>,
     channels: Channels,
@@ -131,7 +131,7 @@ fn run_metadata(scene: &Scene) -> BTreeMap<String, String> {
         StepSize::Fixed(dt) => format!("dt={dt}"),
         StepSize::Adaptive { tolerance, .. } => format!("tolerance={tolerance}"),
     };
-    let e_c = threshold(&p.film).map_or("none".to_string(), |e| e.to_string());
+    let e_c = p.film.threshold().map_or("none".to_string(), |e| e.to_string());
     [
         ("version", env!("CARGO_PKG_VERSION").to_string()),
         ("name", p.name.clone()),
@@ -248,7 +248,7 @@ impl Recorder {
             .map_err(&merr)?;
         writer.flush().map_err(&merr)?;
 
-        let work = Work {
+        let work = WriterThread {
             path: path.to_path_buf(),
             writer,
             channels,
@@ -308,7 +308,7 @@ impl Recorder {
     }
 }
 
-impl Work {
+impl WriterThread {
     /// Write outputs until the end; also finish the file if the recorder is dropped unfinished.
     fn run(mut self, jobs: Receiver<Job>, give_back: Sender<Vec<f32>>) -> Result<u64, RecordError> {
         let mut written: u64 = 0;

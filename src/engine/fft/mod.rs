@@ -34,8 +34,6 @@ mod split;
 mod strided;
 mod transposed;
 
-pub mod bench;
-
 use std::fmt;
 use std::str::FromStr;
 

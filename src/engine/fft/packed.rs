@@ -47,7 +47,7 @@ use super::Pair;
 const PAD: usize = 8;
 
 /// One part's buffers: the gathered band and the FFT scratch.
-struct Work {
+struct PairBandBuffers {
     band: Vec<Complex64>,
     fft: Vec<Complex64>,
 }
@@ -69,7 +69,7 @@ pub(super) struct Packed {
     bounds: Vec<usize>,
     /// the CPU has AVX2 and FMA (see [`pair_rows`])
     avx: bool,
-    work: Vec<Work>,
+    work: Vec<PairBandBuffers>,
 }
 
 /// The field `[rows, 2h]` as complex `[rows, h]`: z[y, j] = f[y, 2j] + i f[y, 2j+1].
@@ -208,10 +208,10 @@ fn for_units<F>(
     bounds: &[usize],
     low: &mut [Complex64],
     high: &mut [Complex64],
-    work: &mut [Work],
+    work: &mut [PairBandBuffers],
     f: &F,
 ) where
-    F: Fn(usize, usize, &mut [Complex64], &mut [Complex64], &mut Work) + Sync,
+    F: Fn(usize, usize, &mut [Complex64], &mut [Complex64], &mut PairBandBuffers) + Sync,
 {
     let (a, b) = (bounds[0], bounds[bounds.len() - 1]);
     if work.len() == 1 {
@@ -252,7 +252,7 @@ impl Packed {
         let merge_c = (0..=h).map(|m| Complex64::new(0.0, 1.0) * w(m).conj()).collect();
         let n = parts(parallel).min(h / 2 + 1);
         let work = (0..n)
-            .map(|_| Work {
+            .map(|_| PairBandBuffers {
                 band: vec![Complex64::default(); 2 * block * (ny + PAD)],
                 fft: vec![Complex64::default(); fft_len],
             })

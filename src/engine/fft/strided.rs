@@ -25,7 +25,7 @@ use super::Pair;
 const PAD: usize = 8;
 
 /// One part's buffers: the gathered band (`block` columns or rows) and the FFT scratch.
-struct Work {
+struct BandBuffers {
     band: Vec<Complex64>,
     fft: Vec<Complex64>,
 }
@@ -41,7 +41,7 @@ pub(super) struct Strided {
     col_inv: Arc<dyn Fft<f64>>,
     /// row-major `[ny, nc]` half spectra of the forward row pass
     tmp: Vec<Complex64>,
-    work: Vec<Work>,
+    work: Vec<BandBuffers>,
 }
 
 impl Strided {
@@ -57,7 +57,7 @@ impl Strided {
             .max(col_fwd.get_outofplace_scratch_len())
             .max(col_inv.get_inplace_scratch_len());
         let work = (0..parts(parallel))
-            .map(|_| Work {
+            .map(|_| BandBuffers {
                 band: vec![Complex64::default(); block * (ny + PAD).max(nc)],
                 fft: vec![Complex64::default(); fft_len],
             })

@@ -1,13 +1,13 @@
 //! Stability stress: a sweep of films, loads and step sizes run at fixed E with the first-order
 //! scheme, checking that no output is NaN, that the energy never rises between accepted steps,
-//! and that every case ends completed or runaway (issue 5, section 6).
+//! and that every case ends completed or runaway.
 
 use serde::Serialize;
 
 use crate::engine::{lookup, Advance, Flow, Grid, StepSize, Stepper};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
-use crate::run::{initial_field, threshold, Initial, Problem};
+use crate::run::{initial_field, Initial, Problem};
 
 /// The values swept.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,6 +112,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
         film,
         beta,
         grid: grid.clone(),
+        fft: None,
         initial: Initial {
             noise: 1e-2,
             seed: 7,
@@ -186,7 +187,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
 pub fn run(sweep: &Sweep) -> Vec<Case> {
     let mut out = Vec::new();
     for film in films(sweep) {
-        let ec = threshold(&film).unwrap_or(1.0);
+        let ec = film.threshold().unwrap_or(1.0);
         for &r in &sweep.e_over_ec {
             for &beta in &sweep.beta {
                 for &dt in &sweep.dt {

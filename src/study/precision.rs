@@ -1,4 +1,4 @@
-//! Run time against error (issue 5, section 3): a scene run over a ladder of step sizes (and
+//! Run time against error: a scene run over a ladder of step sizes (and
 //! tolerances, for adaptive stepping) for each scheme, against a finer reference run.
 //!
 //! Errors, against the reference:

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use rustfft::num_complex::Complex64;
 use thiserror::Error;
 
-use super::{Fft2, Strategy};
+use crate::engine::fft::{Fft2, Strategy};
 
 /// What is timed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,7 +38,7 @@ impl Subject {
 /// The strategies worth comparing: both solver kernels at a few block sizes, the two reference
 /// kernels.
 pub fn default_subjects() -> Vec<Subject> {
-    use super::Kernel::*;
+    use crate::engine::fft::Kernel::*;
     #[cfg_attr(not(feature = "fftw"), allow(unused_mut))]
     let mut v: Vec<Subject> = [
         Strategy::new(Transposed).with_block(8),
@@ -161,13 +161,13 @@ impl Runner for OursRunner {
 }
 
 #[cfg(feature = "fftw")]
-impl Runner for super::fftw::FftwPair {
+impl Runner for crate::engine::fft::fftw::FftwPair {
     fn reset(&mut self) {
-        super::fftw::FftwPair::reset(self)
+        crate::engine::fft::fftw::FftwPair::reset(self)
     }
 
     fn pair(&mut self) {
-        super::fftw::FftwPair::pair(self)
+        crate::engine::fft::fftw::FftwPair::pair(self)
     }
 }
 
@@ -210,7 +210,7 @@ fn plan(subject: Subject, n: usize) -> Box<dyn Runner> {
             })
         }
         #[cfg(feature = "fftw")]
-        Subject::Fftw => Box::new(super::fftw::FftwPair::new(
+        Subject::Fftw => Box::new(crate::engine::fft::fftw::FftwPair::new(
             n,
             n,
             rayon::current_num_threads(),
@@ -325,7 +325,7 @@ mod tests {
 
     #[test]
     fn table_has_one_ordered_row_per_case_and_rejects_empty_lists() {
-        let subjects = [Subject::Ours(Strategy::new(super::super::Kernel::Strided))];
+        let subjects = [Subject::Ours(Strategy::new(crate::engine::fft::Kernel::Strided))];
         let t = pair_table(&[8, 16], &[1, 2], &subjects, 3, Duration::from_micros(50)).unwrap();
         assert_eq!(t.rows.len(), 4);
         for r in &t.rows {

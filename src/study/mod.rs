@@ -1,0 +1,8 @@
+//! Studies of the solver, built on the run and the engine but no part of either: run time
+//! against error over a ladder of steps ([`precision`]), a sweep of films and fields for NaNs and
+//! energy rises ([`stress`]), and the timing harness of the transform pair ([`fft_timing`],
+//! `thinning bench fft` and `benches/`).
+
+pub mod fft_timing;
+pub mod precision;
+pub mod stress;
