@@ -232,64 +232,17 @@ pub fn run_with(
     observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>,
 ) -> Result<Summary, RunError> {
     let start = Instant::now();
-    let film = problem.film;
-    let scheme = lookup_for(&problem.scheme, &problem.step)?;
-    let e_c = film.threshold();
-    let mut flow = Flow::with(film, problem.beta, problem.grid.clone(), problem.fft_strategy(), skips);
-    let transforms = flow.transforms_per_evaluation();
-    // the physical initial field is gone before the scheme's buffers are made (peak memory)
-    let n_spec = problem.grid.nc() * problem.grid.n[1];
-    let mut u_hat = vec![Complex64::default(); n_spec];
-    flow.forward_copy(&initial_field(problem)?, &mut u_hat);
-    let mut st = Stepper::from_spectrum(
-        flow,
-        scheme.scheme(n_spec),
-        problem.voltage.clone(),
-        u_hat,
-        problem.step,
-    )?;
-
+    let (mut st, transforms) = stepper(problem, skips)?;
+    let e_c = problem.film.threshold();
     let mut series = Vec::new();
-    let mut onset: Option<(f64, f64)> = None;
-    let mut linear_onset = None;
-    let mut min_amp = f64::INFINITY;
-    let mut l3_hom: Option<f64> = None;
-    let mut status = Status::Completed;
-    let mut reason = None;
+    let mut onsets = Onsets::default();
+    let mut ending = (Status::Completed, None);
     let mut k_out: u64 = 0;
     loop {
         // the output at the current time
-        let t = st.time();
-        let e = st.field_strength();
-        l3_hom = match l3_hom {
-            Some(prev) => film.homogeneous_lambda3_from(e, prev * 1.2).ok(),
-            None => film.homogeneous_lambda3(e).ok(),
-        };
-        let e_hom = l3_hom.and_then(|l| film.density(l, e).ok()).map(|d| d.phi.v);
-        let rate = l3_hom.and_then(|l| max_growth_rate(&film, problem.beta, &problem.grid, l, e).ok());
-        let amp = amplitude(&problem.grid, st.spectrum());
-        min_amp = min_amp.min(amp);
-        if onset.is_none() && amp > 10.0 * min_amp.max(1e-9) {
-            onset = Some((t, e));
-        }
-        if linear_onset.is_none() && rate.is_some_and(|r| r > 0.0) {
-            linear_onset = Some(e);
-        }
-        let ev = *st.evaluation();
-        let output = Output {
-            diagnostics: Diagnostics {
-                t,
-                e,
-                e_over_ec: e_c.map(|c| e / c),
-                energy: ev.energy.expect("outputs are evaluated with their energy"),
-                energy_homogeneous: e_hom,
-                amplitude: amp,
-                min_lambda3: ev.bounds.min_u,
-                max_lambda3: ev.bounds.max_u,
-            },
-            lambda3_homogeneous: l3_hom,
-            max_growth_rate: rate,
-        };
+        let l3_prev = series.last().and_then(|o: &Output| o.lambda3_homogeneous);
+        let output = output(problem, &st, e_c, l3_prev);
+        onsets.see(&output);
         series.push(output);
         let frame = Frame {
             output,
@@ -300,37 +253,17 @@ pub fn run_with(
             wall_seconds: start.elapsed().as_secs_f64(),
         };
         if observer(&frame).is_break() {
-            status = Status::Interrupted;
+            // a runaway's reason stays: it is why the last output was the last
+            ending.0 = Status::Interrupted;
             break;
         }
-        if status != Status::Completed || t >= problem.t_end {
+        if ending.0 != Status::Completed || output.diagnostics.t >= problem.t_end {
             break;
         }
-        // advance to the next output
         k_out += 1;
-        let target = (k_out as f64 * problem.every).min(problem.t_end);
-        let below = problem
-            .runaway_lambda3
-            .unwrap_or_else(|| 0.1 * l3_hom.unwrap_or(ev.bounds.min_u.max(0.0)));
-        let how = if skips.diagnostics_at_outputs_only {
-            st.advance_to(target, true, below)?
-        } else {
-            advance_with_diagnostics(&mut st, &problem.grid, target, below)?
-        };
-        match how {
-            Advance::Reached => {}
-            Advance::Runaway => {
-                status = Status::Runaway;
-                reason = Some(format!("min lambda3 fell below {below:.4}"));
-                st.advance_to(st.time(), true, 0.0)?;
-            }
-            Advance::LeftDomain => {
-                status = Status::Runaway;
-                reason = Some("no step keeps lambda3 inside the model's domain".to_string());
-            }
-        }
+        ending = advance(&mut st, problem, skips, k_out, &output)?;
     }
-    let grew = onset.is_some();
+    let (status, reason) = ending;
     Ok(Summary {
         name: problem.name.clone(),
         status,
@@ -340,14 +273,119 @@ pub fn run_with(
         t_final: st.time(),
         e_final: st.field_strength(),
         e_c,
-        e_onset: onset.map(|o| o.1),
-        t_onset: onset.map(|o| o.0),
-        e_linear_onset: linear_onset,
+        e_onset: onsets.amplitude.map(|o| o.1),
+        t_onset: onsets.amplitude.map(|o| o.0),
+        e_linear_onset: onsets.linear,
         wall_seconds: start.elapsed().as_secs_f64(),
-        pattern: pattern(&problem.grid, st.spectrum(), grew),
+        pattern: pattern(&problem.grid, st.spectrum(), onsets.amplitude.is_some()),
         scheme: problem.scheme.clone(),
         transforms_per_evaluation: transforms,
         series,
+    })
+}
+
+/// The stepper of a problem at t = 0, and the transforms per evaluation of its flow.
+fn stepper(problem: &Problem, skips: Skips) -> Result<(Stepper, usize), RunError> {
+    let scheme = lookup_for(&problem.scheme, &problem.step)?;
+    let grid = problem.grid.clone();
+    let mut flow = Flow::with(problem.film, problem.beta, grid, problem.fft_strategy(), skips);
+    let transforms = flow.transforms_per_evaluation();
+    // the physical initial field is gone before the scheme's buffers are made (peak memory)
+    let n_spec = problem.grid.nc() * problem.grid.n[1];
+    let mut u_hat = vec![Complex64::default(); n_spec];
+    flow.forward_copy(&initial_field(problem)?, &mut u_hat);
+    let st = Stepper::from_spectrum(
+        flow,
+        scheme.scheme(n_spec),
+        problem.voltage.clone(),
+        u_hat,
+        problem.step,
+    )?;
+    Ok((st, transforms))
+}
+
+/// The output of the stepper's current state. The homogeneous state is continued from the
+/// previous output's (`l3_prev`), or solved afresh at the first output or when it was lost.
+fn output(problem: &Problem, st: &Stepper, e_c: Option<f64>, l3_prev: Option<f64>) -> Output {
+    let film = &problem.film;
+    let (t, e) = (st.time(), st.field_strength());
+    let l3_hom = match l3_prev {
+        Some(prev) => film.homogeneous_lambda3_from(e, prev * 1.2).ok(),
+        None => film.homogeneous_lambda3(e).ok(),
+    };
+    let ev = *st.evaluation();
+    Output {
+        diagnostics: Diagnostics {
+            t,
+            e,
+            e_over_ec: e_c.map(|c| e / c),
+            energy: ev.energy.expect("outputs are evaluated with their energy"),
+            energy_homogeneous: l3_hom.and_then(|l| film.density(l, e).ok()).map(|d| d.phi.v),
+            amplitude: amplitude(&problem.grid, st.spectrum()),
+            min_lambda3: ev.bounds.min_u,
+            max_lambda3: ev.bounds.max_u,
+        },
+        lambda3_homogeneous: l3_hom,
+        max_growth_rate: l3_hom.and_then(|l| max_growth_rate(film, problem.beta, &problem.grid, l, e).ok()),
+    }
+}
+
+/// The onsets seen so far in the outputs (see [`Summary::e_onset`], [`Summary::e_linear_onset`]).
+#[derive(Default)]
+struct Onsets {
+    /// (t, E) of the first output whose amplitude exceeds 10 x max(its minimum so far, 1e-9)
+    amplitude: Option<(f64, f64)>,
+    /// E of the first output with a positive linear growth rate
+    linear: Option<f64>,
+    /// the least amplitude so far (infinite before the first output)
+    min_amplitude: Option<f64>,
+}
+
+impl Onsets {
+    fn see(&mut self, o: &Output) {
+        let d = &o.diagnostics;
+        let min = self.min_amplitude.unwrap_or(f64::INFINITY).min(d.amplitude);
+        self.min_amplitude = Some(min);
+        if self.amplitude.is_none() && d.amplitude > 10.0 * min.max(1e-9) {
+            self.amplitude = Some((d.t, d.e));
+        }
+        if self.linear.is_none() && o.max_growth_rate.is_some_and(|r| r > 0.0) {
+            self.linear = Some(d.e);
+        }
+    }
+}
+
+/// Advance to output `k_out` (or t_end); how the run stands after it: completed so far, or a
+/// runaway and why. `last` is the previous output (its homogeneous state sets the default
+/// runaway threshold).
+fn advance(
+    st: &mut Stepper,
+    problem: &Problem,
+    skips: Skips,
+    k_out: u64,
+    last: &Output,
+) -> Result<(Status, Option<String>), RunError> {
+    let target = (k_out as f64 * problem.every).min(problem.t_end);
+    let below = problem.runaway_lambda3.unwrap_or_else(|| {
+        0.1 * last
+            .lambda3_homogeneous
+            .unwrap_or(last.diagnostics.min_lambda3.max(0.0))
+    });
+    let how = if skips.diagnostics_at_outputs_only {
+        st.advance_to(target, true, below)?
+    } else {
+        advance_with_diagnostics(st, &problem.grid, target, below)?
+    };
+    Ok(match how {
+        Advance::Reached => (Status::Completed, None),
+        Advance::Runaway => {
+            st.advance_to(st.time(), true, 0.0)?;
+            (Status::Runaway, Some(format!("min lambda3 fell below {below:.4}")))
+        }
+        Advance::LeftDomain => (
+            Status::Runaway,
+            Some("no step keeps lambda3 inside the model's domain".to_string()),
+        ),
     })
 }
 

@@ -214,136 +214,14 @@ impl Scene {
 }
 
 impl SceneFile {
+    /// The problem, one validator per section.
     fn validate(&self) -> Result<Problem, SceneError> {
-        let f = &self.film;
-        let material: Material = f
-            .material
-            .parse()
-            .map_err(|e| invalid("film.material", format!("{e}")))?;
-        let film = match f.kind.as_str() {
-            "constrained" => {
-                not_for("constrained", "film.closure", f.closure.is_some())?;
-                not_for("constrained", "film.dead_load", f.dead_load.is_some())?;
-                not_for("constrained", "film.lambda1", f.lambda1.is_some())?;
-                let [l1, l2] = f
-                    .stretch
-                    .ok_or_else(|| invalid("film.stretch", "required for a constrained film"))?;
-                let l1 = positive("film.stretch", l1)?;
-                let l2 = positive("film.stretch", l2)?;
-                let kappa = positive("film.kappa", f.kappa.unwrap_or(1000.0))?;
-                Film::constrained(material, l1, l2, kappa).map_err(|e| invalid("film", e.to_string()))?
-            }
-            "unconstrained" => {
-                not_for("unconstrained", "film.stretch", f.stretch.is_some())?;
-                not_for("unconstrained", "film.kappa", f.kappa.is_some())?;
-                let load = f.dead_load.unwrap_or(0.0);
-                if !load.is_finite() {
-                    return Err(invalid("film.dead_load", format!("must be finite (got {load})")));
-                }
-                let closure = match f.closure.as_deref() {
-                    Some("equibiaxial") | None => {
-                        not_for("equibiaxial", "film.lambda1", f.lambda1.is_some())?;
-                        Closure::Equibiaxial { dead_load: load }
-                    }
-                    Some("fixed-lambda1") => Closure::FixedLambda1 {
-                        lambda1: positive(
-                            "film.lambda1",
-                            f.lambda1
-                                .ok_or_else(|| invalid("film.lambda1", "required for closure fixed-lambda1"))?,
-                        )?,
-                        traction: load,
-                    },
-                    Some(other) => {
-                        return Err(invalid(
-                            "film.closure",
-                            format!("'{other}' is not allowed: equibiaxial or fixed-lambda1"),
-                        ))
-                    }
-                };
-                Film::unconstrained(material, closure).map_err(|e| invalid("film", e.to_string()))?
-            }
-            other => {
-                return Err(invalid(
-                    "film.kind",
-                    format!("'{other}' is not allowed: constrained or unconstrained"),
-                ))
-            }
-        };
-        let beta = f.beta.unwrap_or(0.0);
-        if !(beta.is_finite() && beta >= 0.0) {
-            return Err(invalid("film.beta", format!("must be finite and >= 0 (got {beta})")));
-        }
-        let [nx, ny] = self.grid.n;
-        if nx < 1 || ny < 1 {
-            return Err(invalid(
-                "grid.n",
-                format!("both entries must be >= 1 (got [{nx}, {ny}])"),
-            ));
-        }
-        let lx = positive("grid.length", self.grid.length[0])?;
-        let ly = positive("grid.length", self.grid.length[1])?;
-        let grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
-        let mut fft = None;
-        if let Some(name) = &self.grid.fft {
-            let strategy: Strategy = name
-                .parse()
-                .map_err(|e: StrategyError| invalid("grid.fft", e.to_string()))?;
-            if !strategy.for_solver() {
-                return Err(invalid(
-                    "grid.fft",
-                    format!("'{name}' is a benchmark-only kernel; the solver takes transposed, strided or packed"),
-                ));
-            }
-            fft = Some(strategy);
-        }
-
-        let noise = self.initial.noise.unwrap_or(1e-4);
-        if !(noise.is_finite() && noise >= 0.0) {
-            return Err(invalid(
-                "initial.noise",
-                format!("must be finite and >= 0 (got {noise})"),
-            ));
-        }
-        let modes = self.initial.modes.clone().unwrap_or_default();
-        if let Some(m) = modes.iter().find(|m| !m.2.is_finite()) {
-            return Err(invalid(
-                "initial.modes",
-                format!("amplitude must be finite (got {})", m.2),
-            ));
-        }
-        let initial = Initial {
-            noise,
-            seed: self.initial.seed.unwrap_or(1),
-            modes,
-        };
-
-        let points: Vec<(f64, f64)> = self.voltage.points.iter().map(|p| (p[0], p[1])).collect();
-        let voltage = Voltage::new(points).map_err(|e| invalid("voltage.points", e.to_string()))?;
-
-        let t = &self.time;
-        let t_end = positive("time.t_end", t.t_end)?;
-        let step = match (t.dt, t.tolerance) {
-            (Some(dt), None) => StepSize::Fixed(positive("time.dt", dt)?),
-            (None, Some(tol)) => StepSize::Adaptive {
-                tolerance: positive("time.tolerance", tol)?,
-                initial: positive("time.dt_initial", t.dt_initial.unwrap_or(1e-3 * t_end))?,
-            },
-            _ => return Err(invalid("time.dt", "give exactly one of time.dt and time.tolerance")),
-        };
-        let default_scheme = if matches!(step, StepSize::Adaptive { .. }) {
-            "etdrk2"
-        } else {
-            "euler"
-        };
-        let scheme = t.scheme.clone().unwrap_or_else(|| default_scheme.to_string());
-        lookup_for(&scheme, &step).map_err(|e| match e {
-            SchemeError::Unknown { .. } => invalid("time.scheme", e.to_string()),
-            SchemeError::NotAdaptive { .. } => invalid("time.tolerance", e.to_string()),
-        })?;
-        if let Some(r) = t.runaway_lambda3 {
-            positive("time.runaway_lambda3", r)?;
-        }
-        let every = positive("output.every", self.output.every.unwrap_or(t_end / 100.0))?;
+        let (film, beta) = self.film.validate()?;
+        let (grid, fft) = self.grid.validate()?;
+        let initial = self.initial.validate()?;
+        let voltage = self.voltage.validate()?;
+        let time = self.time.validate()?;
+        let every = positive("output.every", self.output.every.unwrap_or(time.t_end / 100.0))?;
         Ok(Problem {
             name: self.name.clone(),
             film,
@@ -352,11 +230,180 @@ impl SceneFile {
             fft,
             initial,
             voltage,
+            scheme: time.scheme,
+            step: time.step,
+            t_end: time.t_end,
+            runaway_lambda3: time.runaway_lambda3,
+            every,
+        })
+    }
+}
+
+impl FilmSection {
+    /// The film and beta.
+    fn validate(&self) -> Result<(Film, f64), SceneError> {
+        let material: Material = self
+            .material
+            .parse()
+            .map_err(|e| invalid("film.material", format!("{e}")))?;
+        let film = match self.kind.as_str() {
+            "constrained" => self.constrained(material)?,
+            "unconstrained" => self.unconstrained(material)?,
+            other => {
+                return Err(invalid(
+                    "film.kind",
+                    format!("'{other}' is not allowed: constrained or unconstrained"),
+                ))
+            }
+        };
+        let beta = self.beta.unwrap_or(0.0);
+        if !(beta.is_finite() && beta >= 0.0) {
+            return Err(invalid("film.beta", format!("must be finite and >= 0 (got {beta})")));
+        }
+        Ok((film, beta))
+    }
+
+    fn constrained(&self, material: Material) -> Result<Film, SceneError> {
+        not_for("constrained", "film.closure", self.closure.is_some())?;
+        not_for("constrained", "film.dead_load", self.dead_load.is_some())?;
+        not_for("constrained", "film.lambda1", self.lambda1.is_some())?;
+        let [l1, l2] = self
+            .stretch
+            .ok_or_else(|| invalid("film.stretch", "required for a constrained film"))?;
+        let l1 = positive("film.stretch", l1)?;
+        let l2 = positive("film.stretch", l2)?;
+        let kappa = positive("film.kappa", self.kappa.unwrap_or(1000.0))?;
+        Film::constrained(material, l1, l2, kappa).map_err(|e| invalid("film", e.to_string()))
+    }
+
+    fn unconstrained(&self, material: Material) -> Result<Film, SceneError> {
+        not_for("unconstrained", "film.stretch", self.stretch.is_some())?;
+        not_for("unconstrained", "film.kappa", self.kappa.is_some())?;
+        let load = self.dead_load.unwrap_or(0.0);
+        if !load.is_finite() {
+            return Err(invalid("film.dead_load", format!("must be finite (got {load})")));
+        }
+        let closure = match self.closure.as_deref() {
+            Some("equibiaxial") | None => {
+                not_for("equibiaxial", "film.lambda1", self.lambda1.is_some())?;
+                Closure::Equibiaxial { dead_load: load }
+            }
+            Some("fixed-lambda1") => Closure::FixedLambda1 {
+                lambda1: positive(
+                    "film.lambda1",
+                    self.lambda1
+                        .ok_or_else(|| invalid("film.lambda1", "required for closure fixed-lambda1"))?,
+                )?,
+                traction: load,
+            },
+            Some(other) => {
+                return Err(invalid(
+                    "film.closure",
+                    format!("'{other}' is not allowed: equibiaxial or fixed-lambda1"),
+                ))
+            }
+        };
+        Film::unconstrained(material, closure).map_err(|e| invalid("film", e.to_string()))
+    }
+}
+
+impl GridSection {
+    /// The grid and the transform strategy it forces, if any.
+    fn validate(&self) -> Result<(Grid, Option<Strategy>), SceneError> {
+        let [nx, ny] = self.n;
+        if nx < 1 || ny < 1 {
+            return Err(invalid(
+                "grid.n",
+                format!("both entries must be >= 1 (got [{nx}, {ny}])"),
+            ));
+        }
+        let lx = positive("grid.length", self.length[0])?;
+        let ly = positive("grid.length", self.length[1])?;
+        let grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
+        let Some(name) = &self.fft else {
+            return Ok((grid, None));
+        };
+        let strategy: Strategy = name
+            .parse()
+            .map_err(|e: StrategyError| invalid("grid.fft", e.to_string()))?;
+        if !strategy.for_solver() {
+            return Err(invalid(
+                "grid.fft",
+                format!("'{name}' is a benchmark-only kernel; the solver takes transposed, strided or packed"),
+            ));
+        }
+        Ok((grid, Some(strategy)))
+    }
+}
+
+impl InitialSection {
+    fn validate(&self) -> Result<Initial, SceneError> {
+        let noise = self.noise.unwrap_or(1e-4);
+        if !(noise.is_finite() && noise >= 0.0) {
+            return Err(invalid(
+                "initial.noise",
+                format!("must be finite and >= 0 (got {noise})"),
+            ));
+        }
+        let modes = self.modes.clone().unwrap_or_default();
+        if let Some(m) = modes.iter().find(|m| !m.2.is_finite()) {
+            return Err(invalid(
+                "initial.modes",
+                format!("amplitude must be finite (got {})", m.2),
+            ));
+        }
+        Ok(Initial {
+            noise,
+            seed: self.seed.unwrap_or(1),
+            modes,
+        })
+    }
+}
+
+impl VoltageSection {
+    fn validate(&self) -> Result<Voltage, SceneError> {
+        let points: Vec<(f64, f64)> = self.points.iter().map(|p| (p[0], p[1])).collect();
+        Voltage::new(points).map_err(|e| invalid("voltage.points", e.to_string()))
+    }
+}
+
+/// The validated `[time]` section.
+struct Time {
+    scheme: String,
+    step: StepSize,
+    t_end: f64,
+    runaway_lambda3: Option<f64>,
+}
+
+impl TimeSection {
+    fn validate(&self) -> Result<Time, SceneError> {
+        let t_end = positive("time.t_end", self.t_end)?;
+        let step = match (self.dt, self.tolerance) {
+            (Some(dt), None) => StepSize::Fixed(positive("time.dt", dt)?),
+            (None, Some(tol)) => StepSize::Adaptive {
+                tolerance: positive("time.tolerance", tol)?,
+                initial: positive("time.dt_initial", self.dt_initial.unwrap_or(1e-3 * t_end))?,
+            },
+            _ => return Err(invalid("time.dt", "give exactly one of time.dt and time.tolerance")),
+        };
+        let default_scheme = if matches!(step, StepSize::Adaptive { .. }) {
+            "etdrk2"
+        } else {
+            "euler"
+        };
+        let scheme = self.scheme.clone().unwrap_or_else(|| default_scheme.to_string());
+        lookup_for(&scheme, &step).map_err(|e| match e {
+            SchemeError::Unknown { .. } => invalid("time.scheme", e.to_string()),
+            SchemeError::NotAdaptive { .. } => invalid("time.tolerance", e.to_string()),
+        })?;
+        if let Some(r) = self.runaway_lambda3 {
+            positive("time.runaway_lambda3", r)?;
+        }
+        Ok(Time {
             scheme,
             step,
             t_end,
-            runaway_lambda3: t.runaway_lambda3,
-            every,
+            runaway_lambda3: self.runaway_lambda3,
         })
     }
 }

@@ -273,8 +273,25 @@ impl Flow {
         g_hat: &mut [Complex64],
         energy: bool,
     ) -> Result<Evaluation, ModelError> {
-        // g_hat is free until the forward transform of r below: scratch for D2 u
+        // g_hat is free until the forward transform of r: scratch for D2 u
         self.gradients(u_hat, g_hat);
+        let (bounds, sum) = self.pointwise(e, energy)?;
+        self.assemble(g_hat);
+        let beta_energy = if energy && self.beta > 0.0 {
+            self.beta * self.laplacian_energy(u_hat)
+        } else {
+            0.0
+        };
+        Ok(Evaluation {
+            bounds,
+            energy: energy.then(|| sum / self.grid.len() as f64 + beta_energy),
+        })
+    }
+
+    /// The pointwise pass over the physical fields at field `e`: r = phi' + a1' g1^2 + a2' g2^2
+    /// into `r`, the fluxes a_i g_i over the gradients, the [`Bounds`] and, if `energy`, the sum
+    /// of psi without the beta term. One parallel pass, no allocation.
+    fn pointwise(&mut self, e: f64, energy: bool) -> Result<(Bounds, f64), ModelError> {
         let chunk = ROWS_PER_TASK * self.grid.n[0];
         let kernel = match self.film.pointwise(e) {
             k if self.skips.equal_coefficients => k,
@@ -283,7 +300,7 @@ impl Flow {
         let two_d = self.two_d;
         let u = view(&self.u);
         let (g1, g2) = (slice(&mut self.g1), slice(&mut self.g2));
-        let (bounds, sum) = slice(&mut self.r)
+        slice(&mut self.r)
             .par_chunks_mut(chunk)
             .zip(u.par_chunks(chunk))
             .zip(g1.par_chunks_mut(chunk))
@@ -318,8 +335,13 @@ impl Flow {
             .try_reduce(
                 || (Bounds::EMPTY, 0.0),
                 |(b1, s1), (b2, s2)| Ok((b1.merge(b2), s1 + s2)),
-            )?;
-        // G^ = r^ - 2 i k1 (a1 g1)^ - 2 i k2 (a2 g2)^
+            )
+    }
+
+    /// The flux assembly G^ = r^ - 2 i k1 (a1 g1)^ - 2 i k2 (a2 g2)^ into `g_hat`, from the
+    /// fields of [`Self::pointwise`]: the forward transforms, then one pass over the spectrum.
+    fn assemble(&mut self, g_hat: &mut [Complex64]) {
+        let two_d = self.two_d;
         self.fft.forward(slice(&mut self.r), g_hat);
         self.fft.forward(slice(&mut self.g1), &mut self.u_then_flux1_hat);
         if self.two_d {
@@ -349,15 +371,6 @@ impl Flow {
                 }
             });
         }
-        let beta_energy = if energy && self.beta > 0.0 {
-            self.beta * self.laplacian_energy(u_hat)
-        } else {
-            0.0
-        };
-        Ok(Evaluation {
-            bounds,
-            energy: energy.then(|| sum / self.grid.len() as f64 + beta_energy),
-        })
     }
 }
 

@@ -260,79 +260,10 @@ pub fn run_ladder(
     ladder: &Ladder,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<(Reference, Vec<Point>), PrecisionError> {
-    let mut dts = ladder.dts.clone();
-    dts.sort_by(|a, b| b.total_cmp(a));
-    let mut tols = ladder.tolerances.clone();
-    tols.sort_by(|a, b| b.total_cmp(a));
-    let mut plan: Vec<(String, StepSize)> = Vec::new();
-    for s in &ladder.schemes {
-        plan.extend(dts.iter().map(|&dt| (s.clone(), StepSize::Fixed(dt))));
-        if is_adaptive(s) {
-            plan.extend(tols.iter().map(|&tolerance| {
-                (
-                    s.clone(),
-                    StepSize::Adaptive {
-                        tolerance,
-                        initial: ladder.adaptive_initial,
-                    },
-                )
-            }));
-        }
-    }
+    let plan = rungs(ladder);
     let runs = plan.len() + 1 + usize::from(ladder.check_reference);
-    let t_end = problem.t_end;
     let mut index = 0;
-
-    let rs = &ladder.reference_scheme;
-    let rlabel = format!("reference {}", label(rs, StepSize::Fixed(ladder.reference_dt)));
-    let (summary, ru) = traced(
-        problem,
-        rs,
-        StepSize::Fixed(ladder.reference_dt),
-        (index, runs),
-        &rlabel,
-        progress,
-    )?;
-    if summary.status != Status::Completed {
-        return Err(PrecisionError::ReferenceIncomplete {
-            scheme: rs.clone(),
-            dt: ladder.reference_dt,
-            status: summary.status,
-            t_final: summary.t_final,
-            t_end,
-        });
-    }
-    progress(&Progress::Done {
-        index,
-        runs,
-        label: &rlabel,
-        wall_seconds: summary.wall_seconds,
-        point: None,
-    });
-    index += 1;
-    let mut reference = Reference {
-        scheme: rs.clone(),
-        dt: ladder.reference_dt,
-        e_onset: interpolated_onset(&summary.series),
-        wall_seconds: summary.wall_seconds,
-        check: None,
-        order: order(rs),
-    };
-    if ladder.check_reference {
-        let step = StepSize::Fixed(2.0 * ladder.reference_dt);
-        let clabel = format!("check {}", label(rs, step));
-        let (s, u) = traced(problem, rs, step, (index, runs), &clabel, progress)?;
-        reference.check = (s.status == Status::Completed).then(|| relative_l2(&u, &ru));
-        progress(&Progress::Done {
-            index,
-            runs,
-            label: &clabel,
-            wall_seconds: s.wall_seconds,
-            point: None,
-        });
-        index += 1;
-    }
-
+    let (reference, ru) = reference(problem, ladder, runs, &mut index, progress)?;
     let mut points: Vec<Point> = Vec::new();
     // (scheme, adaptive) whose error fell below stop_below
     let mut done: Vec<(String, bool)> = Vec::new();
@@ -341,43 +272,10 @@ pub fn run_ladder(
         if done.iter().any(|d| d.0 == *scheme && d.1 == adaptive) {
             continue;
         }
-        let plabel = label(scheme, *step);
-        let (s, u) = traced(problem, scheme, *step, (index, runs), &plabel, progress)?;
-        // the same run again: only the wall time can differ; keep the least
-        let mut wall_seconds = s.wall_seconds;
-        for r in 1..ladder.repeat.max(1) {
-            let rlabel = format!("{plabel} (repeat {}/{})", r + 1, ladder.repeat);
-            let (again, _) = traced(problem, scheme, *step, (index, runs), &rlabel, progress)?;
-            wall_seconds = wall_seconds.min(again.wall_seconds);
-        }
-        let completed = s.status == Status::Completed;
-        let error = completed.then(|| relative_l2(&u, &ru));
-        let e_onset = interpolated_onset(&s.series);
-        let (dt, tolerance) = match *step {
-            StepSize::Fixed(dt) => (Some(dt), None),
-            StepSize::Adaptive { tolerance, .. } => (None, Some(tolerance)),
-        };
-        let point = Point {
-            scheme: scheme.clone(),
-            dt,
-            tolerance,
-            steps: s.steps,
-            rejected_steps: s.rejected_steps,
-            wall_seconds,
-            error,
-            e_onset,
-            onset_error: e_onset.zip(reference.e_onset).map(|(a, b)| (a - b).abs()),
-            completed,
-        };
-        progress(&Progress::Done {
-            index,
-            runs,
-            label: &plabel,
-            wall_seconds,
-            point: Some(&point),
-        });
+        let at = (index, runs);
+        let point = rung(problem, ladder, scheme, *step, at, (&reference, &ru), progress)?;
         index += 1;
-        if let (Some(e), Some(floor)) = (error, ladder.stop_below) {
+        if let (Some(e), Some(floor)) = (point.error, ladder.stop_below) {
             if e < floor {
                 let rest = plan[k + 1..]
                     .iter()
@@ -400,6 +298,136 @@ pub fn run_ladder(
         points.push(point);
     }
     Ok((reference, points))
+}
+
+/// The rungs of a ladder in the order they run: per scheme its steps, largest first, then (if
+/// adaptive) its tolerances, largest first.
+fn rungs(ladder: &Ladder) -> Vec<(String, StepSize)> {
+    let mut dts = ladder.dts.clone();
+    dts.sort_by(|a, b| b.total_cmp(a));
+    let mut tols = ladder.tolerances.clone();
+    tols.sort_by(|a, b| b.total_cmp(a));
+    let mut plan: Vec<(String, StepSize)> = Vec::new();
+    for s in &ladder.schemes {
+        plan.extend(dts.iter().map(|&dt| (s.clone(), StepSize::Fixed(dt))));
+        if is_adaptive(s) {
+            plan.extend(tols.iter().map(|&tolerance| {
+                (
+                    s.clone(),
+                    StepSize::Adaptive {
+                        tolerance,
+                        initial: ladder.adaptive_initial,
+                    },
+                )
+            }));
+        }
+    }
+    plan
+}
+
+/// The reference run (and its check, if the ladder asks for it) as runs `*index`.. of `runs`:
+/// the reference and its final field.
+fn reference(
+    problem: &Problem,
+    ladder: &Ladder,
+    runs: usize,
+    index: &mut usize,
+    progress: &mut dyn FnMut(&Progress<'_>),
+) -> Result<(Reference, Array2<f64>), PrecisionError> {
+    let rs = &ladder.reference_scheme;
+    let rlabel = format!("reference {}", label(rs, StepSize::Fixed(ladder.reference_dt)));
+    let at = (*index, runs);
+    let (summary, ru) = traced(problem, rs, StepSize::Fixed(ladder.reference_dt), at, &rlabel, progress)?;
+    if summary.status != Status::Completed {
+        return Err(PrecisionError::ReferenceIncomplete {
+            scheme: rs.clone(),
+            dt: ladder.reference_dt,
+            status: summary.status,
+            t_final: summary.t_final,
+            t_end: problem.t_end,
+        });
+    }
+    progress(&Progress::Done {
+        index: *index,
+        runs,
+        label: &rlabel,
+        wall_seconds: summary.wall_seconds,
+        point: None,
+    });
+    *index += 1;
+    let mut reference = Reference {
+        scheme: rs.clone(),
+        dt: ladder.reference_dt,
+        e_onset: interpolated_onset(&summary.series),
+        wall_seconds: summary.wall_seconds,
+        check: None,
+        order: order(rs),
+    };
+    if ladder.check_reference {
+        let step = StepSize::Fixed(2.0 * ladder.reference_dt);
+        let clabel = format!("check {}", label(rs, step));
+        let (s, u) = traced(problem, rs, step, (*index, runs), &clabel, progress)?;
+        reference.check = (s.status == Status::Completed).then(|| relative_l2(&u, &ru));
+        progress(&Progress::Done {
+            index: *index,
+            runs,
+            label: &clabel,
+            wall_seconds: s.wall_seconds,
+            point: None,
+        });
+        *index += 1;
+    }
+    Ok((reference, ru))
+}
+
+/// One rung, run `at` = (index, runs): `scheme` with `step`, repeated for the least wall time,
+/// measured against the reference and its final field `against`.
+fn rung(
+    problem: &Problem,
+    ladder: &Ladder,
+    scheme: &str,
+    step: StepSize,
+    at: (usize, usize),
+    against: (&Reference, &Array2<f64>),
+    progress: &mut dyn FnMut(&Progress<'_>),
+) -> Result<Point, PrecisionError> {
+    let (reference, ru) = against;
+    let plabel = label(scheme, step);
+    let (s, u) = traced(problem, scheme, step, at, &plabel, progress)?;
+    // the same run again: only the wall time can differ; keep the least
+    let mut wall_seconds = s.wall_seconds;
+    for r in 1..ladder.repeat.max(1) {
+        let rlabel = format!("{plabel} (repeat {}/{})", r + 1, ladder.repeat);
+        let (again, _) = traced(problem, scheme, step, at, &rlabel, progress)?;
+        wall_seconds = wall_seconds.min(again.wall_seconds);
+    }
+    let completed = s.status == Status::Completed;
+    let error = completed.then(|| relative_l2(&u, ru));
+    let e_onset = interpolated_onset(&s.series);
+    let (dt, tolerance) = match step {
+        StepSize::Fixed(dt) => (Some(dt), None),
+        StepSize::Adaptive { tolerance, .. } => (None, Some(tolerance)),
+    };
+    let point = Point {
+        scheme: scheme.to_string(),
+        dt,
+        tolerance,
+        steps: s.steps,
+        rejected_steps: s.rejected_steps,
+        wall_seconds,
+        error,
+        e_onset,
+        onset_error: e_onset.zip(reference.e_onset).map(|(a, b)| (a - b).abs()),
+        completed,
+    };
+    progress(&Progress::Done {
+        index: at.0,
+        runs: at.1,
+        label: &plabel,
+        wall_seconds,
+        point: Some(&point),
+    });
+    Ok(point)
 }
 
 /// The ladder: every scheme at every `dts` (fixed steps), and the adaptive schemes at every
