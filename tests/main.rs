@@ -4,6 +4,7 @@
 
 mod common;
 
+mod bench_fft;
 mod cli;
 mod derivatives;
 mod fft_scene;

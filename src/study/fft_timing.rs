@@ -10,6 +10,7 @@
 use std::time::{Duration, Instant};
 
 use rustfft::num_complex::Complex64;
+use serde::Serialize;
 use thiserror::Error;
 
 use crate::engine::fft::{Fft2, Strategy};
@@ -33,6 +34,20 @@ impl Subject {
             Subject::Fftw => "fftw3 (measure)".to_string(),
         }
     }
+
+    /// Is this the FFTW row (the one others are compared with)?
+    pub fn is_fftw(&self) -> bool {
+        match self {
+            Subject::Ours(_) => false,
+            #[cfg(feature = "fftw")]
+            Subject::Fftw => true,
+        }
+    }
+}
+
+/// A subject as its label (in `thinning bench fft --json`).
+fn serialize_label<S: serde::Serializer>(subject: &Subject, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&subject.label())
 }
 
 /// The strategies worth comparing: both solver kernels at a few block sizes, the two reference
@@ -63,14 +78,15 @@ pub fn default_subjects() -> Vec<Subject> {
 }
 
 /// One row of the table.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Timing {
     /// grid edge (N x N)
     pub n: usize,
     /// rayon pool size
     pub threads: usize,
-    /// what was timed
-    pub subject: String,
+    /// what was timed (serialised as its label)
+    #[serde(serialize_with = "serialize_label")]
+    pub subject: Subject,
     /// median seconds per pair
     pub median: f64,
     /// first quartile
@@ -89,7 +105,7 @@ impl Timing {
 }
 
 /// A measured table.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Table {
     /// rounds per (N, threads)
     pub rounds: usize,
@@ -99,7 +115,7 @@ pub struct Table {
 
 impl Table {
     /// The row of `subject` at (n, threads).
-    pub fn get(&self, n: usize, threads: usize, subject: &str) -> Option<&Timing> {
+    pub fn get(&self, n: usize, threads: usize, subject: Subject) -> Option<&Timing> {
         self.rows
             .iter()
             .find(|r| r.n == n && r.threads == threads && r.subject == subject)
@@ -301,7 +317,7 @@ pub fn pair_table(
                 rows.push(Timing {
                     n,
                     threads: t,
-                    subject: s.label(),
+                    subject: *s,
                     median: quantile(v, 0.5),
                     q1: quantile(v, 0.25),
                     q3: quantile(v, 0.75),
@@ -331,7 +347,10 @@ mod tests {
         for r in &t.rows {
             assert!(r.q1 <= r.median && r.median <= r.q3 && r.median > 0.0 && r.reps >= 1);
         }
-        assert!(t.get(16, 2, "strided/b8").is_some());
+        assert_eq!(
+            t.get(16, 2, subjects[0]).map(|r| r.subject.label()).as_deref(),
+            Some("strided/b8")
+        );
         assert!(matches!(
             pair_table(&[0], &[1], &subjects, 3, Duration::ZERO),
             Err(BenchError::Empty { what: "--n", got: 0 })

@@ -1,150 +1,20 @@
-//! `thinning bench fft`: the transform-pair table of [`thinning::study::fft_timing`] (medians of
-//! interleaved rounds, no criterion), printed in seconds per pair with GFLOP/s, the speedup over
-//! one thread and, with `--fftw`, the ratio to FFTW.
-//!
-//! `thinning bench work-precision SCENE`: the ladder of [`thinning::study::precision`] (every scheme over
-//! a ladder of dt, adaptive schemes over tolerances, against a finer reference), as a table on
-//! stdout, `work-precision.csv` and a log-log plot (`.png`, `.svg`) of wall time against error;
-//! progress on stderr.
+//! `thinning bench work-precision SCENE`: the ladder of [`thinning::study::precision`] (every
+//! scheme over a ladder of dt, adaptive schemes over tolerances, against a finer reference), as a
+//! table on stdout, `work-precision.csv` and a log-log plot (`.png`, `.svg`) of wall time against
+//! error; progress on stderr.
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
-use clap::{Args, Subcommand};
+use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use thinning::engine::fft::Strategy;
 use thinning::engine::{lookup, scheme::names, StepSize};
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
 use thinning::scene::Scene;
-use thinning::study::fft_timing::{default_subjects, pair_table, Subject, Table};
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 
-use super::run::scene_text;
-use super::CliError;
-
-/// What to benchmark.
-#[derive(Debug, Subcommand)]
-pub enum BenchCommand {
-    /// The 2D real transform pair (r2c + c2r, f64) of every strategy, N x N grids.
-    Fft(FftArgs),
-    /// Wall time against error: each scheme over a ladder of dt (and tolerances) against a reference.
-    WorkPrecision(WorkPrecisionArgs),
-}
-
-/// Arguments of `thinning bench fft`.
-#[derive(Debug, Args)]
-pub struct FftArgs {
-    /// Grid edges N (N x N), comma-separated
-    #[arg(long = "n", value_delimiter = ',', default_values_t = [64u64, 128, 256, 512, 1024],
-          value_parser = clap::value_parser!(u64).range(1..=8192))]
-    n: Vec<u64>,
-    /// Rayon pool sizes, comma-separated
-    #[arg(long, value_delimiter = ',', default_values_t = [1u64, 2], value_parser = clap::value_parser!(u64).range(1..=256))]
-    threads: Vec<u64>,
-    /// Strategies (KERNEL[/bBLOCK][/serial]), comma-separated; default: every kernel at a few blocks
-    #[arg(long, value_delimiter = ',')]
-    strategies: Vec<Strategy>,
-    /// Interleaved rounds per (N, threads); the table gives the median and quartiles over them
-    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u64).range(1..=10000))]
-    rounds: u64,
-    /// Shortest sample, in milliseconds (back-to-back pairs are timed together up to this)
-    #[arg(long = "sample-ms", default_value_t = 5.0)]
-    sample_ms: f64,
-    /// Add FFTW 3 (FFTW_MEASURE, threads) as a row (needs a build with --features fftw)
-    #[arg(long)]
-    fftw: bool,
-}
-
-/// Run `thinning bench ...`.
-pub fn run(cmd: &BenchCommand, out: &mut dyn Write) -> Result<(), CliError> {
-    match cmd {
-        BenchCommand::Fft(args) => fft(args, out),
-        BenchCommand::WorkPrecision(args) => work_precision(args, out),
-    }
-}
-
-fn fft(args: &FftArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    if !(args.sample_ms.is_finite() && args.sample_ms >= 0.0) {
-        return Err(CliError::Usage(format!(
-            "--sample-ms must be finite and >= 0 (got {})",
-            args.sample_ms
-        )));
-    }
-    let ours: Vec<Subject> = if args.strategies.is_empty() {
-        default_subjects()
-            .into_iter()
-            .filter(|s| matches!(s, Subject::Ours(_)))
-            .collect()
-    } else {
-        args.strategies.iter().map(|&s| Subject::Ours(s)).collect()
-    };
-    let subjects: Vec<Subject> = ours.into_iter().chain(fftw_row(args.fftw)?).collect();
-    let ns: Vec<usize> = args.n.iter().map(|&n| n as usize).collect();
-    let threads: Vec<usize> = args.threads.iter().map(|&t| t as usize).collect();
-    let table = pair_table(
-        &ns,
-        &threads,
-        &subjects,
-        args.rounds as usize,
-        Duration::from_secs_f64(args.sample_ms * 1e-3),
-    )?;
-    print(&table, out)
-}
-
-/// The FFTW row, if asked for and built in.
-fn fftw_row(wanted: bool) -> Result<Option<Subject>, CliError> {
-    if !wanted {
-        return Ok(None);
-    }
-    #[cfg(feature = "fftw")]
-    return Ok(Some(Subject::Fftw));
-    #[cfg(not(feature = "fftw"))]
-    Err(CliError::Usage(
-        "--fftw needs a build with `--features fftw` (and libfftw3-dev)".to_string(),
-    ))
-}
-
-fn print(table: &Table, out: &mut dyn Write) -> Result<(), CliError> {
-    writeln!(
-        out,
-        "# 2D real pair (r2c + c2r, f64), N x N; median of {} interleaved rounds [quartiles]; \
-         GFLOP/s at 2 x 2.5 N^2 log2(N^2) per pair",
-        table.rounds
-    )?;
-    writeln!(
-        out,
-        "{:>5} {:>3} {:<22} {:>11} {:>23} {:>7} {:>8} {:>8}",
-        "N", "thr", "strategy", "s/pair", "[q1, q3]", "GFLOP/s", "x 1 thr", "/ fftw"
-    )?;
-    for r in &table.rows {
-        let speedup = table
-            .get(r.n, 1, &r.subject)
-            .filter(|_| r.threads != 1)
-            .map(|one| format!("{:.2}", one.median / r.median))
-            .unwrap_or_else(|| "-".to_string());
-        let vs_fftw = table
-            .rows
-            .iter()
-            .find(|f| f.n == r.n && f.threads == r.threads && f.subject.starts_with("fftw"))
-            .map(|f| format!("{:.2}", r.median / f.median))
-            .unwrap_or_else(|| "-".to_string());
-        writeln!(
-            out,
-            "{:>5} {:>3} {:<22} {:>11.4e} [{:>9.3e}, {:>9.3e}] {:>7.2} {:>8} {:>8}",
-            r.n,
-            r.threads,
-            r.subject,
-            r.median,
-            r.q1,
-            r.q3,
-            r.gflops(),
-            speedup,
-            vs_fftw
-        )?;
-    }
-    Ok(())
-}
+use crate::cli::run::scene_text;
+use crate::cli::CliError;
 
 /// Rungs of the default ladder: halvings from the largest output.every / 2^m at most
 /// DEFAULT_LARGEST x the scene's time.dt. Steps that divide the output cadence are never shortened
@@ -342,7 +212,7 @@ fn done_line(index: usize, runs: usize, label: &str, wall: f64, point: Option<&P
 }
 
 /// Run `thinning bench work-precision`.
-fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let scene = Scene::parse(&scene_text(Path::new(&args.scene))?, &args.set)?;
     let ladder = ladder(args, &scene)?;
     let every = scene.problem.every;
@@ -430,16 +300,12 @@ fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
 
     let [nx, ny] = problem.grid.n;
     let [lx, ly] = problem.grid.length;
-    let context = vec![
-        format!(
-            "thinning bench work-precision: scene {}, grid {nx}x{ny}, length {lx}x{ly}, t_end {}, outputs every {}, \
-             {threads} threads",
+    let header = Header {
+        scene: format!(
+            "scene {}, grid {nx}x{ny}, length {lx}x{ly}, t_end {}, outputs every {}, {threads} threads",
             problem.name, problem.t_end, problem.every
         ),
-        "error_l2: ||lambda3 - lambda3_ref||_2 / ||lambda3_ref||_2 at t_end; e_onset: first crossing of the \
-         amplitude threshold, interpolated in log amplitude between outputs; wall_seconds: the run's own"
-            .to_string(),
-        format!(
+        ladder: format!(
             "ladder: dt {:?}, tolerances {:?}; a scheme's ladder stops once its error is below {}; \
              wall time the least of {} run(s) per rung",
             ladder.dts,
@@ -447,9 +313,9 @@ fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
             ladder.stop_below.map_or("- (never)".to_string(), |e| format!("{e:e}")),
             ladder.repeat
         ),
-    ];
+    };
     let mut csv = Vec::new();
-    write_csv(&points, &reference, &context, &mut csv)?;
+    write_csv(&points, &reference, &header.csv_lines(), &mut csv)?;
     std::fs::write(&csv_path, csv).map_err(|source| CliError::Write {
         path: csv_path.clone(),
         source,
@@ -460,7 +326,7 @@ fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
     );
     plot_ladder(&points, &title, Some(args.target), &png_path)?;
     plot_ladder(&points, &title, Some(args.target), &svg_path)?;
-    print_table(&points, &reference, &ladder, args.target, &context, out)?;
+    print_table(&points, &reference, &ladder, args.target, &header, out)?;
     writeln!(
         out,
         "wrote {}, {}, {}",
@@ -471,17 +337,40 @@ fn work_precision(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
     Ok(())
 }
 
+/// What the CSV's comment lines and the table's header say about the measurement.
+struct Header {
+    /// the scene, its grid and the pool
+    scene: String,
+    /// the ladder's rungs and how it is cut short
+    ladder: String,
+}
+
+impl Header {
+    /// What the errors and wall times mean (the CSV's second comment line).
+    const DEFINITIONS: &'static str = "error_l2: ||lambda3 - lambda3_ref||_2 / ||lambda3_ref||_2 at t_end; \
+         e_onset: first crossing of the amplitude threshold, interpolated in log amplitude between outputs; \
+         wall_seconds: the run's own";
+
+    /// The CSV's comment lines.
+    fn csv_lines(&self) -> Vec<String> {
+        vec![
+            format!("thinning bench work-precision: {}", self.scene),
+            Self::DEFINITIONS.to_string(),
+            self.ladder.clone(),
+        ]
+    }
+}
+
 fn print_table(
     points: &[Point],
     reference: &Reference,
     ladder: &Ladder,
     target: f64,
-    context: &[String],
+    header: &Header,
     out: &mut dyn Write,
 ) -> Result<(), CliError> {
-    let scene = context[0].trim_start_matches("thinning bench work-precision: ");
-    writeln!(out, "# {scene}")?;
-    writeln!(out, "# {}", context[2])?;
+    writeln!(out, "# {}", header.scene)?;
+    writeln!(out, "# {}", header.ladder)?;
     writeln!(
         out,
         "# reference {} dt {} ({} s), e_onset {}; vs dt {}: {} (reference error about {})",
