@@ -11,6 +11,28 @@
 //! against error, stress sweeps, the transform timing harness), [`record`] (MCAP recordings of
 //! runs, read back and rendered), [`io`] (plots, tables, units, files); the command line is the
 //! binary's (`src/cli`).
+//!
+//! # Example
+//!
+//! The default scene on a small grid, run to t = 1: the film is still below its threshold, so
+//! the run completes, one output every 0.5 plus the initial one, and the noise has not grown.
+//!
+//! ```
+//! use std::ops::ControlFlow;
+//!
+//! use thinning::run::{run, Status};
+//! use thinning::scene::{Scene, DEFAULT_SCENE};
+//!
+//! let sets = ["grid.n=[16,16]", "time.t_end=1.0"].map(String::from);
+//! let scene = Scene::parse(DEFAULT_SCENE, &sets)?;
+//! let summary = run(&scene.problem, &mut |_frame| ControlFlow::Continue(()))?;
+//! assert_eq!(summary.status, Status::Completed);
+//! assert_eq!(summary.t_final, 1.0);
+//! assert_eq!(summary.series.len(), 3);
+//! let e_c = summary.e_c.expect("a constrained neo-Hookean film has a threshold");
+//! assert!(summary.e_final < e_c && summary.e_onset.is_none());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod diagnostics;
 pub mod engine;
