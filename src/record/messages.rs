@@ -285,7 +285,7 @@ mod tests {
             min_lambda3: 0.7,
             max_lambda3: 0.9,
         };
-        let value = serde_json::to_value(&stats).unwrap();
+        let value = serde_json::to_value(stats).unwrap();
         let keys: Vec<&str> = value.as_object().unwrap().keys().map(String::as_str).collect();
         let mut required: Vec<&str> = schema["required"]
             .as_array()

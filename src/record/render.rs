@@ -393,7 +393,7 @@ pub fn render(path: &Path, target: &RenderTarget, options: &RenderOptions) -> Re
                 decode_stats(data).map(|s| stats = Some((log_time, s)))
             }
             Item::Message { topic, log_time, data } if topic == TOPIC_GRID => decode_grid(data).and_then(|field| {
-                let s = stats.as_ref().filter(|(t, _)| *t == log_time).map(|(_, s)| s.clone());
+                let s = stats.as_ref().filter(|(t, _)| *t == log_time).map(|(_, s)| *s);
                 let k = outputs;
                 outputs += 1;
                 if k % every == 0 {
