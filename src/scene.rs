@@ -10,7 +10,7 @@ use serde::Deserialize;
 use thiserror::Error;
 
 use crate::engine::fft::{Strategy, StrategyError};
-use crate::engine::{lookup_for, Grid, SchemeError, StepSize};
+use crate::engine::{default_for, lookup_for, Grid, SchemeError, StepSize};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
 use crate::run::{Initial, Problem};
@@ -386,12 +386,10 @@ impl TimeSection {
             },
             _ => return Err(invalid("time.dt", "give exactly one of time.dt and time.tolerance")),
         };
-        let default_scheme = if matches!(step, StepSize::Adaptive { .. }) {
-            "etdrk2"
-        } else {
-            "euler"
-        };
-        let scheme = self.scheme.clone().unwrap_or_else(|| default_scheme.to_string());
+        let scheme = self
+            .scheme
+            .clone()
+            .unwrap_or_else(|| default_for(&step).name.to_string());
         lookup_for(&scheme, &step).map_err(|e| match e {
             SchemeError::Unknown { .. } => invalid("time.scheme", e.to_string()),
             SchemeError::NotAdaptive { .. } => invalid("time.tolerance", e.to_string()),

@@ -1,4 +1,4 @@
-//! The step loop allocates nothing (issue 3, "Engine"; STYLE 2): a counting global allocator in
+//! The step loop allocates nothing (plans and buffers are made once, outside it): a counting global allocator in
 //! this test binary counts every allocation (alloc, alloc_zeroed, realloc) made by any thread
 //! while a [`Stepper`] advances a 64 x 64 constrained film, after a few warm-up steps, for each
 //! scheme; the backtraces of the first few are kept to name the culprit if there is one.
@@ -187,7 +187,7 @@ fn the_step_loop_allocates_nothing() {
 
     // Inside a pool (the stepper built there too, so its transforms are chunked for it): every
     // parallel pass is a job pushed on a worker's own deque, which does not allocate once warm.
-    // This is the statement of the issue: exactly zero.
+    // The claim is exactly zero, not "few".
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     // make sure both workers have started (a worker allocates its queues when it starts)
     pool.broadcast(|_| ());

@@ -1,4 +1,4 @@
-//! The flow's shortcuts (issue 5, section 4), each against the same run with the shortcut off
+//! The flow's shortcuts, each against the same run with the shortcut off
 //! ([`Skips`]): one-dimensional grids run 4 transforms per evaluation instead of 6 with no D2
 //! derivative and no a2 flux; equal pre-stretch computes one gradient coefficient per point.
 //! Both shortcuts drop terms that are exactly zero (D2 on ny = 1) or exactly equal (a2 = a1, the

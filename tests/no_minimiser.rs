@@ -1,5 +1,6 @@
 //! Below E_c the homogeneous state is the unique minimiser; above E_c with beta = 0 there is no
-//! bounded minimiser (MODEL 5), shown three ways (issue 3, "Tests"):
+//! bounded minimiser (docs/model.md section 5; equation numbers are that document's), shown
+//! three ways:
 //!
 //! 1. runs: below E_c noise decays on every grid, as linear theory (5.2) says;
 //! 2. runs: above E_c the energy released by a fixed time grows at least 3x per doubling of N,

@@ -1,6 +1,7 @@
-//! The schemes of `src/engine/scheme/` against theory (issue 3, "Tests"):
+//! The schemes of `src/engine/scheme/` against theory (equation and section numbers are
+//! docs/model.md's):
 //!
-//! - energy stability of the stabilised Euler scheme (MODEL 6): the mean of psi (3.1) never rises
+//! - energy stability of the stabilised Euler scheme (section 6): the mean of psi (3.1) never rises
 //!   at fixed E, for dt = 1e-4 .. 10, below and above E_c, beta = 0 and beta > 0, both films;
 //!   and the fact that proof rests on: the flow G (+ 2 beta Lap^2 u) is the gradient of the very
 //!   discrete energy the stepper reports, checked by central differences;

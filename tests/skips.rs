@@ -1,4 +1,4 @@
-//! The work a run skips (issue 5, section 4), each against the same run with the skip turned off.
+//! The work a run skips ([`Skips`]), each against the same run with the skip turned off.
 //! The skips of the evaluator (one-dimensional transforms, one gradient coefficient) are tested
 //! with the flow.
 //!

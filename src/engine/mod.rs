@@ -1,5 +1,6 @@
 //! The time-dependent engine: spectral grid and transforms, the flow (5.1), the stabilised
-//! linear operator, the schemes and the stepper (MODEL 5-6).
+//! linear operator, the schemes and the stepper (docs/model.md sections 5-6; equation numbers
+//! are that document's).
 
 pub mod control;
 pub mod fft;
@@ -12,5 +13,5 @@ pub mod transpose;
 
 pub use flow::{Bounds, Evaluation, Flow, Skips};
 pub use grid::Grid;
-pub use scheme::{lookup, lookup_for, Scheme, SchemeError, SchemeInfo, SCHEMES};
+pub use scheme::{default_for, lookup, lookup_for, Scheme, SchemeError, SchemeInfo, SCHEMES};
 pub use stepper::{Advance, StepSize, Stepper};

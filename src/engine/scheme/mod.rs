@@ -186,6 +186,16 @@ pub fn lookup(name: &str) -> Result<&'static SchemeInfo, SchemeError> {
         .ok_or_else(|| SchemeError::Unknown { name: name.to_string() })
 }
 
+/// The scheme a scene gets when it names none: the table's first row that can take steps of
+/// kind `step` (euler for fixed steps, etdrk2 for adaptive ones).
+pub fn default_for(step: &StepSize) -> &'static SchemeInfo {
+    let adaptive = matches!(step, StepSize::Adaptive { .. });
+    SCHEMES
+        .iter()
+        .find(|s| s.adaptive || !adaptive)
+        .expect("the table has an adaptive scheme")
+}
+
 /// The row of scheme `name`, checked to take steps of kind `step` (adaptive steps need an
 /// embedded error estimate).
 pub fn lookup_for(name: &str, step: &StepSize) -> Result<&'static SchemeInfo, SchemeError> {
@@ -269,5 +279,7 @@ mod tests {
         let e = lookup_for("euler", &adaptive).unwrap_err().to_string();
         assert!(e.ends_with("(etdrk2)"), "{e}");
         assert!(lookup_for("euler", &StepSize::Fixed(0.1)).is_ok());
+        assert_eq!(default_for(&adaptive).name, "etdrk2");
+        assert_eq!(default_for(&StepSize::Fixed(0.1)).name, "euler");
     }
 }
