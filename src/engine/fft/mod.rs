@@ -164,22 +164,14 @@ impl Strategy {
     }
 
     /// The solver's default for an `nx x ny` grid, from the measurements in BENCHMARKS.md
-    /// (`thinning bench fft`, interleaved rounds on this project's 2-core Xeon with AVX-512, a
-    /// shared machine: differences under ~10% were within the noise):
+    /// (`thinning bench fft`; the figures behind each row are there):
     ///
-    /// - up to 64 x 64 points: `transposed/b16/serial`. A pair takes ~14 us; splitting it over
-    ///   two threads costs more in wake-ups than it saves (2 threads: 17-24 us).
-    /// - up to 128 x 128: `packed/b16`, parallel: in two runs of 41 and 61 interleaved rounds
-    ///   the fastest of ours on 2 threads (0.049 ms against 0.061 for `transposed/b16` and
-    ///   0.062 for FFTW; 0.074 against 0.079) and level on one.
-    /// - up to 256 x 256: `transposed/b16`, parallel: level with `packed/b16` (within 5% either
-    ///   way in both runs) and slightly ahead of `strided`.
-    /// - larger (even nx): `packed/b8`. Its split pass is fused into the column pass (two passes
-    ///   over the data per transform, none serial): 25-30% less CPU time per pair than the
-    ///   unfused `packed` at 512 and 1024, and below `transposed`/`strided` there (one thread,
-    ///   CPU time of repeated runs, the machine loaded). Odd nx falls back to `strided`. In one
-    ///   run of 61 interleaved rounds (load 3.3-5.7 on 2 cores) it took 0.72x FFTW's time at
-    ///   512 and 0.81x at 1024 on 2 threads, 0.87x and 0.79x on one.
+    /// - up to 64 x 64 points: `transposed/b16/serial` (a pair is too short to pay for waking a
+    ///   second thread);
+    /// - up to 128 x 128: `packed/b16`, parallel (the fastest of ours on 2 threads, level on one);
+    /// - up to 256 x 256: `transposed/b16`, parallel (level with `packed/b16`);
+    /// - larger (even nx): `packed/b8`, its split pass fused into the column pass (two passes over
+    ///   the data per transform, none serial). Odd nx falls back to `strided`.
     ///
     /// A table rather than timing at plan time (FFTW_MEASURE-style): on a shared machine a
     /// measured choice changes with the load from one run to the next, and kernels differ in
