@@ -8,8 +8,8 @@
 //! thresholds; pure), [`protocol`] (voltage), [`engine`] (grid, transforms, flow, schemes,
 //! stepper), [`diagnostics`] (amplitude, growth rate, pattern of a state), [`run`] (a problem
 //! driven to its end), [`scene`] (TOML parsed and validated into a problem), [`study`] (run time
-//! against error, stress sweeps, the transform timing harness), [`record`] (MCAP recordings of
-//! runs, read back and rendered), [`io`] (plots, tables, units, files); the command line is the
+//! against error, stress sweeps, the transform timing harness), [`io`] (plots, tables, units,
+//! files), [`record`] (MCAP recordings of runs, read back and rendered); the command line is the
 //! binary's (`src/cli`).
 //!
 //! # Example

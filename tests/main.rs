@@ -10,6 +10,7 @@ mod derivatives;
 mod fft_scene;
 mod flow_skips;
 mod growth;
+mod layers;
 mod memory;
 mod no_minimiser;
 mod record;
