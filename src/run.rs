@@ -177,7 +177,7 @@ pub struct Summary {
     pub scheme: String,
     /// transforms per evaluation of G
     pub transforms_per_evaluation: usize,
-    /// one entry per output (serialised column by column, see [`columns`])
+    /// one entry per output (serialised column by column: one array per field of [`Output`])
     #[serde(serialize_with = "columns")]
     pub series: Vec<Output>,
 }

@@ -8,7 +8,7 @@
 //! every message that lists schemes is generated from it. `tests/schemes.rs` measures each order.
 //!
 //! Memory: a scheme keeps only what it cannot recompute. The explicit part
-//! N^ = Lambda_s u^ - G^ is formed mode by mode from a state ([`explicit`]), never stored; the
+//! N^ = Lambda_s u^ - G^ is formed mode by mode from a state (`explicit`), never stored; the
 //! candidate's own buffers serve as work space (its u^ accumulates the result, its G^ receives
 //! stage evaluations until the stepper evaluates the candidate). In field-sized arrays at
 //! N x N (a spectrum of N (N/2 + 1) complex values is one, a factor array of K reals K/2):
