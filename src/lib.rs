@@ -1,20 +1,45 @@
 //! `thinning`: catastrophic thinning of dielectric elastomer films.
 //!
-//! Conventions (MODEL 1): lengths in undeformed film thicknesses, stresses and energies in the
+//! Conventions (docs/model.md section 1; equation numbers such as (5.1) in the docs are that
+//! document's): lengths in undeformed film thicknesses, stresses and energies in the
 //! infinitesimal shear modulus mu = 2 W'(3), E = sqrt(eps/mu) V/h, time in eta/mu.
 //!
-//! Layers: [`model`] (materials, films, thresholds; pure), [`engine`] (grid, transforms, flow,
-//! schemes, stepper), [`protocol`] (voltage), [`observe`] (diagnostics), [`run`] (a problem
-//! driven to its end), [`record`] (MCAP recordings of runs, read back and rendered), [`io`]
-//! (scenes, plots, units, files).
+//! Layers, lowest first (nothing imports from a layer above it): [`model`] (materials, films,
+//! thresholds; pure), [`protocol`] (voltage), [`engine`] (grid, transforms, flow, schemes,
+//! stepper), [`diagnostics`] (amplitude, growth rate, pattern of a state), [`run`] (a problem
+//! driven to its end), [`scene`] (TOML parsed and validated into a problem), [`study`] (run time
+//! against error, stress sweeps, the transform timing harness), [`io`] (plots, tables, units,
+//! files), [`record`] (MCAP recordings of runs, read back and rendered); the command line is the
+//! binary's (`src/cli`).
+//!
+//! # Example
+//!
+//! The default scene on a small grid, run to t = 1: the film is still below its threshold, so
+//! the run completes, one output every 0.5 plus the initial one, and the noise has not grown.
+//!
+//! ```
+//! use std::ops::ControlFlow;
+//!
+//! use thinning::run::{run, Status};
+//! use thinning::scene::{Scene, DEFAULT_SCENE};
+//!
+//! let sets = ["grid.n=[16,16]", "time.t_end=1.0"].map(String::from);
+//! let scene = Scene::parse(DEFAULT_SCENE, &sets)?;
+//! let summary = run(&scene.problem, &mut |_frame| ControlFlow::Continue(()))?;
+//! assert_eq!(summary.status, Status::Completed);
+//! assert_eq!(summary.t_final, 1.0);
+//! assert_eq!(summary.series.len(), 3);
+//! let e_c = summary.e_c.expect("a constrained neo-Hookean film has a threshold");
+//! assert!(summary.e_final < e_c && summary.e_onset.is_none());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
+pub mod diagnostics;
 pub mod engine;
 pub mod io;
 pub mod model;
-pub mod observe;
-pub mod precision;
 pub mod protocol;
 pub mod record;
 pub mod run;
 pub mod scene;
-pub mod stress;
+pub mod study;

@@ -1,5 +1,6 @@
 //! A problem driven to its end: the initial state, the stepper, outputs at a fixed cadence
-//! (counted, never by floating-point modulo), the runaway test, and the summary.
+//! (counted, never by floating-point modulo), the runaway test, and the summary. Equation
+//! numbers are docs/model.md's.
 //!
 //! Outputs are handed to an observer registered by the caller (the CLI's progress bar, a
 //! recorder); the observer may stop the run. Nothing here prints or writes files.
@@ -13,9 +14,10 @@ use rustfft::num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::engine::{by_name, Advance, Flow, Grid, Skips, StepSize, Stepper, REGISTRY};
-use crate::model::{constrained_onset, Branch, Film, ModelError};
-use crate::observe::{amplitude, max_growth_rate, pattern, Pattern};
+use crate::diagnostics::{amplitude, max_growth_rate, pattern, Diagnostics, Pattern};
+use crate::engine::fft::Strategy;
+use crate::engine::{lookup_for, Advance, Flow, Grid, SchemeError, Skips, StepSize, Stepper};
+use crate::model::{Film, ModelError};
 use crate::protocol::Voltage;
 
 /// The initial perturbation on top of the homogeneous state at E(0).
@@ -40,6 +42,8 @@ pub struct Problem {
     pub beta: f64,
     /// the periodic grid
     pub grid: Grid,
+    /// transform strategy forced by the scene (`grid.fft`); `None`: the fastest for the size
+    pub fft: Option<Strategy>,
     /// initial perturbation
     pub initial: Initial,
     /// E(t)
@@ -56,32 +60,11 @@ pub struct Problem {
     pub every: f64,
 }
 
-/// Work a run does only where its result needs it (issue 5, section 4). The default skips; a
-/// field set to `false` turns its skip off and does the work anyway, which `tests/skips.rs` uses
-/// to show that the result is the same. Passed to [`run_with`]; [`run`] uses the default.
-///
-/// The other skips of section 4 are not fields here: MCAP is encoded only by the recorder, an
-/// observer that the caller registers where a recording is asked for (no recorder, nothing
-/// converted or encoded); the quasi-static approach below E_c takes large steps because the
-/// step-size controller grows the step while the estimate allows it. The skips of the evaluator
-/// (one-dimensional transforms on n = [N, 1], one gradient coefficient for equal pre-stretch)
-/// are the flow's [`Skips`], handed to the flow that [`run_with`] builds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Work {
-    /// The evaluator's skips (`tests/flow_skips.rs` checks each against the skip turned off).
-    pub flow: Skips,
-    /// Energy, spectrum (amplitude) and pattern diagnostics only at output times. Turned off,
-    /// every step evaluates the energy of its state and the run computes the amplitude and the
-    /// pattern of every step's spectrum, then drops them: nothing between outputs reads them.
-    pub diagnostics_at_outputs_only: bool,
-}
-
-impl Default for Work {
-    fn default() -> Self {
-        Self {
-            flow: Skips::default(),
-            diagnostics_at_outputs_only: true,
-        }
+impl Problem {
+    /// The transform strategy of the flow: the scene's, or the fastest for the grid.
+    pub fn fft_strategy(&self) -> Strategy {
+        self.fft
+            .unwrap_or_else(|| Strategy::fastest_for(self.grid.n[0], self.grid.n[1]))
     }
 }
 
@@ -97,26 +80,32 @@ pub enum Status {
     Interrupted,
 }
 
-/// One output: what observers see.
-pub struct Frame<'a> {
-    /// simulated time
-    pub t: f64,
-    /// E(t)
-    pub e: f64,
-    /// E / E_c (null if the model has no E_c for the film)
-    pub e_over_ec: Option<f64>,
-    /// mean psi
-    pub energy: f64,
-    /// psi of the homogeneous state at E (none beyond a snap-through)
-    pub energy_homogeneous: Option<f64>,
+impl std::fmt::Display for Status {
+    /// The serde name (as in the summary JSON), so every output says the same.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::String(name)) => f.write_str(&name),
+            _ => Err(std::fmt::Error),
+        }
+    }
+}
+
+/// What the run computes at one output time: one entry of the summary's series.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Output {
+    /// the diagnostics (what `/stats` records)
+    #[serde(flatten)]
+    pub diagnostics: Diagnostics,
     /// lambda3^0(E)
     pub lambda3_homogeneous: Option<f64>,
-    /// RMS of lambda3 - mean
-    pub amplitude: f64,
-    /// min lambda3
-    pub min_lambda3: f64,
-    /// max lambda3
-    pub max_lambda3: f64,
+    /// largest linear growth rate over the grid at the homogeneous state
+    pub max_growth_rate: Option<f64>,
+}
+
+/// One output: what observers see.
+pub struct Frame<'a> {
+    /// the output's diagnostics
+    pub output: Output,
     /// the field, `[ny, nx]`
     pub lambda3: ndarray::ArrayView2<'a, f64>,
     /// the grid
@@ -129,27 +118,30 @@ pub struct Frame<'a> {
     pub wall_seconds: f64,
 }
 
-/// The per-output series of the summary.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct Series {
-    /// output times
-    pub t: Vec<f64>,
-    /// E
-    pub e: Vec<f64>,
-    /// mean psi
-    pub energy: Vec<f64>,
-    /// psi of the homogeneous state
-    pub energy_homogeneous: Vec<Option<f64>>,
-    /// lambda3^0(E)
-    pub lambda3_homogeneous: Vec<Option<f64>>,
-    /// RMS of lambda3 - mean
-    pub amplitude: Vec<f64>,
-    /// min lambda3
-    pub min_lambda3: Vec<f64>,
-    /// max lambda3
-    pub max_lambda3: Vec<f64>,
-    /// largest linear growth rate over the grid at the homogeneous state
-    pub max_growth_rate: Vec<Option<f64>>,
+/// The series as the summary JSON holds it: one array per field of [`Output`] (the pinned
+/// shape, see the README), the keys as serde names them (also for an empty series).
+fn columns<S: serde::Serializer>(rows: &[Output], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::{Error, SerializeMap};
+    use serde_json::Value;
+    let object = |o: &Output| match serde_json::to_value(o) {
+        Ok(Value::Object(m)) => Ok(m),
+        _ => Err(S::Error::custom("an output serialises to an object")),
+    };
+    let mut cols: Vec<(String, Vec<Value>)> = object(&Output::default())?
+        .into_iter()
+        .map(|(k, _)| (k, Vec::with_capacity(rows.len())))
+        .collect();
+    for o in rows {
+        let mut m = object(o)?;
+        for (k, col) in &mut cols {
+            col.push(m.remove(k.as_str()).unwrap_or(Value::Null));
+        }
+    }
+    let mut map = s.serialize_map(Some(cols.len()))?;
+    for (k, col) in &cols {
+        map.serialize_entry(k, col)?;
+    }
+    map.end()
 }
 
 /// The summary of a run (pinned fields; see the README).
@@ -185,8 +177,9 @@ pub struct Summary {
     pub scheme: String,
     /// transforms per evaluation of G
     pub transforms_per_evaluation: usize,
-    /// one entry per output
-    pub series: Series,
+    /// one entry per output (serialised column by column: one array per field of [`Output`])
+    #[serde(serialize_with = "columns")]
+    pub series: Vec<Output>,
 }
 
 /// What can stop a run before it starts or in its middle.
@@ -195,32 +188,12 @@ pub enum RunError {
     /// the model refused a state (e.g. no homogeneous state at E(0))
     #[error(transparent)]
     Model(#[from] ModelError),
-    /// an unknown scheme
-    #[error("unknown scheme '{0}'")]
-    UnknownScheme(String),
-    /// adaptive stepping asked of a scheme without an error estimate
-    #[error(
-        "scheme '{0}' has no embedded error estimate: give time.dt, or use scheme = \"etdrk2\" with time.tolerance"
-    )]
-    NotAdaptive(String),
+    /// an unknown scheme, or adaptive steps asked of a scheme without an error estimate
+    #[error(transparent)]
+    Scheme(#[from] SchemeError),
     /// the observer failed (e.g. a recorder could not write)
     #[error("observer failed: {0}")]
     Observer(String),
-}
-
-/// The model's E_c for a film (none if the model finds no crossing).
-pub fn threshold(film: &Film) -> Option<f64> {
-    match *film {
-        Film::Constrained {
-            material,
-            lambda1,
-            lambda2,
-            kappa,
-        } => constrained_onset(&material, lambda1, lambda2, Some(kappa))
-            .ok()
-            .map(|o| o.e_c),
-        Film::Unconstrained { .. } => Branch::of(film)?.onset().ok().map(|o| o.e_c),
-    }
 }
 
 /// The initial field: homogeneous at E(0) plus seeded noise and modes.
@@ -249,81 +222,30 @@ pub fn initial_field(problem: &Problem) -> Result<Vec<f64>, ModelError> {
 /// Run `problem` to t_end (or runaway, or until `observer` breaks), calling `observer` at t = 0,
 /// at every output time and at the final state.
 pub fn run(problem: &Problem, observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>) -> Result<Summary, RunError> {
-    run_with(problem, Work::default(), observer)
+    run_with(problem, Skips::default(), observer)
 }
 
-/// [`run`], skipping only the work that `work` allows.
+/// [`run`], skipping only the work that `skips` allows.
 pub fn run_with(
     problem: &Problem,
-    work: Work,
+    skips: Skips,
     observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>,
 ) -> Result<Summary, RunError> {
     let start = Instant::now();
-    let film = problem.film;
-    let &(_, _, adaptive) = REGISTRY
-        .iter()
-        .find(|(name, ..)| *name == problem.scheme)
-        .ok_or_else(|| RunError::UnknownScheme(problem.scheme.clone()))?;
-    if matches!(problem.step, StepSize::Adaptive { .. }) && !adaptive {
-        return Err(RunError::NotAdaptive(problem.scheme.clone()));
-    }
-    let e_c = threshold(&film);
-    let mut flow = Flow::with_skips(film, problem.beta, problem.grid.clone(), work.flow);
-    let transforms = flow.transforms_per_evaluation();
-    // the physical initial field is gone before the scheme's buffers are made (peak memory)
-    let n_spec = problem.grid.nc() * problem.grid.n[1];
-    let mut u_hat = vec![Complex64::default(); n_spec];
-    flow.forward_copy(&initial_field(problem)?, &mut u_hat);
-    let scheme = by_name(&problem.scheme, n_spec).expect("the scheme is registered");
-    let mut st = Stepper::from_spectrum(flow, scheme, problem.voltage.clone(), u_hat, problem.step)?;
-
-    let mut series = Series::default();
-    let mut onset: Option<(f64, f64)> = None;
-    let mut linear_onset = None;
-    let mut min_amp = f64::INFINITY;
-    let mut l3_hom: Option<f64> = None;
-    let mut status = Status::Completed;
-    let mut reason = None;
+    let (mut st, transforms) = stepper(problem, skips)?;
+    let e_c = problem.film.threshold();
+    let mut series = Vec::new();
+    let mut onsets = Onsets::default();
+    let mut ending = (Status::Completed, None);
     let mut k_out: u64 = 0;
     loop {
         // the output at the current time
-        let t = st.time();
-        let e = st.field_strength();
-        l3_hom = match l3_hom {
-            Some(prev) => film.homogeneous_lambda3_from(e, prev * 1.2).ok(),
-            None => film.homogeneous_lambda3(e).ok(),
-        };
-        let e_hom = l3_hom.and_then(|l| film.density(l, e).ok()).map(|d| d.phi.v);
-        let rate = l3_hom.and_then(|l| max_growth_rate(&film, problem.beta, &problem.grid, l, e).ok());
-        let amp = amplitude(&problem.grid, st.spectrum());
-        min_amp = min_amp.min(amp);
-        if onset.is_none() && amp > 10.0 * min_amp.max(1e-9) {
-            onset = Some((t, e));
-        }
-        if linear_onset.is_none() && rate.is_some_and(|r| r > 0.0) {
-            linear_onset = Some(e);
-        }
-        let ev = *st.evaluation();
-        let energy = ev.energy.expect("outputs are evaluated with their energy");
-        series.t.push(t);
-        series.e.push(e);
-        series.energy.push(energy);
-        series.energy_homogeneous.push(e_hom);
-        series.lambda3_homogeneous.push(l3_hom);
-        series.amplitude.push(amp);
-        series.min_lambda3.push(ev.bounds.min_u);
-        series.max_lambda3.push(ev.bounds.max_u);
-        series.max_growth_rate.push(rate);
+        let l3_prev = series.last().and_then(|o: &Output| o.lambda3_homogeneous);
+        let output = output(problem, &st, e_c, l3_prev);
+        onsets.see(&output);
+        series.push(output);
         let frame = Frame {
-            t,
-            e,
-            e_over_ec: e_c.map(|c| e / c),
-            energy,
-            energy_homogeneous: e_hom,
-            lambda3_homogeneous: l3_hom,
-            amplitude: amp,
-            min_lambda3: ev.bounds.min_u,
-            max_lambda3: ev.bounds.max_u,
+            output,
             lambda3: st.lambda3(),
             grid: &problem.grid,
             steps: st.steps(),
@@ -331,37 +253,17 @@ pub fn run_with(
             wall_seconds: start.elapsed().as_secs_f64(),
         };
         if observer(&frame).is_break() {
-            status = Status::Interrupted;
+            // a runaway's reason stays: it is why the last output was the last
+            ending.0 = Status::Interrupted;
             break;
         }
-        if status != Status::Completed || t >= problem.t_end {
+        if ending.0 != Status::Completed || output.diagnostics.t >= problem.t_end {
             break;
         }
-        // advance to the next output
         k_out += 1;
-        let target = (k_out as f64 * problem.every).min(problem.t_end);
-        let below = problem
-            .runaway_lambda3
-            .unwrap_or_else(|| 0.1 * l3_hom.unwrap_or(ev.bounds.min_u.max(0.0)));
-        let how = if work.diagnostics_at_outputs_only {
-            st.advance_to(target, true, below)?
-        } else {
-            advance_with_diagnostics(&mut st, &problem.grid, target, below)?
-        };
-        match how {
-            Advance::Reached => {}
-            Advance::Runaway => {
-                status = Status::Runaway;
-                reason = Some(format!("min lambda3 fell below {below:.4}"));
-                st.advance_to(st.time(), true, 0.0)?;
-            }
-            Advance::LeftDomain => {
-                status = Status::Runaway;
-                reason = Some("no step keeps lambda3 inside the model's domain".to_string());
-            }
-        }
+        ending = advance(&mut st, problem, skips, k_out, &output)?;
     }
-    let grew = onset.is_some();
+    let (status, reason) = ending;
     Ok(Summary {
         name: problem.name.clone(),
         status,
@@ -371,19 +273,124 @@ pub fn run_with(
         t_final: st.time(),
         e_final: st.field_strength(),
         e_c,
-        e_onset: onset.map(|o| o.1),
-        t_onset: onset.map(|o| o.0),
-        e_linear_onset: linear_onset,
+        e_onset: onsets.amplitude.map(|o| o.1),
+        t_onset: onsets.amplitude.map(|o| o.0),
+        e_linear_onset: onsets.linear,
         wall_seconds: start.elapsed().as_secs_f64(),
-        pattern: pattern(&problem.grid, st.spectrum(), grew),
+        pattern: pattern(&problem.grid, st.spectrum(), onsets.amplitude.is_some()),
         scheme: problem.scheme.clone(),
         transforms_per_evaluation: transforms,
         series,
     })
 }
 
+/// The stepper of a problem at t = 0, and the transforms per evaluation of its flow.
+fn stepper(problem: &Problem, skips: Skips) -> Result<(Stepper, usize), RunError> {
+    let scheme = lookup_for(&problem.scheme, &problem.step)?;
+    let grid = problem.grid.clone();
+    let mut flow = Flow::with(problem.film, problem.beta, grid, problem.fft_strategy(), skips);
+    let transforms = flow.transforms_per_evaluation();
+    // the physical initial field is gone before the scheme's buffers are made (peak memory)
+    let n_spec = problem.grid.nc() * problem.grid.n[1];
+    let mut u_hat = vec![Complex64::default(); n_spec];
+    flow.forward_copy(&initial_field(problem)?, &mut u_hat);
+    let st = Stepper::from_spectrum(
+        flow,
+        scheme.scheme(n_spec),
+        problem.voltage.clone(),
+        u_hat,
+        problem.step,
+    )?;
+    Ok((st, transforms))
+}
+
+/// The output of the stepper's current state. The homogeneous state is continued from the
+/// previous output's (`l3_prev`), or solved afresh at the first output or when it was lost.
+fn output(problem: &Problem, st: &Stepper, e_c: Option<f64>, l3_prev: Option<f64>) -> Output {
+    let film = &problem.film;
+    let (t, e) = (st.time(), st.field_strength());
+    let l3_hom = match l3_prev {
+        Some(prev) => film.homogeneous_lambda3_from(e, prev * 1.2).ok(),
+        None => film.homogeneous_lambda3(e).ok(),
+    };
+    let ev = *st.evaluation();
+    Output {
+        diagnostics: Diagnostics {
+            t,
+            e,
+            e_over_ec: e_c.map(|c| e / c),
+            energy: ev.energy.expect("outputs are evaluated with their energy"),
+            energy_homogeneous: l3_hom.and_then(|l| film.density(l, e).ok()).map(|d| d.phi.v),
+            amplitude: amplitude(&problem.grid, st.spectrum()),
+            min_lambda3: ev.bounds.min_u,
+            max_lambda3: ev.bounds.max_u,
+        },
+        lambda3_homogeneous: l3_hom,
+        max_growth_rate: l3_hom.and_then(|l| max_growth_rate(film, problem.beta, &problem.grid, l, e).ok()),
+    }
+}
+
+/// The onsets seen so far in the outputs (see [`Summary::e_onset`], [`Summary::e_linear_onset`]).
+#[derive(Default)]
+struct Onsets {
+    /// (t, E) of the first output whose amplitude exceeds 10 x max(its minimum so far, 1e-9)
+    amplitude: Option<(f64, f64)>,
+    /// E of the first output with a positive linear growth rate
+    linear: Option<f64>,
+    /// the least amplitude so far (infinite before the first output)
+    min_amplitude: Option<f64>,
+}
+
+impl Onsets {
+    fn see(&mut self, o: &Output) {
+        let d = &o.diagnostics;
+        let min = self.min_amplitude.unwrap_or(f64::INFINITY).min(d.amplitude);
+        self.min_amplitude = Some(min);
+        if self.amplitude.is_none() && d.amplitude > 10.0 * min.max(1e-9) {
+            self.amplitude = Some((d.t, d.e));
+        }
+        if self.linear.is_none() && o.max_growth_rate.is_some_and(|r| r > 0.0) {
+            self.linear = Some(d.e);
+        }
+    }
+}
+
+/// Advance to output `k_out` (or t_end); how the run stands after it: completed so far, or a
+/// runaway and why. `last` is the previous output (its homogeneous state sets the default
+/// runaway threshold).
+fn advance(
+    st: &mut Stepper,
+    problem: &Problem,
+    skips: Skips,
+    k_out: u64,
+    last: &Output,
+) -> Result<(Status, Option<String>), RunError> {
+    let target = (k_out as f64 * problem.every).min(problem.t_end);
+    let below = problem.runaway_lambda3.unwrap_or_else(|| {
+        0.1 * last
+            .lambda3_homogeneous
+            .unwrap_or(last.diagnostics.min_lambda3.max(0.0))
+    });
+    let how = if skips.diagnostics_at_outputs_only {
+        st.advance_to(target, true, below)?
+    } else {
+        advance_with_diagnostics(st, &problem.grid, target, below)?
+    };
+    Ok(match how {
+        Advance::Reached => (Status::Completed, None),
+        Advance::Runaway => {
+            st.advance_to(st.time(), true, 0.0)?;
+            (Status::Runaway, Some(format!("min lambda3 fell below {below:.4}")))
+        }
+        Advance::LeftDomain => (
+            Status::Runaway,
+            Some("no step keeps lambda3 inside the model's domain".to_string()),
+        ),
+    })
+}
+
 /// [`Stepper::advance_to`] with the diagnostics of an output evaluated at every step and
-/// dropped ([`Work::diagnostics_at_outputs_only`] turned off): the same steps, the same states.
+/// dropped ([`Skips::diagnostics_at_outputs_only`] turned off): the same steps, the same states.
 fn advance_with_diagnostics(st: &mut Stepper, grid: &Grid, target: f64, below: f64) -> Result<Advance, ModelError> {
     while st.time() < target {
         if let Some(stop) = st.step_toward(target, below)? {
@@ -397,4 +404,47 @@ fn advance_with_diagnostics(st: &mut Stepper, grid: &Grid, target: f64, below: f
         ));
     }
     Ok(Advance::Reached)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_series_serialises_column_by_column() {
+        #[derive(Serialize)]
+        struct S {
+            #[serde(serialize_with = "columns")]
+            series: Vec<Output>,
+        }
+        let mut o = Output::default();
+        o.diagnostics.t = 0.5;
+        o.max_growth_rate = Some(-1.0);
+        let v = serde_json::to_value(S {
+            series: vec![Output::default(), o],
+        })
+        .unwrap();
+        let keys = [
+            "t",
+            "e",
+            "e_over_ec",
+            "energy",
+            "energy_homogeneous",
+            "lambda3_homogeneous",
+            "amplitude",
+            "min_lambda3",
+            "max_lambda3",
+            "max_growth_rate",
+        ];
+        let series = v["series"].as_object().unwrap();
+        assert_eq!(series.len(), keys.len());
+        for k in keys {
+            assert_eq!(series[k].as_array().unwrap().len(), 2, "{k}");
+        }
+        assert_eq!(series["t"][1], 0.5);
+        assert_eq!(series["max_growth_rate"][1], -1.0);
+        assert!(series["max_growth_rate"][0].is_null());
+        let empty = serde_json::to_value(S { series: vec![] }).unwrap();
+        assert_eq!(empty["series"].as_object().unwrap().len(), keys.len());
+    }
 }

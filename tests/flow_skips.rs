@@ -1,4 +1,4 @@
-//! The flow's shortcuts (issue 5, section 4), each against the same run with the shortcut off
+//! The flow's shortcuts, each against the same run with the shortcut off
 //! ([`Skips`]): one-dimensional grids run 4 transforms per evaluation instead of 6 with no D2
 //! derivative and no a2 flux; equal pre-stretch computes one gradient coefficient per point.
 //! Both shortcuts drop terms that are exactly zero (D2 on ny = 1) or exactly equal (a2 = a1, the
@@ -7,7 +7,8 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
-use thinning::engine::{by_name, Advance, Flow, Grid, Skips, StepSize, Stepper};
+use thinning::engine::fft::Strategy;
+use thinning::engine::{lookup, Advance, Flow, Grid, Skips, StepSize, Stepper};
 use thinning::model::{Film, Material};
 use thinning::protocol::Voltage;
 
@@ -21,9 +22,10 @@ fn run(film: Film, grid: &Grid, skips: Skips, scheme: &str, steps: usize) -> (Ve
     let u0: Vec<f64> = (0..grid.len())
         .map(|_| l3 + 1e-2 * (2.0 * rng.gen::<f64>() - 1.0))
         .collect();
-    let flow = Flow::with_skips(film, 1e-3, grid.clone(), skips);
+    let strategy = Strategy::fastest_for(grid.n[0], grid.n[1]);
+    let flow = Flow::with(film, 1e-3, grid.clone(), strategy, skips);
     let transforms = flow.transforms_per_evaluation();
-    let scheme = by_name(scheme, grid.nc() * grid.n[1]).unwrap();
+    let scheme = lookup(scheme).unwrap().scheme(grid.nc() * grid.n[1]);
     let mut st = Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(dt)).unwrap();
     for k in 1..=steps {
         assert_eq!(

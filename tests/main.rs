@@ -4,11 +4,13 @@
 
 mod common;
 
+mod bench_fft;
 mod cli;
 mod derivatives;
 mod fft_scene;
 mod flow_skips;
 mod growth;
+mod layers;
 mod memory;
 mod no_minimiser;
 mod record;

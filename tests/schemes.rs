@@ -1,6 +1,7 @@
-//! The schemes of `src/engine/scheme/` against theory (issue 3, "Tests"):
+//! The schemes of `src/engine/scheme/` against theory (equation and section numbers are
+//! docs/model.md's):
 //!
-//! - energy stability of the stabilised Euler scheme (MODEL 6): the mean of psi (3.1) never rises
+//! - energy stability of the stabilised Euler scheme (section 6): the mean of psi (3.1) never rises
 //!   at fixed E, for dt = 1e-4 .. 10, below and above E_c, beta = 0 and beta > 0, both films;
 //!   and the fact that proof rests on: the flow G (+ 2 beta Lap^2 u) is the gradient of the very
 //!   discrete energy the stepper reports, checked by central differences;
@@ -19,7 +20,7 @@ use crate::common;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
-use thinning::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper, REGISTRY};
+use thinning::engine::{lookup, Advance, Flow, Grid, StepSize, Stepper, SCHEMES};
 use thinning::model::{constrained_onset, Branch, Closure, Film, Material};
 use thinning::protocol::Voltage;
 
@@ -285,8 +286,8 @@ fn measured_orders_match_declared_orders() {
     ];
     let mut seen = Vec::new();
     for (name, counts) in ladders {
-        let declared = by_name(name, 1).unwrap().order();
-        assert!(REGISTRY.iter().any(|r| r.0 == name && r.1 == declared));
+        let declared = lookup(name).unwrap().order;
+        assert_eq!(lookup(name).unwrap().scheme(1).order(), declared);
         let ladder: Vec<(f64, f64)> = counts
             .iter()
             .map(|&c| {
@@ -307,7 +308,7 @@ fn measured_orders_match_declared_orders() {
         );
         seen.push(name);
     }
-    assert_eq!(seen.len(), REGISTRY.len(), "every registered scheme is measured");
+    assert_eq!(seen.len(), SCHEMES.len(), "every registered scheme is measured");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-//! The work a run skips (issue 5, section 4), each against the same run with the skip turned off.
+//! The work a run skips ([`Skips`]), each against the same run with the skip turned off.
 //! The skips of the evaluator (one-dimensional transforms, one gradient coefficient) are tested
 //! with the flow.
 //!
@@ -9,7 +9,7 @@ use std::ops::ControlFlow;
 
 use thinning::engine::Skips;
 use thinning::record::{read, Item, Recorder, TOPIC_GRID};
-use thinning::run::{run, run_with, Frame, Status, Summary, Work};
+use thinning::run::{run, run_with, Frame, Status, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
 /// creasing-spots at its own resolution on a quarter of its area: 64^2 on [0, 8]^2.
@@ -48,9 +48,9 @@ fn quiet() -> impl FnMut(&Frame<'_>) -> ControlFlow<()> {
 fn diagnostics_every_step_give_the_same_run_as_diagnostics_at_outputs() {
     // to the runaway: onset, pattern and the whole series
     let sc = scene(DEFAULT_SCENE, &["time.dt=0.05"]);
-    let every_step = Work {
+    let every_step = Skips {
         diagnostics_at_outputs_only: false,
-        ..Work::default()
+        ..Skips::default()
     };
     let (skipped, computed) = one_thread(|| {
         let a = run(&sc.problem, &mut quiet()).unwrap();
@@ -59,7 +59,7 @@ fn diagnostics_every_step_give_the_same_run_as_diagnostics_at_outputs() {
     });
     assert_eq!(skipped.status, Status::Runaway);
     assert!(skipped.e_onset.is_some());
-    let outputs = skipped.series.t.len() as u64;
+    let outputs = skipped.series.len() as u64;
     assert!(
         skipped.steps > 5 * outputs,
         "{} steps, {outputs} outputs",
@@ -82,7 +82,7 @@ fn without_a_recorder_nothing_is_converted_and_recording_changes_nothing() {
         })
         .unwrap()
     });
-    assert_eq!(fields.len(), plain.series.t.len());
+    assert_eq!(fields.len(), plain.series.len());
     assert!(
         fields.iter().all(|&p| p == fields[0]),
         "every frame borrows the same field"
@@ -94,7 +94,7 @@ fn without_a_recorder_nothing_is_converted_and_recording_changes_nothing() {
     let mut recorder = Recorder::create(&path, &sc, true).unwrap();
     let recorded = one_thread(|| run(&sc.problem, &mut |f| recorder.observe(f)).unwrap());
     let outputs = recorder.finish(Ok(&recorded)).unwrap();
-    assert_eq!(outputs as usize, recorded.series.t.len());
+    assert_eq!(outputs as usize, recorded.series.len());
     let mut grids = 0;
     read(&path, |item| {
         if matches!(item, Item::Message { topic, .. } if topic == TOPIC_GRID) {
@@ -113,7 +113,7 @@ fn without_a_recorder_nothing_is_converted_and_recording_changes_nothing() {
 fn steps_below_09_ec(sc: &Scene) -> (u64, Summary) {
     let mut below = None;
     let summary = run(&sc.problem, &mut |f| {
-        if below.is_none() && f.e_over_ec.is_some_and(|r| r >= 0.9) {
+        if below.is_none() && f.output.diagnostics.e_over_ec.is_some_and(|r| r >= 0.9) {
             below = Some(f.steps);
         }
         ControlFlow::Continue(())
@@ -194,13 +194,9 @@ fn the_flows_skips_give_the_same_run_turned_off() {
             },
         ),
     ] {
-        let work = Work {
-            flow: off,
-            ..Work::default()
-        };
         let (skipped, computed) = one_thread(|| {
             let a = run(&sc.problem, &mut quiet()).unwrap();
-            let b = run_with(&sc.problem, work, &mut quiet()).unwrap();
+            let b = run_with(&sc.problem, off, &mut quiet()).unwrap();
             (a, b)
         });
         assert!(skipped.steps > 100, "{} steps", skipped.steps);

@@ -29,12 +29,12 @@ use super::{
 };
 use crate::engine::StepSize;
 use crate::model::ModelError;
-use crate::run::{initial_field, threshold, Frame, Problem, Status, Summary};
+use crate::run::{initial_field, Frame, Problem, Summary};
 use crate::scene::Scene;
 
 /// Outputs that may wait for the writer before the solver blocks. One: at most three f32 copies
 /// of lambda3 exist (being written, queued, being queued) and one encoded message, 4 + 4 + 4 + 4
-/// MB at 1024^2 (issue 5, section 5); a deeper queue only absorbs jitter, at 4 MB an output.
+/// MB at 1024^2 (the peak-memory bound); a deeper queue only absorbs jitter, at 4 MB an output.
 const QUEUE: usize = 1;
 /// Upper end of the colormap over the largest initial lambda3: room for the crests that rise as
 /// the troughs thin (creasing-stripes ends with crests at 1.46 x its initial thickness).
@@ -69,7 +69,7 @@ struct Channels {
 }
 
 /// What the writer thread owns.
-struct Work {
+struct WriterThread {
     path: PathBuf,
     writer: Writer<BufWriter<File>>,
     channels: Channels,
@@ -131,7 +131,7 @@ fn run_metadata(scene: &Scene) -> BTreeMap<String, String> {
         StepSize::Fixed(dt) => format!("dt={dt}"),
         StepSize::Adaptive { tolerance, .. } => format!("tolerance={tolerance}"),
     };
-    let e_c = threshold(&p.film).map_or("none".to_string(), |e| e.to_string());
+    let e_c = p.film.threshold().map_or("none".to_string(), |e| e.to_string());
     [
         ("version", env!("CARGO_PKG_VERSION").to_string()),
         ("name", p.name.clone()),
@@ -155,12 +155,7 @@ fn end_metadata(ending: Result<&Summary, &str>) -> BTreeMap<String, String> {
     let mut m = BTreeMap::new();
     match ending {
         Ok(s) => {
-            let status = match s.status {
-                Status::Completed => "completed",
-                Status::Runaway => "runaway",
-                Status::Interrupted => "interrupted",
-            };
-            m.insert("status".to_string(), status.to_string());
+            m.insert("status".to_string(), s.status.to_string());
             if let Some(r) = &s.reason {
                 m.insert("reason".to_string(), r.clone());
             }
@@ -255,7 +250,7 @@ impl Recorder {
         writer.flush().map_err(&merr)?;
         let channels = add_channels(&mut writer, (lo, hi)).map_err(&merr)?;
 
-        let work = Work {
+        let work = WriterThread {
             path: path.to_path_buf(),
             writer,
             channels,
@@ -287,17 +282,8 @@ impl Recorder {
         values.clear();
         values.extend(f.lambda3.iter().map(|&v| v as f32));
         let output = Output {
-            t: f.t,
-            stats: Stats {
-                t: f.t,
-                e: f.e,
-                e_over_ec: f.e_over_ec,
-                energy: f.energy,
-                energy_homogeneous: f.energy_homogeneous,
-                amplitude: f.amplitude,
-                min_lambda3: f.min_lambda3,
-                max_lambda3: f.max_lambda3,
-            },
+            t: f.output.diagnostics.t,
+            stats: f.output.diagnostics,
             values,
         };
         match queue.send(Job::Output(output)) {
@@ -324,7 +310,7 @@ impl Recorder {
     }
 }
 
-impl Work {
+impl WriterThread {
     /// Write outputs until the end; also finish the file if the recorder is dropped unfinished.
     fn run(mut self, jobs: Receiver<Job>, give_back: Sender<Vec<f32>>) -> Result<u64, RecordError> {
         let mut written: u64 = 0;

@@ -1,4 +1,4 @@
-//! Run time against error (issue 5, section 3): a scene run over a ladder of step sizes (and
+//! Run time against error: a scene run over a ladder of step sizes (and
 //! tolerances, for adaptive stepping) for each scheme, against a finer reference run.
 //!
 //! Errors, against the reference:
@@ -20,8 +20,8 @@ use ndarray::Array2;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::engine::{StepSize, REGISTRY};
-use crate::run::{run, Problem, RunError, Series, Status, Summary};
+use crate::engine::{lookup, StepSize};
+use crate::run::{run, Output, Problem, RunError, Status, Summary};
 
 /// One run of the ladder.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -164,13 +164,14 @@ pub enum PrecisionError {
 /// The onset field of a run, with the threshold of `run::Summary::e_onset` (amplitude above
 /// 10 x max(its minimum so far, 1e-9)) but located between the outputs i-1 and i that bracket the
 /// first crossing: s = (ln thr - ln a_{i-1}) / (ln a_i - ln a_{i-1}), E = E_{i-1} + s (E_i - E_{i-1}).
-pub fn interpolated_onset(series: &Series) -> Option<f64> {
+pub fn interpolated_onset(series: &[Output]) -> Option<f64> {
     let mut min_amp = f64::INFINITY;
-    for (i, &a) in series.amplitude.iter().enumerate() {
+    for (i, o) in series.iter().enumerate() {
+        let a = o.diagnostics.amplitude;
         let thr = 10.0 * min_amp.max(1e-9);
         if i > 0 && a > thr {
-            let a0 = series.amplitude[i - 1];
-            let (e0, e1) = (series.e[i - 1], series.e[i]);
+            let a0 = series[i - 1].diagnostics.amplitude;
+            let (e0, e1) = (series[i - 1].diagnostics.e, o.diagnostics.e);
             let s = if a0 > 0.0 {
                 ((thr.ln() - a0.ln()) / (a.ln() - a0.ln())).clamp(0.0, 1.0)
             } else {
@@ -219,8 +220,8 @@ fn final_state(
     };
     let mut last = Array2::<f64>::zeros((p.grid.n[1], p.grid.n[0]));
     let summary = run(&p, &mut |f| {
-        output(f.t);
-        if f.t >= p.t_end {
+        output(f.output.diagnostics.t);
+        if f.output.diagnostics.t >= p.t_end {
             last.assign(&f.lambda3);
         }
         ControlFlow::Continue(())
@@ -236,11 +237,11 @@ fn relative_l2(a: &Array2<f64>, b: &Array2<f64>) -> f64 {
 }
 
 fn is_adaptive(scheme: &str) -> bool {
-    REGISTRY.iter().any(|&(n, _, a)| n == scheme && a)
+    lookup(scheme).is_ok_and(|s| s.adaptive)
 }
 
 fn order(scheme: &str) -> u32 {
-    REGISTRY.iter().find(|r| r.0 == scheme).map_or(1, |r| r.1)
+    lookup(scheme).map_or(1, |s| s.order)
 }
 
 /// Label of a ladder point, e.g. "euler dt 0.05" or "etdrk2 tol 1e-6".
@@ -259,79 +260,10 @@ pub fn run_ladder(
     ladder: &Ladder,
     progress: &mut dyn FnMut(&Progress<'_>),
 ) -> Result<(Reference, Vec<Point>), PrecisionError> {
-    let mut dts = ladder.dts.clone();
-    dts.sort_by(|a, b| b.total_cmp(a));
-    let mut tols = ladder.tolerances.clone();
-    tols.sort_by(|a, b| b.total_cmp(a));
-    let mut plan: Vec<(String, StepSize)> = Vec::new();
-    for s in &ladder.schemes {
-        plan.extend(dts.iter().map(|&dt| (s.clone(), StepSize::Fixed(dt))));
-        if is_adaptive(s) {
-            plan.extend(tols.iter().map(|&tolerance| {
-                (
-                    s.clone(),
-                    StepSize::Adaptive {
-                        tolerance,
-                        initial: ladder.adaptive_initial,
-                    },
-                )
-            }));
-        }
-    }
+    let plan = rungs(ladder);
     let runs = plan.len() + 1 + usize::from(ladder.check_reference);
-    let t_end = problem.t_end;
     let mut index = 0;
-
-    let rs = &ladder.reference_scheme;
-    let rlabel = format!("reference {}", label(rs, StepSize::Fixed(ladder.reference_dt)));
-    let (summary, ru) = traced(
-        problem,
-        rs,
-        StepSize::Fixed(ladder.reference_dt),
-        (index, runs),
-        &rlabel,
-        progress,
-    )?;
-    if summary.status != Status::Completed {
-        return Err(PrecisionError::ReferenceIncomplete {
-            scheme: rs.clone(),
-            dt: ladder.reference_dt,
-            status: summary.status,
-            t_final: summary.t_final,
-            t_end,
-        });
-    }
-    progress(&Progress::Done {
-        index,
-        runs,
-        label: &rlabel,
-        wall_seconds: summary.wall_seconds,
-        point: None,
-    });
-    index += 1;
-    let mut reference = Reference {
-        scheme: rs.clone(),
-        dt: ladder.reference_dt,
-        e_onset: interpolated_onset(&summary.series),
-        wall_seconds: summary.wall_seconds,
-        check: None,
-        order: order(rs),
-    };
-    if ladder.check_reference {
-        let step = StepSize::Fixed(2.0 * ladder.reference_dt);
-        let clabel = format!("check {}", label(rs, step));
-        let (s, u) = traced(problem, rs, step, (index, runs), &clabel, progress)?;
-        reference.check = (s.status == Status::Completed).then(|| relative_l2(&u, &ru));
-        progress(&Progress::Done {
-            index,
-            runs,
-            label: &clabel,
-            wall_seconds: s.wall_seconds,
-            point: None,
-        });
-        index += 1;
-    }
-
+    let (reference, ru) = reference(problem, ladder, runs, &mut index, progress)?;
     let mut points: Vec<Point> = Vec::new();
     // (scheme, adaptive) whose error fell below stop_below
     let mut done: Vec<(String, bool)> = Vec::new();
@@ -340,43 +272,10 @@ pub fn run_ladder(
         if done.iter().any(|d| d.0 == *scheme && d.1 == adaptive) {
             continue;
         }
-        let plabel = label(scheme, *step);
-        let (s, u) = traced(problem, scheme, *step, (index, runs), &plabel, progress)?;
-        // the same run again: only the wall time can differ; keep the least
-        let mut wall_seconds = s.wall_seconds;
-        for r in 1..ladder.repeat.max(1) {
-            let rlabel = format!("{plabel} (repeat {}/{})", r + 1, ladder.repeat);
-            let (again, _) = traced(problem, scheme, *step, (index, runs), &rlabel, progress)?;
-            wall_seconds = wall_seconds.min(again.wall_seconds);
-        }
-        let completed = s.status == Status::Completed;
-        let error = completed.then(|| relative_l2(&u, &ru));
-        let e_onset = interpolated_onset(&s.series);
-        let (dt, tolerance) = match *step {
-            StepSize::Fixed(dt) => (Some(dt), None),
-            StepSize::Adaptive { tolerance, .. } => (None, Some(tolerance)),
-        };
-        let point = Point {
-            scheme: scheme.clone(),
-            dt,
-            tolerance,
-            steps: s.steps,
-            rejected_steps: s.rejected_steps,
-            wall_seconds,
-            error,
-            e_onset,
-            onset_error: e_onset.zip(reference.e_onset).map(|(a, b)| (a - b).abs()),
-            completed,
-        };
-        progress(&Progress::Done {
-            index,
-            runs,
-            label: &plabel,
-            wall_seconds,
-            point: Some(&point),
-        });
+        let at = (index, runs);
+        let point = rung(problem, ladder, scheme, *step, at, (&reference, &ru), progress)?;
         index += 1;
-        if let (Some(e), Some(floor)) = (error, ladder.stop_below) {
+        if let (Some(e), Some(floor)) = (point.error, ladder.stop_below) {
             if e < floor {
                 let rest = plan[k + 1..]
                     .iter()
@@ -399,6 +298,136 @@ pub fn run_ladder(
         points.push(point);
     }
     Ok((reference, points))
+}
+
+/// The rungs of a ladder in the order they run: per scheme its steps, largest first, then (if
+/// adaptive) its tolerances, largest first.
+fn rungs(ladder: &Ladder) -> Vec<(String, StepSize)> {
+    let mut dts = ladder.dts.clone();
+    dts.sort_by(|a, b| b.total_cmp(a));
+    let mut tols = ladder.tolerances.clone();
+    tols.sort_by(|a, b| b.total_cmp(a));
+    let mut plan: Vec<(String, StepSize)> = Vec::new();
+    for s in &ladder.schemes {
+        plan.extend(dts.iter().map(|&dt| (s.clone(), StepSize::Fixed(dt))));
+        if is_adaptive(s) {
+            plan.extend(tols.iter().map(|&tolerance| {
+                (
+                    s.clone(),
+                    StepSize::Adaptive {
+                        tolerance,
+                        initial: ladder.adaptive_initial,
+                    },
+                )
+            }));
+        }
+    }
+    plan
+}
+
+/// The reference run (and its check, if the ladder asks for it) as runs `*index`.. of `runs`:
+/// the reference and its final field.
+fn reference(
+    problem: &Problem,
+    ladder: &Ladder,
+    runs: usize,
+    index: &mut usize,
+    progress: &mut dyn FnMut(&Progress<'_>),
+) -> Result<(Reference, Array2<f64>), PrecisionError> {
+    let rs = &ladder.reference_scheme;
+    let rlabel = format!("reference {}", label(rs, StepSize::Fixed(ladder.reference_dt)));
+    let at = (*index, runs);
+    let (summary, ru) = traced(problem, rs, StepSize::Fixed(ladder.reference_dt), at, &rlabel, progress)?;
+    if summary.status != Status::Completed {
+        return Err(PrecisionError::ReferenceIncomplete {
+            scheme: rs.clone(),
+            dt: ladder.reference_dt,
+            status: summary.status,
+            t_final: summary.t_final,
+            t_end: problem.t_end,
+        });
+    }
+    progress(&Progress::Done {
+        index: *index,
+        runs,
+        label: &rlabel,
+        wall_seconds: summary.wall_seconds,
+        point: None,
+    });
+    *index += 1;
+    let mut reference = Reference {
+        scheme: rs.clone(),
+        dt: ladder.reference_dt,
+        e_onset: interpolated_onset(&summary.series),
+        wall_seconds: summary.wall_seconds,
+        check: None,
+        order: order(rs),
+    };
+    if ladder.check_reference {
+        let step = StepSize::Fixed(2.0 * ladder.reference_dt);
+        let clabel = format!("check {}", label(rs, step));
+        let (s, u) = traced(problem, rs, step, (*index, runs), &clabel, progress)?;
+        reference.check = (s.status == Status::Completed).then(|| relative_l2(&u, &ru));
+        progress(&Progress::Done {
+            index: *index,
+            runs,
+            label: &clabel,
+            wall_seconds: s.wall_seconds,
+            point: None,
+        });
+        *index += 1;
+    }
+    Ok((reference, ru))
+}
+
+/// One rung, run `at` = (index, runs): `scheme` with `step`, repeated for the least wall time,
+/// measured against the reference and its final field `against`.
+fn rung(
+    problem: &Problem,
+    ladder: &Ladder,
+    scheme: &str,
+    step: StepSize,
+    at: (usize, usize),
+    against: (&Reference, &Array2<f64>),
+    progress: &mut dyn FnMut(&Progress<'_>),
+) -> Result<Point, PrecisionError> {
+    let (reference, ru) = against;
+    let plabel = label(scheme, step);
+    let (s, u) = traced(problem, scheme, step, at, &plabel, progress)?;
+    // the same run again: only the wall time can differ; keep the least
+    let mut wall_seconds = s.wall_seconds;
+    for r in 1..ladder.repeat.max(1) {
+        let rlabel = format!("{plabel} (repeat {}/{})", r + 1, ladder.repeat);
+        let (again, _) = traced(problem, scheme, step, at, &rlabel, progress)?;
+        wall_seconds = wall_seconds.min(again.wall_seconds);
+    }
+    let completed = s.status == Status::Completed;
+    let error = completed.then(|| relative_l2(&u, ru));
+    let e_onset = interpolated_onset(&s.series);
+    let (dt, tolerance) = match step {
+        StepSize::Fixed(dt) => (Some(dt), None),
+        StepSize::Adaptive { tolerance, .. } => (None, Some(tolerance)),
+    };
+    let point = Point {
+        scheme: scheme.to_string(),
+        dt,
+        tolerance,
+        steps: s.steps,
+        rejected_steps: s.rejected_steps,
+        wall_seconds,
+        error,
+        e_onset,
+        onset_error: e_onset.zip(reference.e_onset).map(|(a, b)| (a - b).abs()),
+        completed,
+    };
+    progress(&Progress::Done {
+        index: at.0,
+        runs: at.1,
+        label: &plabel,
+        wall_seconds,
+        point: Some(&point),
+    });
+    Ok(point)
 }
 
 /// The ladder: every scheme at every `dts` (fixed steps), and the adaptive schemes at every
@@ -508,13 +537,16 @@ mod tests {
     fn onset_is_located_between_the_bracketing_outputs() {
         // amplitude e^{t}, threshold 1e-8 (10 x 1e-9): crossing at ln(1e-8) = -18.42, between
         // outputs at t = -19 and -18; E = t here
-        let t: Vec<f64> = (-25..=-15).map(f64::from).collect();
-        let series = Series {
-            amplitude: t.iter().map(|&x| x.exp()).collect(),
-            e: t.clone(),
-            t,
-            ..Series::default()
-        };
+        let series: Vec<Output> = (-25..=-15)
+            .map(|t| {
+                let t = f64::from(t);
+                let mut o = Output::default();
+                o.diagnostics.t = t;
+                o.diagnostics.e = t;
+                o.diagnostics.amplitude = t.exp();
+                o
+            })
+            .collect();
         let e = interpolated_onset(&series).unwrap();
         assert!((e - 1e-8f64.ln()).abs() < 1e-12, "{e}");
     }

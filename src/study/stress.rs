@@ -1,13 +1,13 @@
 //! Stability stress: a sweep of films, loads and step sizes run at fixed E with the first-order
 //! scheme, checking that no output is NaN, that the energy never rises between accepted steps,
-//! and that every case ends completed or runaway (issue 5, section 6).
+//! and that every case ends completed or runaway.
 
 use serde::Serialize;
 
-use crate::engine::{by_name, Advance, Flow, Grid, StepSize, Stepper};
+use crate::engine::{lookup, Advance, Flow, Grid, StepSize, Stepper};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
-use crate::run::{initial_field, threshold, Initial, Problem};
+use crate::run::{initial_field, Initial, Problem};
 
 /// The values swept.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,6 +112,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
         film,
         beta,
         grid: grid.clone(),
+        fft: None,
         initial: Initial {
             noise: 1e-2,
             seed: 7,
@@ -149,7 +150,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
     };
     let below = 0.1 * u0.iter().cloned().fold(f64::INFINITY, f64::min);
     let flow = Flow::new(film, beta, grid.clone());
-    let scheme = by_name("euler", grid.nc() * n).expect("euler is registered");
+    let scheme = lookup("euler").expect("euler is in the table").scheme(grid.nc() * n);
     let Ok(mut st) = Stepper::new(flow, scheme, problem.voltage.clone(), &u0, StepSize::Fixed(dt)) else {
         report.status = "runaway";
         return report;
@@ -186,7 +187,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
 pub fn run(sweep: &Sweep) -> Vec<Case> {
     let mut out = Vec::new();
     for film in films(sweep) {
-        let ec = threshold(&film).unwrap_or(1.0);
+        let ec = film.threshold().unwrap_or(1.0);
         for &r in &sweep.e_over_ec {
             for &beta in &sweep.beta {
                 for &dt in &sweep.dt {
