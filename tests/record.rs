@@ -234,7 +234,7 @@ fn the_timeline_starts_at_the_first_output() {
     let (c, ending) = contents(&path);
     assert_eq!(ending, Ending::Finished);
     let first = c.messages.iter().map(|m| m.1).min().unwrap();
-    assert_eq!(first, log_time(summary.series.t[0]));
+    assert_eq!(first, log_time(summary.series[0].diagnostics.t));
     assert!(first > 0);
     let bytes = std::fs::read(&path).unwrap();
     let s = mcap::Summary::read(&bytes)
@@ -246,7 +246,7 @@ fn the_timeline_starts_at_the_first_output() {
         "chunks start at {starts:?}, the first output at {first}"
     );
     // one chunk per output, each holding exactly its output's messages
-    let want: Vec<u64> = summary.series.t.iter().map(|&t| log_time(t)).collect();
+    let want: Vec<u64> = summary.series.iter().map(|o| log_time(o.diagnostics.t)).collect();
     assert_eq!(starts, want);
     let ends: Vec<u64> = s.chunk_indexes.iter().map(|i| i.message_end_time).collect();
     assert_eq!(ends, want);
