@@ -1,4 +1,4 @@
-//! Threshold benchmarks of issue 2 (results and machine in BENCHMARKS.md).
+//! Threshold benchmarks (results and machine in BENCHMARKS.md).
 //!
 //! - `ec_single`: one E_c evaluation: the incompressible formula (4.1) directly and through
 //!   `constrained_onset`, and (for information, no target) the self-consistent compressible root

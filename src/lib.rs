@@ -1,7 +1,7 @@
 //! `thinning`: catastrophic thinning of dielectric elastomer films.
 //!
-//! Conventions (docs/model.md section 1; equation numbers such as (5.1) in the docs are that
-//! document's): lengths in undeformed film thicknesses, stresses and energies in the
+//! Conventions (docs/model.md section 1; equation numbers such as (5.1), and "MODEL 3a" for its
+//! section 3a, in the docs are that document's): lengths in undeformed film thicknesses, stresses and energies in the
 //! infinitesimal shear modulus mu = 2 W'(3), E = sqrt(eps/mu) V/h, time in eta/mu.
 //!
 //! Layers, lowest first (nothing imports from a layer above it): [`model`] (materials, films,

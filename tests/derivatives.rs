@@ -1,5 +1,5 @@
 //! Every closed-form or jet derivative of the model against a central finite difference
-//! (issue 2, "Tests"), on random admissible states drawn by proptest from a fixed seed.
+//! on random admissible states drawn by proptest from a fixed seed.
 //!
 //! - Materials (MODEL 2): W', W'', W''' of [`Material::derivatives`] against central differences
 //!   of W, W', W''.

@@ -1,4 +1,4 @@
-//! Peak memory of a 1024^2 run (issue 5, section 5): at most 12 field-sized f64 arrays
+//! Peak memory of a 1024^2 run: at most 12 field-sized f64 arrays
 //! (12 x 8 MiB) plus 50 MB, measured as the peak resident set (ru_maxrss from wait4) of the
 //! release binary run for three steps.
 //!

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """What a user would write instead: one stabilised semi-implicit Euler step of the flow (5.1)
-in numpy + scipy.fft (workers=2), timed per step, for comparison with `cargo bench --bench step`
-(issue 5, section 2). Not part of CI.
+in numpy + scipy.fft (workers=2), timed per step, for comparison with `cargo bench --bench step` (see
+BENCHMARKS.md, "Step cost"). Not part of CI.
 
 Needs numpy and scipy: `pip install numpy scipy`, or Debian's `apt-get install python3-numpy
 python3-scipy` (then run with /usr/bin/python3).

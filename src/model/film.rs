@@ -9,7 +9,9 @@
 //! sqrt(j^2 + x3^2 (l2^2 l3,1^2 + l1^2 l3,2^2)). Integrating x3^2 over [0, h] (constrained, 1/3)
 //! or [-h/2, h/2] (unconstrained, 1/12, electrode at x3 = h/2) and dividing by mu h gives
 //! (3.3): a_i = W'(Ibar) J^(-2/3)/3 - E^2 l_other^2/(4J) = [4 J^(1/3) W' - 3 E^2 l_other^2]/(12 J),
-//! and (3.5): a_i = W'/12 - E^2 l_other^2/16 = [4 W' - 3 E^2 l_other^2]/48 (correction 3a).
+//! and (3.5): a_i = W'/12 - E^2 l_other^2/16 = [4 W' - 3 E^2 l_other^2]/48 (the paper prints a_i without the
+//! factor 1/(12 J), resp. 1/48; it is positive, so E_c is unchanged, but growth rates and wavelengths
+//! need it: docs/model.md, correction 3a).
 
 use super::error::{finite, positive, ModelError, Result};
 use super::jet::Jet;

@@ -28,7 +28,8 @@ pub enum Material {
         /// locking parameter Jm (> 0)
         jm: f64,
     },
-    /// Worm-like-chain Gent with correction 2a (the factor 1/2):
+    /// Worm-like-chain Gent, with the factor 1/2 the paper leaves out (without it WLC-Gent at B = 0
+    /// is twice Gent and its mu half the shear modulus; docs/model.md, correction 2a):
     /// W = (1/2) (1+B)/(1+2B) Jm ln( B/(1+B) (I-3)/(Jm-(I-3)) + Jm/(Jm-(I-3)) ).
     WlcGent {
         /// B (B != -1, B != -1/2)
@@ -336,7 +337,7 @@ mod tests {
         }
     }
 
-    /// Correction 2a: with the factor 1/2, WLC-Gent at B = 0 is exactly Gent.
+    /// With the restored factor 1/2, WLC-Gent at B = 0 is exactly Gent.
     #[test]
     fn wlc_gent_at_b_zero_is_gent() {
         let g = Material::gent(40.0).unwrap();

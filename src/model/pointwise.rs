@@ -2,12 +2,12 @@
 //! evaluation at every grid point: the flow's pointwise pass.
 //!
 //! [`Film::density`] composes forward jets, which keeps the chain rules out of sight and is the
-//! reference every threshold uses; at ~40 ns a point it was also most of a solver step. Here the
-//! same phi, a1, a2 (value, first and second lambda3-derivative) are written out once by hand,
-//! with every factor that depends on the film and on E alone computed in [`Film::pointwise`], one
-//! division and one division-free inverse cube root per point, and a2 not computed at all when the
-//! in-plane stretches make it equal to a1. The tests check every component against the jets to
-//! round-off, on every material and both films.
+//! reference every threshold uses, but too slow for a pass over every grid point (BENCHMARKS.md,
+//! "Step cost"). Here the same phi, a1, a2 (value, first and second lambda3-derivative) are
+//! written out once by hand, with every factor that depends on the film and on E alone computed
+//! in [`Film::pointwise`], one division and one division-free inverse cube root per point, and a2
+//! not computed at all when the in-plane stretches make it equal to a1. The tests check every
+//! component against the jets to round-off, on every material and both films.
 //!
 //! Derivation, with x = lambda3 and r = 1/x:
 //!
