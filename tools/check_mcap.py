@@ -6,7 +6,7 @@ topic, timestamps (every chunk and the statistics start at or after the first me
 /stats JSON against its JSON Schema's required fields, the decoded Grid and RawImage, the scene
 attachment and the `thinning` metadata.
 
-    python3 tools/check_mcap.py REC.mcap [--outputs N]
+    python3 tools/check_mcap.py REC.mcap [--outputs N] [--status completed|runaway|interrupted]
 
 Prints one line per check and a closing `check_mcap: N passed, M failed`; exits 1 on a failure.
 """
@@ -54,6 +54,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("recording")
     ap.add_argument("--outputs", type=int, help="expected number of output times")
+    ap.add_argument("--status", choices=("completed", "runaway", "interrupted"), help="expected end status")
     args = ap.parse_args()
     c = Checks()
 
@@ -137,8 +138,11 @@ def main():
         meta = {m.name: m.metadata for m in reader.iter_metadata()}
         run = meta.get("thinning", {})
         c.check({"version", "seed", "grid", "scheme", "e_c"} <= set(run), f"metadata 'thinning' {sorted(run)}")
-        c.check(meta.get("thinning.end", {}).get("status") in ("completed", "runaway", "interrupted"),
+        status = meta.get("thinning.end", {}).get("status")
+        c.check(status in ("completed", "runaway", "interrupted"),
                 f"metadata 'thinning.end' says how the run ended: {meta.get('thinning.end')}")
+        if args.status is not None:
+            c.check(status == args.status, f"the run ended {status}, expected {args.status}")
     return c
 
 

@@ -275,7 +275,7 @@ impl Pointwise {
 }
 
 /// The thickness stretches the closed forms take: far inside the normal floats, so that
-/// [`inv_cbrt`]'s bit-level guess holds and no power overflows. Others (non-positive, NaN,
+/// `inv_cbrt`'s bit-level guess holds and no power overflows. Others (non-positive, NaN,
 /// infinite, absurdly thin or thick) go through the jets.
 pub const NORMAL: std::ops::RangeInclusive<f64> = 1e-30..=1e30;
 

@@ -18,8 +18,9 @@
 //!   start and [`META_END`] (status, reason, steps, final time and field) at the end.
 //!
 //! Reading ([`reader`]) streams the file record by record with memory bounded by one chunk, and
-//! reads a file without its footer (a killed run) up to its last complete chunk. [`layout`] fits a
-//! Foxglove layout to a recording (the camera on its grid, colours over its lambda3 range).
+//! reads a file without its footer (a killed run) up to its last complete chunk.
+//! [`layout`](mod@layout) fits a Foxglove layout to a recording (the camera on its grid, colours
+//! over its lambda3 range).
 
 pub mod colormap;
 pub mod inspect;

@@ -1,9 +1,10 @@
 //! The recorder: an observer that queues each output for a writer thread.
 //!
 //! The solver's side ([`Recorder::observe`]) only copies lambda3 into an f32 buffer (recycled from
-//! the writer thread once written) and sends it down a bounded queue of [`QUEUE`] outputs: when the
-//! writer falls behind the solver waits, so nothing is ever dropped. The writer thread builds the
-//! three messages of the output, writes them as one zstd chunk and flushes it to the file.
+//! the writer thread once written) and sends it down a bounded queue of `QUEUE` (one) outputs:
+//! when the writer falls behind the solver waits, so nothing is ever dropped. The writer thread
+//! builds the three messages of the output, writes them as one zstd chunk and flushes it to the
+//! file.
 
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
