@@ -624,14 +624,12 @@ fn assert_fitted(v: &Value, rec: &Path, length: [f64; 2]) {
         "targetOffset {offset:?}, grid centre {want:?}"
     );
     assert_eq!(panel["followTf"], "film");
-    // framed: the view (fovy) at that distance shows the larger side, with a margin under 2x
+    // framed: the top-down (orthographic) view is `distance` high, and shows the larger side with
+    // a margin under 2x
+    assert_eq!(camera["perspective"], false);
     let side = length[0].max(length[1]);
     let d = camera["distance"].as_f64().unwrap();
-    let height = 2.0 * d * (camera["fovy"].as_f64().unwrap().to_radians() / 2.0).tan();
-    assert!(
-        height > side && height < 2.0 * side,
-        "view {height} high for a side {side}"
-    );
+    assert!(d > side && d < 2.0 * side, "view {d} high for a side {side}");
     let topic = &panel["topics"][TOPIC_GRID];
     let (lo, hi) = stats_lambda3_range(rec);
     assert!(lo < hi);
@@ -652,12 +650,32 @@ fn layout_is_fitted_to_the_recordings_grid_and_lambda3_range() {
     let line = dir.join("line.mcap");
     let v = layout_of(&line, "[64,1]", "[16.0,0.5]");
     assert_fitted(&v, &line, [16.0, 0.5]);
-    // the layout in the repository is one of these, of the default scene (16 x 16)
+}
+
+/// The layout in the repository is `thinning layout` of a recording of the default scene: the
+/// same panels and keys, the camera on its 16 x 16 domain, its lambda3 range to round-off.
+#[test]
+fn the_shipped_layout_is_the_default_scenes() {
+    let dir = scratch("record-layout-shipped");
+    let rec = dir.join("default.mcap");
+    ok(&["run", "--mcap", rec.to_str().unwrap(), "--quiet"]);
+    let mut fitted: Value = serde_json::from_str(&ok(&["layout", rec.to_str().unwrap(), "--out", "-"])).unwrap();
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tools/foxglove-layout.json")).unwrap();
-    let shipped: Value = serde_json::from_str(&text).unwrap();
+    let mut shipped: Value = serde_json::from_str(&text).unwrap();
     assert_foxglove_keys(&shipped);
-    let camera = &shipped["configById"]["3D!lambda3grid"]["cameraState"];
-    assert_eq!(camera["targetOffset"], serde_json::json!([8.0, 8.0, 0.0]));
+    let range = |v: &mut Value| {
+        let topic = &mut v["configById"]["3D!lambda3grid"]["topics"][TOPIC_GRID];
+        let take = |t: &mut Value, key: &str| t[key].take().as_f64().unwrap();
+        [take(topic, "minValue"), take(topic, "maxValue")]
+    };
+    let (want, got) = (range(&mut fitted), range(&mut shipped));
+    for (w, g) in want.iter().zip(got) {
+        assert!(
+            (w - g).abs() <= 1e-9 * w.abs(),
+            "lambda3 range {got:?}, fitted {want:?}"
+        );
+    }
+    assert_eq!(shipped, fitted);
 }
 
 #[test]

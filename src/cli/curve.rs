@@ -1,10 +1,10 @@
 //! `thinning curve`: the data and plots behind Fig. 4, Fig. 5 and the supplementary figure, as CSV
 //! (to a file, or stdout with `--out -`), JSON (`--json`, the [`Figure`] itself) and PNG/SVG.
 
-use std::fs::File;
 use std::io::{BufWriter, Write};
 
 use clap::{Args, Subcommand};
+use thinning::io::atomic::write_atomic;
 use thinning::io::csv::write_figure;
 use thinning::io::figures::{creasing_uniaxial, pullin_deadload, pullin_fixed_lambda1, CurveKind, Figure, MarkerKind};
 use thinning::io::plot::render;
@@ -94,8 +94,9 @@ pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
                 path: path.clone(),
                 source,
             };
-            let file = File::create(path).map_err(write_error)?;
-            let rows = write_figure(&figure, BufWriter::new(file)).map_err(write_error)?;
+            let mut csv = Vec::new();
+            let rows = write_figure(&figure, &mut csv).map_err(write_error)?;
+            write_atomic(path, &csv).map_err(write_error)?;
             writeln!(report, "wrote {rows} rows to {}", path.display())?;
         }
         None => {}

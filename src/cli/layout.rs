@@ -69,6 +69,13 @@ pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
     json.push('\n');
     if to_stdout {
         out.write_all(json.as_bytes())?;
+        if let Ending::Unfinished { reason } = &fitted.ending {
+            // stdout carries the layout: the warning goes to stderr
+            eprintln!(
+                "warning: recording {} is UNFINISHED ({reason}): fitted to its complete chunks",
+                args.recording.display()
+            );
+        }
         return Ok(());
     }
     let write_err = |source| CliError::Write {
@@ -89,7 +96,7 @@ pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let ([cx, cy], [lx, ly], [lo, hi]) = (fitted.centre, fitted.size, fitted.lambda3);
     writeln!(
         out,
-        "layout     {} (grid {lx} x {ly} centred at ({cx}, {cy}); lambda3 {lo:.4} .. {hi:.4} over {} outputs)",
+        "layout     {} (domain {lx} x {ly} centred at ({cx}, {cy}); lambda3 {lo:.4} .. {hi:.4} over {} outputs)",
         args.out.display(),
         fitted.outputs
     )?;

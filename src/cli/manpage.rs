@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, CommandFactory};
 use clap_mangen::Man;
+use thinning::io::atomic::write_atomic;
 
 use super::{Cli, CliError};
 
@@ -68,27 +69,13 @@ fn write_pages(cmd: clap::Command, dir: &Path, written: &mut Vec<PathBuf>) -> Re
     let subcommands: Vec<clap::Command> = cmd.get_subcommands().filter(|s| !s.is_hide_set()).cloned().collect();
     let man = Man::new(cmd);
     let path = dir.join(man.get_filename());
-    write_atomically(&path, &page(man)?)?;
+    write_atomic(&path, &page(man)?).map_err(|source| CliError::Write {
+        path: path.clone(),
+        source,
+    })?;
     written.push(path);
     for sub in subcommands {
         write_pages(sub, dir, written)?;
     }
     Ok(())
-}
-
-/// Write `bytes` to `path` through a temporary file in the same directory and a rename, so that
-/// `path` holds either its old content or the whole new page, never a part.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    let error = |source| CliError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("page");
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    let written = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
-    if written.is_err() {
-        // the temporary file may or may not exist; the error that matters is the first
-        let _ = std::fs::remove_file(&tmp);
-    }
-    written.map_err(error)
 }

@@ -66,6 +66,7 @@ Exit codes:
   1  runtime failure: a file that cannot be written, a root not found in range, a run that failed
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
      that exists (one line on stderr names the value and what is allowed)
+  130 a second Ctrl-C (SIGINT) during `run`: exit at once (the first finishes at the next output)
 
 Environment:
   RAYON_NUM_THREADS  the number of worker threads (default: all cores)"

@@ -195,7 +195,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let reason = summary.reason.as_deref().map_or(String::new(), |r| format!(": {r}"));
     writeln!(
         out,
-        "status     {:?} at t = {:.3}, E = {:.4}{reason}",
+        "status     {} at t = {:.3}, E = {:.4}{reason}",
         summary.status, summary.t_final, summary.e_final
     )?;
     writeln!(out, "E_c        {} (model)", opt(summary.e_c))?;

@@ -236,8 +236,11 @@ mod tests {
         assert_eq!(camera["targetOffset"], json!([4.0, 1.0, 0.0]));
         assert!(camera.get("target").is_none());
         let distance = camera["distance"].as_f64().unwrap();
-        let height = 2.0 * distance * (FOVY_DEGREES.to_radians() / 2.0).tan();
-        assert!(height > 8.0 && height < 1.5 * 8.0, "view {height} high for a side of 8");
+        // the top-down view is `distance` high (its camera is orthographic)
+        assert!(
+            distance > 8.0 && distance < 2.0 * 8.0,
+            "view {distance} high for a side of 8"
+        );
         let grid = &v["configById"]["3D!lambda3grid"]["topics"][TOPIC_GRID];
         assert_eq!(
             (grid["minValue"].as_f64(), grid["maxValue"].as_f64()),

@@ -29,7 +29,7 @@ pub struct Sweep {
 }
 
 impl Sweep {
-    /// The sweep of the issue: dt 1e-6..1e2, kappa 1..1e6, stretches 0.5..6, E up to 10 E_c,
+    /// The full sweep (`thinning stress`): dt 1e-6..1e2, kappa 1..1e6, stretches 0.5..6, E up to 10 E_c,
     /// beta 0..1, both films.
     pub fn full(n: usize) -> Self {
         Self {

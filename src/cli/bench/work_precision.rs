@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use thinning::engine::{lookup, scheme::names, StepSize};
+use thinning::engine::{lookup, scheme::names, StepSize, SCHEMES};
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
 use thinning::scene::Scene;
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
@@ -29,20 +29,21 @@ const DEFAULT_TOLERANCES: [f64; 5] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
 /// Arguments of `thinning bench work-precision`.
 #[derive(Debug, Args)]
 pub struct WorkPrecisionArgs {
-    /// Scene: a TOML file, or a built-in scene (creasing-spots, creasing-stripes, creasing-below,
-    /// creasing-no-minimiser, pullin-snap, pullin-deadload); its time.scheme and time.dt are replaced by the ladder's
+    /// Scene: a TOML file, or a built-in scene (`thinning scenes` lists them); its time.scheme and
+    /// time.dt are replaced by the ladder's
     scene: String,
     /// Override a scene key, e.g. --set grid.n=[64,64] --set time.t_end=40 (repeatable)
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     set: Vec<String>,
-    /// Schemes, comma-separated
-    #[arg(long, value_delimiter = ',', default_value = "euler,sbdf2,etdrk2,etdrk4")]
+    /// Schemes, comma-separated; default: every scheme of the solver (a wrong name lists them)
+    #[arg(long, value_delimiter = ',')]
     schemes: Vec<String>,
     /// Fixed steps, comma-separated; default: six halvings from the largest output.every / 2^m
     /// that is at most 8 x the scene's time.dt
     #[arg(long = "dt", value_delimiter = ',', value_name = "DT,...")]
     dt: Vec<f64>,
-    /// Tolerances of the adaptive schemes (etdrk2), comma-separated; default: 1e-3 .. 1e-7 by decades
+    /// Tolerances of the adaptive schemes (those with an error estimate), comma-separated; default:
+    /// 1e-3 .. 1e-7 by decades
     #[arg(long, value_delimiter = ',', value_name = "TOL,...")]
     tolerances: Vec<f64>,
     /// Scheme of the reference run
@@ -119,7 +120,7 @@ fn ladder(args: &WorkPrecisionArgs, scene: &Scene) -> Result<Ladder, CliError> {
         }
     }
     if schemes.is_empty() {
-        return Err(CliError::Usage("--schemes: give at least one scheme".to_string()));
+        schemes = SCHEMES.iter().map(|s| s.name.to_string()).collect();
     }
     known_scheme("--reference-scheme", &args.reference_scheme)?;
     let problem = &scene.problem;

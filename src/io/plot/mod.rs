@@ -16,6 +16,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use thiserror::Error;
 
+use super::atomic::write_atomic;
 use super::figures::{Curve, CurveKind, Figure, MarkerKind};
 
 mod legend;
@@ -104,12 +105,6 @@ pub(crate) fn register_font() -> Result<(), PlotError> {
 /// Draw `figure` into `path` as `format`.
 pub fn render(figure: &Figure, path: &Path, format: PlotFormat) -> Result<(), PlotError> {
     register_font()?;
-    // the backends open the file only when they present the picture, and report a failure
-    // there in their own words: find out first, with the operating system's
-    File::create(path).map_err(|source| PlotError::Create {
-        path: path.to_path_buf(),
-        source,
-    })?;
     let backend = |e: String| PlotError::Backend {
         path: path.to_path_buf(),
         message: e,
@@ -117,6 +112,7 @@ pub fn render(figure: &Figure, path: &Path, format: PlotFormat) -> Result<(), Pl
     match format {
         PlotFormat::Png => draw_png(path, SIZE, |root| draw(figure, root).map_err(|e| e.to_string())),
         PlotFormat::Svg => {
+            check_creatable(path)?;
             let root = SVGBackend::new(path, SIZE).into_drawing_area();
             draw(figure, &root).map_err(|e| backend(e.to_string()))?;
             root.present().map_err(|e| backend(e.to_string()))
@@ -125,7 +121,8 @@ pub fn render(figure: &Figure, path: &Path, format: PlotFormat) -> Result<(), Pl
 }
 
 /// Draw with `paint` on an RGB canvas of `size` pixels and write it to `path` as a PNG (encoded by
-/// the `png` crate, so plotters needs no image encoder of its own).
+/// the `png` crate, so plotters needs no image encoder of its own), whole: through
+/// [`write_atomic`], so a failed plot leaves an earlier file at `path` as it was.
 pub(crate) fn draw_png(
     path: &Path,
     size: (u32, u32),
@@ -141,17 +138,26 @@ pub(crate) fn draw_png(
         paint(&root).map_err(backend)?;
         root.present().map_err(|e| backend(e.to_string()))?;
     }
-    let create = |source| PlotError::Create {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = File::create(path).map_err(create)?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
+    let mut encoded = Vec::new();
+    let mut enc = png::Encoder::new(&mut encoded, size.0, size.1);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     let mut writer = enc.write_header().map_err(|e| backend(e.to_string()))?;
     writer.write_image_data(&rgb).map_err(|e| backend(e.to_string()))?;
-    writer.finish().map_err(|e| backend(e.to_string()))
+    writer.finish().map_err(|e| backend(e.to_string()))?;
+    write_atomic(path, &encoded).map_err(|source| PlotError::Create {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Fail early, in the operating system's words, if `path` cannot be created: the SVG backend
+/// opens its file only when it presents the picture, and reports a failure there in its own.
+pub(crate) fn check_creatable(path: &Path) -> Result<(), PlotError> {
+    File::create(path).map(drop).map_err(|source| PlotError::Create {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Colour of each curve: by the order in which its `param` first appears; an E_c curve without a
