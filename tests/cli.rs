@@ -856,3 +856,155 @@ fn a_closed_stdout_is_not_an_error() {
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert!(!stderr.contains("error"), "{stderr}");
 }
+
+/// Run in `dir`; expect exit 2 and one line on stderr containing every one of `needles`.
+fn refused_in<S: AsRef<str> + std::fmt::Debug>(dir: &Path, args: &[S], needles: &[&str]) {
+    let args: Vec<&str> = args.iter().map(AsRef::as_ref).collect();
+    let out = thinning_in(dir, &args);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: stderr {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: not one line: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: '{n}' missing from: {err}");
+    }
+}
+
+/// The names in `dir`, sorted.
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// A short run (a minute of simulated time if a refusal failed to happen).
+const QUICK: [&str; 5] = ["--quiet", "--set", "grid.n=[16,16]", "--set", "time.t_end=60.0"];
+
+/// Issue 10, item 3: two outputs of one command that are one file are exit 2 before the run,
+/// whatever the spelling (relative, absolute, `./x`, `a/../x`, a symlink, a scene key), naming
+/// both flags or keys and the path; nothing is created.
+#[test]
+fn two_outputs_that_are_one_file_are_refused() {
+    let dir = scratch("cli-same-output");
+    let abs = dir.join("x");
+    let abs_s = abs.to_str().unwrap();
+    let run = |extra: &[&str]| -> Vec<String> {
+        ["run"]
+            .iter()
+            .chain(&QUICK)
+            .chain(extra)
+            .map(|a| a.to_string())
+            .collect()
+    };
+    refused_in(
+        &dir,
+        &run(&["--mcap", "x", "--summary", "x"]),
+        &["--mcap", "--summary", "'x'"],
+    );
+    refused_in(
+        &dir,
+        &run(&["--mcap", "x", "--summary", abs_s]),
+        &["--mcap", "--summary", abs_s],
+    );
+    refused_in(
+        &dir,
+        &run(&["--mcap", "./x", "--summary", "x"]),
+        &["--mcap", "--summary"],
+    );
+    refused_in(
+        &dir,
+        &run(&["--mcap", "sub/../x", "--summary", "x"]),
+        &["--mcap", "--summary"],
+    );
+    // through scene keys, alone or beside a flag
+    refused_in(
+        &dir,
+        &run(&["--set", "output.mcap=\"x\"", "--set", "output.summary=\"./x\""]),
+        &["output.mcap", "output.summary", "'x'"],
+    );
+    refused_in(
+        &dir,
+        &run(&["--set", "output.mcap=\"x\"", "--summary", abs_s]),
+        &["output.mcap", "--summary"],
+    );
+    assert!(names_in(&dir).is_empty(), "created {:?}", names_in(&dir));
+    // a symlink to a file not there yet, and to one that is (kept, even with --overwrite)
+    std::os::unix::fs::symlink("x", dir.join("link")).unwrap();
+    refused_in(
+        &dir,
+        &run(&["--mcap", "link", "--summary", "x"]),
+        &["--mcap", "--summary", "link"],
+    );
+    std::fs::write(&abs, "keep").unwrap();
+    refused_in(
+        &dir,
+        &run(&["--mcap", abs_s, "--summary", "link", "--overwrite"]),
+        &["--mcap", "--summary", "link"],
+    );
+    assert_eq!(std::fs::read_to_string(&abs).unwrap(), "keep");
+    assert_eq!(names_in(&dir), ["link", "x"]);
+    // curve's CSV and plot
+    refused_in(
+        &dir,
+        &["curve", "pullin-deadload", "--out", "f.png", "--plot", "./f.png"],
+        &["--out", "--plot", "f.png"],
+    );
+    assert_eq!(names_in(&dir), ["link", "x"]);
+}
+
+/// Issue 10, item 14: an output of `run` that cannot be written is exit 2 before the run, naming
+/// the flag and the path; the check creates no file and truncates none, and a run refused later
+/// (an existing recording) leaves no empty summary behind.
+#[test]
+fn unwritable_outputs_are_refused_before_the_run_and_no_empty_summary_is_left() {
+    let dir = scratch("cli-unwritable");
+    let long = ["run", "--quiet", "--set", "grid.n=[16,16]", "--set", "time.t_end=1e4"];
+    let run = |extra: &[&str]| -> Vec<String> { long.iter().chain(extra).map(|a| a.to_string()).collect() };
+    let started = std::time::Instant::now();
+    refused_in(
+        &dir,
+        &run(&["--summary", "/proc/version"]),
+        &["--summary", "/proc/version"],
+    );
+    std::fs::write(dir.join("file"), "not a directory").unwrap();
+    refused_in(&dir, &run(&["--summary", "file/s.json"]), &["--summary", "file/s.json"]);
+    refused_in(&dir, &run(&["--mcap", "file/r.mcap"]), &["--mcap", "file/r.mcap"]);
+    refused_in(&dir, &run(&["--summary", "."]), &["--summary", "directory"]);
+    assert!(started.elapsed().as_secs_f64() < 20.0, "a run started before the error");
+    assert_eq!(names_in(&dir), ["file"]);
+    // the recording exists: refused after the check, and neither summary is touched or created
+    std::fs::write(dir.join("r.mcap"), "keep").unwrap();
+    std::fs::write(dir.join("old.json"), "keep").unwrap();
+    refused_in(
+        &dir,
+        &run(&["--mcap", "r.mcap", "--summary", "s.json"]),
+        &["r.mcap", "exists"],
+    );
+    refused_in(
+        &dir,
+        &run(&["--mcap", "r.mcap", "--summary", "old.json"]),
+        &["r.mcap", "exists"],
+    );
+    assert_eq!(std::fs::read_to_string(dir.join("old.json")).unwrap(), "keep");
+    assert_eq!(names_in(&dir), ["file", "old.json", "r.mcap"]);
+    // a run that may write it writes the whole summary
+    let out = thinning_in(
+        &dir,
+        &[
+            "run",
+            "--quiet",
+            "--set",
+            "grid.n=[16,16]",
+            "--set",
+            "time.t_end=1.0",
+            "--summary",
+            "new/s.json",
+        ],
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("new/s.json")).unwrap()).unwrap();
+    assert_eq!(v["status"], "completed");
+    assert_eq!(names_in(&dir.join("new")), ["s.json"]);
+}

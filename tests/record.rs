@@ -370,9 +370,9 @@ fn outputs_are_not_overwritten_without_asking_and_directories_are_created() {
     let bad = blocker.join("x.mcap");
     let started = std::time::Instant::now();
     fails(
-        1,
+        2,
         &run_args(&["--mcap", bad.to_str().unwrap(), "--set", "time.t_end=1e4"]),
-        &[bad.to_str().unwrap()],
+        &["--mcap", bad.to_str().unwrap(), "cannot be written"],
     );
     assert!(
         started.elapsed().as_secs_f64() < 20.0,
@@ -396,7 +396,7 @@ fn a_recording_reruns_itself() {
     fails(
         2,
         &["run", "--from-mcap", rec_s, "--mcap", rec_s, "--overwrite"],
-        &["re-run"],
+        &["--mcap", "is the recording", rec_s],
     );
     let copy = dir.join("copy.mcap");
     ok(&["run", "--from-mcap", rec_s, "--mcap", copy.to_str().unwrap(), "--quiet"]);
@@ -738,4 +738,72 @@ fn layout_refuses_bad_input_and_keeps_files() {
         ["layout.json", "link.json", "scene.toml", "spots.mcap"],
         "a temporary was left"
     );
+}
+
+/// Issue 10, item 4: no reading command writes over its input. `render` refuses a GIF that is the
+/// recording (by its name or a symlink) and PNG frames that would replace it; `run` refuses a
+/// summary or recording over the recording it re-runs or the scene file it reads. Exit 2, naming
+/// the path; the input is untouched.
+#[test]
+fn reading_commands_refuse_to_overwrite_their_input() {
+    let dir = scratch("record-own-input");
+    let rec = dir.join("x.gif");
+    let rec_s = rec.to_str().unwrap();
+    ok(&run_args(&["--mcap", rec_s, "--set", "time.t_end=2.0"]));
+    let before = std::fs::read(&rec).unwrap();
+
+    fails(
+        2,
+        &["render", rec_s, "--out", rec_s],
+        &["--out", rec_s, "is the recording"],
+    );
+    let link = dir.join("link.gif");
+    std::os::unix::fs::symlink(&rec, &link).unwrap();
+    fails(
+        2,
+        &["render", rec_s, "--out", link.to_str().unwrap()],
+        &["link.gif", "is the recording"],
+    );
+    // PNG frames: the recording named like a frame, and a frame name linked to it
+    let frames = dir.join("frames");
+    std::fs::create_dir(&frames).unwrap();
+    let frame = frames.join("0003.png");
+    std::fs::copy(&rec, &frame).unwrap();
+    let pattern = format!("{}/%04d.png", frames.display());
+    fails(
+        2,
+        &["render", frame.to_str().unwrap(), "--out", &pattern],
+        &["0003.png", "is the recording"],
+    );
+    std::fs::remove_file(&frame).unwrap();
+    std::os::unix::fs::symlink(&rec, frames.join("0000.png")).unwrap();
+    fails(
+        2,
+        &["render", rec_s, "--out", &pattern],
+        &["0000.png", "is the recording"],
+    );
+
+    // run: the recording it re-runs, the scene it reads
+    fails(
+        2,
+        &["run", "--from-mcap", rec_s, "--summary", link.to_str().unwrap()],
+        &["--summary", "link.gif", "is the recording"],
+    );
+    let toml = dir.join("scene.toml");
+    std::fs::write(&toml, scene_text("creasing-spots")).unwrap();
+    let toml_s = toml.to_str().unwrap();
+    fails(
+        2,
+        &["run", toml_s, "--summary", toml_s],
+        &["--summary", "scene.toml", "is the scene"],
+    );
+    fails(
+        2,
+        &["run", toml_s, "--mcap", toml_s, "--overwrite"],
+        &["--mcap", "scene.toml", "is the scene"],
+    );
+    assert_eq!(std::fs::read_to_string(&toml).unwrap(), scene_text("creasing-spots"));
+    assert_eq!(std::fs::read(&rec).unwrap(), before, "the recording was touched");
+    // another file is rendered
+    ok(&["render", rec_s, "--out", dir.join("other.gif").to_str().unwrap()]);
 }

@@ -12,6 +12,7 @@ use thinning::model::Material;
 
 use super::error::CliError;
 use super::parse::{csv_target, list, material_set, plot_target, CsvTarget, List, MaterialSet, PlotTarget};
+use super::paths::{self, Named};
 
 /// Where the curve goes, and how finely it is sampled.
 #[derive(Debug, Args)]
@@ -81,6 +82,9 @@ pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
         return Err(CliError::Usage(
             "--out - and --json would both write to stdout: give --out a file".to_string(),
         ));
+    }
+    if let (Some(CsvTarget::File(csv)), Some(plot)) = (&output.out, &output.plot) {
+        paths::distinct_outputs(&[Named::new("--out", csv), Named::new("--plot", &plot.path)])?;
     }
     let mut report = Vec::new();
     summarise(&figure, &mut report)?;

@@ -1,5 +1,7 @@
 //! Errors of the command line and their exit codes: 2 for bad input (including an output that
-//! exists without `--overwrite` and a recording that cannot be opened), 1 for runtime failures.
+//! exists without `--overwrite`, outputs that are one file or an input, an output that cannot be
+//! written (found before the work starts) and a recording that cannot be opened), 1 for runtime
+//! failures.
 
 use std::path::PathBuf;
 
@@ -80,6 +82,40 @@ pub enum CliError {
         /// why
         source: std::io::Error,
     },
+    /// Two outputs of one command that are the same file.
+    #[error("{first} '{}' and {second} '{}' are the same file: give each output its own path", path.display(), other.display())]
+    SameOutput {
+        /// the flag or scene key of the first
+        first: String,
+        /// the flag or scene key of the second
+        second: String,
+        /// the first's path
+        path: PathBuf,
+        /// the second's path (another spelling of the same file)
+        other: PathBuf,
+    },
+    /// An output that is a file the command reads.
+    #[error("{output} '{}' is {input} '{}' this command reads: write to another file", path.display(), input_path.display())]
+    OverwritesInput {
+        /// the flag or scene key of the output
+        output: String,
+        /// its path
+        path: PathBuf,
+        /// what the input is (`the recording`, `the scene`)
+        input: String,
+        /// the input's path
+        input_path: PathBuf,
+    },
+    /// An output that cannot be written, found before the command starts its work.
+    #[error("{by} '{}' cannot be written: {source}", path.display())]
+    Unwritable {
+        /// the flag or scene key
+        by: String,
+        /// the path
+        path: PathBuf,
+        /// why
+        source: std::io::Error,
+    },
     /// A work-precision ladder that could not be run.
     #[error(transparent)]
     Precision(#[from] thinning::study::precision::PrecisionError),
@@ -112,6 +148,9 @@ impl CliError {
             | CliError::ReadScene { .. }
             | CliError::Scene(_)
             | CliError::OutputDir { .. }
+            | CliError::SameOutput { .. }
+            | CliError::OverwritesInput { .. }
+            | CliError::Unwritable { .. }
             | CliError::Precision(thinning::study::precision::PrecisionError::ReferenceIncomplete { .. })
             | CliError::Record(
                 RecordError::Exists { .. }

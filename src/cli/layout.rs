@@ -3,12 +3,13 @@
 //! or, with `--out -`, to standard output.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
 use thinning::io::atomic::write_atomic;
 use thinning::record::{fit, layout, Ending, RecordError};
 
+use super::paths::{self, Named};
 use super::CliError;
 
 /// Arguments of `thinning layout`.
@@ -30,21 +31,13 @@ pub struct LayoutArgs {
     overwrite: bool,
 }
 
-/// Is `out` the file `recording` (through symlinks too)?
-fn same_file(out: &Path, recording: &Path) -> bool {
-    matches!((out.canonicalize(), recording.canonicalize()), (Ok(a), Ok(b)) if a == b)
-}
-
 /// Refuse an output that is the recording itself or a directory, or that exists without
 /// `--overwrite`.
 fn check_output(args: &LayoutArgs) -> Result<(), CliError> {
-    if same_file(&args.out, &args.recording) {
-        return Err(CliError::Usage(format!(
-            "--out '{}' is the recording '{}'; write the layout to another file",
-            args.out.display(),
-            args.recording.display()
-        )));
-    }
+    paths::not_an_input(
+        &[Named::new("--out", &args.out)],
+        &[Named::new("the recording", &args.recording)],
+    )?;
     if args.out.is_dir() {
         return Err(CliError::Usage(format!(
             "--out '{}' is a directory; name the layout file",

@@ -10,6 +10,7 @@ mod inspect;
 mod layout;
 mod manpage;
 mod parse;
+mod paths;
 mod render;
 mod run;
 mod scenes;
@@ -65,7 +66,9 @@ Exit codes:
   0  success
   1  runtime failure: a file that cannot be written, a root not found in range, a run that failed
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
-     that exists (one line on stderr names the value and what is allowed)
+     that exists, two outputs that are one file, an output that is the command's input, an output
+     that cannot be written (checked before a run starts); one line on stderr names the value
+     and what is allowed
   130 a second Ctrl-C (SIGINT) during `run`: exit at once (the first finishes at the next output)
 
 Environment:

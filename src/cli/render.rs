@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 use thinning::record::{render, Ending, RenderOptions, RenderTarget};
 
+use super::paths::{self, Named};
 use super::CliError;
 
 /// Arguments of `thinning render`.
@@ -38,9 +39,24 @@ fn fps(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Refuse an output that is the recording: the GIF, or an existing file a PNG frame would replace
+/// (by its name or through a symlink).
+fn check_output(args: &RenderArgs, target: &RenderTarget) -> Result<(), CliError> {
+    let input = [Named::new("the recording", &args.recording)];
+    match target {
+        RenderTarget::Gif(path) => paths::not_an_input(&[Named::new("--out", path)], &input),
+        RenderTarget::Png(pattern) => {
+            let frames = paths::frame_files(pattern);
+            let outputs: Vec<Named<'_>> = frames.iter().map(|f| Named::new("--out", f)).collect();
+            paths::not_an_input(&outputs, &input)
+        }
+    }
+}
+
 /// Run `thinning render`.
 pub fn run(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let target = RenderTarget::parse(&args.out).map_err(CliError::Usage)?;
+    check_output(args, &target)?;
     let options = RenderOptions {
         every: args.every as usize,
         scale: args.scale.map(|s| s as usize),

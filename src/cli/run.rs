@@ -13,11 +13,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use thinning::io::atomic::write_atomic;
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
 use thinning::run::{run as run_problem, Frame, Summary};
 use thinning::scene::{built_in, Scene, DEFAULT_SCENE};
 
+use super::paths::{self, Named};
 use super::CliError;
 
 /// Arguments of `thinning run`.
@@ -81,23 +83,6 @@ fn describe(f: &Frame<'_>) -> String {
     )
 }
 
-/// Make sure `path` can be written before the run starts (its directory is created).
-fn prepare_output(path: &Path) -> Result<(), CliError> {
-    let write_err = |source| CliError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(write_err)?;
-    }
-    std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(path)
-        .map(|_| ())
-        .map_err(write_err)
-}
-
 /// Set by the first Ctrl-C.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
@@ -111,9 +96,37 @@ fn handle_ctrl_c() -> Result<(), CliError> {
     Ok(())
 }
 
-/// Is `a` the same file as `b` (both existing)?
-fn same_file(a: &Path, b: &Path) -> bool {
-    matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+/// Before anything is computed: the outputs are distinct files, none is the scene file or the
+/// recording being re-run, and each can be written (its directory is created). Each is named by
+/// the flag, or the scene key, that gave it.
+fn check_paths(args: &RunArgs, summary: Option<&Path>, mcap: Option<&Path>) -> Result<(), CliError> {
+    let by = |flag: &Option<PathBuf>, flag_name: &'static str, key: &'static str| {
+        if flag.is_some() {
+            flag_name
+        } else {
+            key
+        }
+    };
+    let outputs: Vec<Named<'_>> = [
+        summary.map(|p| Named::new(by(&args.summary, "--summary", "output.summary"), p)),
+        mcap.map(|p| Named::new(by(&args.mcap, "--mcap", "output.mcap"), p)),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let inputs: Vec<Named<'_>> = [
+        args.from_mcap.as_deref().map(|p| Named::new("the recording", p)),
+        args.scene
+            .as_deref()
+            .filter(|p| p.is_file())
+            .map(|p| Named::new("the scene", p)),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    paths::distinct_outputs(&outputs)?;
+    paths::not_an_input(&outputs, &inputs)?;
+    outputs.into_iter().try_for_each(paths::writable)
 }
 
 /// Run `thinning run`.
@@ -128,17 +141,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let from_scene = |p: &Option<PathBuf>| if args.from_mcap.is_some() { None } else { p.clone() };
     let summary_path = args.summary.clone().or(from_scene(&scene.summary));
     let mcap_path = args.mcap.clone().or(from_scene(&scene.mcap));
-    if let (Some(m), Some(rec)) = (&mcap_path, &args.from_mcap) {
-        if same_file(m, rec) {
-            return Err(CliError::Usage(format!(
-                "--mcap '{}' is the recording being re-run; record to another file",
-                m.display()
-            )));
-        }
-    }
-    if let Some(p) = &summary_path {
-        prepare_output(p)?;
-    }
+    check_paths(args, summary_path.as_deref(), mcap_path.as_deref())?;
     let mut recorder = mcap_path
         .as_deref()
         .map(|p| Recorder::create(p, &scene, args.overwrite))
@@ -176,7 +179,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let summary: Summary = result?;
     let json = serde_json::to_string_pretty(&summary)?;
     if let Some(p) = &summary_path {
-        std::fs::write(p, &json).map_err(|source| CliError::Write {
+        write_atomic(p, json.as_bytes()).map_err(|source| CliError::Write {
             path: p.clone(),
             source,
         })?;

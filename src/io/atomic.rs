@@ -47,6 +47,29 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Check that [`write_atomic`] can write `path`, without touching it: a temporary file is
+/// created beside it (the same name `write_atomic` would use) and removed again, so an existing
+/// file is neither truncated nor replaced and no empty file is left behind. Fails if `path` is a
+/// directory, names no file, or its directory does not exist or cannot be written into.
+pub fn check_writable(path: &Path) -> std::io::Result<()> {
+    if path.is_dir() {
+        return Err(std::io::Error::other("it is a directory"));
+    }
+    let tmp = temporary(path)?;
+    OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)
+        .map_err(|e| {
+            let dir = path
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
+            std::io::Error::new(e.kind(), format!("no file can be created in '{}': {e}", dir.display()))
+        })?;
+    std::fs::remove_file(&tmp)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,6 +116,23 @@ mod tests {
         assert!(write_atomic(&dir.join("none/x.json"), b"new").is_err());
         assert_eq!(names(&dir), ["blocked"]);
         assert!(write_atomic(Path::new("/"), b"new").is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_writability_check_leaves_files_and_directories_as_they_were() {
+        let dir = scratch("check");
+        let kept = dir.join("kept.json");
+        std::fs::write(&kept, b"keep").unwrap();
+        check_writable(&kept).unwrap();
+        check_writable(&dir.join("new.json")).unwrap();
+        assert_eq!(std::fs::read(&kept).unwrap(), b"keep");
+        assert_eq!(names(&dir), ["kept.json"]);
+        // a directory, a path under a regular file, a missing directory
+        assert!(check_writable(&dir).is_err());
+        assert!(check_writable(&kept.join("x.json")).is_err());
+        assert!(check_writable(&dir.join("none/x.json")).is_err());
+        assert_eq!(names(&dir), ["kept.json"]);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

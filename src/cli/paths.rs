@@ -1,0 +1,233 @@
+//! The files one command reads and writes, checked before it starts: no two outputs are the same
+//! file, no output is one of the command's inputs, and every output can be written.
+//!
+//! Two paths are the same file when they lead to the same place once symlinks, `.` and `..` are
+//! resolved and relative paths are taken from the working directory ([`place`]); for files that
+//! exist, also when they share device and inode (hard links).
+
+use std::path::{Path, PathBuf};
+
+use thinning::io::atomic::check_writable;
+
+use super::CliError;
+
+/// A file of a command, with what named it: a flag (`--mcap`), a scene key (`output.summary`),
+/// or for an input what it is (`the recording`).
+#[derive(Clone, Copy, Debug)]
+pub struct Named<'a> {
+    /// the flag, the scene key, or (inputs) what the command reads it as
+    pub by: &'a str,
+    /// the path as given
+    pub path: &'a Path,
+}
+
+impl<'a> Named<'a> {
+    /// `path`, named by `by`.
+    pub fn new(by: &'a str, path: &'a Path) -> Self {
+        Self { by, path }
+    }
+}
+
+/// Symlinks followed at most (as Linux's `ELOOP` limit).
+const MAX_LINKS: u32 = 40;
+
+/// The absolute path `path` leads to: canonicalised where it exists; otherwise a dangling symlink
+/// is followed to its target, and a missing file or directory is its (resolved) parent joined
+/// with its name. A path that cannot even be made absolute is returned as given.
+fn place(path: &Path) -> PathBuf {
+    resolve(path, 0)
+}
+
+fn resolve(path: &Path, links: u32) -> PathBuf {
+    if let Ok(p) = path.canonicalize() {
+        return p;
+    }
+    let absolute = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        match std::env::current_dir() {
+            Ok(cwd) => cwd.join(path),
+            Err(_) => return path.to_path_buf(),
+        }
+    };
+    if links < MAX_LINKS {
+        if let (Ok(target), Some(dir)) = (std::fs::read_link(&absolute), absolute.parent()) {
+            return resolve(&dir.join(target), links + 1);
+        }
+    }
+    match (absolute.parent(), absolute.file_name()) {
+        (Some(parent), Some(name)) => resolve(parent, links).join(name),
+        // the path ends in `..`: its parent's parent
+        (Some(parent), None) => {
+            let mut p = resolve(parent, links);
+            p.pop();
+            p
+        }
+        (None, _) => absolute,
+    }
+}
+
+/// Device and inode of an existing file (symlinks followed).
+#[cfg(unix)]
+fn inode(path: &Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+}
+
+#[cfg(not(unix))]
+fn inode(_: &Path) -> Option<(u64, u64)> {
+    None
+}
+
+/// Do `a` and `b` name the same file (existing or not)?
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    match (inode(a), inode(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => place(a) == place(b),
+    }
+}
+
+/// Refuse two outputs that are the same file, naming both and the path.
+pub fn distinct_outputs(outputs: &[Named<'_>]) -> Result<(), CliError> {
+    for (k, a) in outputs.iter().enumerate() {
+        if let Some(b) = outputs[k + 1..].iter().find(|b| same_file(a.path, b.path)) {
+            return Err(CliError::SameOutput {
+                first: a.by.to_string(),
+                second: b.by.to_string(),
+                path: a.path.to_path_buf(),
+                other: b.path.to_path_buf(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Refuse an output that is one of the inputs, naming both.
+pub fn not_an_input(outputs: &[Named<'_>], inputs: &[Named<'_>]) -> Result<(), CliError> {
+    for out in outputs {
+        if let Some(input) = inputs.iter().find(|i| same_file(out.path, i.path)) {
+            return Err(CliError::OverwritesInput {
+                output: out.by.to_string(),
+                path: out.path.to_path_buf(),
+                input: input.by.to_string(),
+                input_path: input.path.to_path_buf(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Create the directory of `out` and check that a file can be written there (a temporary is
+/// created and removed beside it: `out` itself is not touched, nor created).
+pub fn writable(out: Named<'_>) -> Result<(), CliError> {
+    let unwritable = |source| CliError::Unwritable {
+        by: out.by.to_string(),
+        path: out.path.to_path_buf(),
+        source,
+    };
+    if let Some(dir) = out.path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| {
+                // "File exists" would not say which
+                match dir.ancestors().find(|a| a.is_file()) {
+                    Some(file) => {
+                        std::io::Error::new(e.kind(), format!("'{}' is a file, not a directory", file.display()))
+                    }
+                    None => e,
+                }
+            })
+            .map_err(unwritable)?;
+    }
+    check_writable(out.path).map_err(unwritable)
+}
+
+/// The existing files in the directory of a frame `pattern` (one `%d` or `%0Nd` in its file
+/// name, e.g. `frames/%04d.png`) whose names a frame could take: the prefix, digits (or the
+/// spaces of `%Nd`), the suffix. A pattern with its `%` in a directory yields none.
+pub fn frame_files(pattern: &str) -> Vec<PathBuf> {
+    let path = Path::new(pattern);
+    let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
+        return Vec::new();
+    };
+    let Some((prefix, rest)) = name.split_once('%') else {
+        return Vec::new();
+    };
+    let Some((_, suffix)) = rest.split_once('d') else {
+        return Vec::new();
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    entries
+        .filter_map(Result::ok)
+        .filter(|e| {
+            let n = e.file_name();
+            let number = n
+                .to_str()
+                .and_then(|n| n.strip_prefix(prefix))
+                .and_then(|n| n.strip_suffix(suffix))
+                .map(str::trim_start);
+            number.is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+        })
+        .map(|e| e.path())
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("thinning-paths-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.canonicalize().unwrap()
+    }
+
+    #[test]
+    fn spellings_symlinks_and_hard_links_of_one_file_are_the_same() {
+        let dir = scratch("same");
+        let x = dir.join("x");
+        // not existing yet: by place
+        assert!(same_file(&x, &dir.join(".").join("x")));
+        assert!(same_file(&x, &dir.join("new/../x")));
+        assert!(same_file(&dir.join("a/b/c"), &dir.join("a/./b/c")));
+        assert!(!same_file(&x, &dir.join("y")));
+        // a dangling symlink leads to its target
+        std::os::unix::fs::symlink(&x, dir.join("link")).unwrap();
+        assert!(same_file(&dir.join("link"), &x));
+        std::os::unix::fs::symlink("x", dir.join("relative-link")).unwrap();
+        assert!(same_file(&dir.join("relative-link"), &x));
+        // existing: by inode, a hard link too
+        std::fs::write(&x, b"x").unwrap();
+        assert!(same_file(&dir.join("link"), &x));
+        std::fs::hard_link(&x, dir.join("hard")).unwrap();
+        assert!(same_file(&dir.join("hard"), &x));
+        assert!(!same_file(&dir.join("hard"), &dir.join("y")));
+        // a symlinked directory
+        std::os::unix::fs::symlink(&dir, dir.join("here")).unwrap();
+        assert!(same_file(&dir.join("here/new"), &dir.join("new")));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn frame_files_are_the_names_a_pattern_can_take() {
+        let dir = scratch("frames");
+        for n in ["0001.png", "12.png", "  3.png", "x.png", "0001.gif", "a0001.png"] {
+            std::fs::write(dir.join(n), b"").unwrap();
+        }
+        let pattern = format!("{}/%04d.png", dir.display());
+        let mut found: Vec<String> = frame_files(&pattern)
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        found.sort();
+        assert_eq!(found, ["  3.png", "0001.png", "12.png"]);
+        assert!(frame_files(&format!("{}/none/%d.png", dir.display())).is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
