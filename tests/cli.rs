@@ -882,7 +882,7 @@ fn names_in(dir: &Path) -> Vec<String> {
 /// A short run (a minute of simulated time if a refusal failed to happen).
 const QUICK: [&str; 5] = ["--quiet", "--set", "grid.n=[16,16]", "--set", "time.t_end=60.0"];
 
-/// Issue 10, item 3: two outputs of one command that are one file are exit 2 before the run,
+/// Two outputs of one command that are one file are exit 2 before the run,
 /// whatever the spelling (relative, absolute, `./x`, `a/../x`, a symlink, a scene key), naming
 /// both flags or keys and the path; nothing is created.
 #[test]
@@ -954,7 +954,7 @@ fn two_outputs_that_are_one_file_are_refused() {
     assert_eq!(names_in(&dir), ["link", "x"]);
 }
 
-/// Issue 10, item 14: an output of `run` that cannot be written is exit 2 before the run, naming
+/// An output of `run` that cannot be written is exit 2 before the run, naming
 /// the flag and the path; the check creates no file and truncates none, and a run refused later
 /// (an existing recording) leaves no empty summary behind.
 #[test]

@@ -740,7 +740,7 @@ fn layout_refuses_bad_input_and_keeps_files() {
     );
 }
 
-/// Issue 10, item 4: no reading command writes over its input. `render` refuses a GIF that is the
+/// No reading command writes over its input. `render` refuses a GIF that is the
 /// recording (by its name or a symlink) and PNG frames that would replace it; `run` refuses a
 /// summary or recording over the recording it re-runs or the scene file it reads. Exit 2, naming
 /// the path; the input is untouched.
