@@ -2,6 +2,8 @@
 //! a truncated file reads up to its last complete chunk, the scene reproduces itself, and the
 //! command line's `--mcap`, `--overwrite`, `--from-mcap`, `inspect` and `render` do what they say.
 
+mod fuzz;
+
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
 use std::path::Path;

@@ -7,9 +7,9 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::messages::{decode_stats, sim_time};
+use super::messages::{decode_grid, decode_image, decode_stats, sim_time};
 use super::reader::{read, Ending, Item};
-use super::{RecordError, META_END, META_RUN, TOPIC_STATS};
+use super::{RecordError, META_END, META_RUN, TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS};
 
 /// One topic of a recording.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -76,7 +76,8 @@ fn widen(range: &mut Option<[f64; 2]>, v: f64) {
     });
 }
 
-/// Inspect the recording at `path` in one streaming pass.
+/// Inspect the recording at `path` in one streaming pass, every message on the three topics
+/// decoded and validated: one that is not what its topic promises is [`RecordError::Decode`].
 pub fn inspect(path: &Path) -> Result<Inspection, RecordError> {
     let mut topics: Vec<Topic> = Vec::new();
     let mut attachments = Vec::new();
@@ -102,24 +103,27 @@ pub fn inspect(path: &Path) -> Result<Inspection, RecordError> {
                 metadata: metadata.clone(),
             }),
             Item::Message { topic, log_time, data } => {
+                let mut index = 0;
                 if let Some(t) = topics.iter_mut().find(|t| t.topic == topic) {
+                    index = t.messages;
                     t.messages += 1;
                 }
                 widen(&mut t_range, sim_time(log_time));
-                if topic == TOPIC_STATS {
-                    match decode_stats(data) {
-                        Ok(s) => {
-                            outputs += 1;
-                            widen(&mut e_range, s.e);
-                            if let Some(r) = s.e_over_ec {
-                                widen(&mut ratio_range, r);
-                            }
+                let checked = match topic {
+                    TOPIC_GRID => decode_grid(data).map(drop),
+                    TOPIC_IMAGE => decode_image(data).map(drop),
+                    TOPIC_STATS => decode_stats(data).map(|s| {
+                        outputs += 1;
+                        widen(&mut e_range, s.e);
+                        if let Some(r) = s.e_over_ec {
+                            widen(&mut ratio_range, r);
                         }
-                        Err(e) => {
-                            bad = Some(e);
-                            return ControlFlow::Break(());
-                        }
-                    }
+                    }),
+                    _ => Ok(()),
+                };
+                if let Err(e) = checked {
+                    bad = Some(e.at(path, index, log_time));
+                    return ControlFlow::Break(());
                 }
             }
             Item::Attachment { name, media_type, data } => attachments.push(AttachmentInfo {

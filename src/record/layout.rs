@@ -44,29 +44,35 @@ pub struct Fit {
 }
 
 /// Read the grid of the first `/lambda3` message and the lambda3 range of all `/stats` messages
-/// of the recording at `path`. A recording without either is [`RecordError::Missing`].
+/// of the recording at `path`. A recording without either is [`RecordError::Missing`]; a message
+/// read that is not what its topic promises is [`RecordError::Decode`] (later `/lambda3`
+/// messages are not read).
 pub fn fit(path: &Path) -> Result<Fit, RecordError> {
     let mut rectangle = None;
     let mut lambda3: Option<[f64; 2]> = None;
     let mut outputs = 0;
     let mut bad = None;
     let ending = read(path, |item| {
-        let Item::Message { topic, data, .. } = item else {
+        let Item::Message { topic, log_time, data } = item else {
             return ControlFlow::Continue(());
         };
         let decoded = match topic {
-            TOPIC_GRID if rectangle.is_none() => {
-                decode_grid(data).map(|g| rectangle = Some(grid_rectangle(g.n, g.cell_size)))
-            }
-            TOPIC_STATS => decode_stats(data).map(|s| {
-                outputs += 1;
-                lambda3 = Some(match lambda3 {
-                    Some([lo, hi]) => [lo.min(s.min_lambda3), hi.max(s.max_lambda3)],
-                    None => [s.min_lambda3, s.max_lambda3],
-                });
-            }),
+            TOPIC_GRID if rectangle.is_none() => decode_grid(data)
+                .map(|g| rectangle = Some(grid_rectangle(g.n, g.cell_size)))
+                .map_err(|e| e.at(path, 0, log_time)),
+            TOPIC_STATS => decode_stats(data)
+                .map(|s| {
+                    lambda3 = Some(match lambda3 {
+                        Some([lo, hi]) => [lo.min(s.min_lambda3), hi.max(s.max_lambda3)],
+                        None => [s.min_lambda3, s.max_lambda3],
+                    });
+                })
+                .map_err(|e| e.at(path, outputs, log_time)),
             _ => Ok(()),
         };
+        if topic == TOPIC_STATS {
+            outputs += 1;
+        }
         match decoded {
             Ok(()) => ControlFlow::Continue(()),
             Err(e) => {

@@ -11,6 +11,8 @@
 //!
 //! Every message of an output carries the same timestamp, [`log_time`] of the simulated time.
 
+use std::path::Path;
+
 use foxglove::bytes::Bytes;
 use foxglove::schemas::packed_element_field::NumericType;
 use foxglove::schemas::{Grid, PackedElementField, Pose, Quaternion, RawImage, Timestamp, Vector2, Vector3};
@@ -184,47 +186,185 @@ fn append_bytes_field(tag: u64, len: usize, out: &mut Vec<u8>) {
     }
 }
 
-/// Decode a `/lambda3` message.
-pub fn decode_grid(data: &[u8]) -> Result<GridField, RecordError> {
-    let bad = |message: String| RecordError::Decode {
-        topic: super::TOPIC_GRID,
-        message,
-    };
-    let grid = Grid::decode(data).map_err(|e| bad(e.to_string()))?;
-    let one_float = matches!(grid.fields.as_slice(),
-        [f] if f.name == FIELD && f.r#type == NumericType::Float32 as i32 && f.offset == 0);
-    if !one_float {
-        return Err(bad(format!("expected one FLOAT32 field '{FIELD}' at offset 0")));
+/// What is wrong with one message on `topic`, found where it is decoded. [`BadMessage::at`]
+/// adds the file and the output it was read from.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("bad message on {topic}: {message}")]
+pub struct BadMessage {
+    /// the topic
+    pub topic: &'static str,
+    /// which field is wrong, what it holds and what is allowed
+    pub message: String,
+}
+
+impl BadMessage {
+    fn new(topic: &'static str, message: impl Into<String>) -> Self {
+        Self {
+            topic,
+            message: message.into(),
+        }
     }
-    let nx = grid.column_count as usize;
-    if nx == 0 || grid.cell_stride != 4 || grid.row_stride as usize != 4 * nx || grid.data.len() % (4 * nx) != 0 {
-        return Err(bad(format!(
-            "layout column_count {nx}, cell_stride {}, row_stride {}, {} bytes",
-            grid.cell_stride,
-            grid.row_stride,
-            grid.data.len()
-        )));
+
+    /// The error of this message read as output `index` (messages on its topic before it), at
+    /// `log_time`, from the recording `path`.
+    pub fn at(self, path: &Path, index: u64, log_time: u64) -> RecordError {
+        RecordError::Decode {
+            path: path.to_path_buf(),
+            topic: self.topic,
+            index,
+            log_time,
+            message: self.message,
+        }
     }
-    let ny = grid.data.len() / (4 * nx);
-    let cell = grid.cell_size.unwrap_or_default();
+}
+
+/// Decode a `/lambda3` message, every field it is read by validated: exactly one field, `lambda3`
+/// `FLOAT32` at offset 0; `cell_stride` 4 and `row_stride` 4 `column_count`; at least one column
+/// and one row, `data` a whole number of rows; `cell_size` present, positive and finite, and
+/// the grid's extent finite. The values themselves are not checked (NaN is a value a field can
+/// hold; renderings show it as the lowest colour).
+pub fn decode_grid(data: &[u8]) -> Result<GridField, BadMessage> {
+    let bad = |message: String| BadMessage::new(super::TOPIC_GRID, message);
+    let grid = Grid::decode(data).map_err(|e| bad(format!("not a foxglove.Grid: {e}")))?;
+    check_grid_fields(&grid.fields).map_err(bad)?;
+    let n = grid_shape(&grid).map_err(bad)?;
+    let cell_size = grid_cell_size(&grid, n).map_err(bad)?;
     let values = grid
         .data
         .chunks_exact(4)
         .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
         .collect();
-    Ok(GridField {
-        n: [nx, ny],
-        cell_size: [cell.x, cell.y],
-        values,
+    Ok(GridField { n, cell_size, values })
+}
+
+/// The fields of a `/lambda3` grid: exactly one, [`FIELD`], `FLOAT32` at offset 0.
+fn check_grid_fields(fields: &[PackedElementField]) -> Result<(), String> {
+    let float32 = NumericType::Float32 as i32;
+    match fields {
+        [f] if f.name == FIELD && f.r#type == float32 && f.offset == 0 => Ok(()),
+        _ => {
+            let found: Vec<String> = fields
+                .iter()
+                .map(|f| format!("'{}' of type {} at offset {}", f.name, f.r#type, f.offset))
+                .collect();
+            Err(format!(
+                "fields [{}]: expected exactly one, '{FIELD}' of type {float32} (FLOAT32) at offset 0",
+                found.join(", ")
+            ))
+        }
+    }
+}
+
+/// [nx, ny] of a `/lambda3` grid whose cells are one `f32` each, checked against its strides and
+/// its data length.
+fn grid_shape(grid: &Grid) -> Result<[usize; 2], String> {
+    let nx = grid.column_count as usize;
+    let len = grid.data.len();
+    if nx == 0 {
+        return Err(format!(
+            "column_count 0 with {len} bytes of data: a grid has at least one column"
+        ));
+    }
+    if grid.cell_stride != 4 {
+        return Err(format!(
+            "cell_stride {}: a cell of one FLOAT32 is 4 bytes",
+            grid.cell_stride
+        ));
+    }
+    let row = nx
+        .checked_mul(4)
+        .ok_or_else(|| format!("column_count {nx}: too many columns"))?;
+    if grid.row_stride as usize != row {
+        return Err(format!(
+            "row_stride {}: a row of {nx} columns of 4 bytes is {row}",
+            grid.row_stride
+        ));
+    }
+    if len == 0 || !len.is_multiple_of(row) {
+        return Err(format!(
+            "{len} bytes of data: not a whole number (at least one) of rows of {row} bytes (column_count {nx})"
+        ));
+    }
+    Ok([nx, len / row])
+}
+
+/// The cell size of a `/lambda3` grid of `n` cells: present, positive and finite, its extent finite.
+fn grid_cell_size(grid: &Grid, n: [usize; 2]) -> Result<[f64; 2], String> {
+    let cell = grid.cell_size.as_ref().ok_or("no cell_size")?;
+    for (axis, v) in [("x", cell.x), ("y", cell.y)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(format!("cell_size.{axis} = {v}: must be positive and finite"));
+        }
+    }
+    let cell_size = [cell.x, cell.y];
+    let (_, size) = grid_rectangle(n, cell_size);
+    if !size.iter().all(|s| s.is_finite()) {
+        return Err(format!(
+            "cell_size {} x {} over {} x {} cells spans {} x {}: not finite",
+            cell.x, cell.y, n[0], n[1], size[0], size[1]
+        ));
+    }
+    Ok(cell_size)
+}
+
+/// The `/lambda3/image` as read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImageField {
+    /// width and height, pixels
+    pub size: [usize; 2],
+    /// `rgb8` pixels, rows top to bottom, `3 width` bytes a row
+    pub rgb: Vec<u8>,
+}
+
+/// Decode a `/lambda3/image` message, validated: `rgb8`, at least one pixel, `step` 3 `width`,
+/// `data` exactly `height` rows.
+pub fn decode_image(data: &[u8]) -> Result<ImageField, BadMessage> {
+    let bad = |message: String| BadMessage::new(super::TOPIC_IMAGE, message);
+    let image = RawImage::decode(data).map_err(|e| bad(format!("not a foxglove.RawImage: {e}")))?;
+    if image.encoding != "rgb8" {
+        return Err(bad(format!("encoding '{}': expected 'rgb8'", image.encoding)));
+    }
+    let (w, h) = (image.width as usize, image.height as usize);
+    if w == 0 || h == 0 {
+        return Err(bad(format!("{w} x {h} pixels: an image has at least one")));
+    }
+    let row = w.checked_mul(3).ok_or_else(|| bad(format!("width {w}: too wide")))?;
+    if image.step as usize != row {
+        return Err(bad(format!(
+            "step {}: a row of {w} rgb8 pixels is {row} bytes",
+            image.step
+        )));
+    }
+    if row.checked_mul(h) != Some(image.data.len()) {
+        return Err(bad(format!(
+            "{} bytes of data: {h} rows of {row} bytes expected",
+            image.data.len()
+        )));
+    }
+    Ok(ImageField {
+        size: [w, h],
+        rgb: image.data.to_vec(),
     })
 }
 
-/// Decode a `/stats` message.
-pub fn decode_stats(data: &[u8]) -> Result<Stats, RecordError> {
-    serde_json::from_slice(data).map_err(|e| RecordError::Decode {
-        topic: super::TOPIC_STATS,
-        message: e.to_string(),
-    })
+/// Decode a `/stats` message: [`STATS_SCHEMA`], every number finite.
+pub fn decode_stats(data: &[u8]) -> Result<Stats, BadMessage> {
+    let bad = |message: String| BadMessage::new(super::TOPIC_STATS, message);
+    let s: Stats = serde_json::from_slice(data).map_err(|e| bad(e.to_string()))?;
+    let required = [
+        ("t", s.t),
+        ("e", s.e),
+        ("energy", s.energy),
+        ("amplitude", s.amplitude),
+        ("min_lambda3", s.min_lambda3),
+        ("max_lambda3", s.max_lambda3),
+    ];
+    let optional = [("e_over_ec", s.e_over_ec), ("energy_homogeneous", s.energy_homogeneous)];
+    let present = optional.into_iter().filter_map(|(name, v)| v.map(|v| (name, v)));
+    match required.into_iter().chain(present).find(|(_, v)| !v.is_finite()) {
+        Some((name, v)) => Err(bad(format!("{name} = {v}: not a finite number"))),
+        None => Ok(s),
+    }
 }
 
 #[cfg(test)]

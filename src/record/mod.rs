@@ -37,7 +37,7 @@ use thiserror::Error;
 pub use colormap::Colormap;
 pub use inspect::{inspect, Inspection};
 pub use layout::{fit, layout, Fit};
-pub use messages::{GridField, Stats};
+pub use messages::{BadMessage, GridField, ImageField, Stats};
 pub use reader::{read, Ending, Item};
 pub use render::{render, RenderOptions, RenderTarget};
 pub use writer::{colour_range, Recorder};
@@ -106,12 +106,22 @@ pub enum RecordError {
         /// the file
         path: PathBuf,
     },
-    /// A message that is not what its topic promises.
-    #[error("bad message on {topic}: {message}")]
+    /// A message that is not what its topic promises (see [`messages::BadMessage`]).
+    #[error(
+        "'{}': bad message on {topic} at output {index} (log time {log_time} ns, t = {}): {message}",
+        path.display(),
+        messages::sim_time(*log_time)
+    )]
     Decode {
+        /// the recording
+        path: PathBuf,
         /// the topic
         topic: &'static str,
-        /// what is wrong
+        /// the output: how many messages on the topic came before it
+        index: u64,
+        /// its log time, ns
+        log_time: u64,
+        /// which field is wrong, what it holds and what is allowed
         message: String,
     },
     /// A recording without something that was asked for.

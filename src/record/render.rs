@@ -378,32 +378,51 @@ pub fn render(path: &Path, target: &RenderTarget, options: &RenderOptions) -> Re
     let mut stats: Option<(u64, Stats)> = None;
     // the latest output not rendered yet, kept for the end
     let mut pending: Option<(GridField, Option<Stats>)> = None;
-    let mut outputs = 0;
+    let mut outputs: usize = 0;
+    let mut stats_read: u64 = 0;
     let mut error = None;
     let ending = read(path, |item| {
         let step = match item {
             Item::Channel { topic, metadata, .. } if topic == TOPIC_GRID => {
                 let bound = |k: &str| metadata.get(k).and_then(|v| v.parse::<f64>().ok());
-                if let (Some(lo), Some(hi)) = (bound(META_RANGE[0]), bound(META_RANGE[1])) {
-                    r.map = Some(Colormap::new(lo, hi));
+                match (bound(META_RANGE[0]), bound(META_RANGE[1])) {
+                    (Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo < hi => {
+                        r.map = Some(Colormap::new(lo, hi));
+                        Ok(())
+                    }
+                    (Some(lo), Some(hi)) => Err(r.fail(format!(
+                        "{TOPIC_GRID} has the colormap range {lo} .. {hi} in its channel metadata: \
+                         not finite and increasing"
+                    ))),
+                    _ => Ok(()),
                 }
-                Ok(())
             }
             Item::Message { topic, log_time, data } if topic == TOPIC_STATS => {
-                decode_stats(data).map(|s| stats = Some((log_time, s)))
+                let k = stats_read;
+                stats_read += 1;
+                decode_stats(data)
+                    .map(|s| stats = Some((log_time, s)))
+                    .map_err(|e| e.at(path, k, log_time))
             }
-            Item::Message { topic, log_time, data } if topic == TOPIC_GRID => decode_grid(data).and_then(|field| {
-                let s = stats.as_ref().filter(|(t, _)| *t == log_time).map(|(_, s)| *s);
+            Item::Message { topic, log_time, data } if topic == TOPIC_GRID => {
                 let k = outputs;
                 outputs += 1;
-                if k % every == 0 {
+                let field = match decode_grid(data) {
+                    Ok(field) => field,
+                    Err(e) => {
+                        error = Some(e.at(path, k as u64, log_time));
+                        return ControlFlow::Break(());
+                    }
+                };
+                let s = stats.as_ref().filter(|(t, _)| *t == log_time).map(|(_, s)| *s);
+                if k.is_multiple_of(every) {
                     pending = None;
                     r.frame(&field, s.as_ref())
                 } else {
                     pending = Some((field, s));
                     Ok(())
                 }
-            }),
+            }
             _ => Ok(()),
         };
         match step {
