@@ -169,7 +169,7 @@ fn crafted_grid(k: usize, change: impl FnOnce(&mut Grid)) -> Vec<u8> {
     buf
 }
 
-/// The divide-by-zero of issue 10, item 5: a Grid with columns and no data made `render` panic
+/// A Grid with columns and no data once made `render` divide by zero
 /// in the frame layout (zero rows); it is an error naming the file, /lambda3 and the output.
 #[test]
 fn a_grid_with_columns_and_no_data_is_an_error_not_a_panic() {
