@@ -15,6 +15,9 @@ use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
 use crate::run::{Initial, Problem};
 
+mod entries;
+use entries::{Exactly, Mode};
+
 /// A scene of `scenarios/`, embedded in the binary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BuiltIn {
@@ -117,7 +120,7 @@ struct SceneFile {
 struct FilmSection {
     kind: String,
     material: String,
-    stretch: Option<[f64; 2]>,
+    stretch: Option<Exactly<f64, 2>>,
     kappa: Option<f64>,
     closure: Option<String>,
     dead_load: Option<f64>,
@@ -128,8 +131,8 @@ struct FilmSection {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct GridSection {
-    n: [i64; 2],
-    length: [f64; 2],
+    n: Exactly<i64, 2>,
+    length: Exactly<f64, 2>,
     /// transform strategy (`transposed`, `strided`, `packed`, with `/bBLOCK`, `/serial`); default: fastest
     fft: Option<String>,
 }
@@ -139,13 +142,13 @@ struct GridSection {
 struct InitialSection {
     noise: Option<f64>,
     seed: Option<u64>,
-    modes: Option<Vec<(i64, i64, f64)>>,
+    modes: Option<Vec<Mode>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct VoltageSection {
-    points: Vec<[f64; 2]>,
+    points: Vec<Exactly<f64, 2>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -301,7 +304,7 @@ impl FilmSection {
         not_for("constrained", "film.closure", self.closure.is_some())?;
         not_for("constrained", "film.dead_load", self.dead_load.is_some())?;
         not_for("constrained", "film.lambda1", self.lambda1.is_some())?;
-        let [l1, l2] = self
+        let Exactly([l1, l2]) = self
             .stretch
             .ok_or_else(|| invalid("film.stretch", "required for a constrained film"))?;
         let l1 = positive("film.stretch", l1)?;
@@ -344,15 +347,16 @@ impl FilmSection {
 impl GridSection {
     /// The grid and the transform strategy it forces, if any.
     fn validate(&self) -> Result<(Grid, Option<Strategy>), SceneError> {
-        let [nx, ny] = self.n;
+        let Exactly([nx, ny]) = self.n;
         if nx < 1 || ny < 1 {
             return Err(invalid(
                 "grid.n",
                 format!("both entries must be >= 1 (got [{nx}, {ny}])"),
             ));
         }
-        let lx = positive("grid.length", self.length[0])?;
-        let ly = positive("grid.length", self.length[1])?;
+        let Exactly([lx, ly]) = self.length;
+        let lx = positive("grid.length", lx)?;
+        let ly = positive("grid.length", ly)?;
         let grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
         let Some(name) = &self.fft else {
             return Ok((grid, None));
@@ -379,7 +383,12 @@ impl InitialSection {
                 format!("must be finite and >= 0 (got {noise})"),
             ));
         }
-        let modes = self.modes.clone().unwrap_or_default();
+        let modes: Vec<(i64, i64, f64)> = self
+            .modes
+            .iter()
+            .flatten()
+            .map(|&Mode(m1, m2, a)| (m1, m2, a))
+            .collect();
         if let Some(m) = modes.iter().find(|m| !m.2.is_finite()) {
             return Err(invalid(
                 "initial.modes",
@@ -396,7 +405,7 @@ impl InitialSection {
 
 impl VoltageSection {
     fn validate(&self) -> Result<Voltage, SceneError> {
-        let points: Vec<(f64, f64)> = self.points.iter().map(|p| (p[0], p[1])).collect();
+        let points: Vec<(f64, f64)> = self.points.iter().map(|&Exactly([t, e])| (t, e)).collect();
         Voltage::new(points).map_err(|e| invalid("voltage.points", e.to_string()))
     }
 }

@@ -3,7 +3,7 @@
 
 use std::ops::ControlFlow;
 
-use crate::common::scene_text;
+use crate::common::{fails, scene_text};
 use thinning::run::{run, Status, Summary};
 use thinning::scene::{Scene, SceneError, DEFAULT_SCENE};
 
@@ -38,6 +38,60 @@ fn bad_scenes_are_rejected_naming_the_key() {
     // neither dt nor tolerance
     let text = DEFAULT_SCENE.replace("dt = 2e-2\n", "");
     assert!(matches!(Scene::parse(&text, &[]), Err(SceneError::Invalid { key, .. }) if key == "time.dt"));
+}
+
+/// `thinning run SCENE` (a built-in scene), shortened, with `sets`: exit 2, one line naming every
+/// one of `needles` (shortened so that a scene wrongly accepted is over quickly).
+fn run_refused_in(scene: &str, sets: &[&str], needles: &[&str]) {
+    let mut args = vec!["run", scene, "--quiet", "--set", "time.t_end=0.1"];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    fails(2, &args, needles);
+}
+
+/// [`run_refused_in`] the default scene.
+fn run_refused(sets: &[&str], needles: &[&str]) {
+    run_refused_in("creasing-spots", sets, needles);
+}
+
+// Arrays of the wrong length (issue 10, item 10): TOML arrays longer than the key takes were cut
+// to length without a word.
+
+#[test]
+fn film_stretch_takes_exactly_two_entries() {
+    run_refused(&["film.stretch=[1.5, 1.0, 7.0]"], &["film.stretch", "exactly 2", "3"]);
+    run_refused(&["film.stretch=[1.5]"], &["film.stretch", "exactly 2", "1"]);
+}
+
+#[test]
+fn grid_n_takes_exactly_two_entries() {
+    run_refused(&["grid.n=[1, 1, 5]"], &["grid.n", "exactly 2", "3"]);
+}
+
+#[test]
+fn grid_length_takes_exactly_two_entries() {
+    run_refused(&["grid.length=[16.0, 16.0, 1.0]"], &["grid.length", "exactly 2", "3"]);
+}
+
+#[test]
+fn a_voltage_point_takes_exactly_two_entries() {
+    run_refused(
+        &["voltage.points=[[0.0, 0.7], [10.0, 0.7, 9.0]]"],
+        &["voltage.points[1]", "exactly 2", "3"],
+    );
+}
+
+#[test]
+fn an_initial_mode_takes_exactly_three_entries() {
+    run_refused(
+        &["initial.modes=[[1, 0, 1e-3, 5.0]]"],
+        &["initial.modes[0]", "exactly 3", "[m1, m2, amplitude]"],
+    );
+    run_refused(
+        &["initial.modes=[[1, 0, 1e-3], [2, 0]]"],
+        &["initial.modes[1]", "exactly 3", "[m1, m2, amplitude]"],
+    );
 }
 
 #[test]
