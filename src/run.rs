@@ -31,6 +31,14 @@ pub struct Initial {
     pub modes: Vec<(i64, i64, f64)>,
 }
 
+impl Initial {
+    /// How far the initial field can lie from the homogeneous state: noise + sum of |amplitudes|
+    /// (a bound; the field lies within lambda3^0 -/+ it, and the scene checks both ends).
+    pub fn spread(&self) -> f64 {
+        self.noise + self.modes.iter().map(|m| m.2.abs()).sum::<f64>()
+    }
+}
+
 /// A validated problem: film, grid, initial state, protocol, scheme and outputs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Problem {

@@ -16,6 +16,7 @@ use crate::protocol::Voltage;
 use crate::run::{Initial, Problem};
 
 mod entries;
+mod initial_state;
 use entries::{Exactly, Mode};
 
 /// A scene of `scenarios/`, embedded in the binary.
@@ -259,7 +260,7 @@ impl SceneFile {
         let voltage = self.voltage.validate()?;
         let time = self.time.validate()?;
         let every = positive("output.every", self.output.every.unwrap_or(time.t_end / 100.0))?;
-        Ok(Problem {
+        let problem = Problem {
             name: self.name.clone(),
             film,
             beta,
@@ -272,7 +273,10 @@ impl SceneFile {
             t_end: time.t_end,
             runaway_lambda3: time.runaway_lambda3,
             every,
-        })
+        };
+        // the one check across sections: the initial state against the model
+        initial_state::check(&problem)?;
+        Ok(problem)
     }
 }
 

@@ -94,6 +94,63 @@ fn an_initial_mode_takes_exactly_three_entries() {
     );
 }
 
+/// The default scene starts from lambda3 = 0.9229 at E(0) = 0.7: a threshold at or above it stops
+/// the run at once.
+#[test]
+fn runaway_lambda3_must_lie_below_the_initial_state() {
+    run_refused(&["time.runaway_lambda3=2"], &["time.runaway_lambda3", "below", "0.92"]);
+    run_refused(&["time.runaway_lambda3=0.923"], &["time.runaway_lambda3", "below"]);
+}
+
+// Initial states outside the model (issue 10, item 9): accepted, then exit 1 without the key.
+
+#[test]
+fn initial_noise_must_keep_lambda3_positive() {
+    run_refused(&["initial.noise=10"], &["initial.noise", "> 0", "0.92"]);
+}
+
+#[test]
+fn initial_modes_must_keep_lambda3_positive() {
+    run_refused(&["initial.modes=[[8, 0, 1e6]]"], &["initial.modes", "> 0", "0.92"]);
+}
+
+/// Gent with Jm = 0.5 locks at Ibar - 3 = 0.5; noise 0.5 takes lambda3 down to 0.5, past it.
+#[test]
+fn initial_noise_must_keep_lambda3_inside_the_material() {
+    run_refused(
+        &["film.material=\"gent:jm=0.5\"", "initial.noise=0.5"],
+        &["initial.noise", "domain"],
+    );
+}
+
+#[test]
+fn film_dead_load_must_leave_a_homogeneous_state() {
+    run_refused_in(
+        "pullin-snap",
+        &["film.dead_load=1e300"],
+        &["film.dead_load", "homogeneous"],
+    );
+}
+
+#[test]
+fn fixed_lambda1_must_leave_a_homogeneous_state() {
+    run_refused_in(
+        "pullin-snap",
+        &["film.closure=\"fixed-lambda1\"", "film.lambda1=1e300"],
+        &["film.lambda1", "homogeneous"],
+    );
+}
+
+/// pullin-snap snaps through at E = 0.687: a protocol that starts above it has no initial state.
+#[test]
+fn a_voltage_that_starts_past_the_snap_through_is_bad_input() {
+    run_refused_in(
+        "pullin-snap",
+        &["voltage.points=[[0.0, 0.75]]"],
+        &["voltage.points", "E(0) = 0.75", "homogeneous"],
+    );
+}
+
 #[test]
 fn creasing_spots_ends_in_spots() {
     let s = run_scene(DEFAULT_SCENE, &[]);
