@@ -3,7 +3,7 @@
 
 use std::ops::ControlFlow;
 
-use crate::common::scene_text;
+use crate::common::{fails, scene_text};
 use thinning::run::{run, Status, Summary};
 use thinning::scene::{Scene, SceneError, DEFAULT_SCENE};
 
@@ -38,6 +38,117 @@ fn bad_scenes_are_rejected_naming_the_key() {
     // neither dt nor tolerance
     let text = DEFAULT_SCENE.replace("dt = 2e-2\n", "");
     assert!(matches!(Scene::parse(&text, &[]), Err(SceneError::Invalid { key, .. }) if key == "time.dt"));
+}
+
+/// `thinning run SCENE` (a built-in scene), shortened, with `sets`: exit 2, one line naming every
+/// one of `needles` (shortened so that a scene wrongly accepted is over quickly).
+fn run_refused_in(scene: &str, sets: &[&str], needles: &[&str]) {
+    let mut args = vec!["run", scene, "--quiet", "--set", "time.t_end=0.1"];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    fails(2, &args, needles);
+}
+
+/// [`run_refused_in`] the default scene.
+fn run_refused(sets: &[&str], needles: &[&str]) {
+    run_refused_in("creasing-spots", sets, needles);
+}
+
+// Arrays of the wrong length (issue 10, item 10): TOML arrays longer than the key takes were cut
+// to length without a word.
+
+#[test]
+fn film_stretch_takes_exactly_two_entries() {
+    run_refused(&["film.stretch=[1.5, 1.0, 7.0]"], &["film.stretch", "exactly 2", "3"]);
+    run_refused(&["film.stretch=[1.5]"], &["film.stretch", "exactly 2", "1"]);
+}
+
+#[test]
+fn grid_n_takes_exactly_two_entries() {
+    run_refused(&["grid.n=[1, 1, 5]"], &["grid.n", "exactly 2", "3"]);
+}
+
+#[test]
+fn grid_length_takes_exactly_two_entries() {
+    run_refused(&["grid.length=[16.0, 16.0, 1.0]"], &["grid.length", "exactly 2", "3"]);
+}
+
+#[test]
+fn a_voltage_point_takes_exactly_two_entries() {
+    run_refused(
+        &["voltage.points=[[0.0, 0.7], [10.0, 0.7, 9.0]]"],
+        &["voltage.points[1]", "exactly 2", "3"],
+    );
+}
+
+#[test]
+fn an_initial_mode_takes_exactly_three_entries() {
+    run_refused(
+        &["initial.modes=[[1, 0, 1e-3, 5.0]]"],
+        &["initial.modes[0]", "exactly 3", "[m1, m2, amplitude]"],
+    );
+    run_refused(
+        &["initial.modes=[[1, 0, 1e-3], [2, 0]]"],
+        &["initial.modes[1]", "exactly 3", "[m1, m2, amplitude]"],
+    );
+}
+
+/// The default scene starts from lambda3 = 0.9229 at E(0) = 0.7: a threshold at or above it stops
+/// the run at once.
+#[test]
+fn runaway_lambda3_must_lie_below_the_initial_state() {
+    run_refused(&["time.runaway_lambda3=2"], &["time.runaway_lambda3", "below", "0.92"]);
+    run_refused(&["time.runaway_lambda3=0.923"], &["time.runaway_lambda3", "below"]);
+}
+
+// Initial states outside the model (issue 10, item 9): accepted, then exit 1 without the key.
+
+#[test]
+fn initial_noise_must_keep_lambda3_positive() {
+    run_refused(&["initial.noise=10"], &["initial.noise", "> 0", "0.92"]);
+}
+
+#[test]
+fn initial_modes_must_keep_lambda3_positive() {
+    run_refused(&["initial.modes=[[8, 0, 1e6]]"], &["initial.modes", "> 0", "0.92"]);
+}
+
+/// Gent with Jm = 0.5 locks at Ibar - 3 = 0.5; noise 0.5 takes lambda3 down to 0.5, past it.
+#[test]
+fn initial_noise_must_keep_lambda3_inside_the_material() {
+    run_refused(
+        &["film.material=\"gent:jm=0.5\"", "initial.noise=0.5"],
+        &["initial.noise", "domain"],
+    );
+}
+
+#[test]
+fn film_dead_load_must_leave_a_homogeneous_state() {
+    run_refused_in(
+        "pullin-snap",
+        &["film.dead_load=1e300"],
+        &["film.dead_load", "homogeneous"],
+    );
+}
+
+#[test]
+fn fixed_lambda1_must_leave_a_homogeneous_state() {
+    run_refused_in(
+        "pullin-snap",
+        &["film.closure=\"fixed-lambda1\"", "film.lambda1=1e300"],
+        &["film.lambda1", "homogeneous"],
+    );
+}
+
+/// pullin-snap snaps through at E = 0.687: a protocol that starts above it has no initial state.
+#[test]
+fn a_voltage_that_starts_past_the_snap_through_is_bad_input() {
+    run_refused_in(
+        "pullin-snap",
+        &["voltage.points=[[0.0, 0.75]]"],
+        &["voltage.points", "E(0) = 0.75", "homogeneous"],
+    );
 }
 
 #[test]
