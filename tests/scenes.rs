@@ -55,8 +55,8 @@ fn run_refused(sets: &[&str], needles: &[&str]) {
     run_refused_in("creasing-spots", sets, needles);
 }
 
-// Arrays of the wrong length (issue 10, item 10): TOML arrays longer than the key takes were cut
-// to length without a word.
+// Arrays take exactly their number of entries: serde's fixed arrays would read the first ones
+// and drop the rest without a word.
 
 #[test]
 fn film_stretch_takes_exactly_two_entries() {
@@ -102,7 +102,7 @@ fn runaway_lambda3_must_lie_below_the_initial_state() {
     run_refused(&["time.runaway_lambda3=0.923"], &["time.runaway_lambda3", "below"]);
 }
 
-// Initial states outside the model (issue 10, item 9): accepted, then exit 1 without the key.
+// Initial states outside the model are bad input naming the key, found when the scene is read.
 
 #[test]
 fn initial_noise_must_keep_lambda3_positive() {
