@@ -12,7 +12,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::{check_creatable, draw_png, register_font, PlotError, FAMILY, PALETTE};
+use super::plot::{draw_png, draw_svg, register_font, PlotError, FAMILY, PALETTE};
 use crate::study::precision::{Point, Reference};
 
 /// Write the ladder as CSV: comment lines (`# ...`) with the reference and `context` (one line
@@ -124,10 +124,6 @@ fn log_range(values: impl Iterator<Item = f64>, extra: Option<f64>, pad: f64) ->
 /// PNG or SVG by extension; `target` draws a dashed guide at that L2 error.
 pub fn plot(points: &[Point], title: &str, target: Option<f64>, path: &Path) -> Result<(), PlotError> {
     register_font()?;
-    let backend_err = |e: String| PlotError::Backend {
-        path: path.to_path_buf(),
-        message: e,
-    };
     let mut schemes: Vec<String> = Vec::new();
     for p in points {
         if !schemes.contains(&p.scheme) {
@@ -150,10 +146,7 @@ pub fn plot(points: &[Point], title: &str, target: Option<f64>, path: &Path) -> 
     let walls = points.iter().map(|p| p.wall_seconds).filter(|&w| w > 0.0);
     let xr = log_range(walls, None, 1.6);
     if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
-        check_creatable(path)?;
-        let root = SVGBackend::new(path, SIZE).into_drawing_area();
-        draw(&root, title, &panels, &schemes, xr).map_err(backend_err)?;
-        root.present().map_err(|e| backend_err(e.to_string()))
+        draw_svg(path, SIZE, |root| draw(root, title, &panels, &schemes, xr))
     } else {
         draw_png(path, SIZE, |root| draw(root, title, &panels, &schemes, xr))
     }

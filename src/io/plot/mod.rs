@@ -8,7 +8,6 @@
 //! top of the frame instead of squashing the rest; the legend goes where it hides the least
 //! (module `legend`).
 
-use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -105,18 +104,9 @@ pub(crate) fn register_font() -> Result<(), PlotError> {
 /// Draw `figure` into `path` as `format`.
 pub fn render(figure: &Figure, path: &Path, format: PlotFormat) -> Result<(), PlotError> {
     register_font()?;
-    let backend = |e: String| PlotError::Backend {
-        path: path.to_path_buf(),
-        message: e,
-    };
     match format {
         PlotFormat::Png => draw_png(path, SIZE, |root| draw(figure, root).map_err(|e| e.to_string())),
-        PlotFormat::Svg => {
-            check_creatable(path)?;
-            let root = SVGBackend::new(path, SIZE).into_drawing_area();
-            draw(figure, &root).map_err(|e| backend(e.to_string()))?;
-            root.present().map_err(|e| backend(e.to_string()))
-        }
+        PlotFormat::Svg => draw_svg(path, SIZE, |root| draw(figure, root).map_err(|e| e.to_string())),
     }
 }
 
@@ -151,10 +141,24 @@ pub(crate) fn draw_png(
     })
 }
 
-/// Fail early, in the operating system's words, if `path` cannot be created: the SVG backend
-/// opens its file only when it presents the picture, and reports a failure there in its own.
-pub(crate) fn check_creatable(path: &Path) -> Result<(), PlotError> {
-    File::create(path).map(drop).map_err(|source| PlotError::Create {
+/// Draw with `paint` on an SVG document of `size` pixels and write it to `path`, whole: through
+/// [`write_atomic`], as [`draw_png`] does.
+pub(crate) fn draw_svg(
+    path: &Path,
+    size: (u32, u32),
+    paint: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<(), PlotError> {
+    let backend = |message: String| PlotError::Backend {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        paint(&root).map_err(backend)?;
+        root.present().map_err(|e| backend(e.to_string()))?;
+    }
+    write_atomic(path, svg.as_bytes()).map_err(|source| PlotError::Create {
         path: path.to_path_buf(),
         source,
     })
