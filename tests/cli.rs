@@ -213,38 +213,32 @@ fn misused_flags_are_bad_input() {
     fails(2, &["curve", "pullin-deadload"], &["--out"]);
 }
 
+/// `curve`'s outputs are checked like `run`'s before anything is written: a missing directory is
+/// created, a directory or an unwritable place is bad input naming the flag.
 #[test]
-fn runtime_failures_exit_one() {
-    let missing = scratch("cli-runtime").join("no/such/dir");
-    let csv = missing.join("x.csv");
+fn curve_outputs_are_checked_before_anything_is_written() {
+    let dir = scratch("cli-curve-outputs");
+    let curve = |extra: &[&str]| -> Vec<String> {
+        ["curve", "pullin-deadload", "--points", "20"]
+            .iter()
+            .chain(extra)
+            .map(|a| a.to_string())
+            .collect()
+    };
+    let arg = |p: &std::path::Path| p.to_str().unwrap().to_string();
+    let created = dir.join("no/such/dir/x.csv");
+    ok(&curve(&["--out", &arg(&created)]));
+    assert!(created.is_file());
+    fails(2, &curve(&["--out", &arg(&dir)]), &["--out", "directory"]);
+    fails(2, &curve(&["--out", "/proc/x.csv"]), &["--out", "/proc/x.csv"]);
+    let csv = dir.join("y.csv");
     fails(
-        1,
-        &[
-            "curve",
-            "pullin-deadload",
-            "--points",
-            "20",
-            "--out",
-            csv.to_str().unwrap(),
-        ],
-        &["cannot write", "x.csv"],
+        2,
+        &curve(&["--out", &arg(&csv), "--plot", "/proc/x.png"]),
+        &["--plot", "/proc/x.png"],
     );
-    let ok_csv = scratch("cli-runtime-plot").join("x.csv");
-    let png = missing.join("x.png");
-    fails(
-        1,
-        &[
-            "curve",
-            "pullin-deadload",
-            "--points",
-            "20",
-            "--out",
-            ok_csv.to_str().unwrap(),
-            "--plot",
-            png.to_str().unwrap(),
-        ],
-        &["cannot write", "x.png"],
-    );
+    // refused before the CSV was written
+    assert!(!csv.exists());
 }
 
 /// MODEL 4.1, neo-Hookean: E_c = sqrt(2/3) / max(lambda1, lambda2).

@@ -83,9 +83,18 @@ pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
             "--out - and --json would both write to stdout: give --out a file".to_string(),
         ));
     }
-    if let (Some(CsvTarget::File(csv)), Some(plot)) = (&output.out, &output.plot) {
-        paths::distinct_outputs(&[Named::new("--out", csv), Named::new("--plot", &plot.path)])?;
-    }
+    let files: Vec<Named<'_>> = [
+        match &output.out {
+            Some(CsvTarget::File(csv)) => Some(Named::new("--out", csv)),
+            _ => None,
+        },
+        output.plot.as_ref().map(|plot| Named::new("--plot", &plot.path)),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    paths::distinct_outputs(&files)?;
+    files.into_iter().try_for_each(paths::writable)?;
     let mut report = Vec::new();
     summarise(&figure, &mut report)?;
     match &output.out {
