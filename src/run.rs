@@ -3,7 +3,12 @@
 //! numbers are docs/model.md's.
 //!
 //! Outputs are handed to an observer registered by the caller (the CLI's progress bar, a
-//! recorder); the observer may stop the run. Nothing here prints or writes files.
+//! recorder); the observer may stop the run, and so may an interrupt flag asked between any two
+//! steps ([`run_until`]). Nothing here prints or writes files.
+//!
+//! Steps are bounded: at most [`Problem::max_steps`] attempts, and on a film whose homogeneous
+//! branch has a fold (an unconstrained film with a Hessian peak E_h) no step changes E by more
+//! than |E_h - E_c| / [`FOLD_RESOLUTION`] ([`e_step_bound`]).
 
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -16,7 +21,8 @@ use thiserror::Error;
 
 use crate::diagnostics::{amplitude, max_growth_rate, pattern, Diagnostics, Pattern};
 use crate::engine::fft::Strategy;
-use crate::engine::{lookup_for, Advance, Flow, Grid, SchemeError, Skips, StepSize, Stepper};
+use crate::engine::{lookup_for, Advance, Flow, Grid, Limits, SchemeError, Skips, StepSize, Stepper, DT_MIN};
+use crate::model::threshold::Branch;
 use crate::model::{Film, ModelError};
 use crate::protocol::Voltage;
 
@@ -66,7 +72,12 @@ pub struct Problem {
     pub runaway_lambda3: Option<f64>,
     /// simulated time between outputs
     pub every: f64,
+    /// attempts (accepted + rejected steps) after which the run ends `failed`
+    pub max_steps: u64,
 }
+
+/// Default of [`Problem::max_steps`] (scene key `time.max_steps`).
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
 
 impl Problem {
     /// The transform strategy of the flow: the scene's, or the fastest for the grid.
@@ -84,8 +95,10 @@ pub enum Status {
     Completed,
     /// lambda3 thinned below the runaway threshold or left the model's domain
     Runaway,
-    /// stopped by the observer (e.g. Ctrl-C)
+    /// stopped by the observer or the interrupt flag (e.g. Ctrl-C)
     Interrupted,
+    /// a numerical failure: the step size collapsed, or max_steps attempts were made
+    Failed,
 }
 
 impl std::fmt::Display for Status {
@@ -157,9 +170,9 @@ fn columns<S: serde::Serializer>(rows: &[Output], s: S) -> Result<S::Ok, S::Erro
 pub struct Summary {
     /// scene name
     pub name: String,
-    /// completed, runaway or interrupted
+    /// completed, runaway, interrupted or failed
     pub status: Status,
-    /// why a runaway stopped, in words
+    /// why a runaway or a failed run stopped, in words
     pub reason: Option<String>,
     /// accepted steps
     pub steps: u64,
@@ -185,6 +198,10 @@ pub struct Summary {
     pub scheme: String,
     /// transforms per evaluation of G
     pub transforms_per_evaluation: usize,
+    /// the most E may change over one step ([`e_step_bound`]); none: unbounded
+    pub e_step_bound: Option<f64>,
+    /// accepted steps that bound shortened (a fixed dt above it runs as substeps)
+    pub bounded_steps: u64,
     /// one entry per output (serialised column by column: one array per field of [`Output`])
     #[serde(serialize_with = "columns")]
     pub series: Vec<Output>,
@@ -239,6 +256,18 @@ pub fn run_with(
     skips: Skips,
     observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>,
 ) -> Result<Summary, RunError> {
+    run_until(problem, skips, observer, &|| false)
+}
+
+/// [`run_with`], asking `interrupted` before every step: once it says true the run ends
+/// `interrupted` at the current time (not an output time, in general), with a final output
+/// there that `observer` sees.
+pub fn run_until(
+    problem: &Problem,
+    skips: Skips,
+    observer: &mut dyn FnMut(&Frame<'_>) -> ControlFlow<()>,
+    interrupted: &dyn Fn() -> bool,
+) -> Result<Summary, RunError> {
     let start = Instant::now();
     let (mut st, transforms) = stepper(problem, skips)?;
     let e_c = problem.film.threshold();
@@ -246,10 +275,13 @@ pub fn run_with(
     let mut onsets = Onsets::default();
     let mut ending = (Status::Completed, None);
     let mut k_out: u64 = 0;
+    // the homogeneous lambda3 of the last output that had one (past a fold there is none)
+    let mut l3_last = None;
     loop {
         // the output at the current time
         let l3_prev = series.last().and_then(|o: &Output| o.lambda3_homogeneous);
         let output = output(problem, &st, e_c, l3_prev);
+        l3_last = output.lambda3_homogeneous.or(l3_last);
         onsets.see(&output);
         series.push(output);
         let frame = Frame {
@@ -269,7 +301,10 @@ pub fn run_with(
             break;
         }
         k_out += 1;
-        ending = advance(&mut st, problem, skips, k_out, &output)?;
+        let below = problem
+            .runaway_lambda3
+            .unwrap_or_else(|| 0.1 * l3_last.unwrap_or(output.diagnostics.min_lambda3.max(0.0)));
+        ending = advance(&mut st, problem, skips, k_out, below, interrupted)?;
     }
     let (status, reason) = ending;
     Ok(Summary {
@@ -288,8 +323,26 @@ pub fn run_with(
         pattern: pattern(&problem.grid, st.spectrum(), onsets.amplitude.is_some()),
         scheme: problem.scheme.clone(),
         transforms_per_evaluation: transforms,
+        e_step_bound: e_step_bound(&problem.film),
+        bounded_steps: st.bounded(),
         series,
     })
+}
+
+/// The step bound resolves the window between E_c and the fold into this many steps at least.
+pub const FOLD_RESOLUTION: f64 = 200.0;
+
+/// The most E may change over one step: |E_h - E_c| / [`FOLD_RESOLUTION`] for a film whose
+/// homogeneous branch has a fold (the Hessian peak E_h of an unconstrained film), none otherwise.
+///
+/// The runaway of such a film starts between E_c and E_h, and near the fold the homogeneous
+/// relaxation slows; a step that carries E through a good part of that window (a fixed dt of
+/// the ramp's length, say) relaxes towards a branch that is no longer there, or is not there
+/// yet, and can miss the runaway. 200 steps across the window locate the onset to 0.5% of it.
+pub fn e_step_bound(film: &Film) -> Option<f64> {
+    let onset = Branch::of(film)?.onset().ok()?;
+    let window = (onset.e_hessian? - onset.e_c).abs();
+    (window > 0.0).then(|| window / FOLD_RESOLUTION)
 }
 
 /// The stepper of a problem at t = 0, and the transforms per evaluation of its flow.
@@ -308,7 +361,11 @@ fn stepper(problem: &Problem, skips: Skips) -> Result<(Stepper, usize), RunError
         problem.voltage.clone(),
         u_hat,
         problem.step,
-    )?;
+    )?
+    .with_limits(Limits {
+        max_attempts: problem.max_steps,
+        max_de: e_step_bound(&problem.film),
+    });
     Ok((st, transforms))
 }
 
@@ -363,44 +420,60 @@ impl Onsets {
     }
 }
 
-/// Advance to output `k_out` (or t_end); how the run stands after it: completed so far, or a
-/// runaway and why. `last` is the previous output (its homogeneous state sets the default
-/// runaway threshold).
+/// Advance to output `k_out` (or t_end), asking `interrupted` before every step; how the run
+/// stands after it: completed so far, or why it ended (runaway below the threshold `below`,
+/// interrupted, failed).
 fn advance(
     st: &mut Stepper,
     problem: &Problem,
     skips: Skips,
     k_out: u64,
-    last: &Output,
+    below: f64,
+    interrupted: &dyn Fn() -> bool,
 ) -> Result<(Status, Option<String>), RunError> {
     let target = (k_out as f64 * problem.every).min(problem.t_end);
-    let below = problem.runaway_lambda3.unwrap_or_else(|| {
-        0.1 * last
-            .lambda3_homogeneous
-            .unwrap_or(last.diagnostics.min_lambda3.max(0.0))
-    });
     let how = if skips.diagnostics_at_outputs_only {
-        st.advance_to(target, true, below)?
+        st.advance_until(target, true, below, interrupted)?
     } else {
-        advance_with_diagnostics(st, &problem.grid, target, below)?
+        advance_with_diagnostics(st, &problem.grid, target, below, interrupted)?
     };
+    let (t, min) = (st.time(), st.evaluation().bounds.min_u);
     Ok(match how {
         Advance::Reached => (Status::Completed, None),
         Advance::Runaway => {
-            st.advance_to(st.time(), true, 0.0)?;
+            st.advance_to(t, true, 0.0)?;
             (Status::Runaway, Some(format!("min lambda3 fell below {below:.4}")))
         }
-        Advance::LeftDomain => (
-            Status::Runaway,
-            Some("no step keeps lambda3 inside the model's domain".to_string()),
+        Advance::Stopped => (Status::Interrupted, None),
+        Advance::StepTooSmall => (
+            Status::Failed,
+            Some(format!(
+                "step size fell below {DT_MIN:e} at t = {t}, min lambda3 = {min:.4e}: no step was accepted"
+            )),
+        ),
+        Advance::OutOfSteps => (
+            Status::Failed,
+            Some(format!(
+                "time.max_steps = {} attempts (accepted + rejected steps) made by t = {t}, min lambda3 = {min:.4e}",
+                problem.max_steps
+            )),
         ),
     })
 }
 
-/// [`Stepper::advance_to`] with the diagnostics of an output evaluated at every step and
+/// [`Stepper::advance_until`] with the diagnostics of an output evaluated at every step and
 /// dropped ([`Skips::diagnostics_at_outputs_only`] turned off): the same steps, the same states.
-fn advance_with_diagnostics(st: &mut Stepper, grid: &Grid, target: f64, below: f64) -> Result<Advance, ModelError> {
+fn advance_with_diagnostics(
+    st: &mut Stepper,
+    grid: &Grid,
+    target: f64,
+    below: f64,
+    interrupted: &dyn Fn() -> bool,
+) -> Result<Advance, ModelError> {
     while st.time() < target {
+        if interrupted() {
+            return st.stop_here();
+        }
         if let Some(stop) = st.step_toward(target, below)? {
             return Ok(stop);
         }

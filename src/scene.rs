@@ -13,7 +13,7 @@ use crate::engine::fft::{Strategy, StrategyError};
 use crate::engine::{default_for, lookup_for, Grid, SchemeError, StepSize};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
-use crate::run::{Initial, Problem};
+use crate::run::{Initial, Problem, DEFAULT_MAX_STEPS};
 
 mod entries;
 mod initial_state;
@@ -162,6 +162,8 @@ struct TimeSection {
     dt_initial: Option<f64>,
     t_end: f64,
     runaway_lambda3: Option<f64>,
+    /// attempts (accepted + rejected steps) allowed; also bounds the fixed-step and output counts
+    max_steps: Option<i64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -220,6 +222,30 @@ fn positive(key: &str, v: f64) -> Result<f64, SceneError> {
     }
 }
 
+/// `t_end / step` rounded up, refused naming `key` if it exceeds `max_steps`: `what` is counted.
+fn within(key: &str, what: &str, t_end: f64, step: f64, max_steps: u64) -> Result<(), SceneError> {
+    let count = (t_end / step).ceil();
+    if count > max_steps as f64 {
+        Err(invalid(
+            key,
+            format!("{step:e} makes t_end / {step:e} = {count:e} {what}, more than time.max_steps = {max_steps}"),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// Smallest `time.tolerance`: the embedded estimate is the RMS difference of two solutions of
+/// lambda3 ~ 1, each carrying the round-off of its transforms (~1e-16 per operation, ~1e-14 over
+/// the transforms of a step on large grids); below 1e-12 it measures that round-off, not the
+/// error, and the step size only shrinks.
+pub const MIN_TOLERANCE: f64 = 1e-12;
+
+/// Smallest grid spacing, in film thicknesses: the model is a long-wave theory of the film, and
+/// at this spacing k^2 ~ 1e13 already; below it the explicit terms S + 2 A k^2 dwarf the O(1)
+/// physics by more than the digits of a double, and at 1e-300 the wavenumbers overflow.
+pub const MIN_SPACING: f64 = 1e-6;
+
 fn not_for(kind: &str, key: &str, given: bool) -> Result<(), SceneError> {
     if given {
         Err(invalid(key, format!("does not apply to a {kind} film; leave it out")))
@@ -260,6 +286,17 @@ impl SceneFile {
         let voltage = self.voltage.validate()?;
         let time = self.time.validate()?;
         let every = positive("output.every", self.output.every.unwrap_or(time.t_end / 100.0))?;
+        within("output.every", "outputs", time.t_end, every, time.max_steps)?;
+        // the stiffest term of the operator, 2 beta |k|^4 at the corner of the grid, is a number
+        let [dx, dy] = grid.spacing();
+        let k2_max = (std::f64::consts::PI / dx).powi(2) + (std::f64::consts::PI / dy).powi(2);
+        let stiffest = 2.0 * beta * k2_max * k2_max;
+        if !stiffest.is_finite() {
+            return Err(invalid(
+                "film.beta",
+                format!("2 beta |k|^4 = {stiffest} at the grid's largest wavenumber: beta = {beta:e} is too large"),
+            ));
+        }
         let problem = Problem {
             name: self.name.clone(),
             film,
@@ -273,6 +310,7 @@ impl SceneFile {
             t_end: time.t_end,
             runaway_lambda3: time.runaway_lambda3,
             every,
+            max_steps: time.max_steps,
         };
         // the one check across sections: the initial state against the model
         initial_state::check(&problem)?;
@@ -362,6 +400,16 @@ impl GridSection {
         let lx = positive("grid.length", lx)?;
         let ly = positive("grid.length", ly)?;
         let grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
+        let [dx, dy] = grid.spacing();
+        if dx.min(dy) < MIN_SPACING {
+            return Err(invalid(
+                "grid.length",
+                format!(
+                    "spacing length / n = [{dx:e}, {dy:e}] film thicknesses; it must be >= {MIN_SPACING:e} \
+                     (a long-wave model: below it the wavenumbers make the operator meaningless)"
+                ),
+            ));
+        }
         let Some(name) = &self.fft else {
             return Ok((grid, None));
         };
@@ -420,17 +468,39 @@ struct Time {
     step: StepSize,
     t_end: f64,
     runaway_lambda3: Option<f64>,
+    max_steps: u64,
 }
 
 impl TimeSection {
     fn validate(&self) -> Result<Time, SceneError> {
         let t_end = positive("time.t_end", self.t_end)?;
+        let max_steps = match self.max_steps {
+            None => DEFAULT_MAX_STEPS,
+            Some(n) if n >= 1 => n as u64,
+            Some(n) => return Err(invalid("time.max_steps", format!("must be >= 1 (got {n})"))),
+        };
         let step = match (self.dt, self.tolerance) {
-            (Some(dt), None) => StepSize::Fixed(positive("time.dt", dt)?),
-            (None, Some(tol)) => StepSize::Adaptive {
-                tolerance: positive("time.tolerance", tol)?,
-                initial: positive("time.dt_initial", self.dt_initial.unwrap_or(1e-3 * t_end))?,
-            },
+            (Some(dt), None) => {
+                let dt = positive("time.dt", dt)?;
+                within("time.dt", "steps", t_end, dt, max_steps)?;
+                StepSize::Fixed(dt)
+            }
+            (None, Some(tol)) => {
+                let tolerance = positive("time.tolerance", tol)?;
+                if tolerance < MIN_TOLERANCE {
+                    return Err(invalid(
+                        "time.tolerance",
+                        format!(
+                            "must be >= {MIN_TOLERANCE:e} (got {tolerance:e}): below it the embedded error \
+                             estimate is round-off"
+                        ),
+                    ));
+                }
+                StepSize::Adaptive {
+                    tolerance,
+                    initial: positive("time.dt_initial", self.dt_initial.unwrap_or(1e-3 * t_end))?,
+                }
+            }
             _ => return Err(invalid("time.dt", "give exactly one of time.dt and time.tolerance")),
         };
         let scheme = self
@@ -449,6 +519,7 @@ impl TimeSection {
             step,
             t_end,
             runaway_lambda3: self.runaway_lambda3,
+            max_steps,
         })
     }
 }

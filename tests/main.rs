@@ -14,6 +14,7 @@ mod layers;
 mod memory;
 mod no_minimiser;
 mod record;
+mod run_ends;
 mod scenes;
 mod schemes;
 mod signals;

@@ -241,3 +241,53 @@ fn the_built_in_scenes_are_the_scenario_files() {
     );
     assert_eq!(thinning::scene::built_in("no-such-scene"), None);
 }
+
+// Step counts, outputs, tolerances and grids that would make a run hang or overflow are bad
+// input naming the key, the count and the limit.
+
+#[test]
+fn fixed_step_and_output_counts_are_bounded_by_max_steps() {
+    // 0.1 / 1e-12 = 1e11 steps, 0.1 / 1e-300 = 1e299 outputs, both > the default 1e7
+    run_refused(
+        &["time.dt=1e-12"],
+        &["time.dt", "1e11 steps", "time.max_steps = 10000000"],
+    );
+    run_refused(
+        &["output.every=1e-300"],
+        &["output.every", "outputs", "time.max_steps = 10000000"],
+    );
+    // the key is read: 0.1 / 0.02 = 5 steps are more than 4
+    run_refused(&["time.max_steps=4"], &["time.dt", "5e0 steps", "time.max_steps = 4"]);
+    run_refused(&["time.max_steps=0"], &["time.max_steps", ">= 1", "got 0"]);
+    // 60 / 0.02 = 3000 steps are allowed, 60 / 1e-3 = 60000 outputs are not
+    rejected(&["time.max_steps=5000", "output.every=1e-3"], "output.every");
+}
+
+/// The default scene with adaptive steps: its `time.dt` removed, an adaptive scheme.
+fn adaptive_scene() -> String {
+    DEFAULT_SCENE
+        .replace("dt = 2e-2\n", "")
+        .replace("scheme = \"euler\"", "scheme = \"etdrk2\"")
+}
+
+#[test]
+fn tolerances_below_round_off_are_refused() {
+    for tol in ["1e-16", "1e-300"] {
+        let err = Scene::parse(&adaptive_scene(), &[format!("time.tolerance={tol}")]).unwrap_err();
+        let msg = err.to_string();
+        assert!(
+            msg.contains("time.tolerance") && msg.contains(">= 1e-12") && msg.contains("round-off"),
+            "{msg}"
+        );
+    }
+    assert!(Scene::parse(&adaptive_scene(), &["time.tolerance=1e-12".to_string()]).is_ok());
+}
+
+#[test]
+fn grids_finer_than_the_model_and_infinite_stiffness_are_refused() {
+    run_refused(&["grid.length=[1e-300, 16]"], &["grid.length", "spacing", ">= 1e-6"]);
+    // 1e-4 / 128 = 7.8e-7 thicknesses
+    run_refused(&["grid.length=[1e-4, 1e-4]"], &["grid.length", "7.8125e-7"]);
+    // 2 beta |k|^4 overflows at the default grid's corner
+    run_refused(&["film.beta=1e305"], &["film.beta", "too large"]);
+}

@@ -1,7 +1,7 @@
 //! Nothing lost: real signals sent to a real `thinning run` process that is recording.
 //!
-//! SIGINT (Ctrl-C) ends the run at its next output with a finished recording that holds every
-//! output, and a summary whose status is `interrupted`. SIGKILL leaves a file without its footer
+//! SIGINT (Ctrl-C) ends the run within one step, with a final output there, a finished recording
+//! that holds every output, and a summary whose status is `interrupted`. SIGKILL leaves a file without its footer
 //! whose complete chunks `thinning inspect` and `thinning render` still read, saying so.
 
 #![cfg(unix)]
@@ -15,7 +15,8 @@ use crate::common::scratch;
 use serde_json::Value;
 use thinning::record::{read, Item, TOPIC_GRID};
 
-/// A recording run that would go on for hours: held below E_c, outputs every 5 steps.
+/// A recording run that would go on for many minutes (5e6 steps): held below E_c, outputs
+/// every 5 steps.
 fn spawn(rec: &Path, summary: &Path) -> Child {
     Command::new(env!("CARGO_BIN_EXE_thinning"))
         .args([
@@ -24,7 +25,7 @@ fn spawn(rec: &Path, summary: &Path) -> Child {
             "--set",
             "grid.n=[64,64]",
             "--set",
-            "time.t_end=1e6",
+            "time.t_end=1e5",
             "--set",
             "output.every=0.1",
             "--quiet",
@@ -135,7 +136,13 @@ fn sigint_finishes_the_recording_with_every_output() {
     for topic in i["topics"].as_array().unwrap() {
         assert_eq!(topic["messages"].as_u64().unwrap() as usize, t.len(), "{topic}");
     }
-    assert_eq!(i["t_range"][1], *t.last().unwrap());
+    // the recording's times are whole nanoseconds; an interrupt stops between two outputs
+    let last = t.last().unwrap().as_f64().unwrap();
+    assert!(
+        (i["t_range"][1].as_f64().unwrap() - last).abs() < 1e-9,
+        "{} vs {last}",
+        i["t_range"][1]
+    );
     assert_eq!(
         i["end"]["t_final"].as_str().unwrap().parse::<f64>().unwrap(),
         s["t_final"].as_f64().unwrap()

@@ -196,6 +196,12 @@ fn bad_input_is_exit_code_2_naming_the_value() {
     bad(&wp(&["--repeat", "0"]), &["--repeat", "0"]);
     bad(&wp(&["--stop-below=-1"]), &["--stop-below", "-1"]);
     bad(&wp(&["--reference-dt", "nan"]), &["--reference-dt", "NaN"]);
+    // more steps than the scene's time.max_steps (default 1e7): refused before anything runs
+    bad(
+        &wp(&["--reference-dt", "1e-12"]),
+        &["--reference-dt", "1e-12", "steps, more than time.max_steps = 10000000"],
+    );
+    bad(&wp(&["--dt", "0.1,1e-12"]), &["--dt", "1e-12", "time.max_steps"]);
     bad(
         &wp(&["--schemes", "euler", "--tolerances", "1e-6"]),
         &["--tolerances", "adaptive"],

@@ -13,10 +13,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use thinning::engine::Skips;
 use thinning::io::atomic::write_atomic;
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
-use thinning::run::{run as run_problem, Frame, Summary};
+use thinning::run::{run_until, Frame, Summary};
 use thinning::scene::{built_in, Scene, DEFAULT_SCENE};
 
 use super::paths::{self, Named};
@@ -153,7 +154,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     // queue (tests/alloc.rs), inside it the step loop allocates nothing
     let pool = rayon::ThreadPoolBuilder::new().build()?;
     let result = pool.install(|| {
-        run_problem(problem, &mut |f| {
+        let observer = &mut |f: &Frame<'_>| {
             if let Some(b) = &bar {
                 let t = f.output.diagnostics.t;
                 b.set_position(((t / problem.t_end) * TICKS as f64) as u64);
@@ -166,7 +167,9 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
             } else {
                 recorded
             }
-        })
+        };
+        let interrupted = || INTERRUPTED.load(Ordering::SeqCst);
+        run_until(problem, Skips::default(), observer, &interrupted)
     });
     if let Some(b) = bar {
         b.finish_and_clear();

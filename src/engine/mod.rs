@@ -14,4 +14,4 @@ pub mod transpose;
 pub use flow::{Bounds, Evaluation, Flow, Skips};
 pub use grid::Grid;
 pub use scheme::{default_for, lookup, lookup_for, Scheme, SchemeError, SchemeInfo, SCHEMES};
-pub use stepper::{Advance, StepSize, Stepper};
+pub use stepper::{Advance, Limits, StepSize, Stepper, DT_MIN};

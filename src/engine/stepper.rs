@@ -8,6 +8,10 @@
 //! less than half what the candidate needs (they are raised first), or when the embedded error
 //! exceeds the tolerance. Buffers rotate by swapping: no field is copied and no step allocates.
 //!
+//! [`Limits`] bound the work: the attempts (accepted + rejected) a stepper may make, and the
+//! change of E over one step. A step longer than the E bound allows is cut to it, so a fixed dt
+//! larger than that runs as substeps of the same scheme.
+//!
 //! Memory: the current state and the candidate (u^ and G^ each, 4 field-sized arrays at N x N),
 //! the previous state only for a scheme that uses it (sbdf2, 2 more), the operator (Lambda and
 //! Lambda_s, 1), the scheme's own (see [`super::scheme`]) and the evaluator's
@@ -36,6 +40,25 @@ pub enum StepSize {
     },
 }
 
+/// Bounds on the steps of a stepper ([`Stepper::with_limits`]); the default bounds nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// attempts (accepted + rejected steps) after which [`Advance::OutOfSteps`] stops the stepper
+    pub max_attempts: u64,
+    /// the most E may change over one step: a step is at most this over the steepest slope of
+    /// E(t) within the trial step ahead ([`Voltage::max_rate`]); none: unbounded
+    pub max_de: Option<f64>,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_attempts: u64::MAX,
+            max_de: None,
+        }
+    }
+}
+
 /// Why [`Stepper::advance_to`] returned.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Advance {
@@ -43,8 +66,13 @@ pub enum Advance {
     Reached,
     /// min lambda3 fell below the runaway threshold
     Runaway,
-    /// no step, however small, keeps lambda3 inside the model's domain
-    LeftDomain,
+    /// the step size fell below [`DT_MIN`]: no step, however small, was accepted (lambda3 left
+    /// the model's domain, or the error estimate stayed above the tolerance)
+    StepTooSmall,
+    /// [`Limits::max_attempts`] attempts were made
+    OutOfSteps,
+    /// the caller's stop condition held between two steps ([`Stepper::advance_until`])
+    Stopped,
 }
 
 /// Which steps evaluate the energy of their new state.
@@ -56,8 +84,8 @@ enum Energy {
     Always,
 }
 
-/// Smallest step tried before a run is declared to have left the domain.
-const DT_MIN: f64 = 1e-13;
+/// Smallest step tried before [`Advance::StepTooSmall`].
+pub const DT_MIN: f64 = 1e-13;
 
 /// Owner of the state and everything that advances it.
 pub struct Stepper {
@@ -78,6 +106,9 @@ pub struct Stepper {
     eval: Evaluation,
     steps: u64,
     rejected: u64,
+    limits: Limits,
+    /// accepted steps that the E bound shortened
+    bounded: u64,
 }
 
 impl Stepper {
@@ -136,7 +167,14 @@ impl Stepper {
             eval,
             steps: 0,
             rejected: 0,
+            limits: Limits::default(),
+            bounded: 0,
         })
+    }
+
+    /// The stepper with `limits` in force.
+    pub fn with_limits(self, limits: Limits) -> Self {
+        Self { limits, ..self }
     }
 
     /// Simulated time.
@@ -184,9 +222,26 @@ impl Stepper {
         self.rejected
     }
 
+    /// Accepted steps so far that [`Limits::max_de`] shortened.
+    pub fn bounded(&self) -> u64 {
+        self.bounded
+    }
+
     /// Advance to exactly `target` (energy evaluated there if `energy`), stopping early with
     /// [`Advance::Runaway`] once min lambda3 < `runaway_below`.
     pub fn advance_to(&mut self, target: f64, energy: bool, runaway_below: f64) -> Result<Advance, ModelError> {
+        self.advance_until(target, energy, runaway_below, &|| false)
+    }
+
+    /// [`Self::advance_to`], asking `stop` before every attempt: when it says true the stepper
+    /// stays at the current time, [`Self::stop_here`].
+    pub fn advance_until(
+        &mut self,
+        target: f64,
+        energy: bool,
+        runaway_below: f64,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<Advance, ModelError> {
         if target <= self.t {
             if energy && self.eval.energy.is_none() {
                 self.reevaluate(true)?;
@@ -195,6 +250,9 @@ impl Stepper {
         }
         let energy = if energy { Energy::AtTarget } else { Energy::Never };
         while self.t < target {
+            if stop() {
+                return self.stop_here();
+            }
             if let Some(stop) = self.attempt(target, energy, runaway_below)? {
                 return Ok(stop);
             }
@@ -202,10 +260,17 @@ impl Stepper {
         Ok(Advance::Reached)
     }
 
+    /// Stop at the current time: its state evaluated again, with the energy (the field and the
+    /// evaluation are the accepted state's, whatever was rejected since), for a final output.
+    pub fn stop_here(&mut self) -> Result<Advance, ModelError> {
+        self.reevaluate(true)?;
+        Ok(Advance::Stopped)
+    }
+
     /// One attempt of [`Self::advance_to`]: the step it would take next towards `target`,
     /// accepted or rejected ([`Self::steps`], [`Self::rejected`] tell which), with the energy of
     /// the new state evaluated whether or not it lands on `target`. `Some` if the run must stop
-    /// there ([`Advance::Runaway`], [`Advance::LeftDomain`]). Repeated until the time reaches
+    /// there ([`Advance::Runaway`], [`Advance::StepTooSmall`], [`Advance::OutOfSteps`]). Repeated until the time reaches
     /// `target`, it takes exactly the steps of `advance_to(target, true, runaway_below)`.
     pub fn step_toward(&mut self, target: f64, runaway_below: f64) -> Result<Option<Advance>, ModelError> {
         if target <= self.t {
@@ -215,14 +280,24 @@ impl Stepper {
     }
 
     fn attempt(&mut self, target: f64, energy: Energy, runaway_below: f64) -> Result<Option<Advance>, ModelError> {
+        if self.steps + self.rejected >= self.limits.max_attempts {
+            self.reevaluate(true)?;
+            return Ok(Some(Advance::OutOfSteps));
+        }
+        // the trial, cut to the E bound (constant along a linear ramp, so the factors stay)
+        let bound = self.limits.max_de.map_or(f64::INFINITY, |de| {
+            de / self.voltage.max_rate(self.t, self.t + self.trial)
+        });
+        let bounded = bound < self.trial;
+        let trial = self.trial.min(bound);
         let remaining = target - self.t;
-        let lands = remaining <= self.trial * (1.0 + 1e-9);
+        let lands = remaining <= trial * (1.0 + 1e-9);
         // land exactly on the target; a step within 1e-9 of the trial keeps the trial (and
         // its factors)
-        let dt = if lands && (remaining - self.trial).abs() > 1e-9 * self.trial {
+        let dt = if lands && (remaining - trial).abs() > 1e-9 * trial {
             remaining
         } else {
-            self.trial
+            trial
         };
         let with_energy = match energy {
             Energy::Never => false,
@@ -233,6 +308,7 @@ impl Stepper {
             Some(next_trial) => {
                 self.t = if lands { target } else { self.t + dt };
                 self.steps += 1;
+                self.bounded += u64::from(bounded);
                 if self.control.is_some() {
                     self.trial = next_trial;
                 } else if !lands || dt == self.trial {
@@ -247,7 +323,7 @@ impl Stepper {
                 self.rejected += 1;
                 if self.trial < DT_MIN {
                     self.reevaluate(true)?;
-                    return Ok(Some(Advance::LeftDomain));
+                    return Ok(Some(Advance::StepTooSmall));
                 }
             }
         }

@@ -7,7 +7,7 @@ use serde::Serialize;
 use crate::engine::{lookup, Advance, Flow, Grid, StepSize, Stepper};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
-use crate::run::{initial_field, Initial, Problem};
+use crate::run::{initial_field, Initial, Problem, DEFAULT_MAX_STEPS};
 
 /// The values swept.
 #[derive(Clone, Debug, PartialEq)]
@@ -124,6 +124,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
         t_end: dt * steps as f64,
         runaway_lambda3: None,
         every: dt,
+        max_steps: DEFAULT_MAX_STEPS,
     };
     let mut report = Case {
         film: describe(&film),
@@ -172,7 +173,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
         last = energy;
         match outcome {
             Ok(Advance::Reached) => {}
-            Ok(Advance::Runaway) | Ok(Advance::LeftDomain) | Err(_) => {
+            Ok(Advance::Runaway | Advance::StepTooSmall | Advance::OutOfSteps | Advance::Stopped) | Err(_) => {
                 report.status = "runaway";
                 break;
             }

@@ -10,6 +10,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use thinning::engine::{lookup, scheme::names, StepSize, SCHEMES};
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
+use thinning::run::Problem;
 use thinning::scene::Scene;
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 
@@ -83,6 +84,19 @@ fn known_scheme(flag: &str, name: &str) -> Result<(), CliError> {
 fn positive_values(flag: &str, values: &[f64]) -> Result<(), CliError> {
     match values.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
         Some(v) => Err(CliError::Usage(format!("{flag}: must be finite and > 0 (got {v})"))),
+        None => Ok(()),
+    }
+}
+
+/// Refuse, naming `flag`, a step whose run would take more than the scene's time.max_steps.
+fn within_max_steps(flag: &str, dts: &[f64], problem: &Problem) -> Result<(), CliError> {
+    let max = problem.max_steps;
+    match dts.iter().find(|dt| (problem.t_end / **dt).ceil() > max as f64) {
+        Some(dt) => Err(CliError::Usage(format!(
+            "{flag}: {dt:e} makes t_end / {dt:e} = {:e} steps, more than time.max_steps = {max} \
+             (raise it with --set time.max_steps=N)",
+            (problem.t_end / dt).ceil()
+        ))),
         None => Ok(()),
     }
 }
@@ -163,6 +177,8 @@ fn ladder(args: &WorkPrecisionArgs, scene: &Scene) -> Result<Ladder, CliError> {
         }
         None => smallest / 2.0,
     };
+    within_max_steps("--dt", &dts, problem)?;
+    within_max_steps("--reference-dt", &[reference_dt], problem)?;
     positive_values("--target", &[args.target])?;
     let stop_below = args.stop_below.unwrap_or(args.target / 100.0);
     if !(stop_below.is_finite() && stop_below >= 0.0) {

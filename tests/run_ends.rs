@@ -1,0 +1,126 @@
+//! How runs end: interrupted between two steps, failed (step size collapsed, max_steps made), and
+//! runaways that a huge fixed dt does not hide (the E bound per step near a fold).
+
+use std::cell::Cell;
+use std::ops::ControlFlow;
+
+use thinning::engine::{Skips, StepSize};
+use thinning::run::{run, run_until, Status, Summary};
+use thinning::scene::{Scene, DEFAULT_SCENE};
+
+use crate::common::scene_text;
+
+fn scene(text: &str, sets: &[&str]) -> Scene {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scene::parse(text, &sets).unwrap()
+}
+
+/// The default scene with adaptive steps (etdrk2, no time.dt).
+fn adaptive() -> String {
+    DEFAULT_SCENE
+        .replace("dt = 2e-2\n", "")
+        .replace("scheme = \"euler\"", "scheme = \"etdrk2\"")
+}
+
+fn quiet(s: &Scene) -> Summary {
+    run(&s.problem, &mut |_| ControlFlow::Continue(())).unwrap()
+}
+
+/// The interrupt flag turns true at its 6th question: the run stops after 5 attempts, at
+/// t = 5 dt, which is no output time (outputs every t_end), with a final output there.
+#[test]
+fn an_interrupt_stops_the_run_between_two_steps() {
+    for diagnostics_at_outputs_only in [true, false] {
+        let s = scene(DEFAULT_SCENE, &["output.every=60.0"]);
+        let skips = Skips {
+            diagnostics_at_outputs_only,
+            ..Skips::default()
+        };
+        let asked = Cell::new(0u64);
+        let interrupted = || {
+            asked.set(asked.get() + 1);
+            asked.get() > 5
+        };
+        let mut seen = Vec::new();
+        let summary = run_until(
+            &s.problem,
+            skips,
+            &mut |f| {
+                seen.push((f.output.diagnostics.t, f.steps));
+                ControlFlow::Continue(())
+            },
+            &interrupted,
+        )
+        .unwrap();
+        assert_eq!(summary.status, Status::Interrupted);
+        assert_eq!(summary.steps + summary.rejected_steps, 5);
+        assert_eq!(summary.rejected_steps, 0);
+        assert!((summary.t_final - 5.0 * 0.02).abs() < 1e-12, "{}", summary.t_final);
+        assert_eq!(seen, [(0.0, 0), (summary.t_final, 5)]);
+        assert_eq!(summary.series.len(), 2);
+        assert_eq!(summary.series[1].diagnostics.t, summary.t_final);
+        assert!(summary.series[1].diagnostics.energy.is_finite());
+    }
+}
+
+#[test]
+fn an_adaptive_run_that_makes_max_steps_attempts_fails() {
+    let s = scene(
+        &adaptive(),
+        &["time.tolerance=1e-10", "time.max_steps=200", "output.every=60.0"],
+    );
+    let summary = quiet(&s);
+    assert_eq!(summary.status, Status::Failed);
+    assert_eq!(summary.status.to_string(), "failed");
+    assert_eq!(summary.steps + summary.rejected_steps, 200);
+    assert!(summary.t_final < s.problem.t_end);
+    let reason = summary.reason.unwrap();
+    assert!(reason.contains("time.max_steps = 200 attempts"), "{reason}");
+}
+
+/// A tolerance no step meets (past the scene's bound, set on the problem directly): the step size
+/// collapses below 1e-13 at t = 0. That is a numerical failure, not a runaway.
+#[test]
+fn a_collapsed_step_size_fails_and_is_no_runaway() {
+    let mut s = scene(&adaptive(), &["time.tolerance=1e-6"]);
+    s.problem.step = StepSize::Adaptive {
+        tolerance: 1e-300,
+        initial: 1e-3,
+    };
+    let summary = quiet(&s);
+    assert_eq!(summary.status, Status::Failed);
+    assert_eq!((summary.steps, summary.t_final), (0, 0.0));
+    assert!(summary.rejected_steps > 0);
+    let reason = summary.reason.unwrap();
+    assert!(
+        reason.contains("step size fell below 1e-13 at t = 0") && reason.contains("min lambda3 = 9.2"),
+        "{reason}"
+    );
+}
+
+/// pullin-snap at 64^2 runs away at E = 0.69873 with its dt = 1e-2. With dt = 1e3 (cut to one
+/// step an output, 0.25, before the E bound) it reported `completed` at E = 0.72: the stabilised
+/// step lags the drift past the fold, and the runaway threshold followed the thinning field down.
+/// Now both run away below 0.1 x the last homogeneous lambda3 (0.644 at E = 0.687); dt = 1e3
+/// runs as substeps of 3.74e-5 / 0.003 = 0.0125 and stops at E = 0.69892 (measured: 1.9e-4 apart).
+#[test]
+fn a_huge_dt_near_the_fold_runs_away_like_the_scenes_dt() {
+    let text = scene_text("pullin-snap");
+    let fine = quiet(&scene(&text, &["grid.n=[64,64]"]));
+    let huge = quiet(&scene(&text, &["grid.n=[64,64]", "time.dt=1e3"]));
+    for s in [&fine, &huge] {
+        assert_eq!(s.status, Status::Runaway);
+        assert_eq!(s.reason.as_deref(), Some("min lambda3 fell below 0.0644"));
+        let bound = s.e_step_bound.unwrap();
+        assert!((bound - 3.74e-5).abs() < 1e-7, "{bound}");
+    }
+    assert_eq!(fine.bounded_steps, 0);
+    // every step is cut to the bound but those that grow back after a rejection
+    assert!(huge.bounded_steps > 0 && huge.bounded_steps >= huge.steps - huge.rejected_steps);
+    assert!(
+        (huge.e_final - fine.e_final).abs() < 5e-4,
+        "runaway at E = {} with dt = 1e3, {} with dt = 1e-2",
+        huge.e_final,
+        fine.e_final
+    );
+}
