@@ -93,7 +93,7 @@ impl Problem {
 pub enum Status {
     /// t_end reached
     Completed,
-    /// lambda3 thinned below the runaway threshold or left the model's domain
+    /// min lambda3 thinned below the runaway threshold (the physics)
     Runaway,
     /// stopped by the observer or the interrupt flag (e.g. Ctrl-C)
     Interrupted,
@@ -269,7 +269,8 @@ pub fn run_until(
     interrupted: &dyn Fn() -> bool,
 ) -> Result<Summary, RunError> {
     let start = Instant::now();
-    let (mut st, transforms) = stepper(problem, skips)?;
+    let e_bound = e_step_bound(&problem.film);
+    let (mut st, transforms) = stepper(problem, skips, e_bound)?;
     let e_c = problem.film.threshold();
     let mut series = Vec::new();
     let mut onsets = Onsets::default();
@@ -323,7 +324,7 @@ pub fn run_until(
         pattern: pattern(&problem.grid, st.spectrum(), onsets.amplitude.is_some()),
         scheme: problem.scheme.clone(),
         transforms_per_evaluation: transforms,
-        e_step_bound: e_step_bound(&problem.film),
+        e_step_bound: e_bound,
         bounded_steps: st.bounded(),
         series,
     })
@@ -345,8 +346,9 @@ pub fn e_step_bound(film: &Film) -> Option<f64> {
     (window > 0.0).then(|| window / FOLD_RESOLUTION)
 }
 
-/// The stepper of a problem at t = 0, and the transforms per evaluation of its flow.
-fn stepper(problem: &Problem, skips: Skips) -> Result<(Stepper, usize), RunError> {
+/// The stepper of a problem at t = 0, with its limits (max_steps, the E bound `e_bound`), and the
+/// transforms per evaluation of its flow.
+fn stepper(problem: &Problem, skips: Skips, e_bound: Option<f64>) -> Result<(Stepper, usize), RunError> {
     let scheme = lookup_for(&problem.scheme, &problem.step)?;
     let grid = problem.grid.clone();
     let mut flow = Flow::with(problem.film, problem.beta, grid, problem.fft_strategy(), skips);
@@ -364,7 +366,7 @@ fn stepper(problem: &Problem, skips: Skips) -> Result<(Stepper, usize), RunError
     )?
     .with_limits(Limits {
         max_attempts: problem.max_steps,
-        max_de: e_step_bound(&problem.film),
+        max_de: e_bound,
     });
     Ok((st, transforms))
 }
