@@ -1,6 +1,6 @@
 //! The `thinning` binary: parse the command line, run it, map errors to exit codes
-//! (0 success, 1 runtime failure, 2 bad input; one line on stderr). Standard output closed by its
-//! reader is success.
+//! (0 success, 1 runtime failure, 2 bad input; one line on stderr for each failure; 128 + the
+//! signal for a run stopped by one). Standard output closed by its reader is success.
 
 mod cli;
 
@@ -16,11 +16,14 @@ fn main() -> ExitCode {
     };
     let mut stdout = std::io::stdout().lock();
     match cli::run(args, &mut stdout) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => ExitCode::from(code),
         // a reader that stopped early (`| head`) has what it wanted
         Err(err) if err.is_broken_pipe() => ExitCode::SUCCESS,
         Err(err) => {
-            let _ = writeln!(std::io::stderr(), "error: {err}");
+            let mut stderr = std::io::stderr().lock();
+            for e in err.each() {
+                let _ = writeln!(stderr, "error: {e}");
+            }
             ExitCode::from(err.exit_code())
         }
     }

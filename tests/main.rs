@@ -13,6 +13,7 @@ mod growth;
 mod layers;
 mod memory;
 mod no_minimiser;
+mod placement;
 mod record;
 mod scenes;
 mod schemes;

@@ -1,13 +1,15 @@
 //! Nothing lost: real signals sent to a real `thinning run` process that is recording.
 //!
-//! SIGINT (Ctrl-C) ends the run at its next output with a finished recording that holds every
-//! output, and a summary whose status is `interrupted`. SIGKILL leaves a file without its footer
-//! whose complete chunks `thinning inspect` and `thinning render` still read, saying so.
+//! SIGINT (Ctrl-C) and SIGTERM end the run at its next output with a finished recording that
+//! holds every output, a summary whose status is `interrupted`, and exit code 130 or 143. Two
+//! signals at once leave at the target either the previous files or whole new ones. SIGKILL
+//! leaves the previous recording as it was and the run's partial file, without its footer, whose
+//! complete chunks `thinning inspect` and `thinning render` still read, saying so.
 
 #![cfg(unix)]
 
 use std::ops::ControlFlow;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
@@ -15,7 +17,8 @@ use crate::common::scratch;
 use serde_json::Value;
 use thinning::record::{read, Item, TOPIC_GRID};
 
-/// A recording run that would go on for hours: held below E_c, outputs every 5 steps.
+/// A recording run that would go on for hours: held below E_c, outputs every 5 steps; it replaces
+/// existing files.
 fn spawn(rec: &Path, summary: &Path) -> Child {
     Command::new(env!("CARGO_BIN_EXE_thinning"))
         .args([
@@ -28,6 +31,7 @@ fn spawn(rec: &Path, summary: &Path) -> Child {
             "--set",
             "output.every=0.1",
             "--quiet",
+            "--overwrite",
             "--mcap",
         ])
         .arg(rec)
@@ -55,14 +59,20 @@ fn outputs(rec: &Path) -> usize {
     n
 }
 
-/// Wait until the running recording holds at least `k` outputs.
+/// The partial file that `child` records into for `rec`.
+fn partial(child: &Child, rec: &Path) -> PathBuf {
+    rec.with_file_name(format!("run.partial-{}.mcap", child.id()))
+}
+
+/// Wait until the running recording (its partial file) holds at least `k` outputs.
 fn wait_for_outputs(child: &mut Child, rec: &Path, k: usize) -> usize {
+    let rec = partial(child, rec);
     let start = Instant::now();
     loop {
         if let Some(status) = child.try_wait().unwrap() {
             panic!("the run ended early: {status}");
         }
-        let n = outputs(rec);
+        let n = outputs(&rec);
         if n >= k {
             return n;
         }
@@ -100,57 +110,148 @@ fn thinning_json(args: &[&str]) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-#[test]
-fn sigint_finishes_the_recording_with_every_output() {
-    let dir = scratch("signals-sigint");
+/// Send signal `sig` (a libc constant) to `child`.
+fn send(child: &Child, sig: i32) {
+    let pid = libc::pid_t::try_from(child.id()).unwrap();
+    // SAFETY: kill(2) with a process id we own and a valid signal number
+    assert_eq!(unsafe { libc::kill(pid, sig) }, 0, "kill {sig}");
+}
+
+/// `rec` is a finished recording of a run stopped by a signal, every topic with every output;
+/// its inspection.
+fn assert_whole_interrupted(rec: &Path) -> Value {
+    let i = thinning_json(&["inspect", rec.to_str().unwrap(), "--json"]);
+    assert_eq!(i["finished"], true);
+    assert_eq!(i["status"], "interrupted");
+    for topic in i["topics"].as_array().unwrap() {
+        assert_eq!(topic["messages"], i["outputs"], "{topic}");
+    }
+    i
+}
+
+/// `rec` is a finished recording of the run stopped by a signal whose summary is `summary`, and
+/// holds every output of it.
+fn assert_interrupted_recording(rec: &Path, summary: &Value) {
+    assert_eq!(summary["status"], "interrupted");
+    let t = summary["series"]["t"].as_array().unwrap();
+    let i = assert_whole_interrupted(rec);
+    assert_eq!(i["outputs"].as_u64().unwrap() as usize, t.len());
+    assert_eq!(i["t_range"][1], *t.last().unwrap());
+    assert_eq!(
+        i["end"]["t_final"].as_str().unwrap().parse::<f64>().unwrap(),
+        summary["t_final"].as_f64().unwrap()
+    );
+}
+
+/// Signal `sig` ends the run with exit code `code`, a finished recording that holds every output
+/// (at least those seen in the partial file before the signal), the report on stdout, and no
+/// partial file left.
+fn stops_with_every_output(name: &str, sig: i32, code: i32) {
+    let dir = scratch(name);
     let (rec, summary) = (dir.join("run.mcap"), dir.join("summary.json"));
     let mut child = spawn(&rec, &summary);
     let seen = wait_for_outputs(&mut child, &rec, 5);
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    send(&child, sig);
     let out = wait(child);
-    assert!(
-        out.status.success(),
+    assert_eq!(
+        out.status.code(),
+        Some(code),
         "{:?}: {}",
         out.status,
         String::from_utf8_lossy(&out.stderr)
     );
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert!(report.contains("status     interrupted"), "{report}");
 
     let s: Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
-    assert_eq!(s["status"], "interrupted");
     let t = s["series"]["t"].as_array().unwrap();
     assert!(
         t.len() >= seen,
         "{} outputs in the summary, {seen} seen in the file",
         t.len()
     );
-
-    let i = thinning_json(&["inspect", rec.to_str().unwrap(), "--json"]);
-    assert_eq!(i["finished"], true);
-    assert_eq!(i["status"], "interrupted");
-    assert_eq!(i["outputs"].as_u64().unwrap() as usize, t.len());
-    for topic in i["topics"].as_array().unwrap() {
-        assert_eq!(topic["messages"].as_u64().unwrap() as usize, t.len(), "{topic}");
-    }
-    assert_eq!(i["t_range"][1], *t.last().unwrap());
-    assert_eq!(
-        i["end"]["t_final"].as_str().unwrap().parse::<f64>().unwrap(),
-        s["t_final"].as_f64().unwrap()
-    );
+    assert!(report.contains(&format!("({} outputs)", t.len())), "{report}");
+    assert_interrupted_recording(&rec, &s);
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["run.mcap", "summary.json"]);
 }
 
 #[test]
-fn sigkill_leaves_complete_chunks_that_inspect_and_render_read() {
+fn sigint_finishes_the_recording_with_every_output_and_exits_130() {
+    stops_with_every_output("signals-sigint", libc::SIGINT, 130);
+}
+
+#[test]
+fn sigterm_is_handled_like_sigint_and_exits_143() {
+    stops_with_every_output("signals-sigterm", libc::SIGTERM, 143);
+}
+
+/// A second signal right after the first exits at once: at the target there is then the previous
+/// recording and summary, byte for byte, or whole new ones, never a part or an empty file.
+#[test]
+fn two_signals_at_once_leave_whole_files_at_the_target() {
+    let dir = scratch("signals-twice");
+    let (rec, summary) = (dir.join("run.mcap"), dir.join("summary.json"));
+    // the previous run's files
+    let mut first = spawn(&rec, &summary);
+    wait_for_outputs(&mut first, &rec, 3);
+    send(&first, libc::SIGINT);
+    assert_eq!(wait(first).status.code(), Some(130));
+    let (old_rec, old_summary) = (std::fs::read(&rec).unwrap(), std::fs::read(&summary).unwrap());
+    // the second signal at once, or a little later (while the files are being finished)
+    for (k, gap) in [0, 2, 10].into_iter().enumerate() {
+        let mut child = spawn(&rec, &summary);
+        wait_for_outputs(&mut child, &rec, 5);
+        let second = if k % 2 == 0 { libc::SIGTERM } else { libc::SIGINT };
+        send(&child, libc::SIGINT);
+        std::thread::sleep(Duration::from_millis(gap));
+        send(&child, second);
+        let code = wait(child).status.code();
+        assert!(
+            [Some(130), Some(128 + second)].contains(&code),
+            "gap {gap} ms: {code:?}"
+        );
+        // the recording is placed before the summary is written: a new summary has its recording
+        let new_summary = std::fs::read(&summary).unwrap();
+        let new_rec = std::fs::read(&rec).unwrap() != old_rec;
+        if new_summary != old_summary {
+            assert!(new_rec, "gap {gap} ms: a new summary without its recording");
+            let s: Value = serde_json::from_slice(&new_summary).unwrap();
+            assert_interrupted_recording(&rec, &s);
+        } else if new_rec {
+            assert_whole_interrupted(&rec);
+        }
+    }
+}
+
+/// SIGKILL of a run replacing a finished recording: the recording is left as it was, byte for
+/// byte, and the run's partial file reads up to its last complete chunk.
+#[test]
+fn sigkill_keeps_the_previous_recording_and_leaves_a_readable_partial_file() {
     let dir = scratch("signals-sigkill");
     let (rec, summary) = (dir.join("run.mcap"), dir.join("summary.json"));
+    let mut first = spawn(&rec, &summary);
+    wait_for_outputs(&mut first, &rec, 3);
+    send(&first, libc::SIGINT);
+    assert_eq!(wait(first).status.code(), Some(130));
+    let previous = std::fs::read(&rec).unwrap();
+
     let mut child = spawn(&rec, &summary);
     let seen = wait_for_outputs(&mut child, &rec, 5);
+    let killed = partial(&child, &rec);
     child.kill().unwrap(); // SIGKILL
     let out = wait(child);
     assert!(!out.status.success());
+    assert!(
+        std::fs::read(&rec).unwrap() == previous,
+        "the previous recording changed"
+    );
+    let rec = killed;
 
     let i = thinning_json(&["inspect", rec.to_str().unwrap(), "--json"]);
     assert_eq!(i["finished"], false);

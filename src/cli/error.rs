@@ -62,9 +62,9 @@ pub enum CliError {
     /// A recording could not be written, read or rendered.
     #[error(transparent)]
     Record(#[from] thinning::record::RecordError),
-    /// The Ctrl-C handler could not be installed.
-    #[error("cannot handle Ctrl-C: {0}")]
-    Signal(#[from] ctrlc::Error),
+    /// The signal handlers could not be installed.
+    #[error("cannot handle SIGINT, SIGTERM and SIGHUP: {0}")]
+    Signal(std::io::Error),
     /// A result could not be encoded as JSON.
     #[error("cannot encode JSON: {0}")]
     Json(#[from] serde_json::Error),
@@ -119,6 +119,10 @@ pub enum CliError {
     /// A work-precision ladder that could not be run.
     #[error(transparent)]
     Precision(#[from] thinning::study::precision::PrecisionError),
+    /// Several failures of one command (a recording and a summary that could not be written),
+    /// each reported on its own line ([`CliError::each`]); never empty.
+    #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("; "))]
+    All(Vec<CliError>),
 }
 
 impl CliError {
@@ -127,15 +131,34 @@ impl CliError {
         CliError::ModelAt { at: at.into(), source }
     }
 
+    /// `errors` as one error: the only one, or [`CliError::All`]. `errors` must not be empty.
+    pub fn all(mut errors: Vec<CliError>) -> Self {
+        assert!(!errors.is_empty(), "CliError::all of no errors");
+        if errors.len() == 1 {
+            errors.remove(0)
+        } else {
+            CliError::All(errors)
+        }
+    }
+
+    /// The failures to report, one a line: those of [`CliError::All`], else this one.
+    pub fn each(&self) -> Vec<&CliError> {
+        match self {
+            CliError::All(errors) => errors.iter().flat_map(CliError::each).collect(),
+            e => vec![e],
+        }
+    }
+
     /// Standard output was closed by its reader (`thinning ... | head`): the reader has what it
     /// wanted, so this is no failure (as in ripgrep).
     pub fn is_broken_pipe(&self) -> bool {
         matches!(self, CliError::Stdout(e) if e.kind() == std::io::ErrorKind::BrokenPipe)
     }
 
-    /// 1 for runtime failures (files, no root found), 2 for bad input.
+    /// 1 for runtime failures (files, no root found), 2 for bad input; of several, the largest.
     pub fn exit_code(&self) -> u8 {
         match self {
+            CliError::All(errors) => errors.iter().map(CliError::exit_code).max().unwrap_or(1),
             CliError::Model(ModelError::NoRoot { .. })
             | CliError::ModelAt {
                 source: ModelError::NoRoot { .. },

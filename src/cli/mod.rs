@@ -14,6 +14,7 @@ mod paths;
 mod render;
 mod run;
 mod scenes;
+mod signals;
 mod stress;
 mod table;
 mod threshold;
@@ -69,7 +70,9 @@ Exit codes:
      that exists, two outputs that are one file, an output that is the command's input, an output
      that cannot be written (checked before a run starts); one line on stderr names the value
      and what is allowed
-  130 a second Ctrl-C (SIGINT) during `run`: exit at once (the first finishes at the next output)
+  130, 143, 129  `run` stopped by SIGINT (Ctrl-C), SIGTERM or SIGHUP: 128 + the signal; the run
+     ended at its next output with its files finished and its report printed (a second signal
+     exits at once, with the finished files in place and an unfinished recording in its partial file)
 
 Environment:
   RAYON_NUM_THREADS  the number of worker threads (default: all cores)"
@@ -125,7 +128,8 @@ enum Command {
     /// film energy, d lambda3/dt = -dPsi/dlambda3, while the field E(t) follows the scene's voltage
     /// protocol; lengths in film thicknesses, time in units of the relaxation time eta/mu. Prints
     /// how the run ended, E_c, the onset and the pattern (or, with --json, the summary). Ctrl-C
-    /// stops at the next output and finishes the recording; a second Ctrl-C exits at once (130).
+    /// (or SIGTERM, SIGHUP) stops at the next output and finishes the recording, exit code 130
+    /// (143, 129); a second signal exits at once.
     #[command(
         verbatim_doc_comment,
         after_help = "Examples:
@@ -186,13 +190,14 @@ enum Command {
     Manpage(manpage::ManpageArgs),
 }
 
-/// Run the parsed command line, writing results to `out`.
-pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
+/// Run the parsed command line, writing results to `out`; the exit code of a command that did
+/// its work (0, or for `run` one that says how the run ended).
+pub fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
     match cli.command {
+        Command::Run(args) => return run::run(&args, out),
         Command::Threshold(args) => threshold::run(&args, out),
         Command::Table(args) => table::run(&args, out),
         Command::Curve { which } => curve::run(&which, out),
-        Command::Run(args) => run::run(&args, out),
         Command::Stress(args) => stress::run(&args, out),
         Command::Inspect(args) => inspect::run(&args, out),
         Command::Layout(args) => layout::run(&args, out),
@@ -201,7 +206,8 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Scenes(args) => scenes::run(&args, out),
         Command::Completions(args) => completions::run(&args, out),
         Command::Manpage(args) => manpage::run(&args, out),
-    }
+    }?;
+    Ok(0)
 }
 
 /// Report a command-line parse error: help and version go out in full; a usage error becomes one

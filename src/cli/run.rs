@@ -3,24 +3,29 @@
 //! runs it with a progress bar on a terminal, records it to MCAP where asked, writes the summary
 //! JSON where asked, and prints either a short report or, with `--json`, the summary.
 //!
-//! Ctrl-C stops the run at its next output: the recording is finished with every output so far and
-//! the summary says `interrupted`. A second Ctrl-C exits at once (exit code 130).
+//! Ctrl-C (SIGINT), SIGTERM or SIGHUP stops the run at its next output: the recording is
+//! finished with every output so far, the summary says `interrupted`, the report is printed and
+//! the exit code is 128 + the signal (130, 143, 129; [`exit_code`]). A second signal exits at once
+//! ([`super::signals`]).
+//!
+//! A recording or summary that cannot be written (a full disk) stops the run at the next output;
+//! the report of what was computed is printed all the same, then every such error, and the exit
+//! code is 1.
 
 use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use thinning::io::atomic::write_atomic;
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
-use thinning::run::{run as run_problem, Frame, Summary};
+use thinning::run::{run as run_problem, Frame, Status, Summary};
 use thinning::scene::{built_in, Scene, DEFAULT_SCENE};
 
 use super::paths::{self, Named};
-use super::CliError;
+use super::{signals, CliError};
 
 /// Arguments of `thinning run`.
 #[derive(Debug, Args)]
@@ -83,17 +88,14 @@ fn describe(f: &Frame<'_>) -> String {
     )
 }
 
-/// Set by the first Ctrl-C.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Make Ctrl-C ask the run to stop at its next output; a second one exits at once.
-fn handle_ctrl_c() -> Result<(), CliError> {
-    ctrlc::set_handler(|| {
-        if INTERRUPTED.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    })?;
-    Ok(())
+/// The exit code of a run that ended with `status` (its report printed): 0, or for a run stopped
+/// by a signal 128 + the signal's number (1 if it was stopped otherwise: a recording that failed,
+/// which is also reported as an error).
+fn exit_code(status: Status) -> u8 {
+    match status {
+        Status::Completed | Status::Runaway => 0,
+        Status::Interrupted => signals::signal().and_then(|s| u8::try_from(128 + s).ok()).unwrap_or(1),
+    }
 }
 
 /// Before anything is computed: the outputs are distinct files, none is the scene file or the
@@ -129,8 +131,8 @@ fn check_paths(args: &RunArgs, summary: Option<&Path>, mcap: Option<&Path>) -> R
     outputs.into_iter().try_for_each(paths::writable)
 }
 
-/// Run `thinning run`.
-pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
+/// Run `thinning run`; the exit code of how it ended ([`exit_code`]).
+pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let text = match (&args.scene, &args.from_mcap) {
         (_, Some(rec)) => scene_source(rec)?,
         (Some(p), None) => scene_text(p)?,
@@ -142,11 +144,11 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let summary_path = args.summary.clone().or(from_scene(&scene.summary));
     let mcap_path = args.mcap.clone().or(from_scene(&scene.mcap));
     check_paths(args, summary_path.as_deref(), mcap_path.as_deref())?;
+    signals::install().map_err(CliError::Signal)?;
     let mut recorder = mcap_path
         .as_deref()
         .map(|p| Recorder::create(p, &scene, args.overwrite))
         .transpose()?;
-    handle_ctrl_c()?;
     let problem = &scene.problem;
     let bar = progress(problem.t_end, args.quiet);
     // run on a worker of our own pool: jobs injected from outside a rayon pool allocate in its
@@ -161,7 +163,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 b.set_message(describe(f));
             }
             let recorded = recorder.as_mut().map_or(ControlFlow::Continue(()), |r| r.observe(f));
-            if INTERRUPTED.load(Ordering::SeqCst) {
+            if signals::interrupted() {
                 ControlFlow::Break(())
             } else {
                 recorded
@@ -176,15 +178,52 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let recorded = recorder
         .map(|r| r.finish(result.as_ref().map_err(|_| failure.as_deref().unwrap_or_default())))
         .transpose();
-    let summary: Summary = result?;
+    let mut errors = Vec::new();
+    let recorded = recorded.unwrap_or_else(|e| {
+        errors.push(CliError::from(e));
+        None
+    });
+    let summary = match result {
+        Ok(summary) => summary,
+        Err(e) => {
+            errors.insert(0, e.into());
+            return Err(CliError::all(errors));
+        }
+    };
     let json = serde_json::to_string_pretty(&summary)?;
+    let mut summary_written = None;
     if let Some(p) = &summary_path {
-        write_atomic(p, json.as_bytes()).map_err(|source| CliError::Write {
-            path: p.clone(),
-            source,
-        })?;
+        match write_atomic(p, json.as_bytes()) {
+            Ok(()) => summary_written = Some(p.as_path()),
+            Err(source) => errors.push(CliError::Write {
+                path: p.clone(),
+                source,
+            }),
+        }
     }
-    let recorded = recorded?;
+    let recording = mcap_path.as_deref().zip(recorded);
+    match report(&summary, &json, args, summary_written, recording, out) {
+        // a reader that stopped early (`| head`) has what it wanted
+        Err(e) if !e.is_broken_pipe() => errors.push(e),
+        _ => {}
+    }
+    if errors.is_empty() {
+        Ok(exit_code(summary.status))
+    } else {
+        Err(CliError::all(errors))
+    }
+}
+
+/// Print the summary JSON (`--json`) or the report of `summary`, naming the files written: the
+/// summary, the recording with its outputs.
+fn report(
+    summary: &Summary,
+    json: &str,
+    args: &RunArgs,
+    summary_path: Option<&Path>,
+    recording: Option<(&Path, u64)>,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
     if args.json {
         writeln!(out, "{json}")?;
         return Ok(());
@@ -215,10 +254,10 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         opt(summary.pattern.anisotropy),
         opt(summary.pattern.wavelength)
     )?;
-    if let Some(p) = &summary_path {
+    if let Some(p) = summary_path {
         writeln!(out, "summary    {}", p.display())?;
     }
-    if let (Some(p), Some(n)) = (&mcap_path, recorded) {
+    if let Some((p, n)) = recording {
         writeln!(out, "recording  {} ({n} outputs)", p.display())?;
     }
     Ok(())

@@ -1,4 +1,5 @@
-//! Files replaced whole: written beside their place, then renamed into it.
+//! Files replaced whole: written beside their place under another name, then moved into it
+//! ([`place`]), so that a reader never finds a part of one there.
 
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -21,30 +22,83 @@ fn temporary(path: &Path) -> std::io::Result<PathBuf> {
     Ok(path.with_file_name(tmp))
 }
 
-/// Write `bytes` to `path` so that `path` holds either its old content or all of `bytes`, never a
-/// part: they go to a new temporary file in the same directory (same file system), which is
-/// synced and renamed over `path` (`rename(2)` replaces the name atomically). An existing file is
-/// replaced (the caller decides whether it may be); a symlink at `path` is replaced by the file,
-/// its target left alone. On an error the temporary file is removed and `path` is untouched. The
-/// directory must exist.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = temporary(path)?;
-    let written = (|| {
-        let mut file = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if written.is_err() {
-        // the error to report is the write's; a temporary that cannot be removed stays behind
-        let _ = std::fs::remove_file(&tmp);
-        return written;
+/// A file being written beside its place under a temporary name (`.NAME.PID.K.tmp`, same
+/// directory, so same file system), moved into its place whole by [`Staged::commit`]. Dropped
+/// uncommitted (an error on the way), the temporary file is removed and the place is untouched.
+pub struct Staged {
+    tmp: PathBuf,
+    target: PathBuf,
+    committed: bool,
+}
+
+impl Staged {
+    /// Create the temporary file for `path` (its directory must exist); write into the returned
+    /// file, then [`Staged::commit`] it.
+    pub fn create(path: &Path) -> std::io::Result<(Self, File)> {
+        let tmp = temporary(path)?;
+        let file = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        let staged = Self {
+            tmp,
+            target: path.to_path_buf(),
+            committed: false,
+        };
+        Ok((staged, file))
     }
-    // make the rename itself durable; a file system that cannot sync a directory still has the file
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+
+    /// Sync `file` (the one [`Staged::create`] returned, fully written) and rename it over the
+    /// place: an existing file is replaced (the caller decides whether it may be); a symlink at
+    /// the place is replaced by the file, its target left alone.
+    pub fn commit(mut self, file: File) -> std::io::Result<()> {
+        file.sync_all()?;
+        drop(file);
+        place(&self.tmp, &self.target, true)?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.committed {
+            // the error to report is the caller's; a temporary that cannot be removed stays behind
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Move the finished, synced file `from` to `to` in the same directory. With `replace`,
+/// `rename(2)` replaces an existing `to` atomically. Without, an existing `to` is never replaced:
+/// `from` is hard-linked as `to` (which fails if `to` exists, atomically, however late it
+/// appeared) and then removed; the error is then [`std::io::ErrorKind::AlreadyExists`] and
+/// `from` stays. A file system without hard links falls back to a rename after checking that
+/// `to` does not exist. The directory is synced so that the move itself is durable.
+pub fn place(from: &Path, to: &Path, replace: bool) -> std::io::Result<()> {
+    if replace {
+        std::fs::rename(from, to)?;
+    } else {
+        match std::fs::hard_link(from, to) {
+            Ok(()) => std::fs::remove_file(from)?,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => return Err(e),
+            Err(_) if to.symlink_metadata().is_ok() => {
+                return Err(std::io::Error::new(std::io::ErrorKind::AlreadyExists, "it exists"))
+            }
+            Err(_) => std::fs::rename(from, to)?,
+        }
+    }
+    // a file system that cannot sync a directory still has the file
+    if let Some(dir) = to.parent().filter(|d| !d.as_os_str().is_empty()) {
         let _ = File::open(dir).and_then(|d| d.sync_all());
     }
     Ok(())
+}
+
+/// Write `bytes` to `path` so that `path` holds either its old content or all of `bytes`, never a
+/// part, through a [`Staged`] file: on an error the temporary file is removed and `path` is
+/// untouched. An existing file is replaced. The directory must exist.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let (staged, mut file) = Staged::create(path)?;
+    file.write_all(bytes)?;
+    staged.commit(file)
 }
 
 /// Check that [`write_atomic`] can write `path`, without touching it: a temporary file is
@@ -116,6 +170,23 @@ mod tests {
         assert!(write_atomic(&dir.join("none/x.json"), b"new").is_err());
         assert_eq!(names(&dir), ["blocked"]);
         assert!(write_atomic(Path::new("/"), b"new").is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn placing_without_replace_keeps_a_file_that_appeared() {
+        let dir = scratch("place");
+        let (from, to) = (dir.join("a.partial"), dir.join("a"));
+        std::fs::write(&from, b"new").unwrap();
+        std::fs::write(&to, b"appeared").unwrap();
+        let e = place(&from, &to, false).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::AlreadyExists);
+        assert_eq!(std::fs::read(&to).unwrap(), b"appeared");
+        assert_eq!(std::fs::read(&from).unwrap(), b"new");
+        std::fs::remove_file(&to).unwrap();
+        place(&from, &to, false).unwrap();
+        assert_eq!(std::fs::read(&to).unwrap(), b"new");
+        assert_eq!(names(&dir), ["a"]);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -4,7 +4,8 @@
 //! copies lambda3 (as f32) and the diagnostics into a bounded queue, and a writer thread encodes,
 //! colours, compresses (zstd, one thread: rayon keeps the cores) and writes them. Each output time
 //! is one chunk, flushed to the file as soon as it is written, so a killed run leaves every output
-//! but the last few readable. [`Recorder::finish`] writes how the run ended and the summary
+//! but the last few readable in the recording's partial file; a finished one is moved into place
+//! whole (see [`writer`]). [`Recorder::finish`] writes how the run ended and the summary
 //! section; its error is the caller's to report.
 //!
 //! The file (pinned names):
@@ -59,6 +60,15 @@ pub const META_END: &str = "thinning.end";
 /// Channel metadata keys of the colormap range (on both lambda3 topics).
 pub const META_RANGE: [&str; 2] = ["lambda3_min", "lambda3_max"];
 
+/// Why a finished recording was not moved into place.
+fn why_not_placed(source: &std::io::Error) -> String {
+    if source.kind() == std::io::ErrorKind::AlreadyExists {
+        "that file appeared during the run (pass --overwrite to replace it)".to_string()
+    } else {
+        source.to_string()
+    }
+}
+
 /// What can go wrong writing or reading a recording.
 #[derive(Debug, Error)]
 pub enum RecordError {
@@ -99,6 +109,22 @@ pub enum RecordError {
         path: PathBuf,
         /// why
         source: mcap::McapError,
+    },
+    /// A finished recording that could not be moved from its partial file into place (without
+    /// `--overwrite`, a file that appeared at the target during the run is never replaced).
+    #[error(
+        "the finished recording '{}' was not moved to '{}': {}; it stays where it is",
+        partial.display(),
+        path.display(),
+        why_not_placed(source)
+    )]
+    Place {
+        /// the partial file, which holds the recording
+        partial: PathBuf,
+        /// the target
+        path: PathBuf,
+        /// why
+        source: std::io::Error,
     },
     /// The writer thread panicked (a defect).
     #[error("'{}': the recording thread panicked", path.display())]

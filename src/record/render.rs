@@ -6,6 +6,10 @@
 //! bar with its range, and the simulated time, E/E_c and E of that output from `/stats`. The
 //! palette is the same for every frame: the [`LEVELS`] colormap levels and 16 greys for the text
 //! (antialiased in the bundled font), the GIF's one global palette.
+//!
+//! The GIF is written to a temporary file beside it and moved into place when complete, each PNG
+//! frame is written whole: a failed rendering leaves no GIF (and an older one as it was), never a
+//! part of one that looks complete.
 
 use std::borrow::Cow;
 use std::fs::File;
@@ -20,6 +24,7 @@ use super::colormap::{Colormap, LEVELS};
 use super::messages::{decode_grid, decode_stats, GridField, Stats};
 use super::reader::{read, Ending, Item};
 use super::{RecordError, META_RANGE, TOPIC_GRID, TOPIC_STATS};
+use crate::io::atomic::{write_atomic, Staged};
 use crate::io::plot::{register_font, FAMILY};
 
 /// Greys after the colormap levels, white (first) to black.
@@ -238,9 +243,10 @@ fn draw(
     Ok(())
 }
 
-/// The GIF or the PNG frames being written.
+/// The GIF (into its temporary file, moved into place by [`Renderer::close`]) or the PNG frames
+/// (each written whole) being written.
 enum Sink {
-    Gif(gif::Encoder<BufWriter<File>>),
+    Gif(gif::Encoder<BufWriter<File>>, Staged),
     Png(String),
 }
 
@@ -299,20 +305,20 @@ impl Renderer<'_> {
             self.sink = Some(match self.target {
                 RenderTarget::Gif(path) => {
                     self.create_parent(path)?;
-                    let file = File::create(path).map_err(|e| self.fail(e.to_string()))?;
+                    let (staged, file) = Staged::create(path).map_err(|e| self.fail(e.to_string()))?;
                     let mut enc = gif::Encoder::new(BufWriter::new(file), w as u16, h as u16, &palette(&map))
                         .map_err(|e| self.fail(e.to_string()))?;
                     enc.set_repeat(gif::Repeat::Infinite)
                         .map_err(|e| self.fail(e.to_string()))?;
                     self.files.push(path.clone());
-                    Sink::Gif(enc)
+                    Sink::Gif(enc, staged)
                 }
                 RenderTarget::Png(pattern) => Sink::Png(pattern.clone()),
             });
         }
         let delay = (100.0 / self.options.fps).round().clamp(1.0, u16::MAX as f64) as u16;
         match self.sink.as_mut().expect("set above") {
-            Sink::Gif(enc) => {
+            Sink::Gif(enc, _) => {
                 let frame = gif::Frame {
                     width: w as u16,
                     height: h as u16,
@@ -337,24 +343,26 @@ impl Renderer<'_> {
     }
 
     fn close(&mut self) -> Result<(), RecordError> {
-        if let Some(Sink::Gif(enc)) = self.sink.take() {
+        if let Some(Sink::Gif(enc, staged)) = self.sink.take() {
             let out = enc.into_inner().map_err(|e| self.fail(e.to_string()))?;
-            out.into_inner().map_err(|e| self.fail(e.error().to_string()))?;
+            let file = out.into_inner().map_err(|e| self.fail(e.error().to_string()))?;
+            staged.commit(file).map_err(|e| self.fail(e.to_string()))?;
         }
         Ok(())
     }
 }
 
-/// An indexed PNG with `palette`.
+/// An indexed PNG with `palette`, encoded in memory and written whole ([`write_atomic`]).
 fn write_png(path: &Path, w: usize, h: usize, palette: &[u8], indices: &[u8]) -> Result<(), String> {
-    let file = File::create(path).map_err(|e| e.to_string())?;
-    let mut enc = png::Encoder::new(BufWriter::new(file), w as u32, h as u32);
+    let mut bytes = Vec::new();
+    let mut enc = png::Encoder::new(&mut bytes, w as u32, h as u32);
     enc.set_color(png::ColorType::Indexed);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_palette(palette.to_vec());
     let mut writer = enc.write_header().map_err(|e| e.to_string())?;
     writer.write_image_data(indices).map_err(|e| e.to_string())?;
-    writer.finish().map_err(|e| e.to_string())
+    writer.finish().map_err(|e| e.to_string())?;
+    write_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 
 /// Render the recording at `path` to `target`: outputs 0, K, 2K, ... and the last one.

@@ -5,6 +5,17 @@
 //! when the writer falls behind the solver waits, so nothing is ever dropped. The writer thread
 //! builds the three messages of the output, writes them as one zstd chunk and flushes it to the
 //! file.
+//!
+//! The file is written under its own name beside the target, [`partial_path`]
+//! (`run.partial-1234.mcap` for `run.mcap`: it says what it is and still opens as MCAP), and
+//! moved into place whole once its footer is written and synced, whatever ended the run (completed,
+//! runaway, interrupted, failed): a reader of the target never finds a part of a recording, two
+//! concurrent runs never write into one file, and a killed run leaves the previous recording
+//! intact beside its own partial file. With `overwrite` the move replaces an existing target; without,
+//! a target that appeared during the run is never replaced ([`crate::io::atomic::place`]): the
+//! error names both files and the finished recording stays in its partial file. A recording that
+//! cannot be written to its end (a full disk) stays in its partial file too, readable up to its
+//! last complete chunk.
 
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
@@ -29,6 +40,7 @@ use super::{
     TOPIC_STATS,
 };
 use crate::engine::StepSize;
+use crate::io::atomic::place;
 use crate::model::ModelError;
 use crate::run::{initial_field, Frame, Problem, Summary};
 use crate::scene::Scene;
@@ -71,7 +83,11 @@ struct Channels {
 
 /// What the writer thread owns.
 struct WriterThread {
+    /// the file being written
     path: PathBuf,
+    /// where it goes when finished, and whether it may replace a file there
+    target: PathBuf,
+    overwrite: bool,
     writer: Writer<BufWriter<File>>,
     channels: Channels,
     map: Colormap,
@@ -87,10 +103,15 @@ pub struct Recorder {
     thread: Option<JoinHandle<Result<u64, RecordError>>>,
 }
 
+/// An MCAP error at `path`; an I/O error inside it (a full disk, from the file or through the
+/// zstd stream) is reported as that I/O error, whose text says what happened.
 fn mcap_err(path: &Path) -> impl Fn(mcap::McapError) -> RecordError + '_ {
-    move |source| RecordError::Mcap {
-        path: path.to_path_buf(),
-        source,
+    move |source| match source {
+        mcap::McapError::Io(source) => io_err(path)(source),
+        source => RecordError::Mcap {
+            path: path.to_path_buf(),
+            source,
+        },
     }
 }
 
@@ -101,28 +122,46 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> RecordError + '_ {
     }
 }
 
-/// Open `path` for writing: its directory is created; an existing file is an error unless
-/// `overwrite`.
-fn open(path: &Path, overwrite: bool) -> Result<File, RecordError> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io_err(path))?;
+/// The partial file of a recording at `target`, the `k`-th tried: `<stem>.partial-<pid>.mcap`
+/// beside it (`-<k>` after the pid from the second on: a process id is reused, e.g. by containers,
+/// while a killed run's partial file stays), keeping the target's extension.
+pub fn partial_path(target: &Path, k: u32) -> PathBuf {
+    let stem = target.file_stem().unwrap_or_default().to_string_lossy();
+    let mut name = format!("{stem}.partial-{}", std::process::id());
+    if k > 0 {
+        name.push_str(&format!("-{k}"));
     }
-    let mut options = OpenOptions::new();
-    options.write(true);
-    if overwrite {
-        options.create(true).truncate(true);
-    } else {
-        options.create_new(true);
+    if let Some(ext) = target.extension() {
+        name.push('.');
+        name.push_str(&ext.to_string_lossy());
     }
-    options.open(path).map_err(|source| {
-        if source.kind() == std::io::ErrorKind::AlreadyExists {
-            RecordError::Exists {
-                path: path.to_path_buf(),
-            }
-        } else {
-            io_err(path)(source)
+    target.with_file_name(name)
+}
+
+/// Partial files tried before giving up (each an existing one of this process id).
+const PARTIAL_TRIES: u32 = 100;
+
+/// Open a new partial file for a recording at `target`, returning it and its path: the directory
+/// is created; an existing target is an error unless `overwrite` (checked again when the file is
+/// placed).
+fn open(target: &Path, overwrite: bool) -> Result<(File, PathBuf), RecordError> {
+    if let Some(dir) = target.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io_err(target))?;
+    }
+    if !overwrite && target.symlink_metadata().is_ok() {
+        return Err(RecordError::Exists {
+            path: target.to_path_buf(),
+        });
+    }
+    let mut k = 0;
+    loop {
+        let partial = partial_path(target, k);
+        match OpenOptions::new().write(true).create_new(true).open(&partial) {
+            Ok(file) => return Ok((file, partial)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && k + 1 < PARTIAL_TRIES => k += 1,
+            Err(e) => return Err(io_err(&partial)(e)),
         }
-    })
+    }
 }
 
 /// The [`META_RUN`] record of a scene.
@@ -218,11 +257,39 @@ fn add_channels(writer: &mut Writer<BufWriter<File>>, (lo, hi): (f64, f64)) -> R
     })
 }
 
+/// The MCAP writer on `file` (the partial file at `path`) with the header, scene attachment,
+/// [`META_RUN`] record, schemas and channels written (the last two in the first output's chunk).
+fn begin(
+    file: File,
+    path: &Path,
+    scene: &Scene,
+    range: (f64, f64),
+) -> Result<(Writer<BufWriter<File>>, Channels), RecordError> {
+    let merr = mcap_err(path);
+    // one chunk per output (flushed by hand below), compressed on the writer thread itself
+    let mut writer = WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .compression_threads(0)
+        .chunk_size(None)
+        .library(format!("thinning {}", env!("CARGO_PKG_VERSION")))
+        .create(BufWriter::new(file))
+        .map_err(&merr)?;
+    // The attachment and the run record first: each closes the open chunk, and a chunk closed
+    // before any message is indexed with message_start_time 0 (Foxglove then starts its
+    // timeline in 1970). The schemas and channels then open the first chunk, which the first
+    // output's messages join and close: every chunk starts at an output's log time.
+    write_scene_records(&mut writer, scene).map_err(&merr)?;
+    // no chunk is open yet: this only hands the records so far to the file
+    writer.flush().map_err(&merr)?;
+    let channels = add_channels(&mut writer, range).map_err(&merr)?;
+    Ok((writer, channels))
+}
+
 impl Recorder {
-    /// Create the recording of `scene` at `path` and write its header, scene attachment,
-    /// [`META_RUN`] record, schemas and channels (the last two in the first output's chunk).
-    /// Fails before the run if the path exists (without `overwrite`) or
-    /// cannot be written.
+    /// Create the recording of `scene` for `path`: its partial file ([`partial_path`]) with the
+    /// header, scene attachment, [`META_RUN`] record, schemas and channels, and the writer thread.
+    /// Fails before the run if the path exists (without `overwrite`) or cannot be written; the
+    /// partial file is then removed.
     pub fn create(path: &Path, scene: &Scene, overwrite: bool) -> Result<Self, RecordError> {
         let problem = &scene.problem;
         if problem.t_end > T_MAX {
@@ -232,45 +299,36 @@ impl Recorder {
             });
         }
         let (lo, hi) = colour_range(problem)?;
-        let file = open(path, overwrite)?;
-        let merr = mcap_err(path);
-        // one chunk per output (flushed by hand below), compressed on the writer thread itself
-        let mut writer = WriteOptions::new()
-            .compression(Some(Compression::Zstd))
-            .compression_threads(0)
-            .chunk_size(None)
-            .library(format!("thinning {}", env!("CARGO_PKG_VERSION")))
-            .create(BufWriter::new(file))
-            .map_err(&merr)?;
-        // The attachment and the run record first: each closes the open chunk, and a chunk closed
-        // before any message is indexed with message_start_time 0 (Foxglove then starts its
-        // timeline in 1970). The schemas and channels then open the first chunk, which the first
-        // output's messages join and close: every chunk starts at an output's log time.
-        write_scene_records(&mut writer, scene).map_err(&merr)?;
-        // no chunk is open yet: this only hands the records so far to the file
-        writer.flush().map_err(&merr)?;
-        let channels = add_channels(&mut writer, (lo, hi)).map_err(&merr)?;
-
-        let work = WriterThread {
-            path: path.to_path_buf(),
-            writer,
-            channels,
-            map: Colormap::new(lo, hi),
-            n: problem.grid.n,
-            spacing: problem.grid.spacing(),
-        };
-        let (queue, jobs) = sync_channel(QUEUE);
-        let (give_back, spare) = channel();
-        let thread = std::thread::Builder::new()
-            .name("mcap-writer".to_string())
-            .spawn(move || work.run(jobs, give_back))
-            .map_err(io_err(path))?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            queue: Some(queue),
-            spare,
-            thread: Some(thread),
-        })
+        let (file, partial) = open(path, overwrite)?;
+        let started = begin(file, &partial, scene, (lo, hi)).and_then(|(writer, channels)| {
+            let work = WriterThread {
+                path: partial.clone(),
+                target: path.to_path_buf(),
+                overwrite,
+                writer,
+                channels,
+                map: Colormap::new(lo, hi),
+                n: problem.grid.n,
+                spacing: problem.grid.spacing(),
+            };
+            let (queue, jobs) = sync_channel(QUEUE);
+            let (give_back, spare) = channel();
+            let thread = std::thread::Builder::new()
+                .name("mcap-writer".to_string())
+                .spawn(move || work.run(jobs, give_back))
+                .map_err(io_err(&partial))?;
+            Ok(Self {
+                path: path.to_path_buf(),
+                queue: Some(queue),
+                spare,
+                thread: Some(thread),
+            })
+        });
+        if started.is_err() {
+            // nothing was recorded yet; the error to report is the one above
+            let _ = std::fs::remove_file(&partial);
+        }
+        started
     }
 
     /// Queue one output. Breaks (stopping the run) if the writer has failed; [`Self::finish`] then
@@ -298,7 +356,8 @@ impl Recorder {
     }
 
     /// Write how the run ended (its summary, or the error that stopped it), the summary section
-    /// and the footer; wait for the writer. Returns the number of outputs written.
+    /// and the footer, and move the file into place; wait for the writer. Returns the number of
+    /// outputs written.
     pub fn finish(mut self, ending: Result<&Summary, &str>) -> Result<u64, RecordError> {
         if let Some(queue) = self.queue.take() {
             // a failed send means the writer stopped on an error, which join reports
@@ -312,7 +371,8 @@ impl Recorder {
 }
 
 impl WriterThread {
-    /// Write outputs until the end; also finish the file if the recorder is dropped unfinished.
+    /// Write outputs until the end, then finish the file, sync it and move it into place; also
+    /// when the recorder is dropped unfinished. On an error the partial file stays.
     fn run(mut self, jobs: Receiver<Job>, give_back: Sender<Vec<f32>>) -> Result<u64, RecordError> {
         let mut written: u64 = 0;
         let mut buf = Vec::new();
@@ -346,7 +406,13 @@ impl WriterThread {
             .into_inner()
             .into_inner()
             .map_err(|e| io_err(&self.path)(e.into_error()))?;
-        file.sync_data().map_err(io_err(&self.path))?;
+        file.sync_all().map_err(io_err(&self.path))?;
+        drop(file);
+        place(&self.path, &self.target, self.overwrite).map_err(|source| RecordError::Place {
+            partial: self.path.clone(),
+            path: self.target.clone(),
+            source,
+        })?;
         Ok(written)
     }
 
@@ -395,16 +461,27 @@ mod tests {
     use super::*;
 
     #[test]
-    fn an_existing_file_is_kept_without_overwrite() {
-        let dir = std::env::temp_dir().join(format!("thinning-open-{}", std::process::id()));
+    fn partial_files_keep_the_extension_and_an_existing_target() {
+        let pid = std::process::id();
+        let p = |t: &str, k| partial_path(Path::new(t), k).display().to_string();
+        assert_eq!(p("out/run.mcap", 0), format!("out/run.partial-{pid}.mcap"));
+        assert_eq!(p("a.b.mcap", 2), format!("a.b.partial-{pid}-2.mcap"));
+        assert_eq!(p("run", 0), format!("run.partial-{pid}"));
+
+        let dir = std::env::temp_dir().join(format!("thinning-open-{pid}"));
         let path = dir.join("a/b/rec.mcap");
         let _ = std::fs::remove_dir_all(&dir);
-        drop(open(&path, false).unwrap());
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(&path, b"keep").unwrap();
         assert!(matches!(open(&path, false), Err(RecordError::Exists { .. })));
+        // with overwrite the target is left alone until the recording is placed; a partial file
+        // of this process id that is in the way is kept too
+        let (_, first) = open(&path, true).unwrap();
+        std::fs::write(&first, b"killed").unwrap();
+        let (_, second) = open(&path, true).unwrap();
+        assert_eq!(second, partial_path(&path, 1));
         assert_eq!(std::fs::read(&path).unwrap(), b"keep");
-        drop(open(&path, true).unwrap());
-        assert_eq!(std::fs::read(&path).unwrap().len(), 0);
+        assert_eq!(std::fs::read(&first).unwrap(), b"killed");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -194,6 +194,30 @@ fn a_grid_with_columns_and_no_data_is_an_error_not_a_panic() {
     fails(1, &["layout", p, "--out", json.to_str().unwrap()], &needles);
 }
 
+/// A rendering that fails after some frames (a bad grid at the last output) leaves no GIF, and
+/// an older GIF as it was; nothing else in the directory.
+#[test]
+fn a_failed_render_leaves_no_gif_and_keeps_an_older_one() {
+    let dir = scratch("record-fuzz-failed-render");
+    let path = dir.join("bad-last.mcap");
+    let mut outputs = valid_outputs();
+    outputs[OUTPUTS - 1][1] = crafted_grid(OUTPUTS - 1, |g| g.data = Bytes::new());
+    write_recording(&path, &outputs);
+    let (p, gif) = (path.to_str().unwrap(), dir.join("out.gif"));
+    let needles = [p, "/lambda3", "0 bytes of data"];
+    fails(1, &["render", p, "--out", gif.to_str().unwrap()], &needles);
+    assert!(!gif.exists(), "a failed render left a GIF");
+    std::fs::write(&gif, b"older").unwrap();
+    fails(1, &["render", p, "--out", gif.to_str().unwrap()], &needles);
+    assert_eq!(std::fs::read(&gif).unwrap(), b"older");
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["bad-last.mcap", "out.gif"]);
+}
+
 /// One change to a valid /lambda3 message that makes it no grid of ours.
 #[derive(Clone, Debug)]
 enum GridChange {
