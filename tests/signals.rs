@@ -1,7 +1,7 @@
 //! Nothing lost: real signals sent to a real `thinning run` process that is recording.
 //!
-//! SIGINT (Ctrl-C) and SIGTERM end the run at its next output with a finished recording that
-//! holds every output, a summary whose status is `interrupted`, and exit code 130 or 143. Two
+//! SIGINT (Ctrl-C), SIGTERM and SIGHUP end the run at its next output with a finished recording
+//! that holds every output, a summary whose status is `interrupted`, and exit code 130, 143 or 129. Two
 //! signals at once leave at the target either the previous files or whole new ones. SIGKILL
 //! leaves the previous recording as it was and the run's partial file, without its footer, whose
 //! complete chunks `thinning inspect` and `thinning render` still read, saying so.
@@ -189,6 +189,11 @@ fn sigint_finishes_the_recording_with_every_output_and_exits_130() {
 #[test]
 fn sigterm_is_handled_like_sigint_and_exits_143() {
     stops_with_every_output("signals-sigterm", libc::SIGTERM, 143);
+}
+
+#[test]
+fn sighup_is_handled_like_sigint_and_exits_129() {
+    stops_with_every_output("signals-sighup", libc::SIGHUP, 129);
 }
 
 /// A second signal right after the first exits at once: at the target there is then the previous

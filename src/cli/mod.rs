@@ -65,14 +65,15 @@ macro_rules! examples {
 
 Exit codes:
   0  success
-  1  runtime failure: a file that cannot be written, a root not found in range, a run that failed
+  1  runtime failure: a file that cannot be written (e.g. a full disk), a root not found in range,
+     a run that failed
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
      that exists, two outputs that are one file, an output that is the command's input, an output
      that cannot be written (checked before a run starts); one line on stderr names the value
      and what is allowed
-  130, 143, 129  `run` stopped by SIGINT (Ctrl-C), SIGTERM or SIGHUP: 128 + the signal; the run
-     ended at its next output with its files finished and its report printed (a second signal
-     exits at once, with the finished files in place and an unfinished recording in its partial file)
+  130 SIGINT (Ctrl-C), 143 SIGTERM, 129 SIGHUP (128 + the signal): `run` stopped at its next
+     output, its files finished and its report printed; a second signal exits at once, leaving
+     the finished files in place and an unfinished recording in its partial file
 
 Environment:
   RAYON_NUM_THREADS  the number of worker threads (default: all cores)"
