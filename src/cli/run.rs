@@ -3,13 +3,19 @@
 //! runs it with a progress bar on a terminal, records it to MCAP where asked, writes the summary
 //! JSON where asked, and prints either a short report or, with `--json`, the summary.
 //!
-//! Ctrl-C stops the run at its next output: the recording is finished with every output so far and
-//! the summary says `interrupted`. A second Ctrl-C exits at once (exit code 130).
+//! Ctrl-C (SIGINT), SIGTERM or SIGHUP stops the run within one step, with a final output there:
+//! the recording is finished with every output so far, the summary says `interrupted`, the report is printed and
+//! the exit code is 128 + the signal (130, 143, 129; [`exit_code`]). A second signal exits at once
+//! ([`super::signals`]).
+//!
+//! A recording that cannot be written (a full disk) stops the run at the next output with status
+//! `failed`; the report of what was computed is printed all the same, then every file that could
+//! not be written and why, and the exit code is 1. A run that fails numerically (status `failed`)
+//! also exits 1.
 
 use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -17,11 +23,11 @@ use thinning::engine::Skips;
 use thinning::io::atomic::write_atomic;
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
-use thinning::run::{run_until, Frame, Summary};
+use thinning::run::{run_until, Frame, Status, Summary};
 use thinning::scene::{built_in, Scene, DEFAULT_SCENE};
 
 use super::paths::{self, Named};
-use super::CliError;
+use super::{signals, CliError};
 
 /// Arguments of `thinning run`.
 #[derive(Debug, Args)]
@@ -84,17 +90,14 @@ fn describe(f: &Frame<'_>) -> String {
     )
 }
 
-/// Set by the first Ctrl-C.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Make Ctrl-C ask the run to stop at its next output; a second one exits at once.
-fn handle_ctrl_c() -> Result<(), CliError> {
-    ctrlc::set_handler(|| {
-        if INTERRUPTED.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    })?;
-    Ok(())
+/// The exit code of a run that ended with `status` (its report printed): 0 for the physics'
+/// endings, 1 for a numerical failure, and for a run stopped by a signal 128 + the signal's number.
+fn exit_code(status: Status) -> u8 {
+    match status {
+        Status::Completed | Status::Runaway => 0,
+        Status::Failed => 1,
+        Status::Interrupted => signals::signal().and_then(|s| u8::try_from(128 + s).ok()).unwrap_or(1),
+    }
 }
 
 /// Before anything is computed: the outputs are distinct files, none is the scene file or the
@@ -130,8 +133,8 @@ fn check_paths(args: &RunArgs, summary: Option<&Path>, mcap: Option<&Path>) -> R
     outputs.into_iter().try_for_each(paths::writable)
 }
 
-/// Run `thinning run`.
-pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
+/// Run `thinning run`; the exit code of how it ended ([`exit_code`]).
+pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let text = match (&args.scene, &args.from_mcap) {
         (_, Some(rec)) => scene_source(rec)?,
         (Some(p), None) => scene_text(p)?,
@@ -143,16 +146,17 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let summary_path = args.summary.clone().or(from_scene(&scene.summary));
     let mcap_path = args.mcap.clone().or(from_scene(&scene.mcap));
     check_paths(args, summary_path.as_deref(), mcap_path.as_deref())?;
+    signals::install().map_err(CliError::Signal)?;
     let mut recorder = mcap_path
         .as_deref()
         .map(|p| Recorder::create(p, &scene, args.overwrite))
         .transpose()?;
-    handle_ctrl_c()?;
     let problem = &scene.problem;
     let bar = progress(problem.t_end, args.quiet);
     // run on a worker of our own pool: jobs injected from outside a rayon pool allocate in its
     // queue (tests/alloc.rs), inside it the step loop allocates nothing
     let pool = rayon::ThreadPoolBuilder::new().build()?;
+    let mut recording_failed = false;
     let result = pool.install(|| {
         let observer = &mut |f: &Frame<'_>| {
             if let Some(b) = &bar {
@@ -162,14 +166,14 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 b.set_message(describe(f));
             }
             let recorded = recorder.as_mut().map_or(ControlFlow::Continue(()), |r| r.observe(f));
-            if INTERRUPTED.load(Ordering::SeqCst) {
+            recording_failed |= recorded.is_break();
+            if signals::interrupted() {
                 ControlFlow::Break(())
             } else {
                 recorded
             }
         };
-        let interrupted = || INTERRUPTED.load(Ordering::SeqCst);
-        run_until(problem, Skips::default(), observer, &interrupted)
+        run_until(problem, Skips::default(), observer, &signals::interrupted)
     });
     if let Some(b) = bar {
         b.finish_and_clear();
@@ -179,15 +183,60 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let recorded = recorder
         .map(|r| r.finish(result.as_ref().map_err(|_| failure.as_deref().unwrap_or_default())))
         .transpose();
-    let summary: Summary = result?;
-    let json = serde_json::to_string_pretty(&summary)?;
-    if let Some(p) = &summary_path {
-        write_atomic(p, json.as_bytes()).map_err(|source| CliError::Write {
-            path: p.clone(),
-            source,
-        })?;
+    let mut errors = Vec::new();
+    let recorded = recorded.unwrap_or_else(|e| {
+        errors.push(CliError::from(e));
+        None
+    });
+    let mut summary = match result {
+        Ok(summary) => summary,
+        Err(e) => {
+            errors.insert(0, e.into());
+            return Err(CliError::all(errors));
+        }
+    };
+    if recording_failed {
+        // the recorder stopped the run: no signal, no physics
+        summary.status = Status::Failed;
+        summary.reason = Some(format!(
+            "the recording '{}' could not be written",
+            mcap_path.as_deref().unwrap_or(Path::new("")).display()
+        ));
     }
-    let recorded = recorded?;
+    let json = serde_json::to_string_pretty(&summary)?;
+    let mut summary_written = None;
+    if let Some(p) = &summary_path {
+        match write_atomic(p, json.as_bytes()) {
+            Ok(()) => summary_written = Some(p.as_path()),
+            Err(source) => errors.push(CliError::Write {
+                path: p.clone(),
+                source,
+            }),
+        }
+    }
+    let recording = mcap_path.as_deref().zip(recorded);
+    match report(&summary, &json, args, summary_written, recording, out) {
+        // a reader that stopped early (`| head`) has what it wanted
+        Err(e) if !e.is_broken_pipe() => errors.push(e),
+        _ => {}
+    }
+    if errors.is_empty() {
+        Ok(exit_code(summary.status))
+    } else {
+        Err(CliError::all(errors))
+    }
+}
+
+/// Print the summary JSON (`--json`) or the report of `summary`, naming the files written: the
+/// summary, the recording with its outputs.
+fn report(
+    summary: &Summary,
+    json: &str,
+    args: &RunArgs,
+    summary_path: Option<&Path>,
+    recording: Option<(&Path, u64)>,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
     if args.json {
         writeln!(out, "{json}")?;
         return Ok(());
@@ -218,10 +267,10 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         opt(summary.pattern.anisotropy),
         opt(summary.pattern.wavelength)
     )?;
-    if let Some(p) = &summary_path {
+    if let Some(p) = summary_path {
         writeln!(out, "summary    {}", p.display())?;
     }
-    if let (Some(p), Some(n)) = (&mcap_path, recorded) {
+    if let Some((p, n)) = recording {
         writeln!(out, "recording  {} ({n} outputs)", p.display())?;
     }
     Ok(())
