@@ -8,7 +8,7 @@ use thinning::engine::{Skips, StepSize};
 use thinning::run::{run, run_until, Status, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
-use crate::common::scene_text;
+use crate::common::{scene_text, scratch, thinning};
 
 fn scene(text: &str, sets: &[&str]) -> Scene {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -123,4 +123,36 @@ fn a_huge_dt_near_the_fold_runs_away_like_the_scenes_dt() {
         huge.e_final,
         fine.e_final
     );
+}
+
+/// `thinning run` of a run that fails: its report (status failed and the reason) on stdout, the
+/// summary written, exit code 1.
+#[test]
+fn a_failed_run_prints_its_report_and_exits_one() {
+    let dir = scratch("run-ends-failed");
+    let (scene, summary) = (dir.join("adaptive.toml"), dir.join("s.json"));
+    std::fs::write(&scene, adaptive().replace("[time]\n", "[time]\ntolerance = 1e-8\n")).unwrap();
+    let out = thinning(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "time.max_steps=20",
+        "--set",
+        "output.every=60.0",
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("status     failed at t = "), "{stdout}");
+    assert!(stdout.contains("time.max_steps = 20 attempts"), "{stdout}");
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(s["status"], "failed");
+    assert_eq!(s["steps"].as_u64().unwrap() + s["rejected_steps"].as_u64().unwrap(), 20);
 }
