@@ -47,7 +47,7 @@ fn median(id: &str) -> f64 {
 fn stepper(scheme: &str, n: usize) -> Stepper {
     let film = Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap();
     let l = n as f64 / 8.0;
-    let grid = Grid::new([n, n], [l, l]);
+    let grid = Grid::new([n, n], [l, l]).unwrap();
     let l3 = film.homogeneous_lambda3(E).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let u0: Vec<f64> = (0..n * n).map(|_| l3 + 1e-4 * (2.0 * rng.gen::<f64>() - 1.0)).collect();

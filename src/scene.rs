@@ -10,7 +10,8 @@ use serde::Deserialize;
 use thiserror::Error;
 
 use crate::engine::fft::{Strategy, StrategyError};
-use crate::engine::{default_for, lookup_for, Grid, SchemeError, StepSize};
+use crate::engine::memory::{estimate, Limit};
+use crate::engine::{default_for, lookup_for, Buffers, Grid, GridError, SchemeError, StepSize};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
 use crate::run::{Initial, Problem};
@@ -229,8 +230,16 @@ fn not_for(kind: &str, key: &str, given: bool) -> Result<(), SceneError> {
 }
 
 impl Scene {
-    /// Parse and validate `text` with `--set` overrides.
+    /// Parse and validate `text` with `--set` overrides, for a machine with
+    /// [`Limit::FALLBACK`] available (see [`Scene::parse_within`]).
     pub fn parse(text: &str, sets: &[String]) -> Result<Self, SceneError> {
+        Self::parse_within(text, sets, Limit::FALLBACK)
+    }
+
+    /// Parse and validate `text` with `--set` overrides; `grid.n` is refused when a recorded run
+    /// of the scene is estimated ([`crate::engine::memory::estimate`]) to need more than `memory`,
+    /// which is checked before the grid is made.
+    pub fn parse_within(text: &str, sets: &[String], memory: Limit) -> Result<Self, SceneError> {
         let mut tree: toml::Table = toml::from_str(text).map_err(|e| SceneError::Parse(e.message().to_string()))?;
         for s in sets {
             apply_set(&mut tree, s)?;
@@ -241,7 +250,7 @@ impl Scene {
             let path = e.path().to_string();
             SceneError::Parse(format!("{path}: {}", e.into_inner().message()))
         })?;
-        let problem = file.validate()?;
+        let problem = file.validate(memory)?;
         Ok(Scene {
             problem,
             summary: file.output.summary,
@@ -252,13 +261,14 @@ impl Scene {
 }
 
 impl SceneFile {
-    /// The problem, one validator per section.
-    fn validate(&self) -> Result<Problem, SceneError> {
+    /// The problem, one validator per section; the grid after the time section, whose scheme
+    /// the memory estimate needs.
+    fn validate(&self, memory: Limit) -> Result<Problem, SceneError> {
         let (film, beta) = self.film.validate()?;
-        let (grid, fft) = self.grid.validate()?;
+        let time = self.time.validate()?;
+        let (grid, fft) = self.grid.validate(&time.buffers, memory)?;
         let initial = self.initial.validate()?;
         let voltage = self.voltage.validate()?;
-        let time = self.time.validate()?;
         let every = positive("output.every", self.output.every.unwrap_or(time.t_end / 100.0))?;
         let problem = Problem {
             name: self.name.clone(),
@@ -349,19 +359,24 @@ impl FilmSection {
 }
 
 impl GridSection {
-    /// The grid and the transform strategy it forces, if any.
-    fn validate(&self) -> Result<(Grid, Option<Strategy>), SceneError> {
+    /// The grid and the transform strategy it forces, if any. A run of `n` points with a scheme
+    /// holding `buffers`, recorded, must fit in `memory`: checked before the grid is made.
+    fn validate(&self, buffers: &Buffers, memory: Limit) -> Result<(Grid, Option<Strategy>), SceneError> {
         let Exactly([nx, ny]) = self.n;
-        if nx < 1 || ny < 1 {
+        let (Ok(x), Ok(y)) = (usize::try_from(nx), usize::try_from(ny)) else {
             return Err(invalid(
                 "grid.n",
                 format!("both entries must be >= 1 (got [{nx}, {ny}])"),
             ));
-        }
+        };
+        memory
+            .check(estimate([x, y], buffers, true))
+            .map_err(|e| invalid("grid.n", format!("a run on [{nx}, {ny}] points {e}: lower grid.n")))?;
         let Exactly([lx, ly]) = self.length;
-        let lx = positive("grid.length", lx)?;
-        let ly = positive("grid.length", ly)?;
-        let grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
+        let grid = Grid::new([x, y], [lx, ly]).map_err(|e| match e {
+            GridError::BadLength { .. } => invalid("grid.length", e.to_string()),
+            GridError::NoPoints { .. } | GridError::TooLarge { .. } => invalid("grid.n", e.to_string()),
+        })?;
         let Some(name) = &self.fft else {
             return Ok((grid, None));
         };
@@ -417,6 +432,8 @@ impl VoltageSection {
 /// The validated `[time]` section.
 struct Time {
     scheme: String,
+    /// what the scheme holds (for the memory estimate)
+    buffers: Buffers,
     step: StepSize,
     t_end: f64,
     runaway_lambda3: Option<f64>,
@@ -437,7 +454,7 @@ impl TimeSection {
             .scheme
             .clone()
             .unwrap_or_else(|| default_for(&step).name.to_string());
-        lookup_for(&scheme, &step).map_err(|e| match e {
+        let info = lookup_for(&scheme, &step).map_err(|e| match e {
             SchemeError::Unknown { .. } => invalid("time.scheme", e.to_string()),
             SchemeError::NotAdaptive { .. } => invalid("time.tolerance", e.to_string()),
         })?;
@@ -446,6 +463,7 @@ impl TimeSection {
         }
         Ok(Time {
             scheme,
+            buffers: info.buffers,
             step,
             t_end,
             runaway_lambda3: self.runaway_lambda3,

@@ -129,7 +129,7 @@ fn film_stepper(scheme: &str) -> Stepper {
     let m = Material::NeoHookean;
     let ec = constrained_onset(&m, 1.0, 1.0, Some(2.0)).unwrap().e_c;
     let film = Film::constrained(m, 1.0, 1.0, 2.0).unwrap();
-    let grid = Grid::new([N, N], [16.0, 16.0]);
+    let grid = Grid::new([N, N], [16.0, 16.0]).unwrap();
     let voltage = Voltage::new(vec![(0.0, 0.9 * ec), (10.0, 1.1 * ec)]).unwrap();
     let l3 = film.homogeneous_lambda3(voltage.at(0.0)).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);

@@ -44,7 +44,7 @@ fn all_on() -> Skips {
 fn one_dimensional_grids_skip_d2_with_the_same_result() {
     // anisotropic pre-stretch, so a2 != a1 and the a2 flux would matter if D2 u were not zero
     let film = Film::constrained(Material::arruda_boyce(3.0).unwrap(), 1.3, 0.8, 2.0).unwrap();
-    let grid = Grid::new([128, 1], [16.0, 1.0]);
+    let grid = Grid::new([128, 1], [16.0, 1.0]).unwrap();
     let off = Skips {
         one_dimensional: false,
         ..all_on()
@@ -64,7 +64,7 @@ fn equal_prestretch_computes_one_coefficient_with_the_same_result() {
     for (material, stretch) in [(Material::NeoHookean, 1.0), (Material::gent(40.0).unwrap(), 1.4)] {
         let film = Film::constrained(material, stretch, stretch, 2.0).unwrap();
         assert!(film.pointwise(0.8).equal_coefficients());
-        let grid = Grid::new([32, 32], [8.0, 8.0]);
+        let grid = Grid::new([32, 32], [8.0, 8.0]).unwrap();
         let off = Skips {
             equal_coefficients: false,
             ..all_on()

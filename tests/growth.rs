@@ -17,7 +17,7 @@ fn sigma(film: &Film, e: f64, beta: f64, k1: f64, k2: f64) -> (f64, f64) {
 
 /// Run a single mode (m1, m2) of amplitude 1e-7 and measure its rate over [t1, t2].
 fn measured_rate(film: Film, e: f64, beta: f64, n: [usize; 2], length: [f64; 2], m: [usize; 2], t_end: f64) -> f64 {
-    let grid = Grid::new(n, length);
+    let grid = Grid::new(n, length).unwrap();
     let l3 = film.homogeneous_lambda3(e).unwrap();
     let (nx, ny) = (n[0], n[1]);
     let mut u0 = vec![0.0; nx * ny];

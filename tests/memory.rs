@@ -1,28 +1,31 @@
-//! Peak memory of a 1024^2 run: at most 12 field-sized f64 arrays
-//! (12 x 8 MiB) plus 50 MB, measured as the peak resident set (ru_maxrss from wait4) of the
-//! release binary run for three steps.
-//!
-//! What a run holds, in field-sized arrays (a spectrum of 1024 x 513 complex values is 1.002):
-//! the evaluator 7 (5 real fields, 2 spectra), the current state and the candidate 4, the
-//! operator Lambda_s 0.5, then per scheme: euler 0.5, sbdf2 3 (two factor arrays and the
-//! previous state), etdrk2 1.5, etdrk4 3.5; a recording adds three f32 copies of the field and one
-//! encoded message at most (about 1.5). The binary, its libraries and thread stacks are about
-//! 6 MB (a 16^2 run).
+//! Peak memory: the estimate a scene is checked against ([`thinning::engine::memory::estimate`],
+//! its module doc lists the arrays) bounds the peak resident set (ru_maxrss from wait4) of the
+//! release binary run for three steps, and is not far above it; and grids or frames whose
+//! estimate exceeds the memory available are refused before anything is allocated (the child
+//! runs under an address-space limit, so that a regression fails instead of exhausting the
+//! machine).
 
+use std::os::unix::process::CommandExt;
 use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use thinning::engine::lookup;
+use thinning::engine::memory::estimate;
+
+use crate::common::{scratch, thinning};
 
 /// One field-sized f64 array at 1024^2, bytes.
 const FIELD: f64 = 8.0 * 1024.0 * 1024.0;
-/// The bound, bytes: 12 arrays plus 50 MB.
-const BOUND: f64 = 12.0 * FIELD + 50e6;
+/// The least share of the estimate a run's peak reaches: the estimate is not padding.
+const TIGHT: f64 = 0.7;
 
-/// Peak RSS in bytes of `thinning run` at 1024^2 for three steps of dt = 0.02 (an output, with
-/// its energy, at every step), with `args` appended. The child is reaped by wait4, which
+/// Peak RSS in bytes of `thinning run` on `n` points for three steps of dt = 0.02 (an output,
+/// with its energy, at every step), with `args` appended. The child is reaped by wait4, which
 /// returns its own rusage (RUSAGE_CHILDREN would mix in the other tests' children).
 #[allow(clippy::zombie_processes)]
-fn peak_rss(args: &[&str]) -> f64 {
+fn peak_rss(n: &str, args: &[&str]) -> f64 {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_thinning"));
-    cmd.args(["run", "--quiet", "--set", "grid.n=[1024,1024]"])
+    cmd.args(["run", "--quiet", "--set", &format!("grid.n={n}")])
         .args(["--set", "time.t_end=0.06", "--set", "output.every=0.02"])
         .args(args)
         .stdout(Stdio::null())
@@ -44,36 +47,178 @@ fn peak_rss(args: &[&str]) -> f64 {
     usage.ru_maxrss as f64 * 1024.0
 }
 
-fn check(label: &str, args: &[&str]) {
-    let peak = peak_rss(args);
+/// The peak RSS of a run of `scheme` on `n` points, with `args`, lies between TIGHT x the
+/// estimate and the estimate.
+fn check(n: [usize; 2], scheme: &str, recording: bool, args: &[&str]) {
+    let bound = estimate(n, &lookup(scheme).unwrap().buffers, recording).unwrap() as f64;
+    let peak = peak_rss(
+        &format!("[{},{}]", n[0], n[1]),
+        &[&["--set", &format!("time.scheme={scheme}")][..], args].concat(),
+    );
+    let label = format!("{scheme} on {n:?}{}", if recording { " recorded" } else { "" });
     println!(
-        "{label}: peak RSS {:.1} MB = {:.2} field arrays (bound {:.1} MB)",
+        "{label}: peak RSS {:.1} MB = {:.2} field arrays at 1024^2 (estimate {:.1} MB)",
         peak / 1e6,
         peak / FIELD,
-        BOUND / 1e6
+        bound / 1e6
     );
     assert!(
-        peak <= BOUND,
-        "{label}: peak RSS {:.1} MB over the bound {:.1} MB",
+        peak <= bound,
+        "{label}: peak RSS {:.1} MB over the estimate {:.1} MB",
         peak / 1e6,
-        BOUND / 1e6
+        bound / 1e6
+    );
+    assert!(
+        peak >= TIGHT * bound,
+        "{label}: peak RSS {:.1} MB under {TIGHT} x the estimate {:.1} MB",
+        peak / 1e6,
+        bound / 1e6
     );
 }
 
 #[test]
-fn euler_at_1024_squared_stays_within_12_fields_plus_50_mb() {
-    check("euler", &["--set", "time.scheme=euler"]);
+fn euler_at_1024_squared_stays_within_the_estimate() {
+    check([1024, 1024], "euler", false, &[]);
 }
 
 #[test]
-fn etdrk4_recording_at_1024_squared_stays_within_12_fields_plus_50_mb() {
+fn sbdf2_on_a_long_one_dimensional_grid_stays_within_the_estimate() {
+    // the wavenumbers weigh as much as fields here, and sbdf2 keeps the previous state
+    check([1 << 21, 1], "sbdf2", false, &[]);
+}
+
+#[test]
+fn etdrk4_recording_at_1024_squared_stays_within_the_estimate() {
     // the heaviest configuration: the scheme with the most arrays, and a recording
-    let dir = std::env::temp_dir().join(format!("thinning-memory-{}", std::process::id()));
+    let dir = scratch("memory-etdrk4");
     let mcap = dir.join("run.mcap");
     let mcap = mcap.to_str().expect("a UTF-8 temporary path");
-    check(
-        "etdrk4 --mcap",
-        &["--set", "time.scheme=etdrk4", "--mcap", mcap, "--overwrite"],
+    check([1024, 1024], "etdrk4", true, &["--mcap", mcap, "--overwrite"]);
+}
+
+/// Address space a refused command may take: far less than any of the refused allocations.
+const AS_LIMIT: libc::rlim_t = 1 << 30;
+
+/// Run the binary with `args` (and the environment `env`) under [`AS_LIMIT`]; its exit code,
+/// stderr and how long it took.
+fn limited(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String, Duration) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_thinning"));
+    cmd.args(args).envs(env.iter().copied());
+    // SAFETY: setrlimit is async-signal-safe, and the closure touches nothing of the parent
+    unsafe {
+        cmd.pre_exec(|| {
+            let limit = libc::rlimit {
+                rlim_cur: AS_LIMIT,
+                rlim_max: AS_LIMIT,
+            };
+            if libc::setrlimit(libc::RLIMIT_AS, &limit) == 0 {
+                Ok(())
+            } else {
+                Err(std::io::Error::last_os_error())
+            }
+        });
+    }
+    let started = Instant::now();
+    let out = cmd.output().expect("the binary starts");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out.status.code(), err, started.elapsed())
+}
+
+/// Exit 2 within a second, one line naming each of `needles`.
+fn refused(args: &[&str], env: &[(&str, &str)], needles: &[&str]) {
+    let (code, err, took) = limited(args, env);
+    assert_eq!(code, Some(2), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: '{n}' missing from: {err}");
+    }
+    assert!(took < Duration::from_secs(1), "{args:?} took {took:?}");
+}
+
+#[test]
+fn grids_beyond_the_memory_are_refused_before_anything_is_allocated() {
+    for (n, euler, etdrk4) in [
+        (
+            "[4294967296,4294967296]",
+            "needs more bytes than 64 bits can count",
+            "64 bits",
+        ),
+        (
+            "[9223372036854775807,1]",
+            "needs more bytes than 64 bits can count",
+            "64 bits",
+        ),
+        (
+            "[100000,100000]",
+            "needs about 1.02 TiB (estimate)",
+            "needs about 1.24 TiB (estimate)",
+        ),
+    ] {
+        let set = format!("grid.n={n}");
+        refused(
+            &["run", "--set", &set],
+            &[],
+            &["grid.n", euler, "available (MemAvailable"],
+        );
+        refused(
+            &["run", "--set", &set, "--set", "time.scheme=etdrk4"],
+            &[("THINNING_MEMORY_LIMIT", "8GiB")],
+            &[
+                "grid.n",
+                etdrk4,
+                "more than the 8.00 GiB available (THINNING_MEMORY_LIMIT)",
+            ],
+        );
+    }
+}
+
+#[test]
+fn a_stress_sweep_beyond_the_memory_is_refused() {
+    refused(
+        &["stress", "--n", "1000000"],
+        &[],
+        &["--n 1000000", "needs about 87.3 TiB (estimate)", "lower --n"],
     );
-    std::fs::remove_dir_all(&dir).expect("the recording's directory is removed");
+    refused(
+        &["stress", "--n", "4294967296"],
+        &[],
+        &["--n 4294967296", "needs more bytes than 64 bits can count", "lower --n"],
+    );
+}
+
+#[test]
+fn frames_beyond_the_memory_are_refused_before_the_first_is_drawn() {
+    let dir = scratch("memory-render");
+    let rec = dir.join("r.mcap");
+    let rec = rec.to_str().unwrap();
+    let run = [
+        "run",
+        "--quiet",
+        "--set",
+        "grid.n=[64,64]",
+        "--set",
+        "time.t_end=1.0",
+        "--mcap",
+        rec,
+    ];
+    assert!(thinning(&run).status.success());
+    let frames = dir.join("f/%04d.png");
+    let frames = frames.to_str().unwrap();
+    // a frame at --scale 64 is 4202 x 4154 pixels, 7 bytes each
+    refused(
+        &["render", rec, "--out", frames, "--scale", "64"],
+        &[("THINNING_MEMORY_LIMIT", "100MB")],
+        &[
+            "a frame of 4202x4154 pixels needs about 117 MiB (estimate)",
+            "THINNING_MEMORY_LIMIT",
+            "lower --scale",
+        ],
+    );
+    assert!(!dir.join("f").exists(), "a frame was written");
+    // within the limit it renders
+    let (code, err, _) = limited(
+        &["render", rec, "--out", frames, "--scale", "2", "--every", "100"],
+        &[("THINNING_MEMORY_LIMIT", "100MB")],
+    );
+    assert_eq!(code, Some(0), "{err}");
 }

@@ -88,7 +88,7 @@ fn below_threshold_noise_decays_on_every_grid() {
     assert!(d.phi.dd > 0.0 && d.a1.v > 0.0, "0.95 E_c must be stable: {d:?}");
     let t_end = 2.5;
     for n in [32, 64, 128] {
-        let grid = Grid::new([n, n], [16.0, 16.0]);
+        let grid = Grid::new([n, n], [16.0, 16.0]).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
         let u0: Vec<f64> = (0..n * n).map(|_| l3 + 1e-4 * (2.0 * rng.gen::<f64>() - 1.0)).collect();
         let mut st = stepper(film, &grid, e, &u0, 0.01);
@@ -186,7 +186,7 @@ fn above_threshold_the_energy_released_grows_with_the_grid() {
         let (l3, d) = homogeneous(&film, e);
         let mut row = Vec::new();
         for n in [32, 64, 128] {
-            let grid = Grid::new([n, 1], [length, 1.0]);
+            let grid = Grid::new([n, 1], [length, 1.0]).unwrap();
             let (u0, amp) = white_noise(l3, n, rms, 5);
             let mut st = stepper(film, &grid, e, &u0, 1e-3);
             let psi0 = st.evaluation().energy.unwrap();
@@ -300,7 +300,7 @@ fn smallest_eigenvalue(h: &Mat<f64>) -> f64 {
 /// (Psi(u0 + eps v) + Psi(u0 - eps v) - 2 Psi(u0)) / eps^2 = <v, H v>, with Psi from Flow::evaluate.
 fn check_against_engine(film: &Film, e: f64, d: &Density, l3: f64, beta: f64, h: &Mat<f64>, length: f64) {
     let n = h.nrows();
-    let grid = Grid::new([n, 1], [length, 1.0]);
+    let grid = Grid::new([n, 1], [length, 1.0]).unwrap();
     let mut flow = Flow::new(*film, beta, grid.clone());
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     let v: Vec<f64> = (0..n).map(|_| 2.0 * rng.gen::<f64>() - 1.0).collect();

@@ -66,7 +66,7 @@ fn euler_energies(film: Film, beta: f64, e: f64, dt: f64) -> Vec<f64> {
     let n = [32, 32];
     // spacing 1/4 of a thickness: above E_c the beta = 0 film has unstable modes out to the
     // grid's corner, and the beta > 0 films have their fastest mode resolved
-    let grid = Grid::new(n, [8.0, 8.0]);
+    let grid = Grid::new(n, [8.0, 8.0]).unwrap();
     let u0 = noisy(&film, e, n, 1e-2, 7);
     let mut st = stepper(
         film,
@@ -170,7 +170,7 @@ fn flow_is_the_gradient_of_the_discrete_energy() {
     ];
     let mut failures = Vec::new();
     for (film, beta, e, n, what) in cases {
-        let grid = Grid::new(n, [4.0, if n[1] > 1 { 4.0 } else { 1.0 }]);
+        let grid = Grid::new(n, [4.0, if n[1] > 1 { 4.0 } else { 1.0 }]).unwrap();
         let ns = grid.nc() * n[1];
         let mut flow = Flow::new(film, beta, grid.clone());
         let u = noisy(&film, e, n, 1e-2, 11);
@@ -223,7 +223,7 @@ fn flow_is_the_gradient_of_the_discrete_energy() {
 fn ramp_run(scheme: &str, step: StepSize) -> (Vec<f64>, u64, u64) {
     let (film, ec) = constrained(1.0);
     let t_end = T_END;
-    let grid = Grid::new([32, 1], [10.0, 1.0]);
+    let grid = Grid::new([32, 1], [10.0, 1.0]).unwrap();
     let voltage = Voltage::new(vec![(0.0, 0.5 * ec), (t_end, 0.9 * ec)]).unwrap();
     let l3 = film.homogeneous_lambda3(voltage.at(0.0)).unwrap();
     let u0: Vec<f64> = (0..32)

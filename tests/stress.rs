@@ -7,7 +7,7 @@ use thinning::study::stress::{run, Sweep};
 fn the_sweep_is_stable() {
     let mut s = Sweep::full(8);
     s.steps = 6;
-    let cases = run(&s);
+    let cases = run(&s).unwrap();
     assert!(cases.len() > 1000, "only {} cases", cases.len());
     for c in &cases {
         assert!(!c.non_finite, "NaN in {c:?}");

@@ -158,6 +158,7 @@ impl CliError {
                 | RecordError::NotMcap { .. }
                 | RecordError::Missing { .. }
                 | RecordError::TimeRange { .. }
+                | RecordError::FrameTooLarge { .. }
                 | RecordError::Range(_),
             ) => 2,
             CliError::Write { .. }

@@ -9,6 +9,7 @@ mod error;
 mod inspect;
 mod layout;
 mod manpage;
+mod memory;
 mod parse;
 mod paths;
 mod render;
@@ -67,12 +68,14 @@ Exit codes:
   1  runtime failure: a file that cannot be written, a root not found in range, a run that failed
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
      that exists, two outputs that are one file, an output that is the command's input, an output
-     that cannot be written (checked before a run starts); one line on stderr names the value
-     and what is allowed
+     that cannot be written (checked before a run starts), a grid or a frame estimated to need more
+     memory than is available; one line on stderr names the value and what is allowed
   130 a second Ctrl-C (SIGINT) during `run`: exit at once (the first finishes at the next output)
 
 Environment:
-  RAYON_NUM_THREADS  the number of worker threads (default: all cores)"
+  RAYON_NUM_THREADS      the number of worker threads (default: all cores)
+  THINNING_MEMORY_LIMIT  the memory a run, stress sweep or rendering may use, e.g. 8GiB (default:
+                         MemAvailable of /proc/meminfo; 4 GiB where that cannot be read)"
     )
 )]
 pub struct Cli {

@@ -61,6 +61,7 @@ pub fn run(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError> {
         every: args.every as usize,
         scale: args.scale.map(|s| s as usize),
         fps: args.fps,
+        memory: super::memory::limit()?,
     };
     let r = render(&args.recording, &target, &options)?;
     if let Ending::Unfinished { reason } = &r.ending {

@@ -136,7 +136,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         (Some(p), None) => scene_text(p)?,
         (None, None) => DEFAULT_SCENE.to_string(),
     };
-    let scene = Scene::parse(&text, &args.set)?;
+    let scene = Scene::parse_within(&text, &args.set, super::memory::limit()?)?;
     // a re-run from a recording writes only where this command line says
     let from_scene = |p: &Option<PathBuf>| if args.from_mcap.is_some() { None } else { p.clone() };
     let summary_path = args.summary.clone().or(from_scene(&scene.summary));

@@ -52,7 +52,11 @@ pub fn run(args: &StressArgs, out: &mut dyn Write) -> Result<(), CliError> {
     }
     let mut s = Sweep::full(args.n);
     s.steps = args.steps;
-    let cases = sweep(&s);
+    let too_large = |why: String| CliError::Usage(format!("--n {}: {why}: lower --n", args.n));
+    super::memory::limit()?
+        .check(s.memory_estimate())
+        .map_err(|e| too_large(format!("a case on {0} x {0} points {e}", args.n)))?;
+    let cases = sweep(&s).map_err(|e| too_large(e.to_string()))?;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&cases)?)?;
         return Ok(());

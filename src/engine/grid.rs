@@ -11,6 +11,31 @@
 
 use std::f64::consts::PI;
 
+use thiserror::Error;
+
+/// A grid that cannot be made; each variant holds what was asked for.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum GridError {
+    /// a point count of zero
+    #[error("both entries must be >= 1 (got [{}, {}])", n[0], n[1])]
+    NoPoints {
+        /// the point counts asked for
+        n: [usize; 2],
+    },
+    /// more points than a field of f64 (or its spectrum) can address: more than `isize::MAX` bytes
+    #[error("[{}, {}] points: a field of them would exceed the largest possible allocation ({} bytes)", n[0], n[1], isize::MAX)]
+    TooLarge {
+        /// the point counts asked for
+        n: [usize; 2],
+    },
+    /// a period that is not finite and > 0
+    #[error("both entries must be finite and > 0 (got [{}, {}])", length[0], length[1])]
+    BadLength {
+        /// the periods asked for
+        length: [f64; 2],
+    },
+}
+
 /// A periodic rectangle of `length[0] x length[1]` thicknesses on `n[0] x n[1]` points.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
@@ -38,10 +63,27 @@ pub fn mode_number(i: usize, n: usize) -> i64 {
 }
 
 impl Grid {
-    /// A grid; `n` >= 1 and `length` > 0 are the caller's contract (scenes validate them).
-    pub fn new(n: [usize; 2], length: [f64; 2]) -> Self {
+    /// A grid of `n` >= 1 points with periods `length` > 0. The point counts are checked before
+    /// anything is allocated: a field (and its spectrum) must be addressable. That the run it is
+    /// for fits in memory is [`super::memory`]'s question, asked before this.
+    pub fn new(n: [usize; 2], length: [f64; 2]) -> Result<Self, GridError> {
         let [nx, ny] = n;
+        if nx == 0 || ny == 0 {
+            return Err(GridError::NoPoints { n });
+        }
         let nc = nx / 2 + 1;
+        // the spectrum (16 bytes a mode) is the larger of the two, at most one field plus a column
+        let spectrum_bytes = nc.checked_mul(ny).and_then(|m| m.checked_mul(16));
+        let field_bytes = nx.checked_mul(ny).and_then(|p| p.checked_mul(8));
+        if spectrum_bytes
+            .zip(field_bytes)
+            .is_none_or(|(s, f)| s.max(f) > isize::MAX as usize)
+        {
+            return Err(GridError::TooLarge { n });
+        }
+        if !length.iter().all(|l| l.is_finite() && *l > 0.0) {
+            return Err(GridError::BadLength { length });
+        }
         let wave = |m: i64, l: f64| 2.0 * PI * m as f64 / l;
         let k1sq: Vec<f64> = (0..nc).map(|i| wave(i as i64, length[0]).powi(2)).collect();
         let k1: Vec<f64> = (0..nc)
@@ -63,14 +105,14 @@ impl Grid {
                 }
             })
             .collect();
-        Self {
+        Ok(Self {
             n,
             length,
             k1,
             k2,
             k1sq,
             k2sq,
-        }
+        })
     }
 
     /// Number of X1 modes of the half spectrum, nx/2 + 1.

@@ -7,11 +7,12 @@ pub mod fft;
 pub mod flow;
 pub mod grid;
 pub mod linear;
+pub mod memory;
 pub mod scheme;
 pub mod stepper;
 pub mod transpose;
 
 pub use flow::{Bounds, Evaluation, Flow, Skips};
-pub use grid::Grid;
-pub use scheme::{default_for, lookup, lookup_for, Scheme, SchemeError, SchemeInfo, SCHEMES};
+pub use grid::{Grid, GridError};
+pub use scheme::{default_for, lookup, lookup_for, Buffers, Scheme, SchemeError, SchemeInfo, SCHEMES};
 pub use stepper::{Advance, StepSize, Stepper};

@@ -143,6 +143,15 @@ pub enum RecordError {
     /// No colormap range can be chosen (no homogeneous state at E(0)).
     #[error("no colormap range for the recording: {0}")]
     Range(#[from] crate::model::ModelError),
+    /// Frames too large for the format or for the memory available (found before the first
+    /// frame is drawn).
+    #[error("a frame of {}x{} pixels {why}: lower --scale", size[0], size[1])]
+    FrameTooLarge {
+        /// width, height in pixels (saturated where they overflow)
+        size: [usize; 2],
+        /// what they exceed
+        why: String,
+    },
     /// A rendering could not be drawn or written.
     #[error("cannot render to '{}': {message}", path.display())]
     Render {

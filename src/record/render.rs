@@ -20,6 +20,7 @@ use super::colormap::{Colormap, LEVELS};
 use super::messages::{decode_grid, decode_stats, GridField, Stats};
 use super::reader::{read, Ending, Item};
 use super::{RecordError, META_RANGE, TOPIC_GRID, TOPIC_STATS};
+use crate::engine::memory::Limit;
 use crate::io::plot::{register_font, FAMILY};
 
 /// Greys after the colormap levels, white (first) to black.
@@ -42,6 +43,11 @@ const MIN_WIDTH: usize = 370;
 const MIN_FIELD_HEIGHT: usize = 48;
 /// Default target size of the field's longer side, pixels.
 const TARGET: usize = 384;
+/// Bytes a frame holds per pixel while it is drawn and encoded: the RGB text layer (3), the
+/// palette indices (1), and the encoder's filtered and compressed copies (at most 3).
+const BYTES_PER_PIXEL: usize = 7;
+/// The largest side of a GIF frame, pixels.
+const GIF_MAX: usize = u16::MAX as usize;
 
 /// Where a rendering goes.
 #[derive(Clone, Debug, PartialEq)]
@@ -104,6 +110,8 @@ pub struct RenderOptions {
     pub scale: Option<usize>,
     /// frames per second of the GIF
     pub fps: f64,
+    /// the memory a frame may take (checked before the first is drawn)
+    pub memory: Limit,
 }
 
 /// What a rendering wrote.
@@ -122,6 +130,7 @@ pub struct Rendered {
 }
 
 /// Pixel geometry of a frame.
+#[derive(Debug)]
 struct Layout {
     n: [usize; 2],
     /// pixels per point along X1, X2
@@ -133,24 +142,55 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(n: [usize; 2], scale: Option<usize>) -> Self {
+    /// The frame of a field of `n` points at `scale` pixels a point; `None` if a size overflows.
+    fn new(n: [usize; 2], scale: Option<usize>) -> Option<Self> {
         let [nx, ny] = n;
-        let s = scale.unwrap_or_else(|| TARGET.div_ceil(nx.max(ny)).max(1));
-        let sy = if ny * s >= MIN_FIELD_HEIGHT {
+        let s = scale.unwrap_or_else(|| TARGET.div_ceil(nx.max(ny).max(1)).max(1));
+        let sy = if ny.checked_mul(s)? >= MIN_FIELD_HEIGHT {
             s
         } else {
-            MIN_FIELD_HEIGHT.div_ceil(ny)
+            MIN_FIELD_HEIGHT.div_ceil(ny.max(1))
         };
-        let field_w = nx * s;
-        let bar_x = MARGIN + field_w + BAR[0];
-        let width = (bar_x + BAR[1] + BAR[2] + BAR[3] + MARGIN).max(MIN_WIDTH);
-        Self {
+        let bar_x = nx.checked_mul(s)?.checked_add(MARGIN + BAR[0])?;
+        let width = bar_x.checked_add(BAR[1] + BAR[2] + BAR[3] + MARGIN)?.max(MIN_WIDTH);
+        Some(Self {
             n,
             cell: [s, sy],
             width,
-            height: HEADER + ny * sy + FOOTER,
+            height: ny.checked_mul(sy)?.checked_add(HEADER + FOOTER)?,
             bar_x,
+        })
+    }
+
+    /// This frame's layout if `target` can hold it and a frame fits in `memory`; else why not.
+    fn checked(
+        n: [usize; 2],
+        scale: Option<usize>,
+        target: &RenderTarget,
+        memory: &Limit,
+    ) -> Result<Self, RecordError> {
+        let too_large = |layout: Option<&Layout>, why: String| {
+            let size = layout.map_or([usize::MAX; 2], |l| [l.width, l.height]);
+            RecordError::FrameTooLarge { size, why }
+        };
+        let Some(layout) = Layout::new(n, scale) else {
+            return Err(too_large(None, "overflows the pixel count".to_string()));
+        };
+        if matches!(target, RenderTarget::Gif(_)) && layout.width.max(layout.height) > GIF_MAX {
+            return Err(too_large(
+                Some(&layout),
+                format!("is more than a GIF's {GIF_MAX} a side"),
+            ));
         }
+        let bytes = layout
+            .width
+            .checked_mul(layout.height)
+            .and_then(|p| p.checked_mul(BYTES_PER_PIXEL))
+            .and_then(|b| u64::try_from(b).ok());
+        memory
+            .check(bytes)
+            .map_err(|e| too_large(Some(&layout), e.to_string()))?;
+        Ok(layout)
     }
 
     fn field_height(&self) -> usize {
@@ -284,16 +324,14 @@ impl Renderer<'_> {
             .clone()
             .ok_or_else(|| self.fail(format!("{TOPIC_GRID} has no colormap range in its channel metadata")))?;
         if self.layout.is_none() {
-            self.layout = Some(Layout::new(field.n, self.options.scale));
+            let o = self.options;
+            self.layout = Some(Layout::checked(field.n, o.scale, self.target, &o.memory)?);
         }
         let layout = self.layout.as_ref().expect("set above");
         if field.n != layout.n {
             return Err(self.fail(format!("grid changed from {:?} to {:?}", layout.n, field.n)));
         }
         let [w, h] = [layout.width, layout.height];
-        if w > u16::MAX as usize || h > u16::MAX as usize {
-            return Err(self.fail(format!("{w}x{h} pixels: too large for a GIF; lower --scale")));
-        }
         draw(layout, &map, field, stats, &mut self.rgb, &mut self.indices).map_err(|e| self.fail(e))?;
         if self.sink.is_none() {
             self.sink = Some(match self.target {
@@ -472,12 +510,39 @@ mod tests {
 
     #[test]
     fn layout_fits_the_header_and_stretches_one_row() {
-        let l = Layout::new([32, 32], Some(1));
+        let l = Layout::new([32, 32], Some(1)).unwrap();
         assert_eq!(l.width, MIN_WIDTH);
-        let l = Layout::new([128, 128], None);
+        let l = Layout::new([128, 128], None).unwrap();
         assert_eq!(l.cell, [3, 3]);
-        let l = Layout::new([256, 1], None);
+        let l = Layout::new([256, 1], None).unwrap();
         assert_eq!(l.cell, [2, MIN_FIELD_HEIGHT]);
+        assert!(Layout::new([usize::MAX, 2], Some(2)).is_none());
+    }
+
+    #[test]
+    fn frames_over_the_format_or_the_memory_are_refused_before_drawing() {
+        let gif = RenderTarget::Gif(PathBuf::from("x.gif"));
+        let png = RenderTarget::Png("f/%d.png".to_string());
+        let memory = Limit {
+            bytes: 1 << 30,
+            source: "test",
+        };
+        assert!(Layout::checked([1024, 1024], Some(8), &gif, &memory).is_ok());
+        let e = Layout::checked([1024, 1024], Some(64), &gif, &memory)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("a frame of 65642x65594 pixels is more than a GIF's 65535 a side"),
+            "{e}"
+        );
+        let e = Layout::checked([1024, 1024], Some(64), &png, &memory)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("needs about 28.1 GiB (estimate), more than the 1.00 GiB available (test)"),
+            "{e}"
+        );
+        assert!(e.ends_with("lower --scale"), "{e}");
     }
 
     #[test]

@@ -4,7 +4,8 @@
 
 use serde::Serialize;
 
-use crate::engine::{lookup, Advance, Flow, Grid, StepSize, Stepper};
+use crate::engine::memory::estimate;
+use crate::engine::{lookup, Advance, Flow, Grid, GridError, StepSize, Stepper};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
 use crate::run::{initial_field, Initial, Problem};
@@ -42,7 +43,17 @@ impl Sweep {
             beta: vec![0.0, 1e-2, 1.0],
         }
     }
+
+    /// Estimated peak bytes of one case ([`crate::engine::memory::estimate`]; the cases run one
+    /// after another), `None` if the count overflows.
+    pub fn memory_estimate(&self) -> Option<u64> {
+        let scheme = lookup(SCHEME).expect("the sweep's scheme is in the table");
+        estimate([self.n, self.n], &scheme.buffers, false)
+    }
 }
+
+/// The scheme of every case: the first-order one.
+const SCHEME: &str = "euler";
 
 /// One case and what happened.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -104,9 +115,9 @@ fn describe(f: &Film) -> String {
     }
 }
 
-/// Run one case: `steps` Euler steps of `dt` at fixed `e`, an output (with energy) after each.
-pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> Case {
-    let grid = Grid::new([n, n], [8.0, 8.0]);
+/// Run one case on `grid`: `steps` Euler steps of `dt` at fixed `e`, an output (with energy)
+/// after each.
+pub fn case(film: Film, e: f64, beta: f64, dt: f64, grid: &Grid, steps: usize) -> Case {
     let problem = Problem {
         name: "stress".to_string(),
         film,
@@ -119,7 +130,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
             modes: vec![],
         },
         voltage: Voltage::constant(e).expect("E >= 0"),
-        scheme: "euler".to_string(),
+        scheme: SCHEME.to_string(),
         step: StepSize::Fixed(dt),
         t_end: dt * steps as f64,
         runaway_lambda3: None,
@@ -150,7 +161,9 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
     };
     let below = 0.1 * u0.iter().cloned().fold(f64::INFINITY, f64::min);
     let flow = Flow::new(film, beta, grid.clone());
-    let scheme = lookup("euler").expect("euler is in the table").scheme(grid.nc() * n);
+    let scheme = lookup(SCHEME)
+        .expect("the sweep's scheme is in the table")
+        .scheme(grid.nc() * grid.n[1]);
     let Ok(mut st) = Stepper::new(flow, scheme, problem.voltage.clone(), &u0, StepSize::Fixed(dt)) else {
         report.status = "runaway";
         return report;
@@ -183,18 +196,19 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, n: usize, steps: usize) -> C
     report
 }
 
-/// Run the whole sweep.
-pub fn run(sweep: &Sweep) -> Vec<Case> {
+/// Run the whole sweep on a square grid of `sweep.n` points a side, period 8.
+pub fn run(sweep: &Sweep) -> Result<Vec<Case>, GridError> {
+    let grid = Grid::new([sweep.n, sweep.n], [8.0, 8.0])?;
     let mut out = Vec::new();
     for film in films(sweep) {
         let ec = film.threshold().unwrap_or(1.0);
         for &r in &sweep.e_over_ec {
             for &beta in &sweep.beta {
                 for &dt in &sweep.dt {
-                    out.push(case(film, r * ec, beta, dt, sweep.n, sweep.steps));
+                    out.push(case(film, r * ec, beta, dt, &grid, sweep.steps));
                 }
             }
         }
     }
-    out
+    Ok(out)
 }

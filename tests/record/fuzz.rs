@@ -18,6 +18,7 @@ use foxglove::{Decode, Encode};
 use mcap::records::MessageHeader;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
+use thinning::engine::memory::Limit;
 use thinning::record::messages::{encode_grid, encode_image, log_time, Stats};
 use thinning::record::reader::scene_source;
 use thinning::record::{
@@ -137,6 +138,7 @@ fn read_all(path: &Path, out: &Path) -> Result<Reads, TestCaseError> {
         every: 1,
         scale: Some(1),
         fps: 10.0,
+        memory: Limit::FALLBACK,
     };
     Ok(Reads {
         read: caught(|| read(path, |_| ControlFlow::Continue(()))).map_err(|m| panicked("read", m))?,

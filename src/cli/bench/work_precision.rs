@@ -13,6 +13,7 @@ use thinning::io::work_precision::{plot as plot_ladder, write_csv};
 use thinning::scene::Scene;
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 
+use crate::cli::memory;
 use crate::cli::run::scene_text;
 use crate::cli::CliError;
 
@@ -214,7 +215,7 @@ fn done_line(index: usize, runs: usize, label: &str, wall: f64, point: Option<&P
 
 /// Run `thinning bench work-precision`.
 pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let scene = Scene::parse(&scene_text(Path::new(&args.scene))?, &args.set)?;
+    let scene = Scene::parse_within(&scene_text(Path::new(&args.scene))?, &args.set, memory::limit()?)?;
     let ladder = ladder(args, &scene)?;
     let every = scene.problem.every;
     let off: Vec<String> = std::iter::once(ladder.reference_dt)

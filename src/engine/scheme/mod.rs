@@ -14,7 +14,8 @@
 //! N x N (a spectrum of N (N/2 + 1) complex values is one, a factor array of K reals K/2):
 //! euler 0.5 (factors), sbdf2 1 (two factor arrays; the stepper keeps the previous state for
 //! it), etdrk2 1.5 (three factors), etdrk4 3.5 (five factors, E = E2^2 formed as read, and one stage
-//! spectrum).
+//! spectrum). Each row of [`SCHEMES`] declares them ([`Buffers`]) for the memory estimate of
+//! [`super::memory`].
 
 mod etdrk2;
 mod etdrk4;
@@ -105,6 +106,19 @@ pub struct SchemeInfo {
     pub adaptive: bool,
     /// the scheme for spectra of length `n`
     pub make: fn(usize) -> Box<dyn Scheme>,
+    /// what a run of it holds besides the stepper's and the evaluator's buffers (the memory estimate)
+    pub buffers: Buffers,
+}
+
+/// The arrays over the half spectrum that a scheme holds, for [`crate::engine::memory::estimate`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Buffers {
+    /// real factor arrays (one f64 per mode)
+    pub factors: usize,
+    /// stage spectra (one complex value per mode)
+    pub stages: usize,
+    /// does the stepper keep the previous state (two spectra) for it ([`Scheme::uses_previous`])?
+    pub previous: bool,
 }
 
 impl SchemeInfo {
@@ -131,24 +145,44 @@ pub const SCHEMES: [SchemeInfo; 4] = [
         order: 1,
         adaptive: false,
         make: |n| Box::new(Euler::new(n)),
+        buffers: Buffers {
+            factors: 1,
+            stages: 0,
+            previous: false,
+        },
     },
     SchemeInfo {
         name: "sbdf2",
         order: 2,
         adaptive: false,
         make: |n| Box::new(Sbdf2::new(n)),
+        buffers: Buffers {
+            factors: 2,
+            stages: 0,
+            previous: true,
+        },
     },
     SchemeInfo {
         name: "etdrk2",
         order: 2,
         adaptive: true,
         make: |n| Box::new(Etdrk2::new(n)),
+        buffers: Buffers {
+            factors: 3,
+            stages: 0,
+            previous: false,
+        },
     },
     SchemeInfo {
         name: "etdrk4",
         order: 4,
         adaptive: false,
         make: |n| Box::new(Etdrk4::new(n)),
+        buffers: Buffers {
+            factors: 5,
+            stages: 1,
+            previous: false,
+        },
     },
 ];
 
@@ -263,6 +297,7 @@ mod tests {
             assert_eq!(scheme.name(), info.name);
             assert_eq!(scheme.order(), info.order);
             assert_eq!(scheme.has_error_estimate(), info.adaptive);
+            assert_eq!(scheme.uses_previous(), info.buffers.previous);
         }
     }
 
