@@ -10,7 +10,7 @@
 //! driven to its end), [`scene`] (TOML parsed and validated into a problem), [`study`] (run time
 //! against error, stress sweeps, the transform timing harness), [`io`] (plots, tables, units,
 //! files), [`record`] (MCAP recordings of runs, read back and rendered); the command line is the
-//! binary's (`src/cli`).
+//! binary's (`src/cli`). Below them all, [`number`]: how numbers are written in messages.
 //!
 //! # Example
 //!
@@ -38,6 +38,7 @@ pub mod diagnostics;
 pub mod engine;
 pub mod io;
 pub mod model;
+pub mod number;
 pub mod protocol;
 pub mod record;
 pub mod run;

@@ -5,7 +5,7 @@ use std::collections::HashSet;
 use std::path::Path;
 use std::process::Output;
 
-use crate::common::{fails, json, ok, scene_text, scratch};
+use crate::common::{fails, json, ok, scene_text, scratch, thinning};
 use serde_json::Value;
 
 fn num(v: &Value, key: &str) -> f64 {
@@ -1007,4 +1007,103 @@ fn unwritable_outputs_are_refused_before_the_run_and_no_empty_summary_is_left() 
     let v: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("new/s.json")).unwrap()).unwrap();
     assert_eq!(v["status"], "completed");
     assert_eq!(names_in(&dir.join("new")), ["s.json"]);
+}
+
+#[test]
+fn a_scene_path_that_is_no_regular_file_is_named_for_what_it_is() {
+    fails(2, &["run", "/tmp"], &["scene '/tmp' is a directory, not a scene file"]);
+    fails(
+        2,
+        &["run", "/dev/zero"],
+        &["scene '/dev/zero' is not a regular file (a character device)"],
+    );
+    fails(2, &["run", "no/such.toml"], &["scene 'no/such.toml': no such file"]);
+}
+
+#[test]
+fn an_output_under_a_regular_file_names_that_file_as_no_directory() {
+    let dir = scratch("cli-not-a-directory");
+    let file = dir.join("somefile");
+    std::fs::write(&file, "a file").unwrap();
+    let under = |name: &str| file.join(name).to_str().unwrap().to_string();
+    let not_a_dir = format!("'{}' is not a directory", file.display());
+    let run = ["run", "--quiet", "--set", "grid.n=[8,8]", "--set", "time.t_end=0.5"];
+    for (flag, name) in [
+        ("--summary", "x.json"),
+        ("--mcap", "x.mcap"),
+        ("--summary", "deeper/x.json"),
+    ] {
+        let args: Vec<String> = run
+            .iter()
+            .map(|a| a.to_string())
+            .chain([flag.to_string(), under(name)])
+            .collect();
+        fails(2, &args, &[flag, &not_a_dir]);
+    }
+    let rec = dir.join("r.mcap");
+    let rec = rec.to_str().unwrap();
+    ok(&[&run[..], &["--mcap", rec]].concat());
+    // refused before or while writing: the message is what this checks
+    let refused = |args: &[&str]| {
+        let out = thinning(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(&not_a_dir), "{args:?}: {err}");
+    };
+    refused(&["render", rec, "--out", &under("x.gif")]);
+    refused(&["render", rec, "--out", &under("f/%04d.png")]);
+    refused(&["layout", rec, "--out", &under("l.json")]);
+    refused(&["manpage", "--out", &under("man")]);
+}
+
+#[test]
+fn a_voltage_that_overflows_is_an_error_naming_the_flags() {
+    let args = |h: &str| {
+        let base = [
+            "threshold",
+            "--film",
+            "constrained",
+            "--stretch",
+            "1,1",
+            "--mu",
+            "1e300MPa",
+            "--eps-r",
+            "3",
+        ];
+        let mut v: Vec<String> = base.iter().map(|a| a.to_string()).collect();
+        v.extend(["--thickness".to_string(), h.to_string()]);
+        v
+    };
+    for json in [false, true] {
+        let mut a = args("1e300m");
+        if json {
+            a.push("--json".to_string());
+        }
+        fails(
+            2,
+            &a,
+            &[
+                "V_c = inf V is not a finite, non-zero voltage",
+                "--mu 1e306 Pa, --eps-r 3 and --thickness 1e300 m",
+            ],
+        );
+    }
+    // mu and h that cancel give a voltage: no intermediate overflow, and no 300-digit numbers
+    let out = ok(&args("1e-300m"));
+    assert!(
+        out.contains("V_c = 1.5842e-145 kV (mu = 1e303 kPa, eps_r = 3, h = 1e-297 mm)"),
+        "{out}"
+    );
+}
+
+#[test]
+fn a_material_that_locks_before_the_first_step_says_so() {
+    fails(
+        2,
+        &["threshold", "--film", "unconstrained", "--material", "gent:jm=1e-9", "--closure", "equibiaxial"],
+        &[
+            "--material gent:jm=1e-9 --closure equibiaxial",
+            "no crossing of E0 with the E_c curve can be found: the material's domain ends between lambda = 1 and 1.001",
+            "(needs I - 3 < 1e-9)",
+        ],
+    );
 }

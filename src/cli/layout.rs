@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use thinning::io::atomic::write_atomic;
+use thinning::io::atomic::{create_parent, write_atomic};
 use thinning::record::{fit, layout, Ending, RecordError};
 
 use super::paths::{self, Named};
@@ -75,9 +75,7 @@ pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
         path: args.out.clone(),
         source,
     };
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(write_err)?;
-    }
+    create_parent(&args.out).map_err(write_err)?;
     write_atomic(&args.out, json.as_bytes()).map_err(write_err)?;
     if let Ending::Unfinished { reason } = &fitted.ending {
         writeln!(

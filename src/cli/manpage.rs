@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, CommandFactory};
 use clap_mangen::Man;
-use thinning::io::atomic::write_atomic;
+use thinning::io::atomic::{create_dirs, write_atomic};
 
 use super::{Cli, CliError};
 
@@ -35,7 +35,7 @@ pub fn run(args: &ManpageArgs, out: &mut dyn Write) -> Result<(), CliError> {
         out.write_all(&page(Man::new(cmd))?)?;
         return Ok(());
     };
-    std::fs::create_dir_all(dir).map_err(|source| CliError::OutputDir {
+    create_dirs(dir).map_err(|source| CliError::OutputDir {
         path: dir.clone(),
         source,
     })?;

@@ -7,7 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
-use thinning::io::atomic::check_writable;
+use thinning::io::atomic::{check_writable, create_parent};
 
 use super::CliError;
 
@@ -125,19 +125,7 @@ pub fn writable(out: Named<'_>) -> Result<(), CliError> {
         path: out.path.to_path_buf(),
         source,
     };
-    if let Some(dir) = out.path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| {
-                // "File exists" would not say which
-                match dir.ancestors().find(|a| a.is_file()) {
-                    Some(file) => {
-                        std::io::Error::new(e.kind(), format!("'{}' is a file, not a directory", file.display()))
-                    }
-                    None => e,
-                }
-            })
-            .map_err(unwritable)?;
-    }
+    create_parent(out.path).map_err(unwritable)?;
     check_writable(out.path).map_err(unwritable)
 }
 

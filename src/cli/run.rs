@@ -225,7 +225,8 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
 }
 
 /// The scene text of `spec`: the file there if there is one, else the built-in scene of that
-/// name ([`thinning::scene::BUILT_IN`]).
+/// name ([`thinning::scene::BUILT_IN`]). Something else at that path (a directory, a device) is
+/// named for what it is.
 pub(crate) fn scene_text(spec: &Path) -> Result<String, CliError> {
     if spec.is_file() {
         return std::fs::read_to_string(spec).map_err(|source| CliError::ReadScene {
@@ -236,9 +237,36 @@ pub(crate) fn scene_text(spec: &Path) -> Result<String, CliError> {
     if let Some(text) = spec.to_str().and_then(built_in) {
         return Ok(text.to_string());
     }
+    let what = match std::fs::metadata(spec) {
+        Ok(m) if m.is_dir() => " is a directory, not a scene file".to_string(),
+        Ok(m) => format!(" is not a regular file ({})", kind(&m.file_type())),
+        Err(_) => ": no such file".to_string(),
+    };
     Err(CliError::Usage(format!(
-        "scene '{}': no such file, and not a built-in scene ({})",
+        "scene '{}'{what}, and not a built-in scene ({})",
         spec.display(),
         super::scenes::names()
     )))
+}
+
+/// What a file that is neither a regular file nor a directory is.
+#[cfg(unix)]
+fn kind(t: &std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_char_device() {
+        "a character device"
+    } else if t.is_block_device() {
+        "a block device"
+    } else if t.is_fifo() {
+        "a named pipe"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "a special file"
+    }
+}
+
+#[cfg(not(unix))]
+fn kind(_: &std::fs::FileType) -> &'static str {
+    "a special file"
 }

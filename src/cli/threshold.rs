@@ -8,6 +8,7 @@ use thinning::io::units::{parse_length, parse_pressure, VoltageScale};
 use thinning::model::{
     constrained_onset, Branch, Closure, ConstrainedOnset, Direction, Material, Mechanism, UnconstrainedOnset,
 };
+use thinning::number::Num;
 
 use super::error::CliError;
 use super::parse::{pair, Pair};
@@ -168,7 +169,7 @@ fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn 
         material: args.material.to_string(),
         kappa: args.kappa,
         onset,
-        v_c_kv: scale.map(|s| s.kilovolts(onset.e_c)),
+        v_c_kv: scale.map(|s| s.kilovolts("V_c", onset.e_c)).transpose()?,
     };
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
@@ -189,8 +190,8 @@ fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn 
         onset.e_c, onset.lambda3
     )?;
     writeln!(out, "unstable direction: {}", direction(onset.unstable_direction))?;
-    if let Some(s) = scale {
-        writeln!(out, "V_c = {:.4} kV ({})", s.kilovolts(onset.e_c), describe(&s))?;
+    if let (Some(s), Some(v)) = (scale, report.v_c_kv) {
+        writeln!(out, "V_c = {:.4} kV ({})", Num(v), describe(&s))?;
     }
     Ok(())
 }
@@ -256,8 +257,11 @@ fn unconstrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dy
         dead_load,
         traction,
         onset,
-        v_c_kv: scale.map(|s| s.kilovolts(onset.e_c)),
-        v_hessian_kv: scale.zip(onset.e_hessian).map(|(s, e)| s.kilovolts(e)),
+        v_c_kv: scale.map(|s| s.kilovolts("V_c", onset.e_c)).transpose()?,
+        v_hessian_kv: scale
+            .zip(onset.e_hessian)
+            .map(|(s, e)| s.kilovolts("V_hessian", e))
+            .transpose()?,
     };
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
@@ -292,10 +296,10 @@ fn unconstrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dy
         mechanism(onset.mechanism),
         direction(onset.unstable_direction)
     )?;
-    if let Some(s) = scale {
-        write!(out, "V_c = {:.4} kV", s.kilovolts(onset.e_c))?;
-        if let Some(e) = onset.e_hessian {
-            write!(out, ", V_hessian = {:.4} kV", s.kilovolts(e))?;
+    if let (Some(s), Some(v)) = (scale, report.v_c_kv) {
+        write!(out, "V_c = {:.4} kV", Num(v))?;
+        if let Some(v) = report.v_hessian_kv {
+            write!(out, ", V_hessian = {:.4} kV", Num(v))?;
         }
         writeln!(out, " ({})", describe(&s))?;
     }
@@ -318,11 +322,8 @@ fn mechanism(m: Mechanism) -> &'static str {
 }
 
 fn describe(s: &VoltageScale) -> String {
-    // nine decimals, trailing zeros dropped: the unit conversion's rounding stays out of sight
-    let short = |v: f64| {
-        let t = format!("{v:.9}");
-        t.trim_end_matches('0').trim_end_matches('.').to_string()
-    };
+    // twelve significant digits: the unit conversion's rounding stays out of sight
+    let short = |v: f64| Num(format!("{v:.11e}").parse().unwrap_or(v)).to_string();
     format!(
         "mu = {} kPa, eps_r = {}, h = {} mm",
         short(s.mu_pa / 1e3),

@@ -47,6 +47,24 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Create `dir` and its missing parents, as `std::fs::create_dir_all`; where a path on the way
+/// exists and is not a directory, the error names it ("'X' is not a directory") instead of the
+/// system's "File exists".
+pub fn create_dirs(dir: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| match dir.ancestors().find(|a| a.exists() && !a.is_dir()) {
+        Some(file) => std::io::Error::new(e.kind(), format!("'{}' is not a directory", file.display())),
+        None => e,
+    })
+}
+
+/// [`create_dirs`] for the directory `path` is in (nothing for a bare file name).
+pub fn create_parent(path: &Path) -> std::io::Result<()> {
+    match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(dir) => create_dirs(dir),
+        None => Ok(()),
+    }
+}
+
 /// Check that [`write_atomic`] can write `path`, without touching it: a temporary file is
 /// created beside it (the same name `write_atomic` would use) and removed again, so an existing
 /// file is neither truncated nor replaced and no empty file is left behind. Fails if `path` is a
@@ -116,6 +134,23 @@ mod tests {
         assert!(write_atomic(&dir.join("none/x.json"), b"new").is_err());
         assert_eq!(names(&dir), ["blocked"]);
         assert!(write_atomic(Path::new("/"), b"new").is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_file_in_the_way_of_a_directory_is_named() {
+        let dir = scratch("in-the-way");
+        let file = dir.join("file");
+        std::fs::write(&file, b"x").unwrap();
+        for target in [file.join("sub"), file.join("sub/deeper")] {
+            let e = create_dirs(&target).unwrap_err().to_string();
+            assert_eq!(e, format!("'{}' is not a directory", file.display()));
+        }
+        let e = create_parent(&file.join("x.json")).unwrap_err().to_string();
+        assert_eq!(e, format!("'{}' is not a directory", file.display()));
+        create_parent(&dir.join("new/x.json")).unwrap();
+        assert!(dir.join("new").is_dir());
+        create_parent(Path::new("x.json")).unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -3,6 +3,8 @@
 
 use thiserror::Error;
 
+use crate::number::Num;
+
 /// Vacuum permittivity eps_0 in F/m (CODATA 2018).
 pub const VACUUM_PERMITTIVITY: f64 = 8.854_187_812_8e-12;
 
@@ -34,6 +36,23 @@ pub enum UnitError {
     /// A quantity that must be finite and > 0.
     #[error("{what} '{text}' must be finite and > 0")]
     NotPositive { what: &'static str, text: String },
+    /// A voltage that overflows (or underflows to zero) with these inputs.
+    #[error(
+        "{quantity} = {} V is not a finite, non-zero voltage: --mu {} Pa, --eps-r {} and --thickness {} m \
+         overflow (or underflow) together",
+        Num(*volts),
+        Num(scale.mu_pa),
+        Num(scale.eps_r),
+        Num(scale.thickness_m)
+    )]
+    Unrepresentable {
+        /// which voltage, e.g. "V_c"
+        quantity: &'static str,
+        /// what it came to
+        volts: f64,
+        /// the scale
+        scale: VoltageScale,
+    },
 }
 
 /// Parse `<number><unit>` (spaces allowed between) into SI with the power of ten of `unit` from
@@ -125,14 +144,25 @@ impl VoltageScale {
         })
     }
 
-    /// V = E h sqrt(mu / (eps_r eps_0)) in volts (MODEL 1).
+    /// V = E h sqrt(mu / (eps_r eps_0)) in volts (MODEL 1), the roots taken apart so that no
+    /// intermediate overflows where the voltage does not.
     pub fn volts(&self, e: f64) -> f64 {
-        e * self.thickness_m * (self.mu_pa / (self.eps_r * VACUUM_PERMITTIVITY)).sqrt()
+        e * self.thickness_m * self.mu_pa.sqrt() / (self.eps_r * VACUUM_PERMITTIVITY).sqrt()
     }
 
-    /// The same in kV.
-    pub fn kilovolts(&self, e: f64) -> f64 {
-        1e-3 * self.volts(e)
+    /// The voltage `quantity` (e.g. "V_c") of the field `e` > 0 in kV; an error naming the inputs
+    /// where it is not a finite, non-zero number.
+    pub fn kilovolts(&self, quantity: &'static str, e: f64) -> Result<f64, UnitError> {
+        let volts = self.volts(e);
+        if volts.is_finite() && volts > 0.0 {
+            Ok(1e-3 * volts)
+        } else {
+            Err(UnitError::Unrepresentable {
+                quantity,
+                volts,
+                scale: *self,
+            })
+        }
     }
 }
 
@@ -169,6 +199,16 @@ mod tests {
         let field = (20.5e3f64 / (4.7 * 8.8541878128e-12)).sqrt();
         assert!((field - 2.219_492_3e7).abs() < 1.0);
         assert!((s.volts(1.0) - 0.5e-3 * field).abs() < 1e-9);
-        assert!((s.kilovolts(2.0) - 2.0 * 0.5e-3 * field * 1e-3).abs() < 1e-12);
+        assert!((s.kilovolts("V", 2.0).unwrap() - 2.0 * 0.5e-3 * field * 1e-3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_voltage_that_overflows_is_an_error_naming_the_inputs() {
+        let s = VoltageScale::new(1e306, 3.0, 1e300).unwrap();
+        let e = s.kilovolts("V_c", 0.8).unwrap_err().to_string();
+        assert!(e.starts_with("V_c = inf V is not a finite, non-zero voltage"), "{e}");
+        assert!(e.contains("--mu 1e306 Pa, --eps-r 3 and --thickness 1e300 m"), "{e}");
+        let tiny = VoltageScale::new(1e-300, 3.0, 1e-300).unwrap();
+        assert!(tiny.kilovolts("V_c", 0.8).is_err());
     }
 }

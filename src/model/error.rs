@@ -2,6 +2,8 @@
 
 use thiserror::Error;
 
+use crate::number::Num;
+
 /// Everything that can go wrong when the model is asked for a state or a threshold.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ModelError {
@@ -14,7 +16,7 @@ pub enum ModelError {
     MalformedSpec { spec: String, reason: String },
 
     /// A parameter outside its allowed range.
-    #[error("{name} = {value} is not allowed: {allowed}")]
+    #[error("{name} = {} is not allowed: {allowed}", Num(*value))]
     InvalidParameter {
         name: &'static str,
         value: f64,
@@ -22,7 +24,7 @@ pub enum ModelError {
     },
 
     /// A state beyond the material's domain (e.g. past the Gent locking stretch).
-    #[error("{material}: invariant I - 3 = {excess} is outside the material's domain ({allowed})")]
+    #[error("{material}: invariant I - 3 = {} is outside the material's domain ({allowed})", Num(*excess))]
     OutsideDomain {
         material: String,
         excess: f64,
@@ -30,12 +32,31 @@ pub enum ModelError {
     },
 
     /// A bracketing search found no root in the range it was allowed to scan.
-    #[error("no {what} found for {variable} in [{from}, {to}]")]
+    #[error("no {what} found for {variable} in [{}, {}]", Num(*from), Num(*to))]
     NoRoot {
         what: &'static str,
         variable: &'static str,
         from: f64,
         to: f64,
+    },
+
+    /// A search whose first step already leaves the material's domain: the admissible range
+    /// is too narrow to search (e.g. a Gent material whose jm locks it almost at once).
+    #[error(
+        "no {what} can be found: the material's domain ends between {variable} = {} and {}, the \
+         first step of the search ({domain})",
+        Num(*from),
+        Num(*step)
+    )]
+    DomainTooNarrow {
+        what: &'static str,
+        variable: &'static str,
+        /// where the search starts (inside the domain)
+        from: f64,
+        /// its first step (outside)
+        step: f64,
+        /// what the material said there
+        domain: String,
     },
 }
 

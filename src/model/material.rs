@@ -10,6 +10,7 @@ use std::str::FromStr;
 
 use super::error::{ModelError, Result};
 use super::jet::Jet;
+use crate::number::Num;
 
 /// An isotropic incompressible strain energy W(I), I = tr(F^T F).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -195,7 +196,7 @@ impl Material {
             material: self.to_string(),
             excess: i - 3.0,
             allowed: match self.lock_excess() {
-                Some(x) => format!("needs I - 3 < {x}"),
+                Some(x) => format!("needs I - 3 < {}", Num(x)),
                 None => "needs a finite I".to_string(),
             },
         }
@@ -218,9 +219,9 @@ impl fmt::Display for Material {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Material::NeoHookean => write!(f, "neo-hookean"),
-            Material::ArrudaBoyce { n, .. } => write!(f, "arruda-boyce:n={n}"),
-            Material::Gent { jm } => write!(f, "gent:jm={jm}"),
-            Material::WlcGent { b, jm } => write!(f, "wlc-gent:b={b},jm={jm}"),
+            Material::ArrudaBoyce { n, .. } => write!(f, "arruda-boyce:n={}", Num(*n)),
+            Material::Gent { jm } => write!(f, "gent:jm={}", Num(*jm)),
+            Material::WlcGent { b, jm } => write!(f, "wlc-gent:b={},jm={}", Num(*b), Num(*jm)),
         }
     }
 }

@@ -102,7 +102,8 @@ where
 /// return the bracket `(previous, current)`; `Err(NoRoot)` once `x` passes `limit`.
 ///
 /// `f` may refuse a point (say, beyond a material's lock): the walk then stops there and reports
-/// no root in the range it could scan.
+/// no root in the range it could scan, or, when that is its very first step,
+/// [`ModelError::DomainTooNarrow`].
 pub fn scan<F>(mut f: F, x0: f64, ratio: f64, limit: f64, name: Named) -> Result<(f64, f64)>
 where
     F: FnMut(f64) -> Result<f64>,
@@ -122,6 +123,15 @@ where
         }
         let fnext = match f(next) {
             Ok(v) => v,
+            Err(e @ ModelError::OutsideDomain { .. }) if x == x0 => {
+                return Err(ModelError::DomainTooNarrow {
+                    what: name.what,
+                    variable: name.variable,
+                    from: x0,
+                    step: next,
+                    domain: e.to_string(),
+                })
+            }
             Err(ModelError::OutsideDomain { .. }) => return Err(no_root(x)),
             Err(e) => return Err(e),
         };

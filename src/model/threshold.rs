@@ -263,7 +263,7 @@ impl Branch {
                 let l = brent(slope, a, b, 1e-14, name)?;
                 Ok(self.e0(l)?.map(|e| (l, e)))
             }
-            Err(ModelError::NoRoot { .. }) => Ok(None),
+            Err(ModelError::NoRoot { .. } | ModelError::DomainTooNarrow { .. }) => Ok(None),
             Err(e) => Err(e),
         }
     }

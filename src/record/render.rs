@@ -21,6 +21,7 @@ use super::messages::{decode_grid, decode_stats, GridField, Stats};
 use super::reader::{read, Ending, Item};
 use super::{RecordError, META_RANGE, TOPIC_GRID, TOPIC_STATS};
 use crate::engine::memory::Limit;
+use crate::io::atomic::create_parent;
 use crate::io::plot::{register_font, FAMILY};
 
 /// Greys after the colormap levels, white (first) to black.
@@ -312,10 +313,7 @@ impl Renderer<'_> {
     }
 
     fn create_parent(&self, path: &Path) -> Result<(), RecordError> {
-        match path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            Some(dir) => std::fs::create_dir_all(dir).map_err(|e| self.fail(e.to_string())),
-            None => Ok(()),
-        }
+        create_parent(path).map_err(|e| self.fail(e.to_string()))
     }
 
     fn frame(&mut self, field: &GridField, stats: Option<&Stats>) -> Result<(), RecordError> {

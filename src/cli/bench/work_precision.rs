@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use thinning::engine::{lookup, scheme::names, StepSize, SCHEMES};
+use thinning::io::atomic::create_dirs;
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
 use thinning::scene::Scene;
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
@@ -94,7 +95,7 @@ fn prepare_dir(dir: &Path, files: &[PathBuf]) -> Result<(), CliError> {
         let path = path.to_path_buf();
         move |source| CliError::OutputDir { path, source }
     };
-    std::fs::create_dir_all(dir).map_err(bad(dir))?;
+    create_dirs(dir).map_err(bad(dir))?;
     for f in files {
         let existed = f.exists();
         std::fs::OpenOptions::new()
