@@ -809,3 +809,109 @@ fn reading_commands_refuse_to_overwrite_their_input() {
     // another file is rendered
     ok(&["render", rec_s, "--out", dir.join("other.gif").to_str().unwrap()]);
 }
+
+/// Offset and length of the top-level MCAP record holding byte `at` of `bytes`.
+fn record_around(bytes: &[u8], at: usize) -> (u8, usize, usize) {
+    let mut k = 8; // the magic
+    loop {
+        let opcode = bytes[k];
+        let len = u64::from_le_bytes(bytes[k + 1..k + 9].try_into().unwrap()) as usize;
+        if at < k + 9 + len {
+            return (opcode, k, len);
+        }
+        k += 9 + len;
+    }
+}
+
+#[test]
+fn a_bit_flip_inside_a_chunk_is_corrupt_not_unfinished() {
+    let dir = scratch("record-corrupt");
+    let good = dir.join("good.mcap");
+    let good_s = good.to_str().unwrap();
+    ok(&[
+        "run",
+        "--quiet",
+        "--set",
+        "grid.n=[16,16]",
+        "--set",
+        "time.t_end=10.0",
+        "--mcap",
+        good_s,
+    ]);
+    let bytes = std::fs::read(&good).unwrap();
+    // the chunk (opcode 6) in the middle of the file, flipped in the middle of its compressed records
+    let (mut opcode, mut start, mut len) = record_around(&bytes, bytes.len() / 2);
+    while opcode != 6 {
+        (opcode, start, len) = record_around(&bytes, start + 9 + len);
+    }
+    let compression = u32::from_le_bytes(bytes[start + 37..start + 41].try_into().unwrap()) as usize;
+    let records = start + 41 + compression + 8;
+    let mut bad_bytes = bytes.clone();
+    bad_bytes[(records + start + 9 + len) / 2] ^= 0x20;
+    let bad = dir.join("bad.mcap");
+    let bad_s = bad.to_str().unwrap();
+    std::fs::write(&bad, &bad_bytes).unwrap();
+    // the outputs before the chunk: those of the file cut where it starts
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..start]).unwrap();
+    let before = inspect(&cut).unwrap().outputs;
+    assert!(before > 0 && before < inspect(&good).unwrap().outputs, "{before}");
+    let i = inspect(&bad).unwrap();
+    assert_eq!(i.outputs, before);
+    let c = i.corrupt.expect("the flip is found");
+    assert_eq!(c.offset, start as u64, "{}", c.reason);
+    // inspect prints what it read, then fails: exit 1, the offset and the outputs read
+    let needles = [
+        format!("is corrupt at byte {start}"),
+        format!("{before} outputs were read before it"),
+    ];
+    let needles: Vec<&str> = needles.iter().map(String::as_str).collect();
+    fails(1, &["inspect", bad_s], &needles);
+    let out = crate::common::thinning(&["inspect", bad_s]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains(&format!("CORRUPT at byte {start}")) && !text.contains("UNFINISHED"),
+        "{text}"
+    );
+    // render renders what was read, then fails the same way
+    let gif = dir.join("bad.gif");
+    fails(1, &["render", bad_s, "--out", gif.to_str().unwrap()], &needles);
+    assert!(gif.exists());
+    // a file that simply ends is unfinished, exit 0
+    let report = ok(&["inspect", cut.to_str().unwrap()]);
+    assert!(report.contains("UNFINISHED"), "{report}");
+}
+
+#[test]
+fn a_foreign_mcap_is_not_a_thinning_recording() {
+    let dir = scratch("record-foreign");
+    let path = dir.join("foreign.mcap");
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(&path).unwrap())).unwrap();
+    let channel = w.add_channel(0, "/other", "json", &BTreeMap::new()).unwrap();
+    let header = mcap::records::MessageHeader {
+        channel_id: channel,
+        sequence: 0,
+        log_time: 1,
+        publish_time: 1,
+    };
+    w.write_to_known_channel(&header, b"{}").unwrap();
+    w.finish().unwrap();
+    let p = path.to_str().unwrap();
+    let report = ok(&["inspect", p]);
+    assert!(
+        report.contains("(finished; not a thinning recording: no 'thinning' metadata)"),
+        "{report}"
+    );
+    assert!(
+        report.contains("ended      unknown: not a thinning recording"),
+        "{report}"
+    );
+    assert!(!report.contains("unfinished"), "{report}");
+    let i = inspect(&path).unwrap();
+    assert!(i.finished && !i.thinning);
+    assert_eq!(i.status, "unknown");
+    let not_ours = "is not a thinning recording: it has no 'thinning' metadata record";
+    let gif = dir.join("x.gif");
+    fails(2, &["render", p, "--out", gif.to_str().unwrap()], &[p, not_ours]);
+    fails(2, &["run", "--from-mcap", p], &[p, not_ours]);
+}

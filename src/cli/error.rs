@@ -159,6 +159,7 @@ impl CliError {
                 | RecordError::Missing { .. }
                 | RecordError::TimeRange { .. }
                 | RecordError::FrameTooLarge { .. }
+                | RecordError::NotThinning { .. }
                 | RecordError::Range(_),
             ) => 2,
             CliError::Write { .. }

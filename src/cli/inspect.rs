@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use thinning::record::{inspect, Inspection, META_RANGE};
+use thinning::record::{inspect, Inspection, RecordError, META_RANGE, META_RUN};
 
 use super::CliError;
 
@@ -24,13 +24,17 @@ fn range(r: Option<[f64; 2]>, digits: usize) -> String {
 }
 
 fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), CliError> {
-    let state = if i.finished {
-        "finished".to_string()
-    } else {
-        format!(
+    let state = match (&i.corrupt, i.finished) {
+        (Some(c), _) => format!(
+            "CORRUPT at byte {}: {}; read up to there, {} outputs",
+            c.offset, c.reason, i.outputs
+        ),
+        (None, true) if !i.thinning => format!("finished; not a thinning recording: no '{META_RUN}' metadata"),
+        (None, true) => "finished".to_string(),
+        (None, false) => format!(
             "UNFINISHED: {} (killed, or still being written); read up to the last complete chunk",
             i.unfinished_reason.as_deref().unwrap_or("no footer")
-        )
+        ),
     };
     writeln!(out, "recording  {} ({state})", args.recording.display())?;
     let get = |k: &str| i.run.get(k).map_or("?", String::as_str);
@@ -53,6 +57,8 @@ fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), C
         rounded(i.run.get("e_c"), 4)
     )?;
     let ended = match i.status.as_str() {
+        "unknown" => format!("unknown: not a thinning recording (no '{META_RUN}' metadata)"),
+        "unfinished" if i.corrupt.is_some() => "unknown: no end record before the damage".to_string(),
         "unfinished" => "unfinished: no end record (the run was killed, or is still running)".to_string(),
         status => {
             let reason = i.reason.as_deref().map_or(String::new(), |r| format!(": {r}"));
@@ -89,12 +95,22 @@ fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), C
     Ok(())
 }
 
-/// Run `thinning inspect`.
+/// Run `thinning inspect`: what was read is printed; a corrupt file is then an error (exit 1).
 pub fn run(args: &InspectArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let i = inspect(&args.recording)?;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&i)?)?;
-        return Ok(());
+    } else {
+        text(args, &i, out)?;
     }
-    text(args, &i, out)
+    match &i.corrupt {
+        Some(c) => Err(RecordError::Corrupt {
+            path: args.recording.clone(),
+            offset: c.offset,
+            reason: c.reason.clone(),
+            outputs: i.outputs,
+        }
+        .into()),
+        None => Ok(()),
+    }
 }

@@ -69,7 +69,10 @@ pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 args.recording.display()
             );
         }
-        return Ok(());
+        return fitted
+            .ending
+            .check(&args.recording, fitted.outputs as u64)
+            .map_err(Into::into);
     }
     let write_err = |source| CliError::Write {
         path: args.out.clone(),
@@ -91,5 +94,7 @@ pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
         args.out.display(),
         fitted.outputs
     )?;
+    // fitted to what was read; a corrupt file is then an error
+    fitted.ending.check(&args.recording, fitted.outputs as u64)?;
     Ok(())
 }

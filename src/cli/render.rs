@@ -81,5 +81,7 @@ pub fn run(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError> {
         "rendered   {} frames of {w}x{h} from {} outputs to {what}",
         r.frames, r.outputs
     )?;
+    // what was read is rendered; a corrupt file is then an error
+    r.ending.check(&args.recording, r.outputs as u64)?;
     Ok(())
 }

@@ -42,10 +42,15 @@ pub struct AttachmentInfo {
 pub struct Inspection {
     /// did the writer finish the file (summary section and footer present)?
     pub finished: bool,
-    /// why the read stopped short of a footer, if it did
+    /// why the read stopped short of a footer, if the file simply ends
     pub unfinished_reason: Option<String>,
-    /// how the run ended: completed, runaway, interrupted, failed (from the end record), or
-    /// unfinished (no end record: the writer was killed, or is still running)
+    /// where the file is damaged and how, if it is (everything before was read)
+    pub corrupt: Option<Corruption>,
+    /// is it a thinning recording (the [`META_RUN`] record present)?
+    pub thinning: bool,
+    /// how the run ended: completed, runaway, interrupted, failed (from the end record),
+    /// unfinished (no end record: the writer was killed, or is still running), or unknown (not a
+    /// thinning recording)
     pub status: String,
     /// the run's own reason for stopping, if any
     pub reason: Option<String>,
@@ -67,6 +72,15 @@ pub struct Inspection {
     pub e_range: Option<[f64; 2]>,
     /// least and largest E/E_c on /stats
     pub e_over_ec_range: Option<[f64; 2]>,
+}
+
+/// Where a recording is damaged.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Corruption {
+    /// byte offset of the damaged record (the chunk holding it, for a message)
+    pub offset: u64,
+    /// what the reader met
+    pub reason: String,
 }
 
 fn widen(range: &mut Option<[f64; 2]>, v: f64) {
@@ -140,15 +154,22 @@ pub fn inspect(path: &Path) -> Result<Inspection, RecordError> {
     if let Some(e) = bad {
         return Err(e);
     }
-    let (finished, unfinished_reason) = match ending {
-        Ending::Finished => (true, None),
-        Ending::Unfinished { reason } => (false, Some(reason)),
+    let (finished, unfinished_reason, corrupt) = match ending {
+        Ending::Finished => (true, None, None),
+        Ending::Unfinished { reason } => (false, Some(reason), None),
+        Ending::Corrupt { offset, reason } => (false, None, Some(Corruption { offset, reason })),
         Ending::Stopped => unreachable!("the visitor stops only on a bad message, handled above"),
     };
     Ok(Inspection {
         finished,
         unfinished_reason,
-        status: end.get("status").cloned().unwrap_or_else(|| "unfinished".to_string()),
+        corrupt,
+        thinning: !run.is_empty(),
+        status: match end.get("status") {
+            Some(s) => s.clone(),
+            None if run.is_empty() => "unknown".to_string(),
+            None => "unfinished".to_string(),
+        },
         reason: end.get("reason").cloned(),
         scene: run.get("name").cloned(),
         run,

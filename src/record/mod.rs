@@ -143,6 +143,27 @@ pub enum RecordError {
     /// No colormap range can be chosen (no homogeneous state at E(0)).
     #[error("no colormap range for the recording: {0}")]
     Range(#[from] crate::model::ModelError),
+    /// An MCAP file that is not a thinning recording.
+    #[error("'{}' is not a thinning recording: it has no '{META_RUN}' metadata record before its channels", path.display())]
+    NotThinning {
+        /// the file
+        path: PathBuf,
+    },
+    /// A recording damaged after some point (see [`reader::Ending::Corrupt`]).
+    #[error(
+        "'{}' is corrupt at byte {offset} ({reason}): {outputs} outputs were read before it",
+        path.display()
+    )]
+    Corrupt {
+        /// the file
+        path: PathBuf,
+        /// byte offset of the damaged record
+        offset: u64,
+        /// what the reader met
+        reason: String,
+        /// outputs read before it
+        outputs: u64,
+    },
     /// Frames too large for the format or for the memory available (found before the first
     /// frame is drawn).
     #[error("a frame of {}x{} pixels {why}: lower --scale", size[0], size[1])]

@@ -14,7 +14,7 @@ use std::path::Path;
 use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
-use super::RecordError;
+use super::{RecordError, META_RUN};
 
 /// Longest record the reader accepts (guards memory against a corrupt length field).
 const RECORD_LIMIT: usize = 1 << 30;
@@ -65,14 +65,74 @@ pub enum Item<'a> {
 pub enum Ending {
     /// The file has its summary section and footer: the writer finished it.
     Finished,
-    /// The file stops before its footer (a killed or still running writer) or is damaged after
-    /// some point; everything before that was read.
+    /// The file simply stops, before its footer (a killed or still running writer); everything
+    /// before the last complete chunk was read.
     Unfinished {
         /// what the reader met instead of the footer
         reason: String,
     },
+    /// The file is damaged: a record at `offset` fails its CRC, does not decompress or does not
+    /// parse (or a length runs past the end of a file that ends as a finished one); everything
+    /// before it was read.
+    Corrupt {
+        /// byte offset of the damaged record (the chunk holding it, for a message)
+        offset: u64,
+        /// what the reader met
+        reason: String,
+    },
     /// The visitor stopped the read.
     Stopped,
+}
+
+impl Ending {
+    /// An error for a corrupt file at `path` of which `outputs` outputs were read; `Ok` otherwise.
+    pub fn check(&self, path: &Path, outputs: u64) -> Result<(), RecordError> {
+        match self {
+            Ending::Corrupt { offset, reason } => Err(RecordError::Corrupt {
+                path: path.to_path_buf(),
+                offset: *offset,
+                reason: reason.clone(),
+                outputs,
+            }),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Does the file at `path` end with the MCAP magic, as a finished recording does?
+fn ends_with_magic(path: &Path) -> bool {
+    use std::io::{Seek, SeekFrom};
+    let mut tail = [0u8; 8];
+    File::open(path)
+        .and_then(|mut f| {
+            f.seek(SeekFrom::End(-(tail.len() as i64)))?;
+            f.read_exact(&mut tail)
+        })
+        .is_ok_and(|()| tail[..] == *mcap::MAGIC)
+}
+
+/// Whether a read is of a thinning recording: ours write the [`META_RUN`] record before any
+/// channel or message.
+#[derive(Debug, Default)]
+pub struct Provenance {
+    seen: bool,
+}
+
+impl Provenance {
+    /// Note `item`: a channel or message before the [`META_RUN`] record is
+    /// [`RecordError::NotThinning`].
+    pub fn see(&mut self, item: &Item<'_>, path: &Path) -> Result<(), RecordError> {
+        match item {
+            Item::Metadata { name, .. } if *name == META_RUN => {
+                self.seen = true;
+                Ok(())
+            }
+            Item::Channel { .. } | Item::Message { .. } if !self.seen => Err(RecordError::NotThinning {
+                path: path.to_path_buf(),
+            }),
+            _ => Ok(()),
+        }
+    }
 }
 
 struct ChannelInfo {
@@ -86,7 +146,7 @@ struct ChannelInfo {
 /// metadata record of its data section until the end or until `visit` breaks.
 ///
 /// A file that does not start as an MCAP is an error; one that breaks off later is read up to
-/// there and ends [`Ending::Unfinished`].
+/// there and ends [`Ending::Unfinished`], one damaged later up to the damage, [`Ending::Corrupt`].
 pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> Result<Ending, RecordError> {
     let io = |source| RecordError::Io {
         path: path.to_path_buf(),
@@ -106,11 +166,20 @@ pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> 
     let mut started = false;
     let mut in_summary = false;
     let mut footer = false;
+    // bytes handed to the reader, and where the record being read starts: the reader asks for
+    // exactly the bytes it needs, so after a record the bytes fed end where the next one starts
+    let (mut fed, mut at, mut after_record) = (0u64, 0u64, false);
+    let corrupt = |offset: u64, reason: String| Ok(Ending::Corrupt { offset, reason });
     while let Some(event) = reader.next_event() {
         let (opcode, data) = match event {
             Ok(LinearReadEvent::ReadRequest(n)) => {
+                if after_record {
+                    at = fed;
+                    after_record = false;
+                }
                 let got = file.read(reader.insert(n)).map_err(io)?;
                 reader.notify_read(got);
+                fed += got as u64;
                 continue;
             }
             Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
@@ -120,12 +189,18 @@ pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> 
                     source: e,
                 })
             }
-            Err(e) => return Ok(Ending::Unfinished { reason: e.to_string() }),
+            Err(mcap::McapError::UnexpectedEof) if !ends_with_magic(path) => {
+                return Ok(Ending::Unfinished {
+                    reason: mcap::McapError::UnexpectedEof.to_string(),
+                })
+            }
+            Err(e) => return corrupt(at, e.to_string()),
         };
         started = true;
+        after_record = true;
         let record = match mcap::parse_record(opcode, data) {
             Ok(r) => r,
-            Err(e) => return Ok(Ending::Unfinished { reason: e.to_string() }),
+            Err(e) => return corrupt(at, e.to_string()),
         };
         if in_summary {
             footer |= matches!(record, Record::Footer(_));
@@ -158,11 +233,7 @@ pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> 
                     log_time: header.log_time,
                     data: &data,
                 }),
-                None => {
-                    return Ok(Ending::Unfinished {
-                        reason: format!("message on unknown channel {}", header.channel_id),
-                    })
-                }
+                None => return corrupt(at, format!("message on unknown channel {}", header.channel_id)),
             },
             Record::Attachment { header, data, .. } => visit(Item::Attachment {
                 name: &header.name,
@@ -196,17 +267,29 @@ pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> 
     })
 }
 
-/// The scene TOML attached to a recording (read up to the attachment only).
+/// The scene TOML attached to a recording (read up to its [`META_RUN`] record, which follows
+/// the attachment); a file that is not a thinning recording is [`RecordError::NotThinning`].
 pub fn scene_source(path: &Path) -> Result<String, RecordError> {
     let mut scene = None;
-    read(path, |item| match item {
-        Item::Attachment { name, data, .. } if name == super::SCENE_ATTACHMENT => {
-            scene = Some(String::from_utf8_lossy(data).into_owned());
-            ControlFlow::Break(())
+    let mut provenance = Provenance::default();
+    let mut foreign = None;
+    read(path, |item| {
+        if let Err(e) = provenance.see(&item, path) {
+            foreign = Some(e);
+            return ControlFlow::Break(());
         }
-        Item::Message { .. } => ControlFlow::Break(()),
-        _ => ControlFlow::Continue(()),
+        match item {
+            Item::Attachment { name, data, .. } if name == super::SCENE_ATTACHMENT => {
+                scene = Some(String::from_utf8_lossy(data).into_owned());
+                ControlFlow::Continue(())
+            }
+            Item::Metadata { name, .. } if name == META_RUN => ControlFlow::Break(()),
+            _ => ControlFlow::Continue(()),
+        }
     })?;
+    if let Some(e) = foreign {
+        return Err(e);
+    }
     scene.ok_or_else(|| RecordError::Missing {
         path: path.to_path_buf(),
         what: format!("scene attachment '{}'", super::SCENE_ATTACHMENT),

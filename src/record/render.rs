@@ -18,7 +18,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::colormap::{Colormap, LEVELS};
 use super::messages::{decode_grid, decode_stats, GridField, Stats};
-use super::reader::{read, Ending, Item};
+use super::reader::{read, Ending, Item, Provenance};
 use super::{RecordError, META_RANGE, TOPIC_GRID, TOPIC_STATS};
 use crate::engine::memory::Limit;
 use crate::io::atomic::create_parent;
@@ -417,7 +417,12 @@ pub fn render(path: &Path, target: &RenderTarget, options: &RenderOptions) -> Re
     let mut outputs: usize = 0;
     let mut stats_read: u64 = 0;
     let mut error = None;
+    let mut provenance = Provenance::default();
     let ending = read(path, |item| {
+        if let Err(e) = provenance.see(&item, path) {
+            error = Some(e);
+            return ControlFlow::Break(());
+        }
         let step = match item {
             Item::Channel { topic, metadata, .. } if topic == TOPIC_GRID => {
                 let bound = |k: &str| metadata.get(k).and_then(|v| v.parse::<f64>().ok());

@@ -85,6 +85,11 @@ fn write_recording(path: &Path, outputs: &[Output]) {
     let mut range = BTreeMap::new();
     range.insert(META_RANGE[0].to_string(), "0.5".to_string());
     range.insert(META_RANGE[1].to_string(), "0.7".to_string());
+    w.write_metadata(&mcap::records::Metadata {
+        name: thinning::record::META_RUN.to_string(),
+        metadata: BTreeMap::new(),
+    })
+    .unwrap();
     let stats_schema = w.add_schema("thinning.Stats", "jsonschema", b"{}").unwrap();
     let grid_schema = w.add_schema("foxglove.Grid", "protobuf", &[]).unwrap();
     let image_schema = w.add_schema("foxglove.RawImage", "protobuf", &[]).unwrap();
