@@ -13,6 +13,7 @@ use crate::engine::fft::{Strategy, StrategyError};
 use crate::engine::memory::{estimate, Limit};
 use crate::engine::{default_for, lookup_for, Buffers, Grid, GridError, SchemeError, StepSize};
 use crate::model::{Closure, Film, Material};
+use crate::number::Num;
 use crate::protocol::Voltage;
 use crate::run::{Initial, Problem};
 
@@ -217,7 +218,7 @@ fn positive(key: &str, v: f64) -> Result<f64, SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(key, format!("must be finite and > 0 (got {v})")))
+        Err(invalid(key, format!("must be finite and > 0 (got {})", Num(v))))
     }
 }
 
