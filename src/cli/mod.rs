@@ -65,7 +65,8 @@ macro_rules! examples {
 
 Exit codes:
   0  success
-  1  runtime failure: a file that cannot be written, a root not found in range, a run that failed
+  1  runtime failure: a file that cannot be written, a root not found in range, a run that failed,
+     a corrupt recording (inspect and render print what they read before the damage)
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
      that exists, two outputs that are one file, an output that is the command's input, an output
      that cannot be written (checked before a run starts), a grid or a frame estimated to need more
