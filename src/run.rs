@@ -24,6 +24,7 @@ use crate::engine::fft::Strategy;
 use crate::engine::{lookup_for, Advance, Flow, Grid, Limits, SchemeError, Skips, StepSize, Stepper, DT_MIN};
 use crate::model::threshold::Branch;
 use crate::model::{Film, ModelError};
+use crate::number::Num;
 use crate::protocol::Voltage;
 
 /// The initial perturbation on top of the homogeneous state at E(0).
@@ -450,14 +451,19 @@ fn advance(
         Advance::StepTooSmall => (
             Status::Failed,
             Some(format!(
-                "step size fell below {DT_MIN:e} at t = {t}, min lambda3 = {min:.4e}: no step was accepted"
+                "step size fell below {} at t = {}, min lambda3 = {:.4}: no step was accepted",
+                Num(DT_MIN),
+                Num(t),
+                Num(min)
             )),
         ),
         Advance::OutOfSteps => (
             Status::Failed,
             Some(format!(
-                "time.max_steps = {} attempts (accepted + rejected steps) made by t = {t}, min lambda3 = {min:.4e}",
-                problem.max_steps
+                "time.max_steps = {} attempts (accepted + rejected steps) made by t = {}, min lambda3 = {:.4}",
+                problem.max_steps,
+                Num(t),
+                Num(min)
             )),
         ),
     })

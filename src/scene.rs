@@ -10,8 +10,10 @@ use serde::Deserialize;
 use thiserror::Error;
 
 use crate::engine::fft::{Strategy, StrategyError};
-use crate::engine::{default_for, lookup_for, Grid, SchemeError, StepSize};
+use crate::engine::memory::{estimate, Limit};
+use crate::engine::{default_for, lookup_for, Buffers, Grid, GridError, SchemeError, StepSize};
 use crate::model::{Closure, Film, Material};
+use crate::number::Num;
 use crate::protocol::Voltage;
 use crate::run::{Initial, Problem, DEFAULT_MAX_STEPS};
 
@@ -218,7 +220,7 @@ fn positive(key: &str, v: f64) -> Result<f64, SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(key, format!("must be finite and > 0 (got {v})")))
+        Err(invalid(key, format!("must be finite and > 0 (got {})", Num(v))))
     }
 }
 
@@ -228,7 +230,12 @@ fn within(key: &str, what: &str, t_end: f64, step: f64, max_steps: u64) -> Resul
     if count > max_steps as f64 {
         Err(invalid(
             key,
-            format!("{step:e} makes t_end / {step:e} = {count:e} {what}, more than time.max_steps = {max_steps}"),
+            format!(
+                "{} makes t_end / {} = {} {what}, more than time.max_steps = {max_steps}",
+                Num(step),
+                Num(step),
+                Num(count)
+            ),
         ))
     } else {
         Ok(())
@@ -255,8 +262,16 @@ fn not_for(kind: &str, key: &str, given: bool) -> Result<(), SceneError> {
 }
 
 impl Scene {
-    /// Parse and validate `text` with `--set` overrides.
+    /// Parse and validate `text` with `--set` overrides, for a machine with
+    /// [`Limit::FALLBACK`] available (see [`Scene::parse_within`]).
     pub fn parse(text: &str, sets: &[String]) -> Result<Self, SceneError> {
+        Self::parse_within(text, sets, Limit::FALLBACK)
+    }
+
+    /// Parse and validate `text` with `--set` overrides; `grid.n` is refused when a recorded run
+    /// of the scene is estimated ([`crate::engine::memory::estimate`]) to need more than `memory`,
+    /// which is checked before the grid is made.
+    pub fn parse_within(text: &str, sets: &[String], memory: Limit) -> Result<Self, SceneError> {
         let mut tree: toml::Table = toml::from_str(text).map_err(|e| SceneError::Parse(e.message().to_string()))?;
         for s in sets {
             apply_set(&mut tree, s)?;
@@ -267,7 +282,7 @@ impl Scene {
             let path = e.path().to_string();
             SceneError::Parse(format!("{path}: {}", e.into_inner().message()))
         })?;
-        let problem = file.validate()?;
+        let problem = file.validate(memory)?;
         Ok(Scene {
             problem,
             summary: file.output.summary,
@@ -278,13 +293,14 @@ impl Scene {
 }
 
 impl SceneFile {
-    /// The problem, one validator per section.
-    fn validate(&self) -> Result<Problem, SceneError> {
+    /// The problem, one validator per section; the grid after the time section, whose scheme
+    /// the memory estimate needs.
+    fn validate(&self, memory: Limit) -> Result<Problem, SceneError> {
         let (film, beta) = self.film.validate()?;
-        let (grid, fft) = self.grid.validate()?;
+        let time = self.time.validate()?;
+        let (grid, fft) = self.grid.validate(&time.buffers, memory)?;
         let initial = self.initial.validate()?;
         let voltage = self.voltage.validate()?;
-        let time = self.time.validate()?;
         let every = positive("output.every", self.output.every.unwrap_or(time.t_end / 100.0))?;
         within("output.every", "outputs", time.t_end, every, time.max_steps)?;
         // the stiffest term of the operator, 2 beta |k|^4 at the corner of the grid, is a number
@@ -294,7 +310,10 @@ impl SceneFile {
         if !stiffest.is_finite() {
             return Err(invalid(
                 "film.beta",
-                format!("2 beta |k|^4 = {stiffest} at the grid's largest wavenumber: beta = {beta:e} is too large"),
+                format!(
+                    "2 beta |k|^4 = {stiffest} at the grid's largest wavenumber: beta = {} is too large",
+                    Num(beta)
+                ),
             ));
         }
         let problem = Problem {
@@ -387,26 +406,34 @@ impl FilmSection {
 }
 
 impl GridSection {
-    /// The grid and the transform strategy it forces, if any.
-    fn validate(&self) -> Result<(Grid, Option<Strategy>), SceneError> {
+    /// The grid and the transform strategy it forces, if any. A run of `n` points with a scheme
+    /// holding `buffers`, recorded, must fit in `memory`: checked before the grid is made.
+    fn validate(&self, buffers: &Buffers, memory: Limit) -> Result<(Grid, Option<Strategy>), SceneError> {
         let Exactly([nx, ny]) = self.n;
-        if nx < 1 || ny < 1 {
+        let (Ok(x), Ok(y)) = (usize::try_from(nx), usize::try_from(ny)) else {
             return Err(invalid(
                 "grid.n",
                 format!("both entries must be >= 1 (got [{nx}, {ny}])"),
             ));
-        }
+        };
+        memory
+            .check(estimate([x, y], buffers, true))
+            .map_err(|e| invalid("grid.n", format!("a run on [{nx}, {ny}] points {e}: lower grid.n")))?;
         let Exactly([lx, ly]) = self.length;
-        let lx = positive("grid.length", lx)?;
-        let ly = positive("grid.length", ly)?;
-        let grid = Grid::new([nx as usize, ny as usize], [lx, ly]);
+        let grid = Grid::new([x, y], [lx, ly]).map_err(|e| match e {
+            GridError::BadLength { .. } => invalid("grid.length", e.to_string()),
+            GridError::NoPoints { .. } | GridError::TooLarge { .. } => invalid("grid.n", e.to_string()),
+        })?;
         let [dx, dy] = grid.spacing();
         if dx.min(dy) < MIN_SPACING {
             return Err(invalid(
                 "grid.length",
                 format!(
-                    "spacing length / n = [{dx:e}, {dy:e}] film thicknesses; it must be >= {MIN_SPACING:e} \
-                     (a long-wave model: below it the wavenumbers make the operator meaningless)"
+                    "spacing length / n = [{}, {}] film thicknesses; it must be >= {} \
+                     (a long-wave model: below it the wavenumbers make the operator meaningless)",
+                    Num(dx),
+                    Num(dy),
+                    Num(MIN_SPACING)
                 ),
             ));
         }
@@ -465,6 +492,8 @@ impl VoltageSection {
 /// The validated `[time]` section.
 struct Time {
     scheme: String,
+    /// what the scheme holds (for the memory estimate)
+    buffers: Buffers,
     step: StepSize,
     t_end: f64,
     runaway_lambda3: Option<f64>,
@@ -491,8 +520,9 @@ impl TimeSection {
                     return Err(invalid(
                         "time.tolerance",
                         format!(
-                            "must be >= {MIN_TOLERANCE:e} (got {tolerance:e}): below it the embedded error \
-                             estimate is round-off"
+                            "must be >= {} (got {}): below it the embedded error estimate is round-off",
+                            Num(MIN_TOLERANCE),
+                            Num(tolerance)
                         ),
                     ));
                 }
@@ -507,7 +537,7 @@ impl TimeSection {
             .scheme
             .clone()
             .unwrap_or_else(|| default_for(&step).name.to_string());
-        lookup_for(&scheme, &step).map_err(|e| match e {
+        let info = lookup_for(&scheme, &step).map_err(|e| match e {
             SchemeError::Unknown { .. } => invalid("time.scheme", e.to_string()),
             SchemeError::NotAdaptive { .. } => invalid("time.tolerance", e.to_string()),
         })?;
@@ -516,6 +546,7 @@ impl TimeSection {
         }
         Ok(Time {
             scheme,
+            buffers: info.buffers,
             step,
             t_end,
             runaway_lambda3: self.runaway_lambda3,

@@ -93,7 +93,7 @@ fn a_collapsed_step_size_fails_and_is_no_runaway() {
     assert!(summary.rejected_steps > 0);
     let reason = summary.reason.unwrap();
     assert!(
-        reason.contains("step size fell below 1e-13 at t = 0") && reason.contains("min lambda3 = 9.2"),
+        reason.contains("step size fell below 1e-13 at t = 0") && reason.contains("min lambda3 = 0.92"),
         "{reason}"
     );
 }

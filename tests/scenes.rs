@@ -247,17 +247,20 @@ fn the_built_in_scenes_are_the_scenario_files() {
 
 #[test]
 fn fixed_step_and_output_counts_are_bounded_by_max_steps() {
-    // 0.1 / 1e-12 = 1e11 steps, 0.1 / 1e-300 = 1e299 outputs, both > the default 1e7
+    // 0.1 / 1e-12 = 10^11 steps, 0.1 / 1e-300 = 10^299 outputs, both > the default 10^7
     run_refused(
         &["time.dt=1e-12"],
-        &["time.dt", "1e11 steps", "time.max_steps = 10000000"],
+        &["time.dt", "100000000000 steps", "time.max_steps = 10000000"],
     );
     run_refused(
         &["output.every=1e-300"],
         &["output.every", "outputs", "time.max_steps = 10000000"],
     );
     // the key is read: 0.1 / 0.02 = 5 steps are more than 4
-    run_refused(&["time.max_steps=4"], &["time.dt", "5e0 steps", "time.max_steps = 4"]);
+    run_refused(
+        &["time.max_steps=4"],
+        &["time.dt", "0.02 = 5 steps", "time.max_steps = 4"],
+    );
     run_refused(&["time.max_steps=0"], &["time.max_steps", ">= 1", "got 0"]);
     // 60 / 0.02 = 3000 steps are allowed, 60 / 1e-3 = 60000 outputs are not
     rejected(&["time.max_steps=5000", "output.every=1e-3"], "output.every");

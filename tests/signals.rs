@@ -213,9 +213,10 @@ fn two_signals_at_once_leave_whole_files_at_the_target() {
     wait_for_outputs(&mut first, &rec, 3);
     send(&first, libc::SIGINT);
     assert_eq!(wait(first).status.code(), Some(130));
-    let (old_rec, old_summary) = (std::fs::read(&rec).unwrap(), std::fs::read(&summary).unwrap());
     // the second signal at once, or a little later (while the files are being finished)
     for (k, gap) in [0, 2, 10].into_iter().enumerate() {
+        // the files before this run: the last run's that got into place
+        let (old_rec, old_summary) = (std::fs::read(&rec).unwrap(), std::fs::read(&summary).unwrap());
         let mut child = spawn(&rec, &summary);
         wait_for_outputs(&mut child, &rec, 5);
         let second = if k % 2 == 0 { libc::SIGTERM } else { libc::SIGINT };

@@ -181,6 +181,8 @@ impl CliError {
                 | RecordError::NotMcap { .. }
                 | RecordError::Missing { .. }
                 | RecordError::TimeRange { .. }
+                | RecordError::FrameTooLarge { .. }
+                | RecordError::NotThinning { .. }
                 | RecordError::Range(_),
             ) => 2,
             CliError::Write { .. }

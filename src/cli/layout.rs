@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use thinning::io::atomic::write_atomic;
+use thinning::io::atomic::{create_parent, write_atomic};
 use thinning::record::{fit, layout, Ending, RecordError};
 
 use super::paths::{self, Named};
@@ -69,15 +69,16 @@ pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 args.recording.display()
             );
         }
-        return Ok(());
+        return fitted
+            .ending
+            .check(&args.recording, fitted.outputs as u64)
+            .map_err(Into::into);
     }
     let write_err = |source| CliError::Write {
         path: args.out.clone(),
         source,
     };
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(write_err)?;
-    }
+    create_parent(&args.out).map_err(write_err)?;
     write_atomic(&args.out, json.as_bytes()).map_err(write_err)?;
     if let Ending::Unfinished { reason } = &fitted.ending {
         writeln!(
@@ -93,5 +94,7 @@ pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
         args.out.display(),
         fitted.outputs
     )?;
+    // fitted to what was read; a corrupt file is then an error
+    fitted.ending.check(&args.recording, fitted.outputs as u64)?;
     Ok(())
 }

@@ -9,6 +9,7 @@ mod error;
 mod inspect;
 mod layout;
 mod manpage;
+mod memory;
 mod parse;
 mod paths;
 mod render;
@@ -66,17 +67,20 @@ macro_rules! examples {
 Exit codes:
   0  success
   1  runtime failure: a file that cannot be written (e.g. a full disk), a root not found in range,
-     a run that failed
+     a run that failed, a corrupt recording (inspect and render print what they read before the
+     damage)
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
      that exists, two outputs that are one file, an output that is the command's input, an output
-     that cannot be written (checked before a run starts); one line on stderr names the value
-     and what is allowed
-  130 SIGINT (Ctrl-C), 143 SIGTERM, 129 SIGHUP (128 + the signal): `run` stopped at its next
-     output, its files finished and its report printed; a second signal exits at once, leaving
-     the finished files in place and an unfinished recording in its partial file
+     that cannot be written (checked before a run starts), a grid or a frame estimated to need more
+     memory than is available; one line on stderr names the value and what is allowed
+  130 SIGINT (Ctrl-C), 143 SIGTERM, 129 SIGHUP (128 + the signal): `run` stopped within one step,
+     its files finished and its report printed; a second signal exits at once, leaving the
+     finished files in place and an unfinished recording in its partial file
 
 Environment:
-  RAYON_NUM_THREADS  the number of worker threads (default: all cores)"
+  RAYON_NUM_THREADS      the number of worker threads (default: all cores)
+  THINNING_MEMORY_LIMIT  the memory a run, stress sweep or rendering may use, e.g. 8GiB (default:
+                         MemAvailable of /proc/meminfo; 4 GiB where that cannot be read)"
     )
 )]
 pub struct Cli {

@@ -18,6 +18,7 @@ use foxglove::{Decode, Encode};
 use mcap::records::MessageHeader;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
+use thinning::engine::memory::Limit;
 use thinning::record::messages::{encode_grid, encode_image, log_time, Stats};
 use thinning::record::reader::scene_source;
 use thinning::record::{
@@ -84,6 +85,11 @@ fn write_recording(path: &Path, outputs: &[Output]) {
     let mut range = BTreeMap::new();
     range.insert(META_RANGE[0].to_string(), "0.5".to_string());
     range.insert(META_RANGE[1].to_string(), "0.7".to_string());
+    w.write_metadata(&mcap::records::Metadata {
+        name: thinning::record::META_RUN.to_string(),
+        metadata: BTreeMap::new(),
+    })
+    .unwrap();
     let stats_schema = w.add_schema("thinning.Stats", "jsonschema", b"{}").unwrap();
     let grid_schema = w.add_schema("foxglove.Grid", "protobuf", &[]).unwrap();
     let image_schema = w.add_schema("foxglove.RawImage", "protobuf", &[]).unwrap();
@@ -137,6 +143,7 @@ fn read_all(path: &Path, out: &Path) -> Result<Reads, TestCaseError> {
         every: 1,
         scale: Some(1),
         fps: 10.0,
+        memory: Limit::FALLBACK,
     };
     Ok(Reads {
         read: caught(|| read(path, |_| ControlFlow::Continue(()))).map_err(|m| panicked("read", m))?,

@@ -9,11 +9,14 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use thinning::engine::{lookup, scheme::names, StepSize, SCHEMES};
+use thinning::io::atomic::create_dirs;
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
+use thinning::number::Num;
 use thinning::run::Problem;
 use thinning::scene::Scene;
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 
+use crate::cli::memory;
 use crate::cli::run::scene_text;
 use crate::cli::CliError;
 
@@ -93,9 +96,11 @@ fn within_max_steps(flag: &str, dts: &[f64], problem: &Problem) -> Result<(), Cl
     let max = problem.max_steps;
     match dts.iter().find(|dt| (problem.t_end / **dt).ceil() > max as f64) {
         Some(dt) => Err(CliError::Usage(format!(
-            "{flag}: {dt:e} makes t_end / {dt:e} = {:e} steps, more than time.max_steps = {max} \
+            "{flag}: {} makes t_end / {} = {} steps, more than time.max_steps = {max} \
              (raise it with --set time.max_steps=N)",
-            (problem.t_end / dt).ceil()
+            Num(*dt),
+            Num(*dt),
+            Num((problem.t_end / dt).ceil())
         ))),
         None => Ok(()),
     }
@@ -107,7 +112,7 @@ fn prepare_dir(dir: &Path, files: &[PathBuf]) -> Result<(), CliError> {
         let path = path.to_path_buf();
         move |source| CliError::OutputDir { path, source }
     };
-    std::fs::create_dir_all(dir).map_err(bad(dir))?;
+    create_dirs(dir).map_err(bad(dir))?;
     for f in files {
         let existed = f.exists();
         std::fs::OpenOptions::new()
@@ -230,7 +235,7 @@ fn done_line(index: usize, runs: usize, label: &str, wall: f64, point: Option<&P
 
 /// Run `thinning bench work-precision`.
 pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let scene = Scene::parse(&scene_text(Path::new(&args.scene))?, &args.set)?;
+    let scene = Scene::parse_within(&scene_text(Path::new(&args.scene))?, &args.set, memory::limit()?)?;
     let ladder = ladder(args, &scene)?;
     let every = scene.problem.every;
     let off: Vec<String> = std::iter::once(ladder.reference_dt)
