@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use thinning::engine::{lookup, scheme::names, StepSize, SCHEMES};
-use thinning::io::atomic::create_dirs;
+use thinning::io::atomic::write_atomic;
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
 use thinning::number::Num;
 use thinning::run::Problem;
@@ -17,6 +17,7 @@ use thinning::scene::Scene;
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 
 use crate::cli::memory;
+use crate::cli::paths::{self, Named};
 use crate::cli::run::scene_text;
 use crate::cli::CliError;
 
@@ -104,28 +105,6 @@ fn within_max_steps(flag: &str, dts: &[f64], problem: &Problem) -> Result<(), Cl
         ))),
         None => Ok(()),
     }
-}
-
-/// Create `dir` and make sure the outputs can be written there, before the (long) ladder runs.
-fn prepare_dir(dir: &Path, files: &[PathBuf]) -> Result<(), CliError> {
-    let bad = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| CliError::OutputDir { path, source }
-    };
-    create_dirs(dir).map_err(bad(dir))?;
-    for f in files {
-        let existed = f.exists();
-        std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(f)
-            .map_err(bad(f))?;
-        // leave no empty file behind if the ladder fails
-        if !existed {
-            std::fs::remove_file(f).map_err(bad(f))?;
-        }
-    }
-    Ok(())
 }
 
 /// The ladder the flags ask for (validated: bad input is exit code 2, naming the value).
@@ -256,7 +235,10 @@ pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
     let csv_path = args.out.join("work-precision.csv");
     let png_path = args.out.join("work-precision.png");
     let svg_path = args.out.join("work-precision.svg");
-    prepare_dir(&args.out, &[csv_path.clone(), png_path.clone(), svg_path.clone()])?;
+    // the directory is created and each file checked before the (long) ladder runs
+    [&csv_path, &png_path, &svg_path]
+        .into_iter()
+        .try_for_each(|f| paths::writable(Named::new("--out", f)))?;
     let problem = &scene.problem;
 
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
@@ -332,13 +314,13 @@ pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
              wall time the least of {} run(s) per rung",
             ladder.dts,
             ladder.tolerances,
-            ladder.stop_below.map_or("- (never)".to_string(), |e| format!("{e:e}")),
+            ladder.stop_below.map_or("- (never)".to_string(), |e| Num(e).to_string()),
             ladder.repeat
         ),
     };
     let mut csv = Vec::new();
     write_csv(&points, &reference, &header.csv_lines(), &mut csv)?;
-    std::fs::write(&csv_path, csv).map_err(|source| CliError::Write {
+    write_atomic(&csv_path, &csv).map_err(|source| CliError::Write {
         path: csv_path.clone(),
         source,
     })?;
