@@ -294,12 +294,14 @@ pub fn run_until(
             rejected_steps: st.rejected(),
             wall_seconds: start.elapsed().as_secs_f64(),
         };
-        if observer(&frame).is_break() {
-            // a runaway's reason stays: it is why the last output was the last
-            ending.0 = Status::Interrupted;
+        let stop = observer(&frame).is_break();
+        // a run that has ended (runaway, failed, interrupted, t_end) ended so, whatever the
+        // observer says of its last output
+        if ending.0 != Status::Completed || output.diagnostics.t >= problem.t_end {
             break;
         }
-        if ending.0 != Status::Completed || output.diagnostics.t >= problem.t_end {
+        if stop {
+            ending.0 = Status::Interrupted;
             break;
         }
         k_out += 1;
@@ -307,6 +309,10 @@ pub fn run_until(
             .runaway_lambda3
             .unwrap_or_else(|| 0.1 * l3_last.unwrap_or(output.diagnostics.min_lambda3.max(0.0)));
         ending = advance(&mut st, problem, skips, k_out, below, interrupted)?;
+        if ending.0 == Status::Interrupted && st.time() == output.diagnostics.t {
+            // interrupted before its first step: the output just made is the last
+            break;
+        }
     }
     let (status, reason) = ending;
     Ok(Summary {

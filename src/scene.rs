@@ -224,22 +224,22 @@ fn positive(key: &str, v: f64) -> Result<f64, SceneError> {
     }
 }
 
-/// `t_end / step` rounded up, refused naming `key` if it exceeds `max_steps`: `what` is counted.
-fn within(key: &str, what: &str, t_end: f64, step: f64, max_steps: u64) -> Result<(), SceneError> {
+/// Why `t_end / step` `what` (rounded up) are more than `max_steps`, if they are.
+pub fn too_many(what: &str, t_end: f64, step: f64, max_steps: u64) -> Option<String> {
     let count = (t_end / step).ceil();
-    if count > max_steps as f64 {
-        Err(invalid(
-            key,
-            format!(
-                "{} makes t_end / {} = {} {what}, more than time.max_steps = {max_steps}",
-                Num(step),
-                Num(step),
-                Num(count)
-            ),
-        ))
-    } else {
-        Ok(())
-    }
+    (count > max_steps as f64).then(|| {
+        format!(
+            "{} makes t_end / {} = {} {what}, more than time.max_steps = {max_steps}",
+            Num(step),
+            Num(step),
+            Num(count)
+        )
+    })
+}
+
+/// [`too_many`] refused naming `key`.
+fn within(key: &str, what: &str, t_end: f64, step: f64, max_steps: u64) -> Result<(), SceneError> {
+    too_many(what, t_end, step, max_steps).map_or(Ok(()), |why| Err(invalid(key, why)))
 }
 
 /// Smallest `time.tolerance`: the embedded estimate is the RMS difference of two solutions of

@@ -156,3 +156,40 @@ fn a_failed_run_prints_its_report_and_exits_one() {
     assert_eq!(s["status"], "failed");
     assert_eq!(s["steps"].as_u64().unwrap() + s["rejected_steps"].as_u64().unwrap(), 20);
 }
+
+/// An interrupt before the first step ends the run at the output just made, which is not
+/// repeated; an observer that breaks at a runaway's last output leaves it a runaway.
+#[test]
+fn an_ending_is_reported_once_and_as_it_happened() {
+    let s = scene(DEFAULT_SCENE, &[]);
+    let mut seen = Vec::new();
+    let at_once = run_until(
+        &s.problem,
+        Skips::default(),
+        &mut |f| {
+            seen.push(f.output.diagnostics.t);
+            ControlFlow::Continue(())
+        },
+        &|| true,
+    )
+    .unwrap();
+    assert_eq!(at_once.status, Status::Interrupted);
+    assert_eq!((at_once.steps, at_once.t_final), (0, 0.0));
+    assert_eq!(seen, [0.0]);
+    assert_eq!(at_once.series.len(), 1);
+
+    let runaway = scene(
+        &scene_text("creasing-no-minimiser"),
+        &["grid.n=[48,48]", "time.runaway_lambda3=0.2"],
+    );
+    let summary = run(&runaway.problem, &mut |f| {
+        // break at the last output only: the runaway's, the first below the threshold
+        if f.output.diagnostics.min_lambda3 < 0.2 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })
+    .unwrap();
+    assert_eq!(summary.status, Status::Runaway, "{:?}", summary.reason);
+}

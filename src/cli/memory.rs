@@ -29,7 +29,8 @@ pub fn limit() -> Result<Limit, CliError> {
         let text = value.to_string_lossy();
         let bytes = parse_bytes(&text).ok_or_else(|| {
             CliError::Usage(format!(
-                "{VARIABLE}='{text}': expected a number of bytes, with or without a unit (e.g. 512MiB, 8GB)"
+                "{VARIABLE}='{text}': expected a number of bytes, with or without a unit ({}; e.g. 512MiB, 8GB)",
+                UNITS.map(|(name, _)| name).join(", ")
             ))
         })?;
         return Ok(Limit {
@@ -56,13 +57,13 @@ fn mem_available(meminfo: &str) -> Option<u64> {
 /// `1000000`, `512MiB`, `1.5 GB`: bytes, rounded down.
 fn parse_bytes(text: &str) -> Option<u64> {
     let t = text.trim();
-    let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
-    let (number, unit) = (t[..split].trim(), t[split..].trim());
-    let scale = match unit {
-        "" => 1,
-        u => UNITS.iter().find(|(name, _)| *name == u)?.1,
-    };
-    let value: f64 = number.parse().ok()?;
+    // the longest unit the text ends with (MiB before B); none: bytes, as in 1e9
+    let (number, scale) = UNITS
+        .iter()
+        .filter(|(name, _)| t.ends_with(name))
+        .max_by_key(|(name, _)| name.len())
+        .map_or((t, 1), |(name, scale)| (&t[..t.len() - name.len()], *scale));
+    let value: f64 = number.trim().parse().ok()?;
     let bytes = value * scale as f64;
     (bytes.is_finite() && bytes >= 0.0 && bytes < u64::MAX as f64).then_some(bytes as u64)
 }
@@ -85,6 +86,8 @@ mod tests {
         assert_eq!(parse_bytes("1.5 GB"), Some(1_500_000_000));
         assert_eq!(parse_bytes("4GiB"), Some(4 << 30));
         assert_eq!(parse_bytes("4 gigs"), None);
+        assert_eq!(parse_bytes("1e9"), Some(1_000_000_000));
+        assert_eq!(parse_bytes("2 KiB"), Some(2048));
         assert_eq!(parse_bytes("-1MB"), None);
         assert_eq!(parse_bytes("MB"), None);
     }

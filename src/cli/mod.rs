@@ -67,8 +67,8 @@ macro_rules! examples {
 Exit codes:
   0  success
   1  runtime failure: a file that cannot be written (e.g. a full disk), a root not found in range,
-     a run that failed, a corrupt recording (inspect and render print what they read before the
-     damage)
+     a run that failed (its report printed first), a corrupt recording (inspect, render and layout
+     print or write what they read before the damage)
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
      that exists, two outputs that are one file, an output that is the command's input, an output
      that cannot be written (checked before a run starts), a grid or a frame estimated to need more
@@ -133,8 +133,8 @@ enum Command {
     /// film energy, d lambda3/dt = -dPsi/dlambda3, while the field E(t) follows the scene's voltage
     /// protocol; lengths in film thicknesses, time in units of the relaxation time eta/mu. Prints
     /// how the run ended, E_c, the onset and the pattern (or, with --json, the summary). Ctrl-C
-    /// (or SIGTERM, SIGHUP) stops at the next output and finishes the recording, exit code 130
-    /// (143, 129); a second signal exits at once.
+    /// (or SIGTERM, SIGHUP) stops within one step and finishes the recording, exit code 130
+    /// (143, 129); a second signal exits at once. A run that fails (status failed) exits 1.
     #[command(
         verbatim_doc_comment,
         after_help = "Examples:

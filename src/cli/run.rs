@@ -96,7 +96,7 @@ fn exit_code(status: Status) -> u8 {
     match status {
         Status::Completed | Status::Runaway => 0,
         Status::Failed => 1,
-        Status::Interrupted => signals::signal().and_then(|s| u8::try_from(128 + s).ok()).unwrap_or(1),
+        Status::Interrupted => signals::exit_code().unwrap_or(1),
     }
 }
 
@@ -198,10 +198,10 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     if recording_failed {
         // the recorder stopped the run: no signal, no physics
         summary.status = Status::Failed;
-        summary.reason = Some(format!(
-            "the recording '{}' could not be written",
-            mcap_path.as_deref().unwrap_or(Path::new("")).display()
-        ));
+        summary.reason = Some(match errors.first() {
+            Some(e) => format!("the recording could not be written: {e}"),
+            None => "the recording could not be written".to_string(),
+        });
     }
     let json = serde_json::to_string_pretty(&summary)?;
     let mut summary_written = None;
@@ -216,7 +216,9 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     }
     let recording = mcap_path.as_deref().zip(recorded);
     match report(&summary, &json, args, summary_written, recording, out) {
-        // a reader that stopped early (`| head`) has what it wanted
+        // a reader that stopped early (`| head`) has what it wanted; after a signal the terminal
+        // may be gone (SIGHUP), and the files say how the run ended
+        Err(CliError::Stdout(_)) if signals::interrupted() => {}
         Err(e) if !e.is_broken_pipe() => errors.push(e),
         _ => {}
     }

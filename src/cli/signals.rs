@@ -1,6 +1,6 @@
 //! SIGINT (Ctrl-C), SIGTERM (kill, Slurm, systemd) and SIGHUP (a closed terminal) during a run:
-//! the first one asks the run to stop at its next output ([`interrupted`]), and the run exits
-//! with 128 + that signal's number ([`signal`]: 130, 143, 129) after finishing its files; a second
+//! the first one asks the run to stop before its next step ([`interrupted`]), and the run exits
+//! with 128 + that signal's number ([`exit_code`]: 130, 143, 129) after finishing its files; a second
 //! one exits at once with 128 + its number, leaving finished files in place and the unfinished
 //! recording in its partial file.
 //!
@@ -37,10 +37,11 @@ pub fn interrupted() -> bool {
     CAUGHT.load(Ordering::SeqCst)
 }
 
-/// The first stopping signal that arrived, if any.
-pub fn signal() -> Option<i32> {
+/// The exit code after a stopping signal: 128 + the number of the first that arrived (of two at
+/// the same instant on two threads, either), if any arrived.
+pub fn exit_code() -> Option<u8> {
     match FIRST.load(Ordering::SeqCst) {
         0 => None,
-        sig => i32::try_from(sig).ok(),
+        sig => u8::try_from(128 + sig).ok(),
     }
 }

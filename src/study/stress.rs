@@ -186,7 +186,9 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, grid: &Grid, steps: usize) -
         last = energy;
         match outcome {
             Ok(Advance::Reached) => {}
-            Ok(Advance::Runaway | Advance::StepTooSmall | Advance::OutOfSteps | Advance::Stopped) | Err(_) => {
+            // the sweep asks whether lambda3 stays in the model's domain: a step that cannot keep
+            // it there ends the case as a thinning below the threshold does
+            _ => {
                 report.status = "runaway";
                 break;
             }

@@ -13,7 +13,7 @@ use thinning::io::atomic::write_atomic;
 use thinning::io::work_precision::{plot as plot_ladder, write_csv};
 use thinning::number::Num;
 use thinning::run::Problem;
-use thinning::scene::Scene;
+use thinning::scene::{too_many, Scene};
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 
 use crate::cli::memory;
@@ -94,14 +94,12 @@ fn positive_values(flag: &str, values: &[f64]) -> Result<(), CliError> {
 
 /// Refuse, naming `flag`, a step whose run would take more than the scene's time.max_steps.
 fn within_max_steps(flag: &str, dts: &[f64], problem: &Problem) -> Result<(), CliError> {
-    let max = problem.max_steps;
-    match dts.iter().find(|dt| (problem.t_end / **dt).ceil() > max as f64) {
-        Some(dt) => Err(CliError::Usage(format!(
-            "{flag}: {} makes t_end / {} = {} steps, more than time.max_steps = {max} \
-             (raise it with --set time.max_steps=N)",
-            Num(*dt),
-            Num(*dt),
-            Num((problem.t_end / dt).ceil())
+    match dts
+        .iter()
+        .find_map(|dt| too_many("steps", problem.t_end, *dt, problem.max_steps))
+    {
+        Some(why) => Err(CliError::Usage(format!(
+            "{flag}: {why} (raise it with --set time.max_steps=N)"
         ))),
         None => Ok(()),
     }
@@ -314,7 +312,9 @@ pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
              wall time the least of {} run(s) per rung",
             ladder.dts,
             ladder.tolerances,
-            ladder.stop_below.map_or("- (never)".to_string(), |e| Num(e).to_string()),
+            ladder
+                .stop_below
+                .map_or("- (never)".to_string(), |e| Num(e).to_string()),
             ladder.repeat
         ),
     };
