@@ -14,12 +14,13 @@
 //! intact beside its own partial file. With `overwrite` the move replaces an existing target; without,
 //! a target that appeared during the run is never replaced ([`crate::io::atomic::place`]): the
 //! error names both files and the finished recording stays in its partial file. A recording that
-//! cannot be written to its end (a full disk) stays in its partial file too, readable up to its
-//! last complete chunk.
+//! cannot be written to its end (a full disk) stays in its partial file too, unfinished (nothing
+//! is written after the chunk the error tore) and readable up to its last complete chunk; so does
+//! one whose [`Recorder`] is dropped without [`Recorder::finish`].
 
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
-use std::io::BufWriter;
+use std::io::{BufWriter, Seek};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender};
@@ -40,7 +41,7 @@ use super::{
     TOPIC_STATS,
 };
 use crate::engine::StepSize;
-use crate::io::atomic::place;
+use crate::io::atomic::{create_parent, place};
 use crate::model::ModelError;
 use crate::run::{initial_field, Frame, Problem, Summary};
 use crate::scene::Scene;
@@ -81,6 +82,30 @@ struct Channels {
     stats: u16,
 }
 
+/// Where the file's last whole record ends: the writer's file offset after a flush, read through
+/// a second handle on the file (a `try_clone`, which shares the offset). An unfinished file is cut
+/// back there ([`WriterThread::abandon`]).
+struct WholeEnd {
+    file: File,
+    at: u64,
+}
+
+impl WholeEnd {
+    fn new(file: &File) -> std::io::Result<Self> {
+        Ok(Self {
+            file: file.try_clone()?,
+            at: 0,
+        })
+    }
+
+    /// Note the writer's offset; called right after a flush, when all written is whole (a
+    /// flushed chunk has its header filled in and the offset back at its end).
+    fn mark(&mut self) -> std::io::Result<()> {
+        self.at = self.file.stream_position()?;
+        Ok(())
+    }
+}
+
 /// What the writer thread owns.
 struct WriterThread {
     /// the file being written
@@ -89,6 +114,7 @@ struct WriterThread {
     target: PathBuf,
     overwrite: bool,
     writer: Writer<BufWriter<File>>,
+    whole: WholeEnd,
     channels: Channels,
     map: Colormap,
     n: [usize; 2],
@@ -145,9 +171,7 @@ const PARTIAL_TRIES: u32 = 100;
 /// is created; an existing target is an error unless `overwrite` (checked again when the file is
 /// placed).
 fn open(target: &Path, overwrite: bool) -> Result<(File, PathBuf), RecordError> {
-    if let Some(dir) = target.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io_err(target))?;
-    }
+    create_parent(target).map_err(io_err(target))?;
     if !overwrite && target.symlink_metadata().is_ok() {
         return Err(RecordError::Exists {
             path: target.to_path_buf(),
@@ -258,14 +282,16 @@ fn add_channels(writer: &mut Writer<BufWriter<File>>, (lo, hi): (f64, f64)) -> R
 }
 
 /// The MCAP writer on `file` (the partial file at `path`) with the header, scene attachment,
-/// [`META_RUN`] record, schemas and channels written (the last two in the first output's chunk).
+/// [`META_RUN`] record, schemas and channels written (the last two in the first output's chunk),
+/// and the end of the records before that chunk.
 fn begin(
     file: File,
     path: &Path,
     scene: &Scene,
     range: (f64, f64),
-) -> Result<(Writer<BufWriter<File>>, Channels), RecordError> {
+) -> Result<(Writer<BufWriter<File>>, Channels, WholeEnd), RecordError> {
     let merr = mcap_err(path);
+    let mut whole = WholeEnd::new(&file).map_err(io_err(path))?;
     // one chunk per output (flushed by hand below), compressed on the writer thread itself
     let mut writer = WriteOptions::new()
         .compression(Some(Compression::Zstd))
@@ -281,8 +307,9 @@ fn begin(
     write_scene_records(&mut writer, scene).map_err(&merr)?;
     // no chunk is open yet: this only hands the records so far to the file
     writer.flush().map_err(&merr)?;
+    whole.mark().map_err(io_err(path))?;
     let channels = add_channels(&mut writer, range).map_err(&merr)?;
-    Ok((writer, channels))
+    Ok((writer, channels, whole))
 }
 
 impl Recorder {
@@ -300,12 +327,13 @@ impl Recorder {
         }
         let (lo, hi) = colour_range(problem)?;
         let (file, partial) = open(path, overwrite)?;
-        let started = begin(file, &partial, scene, (lo, hi)).and_then(|(writer, channels)| {
+        let started = begin(file, &partial, scene, (lo, hi)).and_then(|(writer, channels, whole)| {
             let work = WriterThread {
                 path: partial.clone(),
                 target: path.to_path_buf(),
                 overwrite,
                 writer,
+                whole,
                 channels,
                 map: Colormap::new(lo, hi),
                 n: problem.grid.n,
@@ -371,12 +399,29 @@ impl Recorder {
 }
 
 impl WriterThread {
-    /// Write outputs until the end, then finish the file, sync it and move it into place; also
-    /// when the recorder is dropped unfinished. On an error the partial file stays.
+    /// Write outputs until the end, then finish the file, sync it and move it into place. On an
+    /// error, or when the recorder is dropped without [`Recorder::finish`] (an error after
+    /// [`Recorder::create`], a panic), the file is left unfinished in its partial file
+    /// ([`Self::abandon`]): a run that did not end never replaces the target.
     fn run(mut self, jobs: Receiver<Job>, give_back: Sender<Vec<f32>>) -> Result<u64, RecordError> {
+        match self.record(jobs, give_back) {
+            Ok((written, true)) => self.close().map(|()| written),
+            Ok((written, false)) => {
+                self.abandon();
+                Ok(written)
+            }
+            Err(e) => {
+                self.abandon();
+                Err(e)
+            }
+        }
+    }
+
+    /// Write outputs until the end; then, if the run's end was sent, the [`META_END`] record, the
+    /// summary section and the footer. Returns the outputs written and whether the end was sent.
+    fn record(&mut self, jobs: Receiver<Job>, give_back: Sender<Vec<f32>>) -> Result<(u64, bool), RecordError> {
         let mut written: u64 = 0;
         let mut buf = Vec::new();
-        let mut end = None;
         for job in jobs {
             match job {
                 Job::Output(out) => {
@@ -385,22 +430,24 @@ impl WriterThread {
                     // the recorder may be gone already: then nobody needs the buffer
                     let _ = give_back.send(out.values);
                 }
-                Job::End(meta) => {
-                    end = Some(meta);
-                    break;
+                Job::End(metadata) => {
+                    let merr = mcap_err(&self.path);
+                    self.writer
+                        .write_metadata(&Metadata {
+                            name: META_END.to_string(),
+                            metadata,
+                        })
+                        .map_err(&merr)?;
+                    self.writer.finish().map_err(&merr)?;
+                    return Ok((written, true));
                 }
             }
         }
-        let merr = mcap_err(&self.path);
-        if let Some(metadata) = end {
-            self.writer
-                .write_metadata(&Metadata {
-                    name: META_END.to_string(),
-                    metadata,
-                })
-                .map_err(&merr)?;
-        }
-        self.writer.finish().map_err(&merr)?;
+        Ok((written, false))
+    }
+
+    /// Flush and sync the finished file and move it into place.
+    fn close(self) -> Result<(), RecordError> {
         let file = self
             .writer
             .into_inner()
@@ -412,8 +459,20 @@ impl WriterThread {
             partial: self.path.clone(),
             path: self.target.clone(),
             source,
-        })?;
-        Ok(written)
+        })
+    }
+
+    /// Close the file without finishing it, cut back to the end of its last whole record, so
+    /// that it reads as unfinished. Dropped, mcap's `Writer` would write the summary section and
+    /// footer after the chunk being written, torn by an error or only begun (its header still the
+    /// placeholder of unknown length), and the file would read as corrupt. `into_inner` takes
+    /// the stream out without writing anything; the bytes its `BufWriter` still holds, a part of
+    /// that chunk at most, are dropped, and the part the file took is cut off. A file that cannot
+    /// be cut keeps it.
+    fn abandon(self) {
+        let (file, _torn) = self.writer.into_inner().into_parts();
+        drop(file);
+        let _ = self.whole.file.set_len(self.whole.at);
     }
 
     /// The three messages of one output, as one chunk flushed to the file.
@@ -441,12 +500,14 @@ impl WriterThread {
             .write_to_known_channel(&header(self.channels.image), buf)
             .map_err(&merr)?;
         self.writer.flush().map_err(&merr)?;
-        Ok(())
+        self.whole.mark().map_err(io_err(&self.path))
     }
 }
 
 impl Drop for Recorder {
-    /// Dropped without [`Recorder::finish`] (a panic in the run): let the writer finish the file.
+    /// Dropped without [`Recorder::finish`] (an error after [`Recorder::create`], a panic in the
+    /// run): the writer stops after the outputs queued and leaves its partial file unfinished
+    /// where it is; the target is not touched.
     fn drop(&mut self) {
         self.queue.take();
         if let Some(thread) = self.thread.take() {
@@ -474,6 +535,9 @@ mod tests {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(&path, b"keep").unwrap();
         assert!(matches!(open(&path, false), Err(RecordError::Exists { .. })));
+        // a file in the way of the directory is named
+        let e = open(&path.join("x.mcap"), false).unwrap_err().to_string();
+        assert!(e.contains(&format!("'{}' is not a directory", path.display())), "{e}");
         // with overwrite the target is left alone until the recording is placed; a partial file
         // of this process id that is in the way is kept too
         let (_, first) = open(&path, true).unwrap();
@@ -482,6 +546,41 @@ mod tests {
         assert_eq!(second, partial_path(&path, 1));
         assert_eq!(std::fs::read(&path).unwrap(), b"keep");
         assert_eq!(std::fs::read(&first).unwrap(), b"killed");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// An error between [`Recorder::create`] and [`Recorder::finish`] drops the recorder: the
+    /// previous recording at the target stays byte for byte, even with `overwrite`; the outputs
+    /// written stay in the partial file, which reads as unfinished (no summary, no corruption).
+    #[test]
+    fn a_recorder_dropped_unfinished_leaves_the_target_as_it_was() {
+        let dir = std::env::temp_dir().join(format!("thinning-dropped-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("run.mcap");
+        std::fs::write(&target, b"the previous recording").unwrap();
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/creasing-spots.toml"));
+        let sets = ["grid.n=[16,16]".to_string(), "time.t_end=2".to_string()];
+        let scene = Scene::parse(&text.unwrap(), &sets).unwrap();
+        for outputs in [false, true] {
+            let mut recorder = Recorder::create(&target, &scene, true).unwrap();
+            let written = if outputs {
+                crate::run::run(&scene.problem, &mut |f| recorder.observe(f))
+                    .unwrap()
+                    .series
+                    .len()
+            } else {
+                0
+            };
+            drop(recorder);
+            let kept = std::fs::read(&target).unwrap() == b"the previous recording";
+            assert!(kept, "the target was replaced");
+            let partial = partial_path(&target, 0);
+            let i = crate::record::inspect(&partial).unwrap();
+            assert!(!i.finished && i.corrupt.is_none(), "{i:?}");
+            assert_eq!(i.outputs as usize, written);
+            std::fs::remove_file(&partial).unwrap();
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
