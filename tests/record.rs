@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::ops::ControlFlow;
 use std::path::Path;
 
-use crate::common::{fails, ok, scene_text, scratch};
+use crate::common::{fails, names_in, ok, scene_text, scratch};
 use foxglove::schemas::RawImage;
 use foxglove::Decode;
 use serde_json::Value;
@@ -730,13 +730,8 @@ fn layout_refuses_bad_input_and_keeps_files() {
     ok(&["layout", rec_s, "--out", out_s, "--overwrite"]);
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_foxglove_keys(&v);
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
     assert_eq!(
-        names,
+        names_in(&dir),
         ["layout.json", "link.json", "scene.toml", "spots.mcap"],
         "a temporary was left"
     );
@@ -882,6 +877,47 @@ fn a_bit_flip_inside_a_chunk_is_corrupt_not_unfinished() {
     assert!(report.contains("UNFINISHED"), "{report}");
 }
 
+/// Damage before the first chunk (a flipped byte in the scene attachment, whose CRC catches it)
+/// is corrupt for every reader, exit 1: not a recording without a scene or without messages.
+#[test]
+fn damage_before_the_first_chunk_is_corrupt() {
+    let dir = scratch("record-corrupt-scene");
+    let good = dir.join("good.mcap");
+    let good_s = good.to_str().unwrap();
+    ok(&[
+        "run",
+        "--quiet",
+        "--set",
+        "grid.n=[16,16]",
+        "--set",
+        "time.t_end=2.0",
+        "--mcap",
+        good_s,
+    ]);
+    let bytes = std::fs::read(&good).unwrap();
+    // the header (opcode 1), then the scene attachment (opcode 9)
+    let (opcode, header, len) = record_around(&bytes, 8);
+    assert_eq!(opcode, 1);
+    let (opcode, start, len) = record_around(&bytes, header + 9 + len);
+    assert_eq!(opcode, 9);
+    let mut bad_bytes = bytes.clone();
+    // in the scene text, just before the CRC
+    bad_bytes[start + 9 + len - 4 - 10] ^= 0x20;
+    let bad = dir.join("bad.mcap");
+    let bad_s = bad.to_str().unwrap();
+    std::fs::write(&bad, &bad_bytes).unwrap();
+    let needles = [
+        format!("'{bad_s}' is corrupt at byte {start}"),
+        "0 outputs were read before it".to_string(),
+    ];
+    let needles: Vec<&str> = needles.iter().map(String::as_str).collect();
+    fails(1, &["run", "--quiet", "--from-mcap", bad_s], &needles);
+    let (gif, json) = (dir.join("bad.gif"), dir.join("layout.json"));
+    fails(1, &["render", bad_s, "--out", gif.to_str().unwrap()], &needles);
+    fails(1, &["layout", bad_s, "--out", json.to_str().unwrap()], &needles);
+    assert_eq!(names_in(&dir), ["bad.mcap", "good.mcap"]);
+}
+
 #[test]
 fn a_foreign_mcap_is_not_a_thinning_recording() {
     let dir = scratch("record-foreign");
@@ -914,4 +950,7 @@ fn a_foreign_mcap_is_not_a_thinning_recording() {
     let gif = dir.join("x.gif");
     fails(2, &["render", p, "--out", gif.to_str().unwrap()], &[p, not_ours]);
     fails(2, &["run", "--from-mcap", p], &[p, not_ours]);
+    let json = dir.join("layout.json");
+    fails(2, &["layout", p, "--out", json.to_str().unwrap()], &[p, not_ours]);
+    assert!(!json.exists());
 }

@@ -16,7 +16,7 @@ use std::path::Path;
 use serde_json::{json, Value};
 
 use super::messages::{decode_grid, decode_stats, grid_rectangle, FIELD, FRAME_ID};
-use super::reader::{read, Ending, Item};
+use super::reader::{read, Ending, Item, Provenance};
 use super::{RecordError, TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS};
 
 /// The camera's vertical field of view, degrees (Foxglove's default).
@@ -44,15 +44,21 @@ pub struct Fit {
 }
 
 /// Read the grid of the first `/lambda3` message and the lambda3 range of all `/stats` messages
-/// of the recording at `path`. A recording without either is [`RecordError::Missing`]; a message
-/// read that is not what its topic promises is [`RecordError::Decode`] (later `/lambda3`
-/// messages are not read).
+/// of the recording at `path`. A recording without either is [`RecordError::Missing`], or
+/// [`RecordError::Corrupt`] if it is damaged before the end; an MCAP file that is not a thinning
+/// recording is [`RecordError::NotThinning`]; a message read that is not what its topic promises
+/// is [`RecordError::Decode`] (later `/lambda3` messages are not read).
 pub fn fit(path: &Path) -> Result<Fit, RecordError> {
     let mut rectangle = None;
     let mut lambda3: Option<[f64; 2]> = None;
     let mut outputs = 0;
     let mut bad = None;
+    let mut provenance = Provenance::default();
     let ending = read(path, |item| {
+        if let Err(e) = provenance.see(&item, path) {
+            bad = Some(e);
+            return ControlFlow::Break(());
+        }
         let Item::Message { topic, log_time, data } = item else {
             return ControlFlow::Continue(());
         };
@@ -83,6 +89,10 @@ pub fn fit(path: &Path) -> Result<Fit, RecordError> {
     })?;
     if let Some(e) = bad {
         return Err(e);
+    }
+    if rectangle.is_none() || lambda3.is_none() {
+        // what was not found may be in the damaged part
+        ending.check(path, outputs)?;
     }
     let missing = |what: &str| RecordError::Missing {
         path: path.to_path_buf(),

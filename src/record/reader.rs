@@ -268,12 +268,13 @@ pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> 
 }
 
 /// The scene TOML attached to a recording (read up to its [`META_RUN`] record, which follows
-/// the attachment); a file that is not a thinning recording is [`RecordError::NotThinning`].
+/// the attachment); a file that is not a thinning recording is [`RecordError::NotThinning`], one
+/// damaged before the attachment was read [`RecordError::Corrupt`].
 pub fn scene_source(path: &Path) -> Result<String, RecordError> {
     let mut scene = None;
     let mut provenance = Provenance::default();
     let mut foreign = None;
-    read(path, |item| {
+    let ending = read(path, |item| {
         if let Err(e) = provenance.see(&item, path) {
             foreign = Some(e);
             return ControlFlow::Break(());
@@ -289,6 +290,10 @@ pub fn scene_source(path: &Path) -> Result<String, RecordError> {
     })?;
     if let Some(e) = foreign {
         return Err(e);
+    }
+    if scene.is_none() {
+        // what was not found may be in the damaged part
+        ending.check(path, 0)?;
     }
     scene.ok_or_else(|| RecordError::Missing {
         path: path.to_path_buf(),

@@ -489,6 +489,8 @@ pub fn render(path: &Path, target: &RenderTarget, options: &RenderOptions) -> Re
     }
     r.close()?;
     if r.frames == 0 {
+        // the frames may be in the damaged part
+        ending.check(path, outputs as u64)?;
         return Err(r.fail(format!("'{}' has no messages on {TOPIC_GRID}", path.display())));
     }
     let layout = r.layout.as_ref().expect("a frame was drawn");
