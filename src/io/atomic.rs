@@ -68,16 +68,21 @@ impl Drop for Staged {
 
 /// Move the finished, synced file `from` to `to` in the same directory. With `replace`,
 /// `rename(2)` replaces an existing `to` atomically. Without, an existing `to` is never replaced:
-/// `from` is hard-linked as `to` (which fails if `to` exists, atomically, however late it
-/// appeared) and then removed; the error is then [`std::io::ErrorKind::AlreadyExists`] and
-/// `from` stays. A file system without hard links falls back to a rename after checking that
-/// `to` does not exist. The directory is synced so that the move itself is durable.
+/// `from` is hard-linked as `to`, which fails if `to` exists (atomically, however late it
+/// appeared) with [`std::io::ErrorKind::AlreadyExists`], `from` staying; then `from` is removed
+/// (one that cannot be stays as a second link: the move is done). A file system without hard
+/// links falls back to a rename after checking that `to` does not exist. The directory is synced
+/// so that the move itself is durable.
 pub fn place(from: &Path, to: &Path, replace: bool) -> std::io::Result<()> {
     if replace {
         std::fs::rename(from, to)?;
     } else {
         match std::fs::hard_link(from, to) {
-            Ok(()) => std::fs::remove_file(from)?,
+            // `to` holds the file now: a `from` that cannot be removed is only a second name of
+            // it left behind, and the move did happen
+            Ok(()) => {
+                let _ = std::fs::remove_file(from);
+            }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => return Err(e),
             Err(_) if to.symlink_metadata().is_ok() => {
                 return Err(std::io::Error::new(std::io::ErrorKind::AlreadyExists, "it exists"))
@@ -120,9 +125,10 @@ pub fn create_parent(path: &Path) -> std::io::Result<()> {
 }
 
 /// Check that [`write_atomic`] can write `path`, without touching it: a temporary file is
-/// created beside it (the same name `write_atomic` would use) and removed again, so an existing
-/// file is neither truncated nor replaced and no empty file is left behind. Fails if `path` is a
-/// directory, names no file, or its directory does not exist or cannot be written into.
+/// created beside it, named as `write_atomic` names its own (`.NAME.PID.K.tmp`, with the next K),
+/// and removed again, so an existing file is neither truncated nor replaced and no empty file is
+/// left behind. Fails if `path` is a directory, names no file, or its directory does not exist or
+/// cannot be written into.
 pub fn check_writable(path: &Path) -> std::io::Result<()> {
     if path.is_dir() {
         return Err(std::io::Error::other("it is a directory"));
