@@ -5,7 +5,7 @@ use std::collections::HashSet;
 use std::path::Path;
 use std::process::Output;
 
-use crate::common::{fails, json, ok, scene_text, scratch, thinning};
+use crate::common::{fails, json, names_in, ok, scene_text, scratch, thinning};
 use serde_json::Value;
 
 fn num(v: &Value, key: &str) -> f64 {
@@ -861,16 +861,6 @@ fn refused_in<S: AsRef<str> + std::fmt::Debug>(dir: &Path, args: &[S], needles: 
     for n in needles {
         assert!(err.contains(n), "{args:?}: '{n}' missing from: {err}");
     }
-}
-
-/// The names in `dir`, sorted.
-fn names_in(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// A short run (a minute of simulated time if a refusal failed to happen).

@@ -3,7 +3,8 @@
 //! release binary run for three steps, and is not far above it; and grids or frames whose
 //! estimate exceeds the memory available are refused before anything is allocated (the child
 //! runs under an address-space limit, so that a regression fails instead of exhausting the
-//! machine).
+//! machine). The binary is run without the caller's `THINNING_MEMORY_LIMIT`: the tests that
+//! need one set it.
 
 use std::os::unix::process::CommandExt;
 use std::process::{Command, Stdio};
@@ -25,7 +26,8 @@ const TIGHT: f64 = 0.7;
 #[allow(clippy::zombie_processes)]
 fn peak_rss(n: &str, args: &[&str]) -> f64 {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_thinning"));
-    cmd.args(["run", "--quiet", "--set", &format!("grid.n={n}")])
+    cmd.env_remove("THINNING_MEMORY_LIMIT")
+        .args(["run", "--quiet", "--set", &format!("grid.n={n}")])
         .args(["--set", "time.t_end=0.06", "--set", "output.every=0.02"])
         .args(args)
         .stdout(Stdio::null())
@@ -99,11 +101,13 @@ fn etdrk4_recording_at_1024_squared_stays_within_the_estimate() {
 /// Address space a refused command may take: far less than any of the refused allocations.
 const AS_LIMIT: libc::rlim_t = 1 << 30;
 
-/// Run the binary with `args` (and the environment `env`) under [`AS_LIMIT`]; its exit code,
-/// stderr and how long it took.
+/// Run the binary with `args` (and the environment `env`, without the caller's
+/// `THINNING_MEMORY_LIMIT`) under [`AS_LIMIT`]; its exit code, stderr and how long it took.
 fn limited(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String, Duration) {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_thinning"));
-    cmd.args(args).envs(env.iter().copied());
+    cmd.env_remove("THINNING_MEMORY_LIMIT")
+        .args(args)
+        .envs(env.iter().copied());
     // SAFETY: setrlimit is async-signal-safe, and the closure touches nothing of the parent
     unsafe {
         cmd.pre_exec(|| {
@@ -124,7 +128,9 @@ fn limited(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String, Duratio
     (out.status.code(), err, started.elapsed())
 }
 
-/// Exit 2 within a second, one line naming each of `needles`.
+/// Exit 2, one line naming each of `needles`, well before anything of the refused size could be
+/// allocated and touched: within 10 s (a refusal takes milliseconds; the margin is for a loaded
+/// machine, and [`AS_LIMIT`] fails an allocation that slips through).
 fn refused(args: &[&str], env: &[(&str, &str)], needles: &[&str]) {
     let (code, err, took) = limited(args, env);
     assert_eq!(code, Some(2), "{args:?}: {err}");
@@ -132,7 +138,7 @@ fn refused(args: &[&str], env: &[(&str, &str)], needles: &[&str]) {
     for n in needles {
         assert!(err.contains(n), "{args:?}: '{n}' missing from: {err}");
     }
-    assert!(took < Duration::from_secs(1), "{args:?} took {took:?}");
+    assert!(took < Duration::from_secs(10), "{args:?} took {took:?}");
 }
 
 #[test]

@@ -3,12 +3,13 @@
 //! target at once leave one whole recording, a target that appears during a run without
 //! `--overwrite` is kept, and a full disk stops the run with the report of what was computed,
 //! every write error (naming the file and "No space left on device"), exit code 1 and nothing
-//! under the target's name.
+//! under the target's name, only a partial file that reads as unfinished.
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
-use crate::common::{scene_text, scratch};
+use crate::common::{names_in, scene_text, scratch};
 use serde_json::Value;
 use thinning::record::{inspect, RecordError, Recorder};
 use thinning::run::run;
@@ -25,16 +26,21 @@ const LONG: [&str; 7] = [
     "output.every=0.1",
 ];
 
-/// The names in `dir`, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    v.sort();
-    v
+/// Poll the names in `dir` every millisecond until `done` says yes (true) or no (false) of them;
+/// false after a minute.
+fn watch(dir: &Path, mut done: impl FnMut(&[String]) -> Option<bool>) -> bool {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while Instant::now() < deadline {
+        if let Some(answer) = done(&names_in(dir)) {
+            return answer;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    false
 }
 
+/// The second run starts once the first's partial file is there, and both partial files are seen
+/// at once (in one listing of the directory) before either run ends.
 #[test]
 fn two_runs_replacing_one_recording_at_once_leave_one_whole_recording() {
     let dir = scratch("placement-concurrent");
@@ -51,8 +57,24 @@ fn two_runs_replacing_one_recording_at_once_leave_one_whole_recording() {
             .spawn()
             .unwrap()
     };
-    let (a, b) = (spawn(), spawn());
+    let partial = |c: &Child| format!("run.partial-{}.mcap", c.id());
+    let a = spawn();
+    let first = partial(&a);
+    let started = watch(&dir, |names| names.contains(&first).then_some(true));
+    assert!(started, "no partial file {first} appeared");
+    let b = spawn();
+    let second = partial(&b);
+    // a listing without the first partial file: the first run has ended
+    let overlapped = watch(&dir, |names| match (names.contains(&first), names.contains(&second)) {
+        (true, true) => Some(true),
+        (false, _) => Some(false),
+        (true, false) => None,
+    });
     let outs: Vec<Output> = [a, b].into_iter().map(|c| c.wait_with_output().unwrap()).collect();
+    assert!(
+        overlapped,
+        "the first run ended before the second's partial file appeared"
+    );
     for out in &outs {
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     }
@@ -63,7 +85,7 @@ fn two_runs_replacing_one_recording_at_once_leave_one_whole_recording() {
     assert!(i.finished);
     assert_eq!(i.status, "completed");
     assert_eq!(i.outputs as usize, n);
-    assert_eq!(names(&dir), ["run.mcap"]);
+    assert_eq!(names_in(&dir), ["run.mcap"]);
 }
 
 /// Without `overwrite`, a file that appears at the target while the recording is written is
@@ -95,42 +117,64 @@ fn a_target_that_appears_during_the_run_is_kept_without_overwrite() {
     assert_eq!(i.outputs as usize, summary.series.len());
 }
 
+/// `unshare` with a user and a mount namespace of its own, running the shell `script` with the
+/// arguments `args` (`$0`, `$1`, ...).
+fn unshared(script: &str) -> Command {
+    let mut cmd = Command::new("unshare");
+    cmd.args(["--user", "--map-root-user", "--mount", "sh", "-c", script]);
+    cmd
+}
+
+/// Whether a tmpfs can be mounted in a namespace of our own (`unshare` is installed and user
+/// namespaces are allowed), tried on the fresh directory `dir`; if not, why.
+fn tmpfs_mounts(dir: &Path) -> Result<(), String> {
+    match unshared(r#"mount -t tmpfs -o size=64k tmpfs "$0""#).arg(dir).output() {
+        Ok(out) if out.status.success() => Ok(()),
+        Ok(out) => Err(format!(
+            "mounting a tmpfs in a user namespace failed ({}): {}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        )),
+        Err(e) => Err(format!("unshare cannot be run: {e}")),
+    }
+}
+
 /// `thinning run ARGS` with `dir` a fresh 256 KiB tmpfs (in a user and mount namespace of its
-/// own), followed on stdout by the names in it after the run; None if `unshare` is missing.
-fn run_on_a_tiny_disk(dir: &Path, args: &[&str]) -> Option<Output> {
+/// own), followed on stdout by the names in it after the run; its partial recordings are copied
+/// to the directory above it before the tmpfs goes.
+fn run_on_a_tiny_disk(dir: &Path, args: &[&str]) -> Output {
     let script = r#"mount -t tmpfs -o size=256k tmpfs "$1" || exit 99
 shift
 "$@"
 code=$?
 echo "files:" $(ls -A "$0")
+cp "$0"/*.partial-* "$0/.."
 exit $code"#;
-    let spawned = Command::new("unshare")
-        .args(["--user", "--map-root-user", "--mount", "sh", "-c", script])
+    unshared(script)
         .arg(dir)
         .arg(dir)
         .arg(env!("CARGO_BIN_EXE_thinning"))
         .arg("run")
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output();
-    match spawned {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            eprintln!("note: unshare is not installed: the full-disk test is skipped");
-            None
-        }
-        spawned => Some(spawned.unwrap()),
-    }
+        .output()
+        .unwrap()
 }
 
 /// The disk fills up during the run: the run stops there (t_end = 10^4 is far off), prints its
 /// report and exits 1; the error says which file and that the disk is full; the target is not
-/// there (the partial file holds what was written). With the summary on the same disk, its error
-/// is reported too; elsewhere it is written.
+/// there: the partial file holds what was written, ends with its last whole chunk and reads as
+/// unfinished (not corrupt). With the summary on the same disk, its error is reported too;
+/// elsewhere it is written. Skipped, with a note, where no tmpfs can be mounted.
 #[test]
 fn a_full_disk_stops_the_run_and_says_so_after_the_report() {
     let dir = scratch("placement-full");
     let disk = dir.join("disk");
     std::fs::create_dir(&disk).unwrap();
+    if let Err(why) = tmpfs_mounts(&disk) {
+        eprintln!("note: the full-disk test is skipped: {why}");
+        return;
+    }
     let rec = disk.join("run.mcap");
     let (on_disk, elsewhere) = (disk.join("summary.json"), dir.join("summary.json"));
     for summary in [&elsewhere, &on_disk] {
@@ -143,9 +187,7 @@ fn a_full_disk_stops_the_run_and_says_so_after_the_report() {
             "--summary",
             summary.to_str().unwrap(),
         ]);
-        let Some(out) = run_on_a_tiny_disk(&disk, &args) else {
-            return;
-        };
+        let out = run_on_a_tiny_disk(&disk, &args);
         let (stdout, stderr) = (
             String::from_utf8_lossy(&out.stdout),
             String::from_utf8_lossy(&out.stderr),
@@ -157,6 +199,11 @@ fn a_full_disk_stops_the_run_and_says_so_after_the_report() {
         let files = stdout.lines().last().unwrap();
         let partial = "run.partial-";
         assert!(files.contains(partial) && !files.contains("run.mcap"), "{files}");
+        let kept = names_in(&dir).into_iter().find(|n| n.starts_with(partial)).unwrap();
+        let i = inspect(&dir.join(&kept)).unwrap();
+        assert!(!i.finished && i.corrupt.is_none(), "{i:?}");
+        assert!(i.outputs > 0, "{i:?}");
+        std::fs::remove_file(dir.join(kept)).unwrap();
         let lines: Vec<&str> = stderr.lines().collect();
         let first = lines[0];
         assert!(first.starts_with("error: "), "{stderr}");

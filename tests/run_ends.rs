@@ -8,18 +8,11 @@ use thinning::engine::{Skips, StepSize};
 use thinning::run::{run, run_until, Status, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
-use crate::common::{scene_text, scratch, thinning};
+use crate::common::{adaptive_scene, scene_text, scratch, thinning};
 
 fn scene(text: &str, sets: &[&str]) -> Scene {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     Scene::parse(text, &sets).unwrap()
-}
-
-/// The default scene with adaptive steps (etdrk2, no time.dt).
-fn adaptive() -> String {
-    DEFAULT_SCENE
-        .replace("dt = 2e-2\n", "")
-        .replace("scheme = \"euler\"", "scheme = \"etdrk2\"")
 }
 
 fn quiet(s: &Scene) -> Summary {
@@ -66,7 +59,7 @@ fn an_interrupt_stops_the_run_between_two_steps() {
 #[test]
 fn an_adaptive_run_that_makes_max_steps_attempts_fails() {
     let s = scene(
-        &adaptive(),
+        &adaptive_scene(),
         &["time.tolerance=1e-10", "time.max_steps=200", "output.every=60.0"],
     );
     let summary = quiet(&s);
@@ -82,7 +75,7 @@ fn an_adaptive_run_that_makes_max_steps_attempts_fails() {
 /// collapses below 1e-13 at t = 0. That is a numerical failure, not a runaway.
 #[test]
 fn a_collapsed_step_size_fails_and_is_no_runaway() {
-    let mut s = scene(&adaptive(), &["time.tolerance=1e-6"]);
+    let mut s = scene(&adaptive_scene(), &["time.tolerance=1e-6"]);
     s.problem.step = StepSize::Adaptive {
         tolerance: 1e-300,
         initial: 1e-3,
@@ -115,8 +108,9 @@ fn a_huge_dt_near_the_fold_runs_away_like_the_scenes_dt() {
         assert!((bound - 3.74e-5).abs() < 1e-7, "{bound}");
     }
     assert_eq!(fine.bounded_steps, 0);
-    // every step is cut to the bound but those that grow back after a rejection
-    assert!(huge.bounded_steps > 0 && huge.bounded_steps >= huge.steps - huge.rejected_steps);
+    // every accepted step is cut to the bound but those that grow back after a rejection, at
+    // most one a rejection: steps <= bounded + rejected
+    assert!(huge.bounded_steps > 0 && huge.bounded_steps + huge.rejected_steps >= huge.steps);
     assert!(
         (huge.e_final - fine.e_final).abs() < 5e-4,
         "runaway at E = {} with dt = 1e3, {} with dt = 1e-2",
@@ -131,7 +125,11 @@ fn a_huge_dt_near_the_fold_runs_away_like_the_scenes_dt() {
 fn a_failed_run_prints_its_report_and_exits_one() {
     let dir = scratch("run-ends-failed");
     let (scene, summary) = (dir.join("adaptive.toml"), dir.join("s.json"));
-    std::fs::write(&scene, adaptive().replace("[time]\n", "[time]\ntolerance = 1e-8\n")).unwrap();
+    std::fs::write(
+        &scene,
+        adaptive_scene().replace("[time]\n", "[time]\ntolerance = 1e-8\n"),
+    )
+    .unwrap();
     let out = thinning(&[
         "run",
         scene.to_str().unwrap(),

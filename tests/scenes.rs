@@ -3,7 +3,7 @@
 
 use std::ops::ControlFlow;
 
-use crate::common::{fails, scene_text};
+use crate::common::{adaptive_scene, fails, scene_text};
 use thinning::run::{run, Status, Summary};
 use thinning::scene::{Scene, SceneError, DEFAULT_SCENE};
 
@@ -267,12 +267,6 @@ fn fixed_step_and_output_counts_are_bounded_by_max_steps() {
 }
 
 /// The default scene with adaptive steps: its `time.dt` removed, an adaptive scheme.
-fn adaptive_scene() -> String {
-    DEFAULT_SCENE
-        .replace("dt = 2e-2\n", "")
-        .replace("scheme = \"euler\"", "scheme = \"etdrk2\"")
-}
-
 #[test]
 fn tolerances_below_round_off_are_refused() {
     for tol in ["1e-16", "1e-300"] {

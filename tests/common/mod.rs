@@ -3,16 +3,19 @@
 
 use std::ffi::OsStr;
 use std::fmt::Debug;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use serde_json::Value;
 use thinning::engine::{lookup, Flow, StepSize, Stepper};
 use thinning::protocol::Voltage;
+use thinning::scene::DEFAULT_SCENE;
 
-/// Run the built `thinning` binary with `args`, capturing its output.
+/// Run the built `thinning` binary with `args`, capturing its output, without the caller's
+/// `THINNING_MEMORY_LIMIT` (the memory estimates are checked against the machine's).
 pub fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {
     assert_cmd::cargo::cargo_bin_cmd!("thinning")
+        .env_remove("THINNING_MEMORY_LIMIT")
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
@@ -55,6 +58,23 @@ pub fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// The names in `dir`, sorted.
+pub fn names_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// The default scene with adaptive steps (etdrk2, no time.dt).
+pub fn adaptive_scene() -> String {
+    DEFAULT_SCENE
+        .replace("dt = 2e-2\n", "")
+        .replace("scheme = \"euler\"", "scheme = \"etdrk2\"")
 }
 
 /// The text of `scenarios/NAME.toml`.

@@ -26,7 +26,7 @@ use thinning::record::{
     TOPIC_IMAGE, TOPIC_STATS,
 };
 
-use crate::common::{fails, scratch};
+use crate::common::{fails, names_in, scratch};
 
 /// Points of the crafted recordings' grid, and their outputs.
 const N: [usize; 2] = [8, 8];
@@ -217,12 +217,7 @@ fn a_failed_render_leaves_no_gif_and_keeps_an_older_one() {
     std::fs::write(&gif, b"older").unwrap();
     fails(1, &["render", p, "--out", gif.to_str().unwrap()], &needles);
     assert_eq!(std::fs::read(&gif).unwrap(), b"older");
-    let mut names: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    names.sort();
-    assert_eq!(names, ["bad-last.mcap", "out.gif"]);
+    assert_eq!(names_in(&dir), ["bad-last.mcap", "out.gif"]);
 }
 
 /// One change to a valid /lambda3 message that makes it no grid of ours.
