@@ -6,7 +6,7 @@ mod fuzz;
 
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::common::{fails, names_in, ok, scene_text, scratch};
 use foxglove::schemas::RawImage;
@@ -818,21 +818,27 @@ fn record_around(bytes: &[u8], at: usize) -> (u8, usize, usize) {
     }
 }
 
-#[test]
-fn a_bit_flip_inside_a_chunk_is_corrupt_not_unfinished() {
-    let dir = scratch("record-corrupt");
+/// `dir`/good.mcap: the default scene on a 16 x 16 grid to `t_end`.
+fn small_recording(dir: &Path, t_end: f64) -> PathBuf {
     let good = dir.join("good.mcap");
-    let good_s = good.to_str().unwrap();
+    let t_end = format!("time.t_end={t_end:?}");
     ok(&[
         "run",
         "--quiet",
         "--set",
         "grid.n=[16,16]",
         "--set",
-        "time.t_end=10.0",
+        &t_end,
         "--mcap",
-        good_s,
+        good.to_str().unwrap(),
     ]);
+    good
+}
+
+#[test]
+fn a_bit_flip_inside_a_chunk_is_corrupt_not_unfinished() {
+    let dir = scratch("record-corrupt");
+    let good = small_recording(&dir, 10.0);
     let bytes = std::fs::read(&good).unwrap();
     // the chunk (opcode 6) in the middle of the file, flipped in the middle of its compressed records
     let (mut opcode, mut start, mut len) = record_around(&bytes, bytes.len() / 2);
@@ -882,18 +888,7 @@ fn a_bit_flip_inside_a_chunk_is_corrupt_not_unfinished() {
 #[test]
 fn damage_before_the_first_chunk_is_corrupt() {
     let dir = scratch("record-corrupt-scene");
-    let good = dir.join("good.mcap");
-    let good_s = good.to_str().unwrap();
-    ok(&[
-        "run",
-        "--quiet",
-        "--set",
-        "grid.n=[16,16]",
-        "--set",
-        "time.t_end=2.0",
-        "--mcap",
-        good_s,
-    ]);
+    let good = small_recording(&dir, 2.0);
     let bytes = std::fs::read(&good).unwrap();
     // the header (opcode 1), then the scene attachment (opcode 9)
     let (opcode, header, len) = record_around(&bytes, 8);
