@@ -47,21 +47,40 @@ pub fn amplitude(grid: &Grid, spec: &[Complex64]) -> f64 {
 }
 
 /// The largest growth rate (5.2) over the grid's wavevectors at the homogeneous state
-/// `lambda3_0` of field `e`: max_k -[phi'' + 2 a1 k1^2 + 2 a2 k2^2 + 2 beta |k|^4], with the
-/// gradient terms taken as the discrete flow has them (k_i of the first derivative, zero at
-/// Nyquist; see [`crate::engine::flow`]) and the beta term with the full |k|^2.
+/// `lambda3_0` of field `e` (see [`for_each_growth_rate`]).
 pub fn max_growth_rate(film: &Film, beta: f64, grid: &Grid, lambda3_0: f64, e: f64) -> Result<f64, ModelError> {
-    let d = film.density(lambda3_0, e)?;
     let mut best = f64::NEG_INFINITY;
+    for_each_growth_rate(film, beta, grid, lambda3_0, e, |_, _, sigma| best = best.max(sigma))?;
+    Ok(best)
+}
+
+/// The growth rate (5.2) of every mode (m1, m2) of the half spectrum at the homogeneous state
+/// `lambda3_0` of field `e`, handed to `f(m1, m2, sigma)` in the transposed layout's order:
+/// sigma = -[phi'' + 2 a1 k1^2 + 2 a2 k2^2 + 2 beta |k|^4], with the gradient terms taken as the
+/// discrete flow has them (k_i of the first derivative, zero at Nyquist; see
+/// [`crate::engine::flow`]) and the beta term with the full |k|^2.
+pub fn for_each_growth_rate(
+    film: &Film,
+    beta: f64,
+    grid: &Grid,
+    lambda3_0: f64,
+    e: f64,
+    mut f: impl FnMut(usize, usize, f64),
+) -> Result<(), ModelError> {
+    let d = film.density(lambda3_0, e)?;
     for (m1, &q1) in grid.k1sq.iter().enumerate() {
         let p1 = grid.k1[m1] * grid.k1[m1];
         for (m2, &q2) in grid.k2sq.iter().enumerate() {
             let p2 = grid.k2[m2] * grid.k2[m2];
             let q = q1 + q2;
-            best = best.max(-(d.phi.dd + 2.0 * d.a1.v * p1 + 2.0 * d.a2.v * p2 + 2.0 * beta * q * q));
+            f(
+                m1,
+                m2,
+                -(d.phi.dd + 2.0 * d.a1.v * p1 + 2.0 * d.a2.v * p2 + 2.0 * beta * q * q),
+            );
         }
     }
-    Ok(best)
+    Ok(())
 }
 
 /// What the thinning pattern looks like.

@@ -21,7 +21,9 @@ use thiserror::Error;
 
 use crate::diagnostics::{amplitude, max_growth_rate, pattern, Diagnostics, Pattern};
 use crate::engine::fft::Strategy;
-use crate::engine::{lookup_for, Advance, Flow, Grid, Limits, SchemeError, Skips, StepSize, Stepper, DT_MIN};
+use crate::engine::{
+    lookup_for, takes_noise, Advance, Flow, Grid, Limits, Noise, SchemeError, Skips, StepSize, Stepper, DT_MIN,
+};
 use crate::model::threshold::Branch;
 use crate::model::{Film, ModelError};
 use crate::number::Num;
@@ -46,6 +48,15 @@ impl Initial {
     }
 }
 
+/// Thermal fluctuations of the flow ([`crate::engine::noise`]): none at temperature 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Fluctuations {
+    /// T of the Langevin equation (>= 0, in the units of psi times the area in h^2)
+    pub temperature: f64,
+    /// seed of the noise (ChaCha8, one stream per accepted step)
+    pub seed: u64,
+}
+
 /// A validated problem: film, grid, initial state, protocol, scheme and outputs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Problem {
@@ -61,6 +72,8 @@ pub struct Problem {
     pub fft: Option<Strategy>,
     /// initial perturbation
     pub initial: Initial,
+    /// thermal fluctuations
+    pub fluctuations: Fluctuations,
     /// E(t)
     pub voltage: Voltage,
     /// registry name of the scheme
@@ -357,6 +370,10 @@ pub fn e_step_bound(film: &Film) -> Option<f64> {
 /// transforms per evaluation of its flow.
 fn stepper(problem: &Problem, skips: Skips, e_bound: Option<f64>) -> Result<(Stepper, usize), RunError> {
     let scheme = lookup_for(&problem.scheme, &problem.step)?;
+    let temperature = problem.fluctuations.temperature;
+    if temperature > 0.0 {
+        takes_noise(scheme, &problem.step)?;
+    }
     let grid = problem.grid.clone();
     let mut flow = Flow::with(problem.film, problem.beta, grid, problem.fft_strategy(), skips);
     let transforms = flow.transforms_per_evaluation();
@@ -364,6 +381,7 @@ fn stepper(problem: &Problem, skips: Skips, e_bound: Option<f64>) -> Result<(Ste
     let n_spec = problem.grid.nc() * problem.grid.n[1];
     let mut u_hat = vec![Complex64::default(); n_spec];
     flow.forward_copy(&initial_field(problem)?, &mut u_hat);
+    let noise = (temperature > 0.0).then(|| Noise::new(&flow, temperature, problem.fluctuations.seed));
     let st = Stepper::from_spectrum(
         flow,
         scheme.scheme(n_spec),
@@ -374,7 +392,8 @@ fn stepper(problem: &Problem, skips: Skips, e_bound: Option<f64>) -> Result<(Ste
     .with_limits(Limits {
         max_attempts: problem.max_steps,
         max_de: e_bound,
-    });
+    })
+    .with_noise(noise);
     Ok((st, transforms))
 }
 

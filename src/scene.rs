@@ -11,11 +11,11 @@ use thiserror::Error;
 
 use crate::engine::fft::{Strategy, StrategyError};
 use crate::engine::memory::{estimate, Limit};
-use crate::engine::{default_for, lookup_for, Buffers, Grid, GridError, SchemeError, StepSize};
+use crate::engine::{default_for, lookup, lookup_for, takes_noise, Buffers, Grid, GridError, SchemeError, StepSize};
 use crate::model::{Closure, Film, Material};
 use crate::number::Num;
 use crate::protocol::Voltage;
-use crate::run::{Initial, Problem, DEFAULT_MAX_STEPS};
+use crate::run::{Fluctuations, Initial, Problem, DEFAULT_MAX_STEPS};
 
 mod entries;
 mod initial_state;
@@ -116,6 +116,8 @@ struct SceneFile {
     time: TimeSection,
     #[serde(default)]
     output: OutputSection,
+    #[serde(default)]
+    fluctuations: FluctuationsSection,
 }
 
 #[derive(Debug, Deserialize)]
@@ -166,6 +168,16 @@ struct TimeSection {
     runaway_lambda3: Option<f64>,
     /// attempts (accepted + rejected steps) allowed; also bounds the fixed-step and output counts
     max_steps: Option<i64>,
+}
+
+/// `[fluctuations]`: thermal noise of the flow ([`crate::engine::noise`]).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FluctuationsSection {
+    /// T >= 0 (default 0: no noise)
+    temperature: Option<f64>,
+    /// default: initial.seed + 1
+    seed: Option<u64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -300,6 +312,7 @@ impl SceneFile {
         let time = self.time.validate()?;
         let (grid, fft) = self.grid.validate(&time.buffers, memory)?;
         let initial = self.initial.validate()?;
+        let fluctuations = self.fluctuations.validate(&time, initial.seed)?;
         let voltage = self.voltage.validate()?;
         let every = positive("output.every", self.output.every.unwrap_or(time.t_end / 100.0))?;
         within("output.every", "outputs", time.t_end, every, time.max_steps)?;
@@ -323,6 +336,7 @@ impl SceneFile {
             grid,
             fft,
             initial,
+            fluctuations,
             voltage,
             scheme: time.scheme,
             step: time.step,
@@ -482,6 +496,38 @@ impl InitialSection {
     }
 }
 
+/// A scheme error as the scene's: naming `time.tolerance` when the step size is at fault,
+/// `time.scheme` otherwise.
+fn scheme_invalid(e: SchemeError) -> SceneError {
+    let key = match e {
+        SchemeError::NotAdaptive { .. } | SchemeError::AdaptiveNoise => "time.tolerance",
+        SchemeError::Unknown { .. } | SchemeError::NoNoise { .. } => "time.scheme",
+    };
+    invalid(key, e.to_string())
+}
+
+impl FluctuationsSection {
+    /// The fluctuations, checked against the validated `[time]` section (which must be able to
+    /// take them when T > 0); the seed defaults to `initial_seed + 1`.
+    fn validate(&self, time: &Time, initial_seed: u64) -> Result<Fluctuations, SceneError> {
+        let temperature = self.temperature.unwrap_or(0.0);
+        if !(temperature.is_finite() && temperature >= 0.0) {
+            return Err(invalid(
+                "fluctuations.temperature",
+                format!("must be finite and >= 0 (got {temperature})"),
+            ));
+        }
+        if temperature > 0.0 {
+            let info = lookup(&time.scheme).map_err(scheme_invalid)?;
+            takes_noise(info, &time.step).map_err(scheme_invalid)?;
+        }
+        Ok(Fluctuations {
+            temperature,
+            seed: self.seed.unwrap_or(initial_seed.wrapping_add(1)),
+        })
+    }
+}
+
 impl VoltageSection {
     fn validate(&self) -> Result<Voltage, SceneError> {
         let points: Vec<(f64, f64)> = self.points.iter().map(|&Exactly([t, e])| (t, e)).collect();
@@ -537,10 +583,7 @@ impl TimeSection {
             .scheme
             .clone()
             .unwrap_or_else(|| default_for(&step).name.to_string());
-        let info = lookup_for(&scheme, &step).map_err(|e| match e {
-            SchemeError::Unknown { .. } => invalid("time.scheme", e.to_string()),
-            SchemeError::NotAdaptive { .. } => invalid("time.tolerance", e.to_string()),
-        })?;
+        let info = lookup_for(&scheme, &step).map_err(scheme_invalid)?;
         if let Some(r) = self.runaway_lambda3 {
             positive("time.runaway_lambda3", r)?;
         }

@@ -1,7 +1,7 @@
 //! The step loop allocates nothing (plans and buffers are made once, outside it): a counting global allocator in
 //! this test binary counts every allocation (alloc, alloc_zeroed, realloc) made by any thread
 //! while a [`Stepper`] advances a 64 x 64 constrained film, after a few warm-up steps, for each
-//! scheme; the backtraces of the first few are kept to name the culprit if there is one.
+//! scheme (and euler with thermal fluctuations); the backtraces of the first few are kept to name the culprit if there is one.
 //!
 //! Found: driven from inside a rayon pool (`ThreadPool::install`, stepper built there) the step
 //! loop allocates exactly nothing. Driven from a thread outside the pool, every parallel pass is
@@ -19,7 +19,7 @@ use std::sync::Mutex;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use thinning::engine::{lookup, Advance, Flow, Grid, StepSize, Stepper};
+use thinning::engine::{lookup, Advance, Flow, Grid, Noise, StepSize, Stepper};
 use thinning::model::{constrained_onset, Film, Material};
 use thinning::protocol::Voltage;
 
@@ -123,9 +123,14 @@ const COUNTED: usize = 50;
 /// Outputs (with the energy) every this many counted steps, as a run does.
 const OUTPUT_EVERY: usize = 10;
 
+/// The suffix of a scheme name that runs it with thermal fluctuations.
+const WITH_NOISE: &str = " with noise";
+
 /// A 64 x 64 constrained film with beta > 0 and noise on a ramp of E from 0.9 E_c (every step
-/// sees a new field strength), built by the caller's thread (inside a pool, for that pool).
+/// sees a new field strength), built by the caller's thread (inside a pool, for that pool); a
+/// `scheme` ending in [`WITH_NOISE`] with thermal fluctuations.
 fn film_stepper(scheme: &str) -> Stepper {
+    let (scheme, temperature) = scheme.strip_suffix(WITH_NOISE).map_or((scheme, 0.0), |s| (s, 1e-8));
     let m = Material::NeoHookean;
     let ec = constrained_onset(&m, 1.0, 1.0, Some(2.0)).unwrap().e_c;
     let film = Film::constrained(m, 1.0, 1.0, 2.0).unwrap();
@@ -135,8 +140,11 @@ fn film_stepper(scheme: &str) -> Stepper {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let u0: Vec<f64> = (0..N * N).map(|_| l3 + 1e-3 * (2.0 * rng.gen::<f64>() - 1.0)).collect();
     let flow = Flow::new(film, 1e-3, grid.clone());
+    let noise = (temperature > 0.0).then(|| Noise::new(&flow, temperature, 2));
     let scheme = lookup(scheme).unwrap().scheme(grid.nc() * N);
-    Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(DT)).unwrap()
+    Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(DT))
+        .unwrap()
+        .with_noise(noise)
 }
 
 /// Allocations during COUNTED steps of `scheme`, one advance_to per step, energy at outputs.
@@ -181,7 +189,7 @@ const INJECTOR: &str = "crossbeam_deque::deque::Injector<T>::push <- rayon_core:
 #[test]
 fn the_step_loop_allocates_nothing() {
     DRIVER.with(|d| d.set(true));
-    let schemes = ["euler", "sbdf2", "etdrk2", "etdrk4"];
+    let schemes = ["euler", "sbdf2", "etdrk2", "etdrk4", "euler with noise"];
     let mut report = Vec::new();
     let mut failures = Vec::new();
 

@@ -9,6 +9,7 @@ mod cli;
 mod derivatives;
 mod fft_scene;
 mod flow_skips;
+mod fluctuations;
 mod growth;
 mod layers;
 mod memory;

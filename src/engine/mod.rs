@@ -8,11 +8,13 @@ pub mod flow;
 pub mod grid;
 pub mod linear;
 pub mod memory;
+pub mod noise;
 pub mod scheme;
 pub mod stepper;
 pub mod transpose;
 
 pub use flow::{Bounds, Evaluation, Flow, Skips};
 pub use grid::{Grid, GridError};
-pub use scheme::{default_for, lookup, lookup_for, Buffers, Scheme, SchemeError, SchemeInfo, SCHEMES};
+pub use noise::Noise;
+pub use scheme::{default_for, lookup, lookup_for, takes_noise, Buffers, Scheme, SchemeError, SchemeInfo, SCHEMES};
 pub use stepper::{Advance, Limits, StepSize, Stepper, DT_MIN};

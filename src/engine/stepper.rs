@@ -22,6 +22,7 @@ use rustfft::num_complex::Complex64;
 use super::control::{Controller, Verdict};
 use super::flow::{Evaluation, Flow};
 use super::linear::Linear;
+use super::noise::Noise;
 use super::scheme::{Context, Scheme, State};
 use crate::model::ModelError;
 use crate::protocol::Voltage;
@@ -107,6 +108,8 @@ pub struct Stepper {
     steps: u64,
     rejected: u64,
     limits: Limits,
+    /// thermal fluctuations, if the temperature is > 0
+    noise: Option<Noise>,
     /// accepted steps that the E bound shortened
     bounded: u64,
 }
@@ -168,6 +171,7 @@ impl Stepper {
             steps: 0,
             rejected: 0,
             limits: Limits::default(),
+            noise: None,
             bounded: 0,
         })
     }
@@ -175,6 +179,18 @@ impl Stepper {
     /// The stepper with `limits` in force.
     pub fn with_limits(self, limits: Limits) -> Self {
         Self { limits, ..self }
+    }
+
+    /// The stepper with thermal fluctuations `noise`, none at temperature 0 (its scheme's row
+    /// must [take noise](super::SchemeInfo::noise) and its steps be fixed, see
+    /// [`super::takes_noise`]: a scheme that does not take it ignores it).
+    pub fn with_noise(self, noise: Option<Noise>) -> Self {
+        Self { noise, ..self }
+    }
+
+    /// The linear operator in force (its stabilisation constants and Lambda per mode).
+    pub fn linear(&self) -> &Linear {
+        &self.lin
     }
 
     /// Simulated time.
@@ -343,6 +359,7 @@ impl Stepper {
         let voltage = &self.voltage;
         let field = |t: f64| voltage.at(t);
         let prev = self.prev.as_ref().filter(|_| self.prev_dt == Some(dt));
+        let noise = self.noise.as_mut().map(|n| n.increment(&mut self.flow, self.steps, dt));
         let ctx = Context {
             flow: &mut self.flow,
             lin: &self.lin,
@@ -351,6 +368,7 @@ impl Stepper {
             dt,
             cur: &self.cur,
             prev,
+            noise,
         };
         let estimate = match self.scheme.step(ctx, &mut self.next) {
             Ok(est) => est,

@@ -8,7 +8,7 @@ use crate::engine::memory::estimate;
 use crate::engine::{lookup, Advance, Flow, Grid, GridError, StepSize, Stepper};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
-use crate::run::{initial_field, Initial, Problem, DEFAULT_MAX_STEPS};
+use crate::run::{initial_field, Fluctuations, Initial, Problem, DEFAULT_MAX_STEPS};
 
 /// The values swept.
 #[derive(Clone, Debug, PartialEq)]
@@ -129,6 +129,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, grid: &Grid, steps: usize) -
             seed: 7,
             modes: vec![],
         },
+        fluctuations: Fluctuations::default(),
         voltage: Voltage::constant(e).expect("E >= 0"),
         scheme: SCHEME.to_string(),
         step: StepSize::Fixed(dt),

@@ -34,6 +34,7 @@ use thiserror::Error;
 
 use super::flow::Flow;
 use super::linear::Linear;
+use super::noise::Increment;
 use super::stepper::StepSize;
 use crate::model::ModelError;
 
@@ -71,6 +72,8 @@ pub struct Context<'a> {
     pub cur: &'a State,
     /// the state at t - dt, when the previous step was accepted with the same dt
     pub prev: Option<&'a State>,
+    /// the thermal noise of the step (only for a scheme whose row [takes it](SchemeInfo::noise))
+    pub noise: Option<Increment<'a>>,
 }
 
 /// One member of the family of schemes.
@@ -104,6 +107,9 @@ pub struct SchemeInfo {
     pub order: u32,
     /// has an embedded error estimate, and so supports adaptive stepping
     pub adaptive: bool,
+    /// adds thermal noise ([`Context::noise`]) so that its stationary variance is the Langevin
+    /// equation's (to O(dt s_k), see the scheme's doc)
+    pub noise: bool,
     /// the scheme for spectra of length `n`
     pub make: fn(usize) -> Box<dyn Scheme>,
     /// what a run of it holds besides the stepper's and the evaluator's buffers (the memory estimate)
@@ -144,6 +150,7 @@ pub const SCHEMES: [SchemeInfo; 4] = [
         name: "euler",
         order: 1,
         adaptive: false,
+        noise: true,
         make: |n| Box::new(Euler::new(n)),
         buffers: Buffers {
             factors: 1,
@@ -155,6 +162,7 @@ pub const SCHEMES: [SchemeInfo; 4] = [
         name: "sbdf2",
         order: 2,
         adaptive: false,
+        noise: false,
         make: |n| Box::new(Sbdf2::new(n)),
         buffers: Buffers {
             factors: 2,
@@ -166,6 +174,7 @@ pub const SCHEMES: [SchemeInfo; 4] = [
         name: "etdrk2",
         order: 2,
         adaptive: true,
+        noise: false,
         make: |n| Box::new(Etdrk2::new(n)),
         buffers: Buffers {
             factors: 3,
@@ -177,6 +186,7 @@ pub const SCHEMES: [SchemeInfo; 4] = [
         name: "etdrk4",
         order: 4,
         adaptive: false,
+        noise: false,
         make: |n| Box::new(Etdrk4::new(n)),
         buffers: Buffers {
             factors: 5,
@@ -204,6 +214,20 @@ pub enum SchemeError {
         /// the name given
         name: String,
     },
+    /// thermal fluctuations asked of a scheme that does not add them consistently
+    #[error(
+        "scheme '{name}' cannot take thermal fluctuations (temperature > 0): its update does not add the noise so that the stationary variance is T / (A s_k); use {}",
+        names(|s| s.noise)
+    )]
+    NoNoise {
+        /// the name given
+        name: String,
+    },
+    /// thermal fluctuations asked of adaptive steps
+    #[error(
+        "adaptive steps cannot take thermal fluctuations (temperature > 0): the embedded error estimate of a noisy step measures the noise, of order sqrt(dt), not the error, and the step would only shrink; give a fixed dt"
+    )]
+    AdaptiveNoise,
 }
 
 /// The names of the schemes that satisfy `keep`, comma-separated.
@@ -238,6 +262,20 @@ pub fn lookup_for(name: &str, step: &StepSize) -> Result<&'static SchemeInfo, Sc
         return Err(SchemeError::NotAdaptive { name: name.to_string() });
     }
     Ok(info)
+}
+
+/// Can scheme `info` with steps of kind `step` take thermal fluctuations? Adaptive steps are
+/// refused first (whatever the scheme), then a scheme whose row does not take noise.
+pub fn takes_noise(info: &SchemeInfo, step: &StepSize) -> Result<(), SchemeError> {
+    if matches!(step, StepSize::Adaptive { .. }) {
+        return Err(SchemeError::AdaptiveNoise);
+    }
+    if !info.noise {
+        return Err(SchemeError::NoNoise {
+            name: info.name.to_string(),
+        });
+    }
+    Ok(())
 }
 
 /// Factor arrays keyed on (dt, operator version): rebuilt only when either changes.
