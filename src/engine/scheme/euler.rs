@@ -56,6 +56,7 @@ impl Scheme for Euler {
         let dt = ctx.dt;
         self.factors.ensure(ctx.lin, dt, |l, dt| [1.0 / (1.0 + dt * l)]);
         let cur = ctx.cur;
+        // the pass with the noise is its own, so that T = 0 reads no noise array
         if let Some(noise) = ctx.noise {
             let c = noise.scale;
             out.u_hat
