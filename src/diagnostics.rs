@@ -46,6 +46,11 @@ pub fn amplitude(grid: &Grid, spec: &[Complex64]) -> f64 {
     sum.sqrt() / grid.len() as f64
 }
 
+/// The mean of lambda3, from the half spectrum (the k = 0 mode of the unnormalised transform).
+pub fn mean(grid: &Grid, spec: &[Complex64]) -> f64 {
+    spec[0].re / grid.len() as f64
+}
+
 /// The largest growth rate (5.2) over the grid's wavevectors at the homogeneous state
 /// `lambda3_0` of field `e`: max_k -[phi'' + 2 a1 k1^2 + 2 a2 k2^2 + 2 beta |k|^4], with the
 /// gradient terms taken as the discrete flow has them (k_i of the first derivative, zero at

@@ -19,13 +19,16 @@ use rustfft::num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::diagnostics::{amplitude, max_growth_rate, pattern, Diagnostics, Pattern};
+use crate::diagnostics::{amplitude, max_growth_rate, mean, pattern, Diagnostics, Pattern};
 use crate::engine::fft::Strategy;
 use crate::engine::{lookup_for, Advance, Flow, Grid, Limits, SchemeError, Skips, StepSize, Stepper, DT_MIN};
 use crate::model::threshold::Branch;
 use crate::model::{Film, ModelError};
 use crate::number::Num;
 use crate::protocol::Voltage;
+
+pub mod failure;
+pub use failure::{Failure, Mechanism};
 
 /// The initial perturbation on top of the homogeneous state at E(0).
 #[derive(Clone, Debug, PartialEq)]
@@ -71,6 +74,9 @@ pub struct Problem {
     pub t_end: f64,
     /// stop when min lambda3 falls below this (default: 0.1 x the homogeneous value)
     pub runaway_lambda3: Option<f64>,
+    /// the dielectric strength: stop at the first output whose true field E / min lambda3
+    /// reaches it (scene key `film.breakdown_field`)
+    pub breakdown_field: Option<f64>,
     /// simulated time between outputs
     pub every: f64,
     /// attempts (accepted + rejected steps) after which the run ends `failed`
@@ -96,6 +102,8 @@ pub enum Status {
     Completed,
     /// min lambda3 thinned below the runaway threshold (the physics)
     Runaway,
+    /// the true field E / min lambda3 at an output reached the breakdown field (the physics)
+    Breakdown,
     /// stopped by the observer or the interrupt flag (e.g. Ctrl-C)
     Interrupted,
     /// a numerical failure: the step size collapsed, or max_steps attempts were made
@@ -105,10 +113,15 @@ pub enum Status {
 impl std::fmt::Display for Status {
     /// The serde name (as in the summary JSON), so every output says the same.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match serde_json::to_value(self) {
-            Ok(serde_json::Value::String(name)) => f.write_str(&name),
-            _ => Err(std::fmt::Error),
-        }
+        serde_name(self, f)
+    }
+}
+
+/// Write the serde name of the unit variant `v` (as in the summary JSON).
+fn serde_name<T: Serialize>(v: &T, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(name)) => f.write_str(&name),
+        _ => Err(std::fmt::Error),
     }
 }
 
@@ -171,10 +184,16 @@ fn columns<S: serde::Serializer>(rows: &[Output], s: S) -> Result<S::Ok, S::Erro
 pub struct Summary {
     /// scene name
     pub name: String,
-    /// completed, runaway, interrupted or failed
+    /// completed, runaway, breakdown, interrupted or failed
     pub status: Status,
-    /// why a runaway or a failed run stopped, in words
+    /// why a runaway, a breakdown or a failed run stopped, in words
     pub reason: Option<String>,
+    /// how the film failed, at its first failure event (a runaway, a breakdown, or the
+    /// homogeneous state's snap-through past a fold; see [`failure`]): `mechanism` (none,
+    /// localised-thinning or snap-through), `e_failure` and `t_failure` (E and time of the
+    /// event's output, null for none)
+    #[serde(flatten)]
+    pub failure: Failure,
     /// accepted steps
     pub steps: u64,
     /// rejected steps
@@ -275,6 +294,7 @@ pub fn run_until(
     let e_c = problem.film.threshold();
     let mut series = Vec::new();
     let mut onsets = Onsets::default();
+    let mut watch = failure::Watch::default();
     let mut ending = (Status::Completed, None);
     let mut k_out: u64 = 0;
     // the homogeneous lambda3 of the last output that had one (past a fold there is none)
@@ -285,6 +305,19 @@ pub fn run_until(
         let output = output(problem, &st, e_c, l3_prev);
         l3_last = output.lambda3_homogeneous.or(l3_last);
         onsets.see(&output);
+        let mean = mean(&problem.grid, st.spectrum());
+        watch.see(&output, mean);
+        if ending.0 == Status::Completed {
+            if let Some(why) = problem
+                .breakdown_field
+                .and_then(|e_b| breakdown(&output, e_b, &problem.grid, st.lambda3()))
+            {
+                ending = (Status::Breakdown, Some(why));
+            }
+        }
+        if matches!(ending.0, Status::Runaway | Status::Breakdown) {
+            watch.ended(&output, mean);
+        }
         series.push(output);
         let frame = Frame {
             output,
@@ -295,7 +328,7 @@ pub fn run_until(
             wall_seconds: start.elapsed().as_secs_f64(),
         };
         let stop = observer(&frame).is_break();
-        // a run that has ended (runaway, failed, interrupted, t_end) ended so, whatever the
+        // a run that has ended (runaway, breakdown, failed, interrupted, t_end) ended so, whatever the
         // observer says of its last output
         if ending.0 != Status::Completed || output.diagnostics.t >= problem.t_end {
             break;
@@ -319,6 +352,7 @@ pub fn run_until(
         name: problem.name.clone(),
         status,
         reason,
+        failure: watch.failure(),
         steps: st.steps(),
         rejected_steps: st.rejected(),
         t_final: st.time(),
@@ -334,6 +368,34 @@ pub fn run_until(
         e_step_bound: e_bound,
         bounded_steps: st.bounded(),
         series,
+    })
+}
+
+/// Why the run breaks down at `output`, if the true field there, E / min lambda3 (the largest
+/// over the grid; infinite where the film has thinned to nothing), reaches `e_b`: the field and
+/// the point (X1, X2) of the thinnest film in `lambda3` (`[ny, nx]`) on `grid`.
+fn breakdown(output: &Output, e_b: f64, grid: &Grid, lambda3: ndarray::ArrayView2<'_, f64>) -> Option<String> {
+    let d = &output.diagnostics;
+    let field = if d.min_lambda3 > 0.0 {
+        d.e.abs() / d.min_lambda3
+    } else {
+        f64::INFINITY
+    };
+    (field >= e_b).then(|| {
+        let ((y, x), _) = lambda3.indexed_iter().fold(
+            ((0, 0), f64::INFINITY),
+            |best, (at, &v)| if v < best.1 { (at, v) } else { best },
+        );
+        let [dx, dy] = grid.spacing();
+        format!(
+            "the true field E/lambda3 = {:.4} (min lambda3 = {:.4} at (X1, X2) = ({:.3}, {:.3})) reached \
+             film.breakdown_field = {}",
+            Num(field),
+            Num(d.min_lambda3),
+            Num(x as f64 * dx),
+            Num(y as f64 * dy),
+            Num(e_b)
+        )
     })
 }
 

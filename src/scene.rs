@@ -129,6 +129,8 @@ struct FilmSection {
     dead_load: Option<f64>,
     lambda1: Option<f64>,
     beta: Option<f64>,
+    /// the dielectric strength, in the units of E
+    breakdown_field: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -297,6 +299,11 @@ impl SceneFile {
     /// the memory estimate needs.
     fn validate(&self, memory: Limit) -> Result<Problem, SceneError> {
         let (film, beta) = self.film.validate()?;
+        let breakdown_field = self
+            .film
+            .breakdown_field
+            .map(|e| positive("film.breakdown_field", e))
+            .transpose()?;
         let time = self.time.validate()?;
         let (grid, fft) = self.grid.validate(&time.buffers, memory)?;
         let initial = self.initial.validate()?;
@@ -328,6 +335,7 @@ impl SceneFile {
             step: time.step,
             t_end: time.t_end,
             runaway_lambda3: time.runaway_lambda3,
+            breakdown_field,
             every,
             max_steps: time.max_steps,
         };

@@ -94,7 +94,7 @@ fn describe(f: &Frame<'_>) -> String {
 /// endings, 1 for a numerical failure, and for a run stopped by a signal 128 + the signal's number.
 fn exit_code(status: Status) -> u8 {
     match status {
-        Status::Completed | Status::Runaway => 0,
+        Status::Completed | Status::Runaway | Status::Breakdown => 0,
         Status::Failed => 1,
         Status::Interrupted => signals::exit_code().unwrap_or(1),
     }
@@ -268,6 +268,15 @@ fn report(
         summary.pattern.kind,
         opt(summary.pattern.anisotropy),
         opt(summary.pattern.wavelength)
+    )?;
+    let f = &summary.failure;
+    writeln!(
+        out,
+        "failure    {}{}",
+        f.mechanism,
+        f.e_failure
+            .zip(f.t_failure)
+            .map_or(String::new(), |(e, t)| format!(" at E = {e:.4}, t = {t:.3}"))
     )?;
     if let Some(p) = summary_path {
         writeln!(out, "summary    {}", p.display())?;

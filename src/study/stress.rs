@@ -134,6 +134,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, grid: &Grid, steps: usize) -
         step: StepSize::Fixed(dt),
         t_end: dt * steps as f64,
         runaway_lambda3: None,
+        breakdown_field: None,
         every: dt,
         max_steps: DEFAULT_MAX_STEPS,
     };

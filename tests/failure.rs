@@ -1,0 +1,127 @@
+//! How films fail: dielectric breakdown at the first output whose true field E / min lambda3
+//! reaches `film.breakdown_field`, and the summary's mechanism of the first failure event.
+
+use std::ops::ControlFlow;
+
+use thinning::run::{run, Mechanism, Status, Summary};
+use thinning::scene::Scene;
+
+use crate::common::{fails, json, scene_text};
+
+fn summary(name: &str, sets: &[&str]) -> Summary {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let s = Scene::parse(&scene_text(name), &sets).unwrap();
+    run(&s.problem, &mut |_| ControlFlow::Continue(())).unwrap()
+}
+
+/// E / min lambda3 of every output.
+fn true_fields(s: &Summary) -> Vec<f64> {
+    s.series
+        .iter()
+        .map(|o| o.diagnostics.e / o.diagnostics.min_lambda3)
+        .collect()
+}
+
+/// pullin-snap at 64^2 without a breakdown field: the first output whose E / min lambda3 reaches
+/// 1.2 is found in its series; with film.breakdown_field = 1.2 the run's last output is exactly
+/// that one, the earlier outputs are the same, and the status is breakdown.
+#[test]
+fn breakdown_stops_at_the_first_output_whose_true_field_reaches_it() {
+    let free = summary("pullin-snap", &["grid.n=[64,64]"]);
+    let fields = true_fields(&free);
+    let k = fields.iter().position(|&f| f >= 1.2).unwrap();
+    assert!(k > 10 && k + 1 < fields.len(), "{k} of {}", fields.len());
+    let broken = summary("pullin-snap", &["grid.n=[64,64]", "film.breakdown_field=1.2"]);
+    assert_eq!(broken.status, Status::Breakdown);
+    assert_eq!(broken.status.to_string(), "breakdown");
+    assert_eq!(broken.series.len(), k + 1);
+    assert_eq!(broken.series[..], free.series[..k + 1]);
+    let last = &broken.series[k].diagnostics;
+    assert_eq!((broken.t_final, broken.e_final), (last.t, last.e));
+    let reason = broken.reason.unwrap();
+    assert!(
+        reason.starts_with(&format!("the true field E/lambda3 = {:.4}", fields[k]))
+            && reason.contains(" at (X1, X2) = (")
+            && reason.ends_with("reached film.breakdown_field = 1.2"),
+        "{reason}"
+    );
+}
+
+/// creasing-below's true field stays below 1.5: with a breakdown field of 1.5 it
+/// completes with the same outputs as without.
+#[test]
+fn a_field_below_breakdown_completes_as_before() {
+    let free = summary("creasing-below", &["grid.n=[48,48]"]);
+    let high = summary("creasing-below", &["grid.n=[48,48]", "film.breakdown_field=1.5"]);
+    assert!(true_fields(&free).iter().all(|&f| f < 1.5));
+    assert_eq!(high.status, Status::Completed);
+    assert_eq!(high.series, free.series);
+    assert_eq!(high.reason, None);
+}
+
+/// `thinning run` of a breakdown: exit code 0, the status and reason in the summary; bad
+/// breakdown fields are bad input naming the key.
+#[test]
+fn breakdown_exits_zero_and_bad_fields_are_bad_input() {
+    let v = json(&[
+        "run",
+        "pullin-snap",
+        "--set",
+        "grid.n=[32,32]",
+        "--set",
+        "film.breakdown_field=1.0",
+        "--json",
+        "--quiet",
+    ]);
+    assert_eq!(v["status"], "breakdown");
+    assert!(
+        v["reason"]
+            .as_str()
+            .unwrap()
+            .contains("reached film.breakdown_field = 1"),
+        "{v}"
+    );
+    for bad in ["0", "-1", "nan", "inf"] {
+        fails(
+            2,
+            &["run", "pullin-snap", "--set", &format!("film.breakdown_field={bad}")],
+            &["film.breakdown_field", "must be finite and > 0"],
+        );
+    }
+}
+
+/// creasing-no-minimiser at 48^2 runs away by grid-scale thinning: the event is the runaway's
+/// output, far from homogeneous.
+#[test]
+fn a_runaway_at_the_grid_scale_is_localised_thinning() {
+    let s = summary("creasing-no-minimiser", &["grid.n=[48,48]"]);
+    assert_eq!(s.status, Status::Runaway);
+    assert_eq!(s.failure.mechanism, Mechanism::LocalisedThinning);
+    let last = &s.series.last().unwrap().diagnostics;
+    assert_eq!((s.failure.e_failure, s.failure.t_failure), (Some(last.e), Some(last.t)));
+}
+
+/// pullin-snap at 64^2 passes the fold at E_h = 0.687 (lambda3^0 is lost at E = 0.68775) and
+/// thins homogeneously until it runs away at E = 0.69873.
+#[test]
+fn pullin_snap_fails_by_snap_through_past_the_fold() {
+    let s = summary("pullin-snap", &["grid.n=[64,64]"]);
+    assert_eq!(s.failure.mechanism, Mechanism::SnapThrough);
+    let (e, t) = (s.failure.e_failure.unwrap(), s.failure.t_failure.unwrap());
+    assert!(e > 0.687 && e < 0.70, "{e}");
+    // the mean falls from 0.567 (E = 0.69675) to the runaway within one output: the event is
+    // the runaway's output, where the film is homogeneous to round-off
+    assert_eq!(s.status, Status::Runaway);
+    let last = &s.series.last().unwrap().diagnostics;
+    assert_eq!((e, t), (last.e, last.t));
+    assert!(last.amplitude < 1e-9 * last.min_lambda3, "{}", last.amplitude);
+}
+
+/// creasing-below never fails: mechanism none, e_failure and t_failure null in the JSON.
+#[test]
+fn a_film_that_does_not_fail_has_no_mechanism() {
+    let v = json(&["run", "creasing-below", "--set", "grid.n=[48,48]", "--json", "--quiet"]);
+    assert_eq!(v["status"], "completed");
+    assert_eq!(v["mechanism"], "none");
+    assert!(v["e_failure"].is_null() && v["t_failure"].is_null(), "{v}");
+}
