@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 use thinning::run::{run, Mechanism, Status, Summary};
 use thinning::scene::Scene;
 
-use crate::common::{fails, json, scene_text};
+use crate::common::{fails, json, ok, scene_text};
 
 fn summary(name: &str, sets: &[&str]) -> Summary {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -99,6 +99,14 @@ fn a_runaway_at_the_grid_scale_is_localised_thinning() {
     assert_eq!(s.failure.mechanism, Mechanism::LocalisedThinning);
     let last = &s.series.last().unwrap().diagnostics;
     assert_eq!((s.failure.e_failure, s.failure.t_failure), (Some(last.e), Some(last.t)));
+    let report = ok(&["run", "creasing-no-minimiser", "--set", "grid.n=[48,48]", "--quiet"]);
+    assert!(
+        report.contains(&format!(
+            "\nfailure    localised-thinning at E = 0.8420, t = {:.3}\n",
+            last.t
+        )),
+        "{report}"
+    );
 }
 
 /// pullin-snap at 64^2 passes the fold at E_h = 0.687 (lambda3^0 is lost at E = 0.68775) and
@@ -117,11 +125,14 @@ fn pullin_snap_fails_by_snap_through_past_the_fold() {
     assert!(last.amplitude < 1e-9 * last.min_lambda3, "{}", last.amplitude);
 }
 
-/// creasing-below never fails: mechanism none, e_failure and t_failure null in the JSON.
+/// creasing-below never fails: mechanism none, e_failure and t_failure null in the JSON, and
+/// the report's failure line says none.
 #[test]
 fn a_film_that_does_not_fail_has_no_mechanism() {
     let v = json(&["run", "creasing-below", "--set", "grid.n=[48,48]", "--json", "--quiet"]);
     assert_eq!(v["status"], "completed");
     assert_eq!(v["mechanism"], "none");
     assert!(v["e_failure"].is_null() && v["t_failure"].is_null(), "{v}");
+    let report = ok(&["run", "creasing-below", "--set", "grid.n=[48,48]", "--quiet"]);
+    assert!(report.contains("\nfailure    none\n"), "{report}");
 }

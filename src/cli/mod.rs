@@ -132,9 +132,10 @@ enum Command {
     /// Evolves the thickness stretch lambda3(X1, X2) on a periodic grid by the gradient flow of the
     /// film energy, d lambda3/dt = -dPsi/dlambda3, while the field E(t) follows the scene's voltage
     /// protocol; lengths in film thicknesses, time in units of the relaxation time eta/mu. Prints
-    /// how the run ended, E_c, the onset and the pattern (or, with --json, the summary). Ctrl-C
-    /// (or SIGTERM, SIGHUP) stops within one step and finishes the recording, exit code 130
-    /// (143, 129); a second signal exits at once. A run that fails (status failed) exits 1.
+    /// how the run ended, E_c, the onset, the pattern and how the film failed (or, with --json,
+    /// the summary). Ctrl-C (or SIGTERM, SIGHUP) stops within one step and finishes the
+    /// recording, exit code 130 (143, 129); a second signal exits at once. A run that fails
+    /// (status failed) exits 1.
     #[command(
         verbatim_doc_comment,
         after_help = "Examples:
