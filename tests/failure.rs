@@ -136,3 +136,31 @@ fn a_film_that_does_not_fail_has_no_mechanism() {
     let report = ok(&["run", "creasing-below", "--set", "grid.n=[48,48]", "--quiet"]);
     assert!(report.contains("\nfailure    none\n"), "{report}");
 }
+
+/// A Gent film (J_m = 10), unconstrained, ramped 0.5 -> 1.2 past its Hessian peak E_h = 0.7118:
+/// the homogeneous state jumps from lambda3^0 ~ 0.57 to the stiffened branch at ~ 0.24, and the
+/// film follows it and stays there to t_end. The run completes, and the snap is its failure
+/// event: at E = 0.7406 (t = 13.75), the first output whose mean lambda3 (0.398) lies below the
+/// midpoint of the two branches; the output before (E = 0.7362) still lay above it.
+#[test]
+fn a_snap_onto_a_stiffened_branch_is_a_failure_of_a_completed_run() {
+    let s = summary(
+        "pullin-snap",
+        &[
+            "grid.n=[32,32]",
+            "film.material=\"gent:jm=10\"",
+            "voltage.points=[[0.0,0.5],[40.0,1.2]]",
+        ],
+    );
+    assert_eq!(s.status, Status::Completed);
+    assert_eq!(s.failure.mechanism, Mechanism::SnapThrough);
+    let (e, t) = (s.failure.e_failure.unwrap(), s.failure.t_failure.unwrap());
+    assert!(e > 0.7118 && e < 0.745, "{e}");
+    assert!((t - 13.75).abs() < 1e-9, "{t}");
+    let last = s.series.last().unwrap();
+    let stiff = last.lambda3_homogeneous.unwrap();
+    assert!(
+        stiff < 0.25 && (last.diagnostics.min_lambda3 - stiff).abs() < 1e-3,
+        "{last:?}"
+    );
+}
