@@ -46,6 +46,11 @@ pub fn amplitude(grid: &Grid, spec: &[Complex64]) -> f64 {
     sum.sqrt() / grid.len() as f64
 }
 
+/// The mean of lambda3, from the half spectrum (the k = 0 mode of the unnormalised transform).
+pub fn mean(grid: &Grid, spec: &[Complex64]) -> f64 {
+    spec[0].re / grid.len() as f64
+}
+
 /// The largest growth rate (5.2) over the grid's wavevectors at the homogeneous state
 /// `lambda3_0` of field `e` (see [`for_each_growth_rate`]).
 pub fn max_growth_rate(film: &Film, beta: f64, grid: &Grid, lambda3_0: f64, e: f64) -> Result<f64, ModelError> {
