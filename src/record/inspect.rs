@@ -48,7 +48,7 @@ pub struct Inspection {
     pub corrupt: Option<Corruption>,
     /// is it a thinning recording (the [`META_RUN`] record present)?
     pub thinning: bool,
-    /// how the run ended: completed, runaway, interrupted, failed (from the end record),
+    /// how the run ended: completed, runaway, breakdown, interrupted, failed (from the end record),
     /// unfinished (no end record: the writer was killed, or is still running), or unknown (not a
     /// thinning recording)
     pub status: String,

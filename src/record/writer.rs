@@ -9,7 +9,7 @@
 //! The file is written under its own name beside the target, [`partial_path`]
 //! (`run.partial-1234.mcap` for `run.mcap`: it says what it is and still opens as MCAP), and
 //! moved into place whole once its footer is written and synced, whatever ended the run (completed,
-//! runaway, interrupted, failed): a reader of the target never finds a part of a recording, two
+//! runaway, breakdown, interrupted, failed): a reader of the target never finds a part of a recording, two
 //! concurrent runs never write into one file, and a killed run leaves the previous recording
 //! intact beside its own partial file. With `overwrite` the move replaces an existing target; without,
 //! a target that appeared during the run is never replaced ([`crate::io::atomic::place`]): the
