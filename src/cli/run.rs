@@ -165,13 +165,10 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
                 b.set_prefix(format!("{t:.2}/{}", problem.t_end));
                 b.set_message(describe(f));
             }
+            // a signal reaches the run through `interrupted`, asked before every step
             let recorded = recorder.as_mut().map_or(ControlFlow::Continue(()), |r| r.observe(f));
             recording_failed |= recorded.is_break();
-            if signals::interrupted() {
-                ControlFlow::Break(())
-            } else {
-                recorded
-            }
+            recorded
         };
         run_until(problem, Skips::default(), observer, &signals::interrupted)
     });

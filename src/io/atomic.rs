@@ -133,19 +133,14 @@ pub fn check_writable(path: &Path) -> std::io::Result<()> {
     if path.is_dir() {
         return Err(std::io::Error::other("it is a directory"));
     }
-    let tmp = temporary(path)?;
-    OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&tmp)
-        .map_err(|e| {
-            let dir = path
-                .parent()
-                .filter(|d| !d.as_os_str().is_empty())
-                .unwrap_or(Path::new("."));
-            std::io::Error::new(e.kind(), format!("no file can be created in '{}': {e}", dir.display()))
-        })?;
-    std::fs::remove_file(&tmp)
+    // dropped uncommitted, the staged file is removed again
+    Staged::create(path).map(drop).map_err(|e| {
+        let dir = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::io::Error::new(e.kind(), format!("no file can be created in '{}': {e}", dir.display()))
+    })
 }
 
 #[cfg(test)]
