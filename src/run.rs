@@ -226,8 +226,16 @@ pub struct Summary {
     pub t_onset: Option<f64>,
     /// first output E at which the largest linear growth rate turns positive
     pub e_linear_onset: Option<f64>,
-    /// wall-clock seconds
+    /// wall-clock seconds, from before the set-up to the summary
     pub wall_seconds: f64,
+    /// of which the set-up: the rayon pool's first use, the transform plans, the initial field
+    /// and its spectrum, the noise's tables, the scheme's buffers, the thermal reference of the
+    /// onset
+    pub setup_seconds: f64,
+    /// of which the steps (the stepper's advance between outputs, with the evaluation each
+    /// output's diagnostics read); the rest is the outputs: diagnostics, the homogeneous root, the
+    /// observers (a recording's encoding and writing)
+    pub step_seconds: f64,
     /// the final pattern
     pub pattern: Pattern,
     /// the scheme
@@ -310,6 +318,8 @@ pub fn run_until(
     let e_c = problem.film.threshold();
     let mut series = Vec::new();
     let mut onsets = Onsets::new(onset_floor(problem)?);
+    let setup_seconds = start.elapsed().as_secs_f64();
+    let mut stepping = std::time::Duration::ZERO;
     let mut watch = failure::Watch::default();
     let mut ending = (Status::Completed, None);
     let mut k_out: u64 = 0;
@@ -357,7 +367,9 @@ pub fn run_until(
         let below = problem
             .runaway_lambda3
             .unwrap_or_else(|| 0.1 * l3_last.unwrap_or(output.diagnostics.min_lambda3.max(0.0)));
+        let started = Instant::now();
         ending = advance(&mut st, problem, skips, k_out, below, interrupted)?;
+        stepping += started.elapsed();
         if ending.0 == Status::Interrupted && st.time() == output.diagnostics.t {
             // interrupted before its first step: the output just made is the last
             break;
@@ -378,6 +390,8 @@ pub fn run_until(
         t_onset: onsets.amplitude.map(|o| o.0),
         e_linear_onset: onsets.linear,
         wall_seconds: start.elapsed().as_secs_f64(),
+        setup_seconds,
+        step_seconds: stepping.as_secs_f64(),
         pattern: pattern(&problem.grid, st.spectrum(), onsets.amplitude.is_some()),
         scheme: problem.scheme.clone(),
         transforms_per_evaluation: transforms,

@@ -191,3 +191,21 @@ fn an_ending_is_reported_once_and_as_it_happened() {
     .unwrap();
     assert_eq!(summary.status, Status::Runaway, "{:?}", summary.reason);
 }
+
+/// The wall time splits into set-up, steps and outputs: an observer that sleeps 20 ms at each of
+/// the 3 outputs adds at least 60 ms to the wall time and nothing to the set-up or the steps.
+#[test]
+fn the_wall_time_splits_into_set_up_steps_and_outputs() {
+    let s = scene(DEFAULT_SCENE, &["grid.n=[32,32]", "time.t_end=1.0", "output.every=0.5"]);
+    let nap = std::time::Duration::from_millis(20);
+    let summary = run(&s.problem, &mut |_| {
+        std::thread::sleep(nap);
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert_eq!((summary.series.len(), summary.steps), (3, 50));
+    let outputs = summary.wall_seconds - summary.setup_seconds - summary.step_seconds;
+    assert!(summary.setup_seconds > 0.0 && summary.step_seconds > 0.0, "{summary:?}");
+    assert!(outputs >= 0.06, "outputs {outputs} s of {summary:?}");
+    assert!(summary.setup_seconds + summary.step_seconds < summary.wall_seconds - 0.06);
+}

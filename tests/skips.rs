@@ -38,9 +38,11 @@ fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
         .install(f)
 }
 
-/// A summary without its wall-clock time.
+/// A summary without its wall-clock times.
 fn unclocked(mut s: Summary) -> Summary {
     s.wall_seconds = 0.0;
+    s.setup_seconds = 0.0;
+    s.step_seconds = 0.0;
     s
 }
 

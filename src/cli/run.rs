@@ -243,8 +243,14 @@ fn report(
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4}"));
     writeln!(
         out,
-        "scene      {}  ({} steps, {} rejected, {:.2} s)",
-        summary.name, summary.steps, summary.rejected_steps, summary.wall_seconds
+        "scene      {}  ({} steps, {} rejected, {:.2} s: set-up {:.3}, steps {:.3}, outputs {:.3})",
+        summary.name,
+        summary.steps,
+        summary.rejected_steps,
+        summary.wall_seconds,
+        summary.setup_seconds,
+        summary.step_seconds,
+        summary.wall_seconds - summary.setup_seconds - summary.step_seconds
     )?;
     let reason = summary.reason.as_deref().map_or(String::new(), |r| format!(": {r}"));
     writeln!(
