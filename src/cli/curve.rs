@@ -166,6 +166,7 @@ fn summarise(figure: &Figure, out: &mut dyn Write) -> Result<(), CliError> {
                 CurveKind::EcNormalised => "E_c/sqrt(2/3)",
                 CurveKind::E0 => "E0",
                 CurveKind::Ec => "E_c",
+                CurveKind::Data => "data",
             };
             if let Some(&(l, e)) = c.points.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
                 writeln!(out, "  {}: lowest {quantity} = {e:.4} at {x} = {l:.3}", c.param)?;

@@ -5,10 +5,12 @@
 
 use std::path::PathBuf;
 
+use thinning::io::fit_data::FitDataError;
 use thinning::io::plot::PlotError;
 use thinning::io::units::UnitError;
 use thinning::model::ModelError;
 use thinning::record::RecordError;
+use thinning::study::fit::FitError;
 use thiserror::Error;
 
 /// Anything a subcommand can fail with.
@@ -116,6 +118,12 @@ pub enum CliError {
         /// why
         source: std::io::Error,
     },
+    /// A data file for `fit` that cannot be used.
+    #[error(transparent)]
+    FitData(#[from] FitDataError),
+    /// A fit that cannot be made (the data do not determine it) or did not converge.
+    #[error(transparent)]
+    Fit(#[from] FitError),
     /// A work-precision ladder that could not be run.
     #[error(transparent)]
     Precision(#[from] thinning::study::precision::PrecisionError),
@@ -164,8 +172,11 @@ impl CliError {
                 source: ModelError::NoRoot { .. },
                 ..
             } => 1,
+            CliError::Fit(FitError::NotConverged { .. } | FitError::Model(ModelError::NoRoot { .. })) => 1,
             CliError::Model(_)
             | CliError::ModelAt { .. }
+            | CliError::FitData(_)
+            | CliError::Fit(_)
             | CliError::Usage(_)
             | CliError::Unit(_)
             | CliError::ReadScene { .. }

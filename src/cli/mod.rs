@@ -6,6 +6,7 @@ mod bench;
 mod completions;
 mod curve;
 mod error;
+mod fit;
 mod inspect;
 mod layout;
 mod manpage;
@@ -127,6 +128,25 @@ enum Command {
         #[command(subcommand)]
         which: curve::CurveCommand,
     },
+    /// Calibrate a material to measured homogeneous loading branches (the SM's simultaneous fit)
+    ///
+    /// Fits the branches E0 of an unconstrained film, several loads at once, by Levenberg-Marquardt:
+    /// FAMILY gent (jm), arruda-boyce (n, real, > 1) or wlc-gent (b, jm). Prints the parameters
+    /// with their standard errors (from s^2 (J^T J)^-1 at the optimum), the rms residual, the
+    /// fitted material as a spec usable as --material, and each branch's predicted failure. Data
+    /// (CSV, `#` lines are comments): dead_load,lambda,e (equibiaxial) or traction,lambda2,e
+    /// (fixed-lambda1), dimensionless; or physical, lambda,voltage_kv with an optional
+    /// dead_load_kpa (nominal stress, force over undeformed cross-section) and --eps-r,
+    /// --thickness: then mu is fitted too, each load entering as s = load/mu, and residuals are in kV.
+    /// Data that cannot determine a parameter are refused, naming it.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning fit wlc-gent --data docs/fit-wlc-gent.csv --closure equibiaxial --plot fit.png
+  thinning fit gent --data points.csv --closure fixed-lambda1 --lambda1 2 --json
+  thinning fit wlc-gent --data vhb.csv --closure equibiaxial --eps-r 4.7 --thickness 0.5mm"
+    )]
+    Fit(fit::FitArgs),
     /// Simulate a scene: the gradient flow of lambda3 under a voltage protocol (default: creasing-spots)
     ///
     /// Evolves the thickness stretch lambda3(X1, X2) on a periodic grid by the gradient flow of the
@@ -204,6 +224,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
         Command::Threshold(args) => threshold::run(&args, out),
         Command::Table(args) => table::run(&args, out),
         Command::Curve { which } => curve::run(&which, out),
+        Command::Fit(args) => fit::run(&args, out),
         Command::Stress(args) => stress::run(&args, out),
         Command::Inspect(args) => inspect::run(&args, out),
         Command::Layout(args) => layout::run(&args, out),

@@ -3,11 +3,16 @@
 //! - [`creasing_uniaxial`]: Fig. 4, E_c / sqrt(2/3) of a constrained film under uniaxial pre-stretch;
 //! - [`pullin_deadload`]: Fig. 5, the equibiaxial branches E0(lambda) (4.2) under dead loads, the
 //!   E_c curve (4.1), their first crossings and the Hessian peaks;
-//! - [`pullin_fixed_lambda1`]: the supplementary figure, E0(lambda2) and E_c(lambda2) at fixed lambda1.
+//! - [`pullin_fixed_lambda1`]: the supplementary figure, E0(lambda2) and E_c(lambda2) at fixed lambda1;
+//! - [`fitted_branches`]: a material calibration, its data points beside the fitted branches, the
+//!   E_c curve and each branch's predicted failure.
 
 use serde::Serialize;
 
-use crate::model::{ec_uniaxial_creasing, Branch, Closure, Material, ModelError, Result, UnconstrainedOnset};
+use crate::model::{
+    ec_uniaxial_creasing, Branch, Closure, Material, Mechanism, ModelError, Result, UnconstrainedOnset,
+};
+use crate::study::fit::{Data, Fit, Loading, Units};
 
 /// sqrt(2/3), the neo-Hookean E_c without pre-stretch: the normalisation of Fig. 4.
 const SQRT_TWO_THIRDS: f64 = 0.816_496_580_927_726;
@@ -33,6 +38,8 @@ pub enum CurveKind {
     E0,
     /// the catastrophic-thinning threshold E_c (4.1) along a branch
     Ec,
+    /// measured points (drawn as dots, not joined)
+    Data,
 }
 
 impl CurveKind {
@@ -42,6 +49,7 @@ impl CurveKind {
             CurveKind::EcNormalised => "ec-normalised",
             CurveKind::E0 => "e0",
             CurveKind::Ec => "ec",
+            CurveKind::Data => "data",
         }
     }
 }
@@ -281,6 +289,111 @@ pub fn pullin_fixed_lambda1(material: Material, lambda1s: &[f64], traction: f64,
     })
 }
 
+/// A fit's figure: for each load of `data`, its points and the fitted branch E0 (4.2) from its
+/// unloaded stretch, the E_c curve (4.1; one for all, it does not depend on the load) and the
+/// branch's predicted failure, the first of its crossing with E_c and its Hessian peak. Physical
+/// data are drawn in kV (fields times h sqrt(mu/eps) at the fitted mu).
+pub fn fitted_branches(fit: &Fit, data: &Data, points: usize) -> Result<Figure> {
+    let physical = matches!(data.units(), Units::Physical { .. });
+    let to_data = |e: f64| fit.in_data_units(data, e);
+    let branches = fit
+        .branches(data)?
+        .into_iter()
+        .map(|(load, branch)| {
+            let s = fit.dimensionless_load(load);
+            let (param, legend) = match (data.loading(), physical) {
+                (Loading::Equibiaxial, false) => (format!("s={load}"), format!("s = {load}")),
+                (Loading::FixedLambda1 { .. }, false) => (format!("s2={load}"), format!("s2 = {load}")),
+                (_, true) => (
+                    format!("load={}kPa", load / 1e3),
+                    format!("{} kPa (s = {s:.3})", load / 1e3),
+                ),
+            };
+            Ok((load, param, legend, branch, branch.onset()?))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (mut lo, mut hi) = stretch_window(branches.iter().map(|b| &b.4));
+    for p in data.points() {
+        lo = lo.min(p.stretch);
+        hi = hi.max(p.stretch * 1.05);
+    }
+    let mut curves = Vec::new();
+    for (load, param, legend, branch, onset) in &branches {
+        let e0 = sample(
+            |l| e0_from_unloaded(branch, onset, l),
+            onset.lambda_unloaded,
+            hi,
+            points,
+        )?;
+        curves.push(Curve {
+            kind: CurveKind::E0,
+            param: param.clone(),
+            legend: format!("E0, {legend}"),
+            points: e0.into_iter().map(|(l, e)| (l, to_data(e))).collect(),
+        });
+        curves.push(Curve {
+            kind: CurveKind::Data,
+            param: param.clone(),
+            legend: format!("data, {legend}"),
+            points: data
+                .points()
+                .iter()
+                .filter(|p| p.load == *load)
+                .map(|p| (p.stretch, p.value))
+                .collect(),
+        });
+    }
+    if let Some((_, _, _, branch, _)) = branches.first() {
+        curves.push(Curve {
+            kind: CurveKind::Ec,
+            param: String::new(),
+            legend: "E_c (4.1)".to_string(),
+            points: sample(|l| branch.ec(l).map(|e| Some(to_data(e))), lo, hi, points)?,
+        });
+    }
+    let mut markers = markers(branches.iter().map(|(_, p, _, _, o)| (p, o)));
+    // the predicted failure only: the crossing unless the Hessian peak comes first
+    markers.retain(|m| {
+        let onset = &branches.iter().find(|b| b.1 == m.param).expect("a marker's branch").4;
+        (m.kind == MarkerKind::Hessian) == (onset.mechanism == Mechanism::SnapThrough)
+    });
+    for m in &mut markers {
+        m.e = to_data(m.e);
+    }
+    let hi = hi.min(last_stretch(&curves));
+    let highest_point = data.points().iter().map(|p| p.value).fold(0.0, f64::max);
+    let (x_label, x_name) = match data.loading() {
+        Loading::Equibiaxial => ("in-plane stretch λ", "lambda"),
+        Loading::FixedLambda1 { .. } => ("in-plane stretch λ2", "lambda2"),
+    };
+    Ok(Figure {
+        title: format!(
+            "{} fitted to {} points: {}",
+            fit.family.name(),
+            fit.points,
+            fit.parameters
+                .iter()
+                .map(|p| match p.name {
+                    "mu" => format!("μ = {:.4} kPa", p.value / 1e3),
+                    name => format!("{name} = {:.4}", p.value),
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        x_name,
+        x_label,
+        y_label: if physical {
+            "voltage V (kV)"
+        } else {
+            "E = √(ε/μ) V/h"
+        },
+        x_range: (lo, hi),
+        y_range: (0.0, HEADROOM * highest(&markers, hi).max(highest_point)),
+        curves,
+        markers,
+    })
+}
+
 /// E0 along a branch, exactly 0 at its unloaded stretch (where rounding could make E0^2 < 0).
 fn e0_from_unloaded(branch: &Branch, onset: &UnconstrainedOnset, lambda: f64) -> Result<Option<f64>> {
     if lambda == onset.lambda_unloaded {
@@ -355,7 +468,7 @@ mod tests {
     /// JSON (`thinning curve --json`) and CSV name every kind alike.
     #[test]
     fn kinds_serialise_as_their_csv_names() {
-        for k in [CurveKind::EcNormalised, CurveKind::E0, CurveKind::Ec] {
+        for k in [CurveKind::EcNormalised, CurveKind::E0, CurveKind::Ec, CurveKind::Data] {
             assert_eq!(serde_json::to_value(k).unwrap(), k.name());
         }
         for k in [MarkerKind::Crossing, MarkerKind::Hessian] {

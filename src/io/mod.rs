@@ -4,12 +4,14 @@
 //! - [`table`]: the paper's Table 1, computed from the model;
 //! - [`figures`]: the data behind Fig. 4, Fig. 5 and the supplementary figure, as plain structs;
 //! - [`csv`]: those figures as long-format CSV;
+//! - [`fit_data`]: the measured points of a material calibration, read from CSV;
 //! - [`plot`]: those figures as PNG or SVG, with a bundled font;
 //! - [`atomic`]: files replaced whole (a temporary beside them, renamed into place).
 
 pub mod atomic;
 pub mod csv;
 pub mod figures;
+pub mod fit_data;
 pub mod plot;
 pub mod table;
 pub mod units;

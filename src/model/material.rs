@@ -172,6 +172,62 @@ impl Material {
         }
     }
 
+    /// The material's parameters by name, in the order of its spec string: none (neo-Hookean),
+    /// `n`, `jm`, or `b, jm`.
+    pub fn parameters(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            Material::NeoHookean => Vec::new(),
+            Material::ArrudaBoyce { n, .. } => vec![("n", n)],
+            Material::Gent { jm } => vec![("jm", jm)],
+            Material::WlcGent { b, jm } => vec![("b", b), ("jm", jm)],
+        }
+    }
+
+    /// dW'/dp at the invariant `i` for each parameter p of [`Material::parameters`], in that order,
+    /// in closed form (the material's parameters, not I, vary; mu = 2 W'(3) stays 1):
+    /// - Arruda-Boyce, W' = c0 S, S = sum_k k a_k n^(1-k) I^(k-1), 1/c0 = D(n):
+    ///   dW'/dn = c0 dS/dn - c0^2 D'(n) S;
+    /// - Gent, W' = (Jm/2)/(Jm - x), x = I - 3: dW'/dJm = -x / (2 (Jm - x)^2);
+    /// - WLC-Gent, W' = c (bb p + q), c = (1+B) Jm / (2 (1+2B)), bb = B/(1+B), p = 1/(bb x + Jm),
+    ///   q = 1/(Jm - x): dW'/dB = c_B (bb p + q) + c Jm p^2/(1+B)^2 with c_B = -Jm/(2 (1+2B)^2),
+    ///   dW'/dJm = (c/Jm)(bb p + q) - c (bb p^2 + q^2).
+    pub fn w1_parameter_gradient(&self, i: f64) -> Result<Vec<f64>> {
+        if !self.admits(i) {
+            return Err(self.outside(i));
+        }
+        let x = i - 3.0;
+        Ok(match *self {
+            Material::NeoHookean => Vec::new(),
+            Material::ArrudaBoyce { n, c0 } => {
+                let c = arruda_boyce_coefficients(n);
+                let (mut s, mut ds) = (0.0, 0.0);
+                for (k, ck) in c.iter().enumerate() {
+                    // ck k I^(k-1) with ck proportional to n^(-k) (k counted from 0)
+                    let term = ck * (k + 1) as f64 * i.powi(k as i32);
+                    s += term;
+                    ds -= k as f64 * term / n;
+                }
+                let dd = -3.0 / (5.0 * n * n)
+                    - 2.0 * 99.0 / (175.0 * n.powi(3))
+                    - 3.0 * 513.0 / (875.0 * n.powi(4))
+                    - 4.0 * 42039.0 / (67375.0 * n.powi(5));
+                vec![c0 * ds - c0 * c0 * dd * s]
+            }
+            Material::Gent { jm } => vec![-0.5 * x / ((jm - x) * (jm - x))],
+            Material::WlcGent { b, jm } => {
+                let c = 0.5 * (1.0 + b) * jm / (1.0 + 2.0 * b);
+                let bb = b / (1.0 + b);
+                let p = 1.0 / (bb * x + jm);
+                let q = 1.0 / (jm - x);
+                let c_b = -0.5 * jm / ((1.0 + 2.0 * b) * (1.0 + 2.0 * b));
+                vec![
+                    c_b * (bb * p + q) + c * jm * p * p / ((1.0 + b) * (1.0 + b)),
+                    (c / jm) * (bb * p + q) - c * (bb * p * p + q * q),
+                ]
+            }
+        })
+    }
+
     /// W(I).
     pub fn w(&self, i: f64) -> Result<f64> {
         Ok(self.derivatives(i)?[0])
@@ -349,6 +405,42 @@ mod tests {
             let (a, b) = (g.derivatives(i).unwrap(), w.derivatives(i).unwrap());
             for k in 0..4 {
                 assert!((a[k] - b[k]).abs() < 1e-12 * a[k].abs().max(1.0), "k={k} I={i}");
+            }
+        }
+    }
+
+    /// The parameter gradient of W' against central differences of W' in each parameter.
+    #[test]
+    fn w1_parameter_gradient_matches_finite_differences() {
+        let rebuild = |m: &Material, values: &[f64]| -> Material {
+            let spec = m
+                .parameters()
+                .iter()
+                .zip(values)
+                .map(|((name, _), v)| format!("{name}={v}"))
+                .collect::<Vec<_>>()
+                .join(",");
+            let family = m.to_string();
+            let family = family.split(':').next().unwrap();
+            format!("{family}:{spec}").parse().unwrap()
+        };
+        for m in all().into_iter().skip(1) {
+            for i in [3.0, 4.5, 12.0, 25.0] {
+                let grad = m.w1_parameter_gradient(i).unwrap();
+                let values: Vec<f64> = m.parameters().iter().map(|p| p.1).collect();
+                assert_eq!(grad.len(), values.len());
+                for (k, g) in grad.iter().enumerate() {
+                    let h = 1e-5 * values[k].abs().max(1.0);
+                    let mut up = values.clone();
+                    up[k] += h;
+                    let mut down = values.clone();
+                    down[k] -= h;
+                    let fd = (rebuild(&m, &up).w1(i).unwrap() - rebuild(&m, &down).w1(i).unwrap()) / (2.0 * h);
+                    assert!(
+                        (g - fd).abs() < 1e-7 * fd.abs().max(1e-3),
+                        "{m} I={i} k={k}: {g} vs {fd}"
+                    );
+                }
             }
         }
     }

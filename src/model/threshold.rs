@@ -220,6 +220,16 @@ impl Branch {
         Ok((num / den, (dnum * den - num * dden) / (den * den)))
     }
 
+    /// E0^2 as an affine function of W': E0^2 = a W'(I) - b at loading stretch `lambda`, returned
+    /// as (I, a, b) with a = I'/(j j') and b = work'/(j j') (' = d/d lambda; for the equibiaxial
+    /// closure a = 2 (lambda^-2 - lambda^-8) and b = s lambda^-3, (4.2)). I, a and b do not
+    /// depend on the material, so that a material's parameters enter E0^2 through W' alone.
+    pub fn e0_squared_terms(&self, lambda: f64) -> Result<(f64, f64, f64)> {
+        positive("lambda", lambda)?;
+        let (i, half_j2, work) = self.kinematics(lambda);
+        Ok((i.v, i.d / half_j2.d, work.d / half_j2.d))
+    }
+
     /// E0(lambda), or `None` where E0^2 < 0 (below the unloaded stretch).
     pub fn e0(&self, lambda: f64) -> Result<Option<f64>> {
         let (e2, _) = self.e0_squared(lambda)?;

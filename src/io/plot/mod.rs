@@ -3,7 +3,8 @@
 //! The font (DejaVu Sans, `assets/fonts/`, licence beside it) is compiled into the binary and
 //! registered with plotters' `ab_glyph` text backend, so plotting needs no system fonts.
 //! Conventions: E0 curves solid, E_c curves dashed in the colour of their branch (black when one
-//! E_c curve serves every branch), crossings as circles, Hessian peaks as crosses. Curves are
+//! E_c curve serves every branch), measured points as dots in their branch's colour, crossings as
+//! circles, Hessian peaks as crosses. Curves are
 //! clipped to the figure's vertical range, so a branch that runs off towards a lock leaves the
 //! top of the frame instead of squashing the rest; the legend goes where it hides the least
 //! (module `legend`).
@@ -28,6 +29,8 @@ pub(crate) const FAMILY: &str = "sans-serif";
 const SIZE: (u32, u32) = (1200, 800);
 /// Stroke width of curves and markers, pixels.
 const LINE_WIDTH: u32 = 2;
+/// Radius of a measured point, pixels.
+const DOT: u32 = 5;
 /// Legend font size, pixels.
 const LEGEND_FONT: u32 = 20;
 /// Legend inner margin, pixels.
@@ -233,7 +236,23 @@ fn draw<DB: DrawingBackend>(
         .bold_line_style(RGBColor(205, 205, 205))
         .draw()?;
 
-    let runs: Vec<Vec<Vec<(f64, f64)>>> = figure.curves.iter().map(|c| clip(&c.points, figure.y_range)).collect();
+    // measured points are not joined: those inside the window are one run, never cut
+    let runs: Vec<Vec<Vec<(f64, f64)>>> = figure
+        .curves
+        .iter()
+        .map(|c| match c.kind {
+            CurveKind::Data => {
+                let inside: Vec<(f64, f64)> = c
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|p| (x0..=x1).contains(&p.0) && (y0..=y1).contains(&p.1))
+                    .collect();
+                vec![inside]
+            }
+            _ => clip(&c.points, figure.y_range),
+        })
+        .collect();
     let mut labels: Vec<&str> = Vec::new();
     for (curve, runs) in figure.curves.iter().zip(&runs) {
         let style = colour(figure, curve).stroke_width(LINE_WIDTH);
@@ -242,11 +261,18 @@ fn draw<DB: DrawingBackend>(
             let series = match curve.kind {
                 CurveKind::Ec => chart.draw_series(DashedLineSeries::new(points, 12, 8, style))?,
                 CurveKind::E0 | CurveKind::EcNormalised => chart.draw_series(LineSeries::new(points, style))?,
+                CurveKind::Data => chart.draw_series(points.map(|p| Circle::new(p, DOT, style.filled())))?,
             };
             if k > 0 {
                 continue;
             }
             labels.push(&curve.legend);
+            if curve.kind == CurveKind::Data {
+                series
+                    .label(curve.legend.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 14, y), DOT, style.filled()));
+                continue;
+            }
             let dashed = curve.kind == CurveKind::Ec;
             series.label(curve.legend.as_str()).legend(move |(x, y)| {
                 let gap = if dashed { 6 } else { 0 };
@@ -309,12 +335,28 @@ fn draw<DB: DrawingBackend>(
         let (x, y) = chart.as_coord_spec().translate(p);
         (f64::from(x - base.0), f64::from(y - base.1))
     };
-    let polylines: Vec<Vec<(f64, f64)>> = runs
+    let is_data = |c: &Curve| c.kind == CurveKind::Data;
+    let polylines: Vec<Vec<(f64, f64)>> = figure
+        .curves
         .iter()
-        .flatten()
+        .zip(&runs)
+        .filter(|(c, _)| !is_data(c))
+        .flat_map(|(_, runs)| runs)
         .map(|r| r.iter().map(to_pixel).collect())
         .collect();
-    let markers: Vec<(f64, f64)> = shown.iter().map(|m| to_pixel(&m.1)).collect();
+    // measured points count as markers
+    let dots = figure
+        .curves
+        .iter()
+        .zip(&runs)
+        .filter(|(c, _)| is_data(c))
+        .flat_map(|(_, r)| r.iter().flatten());
+    let markers: Vec<(f64, f64)> = shown
+        .iter()
+        .map(|m| m.1)
+        .chain(dots.copied())
+        .map(|p| to_pixel(&p))
+        .collect();
     let (lx, ly) = legend::best_position((f64::from(aw), f64::from(ah)), legend, 8.0, &polylines, &markers);
 
     chart

@@ -1,0 +1,675 @@
+//! Calibration of a material to measured homogeneous loading branches of an unconstrained film
+//! (the SM's "best simultaneous fit" of WLC-Gent to the pull-in curves of Fig. 5).
+//!
+//! Each point is a loading stretch lambda, a load and the field measured there. The model value is
+//! the branch E0 (4.2) of that load (or its fixed-lambda1 counterpart), E0^2 = a W'(I) - b with
+//! (I, a, b) from [`Branch::e0_squared_terms`]; the residual is E0 - e, and Levenberg-Marquardt
+//! ([`lm`]) minimises their sum of squares over the family's parameters, several loads at once.
+//!
+//! Physical data ([`Units::Physical`]) are voltages in kV at loads given as nominal stresses in
+//! Pa; the shear modulus mu is fitted too. A load S enters as the dimensionless s = S/mu of the
+//! branch, so the loads move with mu; the model voltage is V = h sqrt(mu/eps) E0 (MODEL 1), i.e.
+//! V^2 = (h^2/eps) (mu a W' - S b1) with b1 = b/s, and the residual is V - V_measured in kV.
+//!
+//! Derivatives with respect to the parameters are analytic ([`Material::w1_parameter_gradient`]):
+//! dE0/dp = a (dW'/dp) / (2 E0), dV/dmu = k a W' / (2 sqrt(mu) E0), k = h / sqrt(eps).
+//! Bounds are kept by the parametrisation (jm = max(I - 3) + exp(q): every point inside the lock;
+//! n = 1 + exp(q); mu = exp(q)) and by refusing trial points outside a material's domain.
+//! At the optimum, the covariance is s^2 (J^T J)^-1 with s^2 = ||r||^2 / (m - p), from the QR of
+//! the Jacobian in the natural parameters.
+
+mod family;
+mod lm;
+
+pub use family::{Family, Lower, ParameterSpec, Scale, Starts, MU};
+
+use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
+use faer::{Mat, Parallelism};
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::model::{Branch, Closure, Material, Mechanism, ModelError};
+use crate::number::Num;
+
+/// How the in-plane stretches follow the loading stretch during the measurement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Loading {
+    /// lambda1 = lambda2 = lambda, equal dead loads s
+    Equibiaxial,
+    /// lambda1 fixed, loading stretch lambda2, traction s2
+    FixedLambda1 {
+        /// the fixed stretch
+        lambda1: f64,
+    },
+}
+
+impl Loading {
+    /// The closure of the branch under the dimensionless load `s`.
+    pub fn closure(self, s: f64) -> Closure {
+        match self {
+            Loading::Equibiaxial => Closure::Equibiaxial { dead_load: s },
+            Loading::FixedLambda1 { lambda1 } => Closure::FixedLambda1 { lambda1, traction: s },
+        }
+    }
+}
+
+/// The units of the loads and measured values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Units {
+    /// loads over mu, fields E = sqrt(eps/mu) V/h: the material alone is fitted
+    Dimensionless,
+    /// loads in Pa (nominal stress), voltages in kV: mu is fitted too
+    Physical {
+        /// kV per unit field at mu = 1 Pa: h / sqrt(eps_r eps_0) / 1000, so V = kv_scale sqrt(mu) E
+        kv_scale: f64,
+    },
+}
+
+/// One measured point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point {
+    /// the load: dead load s (equibiaxial) or traction s2 (fixed-lambda1), over mu or in Pa
+    pub load: f64,
+    /// the loading stretch: lambda (equibiaxial) or lambda2 (fixed-lambda1)
+    pub stretch: f64,
+    /// the field e, or the voltage in kV
+    pub value: f64,
+}
+
+/// Which number of a point is bad.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// [`Point::load`]
+    Load,
+    /// [`Point::stretch`]
+    Stretch,
+    /// [`Point::value`]
+    Value,
+}
+
+/// Why a fit cannot be made, or failed.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum FitError {
+    /// A point whose number is not allowed.
+    #[error("point {index}: {} is not allowed: {allowed}", Num(*value))]
+    BadPoint {
+        /// its index in the data, from 0
+        index: usize,
+        /// which number
+        quantity: Quantity,
+        /// the number
+        value: f64,
+        /// what is allowed
+        allowed: &'static str,
+    },
+    /// Fewer points than parameters plus one (no standard errors without a residual degree of freedom).
+    #[error("{points} point(s) cannot fit {parameters} parameter(s): give at least {}", parameters + 1)]
+    TooFewPoints {
+        /// points given
+        points: usize,
+        /// parameters fitted
+        parameters: usize,
+    },
+    /// The loading itself is not allowed (e.g. lambda1 <= 0).
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// No parameter values of the starting grid put every point on a branch (E0^2 > 0) inside
+    /// the material's domain.
+    #[error(
+        "no {family} material puts every point on a loading branch (E0^2 > 0 inside its domain): \
+         are the columns and the closure right?"
+    )]
+    NoStart {
+        /// the family
+        family: &'static str,
+    },
+    /// A parameter the data cannot fix.
+    #[error("the data cannot determine {parameter}: {detail}")]
+    Undetermined {
+        /// its name
+        parameter: &'static str,
+        /// why, and what would help
+        detail: String,
+    },
+    /// The best fit lies on a bound of a parameter.
+    #[error("the best fit puts {parameter} on its bound {} (at {}): the data want a material outside the family's range", Num(*bound), Num(*value))]
+    AtBound {
+        /// its name
+        parameter: &'static str,
+        /// where it ended
+        value: f64,
+        /// the bound
+        bound: f64,
+    },
+    /// Levenberg-Marquardt did not converge.
+    #[error("the fit did not converge in {iterations} iterations (rms residual {})", Num(*rms))]
+    NotConverged {
+        /// iterations taken
+        iterations: usize,
+        /// the rms residual reached
+        rms: f64,
+    },
+}
+
+/// A validated data set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Data {
+    loading: Loading,
+    units: Units,
+    points: Vec<Point>,
+}
+
+impl Data {
+    /// The data, each point checked: loads finite, stretches finite and positive, values finite
+    /// and positive (E0 has an infinite slope in the parameters where it vanishes, at the
+    /// unloaded stretch: the dead load carries that point).
+    pub fn new(loading: Loading, units: Units, points: Vec<Point>) -> Result<Self, FitError> {
+        if let Loading::FixedLambda1 { lambda1 } = loading {
+            crate::model::error::positive("lambda1", lambda1)?;
+        }
+        for (index, p) in points.iter().enumerate() {
+            let bad = |quantity, value, allowed| FitError::BadPoint {
+                index,
+                quantity,
+                value,
+                allowed,
+            };
+            if !p.load.is_finite() {
+                return Err(bad(Quantity::Load, p.load, "a load must be finite"));
+            }
+            if !(p.stretch.is_finite() && p.stretch > 0.0) {
+                return Err(bad(Quantity::Stretch, p.stretch, "a stretch must be finite and > 0"));
+            }
+            if !(p.value.is_finite() && p.value > 0.0) {
+                return Err(bad(
+                    Quantity::Value,
+                    p.value,
+                    "the field (voltage) must be finite and > 0: a point at zero field is the unloaded state, set by the load",
+                ));
+            }
+        }
+        Ok(Self { loading, units, points })
+    }
+
+    /// The loading.
+    pub fn loading(&self) -> Loading {
+        self.loading
+    }
+
+    /// The units.
+    pub fn units(&self) -> Units {
+        self.units
+    }
+
+    /// The points.
+    pub fn points(&self) -> &[Point] {
+        &self.points
+    }
+
+    /// The distinct loads, in the order they first appear.
+    pub fn loads(&self) -> Vec<f64> {
+        let mut loads: Vec<f64> = Vec::new();
+        for p in &self.points {
+            if !loads.contains(&p.load) {
+                loads.push(p.load);
+            }
+        }
+        loads
+    }
+}
+
+/// A fitted parameter with its standard error.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Parameter {
+    /// its name (`jm`, `n`, `b`, or `mu` in Pa)
+    #[serde(skip)]
+    pub name: &'static str,
+    /// the best value
+    pub value: f64,
+    /// its standard error, sqrt of the diagonal of s^2 (J^T J)^-1
+    pub stderr: f64,
+}
+
+/// The predicted end of one fitted branch.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Failure {
+    /// the load as in the data
+    pub load: f64,
+    /// the dimensionless load s of the branch
+    pub s: f64,
+    /// whichever comes first: the crossing with E_c or the Hessian peak
+    pub mechanism: Mechanism,
+    /// the loading stretch there
+    pub lambda: f64,
+    /// the field there
+    pub e: f64,
+}
+
+/// The result of a fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fit {
+    /// the family fitted
+    pub family: Family,
+    /// the fitted material (mu = 1)
+    pub material: Material,
+    /// the fitted shear modulus in Pa (physical data only)
+    pub mu_pa: Option<f64>,
+    /// the material's parameters in spec order, then mu (physical data)
+    pub parameters: Vec<Parameter>,
+    /// sqrt(mean of the squared residuals), in the data's units (e, or kV)
+    pub rms_residual: f64,
+    /// the number of points
+    pub points: usize,
+    /// Levenberg-Marquardt steps taken
+    pub iterations: usize,
+}
+
+impl Fit {
+    /// The dimensionless load of the branch through `load` (as given in the data).
+    pub fn dimensionless_load(&self, load: f64) -> f64 {
+        load / self.mu_pa.unwrap_or(1.0)
+    }
+
+    /// The field `e` in the data's units: e itself, or the voltage in kV.
+    pub fn in_data_units(&self, data: &Data, e: f64) -> f64 {
+        match (data.units, self.mu_pa) {
+            (Units::Physical { kv_scale }, Some(mu)) => kv_scale * mu.sqrt() * e,
+            _ => e,
+        }
+    }
+
+    /// The fitted branch of each load of `data`, in the order of [`Data::loads`].
+    pub fn branches(&self, data: &Data) -> Result<Vec<(f64, Branch)>, ModelError> {
+        data.loads()
+            .into_iter()
+            .map(|load| {
+                let closure = data.loading.closure(self.dimensionless_load(load));
+                Ok((load, Branch::new(self.material, closure)?))
+            })
+            .collect()
+    }
+
+    /// The predicted failure of each fitted branch: the first of its crossing with the E_c curve
+    /// and its Hessian peak ([`Branch::onset`]).
+    pub fn failures(&self, data: &Data) -> Result<Vec<Failure>, ModelError> {
+        self.branches(data)?
+            .into_iter()
+            .map(|(load, branch)| {
+                let onset = branch.onset()?;
+                let (lambda, e) = match (onset.mechanism, onset.lambda_hessian, onset.e_hessian) {
+                    (Mechanism::SnapThrough, Some(l), Some(e)) => (l, e),
+                    _ => (onset.lambda_at_onset, onset.e_c),
+                };
+                Ok(Failure {
+                    load,
+                    s: self.dimensionless_load(load),
+                    mechanism: onset.mechanism,
+                    lambda,
+                    e,
+                })
+            })
+            .collect()
+    }
+}
+
+/// A standard error below this fraction of a unit column's length means a numerically singular
+/// Jacobian: the parameter's column is a combination of the earlier ones.
+const RANK_TOLERANCE: f64 = 1e-10;
+/// A parameter this close to its lower bound (relative) is on it.
+const AT_BOUND: f64 = 1e-6;
+/// At a bound the residuals are not orthogonal to the parameter's column: cosine above this.
+const PUSHING: f64 = 1e-4;
+
+/// The fitting problem: the data, the parameters and their ranges.
+struct Problem<'a> {
+    family: Family,
+    data: &'a Data,
+    specs: Vec<ParameterSpec>,
+    lowers: Vec<Option<f64>>,
+}
+
+impl<'a> Problem<'a> {
+    fn new(family: Family, data: &'a Data) -> Result<Self, FitError> {
+        let mut specs = family.parameters().to_vec();
+        if let Units::Physical { .. } = data.units {
+            specs.push(MU);
+        }
+        let lock = data
+            .points
+            .iter()
+            .map(|p| {
+                Ok(Branch::new(Material::NeoHookean, data.loading.closure(0.0))?
+                    .e0_squared_terms(p.stretch)?
+                    .0
+                    - 3.0)
+            })
+            .collect::<Result<Vec<f64>, ModelError>>()?
+            .into_iter()
+            .fold(0.0, f64::max);
+        let lowers = specs
+            .iter()
+            .map(|s| match s.lower {
+                Lower::Unbounded => None,
+                Lower::Fixed(b) => Some(b),
+                Lower::Lock => Some(lock),
+            })
+            .collect();
+        Ok(Self {
+            family,
+            data,
+            specs,
+            lowers,
+        })
+    }
+
+    fn materials(&self) -> usize {
+        self.family.parameters().len()
+    }
+
+    /// The natural parameters of the free variables q, and d theta/d q.
+    fn natural(&self, q: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        q.iter()
+            .zip(&self.lowers)
+            .map(|(&q, lower)| match lower {
+                None => (q, 1.0),
+                Some(b) => (b + q.exp(), q.exp()),
+            })
+            .unzip()
+    }
+
+    /// The free variables of the natural parameters `theta` (inside their ranges).
+    fn free(&self, theta: &[f64]) -> Vec<f64> {
+        theta
+            .iter()
+            .zip(&self.lowers)
+            .map(|(&t, lower)| match lower {
+                None => t,
+                Some(b) => (t - b).ln(),
+            })
+            .collect()
+    }
+
+    /// Residuals and Jacobian in the natural parameters; `false` where they are not admissible
+    /// (a material that cannot be built, a point outside its domain or below its branch).
+    fn eval_natural(&self, theta: &[f64], r: &mut [f64], jac: &mut Mat<f64>) -> bool {
+        let k = self.materials();
+        let Ok(material) = self.family.material(&theta[..k]) else {
+            return false;
+        };
+        let mu = theta.get(k).copied();
+        for (row, p) in self.data.points.iter().enumerate() {
+            let s = p.load / mu.unwrap_or(1.0);
+            let Ok((i, a, b)) =
+                Branch::new(material, self.data.loading.closure(s)).and_then(|br| br.e0_squared_terms(p.stretch))
+            else {
+                return false;
+            };
+            let (Ok(d), Ok(grad)) = (material.derivatives(i), material.w1_parameter_gradient(i)) else {
+                return false;
+            };
+            let e2 = a * d[1] - b;
+            if !(e2 > 0.0 && e2.is_finite()) {
+                return false;
+            }
+            let e = e2.sqrt();
+            // dE0/dp = a dW'/dp / (2 E0); in kV with V = kv sqrt(mu) E0
+            let (factor, value) = match (self.data.units, mu) {
+                (Units::Physical { kv_scale }, Some(mu)) => {
+                    let f = kv_scale * mu.sqrt();
+                    jac[(row, k)] = kv_scale * a * d[1] / (2.0 * mu.sqrt() * e);
+                    (f, f * e)
+                }
+                _ => (1.0, e),
+            };
+            r[row] = value - p.value;
+            for (col, g) in grad.iter().enumerate() {
+                jac[(row, col)] = factor * a * g / (2.0 * e);
+            }
+        }
+        true
+    }
+
+    /// The cost at the natural parameters, if admissible.
+    fn cost(&self, theta: &[f64]) -> Option<f64> {
+        let m = self.data.points.len();
+        let (mut r, mut jac) = (vec![0.0; m], Mat::<f64>::zeros(m, theta.len()));
+        self.eval_natural(theta, &mut r, &mut jac)
+            .then(|| r.iter().map(|x| x * x).sum())
+    }
+
+    /// The best admissible point of the starting grid (natural parameters).
+    fn start(&self) -> Result<Vec<f64>, FitError> {
+        let k = self.materials();
+        let mut grid: Vec<Vec<f64>> = vec![Vec::new()];
+        for (spec, lower) in self.specs[..k].iter().zip(&self.lowers) {
+            let values: Vec<f64> = match spec.starts {
+                Starts::Decades { a, b, count } => (0..count)
+                    .map(|j| lower.unwrap_or(0.0) + 10f64.powf(a + (b - a) * j as f64 / (count - 1) as f64))
+                    .collect(),
+                Starts::Values(v) => v.to_vec(),
+                Starts::ClosedForm => unreachable!("only mu is solved in closed form"),
+            };
+            grid = grid
+                .into_iter()
+                .flat_map(|g| {
+                    values.iter().map(move |&v| {
+                        let mut g = g.clone();
+                        g.push(v);
+                        g
+                    })
+                })
+                .collect();
+        }
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        for mut theta in grid {
+            if self.specs.len() > k {
+                match self.best_mu(&theta) {
+                    Some(mu) => theta.push(mu),
+                    None => continue,
+                }
+            }
+            if let Some(c) = self.cost(&theta) {
+                if best.as_ref().is_none_or(|(b, _)| c < *b) {
+                    best = Some((c, theta));
+                }
+            }
+        }
+        best.map(|(_, t)| t).ok_or(FitError::NoStart {
+            family: self.family.name(),
+        })
+    }
+
+    /// mu minimising sum (V^2/kv^2 - (mu a W' - S b1))^2 at these material parameters: linear
+    /// least squares, mu = sum(y a W') / sum((a W')^2) with y = V^2/kv^2 + S b1.
+    fn best_mu(&self, material: &[f64]) -> Option<f64> {
+        let Units::Physical { kv_scale } = self.data.units else {
+            return None;
+        };
+        let m = self.family.material(material).ok()?;
+        let (mut num, mut den) = (0.0, 0.0);
+        for p in &self.data.points {
+            let (i, a, b1) = Branch::new(m, self.data.loading.closure(1.0))
+                .and_then(|b| b.e0_squared_terms(p.stretch))
+                .ok()?;
+            let aw = a * m.w1(i).ok()?;
+            let y = (p.value / kv_scale).powi(2) + p.load * b1;
+            num += y * aw;
+            den += aw * aw;
+        }
+        let mu = num / den;
+        (mu.is_finite() && mu > 0.0).then_some(mu)
+    }
+}
+
+impl lm::Residuals for Problem<'_> {
+    fn eval(&self, q: &[f64], r: &mut [f64], jac: &mut Mat<f64>) -> bool {
+        let (theta, dtheta) = self.natural(q);
+        if !self.eval_natural(&theta, r, jac) {
+            return false;
+        }
+        for (col, dt) in dtheta.iter().enumerate() {
+            for row in 0..r.len() {
+                jac[(row, col)] *= dt;
+            }
+        }
+        true
+    }
+}
+
+/// Fit `family` to `data`: the parameters with their standard errors, or why the data cannot
+/// determine them.
+pub fn fit(family: Family, data: &Data) -> Result<Fit, FitError> {
+    let problem = Problem::new(family, data)?;
+    let (m, p) = (data.points.len(), problem.specs.len());
+    if m <= p {
+        return Err(FitError::TooFewPoints {
+            points: m,
+            parameters: p,
+        });
+    }
+    let start = problem.start()?;
+    let scale = data.points.iter().map(|pt| pt.value * pt.value).sum::<f64>().sqrt() / (m as f64).sqrt();
+    // where the minimisation ends, converged or not: a valley it cannot leave is most often a
+    // parameter the data do not determine, and that is the error to report
+    let (q, iterations, converged) = match lm::minimise(&problem, problem.free(&start), m, 1e-14 * scale) {
+        Ok(min) => (min.q, min.iterations, Ok(())),
+        Err(e) => (
+            e.q,
+            e.iterations,
+            Err(FitError::NotConverged {
+                iterations: e.iterations,
+                rms: e.rms,
+            }),
+        ),
+    };
+    let (theta, _) = problem.natural(&q);
+    let mut r = vec![0.0; m];
+    let mut jac = Mat::<f64>::zeros(m, p);
+    assert!(
+        problem.eval_natural(&theta, &mut r, &mut jac),
+        "every point the minimisation reaches is admissible"
+    );
+    let variance = r.iter().map(|x| x * x).sum::<f64>() / (m - p) as f64;
+    check_determined(&problem, &theta, variance, &jac)?;
+    converged?;
+    check_bounds(&problem, &theta, &r, &jac)?;
+    let stderrs = standard_errors(&jac, variance);
+    let k = problem.materials();
+    let material = family.material(&theta[..k])?;
+    Ok(Fit {
+        family,
+        material,
+        mu_pa: theta.get(k).copied(),
+        parameters: problem
+            .specs
+            .iter()
+            .zip(theta.iter().zip(&stderrs))
+            .map(|(spec, (&value, &stderr))| Parameter {
+                name: spec.name,
+                value,
+                stderr,
+            })
+            .collect(),
+        rms_residual: (r.iter().map(|x| x * x).sum::<f64>() / m as f64).sqrt(),
+        points: m,
+        iterations,
+    })
+}
+
+/// The column `k` of `jac` and its length.
+fn column(jac: &Mat<f64>, k: usize) -> (Vec<f64>, f64) {
+    let c: Vec<f64> = (0..jac.nrows()).map(|i| jac[(i, k)]).collect();
+    let norm = c.iter().map(|x| x * x).sum::<f64>().sqrt();
+    (c, norm)
+}
+
+/// Refuse a minimum on a lower bound: the parameter is within [`AT_BOUND`] of it and the
+/// residuals still pull it there (r not orthogonal to its column).
+fn check_bounds(problem: &Problem<'_>, theta: &[f64], r: &[f64], jac: &Mat<f64>) -> Result<(), FitError> {
+    let r_norm = r.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for (k, (spec, lower)) in problem.specs.iter().zip(&problem.lowers).enumerate() {
+        let Some(bound) = *lower else { continue };
+        let (c, norm) = column(jac, k);
+        let cosine = c.iter().zip(r).map(|(a, b)| a * b).sum::<f64>().abs() / (norm * r_norm);
+        if theta[k] - bound <= AT_BOUND * theta[k].abs().max(1.0) && cosine > PUSHING {
+            return Err(FitError::AtBound {
+                parameter: spec.name,
+                value: theta[k],
+                bound,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Each parameter, in the determination order (mu, then the family's), must be fixed by the data
+/// beyond what the earlier ones explain: with the columns of J scaled to unit length and
+/// QR-factored in that order, R_kk is the part of column k outside the span of the earlier ones,
+/// and s / (|J_k| R_kk) the standard error of parameter k given them. R_kk below
+/// [`RANK_TOLERANCE`] is a singular Jacobian; a standard error beyond the parameter's scale is
+/// one the data do not determine.
+fn check_determined(problem: &Problem<'_>, theta: &[f64], variance: f64, jac: &Mat<f64>) -> Result<(), FitError> {
+    let k = problem.materials();
+    let mut order: Vec<usize> = (k..problem.specs.len()).collect();
+    order.extend(problem.family.determination_order());
+    let columns: Vec<(Vec<f64>, f64)> = order.iter().map(|&j| column(jac, j)).collect();
+    let m = jac.nrows();
+    let scaled = Mat::<f64>::from_fn(m, order.len(), |i, j| {
+        let (c, norm) = &columns[j];
+        if *norm > 0.0 {
+            c[i] / norm
+        } else {
+            0.0
+        }
+    });
+    let rr = scaled.qr().compute_thin_r();
+    for (pos, &j) in order.iter().enumerate() {
+        let spec = &problem.specs[j];
+        let earlier: Vec<&str> = order[..pos].iter().map(|&e| problem.specs[e].name).collect();
+        let given = if earlier.is_empty() {
+            String::new()
+        } else {
+            format!("given {}, ", earlier.join(" and "))
+        };
+        let rkk = rr[(pos, pos)].abs();
+        if columns[pos].1 == 0.0 || rkk < RANK_TOLERANCE {
+            let like = if earlier.is_empty() {
+                "the residuals do not change with it".to_string()
+            } else {
+                format!("the residuals change with it only as with {}", earlier.join(" and "))
+            };
+            return Err(FitError::Undetermined {
+                parameter: spec.name,
+                detail: format!("{like} (the Jacobian is singular); {}", spec.hint),
+            });
+        }
+        let stderr = variance.sqrt() / (columns[pos].1 * rkk);
+        let scale = spec.scale.at(theta[j]);
+        if stderr > scale {
+            return Err(FitError::Undetermined {
+                parameter: spec.name,
+                detail: format!(
+                    "{given}they fix {} = {:.4} only to ± {:.4}, more than {} = {:.4}; {}",
+                    spec.name,
+                    Num(theta[j]),
+                    Num(stderr),
+                    spec.scale.describe(spec.name),
+                    Num(scale),
+                    spec.hint
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// sqrt(diag(s^2 (J^T J)^-1)) = s |row k of R^-1|, from the QR of J (faer).
+fn standard_errors(jac: &Mat<f64>, variance: f64) -> Vec<f64> {
+    let p = jac.ncols();
+    let r = jac.qr().compute_thin_r();
+    let mut inverse = Mat::<f64>::identity(p, p);
+    solve_upper_triangular_in_place(r.as_ref(), inverse.as_mut(), Parallelism::None);
+    (0..p)
+        .map(|k| (variance * (0..p).map(|j| inverse[(k, j)].powi(2)).sum::<f64>()).sqrt())
+        .collect()
+}
