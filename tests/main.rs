@@ -9,6 +9,7 @@ mod cli;
 mod derivatives;
 mod failure;
 mod fft_scene;
+mod fit;
 mod flow_skips;
 mod fluctuations;
 mod growth;

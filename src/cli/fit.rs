@@ -216,14 +216,16 @@ fn report(args: &FitArgs, fitted: &Fit, data: &Data, failures: &[Failure]) -> Re
     }
 }
 
-/// `value ± stderr` with two significant digits of the error (twelve of the value without one).
+/// `value ± stderr` to two significant digits of the error; an error below a millionth of the
+/// value (exact data) in exponent form, the value then to twelve digits.
 fn with_error(value: f64, stderr: f64) -> String {
-    let decimals = if stderr > 1e-12 * value.abs() && stderr > 0.0 {
-        (1.0 - stderr.log10().floor()).clamp(0.0, 15.0) as usize
+    if stderr > 1e-6 * value.abs() {
+        let decimals = (1.0 - stderr.log10().floor()).clamp(0.0, 15.0) as usize;
+        format!("{value:.decimals$} ± {stderr:.decimals$}")
     } else {
-        (11.0 - value.abs().log10().floor()).clamp(0.0, 15.0) as usize
-    };
-    format!("{value:.decimals$} ± {stderr:.2e}")
+        let decimals = (11.0 - value.abs().log10().floor()).clamp(0.0, 15.0) as usize;
+        format!("{value:.decimals$} ± {stderr:.1e}")
+    }
 }
 
 fn describe(report: &Report, fitted: &Fit, data: &Data, out: &mut dyn Write) -> Result<(), CliError> {

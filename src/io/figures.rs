@@ -328,13 +328,14 @@ pub fn fitted_branches(fit: &Fit, data: &Data, points: usize) -> Result<Figure> 
         curves.push(Curve {
             kind: CurveKind::E0,
             param: param.clone(),
-            legend: format!("E0, {legend}"),
+            legend: format!("E0 and data, {legend}"),
             points: e0.into_iter().map(|(l, e)| (l, to_data(e))).collect(),
         });
         curves.push(Curve {
             kind: CurveKind::Data,
             param: param.clone(),
-            legend: format!("data, {legend}"),
+            // in the legend with its branch, whose colour it has
+            legend: String::new(),
             points: data
                 .points()
                 .iter()

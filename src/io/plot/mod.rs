@@ -263,7 +263,7 @@ fn draw<DB: DrawingBackend>(
                 CurveKind::E0 | CurveKind::EcNormalised => chart.draw_series(LineSeries::new(points, style))?,
                 CurveKind::Data => chart.draw_series(points.map(|p| Circle::new(p, DOT, style.filled())))?,
             };
-            if k > 0 {
+            if k > 0 || curve.legend.is_empty() {
                 continue;
             }
             labels.push(&curve.legend);

@@ -315,6 +315,9 @@ impl Fit {
 /// A standard error below this fraction of a unit column's length means a numerically singular
 /// Jacobian: the parameter's column is a combination of the earlier ones.
 const RANK_TOLERANCE: f64 = 1e-10;
+/// A parameter is determined when its standard error is below its scale over this (two standard
+/// errors inside the scale, the usual t > 2).
+const SIGNIFICANCE: f64 = 2.0;
 /// A parameter this close to its lower bound (relative) is on it.
 const AT_BOUND: f64 = 1e-6;
 /// At a bound the residuals are not orthogonal to the parameter's column: cosine above this.
@@ -603,58 +606,64 @@ fn check_bounds(problem: &Problem<'_>, theta: &[f64], r: &[f64], jac: &Mat<f64>)
 }
 
 /// Each parameter, in the determination order (mu, then the family's), must be fixed by the data
-/// beyond what the earlier ones explain: with the columns of J scaled to unit length and
-/// QR-factored in that order, R_kk is the part of column k outside the span of the earlier ones,
-/// and s / (|J_k| R_kk) the standard error of parameter k given them. R_kk below
-/// [`RANK_TOLERANCE`] is a singular Jacobian; a standard error beyond the parameter's scale is
-/// one the data do not determine.
+/// beyond what the earlier ones explain.
+///
+/// Numerically: with the columns of J scaled to unit length and QR-factored in that order, R_kk is
+/// the part of column k outside the span of the earlier ones; below [`RANK_TOLERANCE`] the
+/// Jacobian is singular. Statistically: for each nested model (the first k parameters free, the
+/// others held), every standard error must be within 1/[`SIGNIFICANCE`] of its parameter's scale;
+/// the first model that fails names its newest parameter, the one the data cannot fix beside the
+/// earlier ones (WLC-Gent's b beside jm: Gent is determined where WLC-Gent is not).
 fn check_determined(problem: &Problem<'_>, theta: &[f64], variance: f64, jac: &Mat<f64>) -> Result<(), FitError> {
     let k = problem.materials();
     let mut order: Vec<usize> = (k..problem.specs.len()).collect();
     order.extend(problem.family.determination_order());
-    let columns: Vec<(Vec<f64>, f64)> = order.iter().map(|&j| column(jac, j)).collect();
     let m = jac.nrows();
+    let norms: Vec<f64> = order.iter().map(|&j| column(jac, j).1).collect();
     let scaled = Mat::<f64>::from_fn(m, order.len(), |i, j| {
-        let (c, norm) = &columns[j];
-        if *norm > 0.0 {
-            c[i] / norm
+        if norms[j] > 0.0 {
+            jac[(i, order[j])] / norms[j]
         } else {
             0.0
         }
     });
     let rr = scaled.qr().compute_thin_r();
+    let names = |upto: usize| order[..upto].iter().map(|&e| problem.specs[e].name).collect::<Vec<_>>();
     for (pos, &j) in order.iter().enumerate() {
         let spec = &problem.specs[j];
-        let earlier: Vec<&str> = order[..pos].iter().map(|&e| problem.specs[e].name).collect();
-        let given = if earlier.is_empty() {
-            String::new()
-        } else {
-            format!("given {}, ", earlier.join(" and "))
-        };
-        let rkk = rr[(pos, pos)].abs();
-        if columns[pos].1 == 0.0 || rkk < RANK_TOLERANCE {
-            let like = if earlier.is_empty() {
+        if norms[pos] == 0.0 || rr[(pos, pos)].abs() < RANK_TOLERANCE {
+            let like = if pos == 0 {
                 "the residuals do not change with it".to_string()
             } else {
-                format!("the residuals change with it only as with {}", earlier.join(" and "))
+                format!("the residuals change with it only as with {}", names(pos).join(" and "))
             };
             return Err(FitError::Undetermined {
                 parameter: spec.name,
                 detail: format!("{like} (the Jacobian is singular); {}", spec.hint),
             });
         }
-        let stderr = variance.sqrt() / (columns[pos].1 * rkk);
-        let scale = spec.scale.at(theta[j]);
-        if stderr > scale {
+        let nested = Mat::<f64>::from_fn(m, pos + 1, |i, c| jac[(i, order[c])]);
+        let errors = standard_errors(&nested, variance);
+        let worst = order[..=pos]
+            .iter()
+            .zip(&errors)
+            .find(|(&e, &err)| SIGNIFICANCE * err > problem.specs[e].scale.at(theta[e]));
+        if let Some((&e, &err)) = worst {
+            let with = if pos == 0 {
+                String::new()
+            } else {
+                format!("with {} beside {}, ", spec.name, names(pos).join(" and "))
+            };
+            let other = &problem.specs[e];
             return Err(FitError::Undetermined {
                 parameter: spec.name,
                 detail: format!(
-                    "{given}they fix {} = {:.4} only to ± {:.4}, more than {} = {:.4}; {}",
-                    spec.name,
-                    Num(theta[j]),
-                    Num(stderr),
-                    spec.scale.describe(spec.name),
-                    Num(scale),
+                    "{with}they fix {} = {:.4} only to ± {:.4}, more than half of {} = {:.4}; {}",
+                    other.name,
+                    Num(theta[e]),
+                    Num(err),
+                    other.scale.describe(other.name),
+                    Num(other.scale.at(theta[e])),
                     spec.hint
                 ),
             });

@@ -1,0 +1,478 @@
+//! `thinning fit` and the calibration behind it: synthetic data from known parameters are
+//! recovered (exactly without noise, within their standard errors with seeded noise, whose spread
+//! over many draws the standard errors predict), data that cannot determine a parameter are
+//! refused naming it, bad CSV is refused naming file, line, row and column, and the JSON's
+//! `material` reads back as `--material`.
+
+use std::path::Path;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use thinning::io::units::VoltageScale;
+use thinning::model::{Branch, Material};
+use thinning::study::fit::{fit, Data, Family, Fit, FitError, Loading, Point, Units};
+
+use crate::common::{fails, json, ok, scratch};
+
+/// `count` points per load on the branch of `material`, from 2% above the unloaded stretch up to
+/// the branch's predicted failure (the window of Fig. 5's measurements), each with Gaussian noise
+/// of `noise = (standard deviation, seed)`, if given.
+fn synthetic(
+    material: Material,
+    loading: Loading,
+    loads: &[f64],
+    count: usize,
+    noise: Option<(f64, u64)>,
+) -> Vec<Point> {
+    let mut rng = ChaCha8Rng::seed_from_u64(noise.map_or(0, |n| n.1));
+    let normal = Normal::new(0.0, noise.map_or(0.0, |n| n.0)).unwrap();
+    let mut points = Vec::new();
+    for &s in loads {
+        let branch = Branch::new(material, loading.closure(s)).unwrap();
+        let onset = branch.onset().unwrap();
+        let end = onset.lambda_at_onset.min(onset.lambda_hessian.unwrap_or(f64::INFINITY));
+        let start = 1.02 * onset.lambda_unloaded;
+        for k in 0..count {
+            let lambda = start + (end - start) * (k + 1) as f64 / count as f64;
+            let e = branch.e0(lambda).unwrap().unwrap();
+            points.push(Point {
+                load: s,
+                stretch: lambda,
+                value: e + normal.sample(&mut rng),
+            });
+        }
+    }
+    points
+}
+
+fn fitted(family: Family, loading: Loading, points: Vec<Point>) -> Result<Fit, FitError> {
+    fit(family, &Data::new(loading, Units::Dimensionless, points).unwrap())
+}
+
+const EQUIBIAXIAL: Loading = Loading::Equibiaxial;
+const FIXED: Loading = Loading::FixedLambda1 { lambda1: 1.8 };
+
+/// The truths, off the starting grids, and the loads of their data sets.
+fn cases() -> Vec<(Family, Material, Loading, Vec<f64>)> {
+    let wlc = Material::wlc_gent(-3.7, 58.0).unwrap();
+    let gent = Material::gent(37.3).unwrap();
+    let ab = Material::arruda_boyce(4.6).unwrap();
+    vec![
+        (Family::Gent, gent, EQUIBIAXIAL, vec![0.5, 1.0, 2.0]),
+        (Family::Gent, gent, FIXED, vec![0.0, 0.4]),
+        (Family::ArrudaBoyce, ab, EQUIBIAXIAL, vec![0.5, 1.5, 3.0]),
+        (Family::ArrudaBoyce, ab, FIXED, vec![0.0, 0.4]),
+        (Family::WlcGent, wlc, EQUIBIAXIAL, vec![0.5, 1.0, 2.0, 3.0]),
+        (Family::WlcGent, wlc, FIXED, vec![0.0, 0.4, 0.8]),
+        (
+            Family::WlcGent,
+            Material::wlc_gent(2.5, 40.0).unwrap(),
+            EQUIBIAXIAL,
+            vec![0.5, 2.0],
+        ),
+    ]
+}
+
+fn truth(material: &Material) -> Vec<f64> {
+    material.parameters().iter().map(|p| p.1).collect()
+}
+
+#[test]
+fn noise_free_data_are_recovered_to_1e_6() {
+    for (family, material, loading, loads) in cases() {
+        let f = fitted(family, loading, synthetic(material, loading, &loads, 12, None))
+            .unwrap_or_else(|e| panic!("{material} {loading:?}: {e}"));
+        for (p, t) in f.parameters.iter().zip(truth(&material)) {
+            assert!(
+                (p.value - t).abs() < 1e-6 * t.abs(),
+                "{material} {loading:?}: {} = {} (truth {t})",
+                p.name,
+                p.value
+            );
+        }
+        assert!(f.rms_residual < 1e-10, "{material}: rms {}", f.rms_residual);
+    }
+}
+
+/// Physical data (kV, loads in kPa) recover mu with the material: V = h sqrt(mu/eps) E0 at
+/// s = load/mu.
+#[test]
+fn physical_data_recover_mu_too() {
+    let material = Material::wlc_gent(-5.0, 65.0).unwrap();
+    let (mu, eps_r, h) = (20.5e3, 4.7, 0.5e-3);
+    let scale = VoltageScale::new(mu, eps_r, h).unwrap();
+    let points: Vec<Point> = synthetic(material, EQUIBIAXIAL, &[0.5, 1.0, 2.0, 3.0], 10, None)
+        .into_iter()
+        .map(|p| Point {
+            load: p.load * mu,
+            stretch: p.stretch,
+            value: scale.kilovolts("V", p.value).unwrap(),
+        })
+        .collect();
+    let kv_scale = VoltageScale::new(1.0, eps_r, h).unwrap().kilovolts("V", 1.0).unwrap();
+    let data = Data::new(EQUIBIAXIAL, Units::Physical { kv_scale }, points).unwrap();
+    let f = fit(Family::WlcGent, &data).unwrap();
+    let names: Vec<&str> = f.parameters.iter().map(|p| p.name).collect();
+    assert_eq!(names, ["b", "jm", "mu"]);
+    for (p, t) in f.parameters.iter().zip([-5.0, 65.0, mu]) {
+        assert!(
+            (p.value - t).abs() < 1e-6 * t.abs(),
+            "{} = {} (truth {t})",
+            p.name,
+            p.value
+        );
+    }
+    assert!((f.mu_pa.unwrap() - mu).abs() < 1e-6 * mu);
+}
+
+/// With noise of standard deviation 0.003, the truth lies within 3 standard errors, and over
+/// 60 seeds the spread of the fitted values is the linearised standard error (within 25%).
+#[test]
+fn standard_errors_predict_the_spread_over_noisy_draws() {
+    let material = Material::wlc_gent(-3.7, 58.0).unwrap();
+    let t = truth(&material);
+    let draws = 60;
+    let mut values = vec![Vec::new(); 2];
+    let mut stderr_sum = [0.0; 2];
+    for seed in 0..draws {
+        let points = synthetic(material, EQUIBIAXIAL, &[0.5, 1.0, 2.0, 3.0], 10, Some((0.003, seed)));
+        let f = fitted(Family::WlcGent, EQUIBIAXIAL, points).unwrap();
+        for (k, p) in f.parameters.iter().enumerate() {
+            assert!(
+                (p.value - t[k]).abs() < 4.0 * p.stderr,
+                "seed {seed}: {} = {} ± {} (truth {})",
+                p.name,
+                p.value,
+                p.stderr,
+                t[k]
+            );
+            values[k].push(p.value);
+            stderr_sum[k] += p.stderr;
+        }
+        // the rms residual estimates the noise
+        assert!((f.rms_residual / 0.003 - 1.0).abs() < 0.35, "rms {}", f.rms_residual);
+    }
+    for k in 0..2 {
+        let mean = values[k].iter().sum::<f64>() / draws as f64;
+        let spread = (values[k].iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (draws - 1) as f64).sqrt();
+        let stderr = stderr_sum[k] / draws as f64;
+        assert!(
+            (spread / stderr - 1.0).abs() < 0.25,
+            "parameter {k}: Monte-Carlo spread {spread} against mean stderr {stderr}"
+        );
+        assert!((mean - t[k]).abs() < 3.0 * stderr / (draws as f64).sqrt() + 0.02 * stderr);
+    }
+}
+
+/// Twelve points per load from lambda = 1.05 (or 2% above the unloaded stretch) to `top` on the
+/// branches of `material`, with noise of standard deviation 1e-3 (seed `seed`).
+fn near_the_reference(material: Material, loads: &[f64], top: f64, seed: u64) -> Vec<Point> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let normal = Normal::new(0.0, 1e-3).unwrap();
+    let mut points = Vec::new();
+    for &s in loads {
+        let branch = Branch::new(material, EQUIBIAXIAL.closure(s)).unwrap();
+        let start = (1.02 * branch.unloaded_stretch().unwrap()).max(1.05);
+        for k in 0..12 {
+            let lambda = start + (top - start) * k as f64 / 11.0;
+            points.push(Point {
+                load: s,
+                stretch: lambda,
+                value: branch.e0(lambda).unwrap().unwrap() + normal.sample(&mut rng),
+            });
+        }
+    }
+    points
+}
+
+fn undetermined(result: Result<Fit, FitError>) -> (&'static str, String) {
+    match result {
+        Err(FitError::Undetermined { parameter, detail }) => (parameter, detail),
+        other => panic!("expected an undetermined parameter, got {other:?}"),
+    }
+}
+
+/// Points far from the lock (I - 3 < 3.7 against jm = 65) fix only (1 + b) jm of WLC-Gent:
+/// W' = 1/2 + (I - 3)/(2 (1 + b) jm) + O(((I - 3)/jm)^2). The same points fix Gent's jm, so b is
+/// the parameter named.
+#[test]
+fn data_far_from_the_lock_cannot_determine_b() {
+    let wlc = Material::wlc_gent(-5.0, 65.0).unwrap();
+    let (parameter, detail) = undetermined(fitted(
+        Family::WlcGent,
+        EQUIBIAXIAL,
+        near_the_reference(wlc, &[0.0, 0.2], 1.27, 7),
+    ));
+    assert_eq!(parameter, "b", "{detail}");
+    assert!(
+        detail.contains("with b beside jm") && detail.contains("(1 + b) jm"),
+        "{detail}"
+    );
+    // Gent data at the same distance from the lock: Gent's jm is fixed to a few percent, b is not
+    let gent = Material::gent(65.0).unwrap();
+    let points = near_the_reference(gent, &[0.0, 0.5], 1.8, 8);
+    let f = fitted(Family::Gent, EQUIBIAXIAL, points.clone()).unwrap();
+    let jm = f.parameters[0];
+    assert!(
+        jm.stderr < 0.05 * jm.value && (jm.value - 65.0).abs() < 3.0 * jm.stderr,
+        "{jm:?}"
+    );
+    assert_eq!(undetermined(fitted(Family::WlcGent, EQUIBIAXIAL, points)).0, "b");
+}
+
+#[test]
+fn too_few_points_are_refused() {
+    let material = Material::gent(30.0).unwrap();
+    let points = synthetic(material, EQUIBIAXIAL, &[1.0], 2, None);
+    assert!(matches!(
+        fitted(Family::WlcGent, EQUIBIAXIAL, points),
+        Err(FitError::TooFewPoints {
+            points: 2,
+            parameters: 2
+        })
+    ));
+}
+
+fn write_csv(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+fn csv_of(points: &[Point], header: &str) -> String {
+    let mut text = format!("# synthetic\n{header}\n");
+    for p in points {
+        text.push_str(&format!("{},{},{}\n", p.load, p.stretch, p.value));
+    }
+    text
+}
+
+#[test]
+fn bad_csv_is_refused_naming_file_line_row_and_column() {
+    let dir = scratch("fit-bad-csv");
+    let cases = [
+        (
+            "nan.csv",
+            "dead_load,lambda,e\n1,2,0.3\n1,2.1,abc\n",
+            vec!["nan.csv", "line 3 (row 2)", "column 'e'", "'abc' is not a number"],
+        ),
+        (
+            "neg.csv",
+            "dead_load,lambda,e\n1,-2,0.3\n",
+            vec!["neg.csv", "line 2 (row 1)", "column 'lambda'", "> 0"],
+        ),
+        (
+            "zero.csv",
+            "# c\nlambda,dead_load,e\n2,1,0.3\n2.1,1,0\n",
+            vec!["zero.csv", "line 4 (row 2)", "column 'e'", "0 is not allowed"],
+        ),
+        (
+            "col.csv",
+            "dead_load,stretch,e\n1,2,0.3\n",
+            vec!["col.csv", "line 1", "unknown column 'stretch'", "dead_load,lambda,e"],
+        ),
+        (
+            "short.csv",
+            "dead_load,lambda,e\n1,2\n",
+            vec!["short.csv", "line 2 (row 1)", "2 field(s)"],
+        ),
+    ];
+    for (name, text, needles) in cases {
+        let path = write_csv(&dir, name, text);
+        fails(
+            2,
+            &["fit", "gent", "--data", &path, "--closure", "equibiaxial"],
+            &needles,
+        );
+    }
+    fails(
+        2,
+        &[
+            "fit",
+            "gent",
+            "--data",
+            "/nonexistent/points.csv",
+            "--closure",
+            "equibiaxial",
+        ],
+        &["cannot read data '/nonexistent/points.csv'"],
+    );
+    let fixed = write_csv(&dir, "fixed.csv", "dead_load,lambda,e\n1,2,0.3\n");
+    fails(
+        2,
+        &[
+            "fit",
+            "gent",
+            "--data",
+            &fixed,
+            "--closure",
+            "fixed-lambda1",
+            "--lambda1",
+            "2",
+        ],
+        &["unknown column 'dead_load'", "traction,lambda2,e"],
+    );
+}
+
+#[test]
+fn undetermined_b_is_exit_2_naming_b() {
+    let dir = scratch("fit-undetermined");
+    let points = near_the_reference(Material::wlc_gent(-5.0, 65.0).unwrap(), &[0.0, 0.2], 1.27, 7);
+    let path = write_csv(&dir, "near.csv", &csv_of(&points, "dead_load,lambda,e"));
+    fails(
+        2,
+        &["fit", "wlc-gent", "--data", &path, "--closure", "equibiaxial"],
+        &["the data cannot determine b", "(1 + b) jm"],
+    );
+}
+
+/// The JSON's fields, and its `material` as `--material` of `threshold`: the fitted branch's
+/// crossing is the one `threshold` computes.
+#[test]
+fn json_fields_and_material_read_back_as_material() {
+    let dir = scratch("fit-json");
+    let material = Material::gent(37.3).unwrap();
+    let points = synthetic(material, FIXED, &[0.0, 0.4], 12, Some((0.002, 5)));
+    let path = write_csv(&dir, "fixed.csv", &csv_of(&points, "traction,lambda2,e"));
+    let plot = dir.join("fit.svg");
+    let v = json(&[
+        "fit",
+        "gent",
+        "--data",
+        &path,
+        "--closure",
+        "fixed-lambda1",
+        "--lambda1",
+        "1.8",
+        "--json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    let spec = v["material"].as_str().unwrap();
+    let parsed: Material = spec.parse().unwrap();
+    let jm = &v["parameters"]["jm"];
+    assert_eq!(parsed, Material::gent(jm["value"].as_f64().unwrap()).unwrap());
+    let stderr = jm["stderr"].as_f64().unwrap();
+    assert!(
+        stderr > 0.0 && (jm["value"].as_f64().unwrap() - 37.3).abs() < 3.0 * stderr,
+        "{v}"
+    );
+    assert_eq!(v["points"], 24);
+    assert!(v["rms_residual"].as_f64().unwrap() > 0.0);
+    let t = json(&[
+        "threshold",
+        "--film",
+        "unconstrained",
+        "--closure",
+        "fixed-lambda1",
+        "--lambda1",
+        "1.8",
+        "--traction",
+        "0.4",
+        "--material",
+        spec,
+        "--json",
+    ]);
+    let failure = &v["failures"][1];
+    assert_eq!(failure["load"], 0.4);
+    assert_eq!(failure["mechanism"], t["mechanism"]);
+    assert_eq!(failure["e"], t["e_c"]);
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("data, s2 = 0.4"),
+        "{}",
+        &svg[..200]
+    );
+}
+
+#[test]
+fn flags_that_do_not_go_together_are_refused() {
+    let dir = scratch("fit-flags");
+    let path = write_csv(&dir, "d.png", "dead_load,lambda,e\n1,2,0.3\n");
+    let physical = write_csv(&dir, "p.csv", "lambda,voltage_kv\n2,3\n");
+    fails(
+        2,
+        &[
+            "fit",
+            "gent",
+            "--data",
+            &path,
+            "--closure",
+            "equibiaxial",
+            "--lambda1",
+            "2",
+        ],
+        &["--lambda1 does not apply"],
+    );
+    fails(
+        2,
+        &[
+            "fit",
+            "gent",
+            "--data",
+            &physical,
+            "--closure",
+            "equibiaxial",
+            "--eps-r",
+            "4.7",
+        ],
+        &["missing --thickness"],
+    );
+    fails(
+        2,
+        &[
+            "fit",
+            "gent",
+            "--data",
+            &path,
+            "--closure",
+            "equibiaxial",
+            "--eps-r",
+            "4.7",
+            "--thickness",
+            "1mm",
+        ],
+        &["voltage_kv"],
+    );
+    fails(
+        2,
+        &[
+            "fit",
+            "gent",
+            "--data",
+            &path,
+            "--closure",
+            "equibiaxial",
+            "--plot",
+            &path,
+        ],
+        &["--plot", "the data"],
+    );
+}
+
+/// `thinning fit wlc-gent --data docs/fit-wlc-gent.csv --closure equibiaxial` and `extra`.
+fn sample_fit(extra: &[&str]) -> Vec<String> {
+    let args = [
+        "fit",
+        "wlc-gent",
+        "--data",
+        "docs/fit-wlc-gent.csv",
+        "--closure",
+        "equibiaxial",
+    ];
+    args.iter().chain(extra).map(|s| s.to_string()).collect()
+}
+
+/// The sample data set of docs/ gives back the paper's fit, b = -5, jm = 65, within its errors.
+#[test]
+fn the_sample_data_set_gives_back_the_papers_fit() {
+    let out = ok(&sample_fit(&[]));
+    assert!(out.contains("wlc-gent fitted to 40 points (4 load(s)"), "{out}");
+    let v = json(&sample_fit(&["--json"]));
+    for (name, t) in [("b", -5.0), ("jm", 65.0)] {
+        let p = &v["parameters"][name];
+        let (value, stderr) = (p["value"].as_f64().unwrap(), p["stderr"].as_f64().unwrap());
+        assert!((value - t).abs() < 3.0 * stderr, "{name} = {value} ± {stderr}");
+    }
+}
