@@ -337,6 +337,7 @@ impl<'a> Problem<'a> {
         if let Units::Physical { .. } = data.units {
             specs.push(MU);
         }
+        // the largest I - 3 of the data (I depends on the kinematics alone, not on the material)
         let lock = data
             .points
             .iter()
