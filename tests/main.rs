@@ -13,6 +13,7 @@ mod flow_skips;
 mod fluctuations;
 mod growth;
 mod layers;
+mod linear;
 mod memory;
 mod no_minimiser;
 mod placement;

@@ -4,7 +4,6 @@
 use std::io::{BufWriter, Write};
 
 use clap::{Args, Subcommand};
-use thinning::io::atomic::write_atomic;
 use thinning::io::csv::write_figure;
 use thinning::io::figures::{creasing_uniaxial, pullin_deadload, pullin_fixed_lambda1, CurveKind, Figure, MarkerKind};
 use thinning::io::plot::render;
@@ -93,8 +92,7 @@ pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
     .into_iter()
     .flatten()
     .collect();
-    paths::distinct_outputs(&files)?;
-    files.into_iter().try_for_each(paths::writable)?;
+    paths::check_outputs(&files)?;
     let mut report = Vec::new();
     summarise(&figure, &mut report)?;
     match &output.out {
@@ -103,13 +101,7 @@ pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
             writeln!(report, "wrote {rows} rows to stdout")?;
         }
         Some(CsvTarget::File(path)) => {
-            let write_error = |source| CliError::Write {
-                path: path.clone(),
-                source,
-            };
-            let mut csv = Vec::new();
-            let rows = write_figure(&figure, &mut csv).map_err(write_error)?;
-            write_atomic(path, &csv).map_err(write_error)?;
+            let rows = paths::write_csv(path, |csv| write_figure(&figure, csv))?;
             writeln!(report, "wrote {rows} rows to {}", path.display())?;
         }
         None => {}

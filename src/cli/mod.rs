@@ -6,12 +6,14 @@ mod bench;
 mod completions;
 mod curve;
 mod error;
+mod film;
 mod inspect;
 mod layout;
 mod manpage;
 mod memory;
 mod parse;
 mod paths;
+mod precursor;
 mod render;
 mod run;
 mod scenes;
@@ -34,6 +36,7 @@ macro_rules! examples {
   thinning threshold --film constrained --stretch 1.5,1
   thinning threshold --film unconstrained --closure equibiaxial --mu 20.5kPa --eps-r 4.7 --thickness 0.5mm
   thinning table
+  thinning precursor --film constrained --stretch 1,1 --e 0.9 --plot spots.png
   thinning curve pullin-deadload --out fig5.csv --plot fig5.png
   thinning scenes
   thinning run creasing-stripes --mcap stripes.mcap
@@ -106,6 +109,25 @@ enum Command {
   thinning threshold --film constrained --stretch 1,1 --mu 20.5kPa --eps-r 4.7 --thickness 0.5mm"
     )]
     Threshold(threshold::ThresholdArgs),
+    /// Linear theory of a homogeneous state: neutral and fastest wavenumbers, the precursor's shape
+    ///
+    /// At the exact homogeneous lambda3 of the field E, the growth rate of a mode exp(i k.X + sigma t)
+    /// is sigma(k) = -(phi'' + 2 a1 k1^2 + 2 a2 k2^2 + 2 beta |k|^4) (docs/model.md 5.2). Prints phi'',
+    /// a1, a2, the unstable direction, the neutral wavenumber k_n^2 = phi''/(-2a) of beta = 0 and
+    /// the precursor's shape (J0 rings for a1 = a2, cosine stripes otherwise; none below E_c), with
+    /// --beta B > 0 the fastest mode k_f^2 = -a/(2B), sigma(k_f) = -phi'' + a^2/(2B), and the SM's
+    /// closed form omega (compressible neo-Hookean constrained film only, lambda3 ~ 1/(lambda1
+    /// lambda2)). A constrained film's --kappa defaults to 1000; an unconstrained film is taken at
+    /// the point of its loading branch where the field is E.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning precursor --film constrained --stretch 1,1 --e 0.9 --plot spots.png
+  thinning precursor --film constrained --stretch 2,1 --kappa 1000 --e 0.6 --json
+  thinning precursor --film constrained --stretch 1,1 --kappa 2 --e 1.0 --beta 1e-3 --out sigma.csv
+  thinning precursor --film unconstrained --closure equibiaxial --dead-load 0.5 --e 0.5"
+    )]
+    Precursor(precursor::PrecursorArgs),
     /// The paper's Table 1: experiments and other theories beside our computed values.
     Table(table::TableArgs),
     /// The data (CSV) and plots (PNG/SVG) behind the paper's Fig. 4, Fig. 5 and the SM figure
@@ -202,6 +224,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
     match cli.command {
         Command::Run(args) => return run::run(&args, out),
         Command::Threshold(args) => threshold::run(&args, out),
+        Command::Precursor(args) => precursor::run(&args, out),
         Command::Table(args) => table::run(&args, out),
         Command::Curve { which } => curve::run(&which, out),
         Command::Stress(args) => stress::run(&args, out),

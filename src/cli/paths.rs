@@ -7,7 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
-use thinning::io::atomic::{check_writable, create_parent};
+use thinning::io::atomic::{check_writable, create_parent, write_atomic};
 
 use super::CliError;
 
@@ -127,6 +127,25 @@ pub fn writable(out: Named<'_>) -> Result<(), CliError> {
     };
     create_parent(out.path).map_err(unwritable)?;
     check_writable(out.path).map_err(unwritable)
+}
+
+/// Check the outputs of a command before its work: no two are one file, each can be written.
+pub fn check_outputs(outputs: &[Named<'_>]) -> Result<(), CliError> {
+    distinct_outputs(outputs)?;
+    outputs.iter().copied().try_for_each(writable)
+}
+
+/// Write a CSV made by `fill` (which returns its number of rows) whole to `path`, through the
+/// atomic writer; the number of rows.
+pub fn write_csv(path: &Path, fill: impl FnOnce(&mut Vec<u8>) -> std::io::Result<usize>) -> Result<usize, CliError> {
+    let write_error = |source| CliError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut csv = Vec::new();
+    let rows = fill(&mut csv).map_err(write_error)?;
+    write_atomic(path, &csv).map_err(write_error)?;
+    Ok(rows)
 }
 
 /// The existing files in the directory of a frame `pattern` (one `%d` or `%0Nd` in its file

@@ -2,69 +2,21 @@
 
 use std::io::Write;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde::Serialize;
 use thinning::io::units::{parse_length, parse_pressure, VoltageScale};
-use thinning::model::{
-    constrained_onset, Branch, Closure, ConstrainedOnset, Direction, Material, Mechanism, UnconstrainedOnset,
-};
+use thinning::model::{constrained_onset, Branch, Closure, ConstrainedOnset, Direction, Mechanism, UnconstrainedOnset};
 use thinning::number::Num;
 
 use super::error::CliError;
-use super::parse::{pair, Pair};
-
-/// Which film.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum FilmKind {
-    /// one side bonded to a rigid substrate: creasing (MODEL 3a)
-    Constrained,
-    /// free film under edge loads: pull-in (MODEL 3b)
-    Unconstrained,
-}
-
-/// How the in-plane stretches of an unconstrained film follow its thickness.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ClosureKind {
-    /// lambda1 = lambda2, equal dead loads s (--dead-load)
-    Equibiaxial,
-    /// lambda1 fixed (--lambda1), traction s2 along X2 (--traction)
-    #[value(name = "fixed-lambda1")]
-    FixedLambda1,
-}
+use super::film::{ClosureKind, FilmArgs, FilmKind};
+use super::parse::Pair;
 
 /// Arguments of `thinning threshold`.
 #[derive(Debug, Args)]
 pub struct ThresholdArgs {
-    /// Film: constrained (creasing) or unconstrained (pull-in).
-    #[arg(long, value_enum)]
-    film: FilmKind,
-    /// Material: neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM.
-    #[arg(long, value_name = "SPEC", default_value = "neo-hookean")]
-    material: Material,
-    /// In-plane pre-stretches of a constrained film.
-    #[arg(long, value_name = "L1,L2", value_parser = pair, allow_hyphen_values = true,
-          required_if_eq("film", "constrained"))]
-    stretch: Option<Pair>,
-    /// Bulk modulus over mu of a constrained film (omit for the incompressible formula).
-    #[arg(long, value_name = "K", allow_hyphen_values = true)]
-    kappa: Option<f64>,
-    /// In-plane closure of an unconstrained film.
-    #[arg(long, value_enum, required_if_eq("film", "unconstrained"))]
-    closure: Option<ClosureKind>,
-    /// Equibiaxial dead load s (nominal stress over mu) [default: 0].
-    #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    dead_load: Option<f64>,
-    /// The fixed in-plane stretch of the fixed-lambda1 closure.
-    #[arg(
-        long,
-        value_name = "L1",
-        allow_hyphen_values = true,
-        required_if_eq("closure", "fixed-lambda1")
-    )]
-    lambda1: Option<f64>,
-    /// Traction s2 along X2 (over mu) of the fixed-lambda1 closure [default: 0].
-    #[arg(long, value_name = "S2", allow_hyphen_values = true)]
-    traction: Option<f64>,
+    #[command(flatten)]
+    film: FilmArgs,
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
@@ -104,15 +56,6 @@ impl ThresholdArgs {
     }
 }
 
-/// Refuse `flag` if it was given but does not apply.
-fn refuse(flag: &str, given: bool, context: &str) -> Result<(), CliError> {
-    if given {
-        Err(CliError::Usage(format!("{flag} does not apply to {context}")))
-    } else {
-        Ok(())
-    }
-}
-
 #[derive(Serialize)]
 struct ConstrainedReport {
     film: &'static str,
@@ -144,30 +87,24 @@ struct UnconstrainedReport {
 /// Run `thinning threshold`.
 pub fn run(args: &ThresholdArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let scale = args.scale()?;
-    match args.film {
+    match args.film.film {
         FilmKind::Constrained => constrained(args, scale, out),
         FilmKind::Unconstrained => unconstrained(args, scale, out),
     }
 }
 
 fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn Write) -> Result<(), CliError> {
-    const CONTEXT: &str = "--film constrained";
-    refuse("--closure", args.closure.is_some(), CONTEXT)?;
-    refuse("--dead-load", args.dead_load.is_some(), CONTEXT)?;
-    refuse("--lambda1", args.lambda1.is_some(), CONTEXT)?;
-    refuse("--traction", args.traction.is_some(), CONTEXT)?;
-    let Pair(l1, l2) = args
-        .stretch
-        .ok_or_else(|| CliError::Usage("--film constrained needs --stretch L1,L2".to_string()))?;
-    let at = match args.kappa {
+    let Pair(l1, l2) = args.film.stretch()?;
+    let at = match args.film.kappa {
         Some(k) => format!("--stretch {l1},{l2} --kappa {k}"),
         None => format!("--stretch {l1},{l2}"),
     };
-    let onset = constrained_onset(&args.material, l1, l2, args.kappa).map_err(|e| CliError::model_at(at, e))?;
+    let onset =
+        constrained_onset(&args.film.material, l1, l2, args.film.kappa).map_err(|e| CliError::model_at(at, e))?;
     let report = ConstrainedReport {
         film: "constrained",
-        material: args.material.to_string(),
-        kappa: args.kappa,
+        material: args.film.material.to_string(),
+        kappa: args.film.kappa,
         onset,
         v_c_kv: scale.map(|s| s.kilovolts("V_c", onset.e_c)).transpose()?,
     };
@@ -175,7 +112,7 @@ fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn 
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
         return Ok(());
     }
-    let compressibility = match args.kappa {
+    let compressibility = match args.film.kappa {
         Some(k) => format!("compressible, kappa = {k}"),
         None => "incompressible".to_string(),
     };
@@ -197,63 +134,18 @@ fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn 
 }
 
 fn unconstrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn Write) -> Result<(), CliError> {
-    refuse(
-        "--stretch",
-        args.stretch.is_some(),
-        "--film unconstrained (use --closure)",
-    )?;
-    refuse(
-        "--kappa",
-        args.kappa.is_some(),
-        "--film unconstrained (it is incompressible)",
-    )?;
-    let kind = args
-        .closure
-        .ok_or_else(|| CliError::Usage("--film unconstrained needs --closure".to_string()))?;
-    let (closure, at) = match kind {
-        ClosureKind::Equibiaxial => {
-            refuse("--lambda1", args.lambda1.is_some(), "--closure equibiaxial")?;
-            refuse(
-                "--traction",
-                args.traction.is_some(),
-                "--closure equibiaxial (use --dead-load)",
-            )?;
-            let s = args.dead_load.unwrap_or(0.0);
-            (
-                Closure::Equibiaxial { dead_load: s },
-                format!("--closure equibiaxial --dead-load {s}"),
-            )
-        }
-        ClosureKind::FixedLambda1 => {
-            refuse(
-                "--dead-load",
-                args.dead_load.is_some(),
-                "--closure fixed-lambda1 (use --traction)",
-            )?;
-            let lambda1 = args
-                .lambda1
-                .ok_or_else(|| CliError::Usage("--closure fixed-lambda1 needs --lambda1".to_string()))?;
-            let s2 = args.traction.unwrap_or(0.0);
-            (
-                Closure::FixedLambda1 { lambda1, traction: s2 },
-                format!("--closure fixed-lambda1 --lambda1 {lambda1} --traction {s2}"),
-            )
-        }
-    };
-    let onset = Branch::new(args.material, closure)
+    let (kind, closure, at) = args.film.closure()?;
+    let onset = Branch::new(args.film.material, closure)
         .and_then(|b| b.onset())
-        .map_err(|e| CliError::model_at(format!("--material {} {at}", args.material), e))?;
+        .map_err(|e| CliError::model_at(at, e))?;
     let (dead_load, traction) = match closure {
         Closure::Equibiaxial { dead_load } => (Some(dead_load), None),
         Closure::FixedLambda1 { traction, .. } => (None, Some(traction)),
     };
     let report = UnconstrainedReport {
         film: "unconstrained",
-        material: args.material.to_string(),
-        closure: match kind {
-            ClosureKind::Equibiaxial => "equibiaxial",
-            ClosureKind::FixedLambda1 => "fixed-lambda1",
-        },
+        material: args.film.material.to_string(),
+        closure: kind.name(),
         dead_load,
         traction,
         onset,

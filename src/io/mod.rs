@@ -5,11 +5,15 @@
 //! - [`figures`]: the data behind Fig. 4, Fig. 5 and the supplementary figure, as plain structs;
 //! - [`csv`]: those figures as long-format CSV;
 //! - [`plot`]: those figures as PNG or SVG, with a bundled font;
-//! - [`atomic`]: files replaced whole (a temporary beside them, renamed into place).
+//! - [`atomic`]: files replaced whole (a temporary beside them, renamed into place);
+//! - [`colormap`]: viridis, the colour map of recordings, renderings and the linear theory's maps;
+//! - [`linear`]: the linear theory's figures (precursor, energy landscape, threshold map) and CSV.
 
 pub mod atomic;
+pub mod colormap;
 pub mod csv;
 pub mod figures;
+pub mod linear;
 pub mod plot;
 pub mod table;
 pub mod units;

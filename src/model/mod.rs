@@ -1,9 +1,11 @@
-//! The model of `../shared/MODEL.md` sections 1-4: materials, film energies and thresholds.
+//! The model of `../shared/MODEL.md` sections 1-4 and 5.2: materials, film energies, thresholds
+//! and the linear theory of a homogeneous state.
 //! Everything here is pure: no printing, no files.
 
 pub mod error;
 pub mod film;
 pub mod jet;
+pub mod linear;
 pub mod material;
 pub mod pointwise;
 pub mod roots;
@@ -12,6 +14,7 @@ pub mod threshold;
 pub use error::{ModelError, Result};
 pub use film::{Closure, Density, Film};
 pub use jet::Jet;
+pub use linear::{Linearisation, Precursor, Shape};
 pub use material::Material;
 pub use pointwise::{Pointwise, Visit};
 pub use threshold::{

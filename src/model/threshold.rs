@@ -310,18 +310,21 @@ impl Branch {
 
 impl Film {
     /// The model's E_c for the film: the constrained onset (creasing) or the onset of the
-    /// unconstrained branch (pull-in); none if the model finds no crossing.
-    pub fn threshold(&self) -> Option<f64> {
+    /// unconstrained branch (pull-in), or the typed error of the search.
+    pub fn onset_field(&self) -> Result<f64> {
         match *self {
             Film::Constrained {
                 material,
                 lambda1,
                 lambda2,
                 kappa,
-            } => constrained_onset(&material, lambda1, lambda2, Some(kappa))
-                .ok()
-                .map(|o| o.e_c),
-            Film::Unconstrained { .. } => Branch::of(self)?.onset().ok().map(|o| o.e_c),
+            } => constrained_onset(&material, lambda1, lambda2, Some(kappa)).map(|o| o.e_c),
+            Film::Unconstrained { material, closure } => Branch::new(material, closure)?.onset().map(|o| o.e_c),
         }
+    }
+
+    /// [`Film::onset_field`], none where the model finds no crossing.
+    pub fn threshold(&self) -> Option<f64> {
+        self.onset_field().ok()
     }
 }

@@ -20,8 +20,8 @@ use foxglove::{Decode, Encode};
 
 use crate::diagnostics::Diagnostics;
 
-use super::colormap::Colormap;
 use super::RecordError;
+use crate::io::colormap::Colormap;
 
 /// The Foxglove frame every message is in.
 pub const FRAME_ID: &str = "film";

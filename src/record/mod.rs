@@ -23,7 +23,7 @@
 //! [`layout`](mod@layout) fits a Foxglove layout to a recording (the camera on its grid, colours
 //! over its lambda3 range).
 
-pub mod colormap;
+pub use crate::io::colormap;
 pub mod inspect;
 pub mod layout;
 pub mod messages;

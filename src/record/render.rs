@@ -20,12 +20,12 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::colormap::{Colormap, LEVELS};
 use super::messages::{decode_grid, decode_stats, GridField, Stats};
 use super::reader::{read, Ending, Item, Provenance};
 use super::{RecordError, META_RANGE, TOPIC_GRID, TOPIC_STATS};
 use crate::engine::memory::Limit;
 use crate::io::atomic::{create_parent, write_atomic, Staged};
+use crate::io::colormap::{Colormap, LEVELS};
 use crate::io::plot::{register_font, FAMILY};
 
 /// Greys after the colormap levels, white (first) to black.

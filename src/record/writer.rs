@@ -32,7 +32,6 @@ use foxglove::Encode;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions, Writer};
 
-use super::colormap::Colormap;
 use super::messages::{
     encode_grid, encode_image, log_time, Stats, EPOCH, EPOCH_NS, STATS_SCHEMA, STATS_SCHEMA_NAME, T_MAX,
 };
@@ -42,6 +41,7 @@ use super::{
 };
 use crate::engine::StepSize;
 use crate::io::atomic::{create_parent, place};
+use crate::io::colormap::Colormap;
 use crate::model::ModelError;
 use crate::run::{initial_field, Frame, Problem, Summary};
 use crate::scene::Scene;

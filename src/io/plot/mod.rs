@@ -19,6 +19,7 @@ use super::atomic::write_atomic;
 use super::figures::{Curve, CurveKind, Figure, MarkerKind};
 
 mod legend;
+pub mod linear;
 
 /// The bundled font.
 const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");

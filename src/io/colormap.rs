@@ -1,6 +1,6 @@
-//! The one colormap of recordings and renderings: viridis (perceptually uniform, lightness rising
-//! monotonically from dark purple to yellow), sampled at [`LEVELS`] levels over a range fixed for
-//! the whole run.
+//! The one colormap of the project (recordings, renderings and the linear theory's maps): viridis
+//! (perceptually uniform, lightness rising monotonically from dark purple to yellow), sampled at
+//! [`LEVELS`] levels over a range fixed for the whole picture.
 //!
 //! The levels are a degree-6 polynomial fit to matplotlib's viridis (per channel, in t in [0, 1];
 //! coefficients of the widely used public-domain fit), within 0.02 of the reference table; see the

@@ -1,0 +1,159 @@
+//! `thinning precursor`: the linear theory of one homogeneous state (docs/model.md 5.2): the
+//! neutral and fastest wavenumbers, the precursor's shape and the SM's closed form beside them.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use serde::Serialize;
+use thinning::io::linear::{direction_name, write_dispersion, PrecursorFigure};
+use thinning::io::plot::linear::render_precursor;
+use thinning::model::Precursor;
+
+use super::error::CliError;
+use super::film::{FilmArgs, FilmKind};
+use super::parse::{plot_target, PlotTarget};
+use super::paths::{self, Named};
+
+/// The bulk modulus over mu of a constrained film without --kappa: the paper's figures'.
+pub const DEFAULT_KAPPA: f64 = 1000.0;
+
+/// Arguments of `thinning precursor`.
+#[derive(Debug, Args)]
+pub struct PrecursorArgs {
+    #[command(flatten)]
+    film: FilmArgs,
+    /// The field E (dimensionless, E = sqrt(eps/mu) V/h) of the homogeneous state.
+    #[arg(long, value_name = "E", allow_hyphen_values = true)]
+    e: f64,
+    /// Regularisation beta >= 0 of (3.1): with beta > 0 also the fastest-growing mode.
+    #[arg(long, value_name = "B", allow_hyphen_values = true)]
+    beta: Option<f64>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Plot the precursor field beside sigma(k) to this file (.png or .svg).
+    #[arg(long, value_name = "FILE.png|FILE.svg", value_parser = plot_target)]
+    plot: Option<PlotTarget>,
+    /// Write sigma(k) along the unstable direction as CSV (k,sigma) to this file.
+    #[arg(long, value_name = "FILE.csv")]
+    out: Option<PathBuf>,
+    /// Samples of sigma(k) in --out.
+    #[arg(long, value_name = "N", default_value_t = 400, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
+    points: u32,
+}
+
+#[derive(Serialize)]
+struct Report {
+    film: &'static str,
+    material: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kappa: Option<f64>,
+    beta: f64,
+    #[serde(flatten)]
+    precursor: Precursor,
+}
+
+/// Run `thinning precursor`.
+pub fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let beta = args.beta.unwrap_or(0.0);
+    if !(beta.is_finite() && beta >= 0.0) {
+        return Err(CliError::Usage(format!(
+            "--beta {beta} is not allowed: beta must be finite and >= 0"
+        )));
+    }
+    if !args.e.is_finite() || args.e < 0.0 {
+        return Err(CliError::Usage(format!(
+            "--e {} is not allowed: the field must be finite and >= 0",
+            args.e
+        )));
+    }
+    let (film, at) = args.film.film(DEFAULT_KAPPA)?;
+    let files: Vec<Named<'_>> = [
+        args.out.as_deref().map(|p| Named::new("--out", p)),
+        args.plot.as_ref().map(|p| Named::new("--plot", &p.path)),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    paths::check_outputs(&files)?;
+    let precursor =
+        Precursor::new(&film, args.e, args.beta).map_err(|e| CliError::model_at(format!("{at} --e {}", args.e), e))?;
+    let constrained = args.film.film == FilmKind::Constrained;
+    let report = Report {
+        film: if constrained { "constrained" } else { "unconstrained" },
+        material: args.film.material.to_string(),
+        kappa: constrained.then(|| args.film.kappa.unwrap_or(DEFAULT_KAPPA)),
+        beta,
+        precursor,
+    };
+    let figure = PrecursorFigure {
+        title: format!("Failure precursor, {} film, {at}, E = {}", report.film, args.e),
+        precursor,
+        beta,
+    };
+    let mut notes = Vec::new();
+    if let Some(path) = &args.out {
+        let rows = paths::write_csv(path, |csv| {
+            write_dispersion(&figure.dispersion(args.points as usize), csv)
+        })?;
+        writeln!(notes, "wrote {rows} rows to {}", path.display())?;
+    }
+    if let Some(target) = &args.plot {
+        render_precursor(&figure, &target.path, target.format)?;
+        writeln!(notes, "wrote plot {}", target.path.display())?;
+    }
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
+        // stderr is the last resort for messages: if even it fails, there is nowhere to say so
+        let _ = std::io::stderr().write_all(&notes);
+        return Ok(());
+    }
+    describe(&report, &at, out)?;
+    out.write_all(&notes)?;
+    Ok(())
+}
+
+fn describe(r: &Report, at: &str, out: &mut dyn Write) -> Result<(), CliError> {
+    let p = &r.precursor;
+    let opt = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.6}"));
+    writeln!(out, "{} film, {at}, beta = {}", r.film, r.beta)?;
+    writeln!(
+        out,
+        "E = {} (E_c = {:.6}, E/E_c = {:.4}): lambda3 = {:.6}",
+        p.e,
+        p.e_c,
+        p.e / p.e_c,
+        p.lambda3
+    )?;
+    writeln!(
+        out,
+        "phi'' = {:.6}, a1 = {:.6e}, a2 = {:.6e}; unstable direction {}",
+        p.phi2,
+        p.a1,
+        p.a2,
+        direction_name(p.direction)
+    )?;
+    match (p.neutral_wavenumber, p.neutral_wavelength, p.shape) {
+        (Some(k), Some(l), Some(shape)) => writeln!(
+            out,
+            "neutral wavenumber k_n = {k:.6} (wavelength {l:.6} thicknesses), shape {}",
+            serde_json::to_value(shape)?.as_str().unwrap_or_default()
+        )?,
+        _ => writeln!(
+            out,
+            "no gradient coefficient is negative here: every mode decays, no precursor"
+        )?,
+    }
+    if let Some(f) = p.fastest {
+        writeln!(
+            out,
+            "fastest mode (beta = {}): k_f = {}, growth rate {}",
+            r.beta,
+            opt(f.fastest_wavenumber),
+            opt(f.fastest_growth_rate)
+        )?;
+    }
+    writeln!(out, "paper's omega (SM closed form): {}", opt(p.paper_omega))?;
+    Ok(())
+}

@@ -1,0 +1,276 @@
+//! The linear theory's figures (docs/model.md 5.2), computed from the model and kept as plain
+//! structs, with their CSV, so that writing and plotting never touch the physics:
+//! - [`PrecursorFigure`]: the precursor w(X1, X2) and the dispersion relation sigma(k) of one field
+//!   (the paper's Figs. 2 and 3b), CSV `k,sigma`;
+//! - [`Landscape`]: psi/mu = phi(lambda3) + a(lambda3) |grad lambda3|^2 along the unstable direction
+//!   over (lambda3, |grad lambda3|), one panel per field (Fig. 6), CSV `e,lambda3,grad,psi`;
+//! - [`ThresholdMap`]: E_c (4.1) of a constrained film and its unstable direction over a
+//!   (lambda1, lambda2) grid, CSV `lambda1,lambda2,e_c,direction`.
+
+use std::io::{self, Write};
+
+use crate::model::linear::{energy_along, Linearisation};
+use crate::model::{constrained_onset, Direction, Film, Material, ModelError, Precursor, Result};
+
+/// The name of a direction in CSV and JSON.
+pub fn direction_name(d: Direction) -> &'static str {
+    match d {
+        Direction::X1 => "x1",
+        Direction::X2 => "x2",
+        Direction::Both => "both",
+    }
+}
+
+/// `n >= 2` equally spaced points from `a` to `b`.
+fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    let n = n.max(2);
+    (0..n).map(|k| a + (b - a) * k as f64 / (n - 1) as f64).collect()
+}
+
+/// The precursor of one field and what its plot shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrecursorFigure {
+    /// title, naming the film
+    pub title: String,
+    /// the linear theory at the field
+    pub precursor: Precursor,
+    /// the regularisation beta (0 for the paper's model)
+    pub beta: f64,
+}
+
+/// Wavelengths of the precursor across the field panel.
+pub const PRECURSOR_WAVELENGTHS: f64 = 4.0;
+
+impl PrecursorFigure {
+    /// The wavenumber the field panel shows and what it is: the fastest mode with beta > 0
+    /// where it grows, else the neutral one of beta = 0 (the SM's precursor); none below E_c.
+    pub fn shown_wavenumber(&self) -> Option<(f64, &'static str)> {
+        let p = &self.precursor;
+        let fastest = p
+            .fastest
+            .and_then(|f| f.fastest_wavenumber.zip(f.fastest_growth_rate))
+            .filter(|&(_, s)| s > 0.0);
+        match fastest {
+            Some((k, _)) => Some((k, "fastest")),
+            None => p.neutral_wavenumber.map(|k| (k, "neutral, β = 0")),
+        }
+    }
+
+    /// The wavenumber range of the dispersion panel: for a stable direction (a >= 0) to where
+    /// the gradient term is twice phi''; above E_c past the growing band: twice k_n with beta = 0,
+    /// 1.3 times the band's upper edge with beta > 0 (twice k_f if the band has not opened).
+    pub fn k_max(&self) -> f64 {
+        let lin = self.precursor.linearisation();
+        let (a, phi2, beta) = (lin.unstable_coefficient(), lin.phi2, self.beta);
+        let k = match (lin.fastest(beta), lin.neutral_wavenumber()) {
+            _ if a >= 0.0 => (phi2.abs() / a.max(1e-12)).sqrt(),
+            (Some(f), _) => {
+                // sigma = 0 at 2 beta q^2 + 2 a q + phi'' = 0, q = k^2: the larger root
+                let disc = a * a - 2.0 * beta * phi2;
+                if disc > 0.0 {
+                    1.3 * ((-a + disc.sqrt()) / (2.0 * beta)).sqrt()
+                } else {
+                    2.0 * f.wavenumber
+                }
+            }
+            (None, Some(k_n)) => 2.0 * k_n,
+            (None, None) => 1.0,
+        };
+        k.max(1e-3)
+    }
+
+    /// sigma(k) along the unstable direction at `points` wavenumbers from 0 to [`Self::k_max`].
+    pub fn dispersion(&self, points: usize) -> Vec<(f64, f64)> {
+        let lin = self.precursor.linearisation();
+        linspace(0.0, self.k_max(), points)
+            .into_iter()
+            .map(|k| (k, lin.sigma_along(self.beta, k)))
+            .collect()
+    }
+}
+
+/// The dispersion relation as CSV `k,sigma`; the number of rows.
+pub fn write_dispersion<W: Write>(points: &[(f64, f64)], mut out: W) -> io::Result<usize> {
+    writeln!(out, "k,sigma")?;
+    for (k, s) in points {
+        writeln!(out, "{k},{s}")?;
+    }
+    out.flush()?;
+    Ok(points.len())
+}
+
+/// One field of the energy landscape.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LandscapePanel {
+    /// the field E
+    pub e: f64,
+    /// the homogeneous state lambda3^0(E)
+    pub lambda3_0: f64,
+    /// psi/mu at (lambda3[i], grad[j]), index j * lambda3.len() + i
+    pub psi: Vec<f64>,
+}
+
+/// psi/mu over (lambda3, |grad lambda3|) for several fields (Fig. 6).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Landscape {
+    /// title, naming the film
+    pub title: String,
+    /// the film's E_c
+    pub e_c: f64,
+    /// the unstable direction, along which the gradient is taken
+    pub direction: Direction,
+    /// the lambda3 axis
+    pub lambda3: Vec<f64>,
+    /// the |grad lambda3| axis, from 0 (the Hessian plane)
+    pub grad: Vec<f64>,
+    /// one panel per field
+    pub panels: Vec<LandscapePanel>,
+}
+
+impl Landscape {
+    /// The landscape of `film` at `fields` on `points` x `points` samples. The lambda3 axis spans
+    /// the homogeneous states widened by sqrt(2 / phi'') each side (phi rises by about 1 over it);
+    /// the gradient axis runs from 0 to 1 / sqrt(max |a|) (the gradient term reaches about 1).
+    pub fn new(title: String, film: &Film, fields: &[f64], points: usize) -> Result<Self> {
+        if fields.is_empty() {
+            return Err(ModelError::InvalidParameter {
+                name: "number of fields",
+                value: 0.0,
+                allowed: "a landscape needs at least one",
+            });
+        }
+        let lins = fields
+            .iter()
+            .map(|&e| Linearisation::at(film, e))
+            .collect::<Result<Vec<_>>>()?;
+        let direction = lins[0].direction;
+        let (mut lo, mut hi, mut width, mut a_max) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64);
+        for l in &lins {
+            lo = lo.min(l.lambda3);
+            hi = hi.max(l.lambda3);
+            width = width.max((2.0 / l.phi2.abs()).sqrt());
+            a_max = a_max.max(l.unstable_coefficient().abs());
+        }
+        let lambda3 = linspace((lo - width).max(0.5 * lo), hi + width, points);
+        let grad = linspace(0.0, 1.0 / a_max.max(1e-6).sqrt(), points);
+        let panels = lins
+            .iter()
+            .map(|l| {
+                let mut psi = Vec::with_capacity(lambda3.len() * grad.len());
+                for &g in &grad {
+                    for &x in &lambda3 {
+                        psi.push(energy_along(film, direction, l.e, x, g)?);
+                    }
+                }
+                Ok(LandscapePanel {
+                    e: l.e,
+                    lambda3_0: l.lambda3,
+                    psi,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            title,
+            e_c: film.onset_field()?,
+            direction,
+            lambda3,
+            grad,
+            panels,
+        })
+    }
+
+    /// As CSV `e,lambda3,grad,psi`, one row per field and sample; the number of rows.
+    pub fn write_csv<W: Write>(&self, mut out: W) -> io::Result<usize> {
+        writeln!(out, "e,lambda3,grad,psi")?;
+        let mut rows = 0;
+        for p in &self.panels {
+            for (j, g) in self.grad.iter().enumerate() {
+                for (i, x) in self.lambda3.iter().enumerate() {
+                    writeln!(out, "{},{x},{g},{}", p.e, p.psi[j * self.lambda3.len() + i])?;
+                    rows += 1;
+                }
+            }
+        }
+        out.flush()?;
+        Ok(rows)
+    }
+}
+
+/// E_c and the unstable direction of a constrained film at one pre-stretch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapPoint {
+    /// pre-stretch along X1
+    pub lambda1: f64,
+    /// pre-stretch along X2
+    pub lambda2: f64,
+    /// the creasing threshold
+    pub e_c: f64,
+    /// which wavevectors go unstable
+    pub direction: Direction,
+}
+
+/// E_c over a (lambda1, lambda2) grid of a constrained film.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThresholdMap {
+    /// title, naming the material
+    pub title: String,
+    /// the lambda1 axis
+    pub lambda1: Vec<f64>,
+    /// the lambda2 axis
+    pub lambda2: Vec<f64>,
+    /// the points, index j * lambda1.len() + i for (lambda1[i], lambda2[j])
+    pub points: Vec<MapPoint>,
+}
+
+impl ThresholdMap {
+    /// [`constrained_onset`] on `points` x `points` pre-stretches spanning `lambda1` and `lambda2`
+    /// (incompressible (4.1) without `kappa`).
+    pub fn constrained(
+        material: &Material,
+        lambda1: (f64, f64),
+        lambda2: (f64, f64),
+        points: usize,
+        kappa: Option<f64>,
+    ) -> Result<Self> {
+        let (l1, l2) = (
+            linspace(lambda1.0, lambda1.1, points),
+            linspace(lambda2.0, lambda2.1, points),
+        );
+        let mut out = Vec::with_capacity(l1.len() * l2.len());
+        for &b in &l2 {
+            for &a in &l1 {
+                let o = constrained_onset(material, a, b, kappa)?;
+                out.push(MapPoint {
+                    lambda1: a,
+                    lambda2: b,
+                    e_c: o.e_c,
+                    direction: o.unstable_direction,
+                });
+            }
+        }
+        let compressibility = kappa.map_or("incompressible".to_string(), |k| format!("κ = {k}"));
+        Ok(Self {
+            title: format!("Creasing threshold E_c, constrained film, {material}, {compressibility}"),
+            lambda1: l1,
+            lambda2: l2,
+            points: out,
+        })
+    }
+
+    /// As CSV `lambda1,lambda2,e_c,direction`; the number of rows.
+    pub fn write_csv<W: Write>(&self, mut out: W) -> io::Result<usize> {
+        writeln!(out, "lambda1,lambda2,e_c,direction")?;
+        for p in &self.points {
+            writeln!(
+                out,
+                "{},{},{},{}",
+                p.lambda1,
+                p.lambda2,
+                p.e_c,
+                direction_name(p.direction)
+            )?;
+        }
+        out.flush()?;
+        Ok(self.points.len())
+    }
+}

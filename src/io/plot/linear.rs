@@ -1,0 +1,346 @@
+//! Plots of the linear theory's figures ([`crate::io::linear`]), to PNG or SVG:
+//! - the precursor: the field w(X1, X2) in the colour map (J0 rings or cosine stripes over
+//!   [`PRECURSOR_WAVELENGTHS`] wavelengths) beside sigma(k) along the unstable direction, its
+//!   neutral wavenumber and, with beta, its maximum marked;
+//! - the landscape: one shaded contour panel of psi/mu over (lambda3, |grad lambda3|) per field,
+//!   on one colour scale, the Hessian plane |grad lambda3| = 0 drawn and the homogeneous state marked;
+//! - the threshold map: E_c as a heatmap over (lambda1, lambda2) with its contours, the diagonal of
+//!   spots and the two regions of stripes labelled.
+//!
+//! Conventions: colours are viridis ([`Colormap`]); shaded contours are the colour map in
+//! [`BANDS`] bands.
+
+use std::path::Path;
+
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{draw_png, draw_svg, register_font, PlotError, PlotFormat, FAMILY, PALETTE};
+use crate::io::colormap::Colormap;
+use crate::io::linear::{Landscape, PrecursorFigure, ThresholdMap, PRECURSOR_WAVELENGTHS};
+use crate::model::{Direction, Shape};
+
+/// Number of colour bands of a shaded contour plot.
+const BANDS: usize = 14;
+/// Cells per side of the precursor's field panel.
+const FIELD_CELLS: usize = 160;
+/// Samples of the dispersion curve.
+const DISPERSION_POINTS: usize = 400;
+
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+/// Draw `$what` with `$draw` (generic over the backend) into `$path` as `$format`, `$size` pixels.
+macro_rules! render {
+    ($path:expr, $format:expr, $size:expr, $draw:ident, $what:expr) => {{
+        register_font()?;
+        match $format {
+            PlotFormat::Png => draw_png($path, $size, |root| $draw($what, root).map_err(|e| e.to_string())),
+            PlotFormat::Svg => draw_svg($path, $size, |root| $draw($what, root).map_err(|e| e.to_string())),
+        }
+    }};
+}
+
+/// The colour of `v` on `map`, in [`BANDS`] bands if `banded`.
+fn colour(map: &Colormap, v: f64, banded: bool) -> RGBColor {
+    let v = if banded {
+        let t = ((v - map.lo) / (map.hi - map.lo)).clamp(0.0, 1.0 - 1e-12);
+        map.lo + ((t * BANDS as f64).floor() + 0.5) / BANDS as f64 * (map.hi - map.lo)
+    } else {
+        v
+    };
+    let [r, g, b] = map.rgb(v);
+    RGBColor(r, g, b)
+}
+
+/// Fill the cells around the nodes `xs` x `ys` (values `value(i, j)`) with their colours.
+fn raster<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    xs: &[f64],
+    ys: &[f64],
+    value: impl Fn(usize, usize) -> f64,
+    map: &Colormap,
+    banded: bool,
+) -> DrawResult<DB> {
+    let edges = |v: &[f64], k: usize| {
+        let h = if v.len() > 1 { v[1] - v[0] } else { 1.0 };
+        (v[k] - 0.5 * h, v[k] + 0.5 * h)
+    };
+    let mut cells = Vec::with_capacity(xs.len() * ys.len());
+    for j in 0..ys.len() {
+        let (y0, y1) = edges(ys, j);
+        for i in 0..xs.len() {
+            let (x0, x1) = edges(xs, i);
+            cells.push(Rectangle::new(
+                [(x0, y0), (x1, y1)],
+                colour(map, value(i, j), banded).filled(),
+            ));
+        }
+    }
+    chart.draw_series(cells)?;
+    Ok(())
+}
+
+/// A vertical colour bar of `map` in `area`, labelled `label`.
+fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    map: &Colormap,
+    label: &str,
+    banded: bool,
+) -> DrawResult<DB> {
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(60)
+        .margin_bottom(80)
+        .margin_right(10)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..1.0, map.lo..map.hi)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .disable_y_mesh()
+        .disable_x_axis()
+        .y_desc(label)
+        .axis_desc_style((FAMILY, 20))
+        .label_style((FAMILY, 16))
+        .draw()?;
+    let n = 200;
+    let h = (map.hi - map.lo) / n as f64;
+    chart.draw_series((0..n).map(|k| {
+        let v = map.lo + (k as f64 + 0.5) * h;
+        Rectangle::new(
+            [(0.0, map.lo + k as f64 * h), (1.0, map.lo + (k + 1) as f64 * h)],
+            colour(map, v, banded).filled(),
+        )
+    }))?;
+    Ok(())
+}
+
+/// A chart on `area` over `x` x `y` with the house axes.
+fn chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    labels: (&str, &str),
+) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FAMILY, 22))
+        .margin(16)
+        .x_label_area_size(56)
+        .y_label_area_size(76)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
+    chart
+        .configure_mesh()
+        .x_desc(labels.0)
+        .y_desc(labels.1)
+        .axis_desc_style((FAMILY, 20))
+        .label_style((FAMILY, 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(205, 205, 205))
+        .draw()?;
+    Ok(chart)
+}
+
+/// The precursor figure: field panel, colour bar, dispersion panel.
+pub fn render_precursor(figure: &PrecursorFigure, path: &Path, format: PlotFormat) -> Result<(), PlotError> {
+    render!(path, format, (1700, 760), draw_precursor, figure)
+}
+
+fn draw_precursor<DB: DrawingBackend>(figure: &PrecursorFigure, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    root.fill(&WHITE)?;
+    let root = root.titled(&figure.title, (FAMILY, 28))?;
+    let (field_area, rest) = root.split_horizontally(760);
+    let (bar_area, sigma_area) = rest.split_horizontally(130);
+    draw_field(figure, &field_area, &bar_area)?;
+    draw_dispersion(figure, &sigma_area)
+}
+
+fn draw_field<DB: DrawingBackend>(
+    figure: &PrecursorFigure,
+    area: &DrawingArea<DB, Shift>,
+    bar: &DrawingArea<DB, Shift>,
+) -> DrawResult<DB> {
+    let p = &figure.precursor;
+    let (Some((k, which)), Some(shape)) = (figure.shown_wavenumber(), p.shape) else {
+        let mut c = chart(area, "no precursor", (-1.0, 1.0), (-1.0, 1.0), ("X1 / h", "X2 / h"))?;
+        c.draw_series(std::iter::once(Text::new(
+            "a1, a2 >= 0: every mode decays",
+            (-0.6, 0.0),
+            (FAMILY, 22).into_font(),
+        )))?;
+        return Ok(());
+    };
+    let half = 0.5 * PRECURSOR_WAVELENGTHS * std::f64::consts::TAU / k;
+    let nodes: Vec<f64> = (0..FIELD_CELLS)
+        .map(|i| -half + (i as f64 + 0.5) * 2.0 * half / FIELD_CELLS as f64)
+        .collect();
+    let formula = match (shape, p.direction) {
+        (Shape::BesselJ0, _) => "w = J0(k ρ)",
+        (Shape::Cosine, Direction::X2) => "w = cos(k X2)",
+        (Shape::Cosine, _) => "w = cos(k X1)",
+    };
+    let caption = format!("precursor {formula}, k = {k:.4} ({which})");
+    let mut c = chart(area, &caption, (-half, half), (-half, half), ("X1 / h", "X2 / h"))?;
+    let map = Colormap::new(-1.0, 1.0);
+    raster(
+        &mut c,
+        &nodes,
+        &nodes,
+        |i, j| shape.field(p.direction, k, nodes[i], nodes[j]),
+        &map,
+        false,
+    )?;
+    colour_bar(bar, &map, "w / C", false)
+}
+
+fn draw_dispersion<DB: DrawingBackend>(figure: &PrecursorFigure, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    let p = &figure.precursor;
+    let lin = p.linearisation();
+    let points = figure.dispersion(DISPERSION_POINTS);
+    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+        (lo.min(q.1), hi.max(q.1))
+    });
+    let pad = 0.08 * (hi - lo).max(1e-9);
+    let (lo, hi) = (lo.min(0.0) - pad, hi.max(0.0) + pad);
+    let k_max = points.last().map_or(1.0, |q| q.0);
+    let axis = match p.direction {
+        Direction::X2 => "k along X2",
+        Direction::X1 => "k along X1",
+        Direction::Both => "|k| (any direction)",
+    };
+    let caption = format!("σ(k) = -(φ'' + 2a k² + 2β k⁴), β = {}", figure.beta);
+    let mut c = chart(area, &caption, (0.0, k_max), (lo, hi), (axis, "growth rate σ"))?;
+    c.draw_series(LineSeries::new([(0.0, 0.0), (k_max, 0.0)], RGBColor(120, 120, 120)))?;
+    let style = PALETTE[0].stroke_width(3);
+    c.draw_series(LineSeries::new(points, style))?
+        .label("σ(k) along the unstable direction")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 28, y)], style));
+    let mark = BLACK.stroke_width(2);
+    // k_n is the zero of the beta = 0 curve: marked on that curve only
+    if let Some(k_n) = p.neutral_wavenumber.filter(|&k| k <= k_max && figure.beta == 0.0) {
+        let s = lin.sigma_along(figure.beta, k_n);
+        c.draw_series(std::iter::once(Circle::new((k_n, s), 8, mark)))?
+            .label(format!("neutral k_n = {k_n:.4}"))
+            .legend(move |(x, y)| Circle::new((x + 14, y), 7, mark));
+    }
+    if let Some(f) = lin.fastest(figure.beta) {
+        let red = PALETTE[3].stroke_width(3);
+        c.draw_series(std::iter::once(Cross::new((f.wavenumber, f.growth_rate), 10, red)))?
+            .label(format!("fastest k_f = {:.4}, σ = {:.4}", f.wavenumber, f.growth_rate))
+            .legend(move |(x, y)| Cross::new((x + 14, y), 8, red));
+    }
+    c.configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
+        .label_font((FAMILY, 18))
+        .background_style(WHITE.mix(0.9))
+        .border_style(RGBColor(120, 120, 120))
+        .draw()?;
+    Ok(())
+}
+
+/// The landscape: one panel per field, one colour bar.
+pub fn render_landscape(landscape: &Landscape, path: &Path, format: PlotFormat) -> Result<(), PlotError> {
+    let width = 560 * landscape.panels.len() as u32 + 140;
+    render!(path, format, (width, 700), draw_landscape, landscape)
+}
+
+fn draw_landscape<DB: DrawingBackend>(landscape: &Landscape, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    root.fill(&WHITE)?;
+    let root = root.titled(&landscape.title, (FAMILY, 26))?;
+    let (w, _) = root.dim_in_pixel();
+    let (panels, bar) = root.split_horizontally(w.saturating_sub(140));
+    let (lo, hi) = landscape
+        .panels
+        .iter()
+        .flat_map(|p| p.psi.iter())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let map = Colormap::new(lo, if hi > lo { hi } else { lo + 1.0 });
+    let (xs, gs) = (&landscape.lambda3, &landscape.grad);
+    let x = (xs[0], xs[xs.len() - 1]);
+    let g = (gs[0], gs[gs.len() - 1]);
+    let grad_label = match landscape.direction {
+        Direction::X2 => "|∂λ3/∂X2|",
+        Direction::X1 => "|∂λ3/∂X1|",
+        Direction::Both => "|∇λ3|",
+    };
+    for (p, area) in landscape
+        .panels
+        .iter()
+        .zip(panels.split_evenly((1, landscape.panels.len())))
+    {
+        let side = if p.e > landscape.e_c { ">" } else { "≤" };
+        let caption = format!("E = {} ({side} E_c = {:.4})", p.e, landscape.e_c);
+        let mut c = chart(&area, &caption, x, g, ("λ3", grad_label))?;
+        raster(&mut c, xs, gs, |i, j| p.psi[j * xs.len() + i], &map, true)?;
+        let plane = RGBColor(214, 39, 40).stroke_width(5);
+        c.draw_series(LineSeries::new([(x.0, g.0), (x.1, g.0)], plane))?
+            .label("Hessian plane |∇λ3| = 0")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 28, y)], plane));
+        let dot = WHITE.stroke_width(3);
+        c.draw_series(std::iter::once(Circle::new((p.lambda3_0, g.0), 9, dot)))?
+            .label("homogeneous state λ3⁰")
+            .legend(move |(x, y)| Circle::new((x + 14, y), 7, dot));
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FAMILY, 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(120, 120, 120))
+            .draw()?;
+    }
+    colour_bar(&bar, &map, "ψ / μ", true)
+}
+
+/// The threshold map: E_c heatmap, colour bar, regions labelled.
+pub fn render_map(map: &ThresholdMap, path: &Path, format: PlotFormat) -> Result<(), PlotError> {
+    render!(path, format, (1100, 900), draw_map, map)
+}
+
+fn draw_map<DB: DrawingBackend>(map: &ThresholdMap, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    root.fill(&WHITE)?;
+    let root = root.titled(&map.title, (FAMILY, 24))?;
+    let (w, _) = root.dim_in_pixel();
+    let (area, bar) = root.split_horizontally(w.saturating_sub(140));
+    let (l1, l2) = (&map.lambda1, &map.lambda2);
+    let (lo, hi) = map
+        .points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.e_c), hi.max(p.e_c))
+        });
+    let colours = Colormap::new(lo, if hi > lo { hi } else { lo + 1e-6 });
+    let x = (l1[0], l1[l1.len() - 1]);
+    let y = (l2[0], l2[l2.len() - 1]);
+    let mut c = chart(&area, "", x, y, ("pre-stretch λ1", "pre-stretch λ2"))?;
+    raster(&mut c, l1, l2, |i, j| map.points[j * l1.len() + i].e_c, &colours, true)?;
+    // the diagonal lambda1 = lambda2 where it crosses the window
+    let (d0, d1) = (x.0.max(y.0), x.1.min(y.1));
+    let font = (FAMILY, 22).into_font().color(&WHITE);
+    if d0 < d1 {
+        let style = WHITE.stroke_width(4);
+        c.draw_series(DashedLineSeries::new([(d0, d0), (d1, d1)], 14, 8, style))?;
+        let t = d0 + 0.55 * (d1 - d0);
+        c.draw_series(std::iter::once(Text::new(
+            "spots (λ1 = λ2, J0 rings)",
+            (t, t),
+            font.clone(),
+        )))?;
+    }
+    for (direction, label) in [
+        (Direction::X2, "stripes along X1 (λ1 > λ2)"),
+        (Direction::X1, "stripes along X2 (λ2 > λ1)"),
+    ] {
+        let at: Vec<&_> = map.points.iter().filter(|p| p.direction == direction).collect();
+        if at.is_empty() {
+            continue;
+        }
+        let n = at.len() as f64;
+        let (cx, cy) = at
+            .iter()
+            .fold((0.0, 0.0), |(a, b), p| (a + p.lambda1 / n, b + p.lambda2 / n));
+        c.draw_series(std::iter::once(Text::new(label, (cx, cy), font.clone())))?;
+    }
+    colour_bar(&bar, &colours, "E_c", true)
+}

@@ -1,0 +1,295 @@
+//! The linear theory (docs/model.md 5.2) against closed forms, finite differences and a run:
+//! `thinning precursor`, `thinning landscape` and `thinning map`.
+
+use std::f64::consts::TAU;
+
+use thinning::diagnostics::for_each_growth_rate;
+use thinning::engine::{lookup, Flow, Grid, StepSize, Stepper};
+use thinning::model::linear::{paper_omega, Linearisation};
+use thinning::model::{Closure, Direction, Film, Material, Precursor, Shape};
+use thinning::protocol::Voltage;
+
+use crate::common::json;
+
+const SQRT_TWO_THIRDS: f64 = 0.816_496_580_927_726;
+
+fn constrained(l1: f64, l2: f64, kappa: f64) -> Film {
+    Film::constrained(Material::NeoHookean, l1, l2, kappa).unwrap()
+}
+
+/// Nearly incompressible neo-Hookean: E_c tends to (4.1), sqrt(2/3)/max(l1, l2), and at E_c the
+/// unstable coefficient is zero while the other one is not (unless l1 = l2).
+#[test]
+fn threshold_of_the_linearisation_is_the_incompressible_formula() {
+    for (l1, l2) in [(1.0, 1.0), (2.0, 1.0), (1.0, 1.5), (1.3, 1.3)] {
+        let film = constrained(l1, l2, 1e7);
+        let e_c = film.onset_field().unwrap();
+        let want = SQRT_TWO_THIRDS / f64::max(l1, l2);
+        assert!((e_c - want).abs() < 1e-6 * want, "({l1}, {l2}): E_c {e_c} vs {want}");
+        let lin = Linearisation::at(&film, e_c).unwrap();
+        let a = lin.unstable_coefficient();
+        assert!(a.abs() < 1e-12, "({l1}, {l2}): a = {a} at E_c");
+        assert_eq!(lin.direction, Direction::from_stretches(l1, l2));
+        if l1 != l2 {
+            assert!(
+                lin.a1.max(lin.a2) > 1e-3,
+                "the other coefficient stays positive: {lin:?}"
+            );
+        }
+        // just below: no precursor; just above: one
+        let below = Precursor::new(&film, 0.999 * e_c, Some(1e-3)).unwrap();
+        assert_eq!((below.neutral_wavenumber, below.shape), (None, None));
+        let f = below.fastest.unwrap();
+        assert_eq!((f.fastest_wavenumber, f.fastest_growth_rate), (None, None));
+        let above = Precursor::new(&film, 1.001 * e_c, None).unwrap();
+        assert!(above.neutral_wavenumber.is_some() && above.fastest.is_none());
+    }
+}
+
+/// sigma(k_n) = 0 to round-off; the fastest mode is the maximum of sigma (central differences
+/// vanish, both neighbours lower) and its rate is sigma(k_f).
+#[test]
+fn neutral_and_fastest_modes_are_the_zero_and_the_maximum_of_sigma() {
+    for (film, e) in [
+        (constrained(1.0, 1.0, 2.0), 1.0),
+        (constrained(1.5, 1.0, 1000.0), 0.7),
+        (constrained(1.0, 2.0, 50.0), 0.6),
+        (
+            Film::unconstrained(Material::NeoHookean, Closure::Equibiaxial { dead_load: 0.0 }).unwrap(),
+            0.684,
+        ),
+    ] {
+        let lin = Linearisation::at(&film, e).unwrap();
+        let k_n = lin.neutral_wavenumber().expect("above E_c");
+        let s = lin.sigma_along(0.0, k_n);
+        assert!(s.abs() < 1e-12 * lin.phi2, "{film:?}: sigma(k_n) = {s}");
+        // the unstable direction's wavevector gives the same sigma in (5.2)
+        let (k1, k2) = match lin.direction {
+            Direction::X2 => (0.0, k_n),
+            _ => (k_n, 0.0),
+        };
+        assert!((lin.sigma(0.0, k1, k2) - lin.sigma_along(0.0, k_n)).abs() < 1e-12 * lin.phi2);
+        for beta in [1e-4, 1e-3, 1e-2] {
+            let f = lin.fastest(beta).unwrap();
+            let (k, h) = (f.wavenumber, 1e-4 * f.wavenumber);
+            let sig = |k: f64| lin.sigma_along(beta, k);
+            assert!((f.growth_rate - sig(k)).abs() < 1e-12 * lin.phi2.max(f.growth_rate.abs()));
+            let slope = (sig(k + h) - sig(k - h)) / (2.0 * h);
+            let curvature = (sig(k + h) - 2.0 * sig(k) + sig(k - h)) / (h * h);
+            assert!(
+                slope.abs() < 1e-6 * curvature.abs() * k,
+                "{film:?} beta {beta}: slope {slope}"
+            );
+            assert!(sig(k + h) < sig(k) && sig(k - h) < sig(k) && curvature < 0.0);
+        }
+    }
+}
+
+/// The SM's closed form: close to the exact k_n for a nearly incompressible film, closer as
+/// kappa grows (it takes lambda3 = 1/(l1 l2)); absent where it does not apply.
+#[test]
+fn paper_omega_approaches_the_exact_neutral_wavenumber() {
+    for (l1, l2, e) in [(1.0, 1.0, 0.9), (2.0, 1.0, 0.6)] {
+        let mut last = f64::INFINITY;
+        for kappa in [1e2, 1e3, 1e4] {
+            let film = constrained(l1, l2, kappa);
+            let p = Precursor::new(&film, e, None).unwrap();
+            let (omega, k_n) = (p.paper_omega.unwrap(), p.neutral_wavenumber.unwrap());
+            let rel = (omega / k_n - 1.0).abs();
+            assert!(
+                rel < 2.0 / kappa && rel < last,
+                "({l1}, {l2}) kappa {kappa}: {omega} vs {k_n}"
+            );
+            last = rel;
+        }
+    }
+    // the paper's spots: omega = sqrt(Gamma/(E^2 - 2/3)), Gamma = (8 + 6 kappa + 5 E^2)/3
+    let (kappa, e) = (1000.0, 0.9);
+    let gamma: f64 = (8.0 + 6.0 * kappa + 5.0 * e * e) / 3.0;
+    let want = (gamma / (e * e - 2.0 / 3.0)).sqrt();
+    assert!((paper_omega(&constrained(1.0, 1.0, kappa), e).unwrap() - want).abs() < 1e-12 * want);
+    assert_eq!(paper_omega(&constrained(1.0, 1.0, kappa), 0.8), None);
+    let gent = Film::constrained(Material::gent(97.0).unwrap(), 1.0, 1.0, kappa).unwrap();
+    assert_eq!(paper_omega(&gent, 0.9), None);
+    let free = Film::unconstrained(Material::NeoHookean, Closure::Equibiaxial { dead_load: 0.0 }).unwrap();
+    assert_eq!(paper_omega(&free, 0.69), None);
+}
+
+/// Shapes by direction: J0 rings for l1 = l2, cosine stripes across the unstable direction.
+#[test]
+fn precursor_shapes_follow_the_direction() {
+    for (l1, l2, dir, shape) in [
+        (1.0, 1.0, Direction::Both, Shape::BesselJ0),
+        (2.0, 1.0, Direction::X2, Shape::Cosine),
+        (1.0, 2.0, Direction::X1, Shape::Cosine),
+    ] {
+        let p = Precursor::new(&constrained(l1, l2, 1000.0), 0.9, None).unwrap();
+        assert_eq!((p.direction, p.shape), (dir, Some(shape)));
+        let k = p.neutral_wavenumber.unwrap();
+        assert!((p.neutral_wavelength.unwrap() * k - TAU).abs() < 1e-12);
+        // unit amplitude at the origin; stripes constant along their crests
+        assert!((shape.field(dir, k, 0.0, 0.0) - 1.0).abs() < 1e-15);
+        if shape == Shape::Cosine {
+            let along = if dir == Direction::X2 { (0.37, 0.0) } else { (0.0, 0.37) };
+            assert!((shape.field(dir, k, along.0, along.1) - 1.0).abs() < 1e-15);
+        }
+    }
+}
+
+/// The pinned JSON fields of `thinning precursor`.
+#[test]
+fn precursor_json_has_the_pinned_fields() {
+    let v = json(&[
+        "precursor",
+        "--film",
+        "constrained",
+        "--stretch",
+        "2,1",
+        "--kappa",
+        "1000",
+        "--e",
+        "0.6",
+        "--beta",
+        "1e-4",
+        "--json",
+    ]);
+    for key in [
+        "e",
+        "e_c",
+        "lambda3",
+        "phi2",
+        "a1",
+        "a2",
+        "direction",
+        "neutral_wavenumber",
+        "neutral_wavelength",
+        "shape",
+        "fastest_wavenumber",
+        "fastest_growth_rate",
+        "paper_omega",
+    ] {
+        assert!(v.get(key).is_some(), "{key} missing: {v}");
+    }
+    assert_eq!(v["direction"], "x2");
+    assert_eq!(v["shape"], "cosine");
+    let below = json(&[
+        "precursor",
+        "--film",
+        "constrained",
+        "--stretch",
+        "1,1",
+        "--e",
+        "0.5",
+        "--json",
+    ]);
+    assert!(below["neutral_wavenumber"].is_null() && below["shape"].is_null() && below["paper_omega"].is_null());
+    assert!(below.get("fastest_wavenumber").is_none());
+    let free = json(&[
+        "precursor",
+        "--film",
+        "unconstrained",
+        "--closure",
+        "equibiaxial",
+        "--e",
+        "0.684",
+        "--json",
+    ]);
+    assert_eq!(free["shape"], "bessel-j0");
+    assert!(free["paper_omega"].is_null());
+}
+
+/// A run at fixed E above E_c with beta > 0, from equal small amplitudes in every mode, grows
+/// the fastest-growing wavevector of `thinning precursor` (along X2 for l1 > l2) within one mode
+/// spacing of the grid.
+#[test]
+fn a_run_grows_the_fastest_mode_of_the_command() {
+    let (e, beta, kappa, length, n) = (1.0, 1e-2, 2.0, 16.0, 32);
+    let v = json(&[
+        "precursor",
+        "--film",
+        "constrained",
+        "--stretch",
+        "1.5,1",
+        "--kappa",
+        "2",
+        "--e",
+        "1.0",
+        "--beta",
+        "1e-2",
+        "--json",
+    ]);
+    let k_f = v["fastest_wavenumber"].as_f64().unwrap();
+    let rate = v["fastest_growth_rate"].as_f64().unwrap();
+    assert!(rate > 0.0);
+    let film = constrained(1.5, 1.0, kappa);
+    let grid = Grid::new([n, n], [length, length]).unwrap();
+    let l3 = film.homogeneous_lambda3(e).unwrap();
+    // every real Fourier mode at amplitude 1e-10, phases from a fixed LCG
+    let mut seed: u64 = 12345;
+    let mut phase = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * TAU
+    };
+    let modes: Vec<(f64, f64, f64)> = (0..=n / 2)
+        .flat_map(|m1| (0..n).map(move |m2| (m1, m2)))
+        // each real mode once: (0, -m2) is (0, m2)
+        .filter(|&(m1, m2)| m1 > 0 || (1..=n / 2).contains(&m2))
+        .map(|(m1, m2)| {
+            let m2 = if m2 <= n / 2 { m2 as f64 } else { m2 as f64 - n as f64 };
+            (TAU * m1 as f64 / length, TAU * m2 / length, phase())
+        })
+        .collect();
+    let h = length / n as f64;
+    let mut u0 = vec![l3; n * n];
+    for (p, u) in u0.iter_mut().enumerate() {
+        let (x, y) = ((p % n) as f64 * h, (p / n) as f64 * h);
+        *u += modes
+            .iter()
+            .map(|&(k1, k2, ph)| 1e-10 * (k1 * x + k2 * y + ph).cos())
+            .sum::<f64>();
+    }
+    let flow = Flow::new(film, beta, grid.clone());
+    let scheme = lookup("etdrk4").unwrap().scheme(grid.nc() * n);
+    let voltage = Voltage::constant(e).unwrap();
+    let mut st = Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(1e-2)).unwrap();
+    // 18 e-folds of the fastest mode: still linear (amplitude about 1e-2)
+    st.advance_to(18.0 / rate, false, 0.0).unwrap();
+    // the strongest mode: equal starting amplitudes, so the one that grew fastest
+    let spec = st.spectrum();
+    let (mut top, mut grown) = (0.0, [0.0, 0.0]);
+    for m1 in 0..grid.nc() {
+        for m2 in 0..n {
+            let c = spec[m1 * n + m2].norm();
+            if (m1, m2) != (0, 0) && c > top {
+                (top, grown) = (c, [grid.k1[m1], grid.k2[m2]]);
+            }
+        }
+    }
+    let spacing = TAU / length;
+    let [k1, k2] = grown;
+    let k = k1.hypot(k2);
+    assert!(
+        (k - k_f).abs() <= spacing,
+        "grew |k| = {k}, fastest {k_f}, spacing {spacing}"
+    );
+    // mostly along X2 (a1 < 0 too at this E, so the grid's best mode may lean one column off)
+    assert!(
+        k1.abs() <= spacing + 1e-12 && k2.abs() > 10.0 * k1.abs(),
+        "grew {grown:?}"
+    );
+    // and it is the grid's fastest mode of (5.2)
+    let mut best = (f64::NEG_INFINITY, 0.0);
+    for_each_growth_rate(&film, beta, &grid, l3, e, |m1, m2, s| {
+        if s > best.0 {
+            best = (s, grid.k1[m1].hypot(grid.k2[m2]));
+        }
+    })
+    .unwrap();
+    assert!(
+        (best.1 - k).abs() < 1e-12,
+        "the grid's fastest |k| is {}, grew {k}",
+        best.1
+    );
+}
