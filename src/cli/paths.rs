@@ -9,6 +9,9 @@ use std::path::{Path, PathBuf};
 
 use thinning::io::atomic::{check_writable, create_parent, write_atomic};
 
+use thinning::io::plot::PlotError;
+
+use super::parse::PlotTarget;
 use super::CliError;
 
 /// A file of a command, with what named it: a flag (`--mcap`), a scene key (`output.summary`),
@@ -146,6 +149,29 @@ pub fn write_csv(path: &Path, fill: impl FnOnce(&mut Vec<u8>) -> std::io::Result
     let rows = fill(&mut csv).map_err(write_error)?;
     write_atomic(path, &csv).map_err(write_error)?;
     Ok(rows)
+}
+
+/// Check a CSV `out` and a `plot` (the flags `--out`, `--plot`), then make the figure
+/// (`compute`), write its CSV (`fill`, which returns its rows) and its plot (`draw`): the figure,
+/// and one line per file written for the summary.
+pub fn csv_and_plot<T>(
+    out: &Path,
+    plot: Option<&PlotTarget>,
+    compute: impl FnOnce() -> Result<T, CliError>,
+    fill: impl FnOnce(&T, &mut Vec<u8>) -> std::io::Result<usize>,
+    draw: impl FnOnce(&T, &PlotTarget) -> Result<(), PlotError>,
+) -> Result<(T, Vec<String>), CliError> {
+    let mut files = vec![Named::new("--out", out)];
+    files.extend(plot.map(|p| Named::new("--plot", &p.path)));
+    check_outputs(&files)?;
+    let figure = compute()?;
+    let rows = write_csv(out, |csv| fill(&figure, csv))?;
+    let mut notes = vec![format!("wrote {rows} rows to {}", out.display())];
+    if let Some(target) = plot {
+        draw(&figure, target)?;
+        notes.push(format!("wrote plot {}", target.path.display()));
+    }
+    Ok((figure, notes))
 }
 
 /// The existing files in the directory of a frame `pattern` (one `%d` or `%0Nd` in its file

@@ -1,0 +1,83 @@
+//! `thinning landscape`: the energy density psi/mu = phi(lambda3) + a(lambda3) |grad lambda3|^2
+//! along the unstable direction over (lambda3, |grad lambda3|), one field each (the paper's Fig. 6).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use thinning::io::linear::{direction_name, Landscape};
+use thinning::io::plot::linear::render_landscape;
+
+use super::error::CliError;
+use super::film::FilmArgs;
+use super::parse::{list, plot_target, List, PlotTarget};
+use super::paths;
+use super::precursor::DEFAULT_KAPPA;
+
+/// Arguments of `thinning landscape`.
+#[derive(Debug, Args)]
+pub struct LandscapeArgs {
+    #[command(flatten)]
+    film: FilmArgs,
+    /// The fields E, one panel each.
+    #[arg(long, value_name = "E1,E2,...", value_parser = list, allow_hyphen_values = true)]
+    e: List,
+    /// CSV file to write (e,lambda3,grad,psi).
+    #[arg(long, value_name = "FILE.csv")]
+    out: PathBuf,
+    /// Also plot to this file (.png or .svg): one shaded contour panel per field.
+    #[arg(long, value_name = "FILE.png|FILE.svg", value_parser = plot_target)]
+    plot: Option<PlotTarget>,
+    /// Samples per axis.
+    #[arg(long, value_name = "N", default_value_t = 81, value_parser = clap::value_parser!(u32).range(2..=2000))]
+    points: u32,
+}
+
+/// Run `thinning landscape`.
+pub fn run(args: &LandscapeArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let (film, at) = args.film.film(DEFAULT_KAPPA)?;
+    let fields = &args.e.0;
+    if let Some(e) = fields.iter().find(|e| !(e.is_finite() && **e >= 0.0)) {
+        return Err(CliError::Usage(format!(
+            "--e {e} is not allowed: every field must be finite and >= 0"
+        )));
+    }
+    let title = format!("Energy landscape ψ/μ = φ(λ3) + a(λ3) |∇λ3|², {at} (Fig. 6)");
+    let (landscape, notes) = paths::csv_and_plot(
+        &args.out,
+        args.plot.as_ref(),
+        || Landscape::new(title, &film, fields, args.points as usize).map_err(|e| CliError::model_at(&at, e)),
+        |l, csv| l.write_csv(csv),
+        |l, t| render_landscape(l, &t.path, t.format),
+    )?;
+    writeln!(
+        out,
+        "{at}: E_c = {:.6}, gradient along the unstable direction {}",
+        landscape.e_c,
+        direction_name(landscape.direction)
+    )?;
+    let (n, g_max) = (landscape.lambda3.len(), landscape.grad[landscape.grad.len() - 1]);
+    for p in &landscape.panels {
+        let i = nearest(&landscape.lambda3, p.lambda3_0);
+        let (flat, steep) = (p.psi[i], p.psi[p.psi.len() - n + i]);
+        writeln!(
+            out,
+            "  E = {}: lambda3^0 = {:.6}; at lambda3 = {:.6}, psi = {flat:.6} at grad = 0 and {steep:.6} at grad = {g_max:.4} ({})",
+            p.e,
+            p.lambda3_0,
+            landscape.lambda3[i],
+            if steep < flat { "falls: no minimiser" } else { "rises" }
+        )?;
+    }
+    for n in notes {
+        writeln!(out, "{n}")?;
+    }
+    Ok(())
+}
+
+/// The index of the sample of `axis` nearest to `x`.
+fn nearest(axis: &[f64], x: f64) -> usize {
+    (0..axis.len())
+        .min_by(|&i, &j| (axis[i] - x).abs().total_cmp(&(axis[j] - x).abs()))
+        .unwrap_or(0)
+}
