@@ -5,11 +5,12 @@ use std::f64::consts::TAU;
 
 use thinning::diagnostics::for_each_growth_rate;
 use thinning::engine::{lookup, Flow, Grid, StepSize, Stepper};
+use thinning::io::linear::{Landscape, ThresholdMap};
 use thinning::model::linear::{paper_omega, Linearisation};
 use thinning::model::{Closure, Direction, Film, Material, Precursor, Shape};
 use thinning::protocol::Voltage;
 
-use crate::common::json;
+use crate::common::{json, ok, scratch};
 
 const SQRT_TWO_THIRDS: f64 = 0.816_496_580_927_726;
 
@@ -292,4 +293,118 @@ fn a_run_grows_the_fastest_mode_of_the_command() {
         "the grid's fastest |k| is {}, grew {k}",
         best.1
     );
+}
+
+/// Below E_c the landscape's grid minimum is the homogeneous state (lambda3^0, 0) and psi is
+/// convex along the gradient; above E_c psi falls along the gradient at lambda3^0.
+#[test]
+fn landscape_is_convex_below_and_falls_above_the_threshold() {
+    let film = constrained(1.0, 1.0, 1000.0);
+    let e_c = film.onset_field().unwrap();
+    for e in [0.6, 1.0] {
+        // one field: the lambda3 axis is centred on lambda3^0 (odd points: a sample sits there)
+        let l = Landscape::new(String::new(), &film, &[e], 41).unwrap();
+        let (n, p) = (l.lambda3.len(), &l.panels[0]);
+        let h = l.lambda3[1] - l.lambda3[0];
+        let psi = |i: usize, j: usize| p.psi[j * n + i];
+        let i0 = (0..n)
+            .min_by(|&a, &b| {
+                (l.lambda3[a] - p.lambda3_0)
+                    .abs()
+                    .total_cmp(&(l.lambda3[b] - p.lambda3_0).abs())
+            })
+            .unwrap();
+        assert!((l.lambda3[i0] - p.lambda3_0).abs() < 1e-9 * h, "lambda3^0 is a sample");
+        let along: Vec<f64> = (0..l.grad.len()).map(|j| psi(i0, j)).collect();
+        if e < e_c {
+            let k = (0..p.psi.len()).min_by(|&a, &b| p.psi[a].total_cmp(&p.psi[b])).unwrap();
+            assert_eq!((k % n, k / n), (i0, 0), "the minimum is the homogeneous state");
+            // psi = phi + a g^2 with a > 0: convex, second differences positive and equal
+            let g = l.grad[1] - l.grad[0];
+            for w in along.windows(3) {
+                let d2 = (w[0] - 2.0 * w[1] + w[2]) / (g * g);
+                assert!(d2 > 0.0, "not convex along grad: {d2}");
+            }
+        } else {
+            assert!(
+                along.windows(2).all(|w| w[1] < w[0]),
+                "psi does not fall along grad above E_c"
+            );
+        }
+        // the Hessian plane stays convex in lambda3 at both fields
+        for i in 1..n - 1 {
+            assert!(psi(i - 1, 0) - 2.0 * psi(i, 0) + psi(i + 1, 0) > 0.0);
+        }
+    }
+}
+
+/// The map against (4.1) for a nearly incompressible neo-Hookean film, and the direction rule;
+/// its CSV through the command.
+#[test]
+fn map_follows_the_threshold_formula_and_the_direction_rule() {
+    let m = Material::NeoHookean;
+    for kappa in [None, Some(1e7)] {
+        let map = ThresholdMap::constrained(&m, (1.0, 3.0), (1.0, 2.0), 5, kappa).unwrap();
+        assert_eq!(map.points.len(), 25);
+        for p in &map.points {
+            let want = SQRT_TWO_THIRDS / p.lambda1.max(p.lambda2);
+            let tol = if kappa.is_some() { 1e-6 } else { 1e-14 };
+            assert!((p.e_c - want).abs() < tol * want, "{p:?} vs {want}");
+            let rule = if p.lambda1 > p.lambda2 {
+                Direction::X2
+            } else if p.lambda2 > p.lambda1 {
+                Direction::X1
+            } else {
+                Direction::Both
+            };
+            assert_eq!(p.direction, rule, "{p:?}");
+        }
+    }
+    let dir = scratch("linear-map");
+    let csv = dir.join("map.csv");
+    ok(&[
+        "map",
+        "--film",
+        "constrained",
+        "--lambda1",
+        "1..2",
+        "--lambda2",
+        "1..2",
+        "--points",
+        "3",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "lambda1,lambda2,e_c,direction");
+    assert_eq!(lines.len(), 10);
+    assert!(lines.contains(&"2,1,0.408248290463863,x2") && lines.contains(&"1,1.5,0.5443310539518174,x1"));
+}
+
+/// `thinning landscape` writes the pinned columns, one row per field and sample.
+#[test]
+fn landscape_csv_has_the_pinned_columns() {
+    let dir = scratch("linear-landscape");
+    let csv = dir.join("l.csv");
+    ok(&[
+        "landscape",
+        "--film",
+        "constrained",
+        "--stretch",
+        "1,1",
+        "--kappa",
+        "1000",
+        "--e",
+        "0.6,1.0",
+        "--points",
+        "5",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "e,lambda3,grad,psi");
+    assert_eq!(lines.len(), 1 + 2 * 25);
+    assert!(lines[1].starts_with("0.6,") && lines[26].starts_with("1,"));
 }

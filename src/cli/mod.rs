@@ -8,8 +8,10 @@ mod curve;
 mod error;
 mod film;
 mod inspect;
+mod landscape;
 mod layout;
 mod manpage;
+mod map;
 mod memory;
 mod parse;
 mod paths;
@@ -128,6 +130,30 @@ enum Command {
   thinning precursor --film unconstrained --closure equibiaxial --dead-load 0.5 --e 0.5"
     )]
     Precursor(precursor::PrecursorArgs),
+    /// The energy landscape psi/mu = phi(lambda3) + a(lambda3) |grad lambda3|^2 of the paper's Fig. 6
+    ///
+    /// Over (lambda3, |grad lambda3|), the gradient along the unstable direction, one panel per
+    /// field: below E_c convex with its minimum at the homogeneous state (lambda3^0, 0), above E_c
+    /// falling along the gradient axis (no minimiser), while the Hessian plane grad = 0 stays convex.
+    /// CSV columns e,lambda3,grad,psi. A constrained film's --kappa defaults to 1000.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning landscape --film constrained --stretch 1,1 --kappa 1000 --e 0.6,1.0 --out fig6.csv --plot fig6.png
+  thinning landscape --film unconstrained --closure equibiaxial --e 0.5,0.684 --out pullin.csv"
+    )]
+    Landscape(landscape::LandscapeArgs),
+    /// E_c of a constrained film and its unstable direction over a grid of pre-stretches
+    ///
+    /// CSV columns lambda1,lambda2,e_c,direction (x2: stripes along X1 for lambda1 > lambda2; x1:
+    /// stripes along X2; both: spots on the diagonal). Without --kappa the incompressible (4.1).
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning map --film constrained --lambda1 1..3 --lambda2 1..3 --out map.csv --plot map.png
+  thinning map --film constrained --material gent:jm=97 --lambda1 1..4 --lambda2 1..4 --kappa 1000 --points 61 --out gent.csv"
+    )]
+    Map(map::MapArgs),
     /// The paper's Table 1: experiments and other theories beside our computed values.
     Table(table::TableArgs),
     /// The data (CSV) and plots (PNG/SVG) behind the paper's Fig. 4, Fig. 5 and the SM figure
@@ -225,6 +251,8 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
         Command::Run(args) => return run::run(&args, out),
         Command::Threshold(args) => threshold::run(&args, out),
         Command::Precursor(args) => precursor::run(&args, out),
+        Command::Landscape(args) => landscape::run(&args, out),
+        Command::Map(args) => map::run(&args, out),
         Command::Table(args) => table::run(&args, out),
         Command::Curve { which } => curve::run(&which, out),
         Command::Stress(args) => stress::run(&args, out),

@@ -34,6 +34,12 @@ pub enum ParseError {
         /// the range as given
         range: String,
     },
+    /// A real range that is not `A..B` with finite A < B.
+    #[error("range '{range}' is not allowed (expected finite numbers A..B with A < B)")]
+    Span {
+        /// the range as given
+        range: String,
+    },
     /// A plot file that is neither PNG nor SVG.
     #[error("plot format of '{path}' is not known (allowed: .png, .svg)")]
     PlotFormat {
@@ -116,6 +122,33 @@ pub fn material_set(spec: &str) -> Result<MaterialSet, ParseError> {
     Ok(MaterialSet(materials))
 }
 
+/// A range `A..B` of real numbers, A < B.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Span(pub f64, pub f64);
+
+/// `A..B`: two numbers with A < B.
+pub fn span(text: &str) -> Result<Span, ParseError> {
+    const EXPECTED: &str = "a range A..B with A < B";
+    let bad = || ParseError::Span {
+        range: text.to_string(),
+    };
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let number = |item: &str| {
+        item.trim().parse::<f64>().map_err(|_| ParseError::NotANumber {
+            item: item.to_string(),
+            expected: EXPECTED,
+        })
+    };
+    let (a, b) = (number(a)?, number(b)?);
+    if a.is_finite() && b.is_finite() && a < b {
+        Ok(Span(a, b))
+    } else {
+        Err(ParseError::Span {
+            range: text.to_string(),
+        })
+    }
+}
+
 /// Where a CSV goes: a file, or standard output (`-`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum CsvTarget {
@@ -151,6 +184,10 @@ mod tests {
         assert!(matches!(pair("1,2,3"), Err(ParseError::Count { count: 3, .. })));
         assert!(matches!(pair("1,x"), Err(ParseError::NotANumber { .. })));
         assert_eq!(list("0.5,1,2,3").unwrap(), List(vec![0.5, 1.0, 2.0, 3.0]));
+        assert_eq!(span("1..2.5").unwrap(), Span(1.0, 2.5));
+        assert!(matches!(span("2..1"), Err(ParseError::Span { .. })));
+        assert!(matches!(span("2"), Err(ParseError::Span { .. })));
+        assert!(matches!(span("1..x"), Err(ParseError::NotANumber { .. })));
         assert!(matches!(list("0.5,,1"), Err(ParseError::NotANumber { .. })));
     }
 
