@@ -5,9 +5,9 @@ use std::f64::consts::TAU;
 
 use thinning::diagnostics::for_each_growth_rate;
 use thinning::engine::{lookup, Flow, Grid, StepSize, Stepper};
-use thinning::io::linear::{Landscape, ThresholdMap};
+use thinning::io::linear::{FailureMap, Landscape, ThresholdMap};
 use thinning::model::linear::{paper_omega, Linearisation};
-use thinning::model::{Closure, Direction, Film, Material, Precursor, Shape};
+use thinning::model::{Branch, Closure, Direction, Film, Material, Mechanism, Precursor, Shape};
 use thinning::protocol::Voltage;
 
 use crate::common::{json, ok, scratch};
@@ -407,4 +407,64 @@ fn landscape_csv_has_the_pinned_columns() {
     assert_eq!(lines[0], "e,lambda3,grad,psi");
     assert_eq!(lines.len(), 1 + 2 * 25);
     assert!(lines[1].starts_with("0.6,") && lines[26].starts_with("1,"));
+}
+
+/// The unconstrained map is the onset of each branch: the pull-in of Table 1 for a Gent film that
+/// is nearly neo-Hookean without dead load, and each point as `thinning threshold` finds it.
+#[test]
+fn failure_map_is_the_onset_of_each_branch() {
+    let map = FailureMap::equibiaxial(
+        String::new(),
+        "jm".to_string(),
+        Material::gent,
+        (0.0, 2.0),
+        (1e5, 2e5),
+        3,
+    )
+    .unwrap();
+    let unloaded = map.points[0];
+    assert_eq!(unloaded.dead_load, 0.0);
+    let table1 = 2f64.sqrt() / 3f64.powf(2.0 / 3.0);
+    assert!((unloaded.e_failure().unwrap() - table1).abs() < 1e-4, "{unloaded:?}");
+    for p in &map.points {
+        let onset = Branch::new(
+            Material::gent(p.parameter).unwrap(),
+            Closure::Equibiaxial { dead_load: p.dead_load },
+        )
+        .unwrap()
+        .onset()
+        .unwrap();
+        assert_eq!(p.onset, Some(onset));
+        let want = match onset.mechanism {
+            Mechanism::SnapThrough => onset.e_hessian.unwrap(),
+            Mechanism::CatastrophicThinning => onset.e_c,
+        };
+        assert_eq!(p.e_failure(), Some(want));
+    }
+    // s = 1 fails by snap-through, s = 0 by catastrophic thinning (Fig. 5)
+    assert_eq!(map.points[0].onset.unwrap().mechanism, Mechanism::CatastrophicThinning);
+    assert_eq!(map.points[1].onset.unwrap().mechanism, Mechanism::SnapThrough);
+    let dir = scratch("linear-failure-map");
+    let csv = dir.join("u.csv");
+    ok(&[
+        "map",
+        "--film",
+        "unconstrained",
+        "--closure",
+        "equibiaxial",
+        "--material",
+        "gent:jm=20..40",
+        "--dead-load",
+        "0..1",
+        "--points",
+        "2",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(
+        text.lines().next(),
+        Some("dead_load,jm,e_failure,mechanism,e_c,e_hessian")
+    );
+    assert_eq!(text.lines().count(), 5);
 }

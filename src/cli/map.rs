@@ -1,38 +1,47 @@
 //! `thinning map`: E_c (4.1) of a constrained film and its unstable direction over a grid of
-//! pre-stretches (lambda1, lambda2).
+//! pre-stretches (lambda1, lambda2); for an unconstrained equibiaxial film, the failure field and
+//! mechanism ([`thinning::model::UnconstrainedOnset`]) over (dead load, material parameter).
 
 use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use thinning::io::linear::{direction_name, ThresholdMap};
-use thinning::io::plot::linear::render_map;
-use thinning::model::{Direction, Material};
+use thinning::io::linear::{direction_name, FailureMap, ThresholdMap};
+use thinning::io::plot::linear::{render_failure_map, render_map};
+use thinning::model::{Direction, Material, Mechanism};
 
 use super::error::CliError;
-use super::film::FilmKind;
-use super::parse::{plot_target, span, PlotTarget, Span};
+use super::film::{refuse, ClosureKind, FilmKind};
+use super::parse::{material_family, plot_target, span, PlotTarget, Span};
 use super::paths;
 
 /// Arguments of `thinning map`.
 #[derive(Debug, Args)]
 pub struct MapArgs {
-    /// Film: constrained (the map of creasing thresholds over the pre-stretches).
+    /// Film: constrained (E_c over the pre-stretches) or unconstrained (failure over dead load and material).
     #[arg(long, value_enum)]
     film: FilmKind,
-    /// Material: neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM.
+    /// Material: neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM; unconstrained:
+    /// one parameter a range, e.g. gent:jm=20..200.
     #[arg(long, value_name = "SPEC", default_value = "neo-hookean")]
-    material: Material,
-    /// Range of the pre-stretch lambda1.
-    #[arg(long, value_name = "A..B", value_parser = span)]
-    lambda1: Span,
-    /// Range of the pre-stretch lambda2.
-    #[arg(long, value_name = "C..D", value_parser = span)]
-    lambda2: Span,
+    material: String,
+    /// Range of the pre-stretch lambda1 (constrained).
+    #[arg(long, value_name = "A..B", value_parser = span, required_if_eq("film", "constrained"))]
+    lambda1: Option<Span>,
+    /// Range of the pre-stretch lambda2 (constrained).
+    #[arg(long, value_name = "C..D", value_parser = span, required_if_eq("film", "constrained"))]
+    lambda2: Option<Span>,
+    /// In-plane closure of an unconstrained film (equibiaxial only).
+    #[arg(long, value_enum)]
+    closure: Option<ClosureKind>,
+    /// Range of the equibiaxial dead load s (unconstrained).
+    #[arg(long, value_name = "A..B", value_parser = span, allow_hyphen_values = true,
+          required_if_eq("film", "unconstrained"))]
+    dead_load: Option<Span>,
     /// Samples per axis.
     #[arg(long, value_name = "N", default_value_t = 41, value_parser = clap::value_parser!(u32).range(2..=1000))]
     points: u32,
-    /// Bulk modulus over mu (omit for the incompressible formula (4.1)).
+    /// Bulk modulus over mu of a constrained film (omit for the incompressible formula (4.1)).
     #[arg(long, value_name = "K", allow_hyphen_values = true)]
     kappa: Option<f64>,
     /// CSV file to write (lambda1,lambda2,e_c,direction).
@@ -45,18 +54,30 @@ pub struct MapArgs {
 
 /// Run `thinning map`.
 pub fn run(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    if args.film != FilmKind::Constrained {
-        return Err(CliError::Usage(
-            "thinning map takes --film constrained (an unconstrained film's threshold is one number per load: see thinning threshold and thinning curve)".to_string(),
-        ));
+    match args.film {
+        FilmKind::Constrained => constrained(args, out),
+        FilmKind::Unconstrained => unconstrained(args, out),
     }
-    let (Span(a, b), Span(c, d)) = (args.lambda1, args.lambda2);
-    let at = format!("--material {} --lambda1 {a}..{b} --lambda2 {c}..{d}", args.material);
+}
+
+fn constrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    refuse("--closure", args.closure.is_some(), "--film constrained")?;
+    refuse("--dead-load", args.dead_load.is_some(), "--film constrained")?;
+    let material: Material = args
+        .material
+        .parse()
+        .map_err(|e| CliError::Usage(format!("--material: {e}")))?;
+    let (Some(Span(a, b)), Some(Span(c, d))) = (args.lambda1, args.lambda2) else {
+        return Err(CliError::Usage(
+            "--film constrained needs --lambda1 A..B and --lambda2 C..D".to_string(),
+        ));
+    };
+    let at = format!("--material {material} --lambda1 {a}..{b} --lambda2 {c}..{d}");
     let (map, notes) = paths::csv_and_plot(
         &args.out,
         args.plot.as_ref(),
         || {
-            ThresholdMap::constrained(&args.material, (a, b), (c, d), args.points as usize, args.kappa)
+            ThresholdMap::constrained(&material, (a, b), (c, d), args.points as usize, args.kappa)
                 .map_err(|e| CliError::model_at(&at, e))
         },
         |m, csv| m.write_csv(csv),
@@ -80,6 +101,70 @@ pub fn run(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let count = map.points.iter().filter(|p| p.direction == d).count();
         writeln!(out, "  direction {}: {count} points", direction_name(d))?;
     }
+    for n in notes {
+        writeln!(out, "{n}")?;
+    }
+    Ok(())
+}
+
+fn unconstrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    const CONTEXT: &str = "--film unconstrained";
+    refuse("--lambda1", args.lambda1.is_some(), CONTEXT)?;
+    refuse("--lambda2", args.lambda2.is_some(), CONTEXT)?;
+    refuse(
+        "--kappa",
+        args.kappa.is_some(),
+        "--film unconstrained (it is incompressible)",
+    )?;
+    if args.closure == Some(ClosureKind::FixedLambda1) {
+        return Err(CliError::Usage(
+            "thinning map maps the equibiaxial closure only (--closure equibiaxial)".to_string(),
+        ));
+    }
+    let family = material_family(&args.material).map_err(|e| {
+        CliError::Usage(format!(
+            "--material {}: {e}; an unconstrained map needs one parameter as a range, e.g. gent:jm=20..200",
+            args.material
+        ))
+    })?;
+    let Some(Span(s0, s1)) = args.dead_load else {
+        return Err(CliError::Usage(
+            "--film unconstrained needs --dead-load A..B".to_string(),
+        ));
+    };
+    let at = format!("--material {} --dead-load {s0}..{s1}", args.material);
+    let title = format!("Failure of an unconstrained equibiaxial film, {}", args.material);
+    let (map, notes) = paths::csv_and_plot(
+        &args.out,
+        args.plot.as_ref(),
+        || {
+            FailureMap::equibiaxial(
+                title,
+                family.parameter.clone(),
+                |v| family.at(v),
+                (s0, s1),
+                (family.range.0, family.range.1),
+                args.points as usize,
+            )
+            .map_err(|e| CliError::model_at(&at, e))
+        },
+        |m, csv| m.write_csv(csv),
+        |m, t| render_failure_map(m, &t.path, t.format),
+    )?;
+    writeln!(out, "{}", map.title)?;
+    let count = |m: Mechanism| {
+        map.points
+            .iter()
+            .filter(|p| p.onset.is_some_and(|o| o.mechanism == m))
+            .count()
+    };
+    writeln!(
+        out,
+        "  catastrophic thinning first: {} points; snap-through first: {} points; no onset: {} points",
+        count(Mechanism::CatastrophicThinning),
+        count(Mechanism::SnapThrough),
+        map.points.iter().filter(|p| p.onset.is_none()).count()
+    )?;
     for n in notes {
         writeln!(out, "{n}")?;
     }

@@ -143,15 +143,20 @@ enum Command {
   thinning landscape --film unconstrained --closure equibiaxial --e 0.5,0.684 --out pullin.csv"
     )]
     Landscape(landscape::LandscapeArgs),
-    /// E_c of a constrained film and its unstable direction over a grid of pre-stretches
+    /// Threshold maps: E_c over the pre-stretches (constrained), failure over dead load and material (unconstrained)
     ///
-    /// CSV columns lambda1,lambda2,e_c,direction (x2: stripes along X1 for lambda1 > lambda2; x1:
-    /// stripes along X2; both: spots on the diagonal). Without --kappa the incompressible (4.1).
+    /// Constrained: CSV columns lambda1,lambda2,e_c,direction (x2: stripes along X1 for
+    /// lambda1 > lambda2; x1: stripes along X2; both: spots on the diagonal); without --kappa the
+    /// incompressible (4.1). Unconstrained (equibiaxial closure): the material spec has one
+    /// parameter as a range; CSV columns dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian
+    /// (the field of the first failure, which failure, the crossing with E_c and the Hessian peak
+    /// of E0; empty where there is none).
     #[command(
         verbatim_doc_comment,
         after_help = "Examples:
   thinning map --film constrained --lambda1 1..3 --lambda2 1..3 --out map.csv --plot map.png
-  thinning map --film constrained --material gent:jm=97 --lambda1 1..4 --lambda2 1..4 --kappa 1000 --points 61 --out gent.csv"
+  thinning map --film constrained --material gent:jm=97 --lambda1 1..4 --lambda2 1..4 --kappa 1000 --points 61 --out gent.csv
+  thinning map --film unconstrained --closure equibiaxial --material wlc-gent:b=-5,jm=20..120 --dead-load 0..3 --out pullin.csv --plot pullin.png"
     )]
     Map(map::MapArgs),
     /// The paper's Table 1: experiments and other theories beside our computed values.

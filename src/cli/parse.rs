@@ -100,26 +100,75 @@ pub fn list(text: &str) -> Result<List, ParseError> {
     numbers(text, "a comma-separated list of numbers, e.g. 0.5,1,2").map(List)
 }
 
-/// A material spec, where one parameter may be an integer range `A..B` (e.g. `arruda-boyce:n=2..7`).
-pub fn material_set(spec: &str) -> Result<MaterialSet, ParseError> {
-    let Some((head, tail)) = spec.split_once("..") else {
-        return Ok(MaterialSet(vec![spec.parse()?]));
-    };
+/// A spec split at its range `A..B`: (text before A, A, B, text after B); none without a range.
+fn split_range(spec: &str) -> Option<(&str, &str, &str, &str)> {
+    let (head, tail) = spec.split_once("..")?;
     // head ends in `key=A`, tail starts with `B` up to the next parameter
     let a_start = head.rfind(['=', ',', ':']).map_or(0, |k| k + 1);
     let b_end = tail.find(',').unwrap_or(tail.len());
-    let range = || ParseError::Range {
-        range: format!("{}..{}", &head[a_start..], &tail[..b_end]),
+    Some((&head[..a_start], &head[a_start..], &tail[..b_end], &tail[b_end..]))
+}
+
+/// A material spec, where one parameter may be an integer range `A..B` (e.g. `arruda-boyce:n=2..7`).
+pub fn material_set(spec: &str) -> Result<MaterialSet, ParseError> {
+    let Some((before, a, b, after)) = split_range(spec) else {
+        return Ok(MaterialSet(vec![spec.parse()?]));
     };
-    let a: i64 = head[a_start..].trim().parse().map_err(|_| range())?;
-    let b: i64 = tail[..b_end].trim().parse().map_err(|_| range())?;
+    let range = || ParseError::Range {
+        range: format!("{a}..{b}"),
+    };
+    let a: i64 = a.trim().parse().map_err(|_| range())?;
+    let b: i64 = b.trim().parse().map_err(|_| range())?;
     if a > b || b - a >= MAX_RANGE {
         return Err(range());
     }
     let materials = (a..=b)
-        .map(|k| format!("{}{k}{}", &head[..a_start], &tail[b_end..]).parse::<Material>())
+        .map(|k| format!("{before}{k}{after}").parse::<Material>())
         .collect::<Result<Vec<_>, _>>()?;
     Ok(MaterialSet(materials))
+}
+
+/// A material family: a spec with one parameter a real range `A..B` (e.g. `gent:jm=20..200`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialFamily {
+    /// the spec before the range, ending in `key=`
+    before: String,
+    /// the spec after the range
+    after: String,
+    /// the parameter's name
+    pub parameter: String,
+    /// its range
+    pub range: Span,
+}
+
+impl MaterialFamily {
+    /// The member with the parameter at `value`.
+    pub fn at(&self, value: f64) -> Result<Material, ModelError> {
+        format!("{}{value}{}", self.before, self.after).parse()
+    }
+}
+
+/// A material spec with one real range, e.g. `gent:jm=20..200`; both ends must be materials.
+pub fn material_family(spec: &str) -> Result<MaterialFamily, ParseError> {
+    let (before, a, b, after) = split_range(spec).ok_or_else(|| ParseError::Span {
+        range: spec.to_string(),
+    })?;
+    let range = span(&format!("{a}..{b}"))?;
+    let parameter = before
+        .trim_end_matches('=')
+        .rsplit([',', ':'])
+        .next()
+        .unwrap_or_default()
+        .to_string();
+    let family = MaterialFamily {
+        before: before.to_string(),
+        after: after.to_string(),
+        parameter,
+        range,
+    };
+    family.at(range.0)?;
+    family.at(range.1)?;
+    Ok(family)
 }
 
 /// A range `A..B` of real numbers, A < B.
@@ -188,6 +237,11 @@ mod tests {
         assert!(matches!(span("2..1"), Err(ParseError::Span { .. })));
         assert!(matches!(span("2"), Err(ParseError::Span { .. })));
         assert!(matches!(span("1..x"), Err(ParseError::NotANumber { .. })));
+        let f = material_family("wlc-gent:b=-5,jm=20..200").unwrap();
+        assert_eq!((f.parameter.as_str(), f.range), ("jm", Span(20.0, 200.0)));
+        assert_eq!(f.at(65.0).unwrap(), Material::wlc_gent(-5.0, 65.0).unwrap());
+        assert!(matches!(material_family("gent:jm=-1..2"), Err(ParseError::Material(_))));
+        assert!(matches!(material_family("gent:jm=20"), Err(ParseError::Span { .. })));
         assert!(matches!(list("0.5,,1"), Err(ParseError::NotANumber { .. })));
     }
 

@@ -5,12 +5,17 @@
 //! - [`Landscape`]: psi/mu = phi(lambda3) + a(lambda3) |grad lambda3|^2 along the unstable direction
 //!   over (lambda3, |grad lambda3|), one panel per field (Fig. 6), CSV `e,lambda3,grad,psi`;
 //! - [`ThresholdMap`]: E_c (4.1) of a constrained film and its unstable direction over a
-//!   (lambda1, lambda2) grid, CSV `lambda1,lambda2,e_c,direction`.
+//!   (lambda1, lambda2) grid, CSV `lambda1,lambda2,e_c,direction`;
+//! - [`FailureMap`]: the failure field and mechanism of an unconstrained equibiaxial film over
+//!   (dead load, material parameter), CSV `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian`.
 
 use std::io::{self, Write};
 
 use crate::model::linear::{energy_along, Linearisation};
-use crate::model::{constrained_onset, Direction, Film, Material, ModelError, Precursor, Result};
+use crate::model::{
+    constrained_onset, Branch, Closure, Direction, Film, Material, Mechanism, ModelError, Precursor, Result,
+    UnconstrainedOnset,
+};
 
 /// The name of a direction in CSV and JSON.
 pub fn direction_name(d: Direction) -> &'static str {
@@ -268,6 +273,112 @@ impl ThresholdMap {
                 p.lambda2,
                 p.e_c,
                 direction_name(p.direction)
+            )?;
+        }
+        out.flush()?;
+        Ok(self.points.len())
+    }
+}
+
+/// The failure of an unconstrained film at one dead load and material parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FailurePoint {
+    /// the equibiaxial dead load s
+    pub dead_load: f64,
+    /// the material parameter
+    pub parameter: f64,
+    /// the onset along the branch; none where the model finds none (e.g. a lock comes first)
+    pub onset: Option<UnconstrainedOnset>,
+}
+
+impl FailurePoint {
+    /// The field of the first failure: the Hessian peak for snap-through, else E_c.
+    pub fn e_failure(&self) -> Option<f64> {
+        self.onset.map(|o| match o.mechanism {
+            Mechanism::SnapThrough => o.e_hessian.unwrap_or(o.e_c),
+            Mechanism::CatastrophicThinning => o.e_c,
+        })
+    }
+}
+
+/// The failure field and mechanism of an unconstrained equibiaxial film over (dead load,
+/// material parameter).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FailureMap {
+    /// title, naming the material family
+    pub title: String,
+    /// the material parameter's name, e.g. `jm`
+    pub parameter: String,
+    /// the dead-load axis
+    pub dead_load: Vec<f64>,
+    /// the parameter axis
+    pub parameters: Vec<f64>,
+    /// index j * dead_load.len() + i for (dead_load[i], parameters[j])
+    pub points: Vec<FailurePoint>,
+}
+
+impl FailureMap {
+    /// [`Branch::onset`] of the equibiaxial closure on `points` x `points` samples of the dead
+    /// loads and of the parameter of `family` (which gives the material at a parameter value).
+    pub fn equibiaxial(
+        title: String,
+        parameter: String,
+        family: impl Fn(f64) -> Result<Material>,
+        dead_load: (f64, f64),
+        range: (f64, f64),
+        points: usize,
+    ) -> Result<Self> {
+        let (loads, params) = (
+            linspace(dead_load.0, dead_load.1, points),
+            linspace(range.0, range.1, points),
+        );
+        let mut out = Vec::with_capacity(loads.len() * params.len());
+        for &v in &params {
+            let material = family(v)?;
+            for &s in &loads {
+                let onset = match Branch::new(material, Closure::Equibiaxial { dead_load: s })?.onset() {
+                    Ok(o) => Some(o),
+                    Err(
+                        ModelError::NoRoot { .. }
+                        | ModelError::DomainTooNarrow { .. }
+                        | ModelError::OutsideDomain { .. },
+                    ) => None,
+                    Err(e) => return Err(e),
+                };
+                out.push(FailurePoint {
+                    dead_load: s,
+                    parameter: v,
+                    onset,
+                });
+            }
+        }
+        Ok(Self {
+            title,
+            parameter,
+            dead_load: loads,
+            parameters: params,
+            points: out,
+        })
+    }
+
+    /// As CSV `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian` (empty cells where there is
+    /// no onset or no Hessian peak); the number of rows.
+    pub fn write_csv<W: Write>(&self, mut out: W) -> io::Result<usize> {
+        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+        writeln!(out, "dead_load,{},e_failure,mechanism,e_c,e_hessian", self.parameter)?;
+        for p in &self.points {
+            let mechanism = p.onset.map_or("", |o| match o.mechanism {
+                Mechanism::SnapThrough => "snap-through",
+                Mechanism::CatastrophicThinning => "catastrophic-thinning",
+            });
+            writeln!(
+                out,
+                "{},{},{},{mechanism},{},{}",
+                p.dead_load,
+                p.parameter,
+                opt(p.e_failure()),
+                opt(p.onset.map(|o| o.e_c)),
+                opt(p.onset.and_then(|o| o.e_hessian))
             )?;
         }
         out.flush()?;

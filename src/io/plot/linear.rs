@@ -5,7 +5,9 @@
 //! - the landscape: one shaded contour panel of psi/mu over (lambda3, |grad lambda3|) per field,
 //!   on one colour scale, the Hessian plane |grad lambda3| = 0 drawn and the homogeneous state marked;
 //! - the threshold map: E_c as a heatmap over (lambda1, lambda2) with its contours, the diagonal of
-//!   spots and the two regions of stripes labelled.
+//!   spots and the two regions of stripes labelled;
+//! - the failure map: the failure field of an unconstrained film over (dead load, material
+//!   parameter), the cells where snap-through comes first crossed, grey where there is no onset.
 //!
 //! Conventions: colours are viridis ([`Colormap`]); shaded contours are the colour map in
 //! [`BANDS`] bands.
@@ -18,7 +20,8 @@ use plotters::prelude::*;
 
 use super::{draw_png, draw_svg, register_font, PlotError, PlotFormat, FAMILY, PALETTE};
 use crate::io::colormap::Colormap;
-use crate::io::linear::{Landscape, PrecursorFigure, ThresholdMap, PRECURSOR_WAVELENGTHS};
+use crate::io::linear::{FailureMap, Landscape, PrecursorFigure, ThresholdMap, PRECURSOR_WAVELENGTHS};
+use crate::model::Mechanism;
 use crate::model::{Direction, Shape};
 
 /// Number of colour bands of a shaded contour plot.
@@ -42,8 +45,11 @@ macro_rules! render {
     }};
 }
 
-/// The colour of `v` on `map`, in [`BANDS`] bands if `banded`.
+/// The colour of `v` on `map`, in [`BANDS`] bands if `banded`; grey for no value (NaN).
 fn colour(map: &Colormap, v: f64, banded: bool) -> RGBColor {
+    if !v.is_finite() {
+        return RGBColor(200, 200, 200);
+    }
     let v = if banded {
         let t = ((v - map.lo) / (map.hi - map.lo)).clamp(0.0, 1.0 - 1e-12);
         map.lo + ((t * BANDS as f64).floor() + 0.5) / BANDS as f64 * (map.hi - map.lo)
@@ -343,4 +349,49 @@ fn draw_map<DB: DrawingBackend>(map: &ThresholdMap, root: &DrawingArea<DB, Shift
         c.draw_series(std::iter::once(Text::new(label, (cx, cy), font.clone())))?;
     }
     colour_bar(&bar, &colours, "E_c", true)
+}
+
+/// The failure map: heatmap of the failure field, snap-through cells crossed.
+pub fn render_failure_map(map: &FailureMap, path: &Path, format: PlotFormat) -> Result<(), PlotError> {
+    render!(path, format, (1100, 900), draw_failure_map, map)
+}
+
+fn draw_failure_map<DB: DrawingBackend>(map: &FailureMap, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    root.fill(&WHITE)?;
+    let root = root.titled(&map.title, (FAMILY, 24))?;
+    let (w, _) = root.dim_in_pixel();
+    let (area, bar) = root.split_horizontally(w.saturating_sub(140));
+    let (s, q) = (&map.dead_load, &map.parameters);
+    let values: Vec<f64> = map.points.iter().map(|p| p.e_failure().unwrap_or(f64::NAN)).collect();
+    let (lo, hi) = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let (lo, hi) = if lo < hi { (lo, hi) } else { (0.0, 1.0) };
+    let colours = Colormap::new(lo, hi);
+    let x = (s[0], s[s.len() - 1]);
+    let y = (q[0], q[q.len() - 1]);
+    let mut c = chart(&area, "", x, y, ("dead load s", map.parameter.as_str()))?;
+    raster(&mut c, s, q, |i, j| values[j * s.len() + i], &colours, true)?;
+    let mark = WHITE.stroke_width(2);
+    let snap: Vec<(f64, f64)> = map
+        .points
+        .iter()
+        .filter(|p| p.onset.is_some_and(|o| o.mechanism == Mechanism::SnapThrough))
+        .map(|p| (p.dead_load, p.parameter))
+        .collect();
+    if !snap.is_empty() {
+        c.draw_series(snap.into_iter().map(|p| Cross::new(p, 5, mark)))?
+            .label("snap-through first (Hessian peak of E0)")
+            .legend(move |(x, y)| Cross::new((x + 14, y), 6, BLACK.stroke_width(2)));
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FAMILY, 18))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(120, 120, 120))
+            .draw()?;
+    }
+    colour_bar(&bar, &colours, "E at failure", true)
 }
