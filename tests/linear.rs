@@ -468,3 +468,68 @@ fn failure_map_is_the_onset_of_each_branch() {
     );
     assert_eq!(text.lines().count(), 5);
 }
+
+/// Every command's plot is written, as PNG and as SVG, below and above E_c.
+#[test]
+fn plots_are_written() {
+    let dir = scratch("linear-plots");
+    let runs: [&[&str]; 6] = [
+        &["precursor", "--film", "constrained", "--stretch", "2,1", "--e", "0.6"],
+        &[
+            "precursor",
+            "--film",
+            "constrained",
+            "--stretch",
+            "1,1",
+            "--kappa",
+            "2",
+            "--e",
+            "1",
+            "--beta",
+            "1e-3",
+        ],
+        &["precursor", "--film", "constrained", "--stretch", "1,1", "--e", "0.5"],
+        &[
+            "landscape",
+            "--film",
+            "constrained",
+            "--stretch",
+            "1,1",
+            "--e",
+            "0.6,1",
+            "--points",
+            "9",
+        ],
+        &[
+            "map",
+            "--film",
+            "unconstrained",
+            "--material",
+            "gent:jm=20..40",
+            "--dead-load",
+            "0..2",
+            "--points",
+            "3",
+        ],
+    ];
+    for (k, args) in runs.iter().enumerate() {
+        for ext in ["png", "svg"] {
+            let plot = dir.join(format!("{k}.{ext}"));
+            let mut all: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+            all.extend(["--plot".to_string(), plot.to_str().unwrap().to_string()]);
+            if args[0] != "precursor" {
+                all.extend([
+                    "--out".to_string(),
+                    dir.join(format!("{k}-{ext}.csv")).to_str().unwrap().to_string(),
+                ]);
+            }
+            ok(&all);
+            let bytes = std::fs::read(&plot).unwrap();
+            if ext == "png" {
+                assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{args:?}");
+            } else {
+                assert!(String::from_utf8(bytes).unwrap().contains("<svg"), "{args:?}");
+            }
+        }
+    }
+}

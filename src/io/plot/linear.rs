@@ -236,13 +236,13 @@ fn draw_dispersion<DB: DrawingBackend>(figure: &PrecursorFigure, area: &DrawingA
             .label(format!("fastest k_f = {:.4}, σ = {:.4}", f.wavenumber, f.growth_rate))
             .legend(move |(x, y)| Cross::new((x + 14, y), 8, red));
     }
-    c.configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
-        .label_font((FAMILY, 18))
-        .background_style(WHITE.mix(0.9))
-        .border_style(RGBColor(120, 120, 120))
-        .draw()?;
-    Ok(())
+    // sigma rises to the right only for beta = 0 above E_c: the legend goes where the curve is not
+    let corner = if figure.beta == 0.0 && lin.unstable_coefficient() < 0.0 {
+        SeriesLabelPosition::UpperLeft
+    } else {
+        SeriesLabelPosition::LowerLeft
+    };
+    legend(&mut c, corner, 18)
 }
 
 /// The landscape: one panel per field, one colour bar.
@@ -289,12 +289,7 @@ fn draw_landscape<DB: DrawingBackend>(landscape: &Landscape, root: &DrawingArea<
         c.draw_series(std::iter::once(Circle::new((p.lambda3_0, g.0), 9, dot)))?
             .label("homogeneous state λ3⁰")
             .legend(move |(x, y)| Circle::new((x + 14, y), 7, dot));
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FAMILY, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(120, 120, 120))
-            .draw()?;
+        legend(&mut c, SeriesLabelPosition::UpperRight, 16)?;
     }
     colour_bar(&bar, &map, "ψ / μ", true)
 }
@@ -305,50 +300,83 @@ pub fn render_map(map: &ThresholdMap, path: &Path, format: PlotFormat) -> Result
 }
 
 fn draw_map<DB: DrawingBackend>(map: &ThresholdMap, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    let values: Vec<f64> = map.points.iter().map(|p| p.e_c).collect();
+    let axes = (&map.lambda1[..], &map.lambda2[..]);
+    heatmap(
+        root,
+        &map.title,
+        axes,
+        ("pre-stretch λ1", "pre-stretch λ2"),
+        &values,
+        "E_c",
+        |c| {
+            let (l1, l2) = axes;
+            let (x, y) = ((l1[0], l1[l1.len() - 1]), (l2[0], l2[l2.len() - 1]));
+            // the diagonal lambda1 = lambda2 where it crosses the window
+            let (d0, d1) = (x.0.max(y.0), x.1.min(y.1));
+            let font = (FAMILY, 22).into_font().color(&WHITE);
+            if d0 < d1 {
+                let style = WHITE.stroke_width(4);
+                c.draw_series(DashedLineSeries::new([(d0, d0), (d1, d1)], 14, 8, style))?;
+                let t = d0 + 0.55 * (d1 - d0);
+                c.draw_series(std::iter::once(Text::new(
+                    "spots (λ1 = λ2, J0 rings)",
+                    (t, t),
+                    font.clone(),
+                )))?;
+            }
+            for (direction, label) in [
+                (Direction::X2, "stripes along X1 (λ1 > λ2)"),
+                (Direction::X1, "stripes along X2 (λ2 > λ1)"),
+            ] {
+                let at: Vec<&_> = map.points.iter().filter(|p| p.direction == direction).collect();
+                if at.is_empty() {
+                    continue;
+                }
+                let n = at.len() as f64;
+                let (cx, cy) = at
+                    .iter()
+                    .fold((0.0, 0.0), |(a, b), p| (a + p.lambda1 / n, b + p.lambda2 / n));
+                c.draw_series(std::iter::once(Text::new(label, (cx, cy), font.clone())))?;
+            }
+            Ok(())
+        },
+    )
+}
+
+/// A titled heatmap of `values` (index j * xs.len() + i, NaN for none) over the nodes `axes`, in
+/// banded colours over their finite range, with its colour bar, and `overlay` drawn on top.
+fn heatmap<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    (xs, ys): (&[f64], &[f64]),
+    labels: (&str, &str),
+    values: &[f64],
+    bar_label: &str,
+    overlay: impl FnOnce(&mut Chart<'_, DB>) -> DrawResult<DB>,
+) -> DrawResult<DB> {
     root.fill(&WHITE)?;
-    let root = root.titled(&map.title, (FAMILY, 24))?;
+    let root = root.titled(title, (FAMILY, 24))?;
     let (w, _) = root.dim_in_pixel();
     let (area, bar) = root.split_horizontally(w.saturating_sub(140));
-    let (l1, l2) = (&map.lambda1, &map.lambda2);
-    let (lo, hi) = map
-        .points
+    let (lo, hi) = values
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.e_c), hi.max(p.e_c))
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
         });
-    let colours = Colormap::new(lo, if hi > lo { hi } else { lo + 1e-6 });
-    let x = (l1[0], l1[l1.len() - 1]);
-    let y = (l2[0], l2[l2.len() - 1]);
-    let mut c = chart(&area, "", x, y, ("pre-stretch λ1", "pre-stretch λ2"))?;
-    raster(&mut c, l1, l2, |i, j| map.points[j * l1.len() + i].e_c, &colours, true)?;
-    // the diagonal lambda1 = lambda2 where it crosses the window
-    let (d0, d1) = (x.0.max(y.0), x.1.min(y.1));
-    let font = (FAMILY, 22).into_font().color(&WHITE);
-    if d0 < d1 {
-        let style = WHITE.stroke_width(4);
-        c.draw_series(DashedLineSeries::new([(d0, d0), (d1, d1)], 14, 8, style))?;
-        let t = d0 + 0.55 * (d1 - d0);
-        c.draw_series(std::iter::once(Text::new(
-            "spots (λ1 = λ2, J0 rings)",
-            (t, t),
-            font.clone(),
-        )))?;
-    }
-    for (direction, label) in [
-        (Direction::X2, "stripes along X1 (λ1 > λ2)"),
-        (Direction::X1, "stripes along X2 (λ2 > λ1)"),
-    ] {
-        let at: Vec<&_> = map.points.iter().filter(|p| p.direction == direction).collect();
-        if at.is_empty() {
-            continue;
-        }
-        let n = at.len() as f64;
-        let (cx, cy) = at
-            .iter()
-            .fold((0.0, 0.0), |(a, b), p| (a + p.lambda1 / n, b + p.lambda2 / n));
-        c.draw_series(std::iter::once(Text::new(label, (cx, cy), font.clone())))?;
-    }
-    colour_bar(&bar, &colours, "E_c", true)
+    let (lo, hi) = if lo < hi {
+        (lo, hi)
+    } else {
+        (lo.min(0.0), lo.max(0.0) + 1.0)
+    };
+    let colours = Colormap::new(lo, hi);
+    let x = (xs[0], xs[xs.len() - 1]);
+    let y = (ys[0], ys[ys.len() - 1]);
+    let mut c = chart(&area, "", x, y, labels)?;
+    raster(&mut c, xs, ys, |i, j| values[j * xs.len() + i], &colours, true)?;
+    overlay(&mut c)?;
+    colour_bar(&bar, &colours, bar_label, true)
 }
 
 /// The failure map: heatmap of the failure field, snap-through cells crossed.
@@ -357,41 +385,37 @@ pub fn render_failure_map(map: &FailureMap, path: &Path, format: PlotFormat) -> 
 }
 
 fn draw_failure_map<DB: DrawingBackend>(map: &FailureMap, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
-    root.fill(&WHITE)?;
-    let root = root.titled(&map.title, (FAMILY, 24))?;
-    let (w, _) = root.dim_in_pixel();
-    let (area, bar) = root.split_horizontally(w.saturating_sub(140));
-    let (s, q) = (&map.dead_load, &map.parameters);
     let values: Vec<f64> = map.points.iter().map(|p| p.e_failure().unwrap_or(f64::NAN)).collect();
-    let (lo, hi) = values
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
-    let (lo, hi) = if lo < hi { (lo, hi) } else { (0.0, 1.0) };
-    let colours = Colormap::new(lo, hi);
-    let x = (s[0], s[s.len() - 1]);
-    let y = (q[0], q[q.len() - 1]);
-    let mut c = chart(&area, "", x, y, ("dead load s", map.parameter.as_str()))?;
-    raster(&mut c, s, q, |i, j| values[j * s.len() + i], &colours, true)?;
-    let mark = WHITE.stroke_width(2);
-    let snap: Vec<(f64, f64)> = map
-        .points
-        .iter()
-        .filter(|p| p.onset.is_some_and(|o| o.mechanism == Mechanism::SnapThrough))
-        .map(|p| (p.dead_load, p.parameter))
-        .collect();
-    if !snap.is_empty() {
-        c.draw_series(snap.into_iter().map(|p| Cross::new(p, 5, mark)))?
-            .label("snap-through first (Hessian peak of E0)")
-            .legend(move |(x, y)| Cross::new((x + 14, y), 6, BLACK.stroke_width(2)));
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FAMILY, 18))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(120, 120, 120))
-            .draw()?;
-    }
-    colour_bar(&bar, &colours, "E at failure", true)
+    let axes = (&map.dead_load[..], &map.parameters[..]);
+    let labels = ("dead load s", map.parameter.as_str());
+    let title = format!("{} (×: snap-through first)", map.title);
+    heatmap(root, &title, axes, labels, &values, "E at failure", |c| {
+        let snap: Vec<(f64, f64)> = map
+            .points
+            .iter()
+            .filter(|p| p.onset.is_some_and(|o| o.mechanism == Mechanism::SnapThrough))
+            .map(|p| (p.dead_load, p.parameter))
+            .collect();
+        if snap.is_empty() {
+            return Ok(());
+        }
+        let mark = WHITE.stroke_width(2);
+        c.draw_series(snap.into_iter().map(|p| Cross::new(p, 5, mark)))?;
+        Ok(())
+    })
+}
+
+/// The series labels of `c` in a framed box at `position`, font `size` pixels.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    c: &mut Chart<'a, DB>,
+    position: SeriesLabelPosition,
+    size: u32,
+) -> DrawResult<DB> {
+    c.configure_series_labels()
+        .position(position)
+        .label_font((FAMILY, size))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(120, 120, 120))
+        .draw()?;
+    Ok(())
 }
