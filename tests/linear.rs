@@ -511,6 +511,17 @@ fn plots_are_written() {
             "--points",
             "3",
         ],
+        &[
+            "map",
+            "--film",
+            "constrained",
+            "--lambda1",
+            "1..2",
+            "--lambda2",
+            "1..2",
+            "--points",
+            "4",
+        ],
     ];
     for (k, args) in runs.iter().enumerate() {
         for ext in ["png", "svg"] {
