@@ -14,6 +14,19 @@ use crate::common::{json, ok, scratch};
 
 const SQRT_TWO_THIRDS: f64 = 0.816_496_580_927_726;
 
+/// Run `thinning ARGS --out FILE.csv` in a scratch directory `name`; the CSV's lines.
+fn csv_lines(name: &str, args: &[&str]) -> Vec<String> {
+    let csv = scratch(name).join("out.csv");
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["--out", csv.to_str().unwrap()]);
+    ok(&all);
+    std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect()
+}
+
 fn constrained(l1: f64, l2: f64, kappa: f64) -> Film {
     Film::constrained(Material::NeoHookean, l1, l2, kappa).unwrap()
 }
@@ -360,50 +373,45 @@ fn map_follows_the_threshold_formula_and_the_direction_rule() {
             assert_eq!(p.direction, rule, "{p:?}");
         }
     }
-    let dir = scratch("linear-map");
-    let csv = dir.join("map.csv");
-    ok(&[
-        "map",
-        "--film",
-        "constrained",
-        "--lambda1",
-        "1..2",
-        "--lambda2",
-        "1..2",
-        "--points",
-        "3",
-        "--out",
-        csv.to_str().unwrap(),
-    ]);
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let lines: Vec<&str> = text.lines().collect();
+    let lines = csv_lines(
+        "linear-map",
+        &[
+            "map",
+            "--film",
+            "constrained",
+            "--lambda1",
+            "1..2",
+            "--lambda2",
+            "1..2",
+            "--points",
+            "3",
+        ],
+    );
     assert_eq!(lines[0], "lambda1,lambda2,e_c,direction");
     assert_eq!(lines.len(), 10);
-    assert!(lines.contains(&"2,1,0.408248290463863,x2") && lines.contains(&"1,1.5,0.5443310539518174,x1"));
+    assert!(lines.iter().any(|l| l == "2,1,0.408248290463863,x2"));
+    assert!(lines.iter().any(|l| l == "1,1.5,0.5443310539518174,x1"));
 }
 
 /// `thinning landscape` writes the pinned columns, one row per field and sample.
 #[test]
 fn landscape_csv_has_the_pinned_columns() {
-    let dir = scratch("linear-landscape");
-    let csv = dir.join("l.csv");
-    ok(&[
-        "landscape",
-        "--film",
-        "constrained",
-        "--stretch",
-        "1,1",
-        "--kappa",
-        "1000",
-        "--e",
-        "0.6,1.0",
-        "--points",
-        "5",
-        "--out",
-        csv.to_str().unwrap(),
-    ]);
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let lines: Vec<&str> = text.lines().collect();
+    let lines = csv_lines(
+        "linear-landscape",
+        &[
+            "landscape",
+            "--film",
+            "constrained",
+            "--stretch",
+            "1,1",
+            "--kappa",
+            "1000",
+            "--e",
+            "0.6,1.0",
+            "--points",
+            "5",
+        ],
+    );
     assert_eq!(lines[0], "e,lambda3,grad,psi");
     assert_eq!(lines.len(), 1 + 2 * 25);
     assert!(lines[1].starts_with("0.6,") && lines[26].starts_with("1,"));
@@ -444,29 +452,24 @@ fn failure_map_is_the_onset_of_each_branch() {
     // s = 1 fails by snap-through, s = 0 by catastrophic thinning (Fig. 5)
     assert_eq!(map.points[0].onset.unwrap().mechanism, Mechanism::CatastrophicThinning);
     assert_eq!(map.points[1].onset.unwrap().mechanism, Mechanism::SnapThrough);
-    let dir = scratch("linear-failure-map");
-    let csv = dir.join("u.csv");
-    ok(&[
-        "map",
-        "--film",
-        "unconstrained",
-        "--closure",
-        "equibiaxial",
-        "--material",
-        "gent:jm=20..40",
-        "--dead-load",
-        "0..1",
-        "--points",
-        "2",
-        "--out",
-        csv.to_str().unwrap(),
-    ]);
-    let text = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(
-        text.lines().next(),
-        Some("dead_load,jm,e_failure,mechanism,e_c,e_hessian")
+    let lines = csv_lines(
+        "linear-failure-map",
+        &[
+            "map",
+            "--film",
+            "unconstrained",
+            "--closure",
+            "equibiaxial",
+            "--material",
+            "gent:jm=20..40",
+            "--dead-load",
+            "0..1",
+            "--points",
+            "2",
+        ],
     );
-    assert_eq!(text.lines().count(), 5);
+    assert_eq!(lines[0], "dead_load,jm,e_failure,mechanism,e_c,e_hessian");
+    assert_eq!(lines.len(), 5);
 }
 
 /// Every command's plot is written, as PNG and as SVG, below and above E_c.
