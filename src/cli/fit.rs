@@ -19,7 +19,7 @@ use thinning::study::fit::{fit, Data, Failure, Family, Fit, Loading, Units};
 use super::error::CliError;
 use super::parse::{plot_target, PlotTarget};
 use super::paths::{self, Named};
-use super::threshold::ClosureKind;
+use super::film::ClosureKind;
 
 /// Samples per fitted branch in the plot.
 const PLOT_POINTS: usize = 600;

@@ -6,13 +6,17 @@ mod bench;
 mod completions;
 mod curve;
 mod error;
+mod film;
 mod fit;
 mod inspect;
+mod landscape;
 mod layout;
 mod manpage;
+mod map;
 mod memory;
 mod parse;
 mod paths;
+mod precursor;
 mod render;
 mod run;
 mod scenes;
@@ -35,6 +39,7 @@ macro_rules! examples {
   thinning threshold --film constrained --stretch 1.5,1
   thinning threshold --film unconstrained --closure equibiaxial --mu 20.5kPa --eps-r 4.7 --thickness 0.5mm
   thinning table
+  thinning precursor --film constrained --stretch 1,1 --e 0.9 --plot spots.png
   thinning curve pullin-deadload --out fig5.csv --plot fig5.png
   thinning scenes
   thinning run creasing-stripes --mcap stripes.mcap
@@ -107,6 +112,54 @@ enum Command {
   thinning threshold --film constrained --stretch 1,1 --mu 20.5kPa --eps-r 4.7 --thickness 0.5mm"
     )]
     Threshold(threshold::ThresholdArgs),
+    /// Linear theory of a homogeneous state: neutral and fastest wavenumbers, the precursor's shape
+    ///
+    /// At the exact homogeneous lambda3 of the field E, the growth rate of a mode exp(i k.X + sigma t)
+    /// is sigma(k) = -(phi'' + 2 a1 k1^2 + 2 a2 k2^2 + 2 beta |k|^4) (docs/model.md 5.2). Prints phi'',
+    /// a1, a2, the unstable direction, the neutral wavenumber k_n^2 = phi''/(-2a) of beta = 0 and
+    /// the precursor's shape (J0 rings for a1 = a2, cosine stripes otherwise; none below E_c), with
+    /// --beta B > 0 the fastest mode k_f^2 = -a/(2B), sigma(k_f) = -phi'' + a^2/(2B), and the SM's
+    /// closed form omega (compressible neo-Hookean constrained film only, lambda3 ~ 1/(lambda1
+    /// lambda2)). A constrained film's --kappa defaults to 1000; an unconstrained film is taken at
+    /// the point of its loading branch where the field is E.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning precursor --film constrained --stretch 1,1 --e 0.9 --plot spots.png
+  thinning precursor --film constrained --stretch 2,1 --kappa 1000 --e 0.6 --json
+  thinning precursor --film constrained --stretch 1,1 --kappa 2 --e 1.0 --beta 1e-3 --out sigma.csv
+  thinning precursor --film unconstrained --closure equibiaxial --dead-load 0.5 --e 0.5"
+    )]
+    Precursor(precursor::PrecursorArgs),
+    /// The energy landscape psi/mu = phi(lambda3) + a(lambda3) |grad lambda3|^2 of the paper's Fig. 6
+    ///
+    /// Over (lambda3, |grad lambda3|), the gradient along the unstable direction, one panel per
+    /// field: below E_c convex with its minimum at the homogeneous state (lambda3^0, 0), above E_c
+    /// falling along the gradient axis (no minimiser), while the Hessian plane grad = 0 stays convex.
+    /// CSV columns e,lambda3,grad,psi. A constrained film's --kappa defaults to 1000.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning landscape --film constrained --stretch 1,1 --kappa 1000 --e 0.6,1.0 --out fig6.csv --plot fig6.png
+  thinning landscape --film unconstrained --closure equibiaxial --e 0.5,0.684 --out pullin.csv"
+    )]
+    Landscape(landscape::LandscapeArgs),
+    /// Threshold maps: E_c over the pre-stretches (constrained), failure over dead load and material (unconstrained)
+    ///
+    /// Constrained: CSV columns lambda1,lambda2,e_c,direction (x2: stripes along X1 for
+    /// lambda1 > lambda2; x1: stripes along X2; both: spots on the diagonal); without --kappa the
+    /// incompressible (4.1). Unconstrained (equibiaxial closure): the material spec has one
+    /// parameter as a range; CSV columns dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian
+    /// (the field of the first failure, which failure, the crossing with E_c and the Hessian peak
+    /// of E0; empty where there is none).
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning map --film constrained --lambda1 1..3 --lambda2 1..3 --out map.csv --plot map.png
+  thinning map --film constrained --material gent:jm=97 --lambda1 1..4 --lambda2 1..4 --kappa 1000 --points 61 --out gent.csv
+  thinning map --film unconstrained --closure equibiaxial --material wlc-gent:b=-5,jm=20..120 --dead-load 0..3 --out pullin.csv --plot pullin.png"
+    )]
+    Map(map::MapArgs),
     /// The paper's Table 1: experiments and other theories beside our computed values.
     Table(table::TableArgs),
     /// The data (CSV) and plots (PNG/SVG) behind the paper's Fig. 4, Fig. 5 and the SM figure
@@ -222,6 +275,9 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
     match cli.command {
         Command::Run(args) => return run::run(&args, out),
         Command::Threshold(args) => threshold::run(&args, out),
+        Command::Precursor(args) => precursor::run(&args, out),
+        Command::Landscape(args) => landscape::run(&args, out),
+        Command::Map(args) => map::run(&args, out),
         Command::Table(args) => table::run(&args, out),
         Command::Curve { which } => curve::run(&which, out),
         Command::Fit(args) => fit::run(&args, out),
