@@ -22,6 +22,7 @@ mod scenes;
 mod schemes;
 mod signals;
 mod skips;
+mod staged;
 mod stress;
 mod thresholds;
 mod work_precision;

@@ -26,14 +26,16 @@
 //! The same pointwise pass returns the bounds the stabilisation needs (second variation of Psi,
 //! see [`Bounds`]), min/max of u, and at output times the mean energy density psi (3.1).
 
+use std::sync::Mutex;
+
 use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 
-use super::fft::{Fft2, Strategy};
+use super::fft::{Fft2, Stages, Strategy};
 use super::grid::Grid;
 use super::pass::{Lanes, Pass};
-use crate::model::{Film, ModelError};
+use crate::model::{Film, ModelError, Pointwise};
 
 /// Work a run leaves out where its result does not need it. The defaults skip; a field set to
 /// `false` turns its skip off and does the general case, which `tests/skips.rs` and
@@ -55,6 +57,12 @@ pub struct Skips {
     /// energy of its state and the run computes the amplitude and the pattern of every step's
     /// spectrum, then drops them: nothing between outputs reads them.
     pub diagnostics_at_outputs_only: bool,
+    /// The passes over the spectrum (the scalings of u^ for the inverses, the assembly of G^)
+    /// and the pointwise pass done inside the transforms' stages, where the transforms can
+    /// ([`Fft2::evaluate`]): three parallel passes per evaluation instead of about sixteen.
+    /// Turned off, each transform runs on its own between separate passes. G^ and the bounds
+    /// are the same bit for bit; the energy's sum runs in another order.
+    pub separate_passes: bool,
 }
 
 impl Default for Skips {
@@ -63,6 +71,7 @@ impl Default for Skips {
             one_dimensional: true,
             equal_coefficients: true,
             diagnostics_at_outputs_only: true,
+            separate_passes: true,
         }
     }
 }
@@ -127,6 +136,10 @@ pub struct Flow {
     lanes: Lanes,
     /// ny > 1
     two_d: bool,
+    /// the evaluation runs in the transforms' stages ([`Skips::separate_passes`])
+    staged: bool,
+    /// per part of the transforms, the pointwise pass's result on its rows (staged evaluations)
+    parts: Vec<Mutex<Partial>>,
     /// u^ / N staged for its inverse, then the spectrum of the flux a1 g1
     u_then_flux1_hat: Vec<Complex64>,
     /// (D1 u)^ staged for its inverse, then the spectrum of the flux a2 g2
@@ -140,6 +153,9 @@ pub struct Flow {
 
 /// Rows of the physical grid per parallel chunk of the pointwise pass.
 const ROWS_PER_TASK: usize = 4;
+
+/// The pointwise pass's bounds and sum of psi over some rows, or its error.
+type Partial = Result<(Bounds, f64), ModelError>;
 
 impl Flow {
     /// An evaluator with the fastest transforms for the grid ([`Strategy::fastest_for`]) and the
@@ -165,6 +181,8 @@ impl Flow {
             skips,
             beta,
             two_d: !(grid.is_1d() && skips.one_dimensional),
+            staged: skips.separate_passes && fft.stages(),
+            parts: (0..fft.parts()).map(|_| Mutex::new(Ok((Bounds::EMPTY, 0.0)))).collect(),
             grid,
             u_then_flux1_hat: vec![Complex64::default(); ns],
             g1_then_flux2_hat: vec![Complex64::default(); ns],
@@ -212,6 +230,12 @@ impl Flow {
         }
     }
 
+    /// Does the evaluation run in the transforms' stages ([`Skips::separate_passes`], where
+    /// the strategy can: [`Fft2::stages`])?
+    pub fn staged(&self) -> bool {
+        self.staged
+    }
+
     /// The physical field u of the last evaluation, `[ny, nx]`.
     pub fn field(&self) -> ArrayView2<'_, f64> {
         self.u.view()
@@ -227,29 +251,15 @@ impl Flow {
     /// writes the three scaled spectra (into the two staging buffers, and `scratch` for D2), then
     /// three inverses.
     fn gradients(&mut self, u_hat: &[Complex64], scratch: &mut [Complex64]) {
-        let grid = &self.grid;
+        let (grid, two_d) = (&self.grid, self.two_d);
         let ny = grid.n[1];
-        let inv_n = 1.0 / grid.len() as f64;
-        let two_d = self.two_d;
         self.u_then_flux1_hat
             .par_chunks_mut(ny)
             .zip(self.g1_then_flux2_hat.par_chunks_mut(ny))
             .zip(scratch.par_chunks_mut(ny))
             .zip(u_hat.par_chunks(ny))
             .enumerate()
-            .for_each(|(m1, (((s_u, s_1), s_2), inp))| {
-                let k1 = grid.k1[m1] * inv_n;
-                let i_times = |v: &Complex64| Complex64::new(-v.im, v.re);
-                for ((u, d1), v) in s_u.iter_mut().zip(s_1.iter_mut()).zip(inp) {
-                    *u = v * inv_n;
-                    *d1 = i_times(v) * k1;
-                }
-                if two_d {
-                    for ((d2, v), k2) in s_2.iter_mut().zip(inp).zip(&grid.k2) {
-                        *d2 = i_times(v) * (k2 * inv_n);
-                    }
-                }
-            });
+            .for_each(|(m1, (((s_u, s_1), s_2), inp))| scale_row(grid, two_d, m1, inp, [s_u, s_1, s_2]));
         self.fft.inverse(&mut self.u_then_flux1_hat, slice(&mut self.u));
         self.fft.inverse(&mut self.g1_then_flux2_hat, slice(&mut self.g1));
         if two_d {
@@ -288,10 +298,15 @@ impl Flow {
         g_hat: &mut [Complex64],
         energy: bool,
     ) -> Result<Evaluation, ModelError> {
-        // g_hat is free until the forward transform of r: scratch for D2 u
-        self.gradients(u_hat, g_hat);
-        let (bounds, sum) = self.pointwise(e, energy)?;
-        self.assemble(g_hat);
+        let (bounds, sum) = if self.staged {
+            self.evaluate_staged(u_hat, e, g_hat, energy)?
+        } else {
+            // g_hat is free until the forward transform of r: scratch for D2 u
+            self.gradients(u_hat, g_hat);
+            let pass = self.pointwise(e, energy)?;
+            self.assemble(g_hat);
+            pass
+        };
         let beta_energy = if energy && self.beta > 0.0 {
             self.beta * self.laplacian_energy(u_hat)
         } else {
@@ -308,12 +323,8 @@ impl Flow {
     /// of psi without the beta term. One parallel pass, no allocation, in the loop of
     /// [`Self::with_lanes`].
     fn pointwise(&mut self, e: f64, energy: bool) -> Result<(Bounds, f64), ModelError> {
-        let kernel = match self.film.pointwise(e) {
-            k if self.skips.equal_coefficients => k,
-            k => k.without_shortcut(),
-        };
         Pass {
-            kernel,
+            kernel: self.kernel(e),
             lanes: self.lanes,
             two_d: self.two_d,
             energy,
@@ -324,6 +335,43 @@ impl Flow {
             g2: slice(&mut self.g2),
         }
         .run()
+    }
+
+    /// The closed forms of the pointwise pass at field `e`.
+    fn kernel(&self, e: f64) -> Pointwise {
+        match self.film.pointwise(e) {
+            k if self.skips.equal_coefficients => k,
+            k => k.without_shortcut(),
+        }
+    }
+
+    /// [`Self::gradients`], [`Self::pointwise`] and [`Self::assemble`] in the transforms' three
+    /// stages ([`Fft2::evaluate`]), on a two-dimensional grid: u^/N, D1 u^/N, D2 u^/N staged in
+    /// the two buffers and `g_hat`, their inverses into u, g1, g2, the pointwise pass on each
+    /// block of field rows, the forwards of r, a1 g1, a2 g2 into `g_hat` and the two buffers, G^
+    /// assembled row by row. The energy is summed per part of the field rows, in the order of the
+    /// rows, and the parts' sums in the order of the parts.
+    fn evaluate_staged(&mut self, u_hat: &[Complex64], e: f64, g_hat: &mut [Complex64], energy: bool) -> Partial {
+        let work = Staged {
+            grid: &self.grid,
+            u_hat,
+            kernel: self.kernel(e),
+            lanes: self.lanes,
+            energy,
+            parts: &self.parts,
+        };
+        for p in &self.parts {
+            *p.lock().expect("a part panicked") = Ok((Bounds::EMPTY, 0.0));
+        }
+        self.fft.evaluate(
+            [g_hat, &mut self.u_then_flux1_hat, &mut self.g1_then_flux2_hat],
+            [slice(&mut self.u), slice(&mut self.g1), slice(&mut self.g2), slice(&mut self.r)],
+            &work,
+        );
+        self.parts.iter().try_fold((Bounds::EMPTY, 0.0), |(b, s), p| {
+            let (pb, ps) = p.lock().expect("a part panicked").clone()?;
+            Ok((b.merge(pb), s + ps))
+        })
     }
 
     /// The flux assembly G^ = r^ - 2 i k1 (a1 g1)^ - 2 i k2 (a2 g2)^ into `g_hat`, from the
@@ -337,28 +385,91 @@ impl Flow {
         }
         let grid = &self.grid;
         let ny = grid.n[1];
-        // -2 i (k . q^) = (2 Im, -2 Re) of k . q^
-        let add = |g: &mut Complex64, flux: Complex64| *g += Complex64::new(2.0 * flux.im, -2.0 * flux.re);
-        let rows = g_hat
+        g_hat
             .par_chunks_mut(ny)
             .zip(self.u_then_flux1_hat.par_chunks(ny))
-            .enumerate();
-        if two_d {
-            rows.zip(self.g1_then_flux2_hat.par_chunks(ny))
-                .for_each(|((m1, (row, q1)), q2)| {
-                    let k1 = grid.k1[m1];
-                    for (((g, a), b), k2) in row.iter_mut().zip(q1).zip(q2).zip(&grid.k2) {
-                        add(g, a * k1 + b * k2);
-                    }
-                });
-        } else {
-            rows.for_each(|(m1, (row, q1))| {
-                let k1 = grid.k1[m1];
-                for (g, a) in row.iter_mut().zip(q1) {
-                    add(g, a * k1);
-                }
-            });
+            .zip(self.g1_then_flux2_hat.par_chunks(ny))
+            .enumerate()
+            .for_each(|(m1, ((row, q1), q2))| assemble_row(grid, two_d, m1, row, q1, q2));
+    }
+}
+
+/// Row m1 of u^/N, D1 u^/N and (if `two_d`) D2 u^/N from row m1 of u^ (`inp`).
+fn scale_row(grid: &Grid, two_d: bool, m1: usize, inp: &[Complex64], rows: [&mut [Complex64]; 3]) {
+    let [s_u, s_1, s_2] = rows;
+    let inv_n = 1.0 / grid.len() as f64;
+    let k1 = grid.k1[m1] * inv_n;
+    let i_times = |v: &Complex64| Complex64::new(-v.im, v.re);
+    for ((u, d1), v) in s_u.iter_mut().zip(s_1.iter_mut()).zip(inp) {
+        *u = v * inv_n;
+        *d1 = i_times(v) * k1;
+    }
+    if two_d {
+        for ((d2, v), k2) in s_2.iter_mut().zip(inp).zip(&grid.k2) {
+            *d2 = i_times(v) * (k2 * inv_n);
         }
+    }
+}
+
+/// Row m1 of G^ = r^ - 2 i k1 (a1 g1)^ - 2 i k2 (a2 g2)^: `row` holds r^ and is added to, `q1`,
+/// `q2` the fluxes' spectra (`q2` unread unless `two_d`).
+fn assemble_row(grid: &Grid, two_d: bool, m1: usize, row: &mut [Complex64], q1: &[Complex64], q2: &[Complex64]) {
+    // -2 i (k . q^) = (2 Im, -2 Re) of k . q^
+    let add = |g: &mut Complex64, flux: Complex64| *g += Complex64::new(2.0 * flux.im, -2.0 * flux.re);
+    let k1 = grid.k1[m1];
+    if two_d {
+        for (((g, a), b), k2) in row.iter_mut().zip(q1).zip(q2).zip(&grid.k2) {
+            add(g, a * k1 + b * k2);
+        }
+    } else {
+        for (g, a) in row.iter_mut().zip(q1) {
+            add(g, a * k1);
+        }
+    }
+}
+
+/// The work of a staged evaluation ([`Flow::evaluate_staged`]) on a two-dimensional grid.
+struct Staged<'a> {
+    grid: &'a Grid,
+    u_hat: &'a [Complex64],
+    kernel: Pointwise,
+    lanes: Lanes,
+    energy: bool,
+    parts: &'a [Mutex<Partial>],
+}
+
+impl Stages for Staged<'_> {
+    fn spectra_in(&self, m1: usize, rows: [&mut [Complex64]; 3]) {
+        let ny = self.grid.n[1];
+        scale_row(self.grid, true, m1, &self.u_hat[m1 * ny..(m1 + 1) * ny], rows);
+    }
+
+    fn fields(&self, part: usize, rows: [&mut [f64]; 4]) {
+        let [u, g1, g2, r] = rows;
+        if u.is_empty() {
+            return;
+        }
+        let pass = Pass {
+            kernel: self.kernel,
+            lanes: self.lanes,
+            two_d: true,
+            energy: self.energy,
+            chunk: u.len(),
+            u,
+            r,
+            g1,
+            g2,
+        }
+        .run();
+        let mut acc = self.parts[part].lock().expect("a part panicked");
+        if let Ok((b, s)) = *acc {
+            *acc = pass.map(|(pb, ps)| (b.merge(pb), s + ps));
+        }
+    }
+
+    fn spectra_out(&self, m1: usize, rows: [&mut [Complex64]; 3]) {
+        let [row, q1, q2] = rows;
+        assemble_row(self.grid, true, m1, row, q1, q2);
     }
 }
 

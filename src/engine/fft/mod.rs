@@ -42,10 +42,36 @@ use thiserror::Error;
 
 use crate::engine::transpose::BLOCK;
 
-/// One kernel of the pair: forward and inverse on its own plans and buffers.
+/// One kernel of the pair: forward and inverse on its own plans and buffers, and, for the
+/// kernels that can, the three pairs of one evaluation stage by stage ([`Fft2::evaluate`]).
 trait Pair: Send + Sync {
     fn forward(&mut self, real: &mut [f64], spec: &mut [Complex64]);
     fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]);
+
+    /// Does [`Pair::evaluate`] run here?
+    fn stages(&self) -> bool {
+        false
+    }
+
+    /// See [`Fft2::evaluate`]; called only when [`Pair::stages`].
+    fn evaluate(&mut self, _spec: [&mut [Complex64]; 3], _fields: [&mut [f64]; 4], _work: &dyn Stages) {
+        unreachable!("the kernel runs its transforms one at a time")
+    }
+}
+
+/// The work an evaluation does around its three inverse and three forward transforms
+/// ([`Fft2::evaluate`]), given to the transforms' stages a row at a time while the row is in
+/// cache. Spectrum rows are rows m1 of the transposed spectrum (`[ny]` each); field rows are
+/// whole rows of the `[ny, nx]` fields.
+pub trait Stages: Sync {
+    /// Writes row m1 of the three spectra that the inverses transform.
+    fn spectra_in(&self, m1: usize, rows: [&mut [Complex64]; 3]);
+    /// On the same field rows of the four fields: fields 0, 1, 2 hold the inverses; writes
+    /// fields 3, 1, 2 for the forward transforms. Called in order of the rows within a part
+    /// (`part` < [`Fft2::parts`]), each row once.
+    fn fields(&self, part: usize, rows: [&mut [f64]; 4]);
+    /// Reads and writes row m1 of the three forward spectra (of fields 3, 1, 2).
+    fn spectra_out(&self, m1: usize, rows: [&mut [Complex64]; 3]);
 }
 
 /// The algorithm of a pair.
@@ -230,6 +256,7 @@ pub struct Fft2 {
     nx: usize,
     ny: usize,
     strategy: Strategy,
+    parts: usize,
     imp: Box<dyn Pair>,
 }
 
@@ -253,7 +280,13 @@ impl Fft2 {
             Kernel::Natural => Box::new(natural::Natural::new(nx, ny, b, par)),
             Kernel::Complex => Box::new(complex::Complex::new(nx, ny, b, par)),
         };
-        Self { nx, ny, strategy, imp }
+        Self {
+            nx,
+            ny,
+            strategy,
+            parts: split::parts(par),
+            imp,
+        }
     }
 
     /// The strategy in use.
@@ -287,6 +320,40 @@ impl Fft2 {
         assert_eq!(real.len(), self.real_len(), "real field length");
         assert_eq!(spec.len(), self.spectral_len(), "spectrum length");
         self.imp.inverse(spec, real);
+    }
+
+    /// Parts the plan splits each pass into (one per thread of the pool it was planned for).
+    pub fn parts(&self) -> usize {
+        self.parts
+    }
+
+    /// Does [`Self::evaluate`] run with this strategy? The `transposed` and `packed` kernels
+    /// on two-dimensional grids; `strided`, odd nx with `packed`, one-dimensional grids and the
+    /// reference kernels run their transforms one at a time only.
+    pub fn stages(&self) -> bool {
+        self.imp.stages()
+    }
+
+    /// Three inverse transforms, the pointwise work and three forward transforms in three
+    /// parallel passes, with `work` done in them (see [`Stages`]):
+    ///
+    /// 1. per spectrum row: [`Stages::spectra_in`] writes the row of `spec[0..3]`, then the
+    ///    inverses' first stage on it;
+    /// 2. per block of field rows: the inverses' last stage into `fields[0..3]`,
+    ///    [`Stages::fields`], the forwards' first stage of `fields[3]`, `fields[1]`, `fields[2]`;
+    /// 3. per spectrum row: the forwards' last stage into `spec[0]`, `spec[1]`, `spec[2]`, then
+    ///    [`Stages::spectra_out`].
+    ///
+    /// Every transform does the operations of [`Self::inverse`] and [`Self::forward`] in the same
+    /// order on every value: the same spectra bit for bit.
+    ///
+    /// # Panics
+    /// If not [`Self::stages`], or a slice has the wrong length: the contract.
+    pub fn evaluate(&mut self, spec: [&mut [Complex64]; 3], fields: [&mut [f64]; 4], work: &dyn Stages) {
+        assert!(self.stages(), "{} runs its transforms one at a time", self.strategy);
+        assert!(fields.iter().all(|f| f.len() == self.real_len()), "real field length");
+        assert!(spec.iter().all(|s| s.len() == self.spectral_len()), "spectrum length");
+        self.imp.evaluate(spec, fields, work);
     }
 }
 

@@ -46,6 +46,54 @@ pub(super) fn split1<A: Send, S: Send>(
         .for_each(|(i, (a, s))| f(i * per, a, s));
 }
 
+/// [`split1`] over `N` slices of the same shape, cut at the same units, by recursive halving
+/// (one rayon job per part, nothing allocated): `f(part, first_unit, parts_of_slices, scratch)`.
+/// A part may be empty when there are fewer units than parts.
+pub(super) fn split_each<T: Send, S: Send, const N: usize>(
+    slices: [&mut [T]; N],
+    unit: usize,
+    scratch: &mut [S],
+    f: &(impl Fn(usize, usize, [&mut [T]; N], &mut S) + Sync),
+) {
+    let units = slices[0].len().div_ceil(unit);
+    let per = units.div_ceil(scratch.len()).max(1);
+    halves(0, slices, unit * per, per, scratch, f);
+}
+
+/// The parts `part..part + scratch.len()` of [`split_each`], `len` elements (`per` units) each.
+fn halves<T: Send, S: Send, const N: usize>(
+    part: usize,
+    slices: [&mut [T]; N],
+    len: usize,
+    per: usize,
+    scratch: &mut [S],
+    f: &(impl Fn(usize, usize, [&mut [T]; N], &mut S) + Sync),
+) {
+    if scratch.len() == 1 {
+        return f(part, part * per, slices, &mut scratch[0]);
+    }
+    let m = scratch.len() / 2;
+    let (a, b) = cut(slices, m * len);
+    let (sa, sb) = scratch.split_at_mut(m);
+    rayon::join(
+        || halves(part, a, len, per, sa, f),
+        || halves(part + m, b, len, per, sb, f),
+    );
+}
+
+/// Each slice cut at `at` (or its end).
+fn cut<T, const N: usize>(slices: [&mut [T]; N], at: usize) -> ([&mut [T]; N], [&mut [T]; N]) {
+    let mut tails: [&mut [T]; N] = std::array::from_fn(|_| <&mut [T]>::default());
+    let mut i = 0;
+    let heads = slices.map(|s| {
+        let (a, b) = s.split_at_mut(at.min(s.len()));
+        tails[i] = b;
+        i += 1;
+        a
+    });
+    (heads, tails)
+}
+
 /// Gather columns `c0..c0 + width` of the row-major matrix `src` (rows of `cols` values) into
 /// `band`, column j at `band[j * stride..]` (the column passes of `strided` and `packed`).
 pub(super) fn gather_columns<T: Copy>(src: &[T], cols: usize, c0: usize, width: usize, band: &mut [T], stride: usize) {
@@ -132,6 +180,15 @@ mod tests {
                 }
             });
             assert_eq!(a, c);
+            let (mut d, mut e) = (vec![0usize; 10 * ua], vec![0usize; 10 * ua]);
+            split_each([&mut d, &mut e], ua, &mut scratch, &|part, first, [d, e], _| {
+                assert!(part < parts);
+                for (u, (x, y)) in d.chunks_mut(ua).zip(e.chunks_mut(ua)).enumerate() {
+                    x.fill(first + u + 1);
+                    y.fill(first + u + 1);
+                }
+            });
+            assert_eq!((&a, &a), (&d, &e), "{parts} parts");
         }
     }
 }

@@ -2,15 +2,23 @@
 //! cache-blocked transpose into the spectrum `[nc, ny]`, then rustfft in place along its
 //! contiguous rows (X2), all of a part's rows in one call. The inverse runs the same passes
 //! backwards. Two transposes per pair; the spectrum stays transposed.
+//!
+//! The three pairs of an evaluation ([`super::Fft2::evaluate`]) run in three passes: the column
+//! FFTs of the spectra's rows (each written just before); per block of `block` field rows, the
+//! block's columns of the three spectra gathered (the transpose) and c2r into the fields, the
+//! pointwise work, r2c of the block and the transpose back into the same columns of the spectra;
+//! the column FFTs of the spectra's rows. The spectra are read and written in place, the parts of
+//! the middle pass each on their own columns, so no `[ny, nc]` buffer is needed.
 
+use std::marker::PhantomData;
 use std::sync::Arc;
 
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
 use super::rows::Rows;
-use super::split::{parts, split1, split2};
-use super::Pair;
+use super::split::{parts, split1, split2, split_each};
+use super::{Pair, Stages};
 use crate::engine::transpose::transpose;
 
 /// Plans and buffers of the `transposed` kernel.
@@ -24,8 +32,77 @@ pub(super) struct Transposed {
     col_inv: Arc<dyn Fft<f64>>,
     /// row-major `[ny, nc]` half spectra between the row pass and the transpose
     tmp: Vec<Complex64>,
-    /// one scratch buffer per part
-    scratch: Vec<Vec<Complex64>>,
+    /// one per part
+    scratch: Vec<Scratch>,
+}
+
+/// One part's buffers.
+struct Scratch {
+    /// the FFTs' scratch
+    fft: Vec<Complex64>,
+    /// `[block, nc]` half spectra of a block of field rows ([`Pair::evaluate`])
+    band: Vec<Complex64>,
+}
+
+/// The three spectra `[nc, ny]` shared by the parts of the field-row pass of
+/// [`Pair::evaluate`], each part reading and writing only the columns y of its own field rows.
+struct Columns<'a> {
+    spectra: [*mut Complex64; 3],
+    nc: usize,
+    ny: usize,
+    _borrow: PhantomData<&'a mut [Complex64]>,
+}
+
+// SAFETY: the pointers come from three exclusive borrows held for 'a; the parts access disjoint
+// columns (the safety contract of `gather` and `scatter`), so sharing them between threads
+// creates no data race.
+unsafe impl Sync for Columns<'_> {}
+
+impl<'a> Columns<'a> {
+    fn new(spec: [&'a mut [Complex64]; 3], nc: usize, ny: usize) -> Self {
+        assert!(spec.iter().all(|s| s.len() == nc * ny), "spectra are [nc, ny]");
+        Self {
+            spectra: spec.map(|s| s.as_mut_ptr()),
+            nc,
+            ny,
+            _borrow: PhantomData,
+        }
+    }
+
+    /// `band[i * nc + m1] = spectrum s [m1][y0 + i]` for the `band.len() / nc` columns from y0.
+    ///
+    /// # Safety
+    /// No other thread accesses those columns of spectrum `s` during the call.
+    unsafe fn gather(&self, s: usize, y0: usize, band: &mut [Complex64]) {
+        let (nc, ny) = (self.nc, self.ny);
+        let height = band.len() / nc;
+        assert!(y0 + height <= ny, "columns inside the spectrum");
+        for m1 in 0..nc {
+            // SAFETY: m1 * ny + y0 + i < nc * ny, inside the spectrum; no other thread writes
+            // there (the contract)
+            let src = unsafe { self.spectra[s].add(m1 * ny + y0) };
+            for i in 0..height {
+                band[i * nc + m1] = unsafe { src.add(i).read() };
+            }
+        }
+    }
+
+    /// The transpose back of [`Self::gather`]: spectrum s [m1][y0 + i] = `band[i * nc + m1]`.
+    ///
+    /// # Safety
+    /// As [`Self::gather`].
+    unsafe fn scatter(&self, s: usize, y0: usize, band: &[Complex64]) {
+        let (nc, ny) = (self.nc, self.ny);
+        let height = band.len() / nc;
+        assert!(y0 + height <= ny, "columns inside the spectrum");
+        for m1 in 0..nc {
+            // SAFETY: as in `gather`
+            let dst = unsafe { self.spectra[s].add(m1 * ny + y0) };
+            for i in 0..height {
+                unsafe { dst.add(i).write(band[i * nc + m1]) };
+            }
+        }
+    }
 }
 
 impl Transposed {
@@ -48,7 +125,12 @@ impl Transposed {
             col_fwd,
             col_inv,
             tmp: vec![Complex64::default(); ny * nc],
-            scratch: vec![vec![Complex64::default(); scratch_len]; parts(parallel)],
+            scratch: (0..parts(parallel))
+                .map(|_| Scratch {
+                    fft: vec![Complex64::default(); scratch_len],
+                    band: vec![Complex64::default(); block.max(1) * nc],
+                })
+                .collect(),
         }
     }
 }
@@ -57,20 +139,74 @@ impl Pair for Transposed {
     fn forward(&mut self, real: &mut [f64], spec: &mut [Complex64]) {
         let (nx, ny, nc, rows) = (self.nx, self.ny, self.nc, &self.rows);
         split2(real, nx, &mut self.tmp, nc, &mut self.scratch, |_, r, o, s| {
-            rows.forward(r, o, s)
+            rows.forward(r, o, &mut s.fft)
         });
         transpose(&self.tmp, spec, ny, nc, self.block, self.scratch.len() > 1);
         let col = &self.col_fwd;
-        split1(spec, ny, &mut self.scratch, |_, c, s| col.process_with_scratch(c, s));
+        split1(spec, ny, &mut self.scratch, |_, c, s| col.process_with_scratch(c, &mut s.fft));
     }
 
     fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]) {
         let (nx, ny, nc, rows) = (self.nx, self.ny, self.nc, &self.rows);
         let col = &self.col_inv;
-        split1(spec, ny, &mut self.scratch, |_, c, s| col.process_with_scratch(c, s));
+        split1(spec, ny, &mut self.scratch, |_, c, s| col.process_with_scratch(c, &mut s.fft));
         transpose(spec, &mut self.tmp, nc, ny, self.block, self.scratch.len() > 1);
         split2(&mut self.tmp, nc, real, nx, &mut self.scratch, |_, i, o, s| {
-            rows.inverse(i, o, s)
+            rows.inverse(i, o, &mut s.fft)
+        });
+    }
+
+    fn stages(&self) -> bool {
+        true
+    }
+
+    fn evaluate(&mut self, spec: [&mut [Complex64]; 3], fields: [&mut [f64]; 4], work: &dyn Stages) {
+        let (nx, ny, nc, block, rows) = (self.nx, self.ny, self.nc, self.block, &self.rows);
+        let col = &self.col_inv;
+        let [a, b, c] = spec;
+        split_each([&mut *a, &mut *b, &mut *c], ny, &mut self.scratch, &|_, m1, spec, s| {
+            let [a, b, c] = spec;
+            for (j, ((a, b), c)) in a.chunks_exact_mut(ny).zip(b.chunks_exact_mut(ny)).zip(c.chunks_exact_mut(ny)).enumerate() {
+                work.spectra_in(m1 + j, [&mut *a, &mut *b, &mut *c]);
+                for row in [a, b, c] {
+                    col.process_with_scratch(row, &mut s.fft);
+                }
+            }
+        });
+        let columns = Columns::new([&mut *a, &mut *b, &mut *c], nc, ny);
+        split_each(fields, nx, &mut self.scratch, &|part, y_first, fields, s| {
+            let [f0, f1, f2, f3] = fields;
+            for (j, (((f0, f1), f2), f3)) in f0
+                .chunks_mut(block * nx)
+                .zip(f1.chunks_mut(block * nx))
+                .zip(f2.chunks_mut(block * nx))
+                .zip(f3.chunks_mut(block * nx))
+                .enumerate()
+            {
+                let y0 = y_first + j * block;
+                let band = &mut s.band[..f0.len() / nx * nc];
+                for (i, f) in [&mut *f0, &mut *f1, &mut *f2].into_iter().enumerate() {
+                    // SAFETY: the columns y0.. of this block are this part's field rows
+                    unsafe { columns.gather(i, y0, band) };
+                    rows.inverse(band, f, &mut s.fft);
+                }
+                work.fields(part, [&mut *f0, &mut *f1, &mut *f2, &mut *f3]);
+                for (i, f) in [f3, f1, f2].into_iter().enumerate() {
+                    rows.forward(f, band, &mut s.fft);
+                    // SAFETY: as above
+                    unsafe { columns.scatter(i, y0, band) };
+                }
+            }
+        });
+        let col = &self.col_fwd;
+        split_each([a, b, c], ny, &mut self.scratch, &|_, m1, spec, s| {
+            let [a, b, c] = spec;
+            for (j, ((a, b), c)) in a.chunks_exact_mut(ny).zip(b.chunks_exact_mut(ny)).zip(c.chunks_exact_mut(ny)).enumerate() {
+                for row in [&mut *a, &mut *b, &mut *c] {
+                    col.process_with_scratch(row, &mut s.fft);
+                }
+                work.spectra_out(m1 + j, [a, b, c]);
+            }
         });
     }
 }

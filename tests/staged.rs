@@ -1,0 +1,132 @@
+//! The evaluation in the transforms' stages ([`Skips::separate_passes`]) against the same
+//! evaluation with each transform on its own between separate passes: G^ and the bounds bit for
+//! bit, the energy to round-off (its sum runs in another order), for every solver kernel, on even
+//! and odd nx, one-dimensional grids, sizes around the kernels' switches in
+//! [`Strategy::fastest_for`], blocks larger than a part's rows, and 1, 2 and 3 threads.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rustfft::num_complex::Complex64;
+use thinning::engine::fft::{Kernel, Strategy};
+use thinning::engine::{Evaluation, Flow, Grid, Skips};
+use thinning::model::{Film, Material};
+
+const E: f64 = 0.7;
+
+/// A flow on `n` with `strategy`, staged or not, planned in the current pool.
+fn flow(film: Film, n: [usize; 2], strategy: Strategy, staged: bool) -> Flow {
+    let grid = Grid::new(n, [n[0] as f64 / 4.0, n[1] as f64 / 4.0]).unwrap();
+    let skips = Skips {
+        separate_passes: staged,
+        ..Skips::default()
+    };
+    Flow::with(film, 1e-3, grid, strategy, skips)
+}
+
+/// The spectrum of noise of amplitude 2e-2 about the homogeneous state (seeded by the size).
+fn state(flow: &mut Flow) -> Vec<Complex64> {
+    let n = flow.grid().n;
+    let l3 = flow.film().homogeneous_lambda3(E).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64((n[0] * 1000 + n[1]) as u64);
+    let u: Vec<f64> = (0..n[0] * n[1])
+        .map(|_| l3 + 2e-2 * (2.0 * rng.gen::<f64>() - 1.0))
+        .collect();
+    let mut u_hat = vec![Complex64::default(); flow.grid().nc() * n[1]];
+    flow.forward_copy(&u, &mut u_hat);
+    u_hat
+}
+
+/// G^ and the evaluation of `flow` at the state `u_hat`, twice (the second on the buffers the
+/// first left), with the energy.
+fn evaluate(flow: &mut Flow, u_hat: &[Complex64]) -> (Vec<Complex64>, Evaluation) {
+    let mut g_hat = vec![Complex64::default(); u_hat.len()];
+    let first = flow.evaluate(u_hat, E, &mut g_hat, true).unwrap();
+    let again = flow.evaluate(u_hat, E, &mut g_hat, true).unwrap();
+    assert_eq!(first.bounds, again.bounds);
+    (g_hat, again)
+}
+
+fn bits(g: &[Complex64]) -> Vec<(u64, u64)> {
+    g.iter().map(|c| (c.re.to_bits(), c.im.to_bits())).collect()
+}
+
+/// Staged and separate evaluations of `film` on `n` with `strategy` in a pool of `threads`:
+/// the same G^ and bounds bit for bit, energies within 1e-14 relative. Returns whether the
+/// staged flow ran staged.
+fn compare(film: Film, n: [usize; 2], strategy: Strategy, threads: usize) -> bool {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let mut separate = flow(film, n, strategy, false);
+        let mut staged = flow(film, n, strategy, true);
+        assert!(!separate.staged());
+        let u_hat = state(&mut separate);
+        let (g_sep, ev_sep) = evaluate(&mut separate, &u_hat);
+        let (g_st, ev_st) = evaluate(&mut staged, &u_hat);
+        let label = format!("{strategy} {n:?} {threads} threads");
+        assert!(g_sep.iter().any(|c| c.norm() > 1e-8), "{label}: G^ is not zero");
+        assert!(bits(&g_sep) == bits(&g_st), "{label}: G^ differs");
+        assert_eq!(ev_sep.bounds, ev_st.bounds, "{label}: bounds");
+        let (a, b) = (ev_sep.energy.unwrap(), ev_st.energy.unwrap());
+        assert!((a - b).abs() <= 1e-14 * a.abs(), "{label}: energy {a} vs {b}");
+        staged.staged()
+    })
+}
+
+fn films() -> [Film; 2] {
+    [
+        // a2 != a1: the D2 flux matters
+        Film::constrained(Material::arruda_boyce(3.0).unwrap(), 1.3, 0.8, 2.0).unwrap(),
+        // equal coefficients (the shortcut of the pointwise pass)
+        Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap(),
+    ]
+}
+
+#[test]
+fn staged_evaluation_gives_the_separate_passes_bit_for_bit() {
+    let strategies = [
+        Strategy::new(Kernel::Transposed),
+        Strategy::new(Kernel::Transposed).with_block(5),
+        Strategy::new(Kernel::Transposed).with_block(64).serial(),
+        Strategy::new(Kernel::Packed),
+        Strategy::new(Kernel::Packed).with_block(3),
+        Strategy::new(Kernel::Packed).with_block(16).serial(),
+        Strategy::new(Kernel::Strided),
+    ];
+    let grids = [[8, 6], [7, 5], [34, 21], [6, 40], [4, 9], [2, 3], [16, 1], [5, 1], [33, 32]];
+    for film in films() {
+        for strategy in strategies {
+            for n in grids {
+                for threads in [1, 2, 3] {
+                    let ran_staged = compare(film, n, strategy, threads);
+                    // where the kernels stage: transposed on 2D grids, packed with even nx
+                    let stages = n[1] > 1
+                        && match strategy.kernel {
+                            Kernel::Transposed => true,
+                            Kernel::Packed => n[0] % 2 == 0,
+                            _ => false,
+                        };
+                    assert_eq!(ran_staged, stages, "{strategy} {n:?}");
+                }
+            }
+        }
+    }
+}
+
+/// Around the switches of [`Strategy::fastest_for`] (64^2, 128^2, 256^2) with its default
+/// strategies and the other solver kernels, on 1 and 2 threads.
+#[test]
+fn staged_evaluation_is_bit_for_bit_at_the_default_sizes() {
+    let film = films()[0];
+    for n in [[64, 64], [66, 64], [128, 128], [130, 128], [256, 256], [258, 256], [255, 256]] {
+        for threads in [1, 2] {
+            let default = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| Strategy::fastest_for(n[0], n[1]));
+            for strategy in [default, Strategy::new(Kernel::Transposed), Strategy::new(Kernel::Packed)] {
+                compare(film, n, strategy, threads);
+            }
+        }
+    }
+}
