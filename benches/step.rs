@@ -25,8 +25,8 @@ use std::time::{Duration, Instant};
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use thinning::engine::fft::Strategy;
-use thinning::engine::{lookup, Flow, Grid, Lanes, Noise, StepSize, Stepper};
+use thinning::engine::fft::{Kernel, Strategy};
+use thinning::engine::{lookup, Flow, Grid, Lanes, Noise, Skips, StepSize, Stepper};
 use thinning::model::{Film, Material};
 use thinning::protocol::Voltage;
 use thinning::study::fft_timing::{Planned, Subject};
@@ -65,15 +65,30 @@ fn stepper(scheme: &str, n: usize, temperature: f64) -> Stepper {
     stepper_with(scheme, n, temperature, Lanes::detect())
 }
 
+/// The bench problem's film.
+fn film() -> Film {
+    Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap()
+}
+
+/// The bench problem's grid on `n` x `n` points.
+fn grid(n: usize) -> Grid {
+    let l = n as f64 / 8.0;
+    Grid::new([n, n], [l, l]).unwrap()
+}
+
 /// [`stepper`] with its pointwise pass in the loop `lanes`.
 fn stepper_with(scheme: &str, n: usize, temperature: f64, lanes: Lanes) -> Stepper {
-    let film = Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap();
-    let l = n as f64 / 8.0;
-    let grid = Grid::new([n, n], [l, l]).unwrap();
+    stepper_on(Flow::new(film(), 2e-4, grid(n)).with_lanes(lanes), scheme, temperature)
+}
+
+/// [`stepper`] on `flow`.
+fn stepper_on(flow: Flow, scheme: &str, temperature: f64) -> Stepper {
+    let film = *flow.film();
+    let grid = flow.grid().clone();
+    let n = grid.n[0];
     let l3 = film.homogeneous_lambda3(E).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let u0: Vec<f64> = (0..n * n).map(|_| l3 + 1e-4 * (2.0 * rng.gen::<f64>() - 1.0)).collect();
-    let flow = Flow::new(film, 2e-4, grid.clone()).with_lanes(lanes);
     let noise = (temperature > 0.0).then(|| Noise::new(&flow, temperature, 2));
     let scheme = lookup(scheme).unwrap().scheme(grid.nc() * n);
     Stepper::new(flow, scheme, Voltage::constant(E).unwrap(), &u0, StepSize::Fixed(DT))
@@ -119,8 +134,13 @@ fn warmed(pool: &rayon::ThreadPool, scheme: &str, n: usize, temperature: f64) ->
 
 /// [`warmed`] with its pointwise pass in the loop `lanes`.
 fn warmed_with(pool: &rayon::ThreadPool, scheme: &str, n: usize, temperature: f64, lanes: Lanes) -> Stepper {
+    warmed_on(pool, || stepper_with(scheme, n, temperature, lanes))
+}
+
+/// The stepper `make` builds on `pool`, past its first step.
+fn warmed_on(pool: &rayon::ThreadPool, make: impl FnOnce() -> Stepper + Send) -> Stepper {
     pool.install(|| {
-        let mut st = stepper_with(scheme, n, temperature, lanes);
+        let mut st = make();
         st.advance_to(DT, false, 0.0).unwrap();
         st
     })
@@ -139,20 +159,7 @@ fn steps(c: &mut Criterion) {
             let pair_id = format!("{threads}t/pair/{n}");
             // plans, steppers and factors are made once, outside the samples (criterion calls
             // the closure once per sample)
-            let mut p = pool.install(|| Planned::new(Subject::Ours(strategy), n));
-            group.bench_with_input(BenchmarkId::new(format!("pair {strategy}"), n), &n, |b, _| {
-                pool.install(|| {
-                    b.iter_custom(|iters| {
-                        let start = Instant::now();
-                        for _ in 0..iters {
-                            p.pair();
-                        }
-                        let d = start.elapsed();
-                        record(&pair_id, d.as_secs_f64() / iters as f64);
-                        d
-                    })
-                })
-            });
+            bench_pair(&mut group, &pool, Subject::Ours(strategy), n, &pair_id);
             for scheme in SCHEMES {
                 let id = format!("{threads}t/{scheme}/{n}");
                 let mut st = warmed(&pool, scheme, n, 0.0);
@@ -178,6 +185,32 @@ fn steps(c: &mut Criterion) {
             }
         }
     }
+}
+
+/// Times the transform pair of `subject` on `n` x `n` points under `id` (and records every
+/// sample) on `pool`; plans are made once, outside the samples.
+fn bench_pair(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    pool: &rayon::ThreadPool,
+    subject: Subject,
+    n: usize,
+    id: &str,
+) {
+    let label = format!("pair {}", subject.label());
+    let mut p = pool.install(|| Planned::new(subject, n));
+    group.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
+        pool.install(|| {
+            b.iter_custom(|iters| {
+                let start = Instant::now();
+                for _ in 0..iters {
+                    p.pair();
+                }
+                let d = start.elapsed();
+                record(id, d.as_secs_f64() / iters as f64);
+                d
+            })
+        })
+    });
 }
 
 /// Benchmarks the two `steppers` stepped alternately, one step of each per iteration, each timed
@@ -323,5 +356,93 @@ fn pass(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, steps, fluctuations, pass);
+/// Euler with the evaluation in the transforms' stages and with separate passes
+/// ([`Skips::separate_passes`]), for each staging kernel at N = 128..1024, interleaved step by
+/// step; the table gives each step's median, their ratio and the step in pair-times of the
+/// kernel's own pair (timed in the same group).
+fn staged(c: &mut Criterion) {
+    for threads in THREADS {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut group = c.benchmark_group(format!("staged/{threads}t"));
+        group
+            .sample_size(20)
+            .warm_up_time(Duration::from_millis(300))
+            .measurement_time(Duration::from_secs(2));
+        let kernels = [Kernel::Transposed, Kernel::Packed];
+        let id = |kernel: Kernel, staged: bool, n: usize| format!("staged/{threads}t/{}/{staged}/{n}", kernel.name());
+        for n in SIZES {
+            for kernel in kernels {
+                let strategy = Strategy::new(kernel);
+                let make = |staged: bool| {
+                    let skips = Skips {
+                        separate_passes: staged,
+                        ..Skips::default()
+                    };
+                    let flow = Flow::with(film(), 2e-4, grid(n), strategy, skips);
+                    stepper_on(flow, "euler", 0.0)
+                };
+                let mut separate = warmed_on(&pool, || make(false));
+                let mut staged = warmed_on(&pool, || make(true));
+                assert!(staged.flow().staged() && !separate.flow().staged());
+                alternately(
+                    &mut group,
+                    &pool,
+                    BenchmarkId::new(format!("euler {strategy} separate then staged"), n),
+                    [&mut separate, &mut staged],
+                    [id(kernel, false, n), id(kernel, true, n)],
+                );
+                assert_eq!(
+                    separate.spectrum(),
+                    staged.spectrum(),
+                    "the two evaluations must step the same state"
+                );
+                bench_pair(
+                    &mut group,
+                    &pool,
+                    Subject::Ours(strategy),
+                    n,
+                    &format!("{}/pair", id(kernel, true, n)),
+                );
+            }
+            #[cfg(feature = "fftw")]
+            bench_pair(
+                &mut group,
+                &pool,
+                Subject::Fftw,
+                n,
+                &format!("staged/{threads}t/fftw/{n}"),
+            );
+        }
+        group.finish();
+        println!("\neuler with separate passes and staged, {threads} thread(s) (medians of this run's samples)");
+        println!(
+            "{:>5} {:<12} {:>12} {:>12} {:>8} {:>12} {:>11}",
+            "N", "kernel", "separate s", "staged s", "ratio", "pair s", "pair-times"
+        );
+        for n in SIZES {
+            for kernel in kernels {
+                let (sep, st) = (median(&id(kernel, false, n)), median(&id(kernel, true, n)));
+                let pair = median(&format!("{}/pair", id(kernel, true, n)));
+                println!(
+                    "{n:>5} {:<12} {sep:>12.4e} {st:>12.4e} {:>8.2} {pair:>12.4e} {:>11.2}",
+                    kernel.name(),
+                    sep / st,
+                    st / pair
+                );
+            }
+            #[cfg(feature = "fftw")]
+            {
+                let fftw = median(&format!("staged/{threads}t/fftw/{n}"));
+                println!(
+                    "{n:>5} FFTW pair {fftw:.4e} s: staged in FFTW pair-times {}",
+                    kernels
+                        .map(|k| format!("{} {:.2}", k.name(), median(&id(k, true, n)) / fftw))
+                        .join(", ")
+                );
+            }
+        }
+    }
+}
+
+criterion_group!(benches, steps, fluctuations, pass, staged);
 criterion_main!(benches);

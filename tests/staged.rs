@@ -92,7 +92,17 @@ fn staged_evaluation_gives_the_separate_passes_bit_for_bit() {
         Strategy::new(Kernel::Packed).with_block(16).serial(),
         Strategy::new(Kernel::Strided),
     ];
-    let grids = [[8, 6], [7, 5], [34, 21], [6, 40], [4, 9], [2, 3], [16, 1], [5, 1], [33, 32]];
+    let grids = [
+        [8, 6],
+        [7, 5],
+        [34, 21],
+        [6, 40],
+        [4, 9],
+        [2, 3],
+        [16, 1],
+        [5, 1],
+        [33, 32],
+    ];
     for film in films() {
         for strategy in strategies {
             for n in grids {
@@ -117,14 +127,26 @@ fn staged_evaluation_gives_the_separate_passes_bit_for_bit() {
 #[test]
 fn staged_evaluation_is_bit_for_bit_at_the_default_sizes() {
     let film = films()[0];
-    for n in [[64, 64], [66, 64], [128, 128], [130, 128], [256, 256], [258, 256], [255, 256]] {
+    for n in [
+        [64, 64],
+        [66, 64],
+        [128, 128],
+        [130, 128],
+        [256, 256],
+        [258, 256],
+        [255, 256],
+    ] {
         for threads in [1, 2] {
             let default = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .unwrap()
                 .install(|| Strategy::fastest_for(n[0], n[1]));
-            for strategy in [default, Strategy::new(Kernel::Transposed), Strategy::new(Kernel::Packed)] {
+            for strategy in [
+                default,
+                Strategy::new(Kernel::Transposed),
+                Strategy::new(Kernel::Packed),
+            ] {
                 compare(film, n, strategy, threads);
             }
         }

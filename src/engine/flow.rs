@@ -23,6 +23,12 @@
 //! by Parseval, mean_x (L u)^2 = sum_k w |k|^4 |u^_k|^2 / N^2 over the half spectrum (w = 1 on the
 //! m1 = 0 and Nyquist columns, 2 elsewhere; N points, unnormalised DFT).
 //!
+//! Where the transforms can ([`Fft2::evaluate`]: `transposed`, and `packed` with even nx, on 2D
+//! grids), the evaluation runs in their stages: the scaling of u^ on each spectrum row before its
+//! column inverses, the pointwise pass on each block of field rows between the row inverses and
+//! the row forwards, the assembly of G^ on each spectrum row after its column forwards; three
+//! parallel passes per evaluation, the same G^ bit for bit ([`Skips::separate_passes`]).
+//!
 //! The same pointwise pass returns the bounds the stabilisation needs (second variation of Psi,
 //! see [`Bounds`]), min/max of u, and at output times the mean energy density psi (3.1).
 
@@ -365,7 +371,12 @@ impl Flow {
         }
         self.fft.evaluate(
             [g_hat, &mut self.u_then_flux1_hat, &mut self.g1_then_flux2_hat],
-            [slice(&mut self.u), slice(&mut self.g1), slice(&mut self.g2), slice(&mut self.r)],
+            [
+                slice(&mut self.u),
+                slice(&mut self.g1),
+                slice(&mut self.g2),
+                slice(&mut self.r),
+            ],
             &work,
         );
         self.parts.iter().try_fold((Bounds::EMPTY, 0.0), |(b, s), p| {

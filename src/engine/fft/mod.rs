@@ -12,6 +12,11 @@
 //! (four transposes, `[ny, nc]`) and `complex` (the full complex 2D FFT). On a one-dimensional
 //! grid (ny = 1) every solver kernel runs the row transforms only.
 //!
+//! The `transposed` and `packed` kernels also run the three inverse and three forward
+//! transforms of one evaluation of the flow stage by stage, with the evaluation's work on each
+//! row in between ([`Fft2::evaluate`], [`Stages`]): three parallel passes instead of six or more
+//! per transform and the separate passes over the spectra and the fields.
+//!
 //! Work is split statically into one part per thread of the rayon pool current when the plan
 //! is made (build the plan inside `pool.install` to plan for that pool), each part with its own
 //! scratch; a serial plan runs inline without rayon.

@@ -34,14 +34,19 @@
 //! in place; then blocks of `block` field rows gathered from the spectrum straight into the field,
 //! FFT in place. Two passes over the data per transform. An odd nx has no such packing: the plan
 //! falls back to `strided`.
+//!
+//! The three pairs of an evaluation ([`super::Fft2::evaluate`]) run in three passes: per unit,
+//! the spectra's rows written, merged and column-transformed; per block of field rows, the three
+//! row inverses, the pointwise work and the three row forwards in place in the fields; per band
+//! of units, the three column forwards and splits, then the spectra's rows read and written.
 
 use std::sync::Arc;
 
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
-use super::split::{gather_columns, parts, prefetch_range, split1};
-use super::Pair;
+use super::split::{cut, gather_columns, parts, prefetch_range, split1, split_each};
+use super::{Pair, Stages};
 
 /// Padding between gathered columns (see the `strided` kernel).
 const PAD: usize = 8;
@@ -50,26 +55,6 @@ const PAD: usize = 8;
 struct PairBandBuffers {
     band: Vec<Complex64>,
     fft: Vec<Complex64>,
-}
-
-/// Plans and buffers of the `packed` kernel.
-pub(super) struct Packed {
-    h: usize,
-    ny: usize,
-    block: usize,
-    row_fwd: Arc<dyn Fft<f64>>,
-    row_inv: Arc<dyn Fft<f64>>,
-    col_fwd: Arc<dyn Fft<f64>>,
-    col_inv: Arc<dyn Fft<f64>>,
-    /// per m1 = 0..=h, the split's c = -i w^m1 / 2 (w = exp(-2 pi i / nx))
-    split_c: Vec<Complex64>,
-    /// per m1 = 0..=h, the merge's c = i conj(w^m1)
-    merge_c: Vec<Complex64>,
-    /// first unit of each part, and h/2 + 1 at the end
-    bounds: Vec<usize>,
-    /// the CPU has AVX2 and FMA (see [`pair_rows`])
-    avx: bool,
-    work: Vec<PairBandBuffers>,
 }
 
 /// The field `[rows, 2h]` as complex `[rows, h]`: z[y, j] = f[y, 2j] + i f[y, 2j+1].
@@ -199,19 +184,19 @@ fn merge_zero(zero: &mut [Complex64], nyquist: &[Complex64]) {
     }
 }
 
-/// Run `f(a, b, low, high, work)` for each part: units a..b, `low` the spectrum's rows a..b and
-/// `high` its rows `high_start(b)..high_start(a)`, in parallel by recursive halving (one rayon job
-/// per part, nothing allocated).
-fn for_units<F>(
+/// Run `f(a, b, low, high, work)` for each part: units a..b, `low` the spectra's rows a..b and
+/// `high` their rows `high_start(b)..high_start(a)`, in parallel by recursive halving (one rayon
+/// job per part, nothing allocated).
+fn for_units<F, const N: usize>(
     h: usize,
     ny: usize,
     bounds: &[usize],
-    low: &mut [Complex64],
-    high: &mut [Complex64],
+    low: [&mut [Complex64]; N],
+    high: [&mut [Complex64]; N],
     work: &mut [PairBandBuffers],
     f: &F,
 ) where
-    F: Fn(usize, usize, &mut [Complex64], &mut [Complex64], &mut PairBandBuffers) + Sync,
+    F: Fn(usize, usize, [&mut [Complex64]; N], [&mut [Complex64]; N], &mut PairBandBuffers) + Sync,
 {
     let (a, b) = (bounds[0], bounds[bounds.len() - 1]);
     if work.len() == 1 {
@@ -220,13 +205,149 @@ fn for_units<F>(
     }
     let m = work.len() / 2;
     let mid = bounds[m];
-    let (low_a, low_b) = low.split_at_mut((mid - a) * ny);
-    let (high_b, high_a) = high.split_at_mut((high_start(h, mid) - high_start(h, b)) * ny);
+    let (low_a, low_b) = cut(low, (mid - a) * ny);
+    let (high_b, high_a) = cut(high, (high_start(h, mid) - high_start(h, b)) * ny);
     let (work_a, work_b) = work.split_at_mut(m);
     rayon::join(
         || for_units(h, ny, &bounds[..=m], low_a, high_a, work_a, f),
         || for_units(h, ny, &bounds[m..], low_b, high_b, work_b, f),
     );
+}
+
+/// The spectrum rows unit u owns: u, and h - u (or h for unit 0; none for the self-paired unit).
+fn owned_rows(h: usize, u: usize) -> impl Iterator<Item = usize> {
+    let other = match u {
+        0 => Some(h),
+        _ if 2 * u == h => None,
+        _ => Some(h - u),
+    };
+    std::iter::once(u).chain(other)
+}
+
+/// Row m1 of a spectrum cut for a part of units from `a` ([`for_units`]): in `low` (rows from
+/// a) for m1 <= h/2, else in `high` (rows from `hb`).
+fn row_of<'s>(
+    h: usize,
+    ny: usize,
+    a: usize,
+    hb: usize,
+    low: &'s mut [Complex64],
+    high: &'s mut [Complex64],
+    m1: usize,
+) -> &'s mut [Complex64] {
+    if 2 * m1 <= h {
+        &mut low[(m1 - a) * ny..(m1 - a + 1) * ny]
+    } else {
+        &mut high[(m1 - hb) * ny..(m1 - hb + 1) * ny]
+    }
+}
+
+/// The plans of the `packed` kernel, shared by its parts.
+struct Plans {
+    h: usize,
+    ny: usize,
+    block: usize,
+    row_fwd: Arc<dyn Fft<f64>>,
+    row_inv: Arc<dyn Fft<f64>>,
+    col_fwd: Arc<dyn Fft<f64>>,
+    col_inv: Arc<dyn Fft<f64>>,
+    /// per m1 = 0..=h, the split's c = -i w^m1 / 2 (w = exp(-2 pi i / nx))
+    split_c: Vec<Complex64>,
+    /// per m1 = 0..=h, the merge's c = i conj(w^m1)
+    merge_c: Vec<Complex64>,
+    /// the CPU has AVX2 and FMA (see [`pair_rows`])
+    avx: bool,
+}
+
+impl Plans {
+    /// Forward column pass of the units u0..u1 (a band of the part of units a..; its high rows
+    /// from `hb`): the columns of `z` gathered, transformed into the spectrum's rows and split.
+    fn forward_band(
+        &self,
+        z: &[Complex64],
+        (u0, u1): (usize, usize),
+        (a, hb): (usize, usize),
+        low: &mut [Complex64],
+        high: &mut [Complex64],
+        w: &mut PairBandBuffers,
+    ) {
+        let (h, ny, col, sc) = (self.h, self.ny, &self.col_fwd, &self.split_c);
+        let stride = ny + PAD;
+        // columns u0..u1, and their mirrors h0..h1 (= h - u for u in u0..u1, u >= 1)
+        let (h0, h1) = (high_start(h, u1), high_start(h, u0).min(h));
+        let (nl, nh) = (u1 - u0, h1.saturating_sub(h0));
+        gather_columns(z, h, u0, nl, &mut w.band, stride);
+        gather_columns(z, h, h0, nh, &mut w.band[nl * stride..], stride);
+        let lows = &mut low[(u0 - a) * ny..(u1 - a) * ny];
+        for (j, o) in lows.chunks_exact_mut(ny).enumerate() {
+            col.process_outofplace_with_scratch(&mut w.band[j * stride..j * stride + ny], o, &mut w.fft);
+        }
+        let highs = &mut high[(h0 - hb) * ny..(h0 - hb + nh) * ny];
+        for (j, o) in highs.chunks_exact_mut(ny).enumerate() {
+            let c = (nl + j) * stride;
+            col.process_outofplace_with_scratch(&mut w.band[c..c + ny], o, &mut w.fft);
+        }
+        for u in u0..u1 {
+            let row = &mut low[(u - a) * ny..(u - a + 1) * ny];
+            if u == 0 {
+                split_zero(row, &mut high[(h - hb) * ny..(h + 1 - hb) * ny]);
+            } else if 2 * u == h {
+                self_row(row, 0.5, sc[u]);
+            } else {
+                let mirror = &mut high[(h - u - hb) * ny..(h - u + 1 - hb) * ny];
+                pair_rows(self.avx, row, mirror, 0.5, sc[u], sc[h - u]);
+            }
+        }
+    }
+
+    /// Inverse column pass of unit u (of the part of units a..; its high rows from `hb`): merge
+    /// in place, column FFTs in place.
+    fn inverse_unit(
+        &self,
+        u: usize,
+        (a, hb): (usize, usize),
+        low: &mut [Complex64],
+        high: &mut [Complex64],
+        fft: &mut [Complex64],
+    ) {
+        let (h, ny, col, mc) = (self.h, self.ny, &self.col_inv, &self.merge_c);
+        let row = &mut low[(u - a) * ny..(u - a + 1) * ny];
+        if u == 0 {
+            merge_zero(row, &high[(h - hb) * ny..(h + 1 - hb) * ny]);
+        } else if 2 * u == h {
+            self_row(row, 1.0, mc[u]);
+        } else {
+            let mirror = &mut high[(h - u - hb) * ny..(h - u + 1 - hb) * ny];
+            pair_rows(self.avx, row, mirror, 1.0, mc[u], mc[h - u]);
+            self.col_inv.process_with_scratch(mirror, fft);
+        }
+        col.process_with_scratch(row, fft);
+    }
+
+    /// Inverse row pass of the field rows from y0 (`out`, whole rows): gathered from the
+    /// spectrum straight into the field, FFT in place.
+    fn inverse_rows(&self, spec: &[Complex64], y0: usize, out: &mut [f64], fft: &mut [Complex64]) {
+        let (h, ny) = (self.h, self.ny);
+        let z = as_complex(out);
+        let height = z.len() / h;
+        for m1 in 0..h {
+            if m1 + 8 < h {
+                prefetch_range(&spec[(m1 + 8) * ny + y0..(m1 + 8) * ny + y0 + height]);
+            }
+            for (i, v) in spec[m1 * ny + y0..m1 * ny + y0 + height].iter().enumerate() {
+                z[i * h + m1] = *v;
+            }
+        }
+        self.row_inv.process_with_scratch(z, fft);
+    }
+}
+
+/// Plans and buffers of the `packed` kernel.
+pub(super) struct Packed {
+    plans: Plans,
+    /// first unit of each part, and h/2 + 1 at the end
+    bounds: Vec<usize>,
+    work: Vec<PairBandBuffers>,
 }
 
 impl Packed {
@@ -258,17 +379,19 @@ impl Packed {
             })
             .collect();
         Self {
-            h,
-            ny,
-            block,
-            row_fwd,
-            row_inv,
-            col_fwd,
-            col_inv,
-            split_c,
-            merge_c,
+            plans: Plans {
+                h,
+                ny,
+                block,
+                row_fwd,
+                row_inv,
+                col_fwd,
+                col_inv,
+                split_c,
+                merge_c,
+                avx: has_avx2_fma(),
+            },
             bounds: unit_bounds(h, n),
-            avx: has_avx2_fma(),
             work,
         }
     }
@@ -276,88 +399,153 @@ impl Packed {
 
 impl Pair for Packed {
     fn forward(&mut self, real: &mut [f64], spec: &mut [Complex64]) {
-        let (h, ny, k, avx) = (self.h, self.ny, self.block, self.avx);
+        let p = &self.plans;
+        let (h, ny, k) = (p.h, p.ny, p.block);
         let z = as_complex(real);
-        let row = &self.row_fwd;
         split1(z, h, &mut self.work, |_, rows, w| {
-            row.process_with_scratch(rows, &mut w.fft)
+            p.row_fwd.process_with_scratch(rows, &mut w.fft)
         });
         let z: &[Complex64] = z;
-        let (col, sc) = (&self.col_fwd, &self.split_c);
-        let stride = ny + PAD;
         let (low, high) = spec.split_at_mut((h / 2 + 1) * ny);
-        for_units(h, ny, &self.bounds, low, high, &mut self.work, &|a, b, low, high, w| {
-            let hb = high_start(h, b);
-            for u0 in (a..b).step_by(k) {
-                let u1 = (u0 + k).min(b);
-                // columns u0..u1, and their mirrors h0..h1 (= h - u for u in u0..u1, u >= 1)
-                let (h0, h1) = (high_start(h, u1), high_start(h, u0).min(h));
-                let (nl, nh) = (u1 - u0, h1.saturating_sub(h0));
-                gather_columns(z, h, u0, nl, &mut w.band, stride);
-                gather_columns(z, h, h0, nh, &mut w.band[nl * stride..], stride);
-                let lows = &mut low[(u0 - a) * ny..(u1 - a) * ny];
-                for (j, o) in lows.chunks_exact_mut(ny).enumerate() {
-                    col.process_outofplace_with_scratch(&mut w.band[j * stride..j * stride + ny], o, &mut w.fft);
+        for_units(
+            h,
+            ny,
+            &self.bounds,
+            [low],
+            [high],
+            &mut self.work,
+            &|a, b, [low], [high], w| {
+                for u0 in (a..b).step_by(k) {
+                    p.forward_band(z, (u0, (u0 + k).min(b)), (a, high_start(h, b)), low, high, w);
                 }
-                let highs = &mut high[(h0 - hb) * ny..(h0 - hb + nh) * ny];
-                for (j, o) in highs.chunks_exact_mut(ny).enumerate() {
-                    let c = (nl + j) * stride;
-                    col.process_outofplace_with_scratch(&mut w.band[c..c + ny], o, &mut w.fft);
+            },
+        );
+    }
+
+    fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]) {
+        let p = &self.plans;
+        let (h, ny, k) = (p.h, p.ny, p.block);
+        let (low, high) = spec.split_at_mut((h / 2 + 1) * ny);
+        for_units(
+            h,
+            ny,
+            &self.bounds,
+            [low],
+            [high],
+            &mut self.work,
+            &|a, b, [low], [high], w| {
+                for u in a..b {
+                    p.inverse_unit(u, (a, high_start(h, b)), low, high, &mut w.fft);
                 }
-                for u in u0..u1 {
-                    let row = &mut low[(u - a) * ny..(u - a + 1) * ny];
-                    if u == 0 {
-                        split_zero(row, &mut high[(h - hb) * ny..(h + 1 - hb) * ny]);
-                    } else if 2 * u == h {
-                        self_row(row, 0.5, sc[u]);
-                    } else {
-                        let mirror = &mut high[(h - u - hb) * ny..(h - u + 1 - hb) * ny];
-                        pair_rows(avx, row, mirror, 0.5, sc[u], sc[h - u]);
-                    }
-                }
+            },
+        );
+        let spec: &[Complex64] = spec;
+        // units: blocks of k field rows (2h reals each), gathered straight into the field
+        split1(real, k * 2 * h, &mut self.work, |first_block, out, w| {
+            for (b, out) in out.chunks_mut(k * 2 * h).enumerate() {
+                p.inverse_rows(spec, (first_block + b) * k, out, &mut w.fft);
             }
         });
     }
 
-    fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]) {
-        let (h, ny, k, avx) = (self.h, self.ny, self.block, self.avx);
-        let (col, mc) = (&self.col_inv, &self.merge_c);
-        let (low, high) = spec.split_at_mut((h / 2 + 1) * ny);
-        for_units(h, ny, &self.bounds, low, high, &mut self.work, &|a, b, low, high, w| {
-            let hb = high_start(h, b);
-            for u in a..b {
-                let row = &mut low[(u - a) * ny..(u - a + 1) * ny];
-                if u == 0 {
-                    merge_zero(row, &high[(h - hb) * ny..(h + 1 - hb) * ny]);
-                } else if 2 * u == h {
-                    self_row(row, 1.0, mc[u]);
-                } else {
-                    let mirror = &mut high[(h - u - hb) * ny..(h - u + 1 - hb) * ny];
-                    pair_rows(avx, row, mirror, 1.0, mc[u], mc[h - u]);
-                    col.process_with_scratch(mirror, &mut w.fft);
-                }
-                col.process_with_scratch(row, &mut w.fft);
-            }
-        });
-        let spec: &[Complex64] = spec;
-        let row = &self.row_inv;
-        // units: blocks of k field rows (2h reals each), gathered straight into the field
-        split1(real, k * 2 * h, &mut self.work, |first_block, out, w| {
-            for (b, out) in out.chunks_mut(k * 2 * h).enumerate() {
-                let y0 = (first_block + b) * k;
-                let z = as_complex(out);
-                let height = z.len() / h;
-                for m1 in 0..h {
-                    if m1 + 8 < h {
-                        prefetch_range(&spec[(m1 + 8) * ny + y0..(m1 + 8) * ny + y0 + height]);
+    fn stages(&self) -> bool {
+        true
+    }
+
+    fn evaluate(&mut self, spec: [&mut [Complex64]; 3], fields: [&mut [f64]; 4], work: &dyn Stages) {
+        let p = &self.plans;
+        let (h, ny, k) = (p.h, p.ny, p.block);
+        let [s0, s1, s2] = spec;
+        let at = (h / 2 + 1) * ny;
+        let ((l0, h0), (l1, h1), (l2, h2)) = (s0.split_at_mut(at), s1.split_at_mut(at), s2.split_at_mut(at));
+        for_units(
+            h,
+            ny,
+            &self.bounds,
+            [l0, l1, l2],
+            [h0, h1, h2],
+            &mut self.work,
+            &|a, b, low, high, w| {
+                let ([l0, l1, l2], [h0, h1, h2]) = (low, high);
+                let hb = high_start(h, b);
+                for u in a..b {
+                    for m1 in owned_rows(h, u) {
+                        let row = |low, high| row_of(h, ny, a, hb, low, high, m1);
+                        work.spectra_in(
+                            m1,
+                            [
+                                row(&mut *l0, &mut *h0),
+                                row(&mut *l1, &mut *h1),
+                                row(&mut *l2, &mut *h2),
+                            ],
+                        );
                     }
-                    for (i, v) in spec[m1 * ny + y0..m1 * ny + y0 + height].iter().enumerate() {
-                        z[i * h + m1] = *v;
+                    for (low, high) in [(&mut *l0, &mut *h0), (&mut *l1, &mut *h1), (&mut *l2, &mut *h2)] {
+                        p.inverse_unit(u, (a, hb), low, high, &mut w.fft);
                     }
                 }
-                row.process_with_scratch(z, &mut w.fft);
-            }
-        });
+            },
+        );
+        let [f0, f1, f2, f3] = fields;
+        let spec: [&[Complex64]; 3] = [&*s0, &*s1, &*s2];
+        split_each(
+            [&mut *f0, &mut *f1, &mut *f2, &mut *f3],
+            k * 2 * h,
+            &mut self.work,
+            &|part, first_block, fields, w| {
+                let [f0, f1, f2, f3] = fields;
+                for (b, (((f0, f1), f2), f3)) in f0
+                    .chunks_mut(k * 2 * h)
+                    .zip(f1.chunks_mut(k * 2 * h))
+                    .zip(f2.chunks_mut(k * 2 * h))
+                    .zip(f3.chunks_mut(k * 2 * h))
+                    .enumerate()
+                {
+                    let y0 = (first_block + b) * k;
+                    for (s, f) in spec.iter().zip([&mut *f0, &mut *f1, &mut *f2]) {
+                        p.inverse_rows(s, y0, f, &mut w.fft);
+                    }
+                    work.fields(part, [&mut *f0, &mut *f1, &mut *f2, &mut *f3]);
+                    for f in [f3, f1, f2] {
+                        p.row_fwd.process_with_scratch(as_complex(f), &mut w.fft);
+                    }
+                }
+            },
+        );
+        let z: [&[Complex64]; 3] = [&*as_complex(f3), &*as_complex(f1), &*as_complex(f2)];
+        let ((l0, h0), (l1, h1), (l2, h2)) = (s0.split_at_mut(at), s1.split_at_mut(at), s2.split_at_mut(at));
+        for_units(
+            h,
+            ny,
+            &self.bounds,
+            [l0, l1, l2],
+            [h0, h1, h2],
+            &mut self.work,
+            &|a, b, low, high, w| {
+                let ([l0, l1, l2], [h0, h1, h2]) = (low, high);
+                let hb = high_start(h, b);
+                for u0 in (a..b).step_by(k) {
+                    let u1 = (u0 + k).min(b);
+                    for (z, (low, high)) in
+                        z.iter()
+                            .zip([(&mut *l0, &mut *h0), (&mut *l1, &mut *h1), (&mut *l2, &mut *h2)])
+                    {
+                        p.forward_band(z, (u0, u1), (a, hb), low, high, w);
+                    }
+                    for m1 in (u0..u1).flat_map(|u| owned_rows(h, u)) {
+                        let row = |low, high| row_of(h, ny, a, hb, low, high, m1);
+                        work.spectra_out(
+                            m1,
+                            [
+                                row(&mut *l0, &mut *h0),
+                                row(&mut *l1, &mut *h1),
+                                row(&mut *l2, &mut *h2),
+                            ],
+                        );
+                    }
+                }
+            },
+        );
     }
 }
 

@@ -82,7 +82,7 @@ fn halves<T: Send, S: Send, const N: usize>(
 }
 
 /// Each slice cut at `at` (or its end).
-fn cut<T, const N: usize>(slices: [&mut [T]; N], at: usize) -> ([&mut [T]; N], [&mut [T]; N]) {
+pub(super) fn cut<T, const N: usize>(slices: [&mut [T]; N], at: usize) -> ([&mut [T]; N], [&mut [T]; N]) {
     let mut tails: [&mut [T]; N] = std::array::from_fn(|_| <&mut [T]>::default());
     let mut i = 0;
     let heads = slices.map(|s| {

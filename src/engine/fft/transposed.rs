@@ -143,13 +143,17 @@ impl Pair for Transposed {
         });
         transpose(&self.tmp, spec, ny, nc, self.block, self.scratch.len() > 1);
         let col = &self.col_fwd;
-        split1(spec, ny, &mut self.scratch, |_, c, s| col.process_with_scratch(c, &mut s.fft));
+        split1(spec, ny, &mut self.scratch, |_, c, s| {
+            col.process_with_scratch(c, &mut s.fft)
+        });
     }
 
     fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]) {
         let (nx, ny, nc, rows) = (self.nx, self.ny, self.nc, &self.rows);
         let col = &self.col_inv;
-        split1(spec, ny, &mut self.scratch, |_, c, s| col.process_with_scratch(c, &mut s.fft));
+        split1(spec, ny, &mut self.scratch, |_, c, s| {
+            col.process_with_scratch(c, &mut s.fft)
+        });
         transpose(spec, &mut self.tmp, nc, ny, self.block, self.scratch.len() > 1);
         split2(&mut self.tmp, nc, real, nx, &mut self.scratch, |_, i, o, s| {
             rows.inverse(i, o, &mut s.fft)
@@ -166,7 +170,12 @@ impl Pair for Transposed {
         let [a, b, c] = spec;
         split_each([&mut *a, &mut *b, &mut *c], ny, &mut self.scratch, &|_, m1, spec, s| {
             let [a, b, c] = spec;
-            for (j, ((a, b), c)) in a.chunks_exact_mut(ny).zip(b.chunks_exact_mut(ny)).zip(c.chunks_exact_mut(ny)).enumerate() {
+            for (j, ((a, b), c)) in a
+                .chunks_exact_mut(ny)
+                .zip(b.chunks_exact_mut(ny))
+                .zip(c.chunks_exact_mut(ny))
+                .enumerate()
+            {
                 work.spectra_in(m1 + j, [&mut *a, &mut *b, &mut *c]);
                 for row in [a, b, c] {
                     col.process_with_scratch(row, &mut s.fft);
@@ -201,7 +210,12 @@ impl Pair for Transposed {
         let col = &self.col_fwd;
         split_each([a, b, c], ny, &mut self.scratch, &|_, m1, spec, s| {
             let [a, b, c] = spec;
-            for (j, ((a, b), c)) in a.chunks_exact_mut(ny).zip(b.chunks_exact_mut(ny)).zip(c.chunks_exact_mut(ny)).enumerate() {
+            for (j, ((a, b), c)) in a
+                .chunks_exact_mut(ny)
+                .zip(b.chunks_exact_mut(ny))
+                .zip(c.chunks_exact_mut(ny))
+                .enumerate()
+            {
                 for row in [&mut *a, &mut *b, &mut *c] {
                     col.process_with_scratch(row, &mut s.fft);
                 }
