@@ -45,7 +45,7 @@ use std::sync::Arc;
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
-use super::split::{cut, gather_columns, parts, prefetch_range, split1, split_each};
+use super::split::{chunks_each, cut, gather_columns, parts, prefetch_range, split1, split_each};
 use super::{Pair, Stages};
 
 /// Padding between gathered columns (see the `strided` kernel).
@@ -184,6 +184,20 @@ fn merge_zero(zero: &mut [Complex64], nyquist: &[Complex64]) {
     }
 }
 
+/// [`for_units`] over whole spectra (`[h + 1, ny]` each).
+fn over_units<F, const N: usize>(
+    p: &Plans,
+    bounds: &[usize],
+    spec: [&mut [Complex64]; N],
+    work: &mut [PairBandBuffers],
+    f: &F,
+) where
+    F: Fn(usize, usize, [&mut [Complex64]; N], [&mut [Complex64]; N], &mut PairBandBuffers) + Sync,
+{
+    let (low, high) = cut(spec, (p.h / 2 + 1) * p.ny);
+    for_units(p.h, p.ny, bounds, low, high, work, f);
+}
+
 /// Run `f(a, b, low, high, work)` for each part: units a..b, `low` the spectra's rows a..b and
 /// `high` their rows `high_start(b)..high_start(a)`, in parallel by recursive halving (one rayon
 /// job per part, nothing allocated).
@@ -224,21 +238,29 @@ fn owned_rows(h: usize, u: usize) -> impl Iterator<Item = usize> {
     std::iter::once(u).chain(other)
 }
 
-/// Row m1 of a spectrum cut for a part of units from `a` ([`for_units`]): in `low` (rows from
-/// a) for m1 <= h/2, else in `high` (rows from `hb`).
-fn row_of<'s>(
+/// Row m1 of each of three spectra cut for a part of units from `a` ([`for_units`]): in `low`
+/// (rows from a) for m1 <= h/2, else in `high` (rows from `hb`).
+fn rows_of<'s>(
     h: usize,
     ny: usize,
-    a: usize,
-    hb: usize,
-    low: &'s mut [Complex64],
-    high: &'s mut [Complex64],
+    (a, hb): (usize, usize),
+    low: &'s mut [&mut [Complex64]; 3],
+    high: &'s mut [&mut [Complex64]; 3],
     m1: usize,
-) -> &'s mut [Complex64] {
+) -> [&'s mut [Complex64]; 3] {
+    /// Row `r` of each of `spectra`.
+    fn row<'s>(spectra: &'s mut [&mut [Complex64]; 3], r: usize, ny: usize) -> [&'s mut [Complex64]; 3] {
+        let [s0, s1, s2] = spectra;
+        [
+            &mut s0[r * ny..(r + 1) * ny],
+            &mut s1[r * ny..(r + 1) * ny],
+            &mut s2[r * ny..(r + 1) * ny],
+        ]
+    }
     if 2 * m1 <= h {
-        &mut low[(m1 - a) * ny..(m1 - a + 1) * ny]
+        row(low, m1 - a, ny)
     } else {
-        &mut high[(m1 - hb) * ny..(m1 - hb + 1) * ny]
+        row(high, m1 - hb, ny)
     }
 }
 
@@ -400,19 +422,16 @@ impl Packed {
 impl Pair for Packed {
     fn forward(&mut self, real: &mut [f64], spec: &mut [Complex64]) {
         let p = &self.plans;
-        let (h, ny, k) = (p.h, p.ny, p.block);
+        let (h, k) = (p.h, p.block);
         let z = as_complex(real);
         split1(z, h, &mut self.work, |_, rows, w| {
             p.row_fwd.process_with_scratch(rows, &mut w.fft)
         });
         let z: &[Complex64] = z;
-        let (low, high) = spec.split_at_mut((h / 2 + 1) * ny);
-        for_units(
-            h,
-            ny,
+        over_units(
+            p,
             &self.bounds,
-            [low],
-            [high],
+            [&mut *spec],
             &mut self.work,
             &|a, b, [low], [high], w| {
                 for u0 in (a..b).step_by(k) {
@@ -424,14 +443,11 @@ impl Pair for Packed {
 
     fn inverse(&mut self, spec: &mut [Complex64], real: &mut [f64]) {
         let p = &self.plans;
-        let (h, ny, k) = (p.h, p.ny, p.block);
-        let (low, high) = spec.split_at_mut((h / 2 + 1) * ny);
-        for_units(
-            h,
-            ny,
+        let (h, k) = (p.h, p.block);
+        over_units(
+            p,
             &self.bounds,
-            [low],
-            [high],
+            [&mut *spec],
             &mut self.work,
             &|a, b, [low], [high], w| {
                 for u in a..b {
@@ -456,31 +472,18 @@ impl Pair for Packed {
         let p = &self.plans;
         let (h, ny, k) = (p.h, p.ny, p.block);
         let [s0, s1, s2] = spec;
-        let at = (h / 2 + 1) * ny;
-        let ((l0, h0), (l1, h1), (l2, h2)) = (s0.split_at_mut(at), s1.split_at_mut(at), s2.split_at_mut(at));
-        for_units(
-            h,
-            ny,
+        over_units(
+            p,
             &self.bounds,
-            [l0, l1, l2],
-            [h0, h1, h2],
+            [&mut *s0, &mut *s1, &mut *s2],
             &mut self.work,
-            &|a, b, low, high, w| {
-                let ([l0, l1, l2], [h0, h1, h2]) = (low, high);
+            &|a, b, mut low, mut high, w| {
                 let hb = high_start(h, b);
                 for u in a..b {
                     for m1 in owned_rows(h, u) {
-                        let row = |low, high| row_of(h, ny, a, hb, low, high, m1);
-                        work.spectra_in(
-                            m1,
-                            [
-                                row(&mut *l0, &mut *h0),
-                                row(&mut *l1, &mut *h1),
-                                row(&mut *l2, &mut *h2),
-                            ],
-                        );
+                        work.spectra_in(m1, rows_of(h, ny, (a, hb), &mut low, &mut high, m1));
                     }
-                    for (low, high) in [(&mut *l0, &mut *h0), (&mut *l1, &mut *h1), (&mut *l2, &mut *h2)] {
+                    for (low, high) in low.iter_mut().zip(high.iter_mut()) {
                         p.inverse_unit(u, (a, hb), low, high, &mut w.fft);
                     }
                 }
@@ -488,22 +491,15 @@ impl Pair for Packed {
         );
         let [f0, f1, f2, f3] = fields;
         let spec: [&[Complex64]; 3] = [&*s0, &*s1, &*s2];
+        let rows = k * 2 * h;
         split_each(
             [&mut *f0, &mut *f1, &mut *f2, &mut *f3],
-            k * 2 * h,
+            rows,
             &mut self.work,
             &|part, first_block, fields, w| {
-                let [f0, f1, f2, f3] = fields;
-                for (b, (((f0, f1), f2), f3)) in f0
-                    .chunks_mut(k * 2 * h)
-                    .zip(f1.chunks_mut(k * 2 * h))
-                    .zip(f2.chunks_mut(k * 2 * h))
-                    .zip(f3.chunks_mut(k * 2 * h))
-                    .enumerate()
-                {
-                    let y0 = (first_block + b) * k;
+                for (b, [f0, f1, f2, f3]) in chunks_each(fields, rows).enumerate() {
                     for (s, f) in spec.iter().zip([&mut *f0, &mut *f1, &mut *f2]) {
-                        p.inverse_rows(s, y0, f, &mut w.fft);
+                        p.inverse_rows(s, (first_block + b) * k, f, &mut w.fft);
                     }
                     work.fields(part, [&mut *f0, &mut *f1, &mut *f2, &mut *f3]);
                     for f in [f3, f1, f2] {
@@ -513,35 +509,20 @@ impl Pair for Packed {
             },
         );
         let z: [&[Complex64]; 3] = [&*as_complex(f3), &*as_complex(f1), &*as_complex(f2)];
-        let ((l0, h0), (l1, h1), (l2, h2)) = (s0.split_at_mut(at), s1.split_at_mut(at), s2.split_at_mut(at));
-        for_units(
-            h,
-            ny,
+        over_units(
+            p,
             &self.bounds,
-            [l0, l1, l2],
-            [h0, h1, h2],
+            [s0, s1, s2],
             &mut self.work,
-            &|a, b, low, high, w| {
-                let ([l0, l1, l2], [h0, h1, h2]) = (low, high);
+            &|a, b, mut low, mut high, w| {
                 let hb = high_start(h, b);
                 for u0 in (a..b).step_by(k) {
                     let u1 = (u0 + k).min(b);
-                    for (z, (low, high)) in
-                        z.iter()
-                            .zip([(&mut *l0, &mut *h0), (&mut *l1, &mut *h1), (&mut *l2, &mut *h2)])
-                    {
+                    for ((z, low), high) in z.iter().zip(low.iter_mut()).zip(high.iter_mut()) {
                         p.forward_band(z, (u0, u1), (a, hb), low, high, w);
                     }
                     for m1 in (u0..u1).flat_map(|u| owned_rows(h, u)) {
-                        let row = |low, high| row_of(h, ny, a, hb, low, high, m1);
-                        work.spectra_out(
-                            m1,
-                            [
-                                row(&mut *l0, &mut *h0),
-                                row(&mut *l1, &mut *h1),
-                                row(&mut *l2, &mut *h2),
-                            ],
-                        );
+                        work.spectra_out(m1, rows_of(h, ny, (a, hb), &mut low, &mut high, m1));
                     }
                 }
             },

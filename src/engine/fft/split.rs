@@ -81,6 +81,25 @@ fn halves<T: Send, S: Send, const N: usize>(
     );
 }
 
+/// The `unit`-long chunks of `N` slices of the same length, together (the last may be short).
+pub(super) fn chunks_each<T, const N: usize>(
+    slices: [&mut [T]; N],
+    unit: usize,
+) -> impl Iterator<Item = [&mut [T]; N]> {
+    let mut rest = slices;
+    std::iter::from_fn(move || {
+        if rest.iter().all(|s| s.is_empty()) {
+            return None;
+        }
+        let (head, tail) = cut(
+            std::mem::replace(&mut rest, std::array::from_fn(|_| <&mut [T]>::default())),
+            unit,
+        );
+        rest = tail;
+        Some(head)
+    })
+}
+
 /// Each slice cut at `at` (or its end).
 pub(super) fn cut<T, const N: usize>(slices: [&mut [T]; N], at: usize) -> ([&mut [T]; N], [&mut [T]; N]) {
     let mut tails: [&mut [T]; N] = std::array::from_fn(|_| <&mut [T]>::default());

@@ -17,7 +17,7 @@ use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
 use super::rows::Rows;
-use super::split::{parts, split1, split2, split_each};
+use super::split::{chunks_each, parts, split1, split2, split_each};
 use super::{Pair, Stages};
 use crate::engine::transpose::transpose;
 
@@ -54,7 +54,7 @@ struct Columns<'a> {
 }
 
 // SAFETY: the pointers come from three exclusive borrows held for 'a; the parts access disjoint
-// columns (the safety contract of `gather` and `scatter`), so sharing them between threads
+// columns (the safety contract of `exchange`), so sharing them between threads
 // creates no data race.
 unsafe impl Sync for Columns<'_> {}
 
@@ -69,37 +69,26 @@ impl<'a> Columns<'a> {
         }
     }
 
-    /// `band[i * nc + m1] = spectrum s [m1][y0 + i]` for the `band.len() / nc` columns from y0.
+    /// The columns from y0 of spectrum `s` into `band` (`band[i * nc + m1] = spectrum s [m1][y0 +
+    /// i]` for the `band.len() / nc` columns), or, unless `into_band`, back.
     ///
     /// # Safety
     /// No other thread accesses those columns of spectrum `s` during the call.
-    unsafe fn gather(&self, s: usize, y0: usize, band: &mut [Complex64]) {
+    unsafe fn exchange(&self, s: usize, y0: usize, band: &mut [Complex64], into_band: bool) {
         let (nc, ny) = (self.nc, self.ny);
         let height = band.len() / nc;
         assert!(y0 + height <= ny, "columns inside the spectrum");
         for m1 in 0..nc {
-            // SAFETY: m1 * ny + y0 + i < nc * ny, inside the spectrum; no other thread writes
-            // there (the contract)
-            let src = unsafe { self.spectra[s].add(m1 * ny + y0) };
+            // SAFETY: m1 * ny + y0 + i < nc * ny, inside the spectrum; no other thread touches
+            // it (the contract)
+            let column = unsafe { self.spectra[s].add(m1 * ny + y0) };
             for i in 0..height {
-                band[i * nc + m1] = unsafe { src.add(i).read() };
-            }
-        }
-    }
-
-    /// The transpose back of [`Self::gather`]: spectrum s [m1][y0 + i] = `band[i * nc + m1]`.
-    ///
-    /// # Safety
-    /// As [`Self::gather`].
-    unsafe fn scatter(&self, s: usize, y0: usize, band: &[Complex64]) {
-        let (nc, ny) = (self.nc, self.ny);
-        let height = band.len() / nc;
-        assert!(y0 + height <= ny, "columns inside the spectrum");
-        for m1 in 0..nc {
-            // SAFETY: as in `gather`
-            let dst = unsafe { self.spectra[s].add(m1 * ny + y0) };
-            for i in 0..height {
-                unsafe { dst.add(i).write(band[i * nc + m1]) };
+                let (v, b) = (unsafe { column.add(i) }, &mut band[i * nc + m1]);
+                if into_band {
+                    *b = unsafe { v.read() };
+                } else {
+                    unsafe { v.write(*b) };
+                }
             }
         }
     }
@@ -169,57 +158,38 @@ impl Pair for Transposed {
         let col = &self.col_inv;
         let [a, b, c] = spec;
         split_each([&mut *a, &mut *b, &mut *c], ny, &mut self.scratch, &|_, m1, spec, s| {
-            let [a, b, c] = spec;
-            for (j, ((a, b), c)) in a
-                .chunks_exact_mut(ny)
-                .zip(b.chunks_exact_mut(ny))
-                .zip(c.chunks_exact_mut(ny))
-                .enumerate()
-            {
-                work.spectra_in(m1 + j, [&mut *a, &mut *b, &mut *c]);
-                for row in [a, b, c] {
+            for (j, mut spec) in chunks_each(spec, ny).enumerate() {
+                work.spectra_in(m1 + j, spec.each_mut().map(|r| &mut **r));
+                for row in spec {
                     col.process_with_scratch(row, &mut s.fft);
                 }
             }
         });
         let columns = Columns::new([&mut *a, &mut *b, &mut *c], nc, ny);
         split_each(fields, nx, &mut self.scratch, &|part, y_first, fields, s| {
-            let [f0, f1, f2, f3] = fields;
-            for (j, (((f0, f1), f2), f3)) in f0
-                .chunks_mut(block * nx)
-                .zip(f1.chunks_mut(block * nx))
-                .zip(f2.chunks_mut(block * nx))
-                .zip(f3.chunks_mut(block * nx))
-                .enumerate()
-            {
+            for (j, [f0, f1, f2, f3]) in chunks_each(fields, block * nx).enumerate() {
                 let y0 = y_first + j * block;
                 let band = &mut s.band[..f0.len() / nx * nc];
                 for (i, f) in [&mut *f0, &mut *f1, &mut *f2].into_iter().enumerate() {
                     // SAFETY: the columns y0.. of this block are this part's field rows
-                    unsafe { columns.gather(i, y0, band) };
+                    unsafe { columns.exchange(i, y0, band, true) };
                     rows.inverse(band, f, &mut s.fft);
                 }
                 work.fields(part, [&mut *f0, &mut *f1, &mut *f2, &mut *f3]);
                 for (i, f) in [f3, f1, f2].into_iter().enumerate() {
                     rows.forward(f, band, &mut s.fft);
                     // SAFETY: as above
-                    unsafe { columns.scatter(i, y0, band) };
+                    unsafe { columns.exchange(i, y0, band, false) };
                 }
             }
         });
         let col = &self.col_fwd;
         split_each([a, b, c], ny, &mut self.scratch, &|_, m1, spec, s| {
-            let [a, b, c] = spec;
-            for (j, ((a, b), c)) in a
-                .chunks_exact_mut(ny)
-                .zip(b.chunks_exact_mut(ny))
-                .zip(c.chunks_exact_mut(ny))
-                .enumerate()
-            {
-                for row in [&mut *a, &mut *b, &mut *c] {
+            for (j, mut spec) in chunks_each(spec, ny).enumerate() {
+                for row in spec.each_mut() {
                     col.process_with_scratch(row, &mut s.fft);
                 }
-                work.spectra_out(m1 + j, [a, b, c]);
+                work.spectra_out(m1 + j, spec);
             }
         });
     }
