@@ -145,7 +145,7 @@ pub struct Flow {
     /// the evaluation runs in the transforms' stages ([`Skips::separate_passes`])
     staged: bool,
     /// per part of the transforms, the pointwise pass's result on its rows (staged evaluations)
-    parts: Vec<Mutex<Partial>>,
+    parts: Vec<Mutex<Result<(Bounds, Compensated), ModelError>>>,
     /// u^ / N staged for its inverse, then the spectrum of the flux a1 g1
     u_then_flux1_hat: Vec<Complex64>,
     /// (D1 u)^ staged for its inverse, then the spectrum of the flux a2 g2
@@ -162,6 +162,36 @@ const ROWS_PER_TASK: usize = 4;
 
 /// The pointwise pass's bounds and sum of psi over some rows, or its error.
 type Partial = Result<(Bounds, f64), ModelError>;
+
+/// A sum with Neumaier's compensation, for the sums of psi over chunks of [`ROWS_PER_TASK`] rows
+/// in a staged evaluation: as accurate as the separate pass's tree of chunk sums, or more, where
+/// a plain running sum over the chunks of a part would lose digits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Compensated {
+    sum: f64,
+    carry: f64,
+}
+
+impl Compensated {
+    const ZERO: Compensated = Compensated { sum: 0.0, carry: 0.0 };
+
+    fn add(self, x: f64) -> Self {
+        let sum = self.sum + x;
+        let lost = if self.sum.abs() >= x.abs() {
+            (self.sum - sum) + x
+        } else {
+            (x - sum) + self.sum
+        };
+        Self {
+            sum,
+            carry: self.carry + lost,
+        }
+    }
+
+    fn value(self) -> f64 {
+        self.sum + self.carry
+    }
+}
 
 impl Flow {
     /// An evaluator with the fastest transforms for the grid ([`Strategy::fastest_for`]) and the
@@ -188,7 +218,9 @@ impl Flow {
             beta,
             two_d: !(grid.is_1d() && skips.one_dimensional),
             staged: skips.separate_passes && fft.stages(),
-            parts: (0..fft.parts()).map(|_| Mutex::new(Ok((Bounds::EMPTY, 0.0)))).collect(),
+            parts: (0..fft.parts())
+                .map(|_| Mutex::new(Ok((Bounds::EMPTY, Compensated::ZERO))))
+                .collect(),
             grid,
             u_then_flux1_hat: vec![Complex64::default(); ns],
             g1_then_flux2_hat: vec![Complex64::default(); ns],
@@ -355,8 +387,9 @@ impl Flow {
     /// stages ([`Fft2::evaluate`]), on a two-dimensional grid: u^/N, D1 u^/N, D2 u^/N staged in
     /// the two buffers and `g_hat`, their inverses into u, g1, g2, the pointwise pass on each
     /// block of field rows, the forwards of r, a1 g1, a2 g2 into `g_hat` and the two buffers, G^
-    /// assembled row by row. The energy is summed per part of the field rows, in the order of the
-    /// rows, and the parts' sums in the order of the parts.
+    /// assembled row by row. The energy is summed per chunk of [`ROWS_PER_TASK`] rows as in the
+    /// separate pass, and the chunks' sums with compensation, in the order of the rows (another
+    /// order than the separate pass's tree: the last bits may differ).
     fn evaluate_staged(&mut self, u_hat: &[Complex64], e: f64, g_hat: &mut [Complex64], energy: bool) -> Partial {
         let work = Staged {
             grid: &self.grid,
@@ -367,7 +400,7 @@ impl Flow {
             parts: &self.parts,
         };
         for p in &self.parts {
-            *p.lock().expect("a part panicked") = Ok((Bounds::EMPTY, 0.0));
+            *p.lock().expect("a part panicked") = Ok((Bounds::EMPTY, Compensated::ZERO));
         }
         self.fft.evaluate(
             [g_hat, &mut self.u_then_flux1_hat, &mut self.g1_then_flux2_hat],
@@ -379,10 +412,14 @@ impl Flow {
             ],
             &work,
         );
-        self.parts.iter().try_fold((Bounds::EMPTY, 0.0), |(b, s), p| {
-            let (pb, ps) = p.lock().expect("a part panicked").clone()?;
-            Ok((b.merge(pb), s + ps))
-        })
+        let (bounds, sum) = self
+            .parts
+            .iter()
+            .try_fold((Bounds::EMPTY, Compensated::ZERO), |(b, s), p| {
+                let (pb, ps) = p.lock().expect("a part panicked").clone()?;
+                Ok::<_, ModelError>((b.merge(pb), s.add(ps.value())))
+            })?;
+        Ok((bounds, sum.value()))
     }
 
     /// The flux assembly G^ = r^ - 2 i k1 (a1 g1)^ - 2 i k2 (a2 g2)^ into `g_hat`, from the
@@ -446,7 +483,7 @@ struct Staged<'a> {
     kernel: Pointwise,
     lanes: Lanes,
     energy: bool,
-    parts: &'a [Mutex<Partial>],
+    parts: &'a [Mutex<Result<(Bounds, Compensated), ModelError>>],
 }
 
 impl Stages for Staged<'_> {
@@ -457,24 +494,28 @@ impl Stages for Staged<'_> {
 
     fn fields(&self, part: usize, rows: [&mut [f64]; 4]) {
         let [u, g1, g2, r] = rows;
-        if u.is_empty() {
-            return;
-        }
-        let pass = Pass {
-            kernel: self.kernel,
-            lanes: self.lanes,
-            two_d: true,
-            energy: self.energy,
-            chunk: u.len(),
-            u,
-            r,
-            g1,
-            g2,
-        }
-        .run();
+        let chunk = ROWS_PER_TASK * self.grid.n[0];
         let mut acc = self.parts[part].lock().expect("a part panicked");
-        if let Ok((b, s)) = *acc {
-            *acc = pass.map(|(pb, ps)| (b.merge(pb), s + ps));
+        let chunks = u
+            .chunks(chunk)
+            .zip(g1.chunks_mut(chunk))
+            .zip(g2.chunks_mut(chunk))
+            .zip(r.chunks_mut(chunk));
+        for (((u, g1), g2), r) in chunks {
+            let Ok((b, s)) = *acc else { return };
+            let pass = Pass {
+                kernel: self.kernel,
+                lanes: self.lanes,
+                two_d: true,
+                energy: self.energy,
+                chunk,
+                u,
+                r,
+                g1,
+                g2,
+            }
+            .run();
+            *acc = pass.map(|(pb, ps)| (b.merge(pb), s.add(ps)));
         }
     }
 
