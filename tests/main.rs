@@ -24,6 +24,7 @@ mod scenes;
 mod schemes;
 mod signals;
 mod skips;
+mod staged;
 mod stress;
 mod thresholds;
 mod work_precision;
