@@ -17,9 +17,9 @@ use thinning::number::Num;
 use thinning::study::fit::{fit, Data, Failure, Family, Fit, Loading, Units};
 
 use super::error::CliError;
+use super::film::ClosureKind;
 use super::parse::{plot_target, PlotTarget};
 use super::paths::{self, Named};
-use super::film::ClosureKind;
 
 /// Samples per fitted branch in the plot.
 const PLOT_POINTS: usize = 600;
