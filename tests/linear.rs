@@ -547,3 +547,24 @@ fn plots_are_written() {
         }
     }
 }
+
+/// The gradient of each panel runs along that field's own unstable direction: a fixed-lambda1
+/// film (lambda1 = 2) is unstable along X1 at E = 0.42 and along X2 at 0.499, and each panel is
+/// the same whichever order the fields come in.
+#[test]
+fn each_landscape_panel_takes_its_own_fields_direction() {
+    let closure = Closure::FixedLambda1 {
+        lambda1: 2.0,
+        traction: 0.0,
+    };
+    let film = Film::unconstrained(Material::NeoHookean, closure).unwrap();
+    let forward = Landscape::new(String::new(), &film, &[0.42, 0.499], 21).unwrap();
+    let backward = Landscape::new(String::new(), &film, &[0.499, 0.42], 21).unwrap();
+    for (p, e) in forward.panels.iter().zip([0.42, 0.499]) {
+        let lin = Linearisation::at(&film, e).unwrap();
+        assert_eq!(p.direction, lin.direction, "E = {e}");
+        let q = backward.panels.iter().find(|q| q.e == e).unwrap();
+        assert_eq!(p, q, "E = {e}: the panel depends on the order of the fields");
+    }
+    assert_ne!(forward.panels[0].direction, forward.panels[1].direction);
+}

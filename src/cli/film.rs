@@ -20,9 +20,9 @@ pub enum FilmKind {
 /// How the in-plane stretches of an unconstrained film follow its thickness.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ClosureKind {
-    /// lambda1 = lambda2, equal dead loads s (--dead-load)
+    /// lambda1 = lambda2, equal dead loads s on both edges
     Equibiaxial,
-    /// lambda1 fixed (--lambda1), traction s2 along X2 (--traction)
+    /// lambda1 fixed (--lambda1), traction s2 along X2
     #[value(name = "fixed-lambda1")]
     FixedLambda1,
 }

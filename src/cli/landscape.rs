@@ -50,21 +50,17 @@ pub fn run(args: &LandscapeArgs, out: &mut dyn Write) -> Result<(), CliError> {
         |l, csv| l.write_csv(csv),
         |l, t| render_landscape(l, &t.path, t.format),
     )?;
-    writeln!(
-        out,
-        "{at}: E_c = {:.6}, gradient along the unstable direction {}",
-        landscape.e_c,
-        direction_name(landscape.direction)
-    )?;
+    writeln!(out, "{at}: E_c = {:.6}", landscape.e_c)?;
     let (n, g_max) = (landscape.lambda3.len(), landscape.grad[landscape.grad.len() - 1]);
     for p in &landscape.panels {
         let i = nearest(&landscape.lambda3, p.lambda3_0);
         let (flat, steep) = (p.psi[i], p.psi[p.psi.len() - n + i]);
         writeln!(
             out,
-            "  E = {}: lambda3^0 = {:.6}; at lambda3 = {:.6}, psi = {flat:.6} at grad = 0 and {steep:.6} at grad = {g_max:.4} ({})",
+            "  E = {}: lambda3^0 = {:.6}, gradient along {}; at lambda3 = {:.6}, psi = {flat:.6} at grad = 0 and {steep:.6} at grad = {g_max:.4} ({})",
             p.e,
             p.lambda3_0,
+            direction_name(p.direction),
             landscape.lambda3[i],
             if steep < flat { "falls: no minimiser" } else { "rises" }
         )?;

@@ -146,9 +146,13 @@ fn describe(r: &Report, at: &str, out: &mut dyn Write) -> Result<(), CliError> {
         )?,
     }
     if let Some(f) = p.fastest {
+        let decays = match f.fastest_growth_rate {
+            Some(rate) if rate < 0.0 => " (negative: beta stabilises every mode, no precursor grows)",
+            _ => "",
+        };
         writeln!(
             out,
-            "fastest mode (beta = {}): k_f = {}, growth rate {}",
+            "fastest mode (beta = {}): k_f = {}, growth rate {}{decays}",
             r.beta,
             opt(f.fastest_wavenumber),
             opt(f.fastest_growth_rate)

@@ -111,6 +111,9 @@ pub struct LandscapePanel {
     pub e: f64,
     /// the homogeneous state lambda3^0(E)
     pub lambda3_0: f64,
+    /// the unstable direction at E, along which the gradient is taken (it can change with E:
+    /// a fixed-lambda1 film's in-plane stretches move along its branch)
+    pub direction: Direction,
     /// psi/mu at (lambda3[i], grad[j]), index j * lambda3.len() + i
     pub psi: Vec<f64>,
 }
@@ -122,8 +125,6 @@ pub struct Landscape {
     pub title: String,
     /// the film's E_c
     pub e_c: f64,
-    /// the unstable direction, along which the gradient is taken
-    pub direction: Direction,
     /// the lambda3 axis
     pub lambda3: Vec<f64>,
     /// the |grad lambda3| axis, from 0 (the Hessian plane)
@@ -148,7 +149,6 @@ impl Landscape {
             .iter()
             .map(|&e| Linearisation::at(film, e))
             .collect::<Result<Vec<_>>>()?;
-        let direction = lins[0].direction;
         let (mut lo, mut hi, mut width, mut a_max) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64);
         for l in &lins {
             lo = lo.min(l.lambda3);
@@ -164,12 +164,13 @@ impl Landscape {
                 let mut psi = Vec::with_capacity(lambda3.len() * grad.len());
                 for &g in &grad {
                     for &x in &lambda3 {
-                        psi.push(energy_along(film, direction, l.e, x, g)?);
+                        psi.push(energy_along(film, l.direction, l.e, x, g)?);
                     }
                 }
                 Ok(LandscapePanel {
                     e: l.e,
                     lambda3_0: l.lambda3,
+                    direction: l.direction,
                     psi,
                 })
             })
@@ -177,7 +178,6 @@ impl Landscape {
         Ok(Self {
             title,
             e_c: film.onset_field()?,
-            direction,
             lambda3,
             grad,
             panels,

@@ -267,16 +267,16 @@ fn draw_landscape<DB: DrawingBackend>(landscape: &Landscape, root: &DrawingArea<
     let (xs, gs) = (&landscape.lambda3, &landscape.grad);
     let x = (xs[0], xs[xs.len() - 1]);
     let g = (gs[0], gs[gs.len() - 1]);
-    let grad_label = match landscape.direction {
-        Direction::X2 => "|∂λ3/∂X2|",
-        Direction::X1 => "|∂λ3/∂X1|",
-        Direction::Both => "|∇λ3|",
-    };
     for (p, area) in landscape
         .panels
         .iter()
         .zip(panels.split_evenly((1, landscape.panels.len())))
     {
+        let grad_label = match p.direction {
+            Direction::X2 => "|∂λ3/∂X2|",
+            Direction::X1 => "|∂λ3/∂X1|",
+            Direction::Both => "|∇λ3|",
+        };
         let side = if p.e > landscape.e_c { ">" } else { "≤" };
         let caption = format!("E = {} ({side} E_c = {:.4})", p.e, landscape.e_c);
         let mut c = chart(&area, &caption, x, g, ("λ3", grad_label))?;
