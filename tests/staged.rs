@@ -99,6 +99,8 @@ fn staged_evaluation_gives_the_separate_passes_bit_for_bit() {
         [6, 40],
         [4, 9],
         [2, 3],
+        // fewer field rows than threads: empty parts in the middle pass
+        [8, 2],
         [16, 1],
         [5, 1],
         [33, 32],
@@ -147,8 +149,46 @@ fn staged_evaluation_is_bit_for_bit_at_the_default_sizes() {
                 Strategy::new(Kernel::Transposed),
                 Strategy::new(Kernel::Packed),
             ] {
-                compare(film, n, strategy, threads);
+                let stages = match strategy.kernel {
+                    Kernel::Transposed => true,
+                    Kernel::Packed => n[0] % 2 == 0,
+                    _ => false,
+                };
+                assert_eq!(compare(film, n, strategy, threads), stages, "{strategy} {n:?}");
             }
+        }
+    }
+}
+
+/// A point outside the film's domain (lambda3 < 0) in the last part's rows makes the staged
+/// evaluation an error, as the separate passes; the next evaluation of a good state on the same
+/// flow gives what a fresh flow gives, bit for bit (no part's result of the failed one is left).
+#[test]
+fn a_point_outside_the_domain_fails_the_staged_evaluation_and_leaves_nothing_behind() {
+    let film = films()[0];
+    let n = [16, 12];
+    for kernel in [Kernel::Transposed, Kernel::Packed] {
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let strategy = Strategy::new(kernel);
+                let mut used = flow(film, n, strategy, true);
+                let mut fresh = flow(film, n, strategy, true);
+                assert!(used.staged());
+                let good = state(&mut used);
+                let l3 = film.homogeneous_lambda3(E).unwrap();
+                let mut u = vec![l3; n[0] * n[1]];
+                u[n[0] * n[1] - 3] = -0.5;
+                let mut bad = vec![Complex64::default(); good.len()];
+                used.forward_copy(&u, &mut bad);
+                let mut g_hat = vec![Complex64::default(); good.len()];
+                let label = format!("{strategy} {threads} threads");
+                assert!(used.evaluate(&bad, E, &mut g_hat, true).is_err(), "{label}: no error");
+                let (g_used, ev_used) = evaluate(&mut used, &good);
+                let (g_fresh, ev_fresh) = evaluate(&mut fresh, &good);
+                assert!(bits(&g_used) == bits(&g_fresh), "{label}: G^ differs after the failure");
+                assert_eq!(ev_used, ev_fresh, "{label}");
+            });
         }
     }
 }

@@ -44,9 +44,10 @@ use super::pass::{Lanes, Pass};
 use crate::model::{Film, ModelError, Pointwise};
 
 /// Work a run leaves out where its result does not need it. The defaults skip; a field set to
-/// `false` turns its skip off and does the general case, which `tests/skips.rs` and
-/// `tests/flow_skips.rs` use to show that the result is the same. The flow reads the first two;
-/// the run ([`crate::run::run_with`]) reads the third.
+/// `false` turns its skip off and does the general case, which `tests/skips.rs`,
+/// `tests/flow_skips.rs` and `tests/staged.rs` use to show that the result is the same. The flow
+/// reads `one_dimensional`, `equal_coefficients` and `separate_passes`; the run
+/// ([`crate::run::run_with`]) reads `diagnostics_at_outputs_only`.
 ///
 /// Other work is skipped without a switch: MCAP is encoded only by the recorder, an observer the
 /// caller registers where a recording is asked for; the quasi-static approach below E_c takes
@@ -146,9 +147,11 @@ pub struct Flow {
     staged: bool,
     /// per part of the transforms, the pointwise pass's result on its rows (staged evaluations)
     parts: Vec<Mutex<Result<(Bounds, Compensated), ModelError>>>,
-    /// u^ / N staged for its inverse, then the spectrum of the flux a1 g1
+    /// separate passes: u^ / N staged for its inverse, then the spectrum of the flux a1 g1;
+    /// staged: (D1 u)^ / N, then the flux a1 g1's (u^ / N is staged in the caller's G^)
     u_then_flux1_hat: Vec<Complex64>,
-    /// (D1 u)^ staged for its inverse, then the spectrum of the flux a2 g2
+    /// separate passes: (D1 u)^ staged for its inverse, then the spectrum of the flux a2 g2;
+    /// staged: (D2 u)^ / N, then the flux a2 g2's
     g1_then_flux2_hat: Vec<Complex64>,
     /// physical fields `[ny, nx]`: u, g1 = D1 u (then a1 g1), g2 = D2 u (then a2 g2), r
     u: Array2<f64>,
