@@ -135,22 +135,11 @@ impl Shape {
     /// the origin) with wavenumber `k` along `direction`.
     pub fn field(self, direction: Direction, k: f64, x1: f64, x2: f64) -> f64 {
         match (self, direction) {
-            (Shape::BesselJ0, _) => bessel_j0(k * x1.hypot(x2)),
+            (Shape::BesselJ0, _) => libm::j0(k * x1.hypot(x2)),
             (Shape::Cosine, Direction::X2) => (k * x2).cos(),
             (Shape::Cosine, Direction::X1 | Direction::Both) => (k * x1).cos(),
         }
     }
-}
-
-/// The Bessel function of the first kind J0(x) = (1/pi) int_0^pi cos(x sin t) dt, by the
-/// trapezoidal rule on the periodic integrand (exponentially convergent: with n > |x|/2 + 20
-/// nodes the error is far below round-off for the |x| of a plot).
-pub fn bessel_j0(x: f64) -> f64 {
-    // the integrand is even and pi-periodic in t: the midpoint nodes of [0, pi] are exact-order
-    let n = (x.abs() * 0.5) as usize + 24;
-    let h = std::f64::consts::PI / n as f64;
-    let sum: f64 = (0..n).map(|j| (x * ((j as f64 + 0.5) * h).sin()).cos()).sum();
-    sum / n as f64
 }
 
 /// The SM's closed form for the precursor wavenumber of a compressible neo-Hookean constrained
@@ -277,8 +266,11 @@ pub fn energy_along(film: &Film, direction: Direction, e: f64, lambda3: f64, g: 
 mod tests {
     use super::*;
 
+    /// The spot's profile is J0 of the distance (libm's j0): tabulated values at k = 1, and a
+    /// spot the same on every ray.
     #[test]
-    fn j0_matches_tabulated_values() {
+    fn the_spot_is_j0_of_the_distance() {
+        let j0 = |r: f64| Shape::BesselJ0.field(Direction::Both, 1.0, r, 0.0);
         // Abramowitz & Stegun, Table 9.1, and the first two zeros (9.5)
         for (x, want) in [
             (0.0, 1.0),
@@ -288,12 +280,10 @@ mod tests {
             (2.404_825_557_695_773, 0.0),
             (5.520_078_110_286_311, 0.0),
         ] {
-            assert!(
-                (bessel_j0(x) - want).abs() < 1e-14,
-                "J0({x}) = {} vs {want}",
-                bessel_j0(x)
-            );
+            assert!((j0(x) - want).abs() < 1e-14, "J0({x}) = {} vs {want}", j0(x));
         }
-        assert!((bessel_j0(60.0) - bessel_j0(-60.0)).abs() < 1e-15);
+        assert!((j0(60.0) - j0(-60.0)).abs() < 1e-15);
+        let ray = Shape::BesselJ0.field(Direction::Both, 2.0, 0.6, 0.8);
+        assert!((ray - j0(2.0)).abs() < 1e-15);
     }
 }
