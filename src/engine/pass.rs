@@ -6,10 +6,12 @@
 //! - [`Lanes::Scalar`], the reference: point by point through [`Pointwise::density`], which
 //!   leaves the points the closed forms do not take to the jets (and their typed errors);
 //! - [`Lanes::Baseline`], [`Lanes::Avx2`] and [`Lanes::Avx512`]: blocks of [`BLOCK`] points, the
-//!   closed forms of the whole block first, without a branch (the kernel of [`Pointwise::visit`]:
-//!   the compiler vectorises the loop, two f64 lanes with the baseline SSE2, four with AVX2,
-//!   eight lanes and 32 registers with AVX-512, the widest the CPU has chosen at run time by
-//!   [`Lanes::detect`]), then the fluxes and the bounds. A block with a point the closed forms
+//!   roots of the whole block first (1/x and an inverse cube or square root, the longest chain
+//!   of dependent operations: in a loop of their own the iterations overlap), then its closed
+//!   forms, without a branch (the kernel of [`Pointwise::visit`]: the compiler vectorises both
+//!   loops, two f64 lanes with the baseline SSE2, four with AVX2, eight lanes and 32 registers
+//!   with AVX-512, the widest the CPU has chosen at run time by [`Lanes::detect`]), then the
+//!   fluxes and the bounds. A block with a point the closed forms
 //!   do not take is done again by the reference loop before anything but r is written.
 //!
 //! Bit for bit, because each point sees the same operations in the same order (Rust never fuses
@@ -21,10 +23,10 @@
 use rayon::prelude::*;
 
 use super::flow::Bounds;
-use crate::model::{Density, ModelError, Pointwise, Visit};
+use crate::model::{Density, ModelError, Pointwise, Roots, Visit};
 
-/// Points per block of the block loops: small enough that the block's six work rows stay in L1
-/// (3 KB), large enough to amortise the block's reductions.
+/// Points per block of the block loops: small enough that the block's eight work rows stay in L1
+/// (4 KB), large enough to amortise the block's reductions.
 pub const BLOCK: usize = 64;
 
 /// Which loop runs the pointwise pass (see the module doc).
@@ -97,7 +99,12 @@ impl Pass<'_> {
 impl Visit for Pass<'_> {
     type Output = Result<(Bounds, f64), ModelError>;
 
-    fn visit(self, closed: impl Fn(f64) -> (Density, bool) + Copy + Send + Sync) -> Self::Output {
+    fn visit(
+        self,
+        roots: impl Fn(f64) -> Roots + Copy + Send + Sync,
+        closed: impl Fn(f64, Roots) -> (Density, bool) + Copy + Send + Sync,
+    ) -> Self::Output {
+        let kernel_pair = (roots, closed);
         let Pass {
             kernel,
             lanes,
@@ -122,7 +129,7 @@ impl Visit for Pass<'_> {
                 }
                 for start in (0..u.len()).step_by(BLOCK) {
                     let mut block = points.range(start, (start + BLOCK).min(u.len()));
-                    if !dispatch(lanes, closed, two_d, energy, block.reborrow(), &mut acc) {
+                    if !dispatch(lanes, kernel_pair, two_d, energy, block.reborrow(), &mut acc) {
                         reference(&kernel, two_d, energy, block, &mut acc)?;
                     }
                 }
@@ -227,7 +234,10 @@ fn reference(kernel: &Pointwise, two_d: bool, energy: bool, p: Points<'_>, acc: 
 #[inline(always)]
 fn dispatch(
     lanes: Lanes,
-    closed: impl Fn(f64) -> (Density, bool) + Copy,
+    kernel: (
+        impl Fn(f64) -> Roots + Copy,
+        impl Fn(f64, Roots) -> (Density, bool) + Copy,
+    ),
     two_d: bool,
     energy: bool,
     p: Points<'_>,
@@ -236,18 +246,18 @@ fn dispatch(
     match (lanes, energy) {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the pass runs a loop only where the CPU has its features (Pass::lanes)
-        (Lanes::Avx2, false) => unsafe { block_avx2::<false>(closed, two_d, p, acc) },
+        (Lanes::Avx2, false) => unsafe { block_avx2::<false>(kernel, two_d, p, acc) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
-        (Lanes::Avx2, true) => unsafe { block_avx2::<true>(closed, two_d, p, acc) },
+        (Lanes::Avx2, true) => unsafe { block_avx2::<true>(kernel, two_d, p, acc) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
-        (Lanes::Avx512, false) => unsafe { block_avx512::<false>(closed, two_d, p, acc) },
+        (Lanes::Avx512, false) => unsafe { block_avx512::<false>(kernel, two_d, p, acc) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
-        (Lanes::Avx512, true) => unsafe { block_avx512::<true>(closed, two_d, p, acc) },
-        (_, false) => block::<false>(closed, two_d, p, acc),
-        (_, true) => block::<true>(closed, two_d, p, acc),
+        (Lanes::Avx512, true) => unsafe { block_avx512::<true>(kernel, two_d, p, acc) },
+        (_, false) => block::<false>(kernel, two_d, p, acc),
+        (_, true) => block::<true>(kernel, two_d, p, acc),
     }
 }
 
@@ -255,44 +265,58 @@ fn dispatch(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn block_avx2<const ENERGY: bool>(
-    closed: impl Fn(f64) -> (Density, bool) + Copy,
+    kernel: (
+        impl Fn(f64) -> Roots + Copy,
+        impl Fn(f64, Roots) -> (Density, bool) + Copy,
+    ),
     two_d: bool,
     p: Points<'_>,
     acc: &mut Sums,
 ) -> bool {
-    block::<ENERGY>(closed, two_d, p, acc)
+    block::<ENERGY>(kernel, two_d, p, acc)
 }
 
 /// [`block`] with AVX-512.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
 fn block_avx512<const ENERGY: bool>(
-    closed: impl Fn(f64) -> (Density, bool) + Copy,
+    kernel: (
+        impl Fn(f64) -> Roots + Copy,
+        impl Fn(f64, Roots) -> (Density, bool) + Copy,
+    ),
     two_d: bool,
     p: Points<'_>,
     acc: &mut Sums,
 ) -> bool {
-    block::<ENERGY>(closed, two_d, p, acc)
+    block::<ENERGY>(kernel, two_d, p, acc)
 }
 
 /// The block loop over `p` (at most [`BLOCK`] points), with psi if `ENERGY`: false, with only r
 /// written, if the closed forms do not take every point.
 #[inline(always)]
 fn block<const ENERGY: bool>(
-    closed: impl Fn(f64) -> (Density, bool) + Copy,
+    kernel: (
+        impl Fn(f64) -> Roots + Copy,
+        impl Fn(f64, Roots) -> (Density, bool) + Copy,
+    ),
     two_d: bool,
     p: Points<'_>,
     acc: &mut Sums,
 ) -> bool {
     let n = p.u.len();
     let (u, r, g1, g2) = (p.u, &mut p.r[..n], &mut p.g1[..n], &mut p.g2[..n]);
-    let mut rows = [[0.0; BLOCK]; 6];
-    let [flux1, flux2, s_need, a1_need, a2_need, psi] = &mut rows;
+    let (roots, closed) = kernel;
+    let mut rows = [[0.0; BLOCK]; 8];
+    let [flux1, flux2, s_need, a1_need, a2_need, psi, root0, root1] = &mut rows;
+    let (root0, root1) = (&mut root0[..n], &mut root1[..n]);
+    for k in 0..n {
+        [root0[k], root1[k]] = roots(u[k]);
+    }
     let (flux1, flux2, s_need) = (&mut flux1[..n], &mut flux2[..n], &mut s_need[..n]);
     let (a1_need, a2_need, psi) = (&mut a1_need[..n], &mut a2_need[..n], &mut psi[..n]);
     let mut taken = true;
     for k in 0..n {
-        let (d, takes) = closed(u[k]);
+        let (d, takes) = closed(u[k], [root0[k], root1[k]]);
         taken &= takes;
         let q = point(&d, g1[k], if two_d { g2[k] } else { 0.0 });
         r[k] = q.r;
@@ -475,7 +499,11 @@ mod tests {
     impl Visit for Taken<'_> {
         type Output = Vec<bool>;
 
-        fn visit(self, closed: impl Fn(f64) -> (Density, bool) + Copy + Send + Sync) -> Vec<bool> {
+        fn visit(
+            self,
+            roots: impl Fn(f64) -> Roots + Copy + Send + Sync,
+            closed: impl Fn(f64, Roots) -> (Density, bool) + Copy + Send + Sync,
+        ) -> Vec<bool> {
             let [u, r, g1, g2] = self.1;
             let mut points = Points { u, r, g1, g2 };
             let mut acc = Sums::EMPTY;
@@ -483,7 +511,7 @@ mod tests {
                 .map(|k| {
                     dispatch(
                         self.0,
-                        closed,
+                        (roots, closed),
                         true,
                         false,
                         points.range(k * BLOCK, (k + 1) * BLOCK),

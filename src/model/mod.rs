@@ -16,7 +16,7 @@ pub use film::{Closure, Density, Film};
 pub use jet::Jet;
 pub use linear::{Linearisation, Precursor, Shape};
 pub use material::Material;
-pub use pointwise::{Pointwise, Visit};
+pub use pointwise::{Pointwise, Roots, Visit};
 pub use threshold::{
     constrained_onset, ec_incompressible, ec_uniaxial_creasing, Branch, ConstrainedOnset, Direction, Mechanism,
     UnconstrainedOnset,

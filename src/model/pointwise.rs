@@ -69,6 +69,8 @@ struct Constrained {
     q: f64,
     /// j
     j: f64,
+    /// 1 / j
+    inv_j: f64,
     /// kappa
     kappa: f64,
     /// E^2 j / 2
@@ -99,13 +101,24 @@ struct FixedLambda1 {
     t: f64,
 }
 
+/// A point's roots, the start of its closed forms' longest chain of dependent operations: 1/x
+/// and the geometry's fractional power of x (x^(-1/3) for the constrained film, x^(-1/2) for
+/// the equibiaxial closure, unused for the fixed-lambda1 closure).
+pub type Roots = [f64; 2];
+
 /// Code generic over a per-point kernel, handed one by [`Pointwise::visit`].
 pub trait Visit {
     /// what the visitor returns
     type Output;
-    /// Run with `kernel`, which maps x to the closed forms at x and whether they apply (the
-    /// pair behind [`Pointwise::closed_form`]).
-    fn visit(self, kernel: impl Fn(f64) -> (Density, bool) + Copy + Send + Sync) -> Self::Output;
+    /// Run with `roots` and `kernel`: `kernel(x, roots(x))` is the closed forms at x and
+    /// whether they apply (the pair behind [`Pointwise::closed_form`]). A loop over many points
+    /// may take the roots of all of them first: a short loop whose iterations overlap, where
+    /// the whole closed form in one loop waits on each point's chain of roots.
+    fn visit(
+        self,
+        roots: impl Fn(f64) -> Roots + Copy + Send + Sync,
+        kernel: impl Fn(f64, Roots) -> (Density, bool) + Copy + Send + Sync,
+    ) -> Self::Output;
 }
 
 impl Film {
@@ -124,6 +137,7 @@ impl Film {
                     c: lambda1 * lambda1 + lambda2 * lambda2,
                     q: j.cbrt().powi(-2),
                     j,
+                    inv_j: 1.0 / j,
                     kappa,
                     p: 0.5 * e2 * j,
                     b: [0.25 * e2 * lambda2 * lambda2 / j, 0.25 * e2 * lambda1 * lambda1 / j],
@@ -191,9 +205,9 @@ impl Pointwise {
     fn unchecked(&self, x: f64) -> (Density, bool) {
         let (m, equal) = (self.film.material(), self.equal);
         match self.geometry {
-            Geometry::Constrained(g) => g.closed_form(m, equal, x),
-            Geometry::Equibiaxial(g) => g.closed_form(m, equal, x),
-            Geometry::FixedLambda1(g) => g.closed_form(m, equal, x),
+            Geometry::Constrained(g) => g.closed_form(m, equal, x, Constrained::roots(x)),
+            Geometry::Equibiaxial(g) => g.closed_form(m, equal, x, Equibiaxial::roots(x)),
+            Geometry::FixedLambda1(g) => g.closed_form(m, equal, x, FixedLambda1::roots(x)),
         }
     }
 
@@ -232,28 +246,44 @@ impl Pointwise {
         let equal = self.equal;
         match self.geometry {
             Geometry::Constrained(g) => v.visit(
+                Constrained::roots,
                 #[inline(always)]
-                move |x| g.closed_form(material(), equal, x),
+                move |x, roots| g.closed_form(material(), equal, x, roots),
             ),
             Geometry::Equibiaxial(g) => v.visit(
+                Equibiaxial::roots,
                 #[inline(always)]
-                move |x| g.closed_form(material(), equal, x),
+                move |x, roots| g.closed_form(material(), equal, x, roots),
             ),
             Geometry::FixedLambda1(g) => v.visit(
+                FixedLambda1::roots,
                 #[inline(always)]
-                move |x| g.closed_form(material(), equal, x),
+                move |x, roots| g.closed_form(material(), equal, x, roots),
             ),
         }
     }
 }
 
 impl Constrained {
-    /// The closed forms of the constrained film at `x` for material `m`, and whether they apply.
+    /// 1/x and x^(-1/3).
     #[inline(always)]
-    fn closed_form(&self, m: Material, equal: bool, x: f64) -> (Density, bool) {
-        let Self { c, q, j, kappa, p, b } = *self;
-        let r = 1.0 / x;
-        let y = inv_cbrt(x);
+    fn roots(x: f64) -> Roots {
+        [1.0 / x, inv_cbrt(x)]
+    }
+
+    /// The closed forms of the constrained film at `x` with its [`Constrained::roots`] for
+    /// material `m`, and whether they apply.
+    #[inline(always)]
+    fn closed_form(&self, m: Material, equal: bool, x: f64, [r, y]: Roots) -> (Density, bool) {
+        let Self {
+            c,
+            q,
+            j,
+            inv_j,
+            kappa,
+            p,
+            b,
+        } = *self;
         let m2 = y * y;
         let x2 = x * x;
         let i0 = q * (x2 + c) * m2;
@@ -262,7 +292,7 @@ impl Constrained {
         let [w, w1, w2, w3] = m.derivatives_unchecked(i0);
         // J = j x and its inverse powers
         let big_j = j * x;
-        let ij = r / j;
+        let ij = r * inv_j;
         let ij2 = ij * ij;
         let phi = Jet {
             v: w + 0.125 * kappa * (big_j * big_j + ij2 - 2.0) - p * r,
@@ -285,13 +315,19 @@ impl Constrained {
 }
 
 impl Equibiaxial {
-    /// The closed forms of the equibiaxial closure at `x` for material `m`, and whether they apply.
+    /// 1/x and x^(-1/2).
     #[inline(always)]
-    fn closed_form(&self, m: Material, equal: bool, x: f64) -> (Density, bool) {
-        let Self { e2, s } = *self;
+    fn roots(x: f64) -> Roots {
         let r = 1.0 / x;
-        // x^(-1/2) and its derivatives for the work of the dead loads
-        let h = r.sqrt();
+        [r, r.sqrt()]
+    }
+
+    /// The closed forms of the equibiaxial closure at `x` with its [`Equibiaxial::roots`] for
+    /// material `m`, and whether they apply.
+    #[inline(always)]
+    fn closed_form(&self, m: Material, equal: bool, x: f64, [r, h]: Roots) -> (Density, bool) {
+        let Self { e2, s } = *self;
+        // h = x^(-1/2) and its derivatives for the work of the dead loads
         let i = Jet {
             v: 2.0 * r + x * x,
             d: 2.0 * x - 2.0 * r * r,
@@ -320,12 +356,17 @@ impl Equibiaxial {
 }
 
 impl FixedLambda1 {
-    /// The closed forms of the fixed-lambda1 closure at `x` for material `m`, and whether they
-    /// apply.
+    /// 1/x (and nothing in the second root).
     #[inline(always)]
-    fn closed_form(&self, m: Material, equal: bool, x: f64) -> (Density, bool) {
+    fn roots(x: f64) -> Roots {
+        [1.0 / x, 0.0]
+    }
+
+    /// The closed forms of the fixed-lambda1 closure at `x` with its [`FixedLambda1::roots`]
+    /// for material `m`, and whether they apply.
+    #[inline(always)]
+    fn closed_form(&self, m: Material, equal: bool, x: f64, [r, _]: Roots) -> (Density, bool) {
         let Self { l_sq, inv_l_sq, e2, t } = *self;
-        let r = 1.0 / x;
         let r2 = r * r;
         let i = Jet {
             v: l_sq + r2 * inv_l_sq + x * x,
