@@ -3,9 +3,10 @@
 //! (median step / median pair, both from this run: every criterion sample is recorded here as
 //! well and the table is printed after each group).
 //!
-//! Problem: the creasing-spots film (constrained neo-Hookean, no pre-stretch, kappa = 2) with
-//! beta = 2e-4 at E = 0.7, grid spacing 1/8 (L = N/8), noise 1e-4 about the homogeneous state,
-//! fixed dt = 2e-2 as in the scene. `cargo bench --bench step`.
+//! Problem: [`step_problem`], the creasing-spots film (constrained neo-Hookean, no pre-stretch,
+//! kappa = 2) with beta = 2e-4 at E = 0.7, grid spacing 1/8 (L = N/8), noise 1e-4 about the
+//! homogeneous state, fixed dt = 2e-2 as in the scene; `thinning bench fft` times its steps too.
+//! `cargo bench --bench step`.
 //!
 //! Beside them, `fluctuations/2t`: euler with thermal fluctuations (T = 1e-8, same problem) and
 //! plain euler at N = 128..512 on 2 threads, interleaved step by step (criterion times the pair,
@@ -23,19 +24,14 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use thinning::engine::fft::{Kernel, Strategy};
-use thinning::engine::{lookup, Flow, Grid, Lanes, Noise, Skips, StepSize, Stepper};
-use thinning::model::{Film, Material};
-use thinning::protocol::Voltage;
+use thinning::engine::{Flow, Lanes, Noise, Skips, Stepper};
+use thinning::study::fft_timing::step_problem::{self, DT};
 use thinning::study::fft_timing::{Planned, Subject};
 
 const SIZES: [usize; 4] = [128, 256, 512, 1024];
 const THREADS: [usize; 2] = [1, 2];
 const SCHEMES: [&str; 4] = ["euler", "sbdf2", "etdrk2", "etdrk4"];
-const E: f64 = 0.7;
-const DT: f64 = 2e-2;
 /// the fluctuations group: sizes, threads and temperature
 const NOISE_SIZES: [usize; 3] = [128, 256, 512];
 const NOISE_THREADS: usize = 2;
@@ -65,35 +61,10 @@ fn stepper(scheme: &str, n: usize, temperature: f64) -> Stepper {
     stepper_with(scheme, n, temperature, Lanes::detect())
 }
 
-/// The bench problem's film.
-fn film() -> Film {
-    Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap()
-}
-
-/// The bench problem's grid on `n` x `n` points.
-fn grid(n: usize) -> Grid {
-    let l = n as f64 / 8.0;
-    Grid::new([n, n], [l, l]).unwrap()
-}
-
 /// [`stepper`] with its pointwise pass in the loop `lanes`.
 fn stepper_with(scheme: &str, n: usize, temperature: f64, lanes: Lanes) -> Stepper {
-    stepper_on(Flow::new(film(), 2e-4, grid(n)).with_lanes(lanes), scheme, temperature)
-}
-
-/// [`stepper`] on `flow`.
-fn stepper_on(flow: Flow, scheme: &str, temperature: f64) -> Stepper {
-    let film = *flow.film();
-    let grid = flow.grid().clone();
-    let n = grid.n[0];
-    let l3 = film.homogeneous_lambda3(E).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let u0: Vec<f64> = (0..n * n).map(|_| l3 + 1e-4 * (2.0 * rng.gen::<f64>() - 1.0)).collect();
-    let noise = (temperature > 0.0).then(|| Noise::new(&flow, temperature, 2));
-    let scheme = lookup(scheme).unwrap().scheme(grid.nc() * n);
-    Stepper::new(flow, scheme, Voltage::constant(E).unwrap(), &u0, StepSize::Fixed(DT))
-        .unwrap()
-        .with_noise(noise)
+    let flow = step_problem::flow(n, Strategy::fastest_for(n, n), lanes);
+    step_problem::stepper(flow, scheme, temperature)
 }
 
 /// Times `st`'s steps under `id` (and records every sample) on `pool`; a rejected step would be
@@ -139,11 +110,7 @@ fn warmed_with(pool: &rayon::ThreadPool, scheme: &str, n: usize, temperature: f6
 
 /// The stepper `make` builds on `pool`, past its first step.
 fn warmed_on(pool: &rayon::ThreadPool, make: impl FnOnce() -> Stepper + Send) -> Stepper {
-    pool.install(|| {
-        let mut st = make();
-        st.advance_to(DT, false, 0.0).unwrap();
-        st
-    })
+    pool.install(|| step_problem::warmed(make()))
 }
 
 fn steps(c: &mut Criterion) {
@@ -378,8 +345,8 @@ fn staged(c: &mut Criterion) {
                         separate_passes: staged,
                         ..Skips::default()
                     };
-                    let flow = Flow::with(film(), 2e-4, grid(n), strategy, skips);
-                    stepper_on(flow, "euler", 0.0)
+                    let flow = Flow::with(step_problem::film(), 2e-4, step_problem::grid(n), strategy, skips);
+                    step_problem::stepper(flow, "euler", 0.0)
                 };
                 let mut separate = warmed_on(&pool, || make(false));
                 let mut staged = warmed_on(&pool, || make(true));

@@ -1,5 +1,6 @@
 //! Timing of the transform pair without criterion, for `thinning bench fft`: for each N, every
-//! subject (our strategies, and FFTW with the `fftw` feature) is planned in a rayon pool of each
+//! subject (our strategies, FFTW with the `fftw` feature, and whole solver steps of
+//! [`step_problem`], in the same units) is planned in a rayon pool of each
 //! thread count and timed in interleaved rounds (one sample of every subject on every pool per
 //! round, so the machine's load falls on all of them alike). A sample is the mean
 //! over enough back-to-back pairs (forward then inverse, unnormalised, on the plan's own
@@ -14,6 +15,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::engine::fft::{Fft2, Strategy};
+use crate::engine::{Lanes, Stepper};
 
 /// What is timed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -23,6 +25,9 @@ pub enum Subject {
     /// FFTW 3 r2c/c2r 2D plans, FFTW_MEASURE, threads = the pool's
     #[cfg(feature = "fftw")]
     Fftw,
+    /// one step of the named scheme on [`step_problem`], with the solver's default strategy and
+    /// the widest pointwise loop of this CPU: what a pair costs inside the solver
+    Step(&'static str),
 }
 
 impl Subject {
@@ -32,13 +37,14 @@ impl Subject {
             Subject::Ours(s) => s.to_string(),
             #[cfg(feature = "fftw")]
             Subject::Fftw => "fftw3 (measure)".to_string(),
+            Subject::Step(scheme) => format!("{scheme} step"),
         }
     }
 
     /// Is this the FFTW row (the one others are compared with)?
     pub fn is_fftw(&self) -> bool {
         match self {
-            Subject::Ours(_) => false,
+            Subject::Ours(_) | Subject::Step(_) => false,
             #[cfg(feature = "fftw")]
             Subject::Fftw => true,
         }
@@ -176,6 +182,22 @@ impl Runner for OursRunner {
     }
 }
 
+/// A step subject: [`Runner::pair`] is one step. The state is not restored between samples:
+/// below E_c it stays within the initial noise of the homogeneous state, and every step costs
+/// the same.
+struct StepRunner(Stepper);
+
+impl Runner for StepRunner {
+    fn reset(&mut self) {}
+
+    fn pair(&mut self) {
+        let st = &mut self.0;
+        // the step problem's state is in the film's domain: a step cannot fail
+        st.advance_to(st.time() + step_problem::DT, false, 0.0)
+            .expect("a step of the bench problem");
+    }
+}
+
 #[cfg(feature = "fftw")]
 impl Runner for crate::engine::fft::fftw::FftwPair {
     fn reset(&mut self) {
@@ -232,6 +254,12 @@ fn plan(subject: Subject, n: usize) -> Box<dyn Runner> {
             rayon::current_num_threads(),
             &input(n * n),
         )),
+        Subject::Step(scheme) => {
+            let flow = step_problem::flow(n, Strategy::fastest_for(n, n), Lanes::detect());
+            Box::new(StepRunner(step_problem::warmed(step_problem::stepper(
+                flow, scheme, 0.0,
+            ))))
+        }
     }
 }
 
@@ -327,6 +355,72 @@ pub fn pair_table(
         }
     }
     Ok(Table { rounds, rows })
+}
+
+/// The problem of the step subjects and of the step benchmarks (`benches/step.rs`): the
+/// creasing-spots film (constrained neo-Hookean, no pre-stretch, kappa = 2) with beta = 2e-4 at
+/// E = 0.7, below its E_c = 0.816, grid spacing 1/8 (L = N/8), noise 1e-4 about the homogeneous
+/// state (seeded), fixed steps of [`step_problem::DT`] as in the scene.
+pub mod step_problem {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use crate::engine::fft::Strategy;
+    use crate::engine::{lookup, Flow, Grid, Lanes, Noise, Skips, StepSize, Stepper};
+    use crate::model::{Film, Material};
+    use crate::protocol::Voltage;
+
+    /// the field
+    pub const E: f64 = 0.7;
+    /// the fixed step
+    pub const DT: f64 = 2e-2;
+
+    /// The film.
+    pub fn film() -> Film {
+        Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).expect("a valid film")
+    }
+
+    /// The grid on `n` x `n` points.
+    pub fn grid(n: usize) -> Grid {
+        let l = n as f64 / 8.0;
+        Grid::new([n, n], [l, l]).expect("a valid grid")
+    }
+
+    /// The flow on `n` x `n` points with transforms `strategy` and pointwise loop `lanes`.
+    pub fn flow(n: usize, strategy: Strategy, lanes: Lanes) -> Flow {
+        Flow::with(film(), 2e-4, grid(n), strategy, Skips::default()).with_lanes(lanes)
+    }
+
+    /// `scheme` (a name of [`crate::engine::SCHEMES`]) stepping `flow` from the noisy homogeneous
+    /// state, with thermal fluctuations at `temperature` if it is > 0.
+    pub fn stepper(flow: Flow, scheme: &str, temperature: f64) -> Stepper {
+        let grid = flow.grid().clone();
+        let points = grid.n[0] * grid.n[1];
+        let l3 = film().homogeneous_lambda3(E).expect("a homogeneous state below E_c");
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let u0: Vec<f64> = (0..points)
+            .map(|_| l3 + 1e-4 * (2.0 * rng.gen::<f64>() - 1.0))
+            .collect();
+        let noise = (temperature > 0.0).then(|| Noise::new(&flow, temperature, 2));
+        let scheme = lookup(scheme)
+            .expect("a scheme of the table")
+            .scheme(grid.nc() * grid.n[1]);
+        Stepper::new(
+            flow,
+            scheme,
+            Voltage::constant(E).expect("a valid field"),
+            &u0,
+            StepSize::Fixed(DT),
+        )
+        .expect("a valid stepper")
+        .with_noise(noise)
+    }
+
+    /// `st` past its first step, which builds the scheme's factors.
+    pub fn warmed(mut st: Stepper) -> Stepper {
+        st.advance_to(DT, false, 0.0).expect("a step of the bench problem");
+        st
+    }
 }
 
 #[cfg(test)]

@@ -1,12 +1,15 @@
 //! `thinning bench fft`: the transform-pair table of [`thinning::study::fft_timing`] (medians of
 //! interleaved rounds, no criterion), printed in seconds per pair with GFLOP/s, the speedup over
-//! one thread and, with `--fftw`, the ratio to FFTW; with `--json`, the table as JSON.
+//! one thread, the ratio to our fastest pair and, with `--fftw`, to FFTW's; the solver's steps
+//! (`--steps`) are rows in the same units, so that those ratios are a step's cost in pair-times;
+//! with `--json`, the table as JSON.
 
 use std::io::Write;
 use std::time::Duration;
 
 use clap::Args;
 use thinning::engine::fft::Strategy;
+use thinning::engine::lookup;
 use thinning::study::fft_timing::{default_subjects, pair_table, Subject, Table};
 
 use crate::cli::CliError;
@@ -30,6 +33,11 @@ pub struct FftArgs {
     /// Shortest sample, in milliseconds (back-to-back pairs are timed together up to this)
     #[arg(long = "sample-ms", default_value_t = 5.0)]
     sample_ms: f64,
+    /// Schemes whose whole step (the staged evaluations, the pointwise pass in this CPU's widest
+    /// SIMD loop, the scheme's update) is timed as a row beside the pairs, comma-separated, or
+    /// `none`; the problem is the creasing-spots film at E = 0.7 (benches/step.rs)
+    #[arg(long, value_delimiter = ',', default_values_t = ["euler".to_string()])]
+    steps: Vec<String>,
     /// Add FFTW 3 (FFTW_MEASURE, threads) as a row (needs a build with --features fftw)
     #[arg(long)]
     fftw: bool,
@@ -55,7 +63,11 @@ pub(super) fn run(args: &FftArgs, out: &mut dyn Write) -> Result<(), CliError> {
     } else {
         args.strategies.iter().map(|&s| Subject::Ours(s)).collect()
     };
-    let subjects: Vec<Subject> = ours.into_iter().chain(fftw_row(args.fftw)?).collect();
+    let subjects: Vec<Subject> = ours
+        .into_iter()
+        .chain(fftw_row(args.fftw)?)
+        .chain(step_rows(&args.steps)?)
+        .collect();
     let ns: Vec<usize> = args.n.iter().map(|&n| n as usize).collect();
     let threads: Vec<usize> = args.threads.iter().map(|&t| t as usize).collect();
     let table = pair_table(
@@ -86,17 +98,33 @@ fn fftw_row(wanted: bool) -> Result<Option<Subject>, CliError> {
     ))
 }
 
+/// The step rows of `names` (none for `none`).
+fn step_rows(names: &[String]) -> Result<Vec<Subject>, CliError> {
+    if names.iter().any(|n| n == "none") {
+        return Ok(Vec::new());
+    }
+    names
+        .iter()
+        .map(|name| {
+            lookup(name)
+                .map(|info| Subject::Step(info.name))
+                .map_err(|e| CliError::Usage(format!("--steps: {e} (or `none`)")))
+        })
+        .collect()
+}
+
 fn print(table: &Table, out: &mut dyn Write) -> Result<(), CliError> {
     writeln!(
         out,
         "# 2D real pair (r2c + c2r, f64), N x N; median of {} interleaved rounds [quartiles]; \
-         GFLOP/s at 2 x 2.5 N^2 log2(N^2) per pair",
+         GFLOP/s at 2 x 2.5 N^2 log2(N^2) per pair; a `SCHEME step` row is one solver step \
+         (s/step), its / best and / fftw the step in pair-times",
         table.rounds
     )?;
     writeln!(
         out,
-        "{:>5} {:>3} {:<22} {:>11} {:>23} {:>7} {:>8} {:>8}",
-        "N", "thr", "strategy", "s/pair", "[q1, q3]", "GFLOP/s", "x 1 thr", "/ fftw"
+        "{:>5} {:>3} {:<22} {:>11} {:>23} {:>7} {:>8} {:>8} {:>8}",
+        "N", "thr", "strategy", "s/pair", "[q1, q3]", "GFLOP/s", "x 1 thr", "/ best", "/ fftw"
     )?;
     for r in &table.rows {
         let speedup = table
@@ -104,24 +132,30 @@ fn print(table: &Table, out: &mut dyn Write) -> Result<(), CliError> {
             .filter(|_| r.threads != 1)
             .map(|one| format!("{:.2}", one.median / r.median))
             .unwrap_or_else(|| "-".to_string());
-        let vs_fftw = table
-            .rows
-            .iter()
-            .find(|f| f.n == r.n && f.threads == r.threads && f.subject.is_fftw())
-            .map(|f| format!("{:.2}", r.median / f.median))
-            .unwrap_or_else(|| "-".to_string());
+        let ratio = |to: Option<f64>| to.map_or_else(|| "-".to_string(), |t| format!("{:.2}", r.median / t));
+        let here = || table.rows.iter().filter(|f| f.n == r.n && f.threads == r.threads);
+        let best = here()
+            .filter(|f| matches!(f.subject, Subject::Ours(_)))
+            .map(|f| f.median)
+            .min_by(f64::total_cmp);
+        let fftw = here().find(|f| f.subject.is_fftw()).map(|f| f.median);
+        let gflops = match r.subject {
+            Subject::Step(_) => "-".to_string(),
+            _ => format!("{:.2}", r.gflops()),
+        };
         writeln!(
             out,
-            "{:>5} {:>3} {:<22} {:>11.4e} [{:>9.3e}, {:>9.3e}] {:>7.2} {:>8} {:>8}",
+            "{:>5} {:>3} {:<22} {:>11.4e} [{:>9.3e}, {:>9.3e}] {:>7} {:>8} {:>8} {:>8}",
             r.n,
             r.threads,
             r.subject.label(),
             r.median,
             r.q1,
             r.q3,
-            r.gflops(),
+            gflops,
             speedup,
-            vs_fftw
+            ratio(best),
+            ratio(fftw)
         )?;
     }
     Ok(())
