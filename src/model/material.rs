@@ -120,6 +120,13 @@ impl Material {
         Ok(self.derivatives_unchecked(i))
     }
 
+    /// Is W linear in I (W'' = W''' = 0 everywhere: neo-Hookean)? Closed forms then leave out
+    /// their W'' and W''' terms, exact zeros that IEEE arithmetic cannot drop by itself.
+    #[inline(always)]
+    pub(crate) fn is_linear(&self) -> bool {
+        matches!(self, Material::NeoHookean)
+    }
+
     /// [`Material::derivatives`] without the domain check: meaningless (not undefined) outside
     /// the domain, for callers that check [`Material::admits`] themselves.
     #[inline(always)]

@@ -290,6 +290,7 @@ impl Constrained {
         let i1 = q * m2 * r * (4.0 / 3.0 * x2 - 2.0 / 3.0 * c);
         let i2 = q * m2 * (4.0 / 9.0 + 10.0 / 9.0 * c * r * r);
         let [w, w1, w2, w3] = m.derivatives_unchecked(i0);
+        let linear = m.is_linear();
         // J = j x and its inverse powers
         let big_j = j * x;
         let ij = r * inv_j;
@@ -297,12 +298,18 @@ impl Constrained {
         let phi = Jet {
             v: w + 0.125 * kappa * (big_j * big_j + ij2 - 2.0) - p * r,
             d: w1 * i1 + 0.25 * kappa * j * (big_j - ij2 * ij) + p * r * r,
-            dd: w2 * i1 * i1 + w1 * i2 + 0.25 * kappa * j * j * (1.0 + 3.0 * ij2 * ij2) - 2.0 * p * r * r * r,
+            dd: plus(linear, || w2 * i1 * i1, w1 * i2) + 0.25 * kappa * j * j * (1.0 + 3.0 * ij2 * ij2)
+                - 2.0 * p * r * r * r,
         };
         let f = Jet {
             v: m2 * w1,
-            d: m2 * (w2 * i1 - 2.0 / 3.0 * r * w1),
-            dd: m2 * (w3 * i1 * i1 + w2 * i2 - 4.0 / 3.0 * r * w2 * i1 + 10.0 / 9.0 * r * r * w1),
+            d: m2 * minus(linear, || w2 * i1, 2.0 / 3.0 * r * w1),
+            dd: m2
+                * plus(
+                    linear,
+                    || w3 * i1 * i1 + w2 * i2 - 4.0 / 3.0 * r * w2 * i1,
+                    10.0 / 9.0 * r * r * w1,
+                ),
         };
         let g = Jet {
             v: r,
@@ -395,7 +402,36 @@ impl FixedLambda1 {
 #[inline(always)]
 fn energy(m: Material, i: Jet) -> (Jet, Jet) {
     let [w, w1, w2, w3] = m.derivatives_unchecked(i.v);
+    if m.is_linear() {
+        let w = Jet {
+            v: w,
+            d: w1 * i.d,
+            dd: w1 * i.dd,
+        };
+        return (w, Jet { v: w1, d: 0.0, dd: 0.0 });
+    }
     (i.compose(w, w1, w2), i.compose(w1, w2, w3))
+}
+
+/// `term() + rest`, or `rest` alone when `zero` says the term is an exact zero (a W'' or W'''
+/// term of a material linear in I): the same value (0 + t = t), without the term's operations.
+#[inline(always)]
+fn plus(zero: bool, term: impl FnOnce() -> f64, rest: f64) -> f64 {
+    if zero {
+        rest
+    } else {
+        term() + rest
+    }
+}
+
+/// `term() - rest`, or `-rest` when `zero` says the term is an exact zero (0 - t = -t).
+#[inline(always)]
+fn minus(zero: bool, term: impl FnOnce() -> f64, rest: f64) -> f64 {
+    if zero {
+        -rest
+    } else {
+        term() - rest
+    }
 }
 
 /// Do the closed forms take thickness stretch `x` with invariant `i` of material `m`? (Both
