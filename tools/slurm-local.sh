@@ -14,7 +14,8 @@
 # log files. The system's /etc/slurm and /etc/munge are neither read nor written, so a munged of the
 # system's, if one runs, is left alone. One node named `hostname -s` (or localhost) on 127.0.0.1 with
 # CPUs = nproc, each CPU a core, consumable cores (select/cons_tres, CR_Core: two 1-CPU tasks run at
-# once on 2 CPUs), no cgroups, no accounting. Ports: $SLURM_LOCAL_PORT and the next (default 6817, 6818).
+# once on 2 CPUs), tasks pinned to their CPUs (task/affinity), no cgroups, no accounting.
+# Ports: $SLURM_LOCAL_PORT and the next (default 6817, 6818).
 # start and stop are idempotent; stop leaves no daemon of this cluster behind.
 set -euo pipefail
 
@@ -120,8 +121,15 @@ print_logs() {
 }
 
 write_conf() {
-  local cpus
+  local cpus allowed task=task/none
   cpus=$(nproc)
+  # task/affinity (sched_setaffinity, no cgroups) pins each task to the CPUs it was given, as a real
+  # cluster does, so that a 1-CPU task sees 1 CPU (nproc, rayon's default pool) and two such tasks
+  # do not share both; it maps CPUs 0..nproc-1, so only where those are the ones this process may use
+  allowed=$(sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' /proc/self/status)
+  if [ "$allowed" = "0-$((cpus - 1))" ] || [ "$cpus-$allowed" = 1-0 ]; then
+    task=task/affinity
+  fi
   cat >"$CONF" <<EOF
 # Written by tools/slurm-local.sh: a one-node cluster on 127.0.0.1, state under $STATE.
 ClusterName=thinning-local
@@ -140,7 +148,7 @@ SlurmdPidFile=$STATE/slurmd.pid
 SlurmctldLogFile=$STATE/slurmctld.log
 SlurmdLogFile=$STATE/slurmd.log
 ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
+TaskPlugin=$task
 MpiDefault=none
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
@@ -155,7 +163,7 @@ ReturnToService=2
 MinJobAge=600
 # a job whose afterok dependency failed is cancelled rather than left pending
 DependencyParameters=kill_invalid_depend
-SchedulerParameters=sched_interval=5
+SchedulerParameters=sched_interval=1
 NodeName=$NODE NodeAddr=127.0.0.1 CPUs=$cpus Sockets=1 CoresPerSocket=$cpus ThreadsPerCore=1 RealMemory=1000 State=UNKNOWN
 PartitionName=debug Nodes=$NODE Default=YES MaxTime=INFINITE State=UP
 EOF
