@@ -26,8 +26,24 @@ whole=$work/whole
 onslurm="$work/on slurm"
 started=$SECONDS
 
+# Bash runs a trap only when the foreground command ends: the long steps run in the background
+# under `wait`, which a signal interrupts, and an interrupted step is stopped here.
+child=''
+background() {
+  local rc=0
+  "$@" &
+  child=$!
+  wait "$child" || rc=$?
+  child=''
+  return "$rc"
+}
+
 cleanup() {
   local rc=$?
+  if [ -n "$child" ]; then
+    kill -TERM "$child" 2>/dev/null || true
+    wait "$child" 2>/dev/null || true
+  fi
   "$tools/slurm-local.sh" stop >/dev/null 2>&1 || echo "check_sweep_slurm: slurm-local.sh stop failed" >&2
   if [ "$rc" = 0 ]; then
     rm -rf "$work"
@@ -50,14 +66,16 @@ logged() {
   local name=$1
   shift
   local rc=0
-  "$@" >"$work/$name.log" 2>&1 || rc=$?
+  background "$@" >"$work/$name.log" 2>&1 || rc=$?
   if [ "$rc" != 0 ]; then
     cat "$work/$name.log" >&2
     fail "$name: '$*' exited $rc"
   fi
 }
 
-logged whole "$bin" sweep "$sweep" --out "$whole"
+# (outside any array job this script might itself run in: those variables would make it a shard)
+logged whole env -u SLURM_ARRAY_TASK_ID -u SLURM_ARRAY_TASK_MIN -u SLURM_ARRAY_TASK_COUNT \
+  "$bin" sweep "$sweep" --out "$whole"
 [ -s "$whole/results.csv" ] || fail "the whole sweep wrote no $whole/results.csv"
 
 logged cluster "$tools/slurm-local.sh" start
@@ -83,8 +101,8 @@ array=$(sbatch --parsable "$onslurm/sweep.sbatch") || fail "sbatch sweep.sbatch"
 array=${array%%;*}
 merge=$(sbatch --parsable --dependency="afterok:$array" "$onslurm/merge.sbatch") || fail "sbatch merge.sbatch"
 merge=${merge%%;*}
-"$tools/slurm-local.sh" wait "$array" "$timeout" || fail "the array job $array did not complete"
-"$tools/slurm-local.sh" wait "$merge" 120 || fail "the merge job $merge did not complete"
+background "$tools/slurm-local.sh" wait "$array" "$timeout" || fail "the array job $array did not complete"
+background "$tools/slurm-local.sh" wait "$merge" 120 || fail "the merge job $merge did not complete"
 [ -s "$onslurm/results.csv" ] || fail "the merge wrote no $onslurm/results.csv"
 
 # Equal tables once wall_seconds (found by its header) is removed from both; else the first difference.

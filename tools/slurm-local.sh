@@ -266,7 +266,13 @@ wait_job() {
   [[ "$timeout" =~ ^[0-9]+$ ]] || die "TIMEOUT must be whole seconds (got '$timeout')"
   local deadline=$((SECONDS + timeout)) out states
   while :; do
-    out=$(scontrol -o show job "$id" 2>&1) || die "job $id: $out"
+    if ! out=$(scontrol -o show job "$id" 2>&1); then
+      # an unknown job fails at once; slurmctld not answering (busy, restarting) until the deadline
+      grep -q 'Invalid job id' <<<"$out" && die "job $id: $out"
+      [ "$SECONDS" -lt "$deadline" ] || die "job $id: $out (for $timeout s)"
+      sleep 1
+      continue
+    fi
     states=$(grep -o 'JobState=[A-Z_]*' <<<"$out" | cut -d= -f2 | sort -u | tr '\n' ' ')
     if grep -q 'Reason=DependencyNeverSatisfied' <<<"$out"; then
       report_job "$out"
