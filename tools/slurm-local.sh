@@ -50,9 +50,10 @@ install_packages() {
   log "installing $missing"
   # Keep the packages' maintainer scripts from starting Debian's own services: this script runs its
   # daemons with its own configuration. A policy-rc.d already present is left as it is.
-  local policy=/usr/sbin/policy-rc.d ours=
+  local policy=/usr/sbin/policy-rc.d ours=''
   if [ ! -e "$policy" ]; then
     printf '#!/bin/sh\nexit 101\n' >"$policy" && chmod 755 "$policy" && ours=1
+    trap 'rm -f /usr/sbin/policy-rc.d' EXIT
   fi
   local rc=0
   export DEBIAN_FRONTEND=noninteractive
@@ -60,7 +61,10 @@ install_packages() {
   apt-get install -y -qq --no-install-recommends $missing >/dev/null 2>&1 \
     || { apt-get update -qq >/dev/null 2>&1 && apt-get install -y -qq --no-install-recommends $missing >/dev/null; } \
     || rc=$?
-  [ -n "$ours" ] && rm -f "$policy"
+  if [ -n "$ours" ]; then
+    rm -f "$policy"
+    trap - EXIT
+  fi
   [ "$rc" = 0 ] || die "apt-get install $missing failed (exit $rc)"
 }
 
