@@ -262,6 +262,11 @@ stop_cluster() {
 
 # --- wait ------------------------------------------------------------------------------------------
 
+# Job states of a job not yet over, and of one that ended without completing.
+ACTIVE='PENDING|CONFIGURING|RUNNING|COMPLETING|SUSPENDED|REQUEUED|REQUEUE_HOLD|REQUEUE_FED|RESIZING'
+ACTIVE+='|SIGNALING|STAGE_OUT|STOPPED'
+FAILED='FAILED|TIMEOUT|CANCELLED|NODE_FAIL|OUT_OF_MEMORY|BOOT_FAIL|DEADLINE|PREEMPTED'
+
 # Wait for job ID (for an array, every task) to leave the queue. A record is done when its JobState
 # is final; success means every record COMPLETED with ExitCode=0:0.
 wait_job() {
@@ -282,7 +287,7 @@ wait_job() {
       report_job "$out"
       die "job $id: its dependency can never be satisfied"
     fi
-    if ! grep -Eq 'JobState=(PENDING|CONFIGURING|RUNNING|COMPLETING|SUSPENDED|REQUEUED|REQUEUE_HOLD|REQUEUE_FED|RESIZING|SIGNALING|STAGE_OUT|STOPPED)' <<<"$out"; then
+    if ! grep -Eq "JobState=($ACTIVE)" <<<"$out"; then
       if [ "$states" = "COMPLETED " ] && ! grep -Eq 'ExitCode=([1-9]|0:[1-9])' <<<"$out"; then
         log "job $id completed"
         return 0
@@ -305,7 +310,7 @@ report_job() {
     [ -n "$line" ] || continue
     grep -oE '(JobId|ArrayJobId|ArrayTaskId|JobState|Reason|ExitCode)=[^ ]*' <<<"$line" | tr '\n' ' ' >&2
     echo >&2
-    if grep -Eq 'JobState=(FAILED|TIMEOUT|CANCELLED|NODE_FAIL|OUT_OF_MEMORY|BOOT_FAIL|DEADLINE|PREEMPTED)' <<<"$line"; then
+    if grep -Eq "JobState=($FAILED)" <<<"$line"; then
       # the value runs to the next " Key=" (a path may hold spaces)
       grep -oP '\bStd(Out|Err)=\K.*?(?= [A-Za-z]+=|$)' <<<"$line" | sort -u | while IFS= read -r f; do
         [ -s "$f" ] || continue
