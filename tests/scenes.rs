@@ -229,13 +229,17 @@ fn slow_ramp_onsets_bracket_the_threshold_and_converge_with_n() {
     );
 }
 
-/// Every file in scenarios/ is a built-in scene with the same text, and nothing else is.
+/// Every file in scenarios/ is a built-in scene with the same text, and nothing else is (its
+/// directories, such as sweeps/, hold other files).
 #[test]
 fn the_built_in_scenes_are_the_scenario_files() {
     let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
     let mut names = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
+        if path.is_dir() {
+            continue;
+        }
         let name = path.file_stem().unwrap().to_str().unwrap().to_string();
         assert_eq!(
             thinning::scene::built_in(&name),
