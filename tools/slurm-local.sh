@@ -186,16 +186,14 @@ start() {
   : >"$MARKER"
   mkdir -m 0700 "$STATE/ctld" "$STATE/slurmd" "$STATE/munge"
 
-  # munge: a fresh private key, a socket of our own
+  # munge: a fresh private key (the state directory is new), a socket of our own
   local key=$STATE/munge/munge.key
-  if [ ! -s "$key" ]; then
-    if command -v mungekey >/dev/null; then
-      mungekey --create --keyfile="$key" --force
-    else
-      dd if=/dev/urandom of="$key" bs=1024 count=1 status=none
-    fi
-    chmod 0400 "$key"
+  if command -v mungekey >/dev/null; then
+    mungekey --create --keyfile="$key"
+  else
+    dd if=/dev/urandom of="$key" bs=1024 count=1 status=none
   fi
+  chmod 0400 "$key"
   munged --key-file="$key" --socket="$STATE/munge.socket" --pid-file="$STATE/munged.pid" \
     --log-file="$STATE/munged.log" --seed-file="$STATE/munge/munged.seed" \
     || { print_logs; stop_cluster quiet; die "munged did not start"; }
