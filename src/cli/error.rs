@@ -55,6 +55,28 @@ pub enum CliError {
         /// why
         source: std::io::Error,
     },
+    /// A sweep file that cannot be read.
+    #[error("cannot read sweep '{}': {source}", path.display())]
+    ReadSweep {
+        /// the file
+        path: PathBuf,
+        /// why
+        source: std::io::Error,
+    },
+    /// A sweep that is not valid, or a run of it that is not.
+    #[error(transparent)]
+    Sweep(#[from] thinning::study::sweep::SweepError),
+    /// A sweep's directory whose runs cannot be read as the sweep's.
+    #[error(transparent)]
+    SweepDir(#[from] thinning::io::sweep::SweepDirError),
+    /// A run of a sweep that failed in its middle.
+    #[error("sweep run {run}: {source}")]
+    RunAt {
+        /// the run's index
+        run: usize,
+        /// what the run said
+        source: thinning::run::RunError,
+    },
     /// A scene that is not valid.
     #[error(transparent)]
     Scene(#[from] thinning::scene::SceneError),
@@ -180,7 +202,12 @@ impl CliError {
             | CliError::Usage(_)
             | CliError::Unit(_)
             | CliError::ReadScene { .. }
+            | CliError::ReadSweep { .. }
             | CliError::Scene(_)
+            | CliError::Sweep(_)
+            | CliError::SweepDir(
+                thinning::io::sweep::SweepDirError::NotARun { .. } | thinning::io::sweep::SweepDirError::OtherRun { .. },
+            )
             | CliError::OutputDir { .. }
             | CliError::SameOutput { .. }
             | CliError::OverwritesInput { .. }
@@ -202,6 +229,8 @@ impl CliError {
             | CliError::Json(_)
             | CliError::Threads(_)
             | CliError::Run(_)
+            | CliError::RunAt { .. }
+            | CliError::SweepDir(thinning::io::sweep::SweepDirError::Read { .. })
             | CliError::Precision(thinning::study::precision::PrecisionError::Run(_))
             | CliError::Record(_)
             | CliError::Signal(_) => 1,

@@ -22,6 +22,7 @@ mod run;
 mod scenes;
 mod signals;
 mod stress;
+mod sweep;
 mod table;
 mod threshold;
 
@@ -43,7 +44,8 @@ macro_rules! examples {
   thinning curve pullin-deadload --out fig5.csv --plot fig5.png
   thinning scenes
   thinning run creasing-stripes --mcap stripes.mcap
-  thinning render stripes.mcap --out stripes.gif"
+  thinning render stripes.mcap --out stripes.gif
+  thinning sweep prestretch.toml --out out/prestretch --jobs 2"
     };
 }
 
@@ -81,10 +83,14 @@ Exit codes:
      memory than is available; one line on stderr names the value and what is allowed
   130 SIGINT (Ctrl-C), 143 SIGTERM, 129 SIGHUP (128 + the signal): `run` stopped within one step,
      its files finished and its report printed; a second signal exits at once, leaving the
-     finished files in place and an unfinished recording in its partial file
+     finished files in place and an unfinished recording in its partial file; `sweep` stopped
+     its runs in progress, which wrote nothing, and kept the files of those that ended
 
 Environment:
-  RAYON_NUM_THREADS      the number of worker threads (default: all cores)
+  RAYON_NUM_THREADS      the number of worker threads (default: all cores; `sweep`: SLURM_CPUS_PER_TASK
+                         where that is set)
+  SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_COUNT
+                         `sweep` without --shard in a Slurm array task: shard ID - MIN of COUNT
   THINNING_MEMORY_LIMIT  the memory a run, stress sweep or rendering may use, e.g. 8GiB (default:
                          MemAvailable of /proc/meminfo; 4 GiB where that cannot be read)"
     )
@@ -219,6 +225,33 @@ enum Command {
   thinning scenes show pullin-snap > my-scene.toml"
     )]
     Run(run::RunArgs),
+    /// Run a sweep: a scene over the cartesian product of axes of values, resumable, sharded, J runs at once
+    ///
+    /// A sweep file (TOML) names a scene (built-in, or a file beside the sweep file), overrides of
+    /// every run ([set], as --set) and axes ([[axis]] key = "film.stretch", values = [...]); the runs
+    /// are the product of the axes, the last fastest, numbered from 0, and every one is validated
+    /// before the first starts. Each run's summary goes to DIR/runs/NNNNN.json as it ends; a run
+    /// whose file exists is skipped, so a stopped sweep resumes. A sweep run whole writes
+    /// DIR/results.csv: index, one column per axis key (values as TOML), status, mechanism, e_c,
+    /// e_onset, e_linear_onset, e_failure, pattern_kind, anisotropy, wavelength, steps,
+    /// wall_seconds. --shard I/N runs the runs with index % N == I (under a Slurm array, without
+    /// --shard: I = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN, N = SLURM_ARRAY_TASK_COUNT); `sweep
+    /// merge DIR` builds results.csv from the shards' runs. --jobs J runs J at once, each on a
+    /// rayon pool of cores/J threads (cores: RAYON_NUM_THREADS, else SLURM_CPUS_PER_TASK, else
+    /// all); the results do not depend on J. Ctrl-C (SIGTERM, SIGHUP) stops the runs in progress,
+    /// which write nothing; exit code 130 (143, 129).
+    #[command(
+        verbatim_doc_comment,
+        args_conflicts_with_subcommands = true,
+        subcommand_negates_reqs = true,
+        after_help = "Examples:
+  thinning sweep prestretch.toml --out out/prestretch
+  thinning sweep prestretch.toml --out out/prestretch --jobs 2
+  thinning sweep prestretch.toml --out out/prestretch --shard 0/4
+  thinning sweep merge out/prestretch
+  thinning sweep slurm prestretch.toml --out /scratch/prestretch --array 8 --time 02:00:00"
+    )]
+    Sweep(sweep::SweepArgs),
     /// The built-in scenes, one a line with what each shows; `scenes show NAME` prints one's TOML.
     Scenes(scenes::ScenesArgs),
     /// Stability stress: dt 1e-6..1e2, kappa 1..1e6, stretches 0.5..6, E up to 10 E_c, beta 0..1.
@@ -274,6 +307,7 @@ enum Command {
 pub fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
     match cli.command {
         Command::Run(args) => return run::run(&args, out),
+        Command::Sweep(args) => return sweep::run(&args, out),
         Command::Threshold(args) => threshold::run(&args, out),
         Command::Precursor(args) => precursor::run(&args, out),
         Command::Landscape(args) => landscape::run(&args, out),

@@ -21,7 +21,7 @@ use super::figures::Figure;
 pub const HEADER: &str = "curve,param,lambda,e";
 
 /// Quote a field if it holds a comma, a quote or a line break (RFC 4180).
-fn field(text: &str) -> String {
+pub fn field(text: &str) -> String {
     if text.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", text.replace('"', "\"\""))
     } else {

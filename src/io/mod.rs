@@ -8,7 +8,8 @@
 //! - [`plot`]: those figures as PNG or SVG, with a bundled font;
 //! - [`atomic`]: files replaced whole (a temporary beside them, renamed into place);
 //! - [`colormap`]: viridis, the colour map of recordings, renderings and the linear theory's maps;
-//! - [`linear`]: the linear theory's figures (precursor, energy landscape, threshold map) and CSV.
+//! - [`linear`]: the linear theory's figures (precursor, energy landscape, threshold map) and CSV;
+//! - [`sweep`]: a sweep's directory: its runs' files and the results table.
 
 pub mod atomic;
 pub mod colormap;
@@ -17,6 +18,7 @@ pub mod figures;
 pub mod fit_data;
 pub mod linear;
 pub mod plot;
+pub mod sweep;
 pub mod table;
 pub mod units;
 pub mod work_precision;

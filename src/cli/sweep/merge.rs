@@ -1,0 +1,50 @@
+//! `thinning sweep merge DIR`: DIR/results.csv from the runs' files present, the missing runs
+//! named on stderr (exit code 1 when any is missing; the table is written all the same).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use thinning::io::sweep::{read_runs, write_results, RESULTS_FILE, SWEEP_FILE};
+
+use super::super::paths::{self, Named};
+use super::super::CliError;
+use super::{load, ranges};
+
+/// Arguments of `thinning sweep merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The sweep's directory (with sweep.toml and runs/)
+    #[arg(value_name = "DIR")]
+    dir: PathBuf,
+}
+
+/// Run `thinning sweep merge DIR`: 0 with every run present, 1 with some missing.
+pub fn run(args: &MergeArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+    let file = args.dir.join(SWEEP_FILE);
+    if !file.is_file() {
+        return Err(CliError::Usage(format!(
+            "'{}' is not a sweep's directory: it has no {SWEEP_FILE} (written by `thinning sweep`)",
+            args.dir.display()
+        )));
+    }
+    let sweep = load(&file)?;
+    let results = args.dir.join(RESULTS_FILE);
+    paths::writable(Named::new("DIR", &results))?;
+    let (present, missing) = read_runs(&args.dir, &sweep)?;
+    let rows = paths::write_csv(&results, |csv| write_results(&sweep, &present, csv))?;
+    writeln!(out, "wrote {rows} rows of {} runs to {}", sweep.len(), results.display())?;
+    if missing.is_empty() {
+        return Ok(0);
+    }
+    let mut stderr = std::io::stderr().lock();
+    writeln!(
+        stderr,
+        "missing: {} of {} runs: {} (run the sweep again to fill them in)",
+        missing.len(),
+        sweep.len(),
+        ranges(&missing)
+    )
+    .map_err(CliError::Stdout)?;
+    Ok(1)
+}

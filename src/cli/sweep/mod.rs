@@ -1,0 +1,148 @@
+//! `thinning sweep SWEEP.toml --out DIR` ([`run`]): the runs of a sweep
+//! ([`thinning::study::sweep`]), resumable, sharded, several at once; `thinning sweep merge DIR`
+//! ([`merge`]): the results table from the runs present; `thinning sweep slurm` ([`slurm`]): the
+//! batch scripts of a Slurm array job running the shards, and of the merge after it. The
+//! directory's files are [`thinning::io::sweep`]'s.
+
+mod merge;
+mod run;
+mod slurm;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Subcommand};
+use thinning::io::atomic::{create_dirs, write_atomic};
+use thinning::io::sweep::{RUNS_DIR, SWEEP_FILE};
+use thinning::scene::built_in;
+use thinning::study::sweep::{Sweep, SweepFile};
+
+use super::CliError;
+
+/// Arguments of `thinning sweep`: a sweep to run, or one of the subcommands.
+/// (the command's settings, `args_conflicts_with_subcommands` and `subcommand_negates_reqs`, are
+/// on its variant in [`super::Command`]: `sweep FILE --out DIR` and `sweep merge DIR` both parse)
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    command: Option<SweepCommand>,
+    #[command(flatten)]
+    run: run::RunArgs,
+}
+
+/// What `thinning sweep` does besides running a sweep.
+#[derive(Debug, Subcommand)]
+enum SweepCommand {
+    /// The results table DIR/results.csv from the runs present in DIR; names the runs missing
+    ///
+    /// Reads DIR/sweep.toml and every DIR/runs/NNNNN.json of it; writes DIR/results.csv with one
+    /// row per run present, in index order. Missing runs are named on stderr and the exit code is
+    /// 1 (the table is written all the same); rerun the sweep (or its shards) to fill them in.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning sweep merge out/sweep"
+    )]
+    Merge(merge::MergeArgs),
+    /// Slurm batch scripts: DIR/sweep.sbatch (an array job, one shard a task) and DIR/merge.sbatch
+    ///
+    /// Validates the sweep, prepares DIR (sweep.toml, runs/, logs/) and writes the two scripts;
+    /// each array task runs `thinning sweep SWEEP.toml --out DIR`, which takes its shard from
+    /// SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT; the merge is to run
+    /// after all of them (--dependency=afterok). Prints the two sbatch commands. Paths in the
+    /// scripts are absolute (this binary's own, the sweep file's, DIR's).
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning sweep slurm prestretch.toml --out /scratch/prestretch --array 8 --time 02:00:00 --cpus-per-task 4
+  thinning sweep slurm ci.toml --out out/ci --array 2 --partition debug"
+    )]
+    Slurm(slurm::SlurmArgs),
+}
+
+/// Run `thinning sweep ...`; the exit code of a sweep that did its work (0, or 128 + the signal
+/// that stopped it; 1 for `merge` with runs missing).
+pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+    match &args.command {
+        None => run::run(&args.run, out),
+        Some(SweepCommand::Merge(a)) => merge::run(a, out),
+        Some(SweepCommand::Slurm(a)) => slurm::run(a, out).map(|()| 0),
+    }
+}
+
+/// The sweep of the file `path`, its scene resolved: the inline `scene_text`, else a scene
+/// file at `scene` relative to the sweep file's directory, else the built-in scene of that name.
+fn load(path: &Path) -> Result<Sweep, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::ReadSweep {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let file = SweepFile::parse(&text)?;
+    let scene_text = match &file.scene_text {
+        Some(text) => text.clone(),
+        None => {
+            let beside = path.parent().unwrap_or(Path::new("")).join(&file.scene);
+            match built_in(&file.scene) {
+                Some(text) if !beside.is_file() => text.to_string(),
+                _ => super::run::scene_text(&beside)?,
+            }
+        }
+    };
+    Ok(file.with_scene(scene_text))
+}
+
+/// Make the sweep's directory `dir` (with runs/) ready for `sweep`: its sweep.toml written, or,
+/// where there is one, the same sweep (else an error: the directory holds another sweep's runs).
+fn prepare(dir: &Path, sweep: &Sweep, sweep_path: &Path) -> Result<(), CliError> {
+    let unwritable = |path: PathBuf| move |source| CliError::OutputDir { path, source };
+    create_dirs(&dir.join(RUNS_DIR)).map_err(unwritable(dir.join(RUNS_DIR)))?;
+    let file = dir.join(SWEEP_FILE);
+    if file.exists() {
+        let there = load(&file)?;
+        if &there != sweep {
+            return Err(CliError::Usage(format!(
+                "--out '{}' holds another sweep: its {SWEEP_FILE} is not the sweep of '{}' \
+                 (scene, [set] or axes differ); give another directory",
+                dir.display(),
+                sweep_path.display()
+            )));
+        }
+        return Ok(());
+    }
+    let text = format!(
+        "# the sweep of this directory's runs, its scene inline (written by `thinning sweep`)\n{}",
+        sweep.to_toml()
+    );
+    write_atomic(&file, text.as_bytes()).map_err(|source| CliError::Write { path: file, source })
+}
+
+/// Indices as ranges: `3, 5-7, 9`.
+fn ranges(indices: &[usize]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut k = 0;
+    while k < indices.len() {
+        let start = indices[k];
+        while k + 1 < indices.len() && indices[k + 1] == indices[k] + 1 {
+            k += 1;
+        }
+        parts.push(if indices[k] == start {
+            start.to_string()
+        } else {
+            format!("{start}-{}", indices[k])
+        });
+        k += 1;
+    }
+    parts.join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn indices_read_as_ranges() {
+        assert_eq!(ranges(&[]), "");
+        assert_eq!(ranges(&[4]), "4");
+        assert_eq!(ranges(&[0, 1, 2, 5, 7, 8]), "0-2, 5, 7-8");
+    }
+}

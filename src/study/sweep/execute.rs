@@ -1,0 +1,127 @@
+//! Runs of a sweep, several at once: `jobs` workers, each with a rayon pool of its own, take the
+//! next run from a shared list; each ended run is handed to the caller on the calling thread.
+//!
+//! A run's summary does not depend on its pool's size: the transforms and the pointwise pass
+//! are the same bit for bit on any number of threads, and the energy's chunk sums are
+//! compensated (see [`crate::engine::pass`]), so a sweep gives the same results with any
+//! `jobs`.
+
+use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
+
+use rayon::{ThreadPool, ThreadPoolBuildError, ThreadPoolBuilder};
+
+use crate::engine::Skips;
+use crate::run::{run_until, Problem, RunError, Summary};
+
+/// The threads of each of `jobs` runs at once on `cores`: an equal share, at least one.
+pub fn threads_per_run(cores: usize, jobs: usize) -> usize {
+    (cores / jobs.max(1)).max(1)
+}
+
+/// Run `runs` ((index, problem), in the order given), `jobs` at once, each on a pool of
+/// `threads` threads, every run asking `interrupted` before each step ([`run_until`]).
+/// `ended` is called on this thread with each run's index and result as it ends (a run
+/// stopped by `interrupted` ends with status `interrupted`); once it breaks, or once
+/// `interrupted` says true, no further run starts. Returns when every started run has ended.
+pub fn execute(
+    runs: &[(usize, &Problem)],
+    jobs: usize,
+    threads: usize,
+    interrupted: &(dyn Fn() -> bool + Sync),
+    ended: &mut dyn FnMut(usize, Result<Summary, RunError>) -> ControlFlow<()>,
+) -> Result<(), ThreadPoolBuildError> {
+    let pools: Vec<ThreadPool> = (0..jobs.min(runs.len()))
+        .map(|_| ThreadPoolBuilder::new().num_threads(threads).build())
+        .collect::<Result<_, _>>()?;
+    let next = &AtomicUsize::new(0);
+    let stop = &AtomicBool::new(false);
+    let (sender, results) = mpsc::channel();
+    std::thread::scope(|s| {
+        for pool in &pools {
+            let sender = sender.clone();
+            s.spawn(move || {
+                while !stop.load(Ordering::SeqCst) && !interrupted() {
+                    let Some(&(index, problem)) = runs.get(next.fetch_add(1, Ordering::SeqCst)) else {
+                        break;
+                    };
+                    // on a worker of the pool: the run's parallel work stays in it
+                    let result = pool.install(|| {
+                        run_until(problem, Skips::default(), &mut |_| ControlFlow::Continue(()), interrupted)
+                    });
+                    if sender.send((index, result)).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(sender);
+        for (index, result) in results {
+            if ended(index, result).is_break() {
+                stop.store(true, Ordering::SeqCst);
+            }
+        }
+    });
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::Status;
+    use crate::scene::{Scene, DEFAULT_SCENE};
+
+    fn problem(beta: f64) -> Problem {
+        let sets = ["grid.n=[16,16]".to_string(), "time.t_end=2.0".to_string(), format!("film.beta={beta}")];
+        Scene::parse(DEFAULT_SCENE, &sets).unwrap().problem
+    }
+
+    #[test]
+    fn the_share_of_the_cores_is_at_least_one() {
+        assert_eq!(threads_per_run(8, 1), 8);
+        assert_eq!(threads_per_run(8, 3), 2);
+        assert_eq!(threads_per_run(2, 4), 1);
+        assert_eq!(threads_per_run(2, 0), 2);
+    }
+
+    #[test]
+    fn every_run_ends_once_with_the_summary_of_a_run_alone() {
+        let problems: Vec<Problem> = [1e-4, 2e-4, 3e-4].map(problem).into();
+        let runs: Vec<(usize, &Problem)> = problems.iter().enumerate().map(|(k, p)| (10 + k, p)).collect();
+        let mut seen = Vec::new();
+        execute(&runs, 2, 1, &|| false, &mut |index, result| {
+            seen.push((index, result.unwrap()));
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        seen.sort_by_key(|s| s.0);
+        assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), [10, 11, 12]);
+        for ((_, summary), p) in seen.iter().zip(&problems) {
+            let alone = crate::run::run(p, &mut |_| ControlFlow::Continue(())).unwrap();
+            assert_eq!(summary.status, Status::Completed);
+            assert_eq!(summary.series, alone.series);
+            assert_eq!(summary.steps, alone.steps);
+        }
+    }
+
+    #[test]
+    fn a_break_or_an_interrupt_starts_no_further_run() {
+        let problems: Vec<Problem> = [1e-4, 2e-4, 3e-4].map(problem).into();
+        let runs: Vec<(usize, &Problem)> = problems.iter().enumerate().collect();
+        let mut ended = 0;
+        execute(&runs, 1, 1, &|| false, &mut |_, _| {
+            ended += 1;
+            ControlFlow::Break(())
+        })
+        .unwrap();
+        assert_eq!(ended, 1);
+        let mut ended = 0;
+        execute(&runs, 1, 1, &|| true, &mut |_, _| {
+            ended += 1;
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert_eq!(ended, 0);
+    }
+}
