@@ -206,7 +206,8 @@ impl CliError {
             | CliError::Scene(_)
             | CliError::Sweep(_)
             | CliError::SweepDir(
-                thinning::io::sweep::SweepDirError::NotARun { .. } | thinning::io::sweep::SweepDirError::OtherRun { .. },
+                thinning::io::sweep::SweepDirError::NotARun { .. }
+                | thinning::io::sweep::SweepDirError::OtherRun { .. },
             )
             | CliError::OutputDir { .. }
             | CliError::SameOutput { .. }

@@ -194,7 +194,12 @@ fn expected_overrides(sweep: &Sweep, run: usize) -> serde_json::Map<String, serd
     sweep
         .overrides(run)
         .into_iter()
-        .map(|(k, v)| (k.to_string(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null)))
+        .map(|(k, v)| {
+            (
+                k.to_string(),
+                serde_json::to_value(v).unwrap_or(serde_json::Value::Null),
+            )
+        })
         .collect()
 }
 
@@ -207,7 +212,10 @@ pub fn write_results<W: Write>(sweep: &Sweep, runs: &[RunFile], mut out: W) -> i
         .collect();
     writeln!(out, "{}", header.join(","))?;
     for run in runs {
-        let values = sweep.overrides(run.index).into_iter().map(|(_, v)| field(&toml_text(v)));
+        let values = sweep
+            .overrides(run.index)
+            .into_iter()
+            .map(|(_, v)| field(&toml_text(v)));
         let cells: Vec<String> = std::iter::once(run.index.to_string())
             .chain(values)
             .chain(columns(&run.summary))

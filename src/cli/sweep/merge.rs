@@ -33,7 +33,12 @@ pub fn run(args: &MergeArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     paths::writable(Named::new("DIR", &results))?;
     let (present, missing) = read_runs(&args.dir, &sweep)?;
     let rows = paths::write_csv(&results, |csv| write_results(&sweep, &present, csv))?;
-    writeln!(out, "wrote {rows} rows of {} runs to {}", sweep.len(), results.display())?;
+    writeln!(
+        out,
+        "wrote {rows} rows of {} runs to {}",
+        sweep.len(),
+        results.display()
+    )?;
     if missing.is_empty() {
         return Ok(0);
     }

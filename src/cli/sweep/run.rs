@@ -60,18 +60,17 @@ fn slurm_shard(var: &dyn Fn(&str) -> Option<String>) -> Result<Option<Shard>, Cl
         return Ok(None);
     }
     let whole = |name: &str| -> Result<usize, CliError> {
-        let value = var(name).ok_or_else(|| {
-            CliError::Usage(format!("{name} is not set (under a Slurm array, with {ARRAY_ID} set)"))
-        })?;
+        let value = var(name)
+            .ok_or_else(|| CliError::Usage(format!("{name} is not set (under a Slurm array, with {ARRAY_ID} set)")))?;
         value
             .trim()
             .parse()
             .map_err(|_| CliError::Usage(format!("{name}='{value}': expected a whole number >= 0")))
     };
     let (id, min, count) = (whole(ARRAY_ID)?, whole(ARRAY_MIN)?, whole(ARRAY_COUNT)?);
-    let index = id.checked_sub(min).ok_or_else(|| {
-        CliError::Usage(format!("{ARRAY_ID}={id} is below {ARRAY_MIN}={min}"))
-    })?;
+    let index = id
+        .checked_sub(min)
+        .ok_or_else(|| CliError::Usage(format!("{ARRAY_ID}={id} is below {ARRAY_MIN}={min}")))?;
     Shard::new(index, count)
         .map(Some)
         .map_err(|e| CliError::Usage(format!("the shard of {ARRAY_ID}, {ARRAY_MIN} and {ARRAY_COUNT}: {e}")))
@@ -130,7 +129,9 @@ struct Tally {
 /// Run `thinning sweep SWEEP.toml --out DIR`; the exit code (0; 128 + a signal that stopped it).
 pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let (Some(sweep_path), Some(dir)) = (&args.sweep, &args.out) else {
-        return Err(CliError::Usage("thinning sweep takes SWEEP.toml and --out DIR".to_string()));
+        return Err(CliError::Usage(
+            "thinning sweep takes SWEEP.toml and --out DIR".to_string(),
+        ));
     };
     let sweep = load(sweep_path)?;
     let problems = sweep.validate(memory::limit()?)?;
@@ -197,7 +198,10 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
         tally.errors.len()
     )?;
     if let Some(code) = signals::exit_code() {
-        writeln!(out, "stopped    by a signal: the runs in progress wrote nothing; run again to resume")?;
+        writeln!(
+            out,
+            "stopped    by a signal: the runs in progress wrote nothing; run again to resume"
+        )?;
         return finish(tally.errors, code);
     }
     if shard.is_whole() {
@@ -250,14 +254,22 @@ mod tests {
             let e = slurm_shard(&vars(&bad)).unwrap_err().to_string();
             assert!(e.contains(named), "{bad:?}: {e}");
         }
-        let e = slurm_shard(&vars(&[(ARRAY_ID, "0"), (ARRAY_MIN, "0")])).unwrap_err().to_string();
+        let e = slurm_shard(&vars(&[(ARRAY_ID, "0"), (ARRAY_MIN, "0")]))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(ARRAY_COUNT), "{e}");
     }
 
     #[test]
     fn the_cores_come_from_rayon_then_slurm_then_the_machine() {
-        assert_eq!(cores(&vars(&[("RAYON_NUM_THREADS", "3"), ("SLURM_CPUS_PER_TASK", "5")])).unwrap(), 3);
-        assert_eq!(cores(&vars(&[("RAYON_NUM_THREADS", "0"), ("SLURM_CPUS_PER_TASK", "5")])).unwrap(), 5);
+        assert_eq!(
+            cores(&vars(&[("RAYON_NUM_THREADS", "3"), ("SLURM_CPUS_PER_TASK", "5")])).unwrap(),
+            3
+        );
+        assert_eq!(
+            cores(&vars(&[("RAYON_NUM_THREADS", "0"), ("SLURM_CPUS_PER_TASK", "5")])).unwrap(),
+            5
+        );
         assert!(cores(&vars(&[("SLURM_CPUS_PER_TASK", "two")])).is_err());
         assert!(cores(&vars(&[])).unwrap() >= 1);
     }

@@ -83,10 +83,19 @@ fn script(options: &[String], command: &[String]) -> String {
 
 /// The job name of a sweep file: `thinning-STEM`, the stem's unusual characters as `_`.
 fn job_name(kind: &str, sweep: &Path) -> String {
-    let stem = sweep.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let stem = sweep
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let stem: String = stem
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     format!("thinning-{kind}-{stem}")
 }
@@ -126,7 +135,13 @@ pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let exe = text(&exe);
     let sweep_script = script(
         &array,
-        &[exe.clone(), "sweep".into(), text(&sweep_file), "--out".into(), text(&dir)],
+        &[
+            exe.clone(),
+            "sweep".into(),
+            text(&sweep_file),
+            "--out".into(),
+            text(&dir),
+        ],
     );
     let merge_script = script(&merge, &[exe, "sweep".into(), "merge".into(), text(&dir)]);
     let sweep_path = dir.join("sweep.sbatch");
@@ -159,7 +174,13 @@ mod tests {
         assert_eq!(shell("/a b/it's"), r"'/a b/it'\''s'");
         assert_eq!(sbatch("/a/%A.out"), "/a/%A.out");
         assert_eq!(sbatch(r#"/a b/"x"\y"#), r#""/a b/\"x\"\\y""#);
-        assert_eq!(output_pattern(Path::new("/d 50%"), "%A_%a.out"), "\"/d 50%%/logs/%A_%a.out\"");
-        assert_eq!(job_name("sweep", Path::new("x/my sweep.toml")), "thinning-sweep-my_sweep");
+        assert_eq!(
+            output_pattern(Path::new("/d 50%"), "%A_%a.out"),
+            "\"/d 50%%/logs/%A_%a.out\""
+        );
+        assert_eq!(
+            job_name("sweep", Path::new("x/my sweep.toml")),
+            "thinning-sweep-my_sweep"
+        );
     }
 }

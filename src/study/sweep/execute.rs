@@ -48,7 +48,12 @@ pub fn execute(
                     };
                     // on a worker of the pool: the run's parallel work stays in it
                     let result = pool.install(|| {
-                        run_until(problem, Skips::default(), &mut |_| ControlFlow::Continue(()), interrupted)
+                        run_until(
+                            problem,
+                            Skips::default(),
+                            &mut |_| ControlFlow::Continue(()),
+                            interrupted,
+                        )
                     });
                     if sender.send((index, result)).is_err() {
                         break;
@@ -73,7 +78,11 @@ mod tests {
     use crate::scene::{Scene, DEFAULT_SCENE};
 
     fn problem(beta: f64) -> Problem {
-        let sets = ["grid.n=[16,16]".to_string(), "time.t_end=2.0".to_string(), format!("film.beta={beta}")];
+        let sets = [
+            "grid.n=[16,16]".to_string(),
+            "time.t_end=2.0".to_string(),
+            format!("film.beta={beta}"),
+        ];
         Scene::parse(DEFAULT_SCENE, &sets).unwrap().problem
     }
 

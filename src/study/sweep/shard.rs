@@ -85,10 +85,17 @@ mod tests {
     #[test]
     fn shards_parse_and_partition_the_runs() {
         assert_eq!("1/3".parse(), Ok(Shard { index: 1, count: 3 }));
-        assert_eq!("3/3".parse::<Shard>(), Err(ShardError::OutOfRange { index: 3, count: 3 }));
+        assert_eq!(
+            "3/3".parse::<Shard>(),
+            Err(ShardError::OutOfRange { index: 3, count: 3 })
+        );
         assert_eq!("0/0".parse::<Shard>(), Err(ShardError::NoShards { index: 0 }));
         for bad in ["1", "a/2", "-1/2", "1/2/3", ""] {
-            assert_eq!(bad.parse::<Shard>(), Err(ShardError::Malformed(bad.to_string())), "{bad}");
+            assert_eq!(
+                bad.parse::<Shard>(),
+                Err(ShardError::Malformed(bad.to_string())),
+                "{bad}"
+            );
         }
         // every run in exactly one of N shards
         let shards: Vec<Shard> = (0..3).map(|i| Shard::new(i, 3).unwrap()).collect();
