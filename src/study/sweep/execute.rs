@@ -24,7 +24,8 @@ pub fn threads_per_run(cores: usize, jobs: usize) -> usize {
 /// `threads` threads, every run asking `interrupted` before each step ([`run_until`]).
 /// `ended` is called on this thread with each run's index and result as it ends (a run
 /// stopped by `interrupted` ends with status `interrupted`); once it breaks, or once
-/// `interrupted` says true, no further run starts. Returns when every started run has ended.
+/// `interrupted` says true, no further run starts (a worker waits for the caller's word on each
+/// run it hands over before it takes the next). Returns when every started run has ended.
 pub fn execute(
     runs: &[(usize, &Problem)],
     jobs: usize,
@@ -42,6 +43,8 @@ pub fn execute(
         for pool in &pools {
             let sender = sender.clone();
             s.spawn(move || {
+                // the caller's word on each run this worker hands over: go on or not
+                let (reply, word) = mpsc::channel();
                 while !stop.load(Ordering::SeqCst) && !interrupted() {
                     let Some(&(index, problem)) = runs.get(next.fetch_add(1, Ordering::SeqCst)) else {
                         break;
@@ -55,17 +58,20 @@ pub fn execute(
                             interrupted,
                         )
                     });
-                    if sender.send((index, result)).is_err() {
+                    if sender.send((index, result, reply.clone())).is_err() || !word.recv().unwrap_or(false) {
                         break;
                     }
                 }
             });
         }
         drop(sender);
-        for (index, result) in results {
-            if ended(index, result).is_break() {
+        for (index, result, reply) in results {
+            let go_on = ended(index, result).is_continue();
+            if !go_on {
                 stop.store(true, Ordering::SeqCst);
             }
+            // a worker gone is no failure: it has nothing left to do
+            let _ = reply.send(go_on);
         }
     });
     Ok(())
