@@ -7,6 +7,7 @@ mod common;
 mod bench_fft;
 mod cli;
 mod derivatives;
+mod export;
 mod failure;
 mod fft_scene;
 mod fit;

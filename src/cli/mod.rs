@@ -6,6 +6,7 @@ mod bench;
 mod completions;
 mod curve;
 mod error;
+mod export;
 mod film;
 mod fit;
 mod inspect;
@@ -43,7 +44,8 @@ macro_rules! examples {
   thinning curve pullin-deadload --out fig5.csv --plot fig5.png
   thinning scenes
   thinning run creasing-stripes --mcap stripes.mcap
-  thinning render stripes.mcap --out stripes.gif"
+  thinning render stripes.mcap --out stripes.gif
+  thinning export stripes.mcap --format npz --out stripes.npz"
     };
 }
 
@@ -73,8 +75,8 @@ macro_rules! examples {
 Exit codes:
   0  success
   1  runtime failure: a file that cannot be written (e.g. a full disk), a root not found in range,
-     a run that failed (its report printed first), a corrupt recording (inspect, render and layout
-     print or write what they read before the damage)
+     a run that failed (its report printed first), a corrupt recording (inspect, render, layout and
+     export print or write what they read before the damage)
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
      that exists, two outputs that are one file, an output that is the command's input, an output
      that cannot be written (checked before a run starts), a grid or a frame estimated to need more
@@ -249,6 +251,24 @@ enum Command {
   thinning render out/run.mcap --out frames/%04d.png --every 1000"
     )]
     Render(render::RenderArgs),
+    /// A recording for numpy (.npz) or ParaView (.vti files and a .pvd series)
+    ///
+    /// npz: arrays t and e (float64, one per output), lambda3 (float32 as recorded, shape
+    /// [outputs, ny, nx]: lambda3[k][j, i] is output k at X1 = i dx, X2 = j dy) and scene (the
+    /// scene TOML, a 0-d unicode array: str(np.load(f)["scene"])). vti: DIR/NAME_00000.vti, ...
+    /// one VTK ImageData per output (point data lambda3 in ASCII, Spacing the grid spacing in
+    /// film thicknesses, field data TimeValue = t and E), then DIR/NAME.pvd with each file at its
+    /// t, which ParaView opens as an animation; NAME is the recording's file name without .mcap.
+    /// Streams one output at a time; an unfinished recording is exported up to its last complete
+    /// chunk. Existing outputs are replaced, each file written whole.
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning export out/run.mcap --format npz --out out/run.npz
+  thinning export out/run.mcap --format vti --out out/run-vti
+  python3 -c \"import numpy as np; print(np.load('out/run.npz')['lambda3'].shape)\""
+    )]
+    Export(export::ExportArgs),
     /// Benchmarks on this machine: `bench fft` (transform pairs), `bench work-precision` (wall time against error).
     Bench {
         #[command(subcommand)]
@@ -285,6 +305,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
         Command::Inspect(args) => inspect::run(&args, out),
         Command::Layout(args) => layout::run(&args, out),
         Command::Render(args) => render::run(&args, out),
+        Command::Export(args) => export::run(&args, out),
         Command::Bench { which } => bench::run(&which, out),
         Command::Scenes(args) => scenes::run(&args, out),
         Command::Completions(args) => completions::run(&args, out),

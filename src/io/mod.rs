@@ -7,6 +7,8 @@
 //! - [`fit_data`]: the measured points of a material calibration, read from CSV;
 //! - [`plot`]: those figures as PNG or SVG, with a bundled font;
 //! - [`atomic`]: files replaced whole (a temporary beside them, renamed into place);
+//! - [`npy`]: numpy's `.npy` arrays and `.npz` archives;
+//! - [`vtk`]: VTK XML ImageData (`.vti`) and time series (`.pvd`) for ParaView;
 //! - [`colormap`]: viridis, the colour map of recordings, renderings and the linear theory's maps;
 //! - [`linear`]: the linear theory's figures (precursor, energy landscape, threshold map) and CSV.
 
@@ -16,7 +18,9 @@ pub mod csv;
 pub mod figures;
 pub mod fit_data;
 pub mod linear;
+pub mod npy;
 pub mod plot;
 pub mod table;
 pub mod units;
+pub mod vtk;
 pub mod work_precision;

@@ -20,10 +20,12 @@
 //!
 //! Reading ([`reader`]) streams the file record by record with memory bounded by one chunk, and
 //! reads a file without its footer (a killed run) up to its last complete chunk.
+//! [`export`] writes a recording's outputs for numpy (`.npz`) and ParaView (`.vti`, `.pvd`).
 //! [`layout`](mod@layout) fits a Foxglove layout to a recording (the camera on its grid, colours
 //! over its lambda3 range).
 
 pub use crate::io::colormap;
+pub mod export;
 pub mod inspect;
 pub mod layout;
 pub mod messages;
@@ -198,6 +200,19 @@ pub enum RecordError {
         size: [usize; 2],
         /// what they exceed
         why: String,
+    },
+    /// A recording that changed while it was read twice (an export counts its outputs first).
+    #[error(
+        "'{}' changed during the export: {first} outputs on the first read, {second} on the second",
+        path.display()
+    )]
+    Changed {
+        /// the file
+        path: PathBuf,
+        /// outputs read the first time
+        first: usize,
+        /// outputs read the second time
+        second: usize,
     },
     /// A rendering could not be drawn or written.
     #[error("cannot render to '{}': {message}", path.display())]

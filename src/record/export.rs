@@ -1,0 +1,258 @@
+//! Recordings exported for numpy (`.npz`) and for ParaView (`.vti` files and a `.pvd` series),
+//! streaming: one output of the recording in memory at a time.
+//!
+//! Each output is the `/lambda3` grid of the recording (f32 as recorded, `[ny, nx]` row-major:
+//! row j is X2 = j dy, X1 contiguous, see [`super::messages`]) with the time t and the field E
+//! of the `/stats` message of the same log time. An unfinished recording is exported up to its
+//! last complete chunk, a corrupt one up to the damage (the caller reports the [`Ending`]).
+//!
+//! - npz ([`npz`]): arrays `t`, `e` (`<f8`, one per output), `lambda3` (`<f4`, shape
+//!   `[outputs, ny, nx]`, so `lambda3[k]` is output k with rows along X2) and `scene` (the scene
+//!   TOML with its overrides, a 0-d `<UN` array: `str(archive["scene"])` is the text). The
+//!   recording is read twice, first to count the outputs (the `.npy` header gives the shape
+//!   before the data), then to copy the fields; the archive is written to a temporary file beside
+//!   its place and moved there whole.
+//! - vti ([`vti`]): `DIR/NAME_00000.vti`, ... one VTK ImageData per output (point data
+//!   `lambda3`, `Spacing` the grid spacing in film thicknesses, field data `TimeValue` = t and
+//!   `E`), then `DIR/NAME.pvd` listing them with timestep = t; each file written whole.
+
+use std::io::Write as _;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+use super::messages::{decode_grid, decode_stats, GridField, Stats, FIELD, GRID_ORIGIN};
+use super::reader::{read, scene_source, Ending, Item, Provenance};
+use super::{RecordError, TOPIC_GRID, TOPIC_STATS};
+use crate::io::atomic::{create_dirs, create_parent, write_atomic, Staged};
+use crate::io::npy::{Dtype, Npz};
+use crate::io::vtk::{collection, image_data, Image};
+
+/// One output of a recording.
+#[derive(Clone, Copy, Debug)]
+struct Frame<'a> {
+    /// the output's number, from 0
+    index: usize,
+    /// its `/stats` message (t, E and the other diagnostics)
+    stats: &'a Stats,
+    /// its `/lambda3` grid
+    field: &'a GridField,
+}
+
+/// What an export read and wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Exported {
+    /// outputs exported
+    pub outputs: usize,
+    /// grid points along X1, X2
+    pub n: [usize; 2],
+    /// grid spacing along X1, X2, film thicknesses
+    pub spacing: [f64; 2],
+    /// first and last t
+    pub t_range: [f64; 2],
+    /// files written, the `.pvd` last
+    pub files: Vec<PathBuf>,
+    /// how the read of the recording ended
+    pub ending: Ending,
+}
+
+/// The outputs read so far, and the grid they share.
+#[derive(Default)]
+struct Outputs {
+    count: usize,
+    grid: Option<([usize; 2], [f64; 2])>,
+    t_range: Option<[f64; 2]>,
+}
+
+/// Call `visit` with each output of the recording at `path` (at most `limit`), in order: each
+/// `/lambda3` message with the `/stats` message of its log time. A grid whose size or spacing
+/// differs from the first one's is [`RecordError::Decode`], a grid without its stats
+/// [`RecordError::Missing`], an MCAP that is not a thinning recording
+/// [`RecordError::NotThinning`].
+fn frames(
+    path: &Path,
+    limit: usize,
+    mut visit: impl FnMut(Frame<'_>) -> Result<(), RecordError>,
+) -> Result<(Outputs, Ending), RecordError> {
+    let mut outputs = Outputs::default();
+    let mut stats: Option<(u64, Stats)> = None;
+    let mut stats_read = 0;
+    let mut provenance = Provenance::default();
+    let mut error = None;
+    let ending = read(path, |item| {
+        let step = provenance.see(&item, path).and_then(|()| match item {
+            Item::Message { topic, log_time, data } if topic == TOPIC_STATS => {
+                stats_read += 1;
+                decode_stats(data)
+                    .map(|s| stats = Some((log_time, s)))
+                    .map_err(|e| e.at(path, stats_read - 1, log_time))
+            }
+            Item::Message { topic, log_time, data } if topic == TOPIC_GRID => {
+                let k = outputs.count;
+                let field = decode_grid(data).map_err(|e| e.at(path, k as u64, log_time))?;
+                let grid = (field.n, field.cell_size);
+                if *outputs.grid.get_or_insert(grid) != grid {
+                    let (n, cell) = outputs.grid.expect("set above");
+                    let message = format!(
+                        "a grid of {:?} points of {:?} after {k} outputs of {n:?} points of {cell:?}",
+                        field.n, field.cell_size
+                    );
+                    return Err(RecordError::Decode {
+                        path: path.to_path_buf(),
+                        topic: TOPIC_GRID,
+                        index: k as u64,
+                        log_time,
+                        message,
+                    });
+                }
+                let s = match &stats {
+                    Some((t, s)) if *t == log_time => s,
+                    _ => {
+                        return Err(RecordError::Missing {
+                            path: path.to_path_buf(),
+                            what: format!("{TOPIC_STATS} message for output {k} (log time {log_time} ns)"),
+                        })
+                    }
+                };
+                let [lo, hi] = outputs.t_range.get_or_insert([s.t, s.t]);
+                (*lo, *hi) = (lo.min(s.t), hi.max(s.t));
+                outputs.count += 1;
+                visit(Frame {
+                    index: k,
+                    stats: s,
+                    field: &field,
+                })
+            }
+            _ => Ok(()),
+        });
+        match step {
+            Ok(()) if outputs.count < limit => ControlFlow::Continue(()),
+            Ok(()) => ControlFlow::Break(()),
+            Err(e) => {
+                error = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    })?;
+    match error {
+        Some(e) => Err(e),
+        None => Ok((outputs, ending)),
+    }
+}
+
+/// The grid and times of `outputs`, or why there are none: the damage that came first (a
+/// corrupt recording), else [`RecordError::Missing`].
+fn grid_of(path: &Path, outputs: &Outputs, ending: &Ending) -> Result<([usize; 2], [f64; 2], [f64; 2]), RecordError> {
+    match (outputs.grid, outputs.t_range) {
+        (Some((n, spacing)), Some(t_range)) => Ok((n, spacing, t_range)),
+        _ => {
+            ending.check(path, 0)?;
+            Err(RecordError::Missing {
+                path: path.to_path_buf(),
+                what: format!("messages on {TOPIC_GRID}"),
+            })
+        }
+    }
+}
+
+/// Export the recording at `path` to the numpy archive `out` (replaced if it exists; its
+/// directory is created).
+pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
+    let scene = scene_source(path)?;
+    let (mut t, mut e) = (Vec::new(), Vec::new());
+    let (outputs, ending) = frames(path, usize::MAX, |f| {
+        t.push(f.stats.t);
+        e.push(f.stats.e);
+        Ok(())
+    })?;
+    let (n, spacing, t_range) = grid_of(path, &outputs, &ending)?;
+    let count = outputs.count;
+    let io = |source| RecordError::Io {
+        path: out.to_path_buf(),
+        source,
+    };
+    create_parent(out).map_err(io)?;
+    let (staged, file) = Staged::create(out).map_err(io)?;
+    let mut archive = Npz::new(std::io::BufWriter::new(file));
+    archive.f64s("t", &t).map_err(io)?;
+    archive.f64s("e", &e).map_err(io)?;
+    archive.text("scene", &scene).map_err(io)?;
+    let mut written = Some(archive.array(FIELD, Dtype::F32, &[count, n[1], n[0]]).map_err(io)?);
+    let (again, _) = frames(path, count, |f| {
+        let data = written.as_mut().expect("present while frames are read");
+        f.field
+            .values
+            .iter()
+            .try_for_each(|v| data.write_all(&v.to_le_bytes()))
+            .map_err(io)
+    })?;
+    drop(written);
+    if again.count != count {
+        return Err(RecordError::Changed {
+            path: path.to_path_buf(),
+            first: count,
+            second: again.count,
+        });
+    }
+    let file = archive
+        .finish()
+        .and_then(|w| w.into_inner().map_err(|e| e.into_error()))
+        .map_err(io)?;
+    staged.commit(file).map_err(io)?;
+    Ok(Exported {
+        outputs: count,
+        n,
+        spacing,
+        t_range,
+        files: vec![out.to_path_buf()],
+        ending,
+    })
+}
+
+/// The name of output `index`'s file in a series `name`: `NAME_00000.vti` (five digits, more
+/// past 99999).
+pub fn vti_name(name: &str, index: usize) -> String {
+    format!("{name}_{index:05}.vti")
+}
+
+/// Export the recording at `path` to `dir` (created if missing): `dir/NAME_00000.vti`, ... one
+/// per output, then `dir/NAME.pvd`. Existing files of those names are replaced; others are left.
+pub fn vti(path: &Path, dir: &Path, name: &str) -> Result<Exported, RecordError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| RecordError::Io { path, source }
+    };
+    create_dirs(dir).map_err(io(dir))?;
+    let mut series = Vec::new();
+    let mut files = Vec::new();
+    let mut text = String::new();
+    let (outputs, ending) = frames(path, usize::MAX, |f| {
+        let file = vti_name(name, f.index);
+        let image = Image {
+            n: f.field.n,
+            spacing: f.field.cell_size,
+            origin: GRID_ORIGIN,
+            name: FIELD,
+            values: &f.field.values,
+            time: f.stats.t,
+            scalars: &[("E", f.stats.e)],
+        };
+        image_data(&image, &mut text);
+        let target = dir.join(&file);
+        write_atomic(&target, text.as_bytes()).map_err(io(&target))?;
+        files.push(target);
+        series.push((f.stats.t, file));
+        Ok(())
+    })?;
+    let (n, spacing, t_range) = grid_of(path, &outputs, &ending)?;
+    let pvd = dir.join(format!("{name}.pvd"));
+    write_atomic(&pvd, collection(&series).as_bytes()).map_err(io(&pvd))?;
+    files.push(pvd);
+    Ok(Exported {
+        outputs: outputs.count,
+        n,
+        spacing,
+        t_range,
+        files,
+        ending,
+    })
+}
