@@ -1036,6 +1036,8 @@ fn an_output_under_a_regular_file_names_that_file_as_no_directory() {
     refused(&["render", rec, "--out", &under("x.gif")]);
     refused(&["render", rec, "--out", &under("f/%04d.png")]);
     refused(&["layout", rec, "--out", &under("l.json")]);
+    refused(&["export", rec, "--format", "npz", "--out", &under("x.npz")]);
+    refused(&["export", rec, "--format", "vti", "--out", &under("vti")]);
     refused(&["manpage", "--out", &under("man")]);
 }
 

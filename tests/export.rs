@@ -45,6 +45,18 @@ fn recording(dir: &Path) -> PathBuf {
     rec
 }
 
+/// Run `thinning export REC --format FORMAT --out OUT`, expect success, return stdout.
+fn export(rec: &Path, format: &str, out: &Path) -> String {
+    ok(&[
+        "export",
+        rec.to_str().unwrap(),
+        "--format",
+        format,
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 /// The grids and stats of a recording, through the library's reader.
 fn recorded(path: &Path) -> (Vec<GridField>, Vec<Stats>) {
     let (mut grids, mut stats) = (Vec::new(), Vec::new());
@@ -127,14 +139,7 @@ fn the_npz_holds_the_outputs_bit_for_bit_with_rows_along_x2() {
     let dir = scratch("export-npz");
     let rec = recording(&dir);
     let npz = dir.join("out/run.npz");
-    let report = ok(&[
-        "export",
-        rec.to_str().unwrap(),
-        "--format",
-        "npz",
-        "--out",
-        npz.to_str().unwrap(),
-    ]);
+    let report = export(&rec, "npz", &npz);
     assert!(
         report.contains("exported   5 outputs of 24 x 16 points, t = 0 .. 2"),
         "{report}"
@@ -217,14 +222,7 @@ fn the_vti_series_holds_every_output_at_its_time() {
     let dir = scratch("export-vti");
     let rec = recording(&dir);
     let out = dir.join("vti");
-    let report = ok(&[
-        "export",
-        rec.to_str().unwrap(),
-        "--format",
-        "vti",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let report = export(&rec, "vti", &out);
     assert!(report.contains("(5 files run_00000.vti ...)"), "{report}");
     let (grids, stats) = recorded(&rec);
     let files: Vec<String> = (0..OUTPUTS).map(|k| format!("run_{k:05}.vti")).collect();
@@ -300,11 +298,10 @@ fn unfinished_recordings_export_their_complete_outputs_and_outputs_are_replaced(
         .unwrap();
     std::fs::write(&cut, &bytes[..size]).unwrap();
     let npz = dir.join("run.npz");
-    let npz_s = npz.to_str().unwrap();
-    ok(&["export", rec.to_str().unwrap(), "--format", "npz", "--out", npz_s]);
+    export(&rec, "npz", &npz);
     assert_eq!(npz_entries(&npz)["t.npy"].shape, [OUTPUTS]);
     // the cut file over the same output: replaced, k outputs
-    let report = ok(&["export", cut.to_str().unwrap(), "--format", "npz", "--out", npz_s]);
+    let report = export(&cut, "npz", &npz);
     assert!(report.contains("UNFINISHED"), "{report}");
     let entries = npz_entries(&npz);
     assert_eq!(entries["lambda3.npy"].shape, [k, N[1], N[0]]);

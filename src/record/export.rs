@@ -139,11 +139,18 @@ fn frames(
     }
 }
 
-/// The grid and times of `outputs`, or why there are none: the damage that came first (a
-/// corrupt recording), else [`RecordError::Missing`].
-fn grid_of(path: &Path, outputs: &Outputs, ending: &Ending) -> Result<([usize; 2], [f64; 2], [f64; 2]), RecordError> {
+/// What was exported of `outputs` to `files`, or why there is nothing to export: the damage
+/// that came first (a corrupt recording), else [`RecordError::Missing`].
+fn exported(path: &Path, outputs: &Outputs, ending: Ending, files: Vec<PathBuf>) -> Result<Exported, RecordError> {
     match (outputs.grid, outputs.t_range) {
-        (Some((n, spacing)), Some(t_range)) => Ok((n, spacing, t_range)),
+        (Some((n, spacing)), Some(t_range)) => Ok(Exported {
+            outputs: outputs.count,
+            n,
+            spacing,
+            t_range,
+            files,
+            ending,
+        }),
         _ => {
             ending.check(path, 0)?;
             Err(RecordError::Missing {
@@ -164,8 +171,8 @@ pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
         e.push(f.stats.e);
         Ok(())
     })?;
-    let (n, spacing, t_range) = grid_of(path, &outputs, &ending)?;
-    let count = outputs.count;
+    let done = exported(path, &outputs, ending, vec![out.to_path_buf()])?;
+    let ([nx, ny], count) = (done.n, done.outputs);
     let io = |source| RecordError::Io {
         path: out.to_path_buf(),
         source,
@@ -176,16 +183,14 @@ pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
     archive.f64s("t", &t).map_err(io)?;
     archive.f64s("e", &e).map_err(io)?;
     archive.text("scene", &scene).map_err(io)?;
-    let mut written = Some(archive.array(FIELD, Dtype::F32, &[count, n[1], n[0]]).map_err(io)?);
+    let data = archive.array(FIELD, Dtype::F32, &[count, ny, nx]).map_err(io)?;
     let (again, _) = frames(path, count, |f| {
-        let data = written.as_mut().expect("present while frames are read");
         f.field
             .values
             .iter()
             .try_for_each(|v| data.write_all(&v.to_le_bytes()))
             .map_err(io)
     })?;
-    drop(written);
     if again.count != count {
         return Err(RecordError::Changed {
             path: path.to_path_buf(),
@@ -198,14 +203,7 @@ pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
         .and_then(|w| w.into_inner().map_err(|e| e.into_error()))
         .map_err(io)?;
     staged.commit(file).map_err(io)?;
-    Ok(Exported {
-        outputs: count,
-        n,
-        spacing,
-        t_range,
-        files: vec![out.to_path_buf()],
-        ending,
-    })
+    Ok(done)
 }
 
 /// The name of output `index`'s file in a series `name`: `NAME_00000.vti` (five digits, more
@@ -243,16 +241,10 @@ pub fn vti(path: &Path, dir: &Path, name: &str) -> Result<Exported, RecordError>
         series.push((f.stats.t, file));
         Ok(())
     })?;
-    let (n, spacing, t_range) = grid_of(path, &outputs, &ending)?;
+    // nothing is listed when there is nothing to export
+    let mut done = exported(path, &outputs, ending, files)?;
     let pvd = dir.join(format!("{name}.pvd"));
     write_atomic(&pvd, collection(&series).as_bytes()).map_err(io(&pvd))?;
-    files.push(pvd);
-    Ok(Exported {
-        outputs: outputs.count,
-        n,
-        spacing,
-        t_range,
-        files,
-        ending,
-    })
+    done.files.push(pvd);
+    Ok(done)
 }
