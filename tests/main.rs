@@ -26,5 +26,6 @@ mod signals;
 mod skips;
 mod staged;
 mod stress;
+mod sweep_plot;
 mod thresholds;
 mod work_precision;

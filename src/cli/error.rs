@@ -69,6 +69,12 @@ pub enum CliError {
     /// A sweep's directory whose runs cannot be read as the sweep's.
     #[error(transparent)]
     SweepDir(#[from] thinning::io::sweep::SweepDirError),
+    /// A sweep's results table that cannot be read.
+    #[error(transparent)]
+    Results(#[from] thinning::io::results::ResultsError),
+    /// A phase map that cannot be made of the results.
+    #[error(transparent)]
+    PhaseMap(#[from] thinning::io::phase_map::PhaseMapError),
     /// A run of a sweep that failed in its middle.
     #[error("sweep run {run}: {source}")]
     RunAt {
@@ -205,8 +211,14 @@ impl CliError {
             | CliError::ReadSweep { .. }
             | CliError::Scene(_)
             | CliError::Sweep(_)
+            | CliError::PhaseMap(_)
+            | CliError::Results(
+                thinning::io::results::ResultsError::Missing { .. }
+                | thinning::io::results::ResultsError::Malformed { .. },
+            )
             | CliError::SweepDir(
-                thinning::io::sweep::SweepDirError::NotARun { .. } | thinning::io::sweep::SweepDirError::OtherRun { .. },
+                thinning::io::sweep::SweepDirError::NotARun { .. }
+                | thinning::io::sweep::SweepDirError::OtherRun { .. },
             )
             | CliError::OutputDir { .. }
             | CliError::SameOutput { .. }
@@ -231,6 +243,7 @@ impl CliError {
             | CliError::Run(_)
             | CliError::RunAt { .. }
             | CliError::SweepDir(thinning::io::sweep::SweepDirError::Read { .. })
+            | CliError::Results(thinning::io::results::ResultsError::Read { .. })
             | CliError::Precision(thinning::study::precision::PrecisionError::Run(_))
             | CliError::Record(_)
             | CliError::Signal(_) => 1,

@@ -29,6 +29,58 @@ pub fn field(text: &str) -> String {
     }
 }
 
+/// A CSV text that is not one: a quoted field left open.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("line {line}: a quoted field is not closed")]
+pub struct UnclosedQuote {
+    /// the line (from 1) the field starts on
+    pub line: usize,
+}
+
+/// The records of a CSV text, each a list of its fields unquoted: the inverse of [`field`]
+/// (RFC 4180: a field in double quotes may hold commas, line breaks and doubled quotes). A final
+/// line break ends the last record; `\r\n` ends a record as `\n` does; blank lines are skipped.
+pub fn records(text: &str) -> Result<Vec<Vec<String>>, UnclosedQuote> {
+    let mut records = Vec::new();
+    let mut record = Vec::new();
+    let mut current = String::new();
+    let (mut line, mut opened_on) = (1, None);
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (opened_on.is_some(), c) {
+            (true, '"') if chars.peek() == Some(&'"') => {
+                chars.next();
+                current.push('"');
+            }
+            (true, '"') => opened_on = None,
+            (true, c) => {
+                line += usize::from(c == '\n');
+                current.push(c);
+            }
+            (false, '"') if current.is_empty() => opened_on = Some(line),
+            (false, ',') => record.push(std::mem::take(&mut current)),
+            (false, '\r') if chars.peek() == Some(&'\n') => {}
+            (false, '\n') => {
+                line += 1;
+                record.push(std::mem::take(&mut current));
+                if record.len() > 1 || !record[0].is_empty() {
+                    records.push(std::mem::take(&mut record));
+                }
+                record.clear();
+            }
+            (false, c) => current.push(c),
+        }
+    }
+    if let Some(line) = opened_on {
+        return Err(UnclosedQuote { line });
+    }
+    if !current.is_empty() || !record.is_empty() {
+        record.push(current);
+        records.push(record);
+    }
+    Ok(records)
+}
+
 /// Write `figure` as CSV; returns the number of data rows written.
 pub fn write_figure<W: Write>(figure: &Figure, mut out: W) -> io::Result<usize> {
     writeln!(out, "{HEADER}")?;
@@ -52,6 +104,21 @@ pub fn write_figure<W: Write>(figure: &Figure, mut out: W) -> io::Result<usize> 
 mod tests {
     use super::*;
     use crate::io::figures::{Curve, CurveKind, Marker, MarkerKind};
+
+    #[test]
+    fn records_undo_field() {
+        let texts = ["plain", "a,b", "say \"hi\"", "two\nlines", "", "[1.25, 1.0]"];
+        let line: Vec<String> = texts.iter().map(|t| field(t)).collect();
+        let csv = format!("index,value\r\n{}\n\n7,\n", line.join(","));
+        let parsed = records(&csv).unwrap();
+        assert_eq!(parsed.len(), 3);
+        assert_eq!(parsed[0], ["index", "value"]);
+        assert_eq!(parsed[1], texts);
+        assert_eq!(parsed[2], ["7", ""]);
+        // without a final line break
+        assert_eq!(records("a,\"b,c\"").unwrap(), [["a", "b,c"]]);
+        assert_eq!(records("x\n\"open,\nstill").unwrap_err(), UnclosedQuote { line: 2 });
+    }
 
     #[test]
     fn long_format_with_quoted_params() {

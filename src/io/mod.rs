@@ -9,7 +9,9 @@
 //! - [`atomic`]: files replaced whole (a temporary beside them, renamed into place);
 //! - [`colormap`]: viridis, the colour map of recordings, renderings and the linear theory's maps;
 //! - [`linear`]: the linear theory's figures (precursor, energy landscape, threshold map) and CSV;
-//! - [`sweep`]: a sweep's directory: its runs' files and the results table.
+//! - [`sweep`]: a sweep's directory: its runs' files and the results table;
+//! - [`results`]: that results table read back;
+//! - [`phase_map`]: a sweep's runs over two coordinates, coloured by a column of the table.
 
 pub mod atomic;
 pub mod colormap;
@@ -17,7 +19,9 @@ pub mod csv;
 pub mod figures;
 pub mod fit_data;
 pub mod linear;
+pub mod phase_map;
 pub mod plot;
+pub mod results;
 pub mod sweep;
 pub mod table;
 pub mod units;

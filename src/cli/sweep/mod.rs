@@ -1,10 +1,12 @@
 //! `thinning sweep SWEEP.toml --out DIR` ([`run`]): the runs of a sweep
 //! ([`thinning::study::sweep`]), resumable, sharded, several at once; `thinning sweep merge DIR`
 //! ([`merge`]): the results table from the runs present; `thinning sweep slurm` ([`slurm`]): the
-//! batch scripts of a Slurm array job running the shards, and of the merge after it. The
+//! batch scripts of a Slurm array job running the shards, and of the merge after it;
+//! `thinning sweep plot DIR` ([`plot`]): a phase map of the results. The
 //! directory's files are [`thinning::io::sweep`]'s.
 
 mod merge;
+mod plot;
 mod run;
 mod slurm;
 
@@ -58,6 +60,20 @@ enum SweepCommand {
   thinning sweep slurm ci.toml --out out/ci --array 2 --partition debug"
     )]
     Slurm(slurm::SlurmArgs),
+    /// A phase map: the runs of DIR/results.csv over two coordinates, coloured by a column
+    ///
+    /// One cell per run, centred on its (x, y) and reaching halfway to the neighbouring values.
+    /// KEY is an axis key of DIR/sweep.toml, or a component of a list-valued one (film.stretch[0],
+    /// voltage.points[1][0]). COLUMN is pattern_kind, mechanism or status (a legend of the
+    /// categories), a numeric column (viridis, a colour bar), or a ratio of two (e_onset/e_c);
+    /// runs without a value are grey, crossed ("none").
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning sweep plot out/prestretch --x film.stretch[0] --y film.stretch[1] --out map.png
+  thinning sweep plot out/onset --x film.beta --log-x --y voltage.points[1][0] --color e_onset/e_c --out onset.svg"
+    )]
+    Plot(plot::PlotArgs),
 }
 
 /// Run `thinning sweep ...`; the exit code of a sweep that did its work (0, or 128 + the signal
@@ -67,6 +83,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<u8, CliError> {
         None => run::run(&args.run, out),
         Some(SweepCommand::Merge(a)) => merge::run(a, out),
         Some(SweepCommand::Slurm(a)) => slurm::run(a, out).map(|()| 0),
+        Some(SweepCommand::Plot(a)) => plot::run(a, out).map(|()| 0),
     }
 }
 

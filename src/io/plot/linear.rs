@@ -14,6 +14,7 @@
 
 use std::path::Path;
 
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -33,6 +34,11 @@ const DISPERSION_POINTS: usize = 400;
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+/// A chart over the coordinates `X` x `Y`, or the backend's error.
+type Axes<'a, DB, X, Y> = Result<
+    ChartContext<'a, DB, Cartesian2d<<X as AsRangedCoord>::CoordDescType, <Y as AsRangedCoord>::CoordDescType>>,
+    DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>,
+>;
 
 /// Draw `$what` with `$draw` (generic over the backend) into `$path` as `$format`, `$size` pixels.
 macro_rules! render {
@@ -44,9 +50,10 @@ macro_rules! render {
         }
     }};
 }
+pub(super) use render;
 
 /// The colour of `v` on `map`, in [`BANDS`] bands if `banded`; grey for no value (NaN).
-fn colour(map: &Colormap, v: f64, banded: bool) -> RGBColor {
+pub(super) fn colour(map: &Colormap, v: f64, banded: bool) -> RGBColor {
     if !v.is_finite() {
         return RGBColor(200, 200, 200);
     }
@@ -89,7 +96,7 @@ fn raster<DB: DrawingBackend>(
 }
 
 /// A vertical colour bar of `map` in `area`, labelled `label`.
-fn colour_bar<DB: DrawingBackend>(
+pub(super) fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     map: &Colormap,
     label: &str,
@@ -130,21 +137,43 @@ fn chart<'a, DB: DrawingBackend>(
     y: (f64, f64),
     labels: (&str, &str),
 ) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    axes(area, caption, x.0..x.1, y.0..y.1, labels, None)
+}
+
+/// A chart on `area` over the coordinates `x` x `y` (linear ranges, or logarithmic ones:
+/// `(a..b).log_scale()`) with the house axes, the tick labels written by `tick` if given.
+pub(super) fn axes<'a, DB, X, Y>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    x: X,
+    y: Y,
+    labels: (&str, &str),
+    tick: Option<&dyn Fn(&f64) -> String>,
+) -> Axes<'a, DB, X, Y>
+where
+    DB: DrawingBackend,
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
     let mut chart = ChartBuilder::on(area)
         .caption(caption, (FAMILY, 22))
         .margin(16)
         .x_label_area_size(56)
         .y_label_area_size(76)
-        .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
-    chart
-        .configure_mesh()
-        .x_desc(labels.0)
+        .build_cartesian_2d(x, y)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(labels.0)
         .y_desc(labels.1)
         .axis_desc_style((FAMILY, 20))
         .label_style((FAMILY, 16))
         .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(205, 205, 205))
-        .draw()?;
+        .bold_line_style(RGBColor(205, 205, 205));
+    if let Some(tick) = tick {
+        mesh.x_label_formatter(tick).y_label_formatter(tick);
+    }
+    mesh.draw()?;
     Ok(chart)
 }
 

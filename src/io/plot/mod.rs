@@ -21,6 +21,7 @@ use super::figures::{Curve, CurveKind, Figure, MarkerKind};
 
 mod legend;
 pub mod linear;
+pub mod sweep;
 
 /// The bundled font.
 const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
