@@ -34,6 +34,10 @@ const DISPERSION_POINTS: usize = 400;
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+/// A coordinate of a chart over numbers, whose tick values can be written: a linear range
+/// `a..b`, or a logarithmic one `(a..b).log_scale()`.
+pub(super) trait Coordinate: AsRangedCoord<Value = f64, CoordDescType: ValueFormatter<f64>> {}
+impl<C: AsRangedCoord<Value = f64, CoordDescType: ValueFormatter<f64>>> Coordinate for C {}
 /// A chart over the coordinates `X` x `Y`, or the backend's error.
 type Axes<'a, DB, X, Y> = Result<
     ChartContext<'a, DB, Cartesian2d<<X as AsRangedCoord>::CoordDescType, <Y as AsRangedCoord>::CoordDescType>>,
@@ -152,10 +156,8 @@ pub(super) fn axes<'a, DB, X, Y>(
 ) -> Axes<'a, DB, X, Y>
 where
     DB: DrawingBackend,
-    X: AsRangedCoord<Value = f64>,
-    Y: AsRangedCoord<Value = f64>,
-    X::CoordDescType: ValueFormatter<f64>,
-    Y::CoordDescType: ValueFormatter<f64>,
+    X: Coordinate,
+    Y: Coordinate,
 {
     let mut chart = ChartBuilder::on(area)
         .caption(caption, (FAMILY, 22))

@@ -7,12 +7,11 @@
 
 use std::path::Path;
 
-use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::linear::{axes, colour, colour_bar, render};
+use super::linear::{axes, colour, colour_bar, render, Coordinate};
 use super::{draw_png, draw_svg, register_font, PlotError, PlotFormat, FAMILY, PALETTE};
 use crate::io::colormap::{Colormap, LEVELS};
 use crate::io::phase_map::{Cell, PhaseMap, Scale, Shade};
@@ -99,14 +98,12 @@ fn draw<DB: DrawingBackend>(map: &PhaseMap, root: &DrawingArea<DB, Shift>) -> Dr
 
 /// The cells of `map` on a chart over `x` x `y` in `area`, in the runs' order; those without a
 /// value crossed.
-fn cells<DB, X, Y>(map: &PhaseMap, area: &DrawingArea<DB, Shift>, x: X, y: Y) -> DrawResult<DB>
-where
-    DB: DrawingBackend,
-    X: AsRangedCoord<Value = f64>,
-    Y: AsRangedCoord<Value = f64>,
-    X::CoordDescType: ValueFormatter<f64>,
-    Y::CoordDescType: ValueFormatter<f64>,
-{
+fn cells<DB: DrawingBackend>(
+    map: &PhaseMap,
+    area: &DrawingArea<DB, Shift>,
+    x: impl Coordinate,
+    y: impl Coordinate,
+) -> DrawResult<DB> {
     let mut chart = axes(area, "", x, y, (&map.labels.0, &map.labels.1), Some(&tick))?;
     let numeric = match map.scale {
         Scale::Range(lo, hi) => Some(colormap(lo, hi)),
