@@ -236,6 +236,10 @@ fn the_built_in_scenes_are_the_scenario_files() {
     let mut names = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
+        // scenarios/sweeps/ holds sweep files, no scenes
+        if path.is_dir() {
+            continue;
+        }
         let name = path.file_stem().unwrap().to_str().unwrap().to_string();
         assert_eq!(
             thinning::scene::built_in(&name),
