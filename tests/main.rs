@@ -28,5 +28,6 @@ mod skips;
 mod staged;
 mod stress;
 mod sweep;
+mod sweep_plot;
 mod thresholds;
 mod work_precision;

@@ -11,7 +11,9 @@
 //! - [`vtk`]: VTK XML ImageData (`.vti`) and time series (`.pvd`) for ParaView;
 //! - [`colormap`]: viridis, the colour map of recordings, renderings and the linear theory's maps;
 //! - [`linear`]: the linear theory's figures (precursor, energy landscape, threshold map) and CSV;
-//! - [`sweep`]: a sweep's directory: its runs' files and the results table.
+//! - [`sweep`]: a sweep's directory: its runs' files and the results table;
+//! - [`results`]: that results table read back;
+//! - [`phase_map`]: a sweep's runs over two coordinates, coloured by a column of the table.
 
 pub mod atomic;
 pub mod colormap;
@@ -20,7 +22,9 @@ pub mod figures;
 pub mod fit_data;
 pub mod linear;
 pub mod npy;
+pub mod phase_map;
 pub mod plot;
+pub mod results;
 pub mod sweep;
 pub mod table;
 pub mod units;
