@@ -466,7 +466,6 @@ fn the_slurm_scripts_run_the_shards_then_the_merge() {
     let script = std::fs::read_to_string(dir.join("sweep.sbatch")).unwrap();
     let lines: Vec<&str> = script.lines().collect();
     let exe = Path::new(env!("CARGO_BIN_EXE_thinning")).canonicalize().unwrap();
-    let sweep = file.canonicalize().unwrap();
     for line in [
         "#!/bin/sh".to_string(),
         "#SBATCH --array=0-1".to_string(),
@@ -474,10 +473,11 @@ fn the_slurm_scripts_run_the_shards_then_the_merge() {
         "#SBATCH --time=00:05:00".to_string(),
         "#SBATCH --partition=debug".to_string(),
         "#SBATCH --cpus-per-task=1".to_string(),
+        // the directory's copy of the sweep, its scene inline, not the user's file
         format!(
-            "exec {} sweep {} --out '{}'",
+            "exec {} sweep '{}' --out '{}'",
             exe.display(),
-            sweep.display(),
+            dir.join("sweep.toml").display(),
             dir.display()
         ),
     ] {
@@ -494,7 +494,14 @@ fn the_slurm_scripts_run_the_shards_then_the_merge() {
     assert!(!merge.contains("--array"), "{merge}");
     // DIR is ready: its sweep, the runs' and the logs' directories
     assert!(dir.join("sweep.toml").is_file() && dir.join("runs").is_dir() && dir.join("logs").is_dir());
-    // the scripts, run as Slurm would (the array's two tasks, then the merge), give the table
+    // the scripts, run as Slurm would (the array's two tasks, then the merge), give the table,
+    // with the user's sweep file gone from where the tasks run
+    let expected = {
+        let whole = file.with_file_name("whole");
+        ok(&["sweep", s(&file), "--out", s(&whole)]);
+        results_without_wall_time(&whole)
+    };
+    std::fs::remove_file(&file).unwrap();
     for task in ["0", "1"] {
         let out = Command::new("sh")
             .arg(dir.join("sweep.sbatch"))
@@ -507,9 +514,7 @@ fn the_slurm_scripts_run_the_shards_then_the_merge() {
     }
     let out = Command::new("sh").arg(dir.join("merge.sbatch")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let whole = file.with_file_name("whole");
-    ok(&["sweep", s(&file), "--out", s(&whole)]);
-    assert_eq!(results_without_wall_time(&dir), results_without_wall_time(&whole));
+    assert_eq!(results_without_wall_time(&dir), expected);
 }
 
 /// A sweep whose first two runs end at once and whose third would run for many minutes.

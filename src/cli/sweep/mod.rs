@@ -47,10 +47,11 @@ enum SweepCommand {
     /// Slurm batch scripts: DIR/sweep.sbatch (an array job, one shard a task) and DIR/merge.sbatch
     ///
     /// Validates the sweep, prepares DIR (sweep.toml, runs/, logs/) and writes the two scripts;
-    /// each array task runs `thinning sweep SWEEP.toml --out DIR`, which takes its shard from
+    /// each array task runs `thinning sweep DIR/sweep.toml --out DIR` (the copy of the sweep with
+    /// its scene inline: the tasks need not see SWEEP.toml), which takes its shard from
     /// SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT; the merge is to run
     /// after all of them (--dependency=afterok). Prints the two sbatch commands. Paths in the
-    /// scripts are absolute (this binary's own, the sweep file's, DIR's).
+    /// scripts are absolute (this binary's own, DIR's).
     #[command(
         verbatim_doc_comment,
         after_help = "Examples:

@@ -1,6 +1,8 @@
 //! `thinning sweep slurm SWEEP.toml --out DIR --array N`: DIR/sweep.sbatch, an array job of N
 //! tasks each running its shard (`#SBATCH --array=0-(N-1)`; the task's shard comes from the
-//! array's variables), and DIR/merge.sbatch, the merge to run after them; both written
+//! array's variables) on DIR/sweep.toml, the copy of the sweep with its scene inline (so the
+//! pending tasks need neither the user's sweep file nor its scene, as they were or at all), and
+//! DIR/merge.sbatch, the merge to run after them; both written
 //! atomically, with absolute paths, quoted for the shell and for sbatch's own reading of the
 //! `#SBATCH` lines (double quotes, backslash escapes; `%` doubled in the output pattern).
 
@@ -9,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use thinning::io::atomic::{create_dirs, write_atomic};
+use thinning::io::sweep::SWEEP_FILE;
 
 use super::super::CliError;
 use super::{load, prepare};
@@ -112,7 +115,6 @@ pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let logs = args.out.join("logs");
     create_dirs(&logs).map_err(unresolved(&logs))?;
     let dir = args.out.canonicalize().map_err(unresolved(&args.out))?;
-    let sweep_file = args.sweep.canonicalize().map_err(unresolved(&args.sweep))?;
     let exe = std::env::current_exe().map_err(|source| CliError::OutputDir {
         path: PathBuf::from("the thinning binary"),
         source,
@@ -138,7 +140,7 @@ pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
         &[
             exe.clone(),
             "sweep".into(),
-            text(&sweep_file),
+            text(&dir.join(SWEEP_FILE)),
             "--out".into(),
             text(&dir),
         ],
