@@ -1,10 +1,12 @@
 //! Runs of a sweep, several at once: `jobs` workers, each with a rayon pool of its own, take the
 //! next run from a shared list; each ended run is handed to the caller on the calling thread.
 //!
-//! A run's summary does not depend on its pool's size: the transforms and the pointwise pass
-//! are the same bit for bit on any number of threads, and the energy's chunk sums are
-//! compensated (see [`crate::engine::pass`]), so a sweep gives the same results with any
-//! `jobs`.
+//! A run's results do not depend on its pool's size: the transforms and the pointwise pass are
+//! the same bit for bit on any number of threads, so the fields, the steps, the onsets, the
+//! failure and the pattern are too, and a sweep's results.csv is the same with any `jobs`. The
+//! summary's energy series may differ in its last bits between thread counts: its chunks' sums
+//! are added in rayon's split tree, which depends on the threads (see [`crate::engine::pass`]);
+//! no column of results.csv reads it.
 
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
