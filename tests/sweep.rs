@@ -458,7 +458,7 @@ fn the_slurm_scripts_run_the_shards_then_the_merge() {
     assert_eq!(
         report,
         format!(
-            "jobid=$(sbatch --parsable {})\nsbatch --dependency=afterok:$jobid {}\n",
+            "jobid=$(sbatch --parsable {}) && jobid=${{jobid%%;*}}\nsbatch --dependency=afterok:$jobid {}\n",
             quoted("sweep.sbatch"),
             quoted("merge.sbatch")
         )
@@ -515,6 +515,99 @@ fn the_slurm_scripts_run_the_shards_then_the_merge() {
     let out = Command::new("sh").arg(dir.join("merge.sbatch")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(results_without_wall_time(&dir), expected);
+}
+
+#[test]
+fn the_slurm_time_limit_and_array_are_checked_before_anything_is_written() {
+    let file = sweep_file("sweep-sbatch-bad", SWEEP);
+    let dir = file.with_file_name("out");
+    let slurm = |extra: &[&str]| {
+        let mut args = vec!["sweep", "slurm", s(&file), "--out", s(&dir)];
+        args.extend_from_slice(extra);
+        args.iter().map(|a| a.to_string()).collect::<Vec<String>>()
+    };
+    for bad in ["2h", "1:2:3:4", "1-", "01:00:00:00", "1.5"] {
+        fails(
+            2,
+            &slurm(&["--array", "2", "--time", bad]),
+            &[&format!("'{bad}' is not a Slurm time limit"), "D-HH:MM:SS"],
+        );
+    }
+    // 6 runs: an array of 7 would leave a task without a run
+    fails(2, &slurm(&["--array", "7"]), &["--array 7", "the sweep's 6 runs"]);
+    assert!(!dir.exists());
+    // each of Slurm's formats is taken as it is
+    for good in ["30", "30:00", "02:00:00", "1-12", "1-12:30", "1-12:30:00"] {
+        ok(&slurm(&["--array", "6", "--time", good]));
+        let script = std::fs::read_to_string(dir.join("sweep.sbatch")).unwrap();
+        assert!(script.contains(&format!("\n#SBATCH --time={good}\n")), "{script}");
+    }
+}
+
+#[test]
+fn a_run_file_that_does_not_parse_is_missing_from_the_merge_and_run_again() {
+    let file = sweep_file("sweep-broken", SWEEP);
+    let dir = file.with_file_name("out");
+    ok(&["sweep", s(&file), "--out", s(&dir), "--quiet"]);
+    let expected = results_without_wall_time(&dir);
+    // run 1's file empty, run 3's cut short (as by a full disk or a copy broken off)
+    let three = dir.join("runs/00003.json");
+    let text = std::fs::read_to_string(&three).unwrap();
+    std::fs::write(&three, &text[..text.len() / 2]).unwrap();
+    std::fs::write(dir.join("runs/00001.json"), "").unwrap();
+    let out = thinning(&["sweep", "merge", s(&dir)]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("missing: 2 of 6 runs: 1, 3 "), "{err}");
+    for run in ["00001", "00003"] {
+        assert!(err.contains(&format!("{run}.json' does not parse: EOF")), "{err}");
+    }
+    let rows = results_without_wall_time(&dir);
+    assert_eq!(rows.len(), 5);
+    assert!(
+        rows.iter().all(|r| !r.starts_with("1,") && !r.starts_with("3,")),
+        "{rows:?}"
+    );
+    // the sweep again: those two run again (said once), their files replaced, the table whole
+    let out = thinning(&["sweep", s(&file), "--out", s(&dir), "--quiet"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("4 done before, 2 now"));
+    assert_eq!(err.matches("do not parse").count(), 1, "{err}");
+    assert!(err.contains("rerun      runs 1, 3: their files do not parse"), "{err}");
+    assert_eq!(run_file(&dir, 3)["index"], 3);
+    assert_eq!(results_without_wall_time(&dir), expected);
+    // a file that is JSON but no run's file is not overwritten: it is an error naming it
+    std::fs::write(dir.join("runs/00002.json"), "{}").unwrap();
+    let out = thinning(&["sweep", s(&file), "--out", s(&dir), "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("00002.json' is not a run's file"));
+    assert_eq!(std::fs::read_to_string(dir.join("runs/00002.json")).unwrap(), "{}");
+}
+
+#[test]
+fn without_a_terminal_each_ended_run_is_a_line_on_stderr() {
+    let file = sweep_file("sweep-log", SWEEP);
+    let dir = file.with_file_name("out");
+    let out = thinning(&["sweep", s(&file), "--out", s(&dir), "--shard", "1/2"]);
+    assert!(out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 3, "{err}");
+    for (k, (line, run)) in lines.iter().zip([1, 3, 5]).enumerate() {
+        let status = run_file(&dir, run)["summary"]["status"].as_str().unwrap().to_string();
+        let head = format!("run {run:05} {status} in ");
+        let rest = line
+            .strip_prefix(&head)
+            .unwrap_or_else(|| panic!("{line}: not {head}..."));
+        let (seconds, count) = rest.split_once(" s (").unwrap();
+        assert!(seconds.parse::<f64>().unwrap() >= 0.0, "{line}");
+        assert_eq!(count, format!("{} of 3)", k + 1), "{line}");
+    }
+    // --quiet: none
+    let again = file.with_file_name("quiet");
+    let out = thinning(&["sweep", s(&file), "--out", s(&again), "--shard", "1/2", "--quiet"]);
+    assert!(out.status.success() && out.stderr.is_empty());
 }
 
 /// A sweep whose first two runs end at once and whose third would run for many minutes.

@@ -155,38 +155,75 @@ pub enum SweepDirError {
     },
 }
 
-/// The runs of `sweep` present in its directory `dir` (in index order), and the indices of those
-/// missing. A file that is not the run it is named for (another sweep's) is an error.
-pub fn read_runs(dir: &Path, sweep: &Sweep) -> Result<(Vec<RunFile>, Vec<usize>), SweepDirError> {
-    let mut present = Vec::new();
-    let mut missing = Vec::new();
-    for run in 0..sweep.len() {
-        let path = run_path(dir, run);
-        let text = match std::fs::read_to_string(&path) {
-            Ok(text) => text,
-            Err(e) if e.kind() == io::ErrorKind::NotFound => {
-                missing.push(run);
-                continue;
-            }
-            Err(source) => return Err(SweepDirError::Read { path, source }),
-        };
-        let file: RunFile = serde_json::from_str(&text).map_err(|e| SweepDirError::NotARun {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
-        let expected = expected_overrides(sweep, run);
-        if file.index != run || file.overrides != expected {
-            return Err(SweepDirError::OtherRun {
+/// The runs of a sweep's directory.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Runs {
+    /// the runs' files that are present and parse, in index order
+    pub present: Vec<RunFile>,
+    /// the runs without such a file (none, or one that does not parse), in index order
+    pub missing: Vec<usize>,
+    /// of the missing, the files that do not parse as JSON (empty, cut short), with what the
+    /// parser said: a rerun of the run replaces them
+    pub broken: Vec<(PathBuf, String)>,
+}
+
+/// A run's file as found in the sweep's directory.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Found {
+    /// no file
+    Missing,
+    /// a file that does not parse as JSON (empty, cut short), with what the parser said
+    Broken(String),
+    /// the run's file
+    Present(RunFile),
+}
+
+/// The file of run `run` of `sweep` in its directory `dir`. A file that is JSON but not a
+/// run's file, or the file of another run (another sweep's), is an error.
+pub fn read_run(dir: &Path, sweep: &Sweep, run: usize) -> Result<Found, SweepDirError> {
+    let path = run_path(dir, run);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Found::Missing),
+        Err(source) => return Err(SweepDirError::Read { path, source }),
+    };
+    let file: RunFile = match serde_json::from_str(&text) {
+        Ok(file) => file,
+        Err(e) if e.is_eof() || e.is_syntax() => return Ok(Found::Broken(e.to_string())),
+        Err(e) => {
+            return Err(SweepDirError::NotARun {
                 path,
-                run,
-                index: file.index,
-                found: serde_json::Value::Object(file.overrides).to_string(),
-                expected: serde_json::Value::Object(expected).to_string(),
-            });
+                message: e.to_string(),
+            })
         }
-        present.push(file);
+    };
+    let expected = expected_overrides(sweep, run);
+    if file.index != run || file.overrides != expected {
+        return Err(SweepDirError::OtherRun {
+            path,
+            run,
+            index: file.index,
+            found: serde_json::Value::Object(file.overrides).to_string(),
+            expected: serde_json::Value::Object(expected).to_string(),
+        });
     }
-    Ok((present, missing))
+    Ok(Found::Present(file))
+}
+
+/// The runs of `sweep` in its directory `dir` ([`read_run`] of each).
+pub fn read_runs(dir: &Path, sweep: &Sweep) -> Result<Runs, SweepDirError> {
+    let mut runs = Runs::default();
+    for run in 0..sweep.len() {
+        match read_run(dir, sweep, run)? {
+            Found::Present(file) => runs.present.push(file),
+            Found::Missing => runs.missing.push(run),
+            Found::Broken(message) => {
+                runs.missing.push(run);
+                runs.broken.push((run_path(dir, run), message));
+            }
+        }
+    }
+    Ok(runs)
 }
 
 /// The overrides of run `run` as its file holds them.

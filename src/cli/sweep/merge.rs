@@ -1,5 +1,6 @@
 //! `thinning sweep merge DIR`: DIR/results.csv from the runs' files present, the missing runs
-//! named on stderr (exit code 1 when any is missing; the table is written all the same).
+//! named on stderr, with the runs' files that do not parse (exit code 1 when any is missing;
+//! the table is written all the same).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -31,25 +32,28 @@ pub fn run(args: &MergeArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let sweep = load(&file)?;
     let results = args.dir.join(RESULTS_FILE);
     paths::writable(Named::new("DIR", &results))?;
-    let (present, missing) = read_runs(&args.dir, &sweep)?;
-    let rows = paths::write_csv(&results, |csv| write_results(&sweep, &present, csv))?;
+    let runs = read_runs(&args.dir, &sweep)?;
+    let rows = paths::write_csv(&results, |csv| write_results(&sweep, &runs.present, csv))?;
     writeln!(
         out,
         "wrote {rows} rows of {} runs to {}",
         sweep.len(),
         results.display()
     )?;
-    if missing.is_empty() {
+    if runs.missing.is_empty() {
         return Ok(0);
     }
     let mut stderr = std::io::stderr().lock();
     writeln!(
         stderr,
         "missing: {} of {} runs: {} (run the sweep again to fill them in)",
-        missing.len(),
+        runs.missing.len(),
         sweep.len(),
-        ranges(&missing)
+        ranges(&runs.missing)
     )
     .map_err(CliError::Stdout)?;
+    for (path, message) in &runs.broken {
+        writeln!(stderr, "missing: '{}' does not parse: {message}", path.display()).map_err(CliError::Stdout)?;
+    }
     Ok(1)
 }

@@ -1,7 +1,11 @@
 //! `thinning sweep SWEEP.toml --out DIR [--shard I/N] [--jobs J]`: validate every run, then
 //! run those of the shard whose file DIR/runs/NNNNN.json is not there yet, J at once, each on
 //! its share of the cores, writing each run's file (atomically) as it ends; a sweep run whole
-//! then writes DIR/results.csv from all the runs' files.
+//! then writes DIR/results.csv from all the runs' files. A run's file that does not parse
+//! (empty, cut short) counts as not there: the run is run again and its file replaced.
+//!
+//! On a terminal a progress bar shows the runs; elsewhere (a log, e.g. Slurm's) each ended run
+//! is a line on stderr, `run NNNNN STATUS in S s (k of n)`; `--quiet` shows neither.
 //!
 //! Without `--shard`, under a Slurm array (SLURM_ARRAY_TASK_ID set) the shard is
 //! ID - SLURM_ARRAY_TASK_MIN of SLURM_ARRAY_TASK_COUNT. The cores are RAYON_NUM_THREADS where it
@@ -20,7 +24,7 @@ use std::time::Duration;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use thinning::io::atomic::write_atomic;
-use thinning::io::sweep::{read_runs, run_json, run_path, write_results, RESULTS_FILE};
+use thinning::io::sweep::{read_run, read_runs, run_json, run_path, write_results, Found, RESULTS_FILE};
 use thinning::run::{Problem, Status};
 use thinning::study::sweep::{execute, threads_per_run, Shard, Sweep};
 
@@ -43,7 +47,7 @@ pub struct RunArgs {
     /// Runs at once, each on its share of the cores
     #[arg(long, value_name = "J", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     jobs: u32,
-    /// No progress bar
+    /// No progress bar, and no line per ended run where stderr is not a terminal
     #[arg(long)]
     quiet: bool,
 }
@@ -147,23 +151,32 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
         paths::writable(Named::new("--out", &results))?;
     }
     let mine: Vec<usize> = (0..sweep.len()).filter(|&r| shard.holds(r)).collect();
-    let pending: Vec<(usize, &Problem)> = mine
-        .iter()
-        .filter(|&&r| !run_path(dir, r).exists())
-        .map(|&r| (r, &problems[r]))
+    let pending: Vec<(usize, &Problem)> = not_done(dir, &sweep, &mine)?
+        .into_iter()
+        .map(|r| (r, &problems[r]))
         .collect();
     signals::install().map_err(CliError::Signal)?;
     let bar = progress(pending.len(), args.quiet);
+    // one line per ended run where there is no bar (a log, e.g. Slurm's)
+    let log = bar.is_none() && !args.quiet;
     let mut tally = Tally::default();
     execute(&pending, jobs, threads, &signals::interrupted, &mut |index, result| {
         let ended = match result {
             // stopped by a signal: nothing of it is kept
             Ok(summary) if summary.status == Status::Interrupted => return ControlFlow::Continue(()),
-            Ok(summary) => write_run(dir, &sweep, index, &summary).map(|()| summary.status),
+            Ok(summary) => write_run(dir, &sweep, index, &summary).map(|()| (summary.status, summary.wall_seconds)),
             Err(e) => Err(CliError::RunAt { run: index, source: e }),
         };
+        if log {
+            let what = match &ended {
+                Ok((status, seconds)) => format!("{status} in {seconds:.1} s"),
+                Err(_) => "not written".to_string(),
+            };
+            let k = tally.written + tally.errors.len() + 1;
+            eprintln!("run {index:05} {what} ({k} of {})", pending.len());
+        }
         let go_on = match ended {
-            Ok(status) => {
+            Ok((status, _)) => {
                 tally.written += 1;
                 tally.failed += usize::from(status == Status::Failed);
                 ControlFlow::Continue(())
@@ -205,14 +218,40 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
         return finish(tally.errors, code);
     }
     if shard.is_whole() {
-        let (present, missing) = read_runs(dir, &sweep)?;
-        let rows = paths::write_csv(&results, |csv| write_results(&sweep, &present, csv))?;
+        let runs = read_runs(dir, &sweep)?;
+        let rows = paths::write_csv(&results, |csv| write_results(&sweep, &runs.present, csv))?;
         writeln!(out, "results    {} ({rows} rows)", results.display())?;
-        if !missing.is_empty() && tally.errors.is_empty() {
-            writeln!(out, "missing    runs {}", ranges(&missing))?;
+        if !runs.missing.is_empty() && tally.errors.is_empty() {
+            writeln!(out, "missing    runs {}", ranges(&runs.missing))?;
         }
     }
     finish(tally.errors, 0)
+}
+
+/// The runs of `mine` without their file in `dir`, or whose file does not parse (named once on
+/// stderr: the rerun replaces it).
+fn not_done(dir: &Path, sweep: &Sweep, mine: &[usize]) -> Result<Vec<usize>, CliError> {
+    let mut pending = Vec::new();
+    let mut broken = Vec::new();
+    for &run in mine {
+        match read_run(dir, sweep, run)? {
+            Found::Present(_) => {}
+            Found::Missing => pending.push(run),
+            Found::Broken(message) => {
+                pending.push(run);
+                broken.push((run, message));
+            }
+        }
+    }
+    if let Some((first, message)) = broken.first() {
+        let runs: Vec<usize> = broken.iter().map(|b| b.0).collect();
+        eprintln!(
+            "rerun      runs {}: their files do not parse ('{}': {message})",
+            ranges(&runs),
+            run_path(dir, *first).display()
+        );
+    }
+    Ok(pending)
 }
 
 /// The exit `code`, or the errors of the runs that wrote no file.

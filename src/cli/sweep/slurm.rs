@@ -29,7 +29,7 @@ pub struct SlurmArgs {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     array: u32,
     /// Time limit of each task (sbatch --time, e.g. 02:00:00)
-    #[arg(long, value_name = "HH:MM:SS", value_parser = directive)]
+    #[arg(long, value_name = "HH:MM:SS", value_parser = time_limit)]
     time: Option<String>,
     /// Partition (sbatch --partition)
     #[arg(long, value_name = "P", value_parser = directive)]
@@ -45,6 +45,25 @@ fn directive(v: &str) -> Result<String, String> {
         Err("expected a value on one line, not empty".to_string())
     } else {
         Ok(v.to_string())
+    }
+}
+
+/// A time limit in one of Slurm's formats: MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS
+/// (each field whole digits; at most three `:` fields, with the days or without).
+fn time_limit(v: &str) -> Result<String, String> {
+    let digits = |f: &str| !f.is_empty() && f.bytes().all(|b| b.is_ascii_digit());
+    let (days, clock) = match v.split_once('-') {
+        Some((d, rest)) => (Some(d), rest),
+        None => (None, v),
+    };
+    let fields: Vec<&str> = clock.split(':').collect();
+    let valid = days.is_none_or(digits) && fields.len() <= 3 && fields.iter().all(|f| digits(f));
+    if valid {
+        Ok(v.to_string())
+    } else {
+        Err(format!(
+            "'{v}' is not a Slurm time limit: expected MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS"
+        ))
     }
 }
 
@@ -107,6 +126,14 @@ fn job_name(kind: &str, sweep: &Path) -> String {
 pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let sweep = load(&args.sweep)?;
     sweep.validate(super::super::memory::limit()?)?;
+    if args.array as usize > sweep.len() {
+        return Err(CliError::Usage(format!(
+            "--array {}: more tasks than the sweep's {} runs; give --array {} or fewer",
+            args.array,
+            sweep.len(),
+            sweep.len()
+        )));
+    }
     prepare(&args.out, &sweep, &args.sweep)?;
     let unresolved = |path: &Path| {
         let path = path.to_path_buf();
@@ -154,7 +181,12 @@ pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
             source,
         })?;
     }
-    writeln!(out, "jobid=$(sbatch --parsable {})", shell(&text(&sweep_path)))?;
+    // --parsable prints `JOBID` or `JOBID;CLUSTER`: the job id is what is before any `;`
+    writeln!(
+        out,
+        "jobid=$(sbatch --parsable {}) && jobid=${{jobid%%;*}}",
+        shell(&text(&sweep_path))
+    )?;
     writeln!(out, "sbatch --dependency=afterok:$jobid {}", shell(&text(&merge_path)))?;
     Ok(())
 }
@@ -184,5 +216,28 @@ mod tests {
             job_name("sweep", Path::new("x/my sweep.toml")),
             "thinning-sweep-my_sweep"
         );
+    }
+
+    #[test]
+    fn time_limits_are_slurms_formats() {
+        for good in ["30", "30:00", "02:00:00", "1-12", "1-12:30", "1-12:30:00", "120"] {
+            assert_eq!(time_limit(good).as_deref(), Ok(good));
+        }
+        for bad in [
+            "",
+            "2h",
+            "1:2:3:4",
+            "1-",
+            "-12",
+            "1-2-3",
+            "1-12:30:00:00",
+            "1:",
+            ":30",
+            "1.5",
+            " 30",
+        ] {
+            let e = time_limit(bad).unwrap_err();
+            assert!(e.contains(&format!("'{bad}'")), "{bad}: {e}");
+        }
     }
 }
