@@ -1,6 +1,8 @@
 //! `thinning sweep slurm SWEEP.toml --out DIR --array N`: DIR/sweep.sbatch, an array job of N
 //! tasks each running its shard (`#SBATCH --array=0-(N-1)`; the task's shard comes from the
-//! array's variables), and DIR/merge.sbatch, the merge to run after them; both written
+//! array's variables) on DIR/sweep.toml, the copy of the sweep with its scene inline (so the
+//! pending tasks need neither the user's sweep file nor its scene, as they were or at all), and
+//! DIR/merge.sbatch, the merge to run after them; both written
 //! atomically, with absolute paths, quoted for the shell and for sbatch's own reading of the
 //! `#SBATCH` lines (double quotes, backslash escapes; `%` doubled in the output pattern).
 
@@ -9,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use thinning::io::atomic::{create_dirs, write_atomic};
+use thinning::io::sweep::SWEEP_FILE;
 
 use super::super::CliError;
 use super::{load, prepare};
@@ -26,7 +29,7 @@ pub struct SlurmArgs {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     array: u32,
     /// Time limit of each task (sbatch --time, e.g. 02:00:00)
-    #[arg(long, value_name = "HH:MM:SS", value_parser = directive)]
+    #[arg(long, value_name = "HH:MM:SS", value_parser = time_limit)]
     time: Option<String>,
     /// Partition (sbatch --partition)
     #[arg(long, value_name = "P", value_parser = directive)]
@@ -42,6 +45,25 @@ fn directive(v: &str) -> Result<String, String> {
         Err("expected a value on one line, not empty".to_string())
     } else {
         Ok(v.to_string())
+    }
+}
+
+/// A time limit in one of Slurm's formats: MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS
+/// (each field whole digits; at most three `:` fields, with the days or without).
+fn time_limit(v: &str) -> Result<String, String> {
+    let digits = |f: &str| !f.is_empty() && f.bytes().all(|b| b.is_ascii_digit());
+    let (days, clock) = match v.split_once('-') {
+        Some((d, rest)) => (Some(d), rest),
+        None => (None, v),
+    };
+    let fields: Vec<&str> = clock.split(':').collect();
+    let valid = days.is_none_or(digits) && fields.len() <= 3 && fields.iter().all(|f| digits(f));
+    if valid {
+        Ok(v.to_string())
+    } else {
+        Err(format!(
+            "'{v}' is not a Slurm time limit: expected MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS"
+        ))
     }
 }
 
@@ -104,6 +126,14 @@ fn job_name(kind: &str, sweep: &Path) -> String {
 pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let sweep = load(&args.sweep)?;
     sweep.validate(super::super::memory::limit()?)?;
+    if args.array as usize > sweep.len() {
+        return Err(CliError::Usage(format!(
+            "--array {}: more tasks than the sweep's {} runs; give --array {} or fewer",
+            args.array,
+            sweep.len(),
+            sweep.len()
+        )));
+    }
     prepare(&args.out, &sweep, &args.sweep)?;
     let unresolved = |path: &Path| {
         let path = path.to_path_buf();
@@ -112,7 +142,6 @@ pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let logs = args.out.join("logs");
     create_dirs(&logs).map_err(unresolved(&logs))?;
     let dir = args.out.canonicalize().map_err(unresolved(&args.out))?;
-    let sweep_file = args.sweep.canonicalize().map_err(unresolved(&args.sweep))?;
     let exe = std::env::current_exe().map_err(|source| CliError::OutputDir {
         path: PathBuf::from("the thinning binary"),
         source,
@@ -138,7 +167,7 @@ pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
         &[
             exe.clone(),
             "sweep".into(),
-            text(&sweep_file),
+            text(&dir.join(SWEEP_FILE)),
             "--out".into(),
             text(&dir),
         ],
@@ -152,7 +181,12 @@ pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
             source,
         })?;
     }
-    writeln!(out, "jobid=$(sbatch --parsable {})", shell(&text(&sweep_path)))?;
+    // --parsable prints `JOBID` or `JOBID;CLUSTER`: the job id is what is before any `;`
+    writeln!(
+        out,
+        "jobid=$(sbatch --parsable {}) && jobid=${{jobid%%;*}}",
+        shell(&text(&sweep_path))
+    )?;
     writeln!(out, "sbatch --dependency=afterok:$jobid {}", shell(&text(&merge_path)))?;
     Ok(())
 }
@@ -182,5 +216,28 @@ mod tests {
             job_name("sweep", Path::new("x/my sweep.toml")),
             "thinning-sweep-my_sweep"
         );
+    }
+
+    #[test]
+    fn time_limits_are_slurms_formats() {
+        for good in ["30", "30:00", "02:00:00", "1-12", "1-12:30", "1-12:30:00", "120"] {
+            assert_eq!(time_limit(good).as_deref(), Ok(good));
+        }
+        for bad in [
+            "",
+            "2h",
+            "1:2:3:4",
+            "1-",
+            "-12",
+            "1-2-3",
+            "1-12:30:00:00",
+            "1:",
+            ":30",
+            "1.5",
+            " 30",
+        ] {
+            let e = time_limit(bad).unwrap_err();
+            assert!(e.contains(&format!("'{bad}'")), "{bad}: {e}");
+        }
     }
 }
