@@ -405,11 +405,15 @@ fn bad_sweeps_exit_2_naming_the_key_and_write_nothing() {
     ok(&["sweep", s(&file), "--out", s(&dir), "--shard", "0/6"]);
     let other = file.with_file_name("other.toml");
     std::fs::write(&other, SWEEP.replace("[2e-4, 1e-3]", "[2e-4, 2e-3]")).unwrap();
-    fails(2, &["sweep", s(&other), "--out", s(&dir)], &["holds another sweep"]);
+    fails(
+        2,
+        &["sweep", s(&other), "--out", s(&dir)],
+        &["holds another sweep", "its axes differ"],
+    );
     fails(
         2,
         &["sweep", "slurm", s(&other), "--out", s(&dir), "--array", "2"],
-        &["holds another sweep"],
+        &["holds another sweep", "its axes differ"],
     );
     assert_eq!(runs_present(&dir), [0]);
 }
@@ -432,6 +436,18 @@ fn the_scene_may_be_a_file_beside_the_sweep_file() {
         copy.contains("seed = 7") && copy.contains("scene = \"scenes/mine.toml\""),
         "{copy}"
     );
+    // a comment and a blank line in the scene file leave the runs as they are: the sweep resumes
+    std::fs::write(scenes.join("mine.toml"), format!("# a note\n\n{text}")).unwrap();
+    ok(&["sweep", s(&file), "--out", s(&dir), "--shard", "1/6"]);
+    assert_eq!(runs_present(&dir), [0, 1]);
+    // a value does not
+    std::fs::write(scenes.join("mine.toml"), text.replace("seed = 7", "seed = 8")).unwrap();
+    fails(
+        2,
+        &["sweep", s(&file), "--out", s(&dir)],
+        &["holds another sweep", "its scene differs"],
+    );
+    assert_eq!(runs_present(&dir), [0, 1]);
 }
 
 #[test]

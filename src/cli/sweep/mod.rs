@@ -117,10 +117,10 @@ fn prepare(dir: &Path, sweep: &Sweep, sweep_path: &Path) -> Result<(), CliError>
     let file = dir.join(SWEEP_FILE);
     if file.exists() {
         let there = load(&file)?;
-        if &there != sweep {
+        if let Some(part) = there.differs_from(sweep) {
             return Err(CliError::Usage(format!(
                 "--out '{}' holds another sweep: its {SWEEP_FILE} is not the sweep of '{}' \
-                 (scene, [set] or axes differ); give another directory",
+                 (its {part} differs); give another directory",
                 dir.display(),
                 sweep_path.display()
             )));

@@ -228,6 +228,27 @@ pub struct Sweep {
 }
 
 impl Sweep {
+    /// Which part of the sweep makes different runs from `other`'s, if any: `"scene"`, `"[set]"`
+    /// or `"axes"`. Scenes are compared as parsed TOML, so that a comment or a layout change in
+    /// a scene file (or a built-in scene's) changes nothing; a scene that does not parse is
+    /// compared as text.
+    pub fn differs_from(&self, other: &Sweep) -> Option<&'static str> {
+        let table = |text: &str| text.parse::<toml::Table>().ok();
+        let same_scene = match (table(&self.scene_text), table(&other.scene_text)) {
+            (Some(a), Some(b)) => a == b,
+            _ => self.scene_text == other.scene_text,
+        };
+        if self.scene != other.scene || !same_scene {
+            Some("scene")
+        } else if self.set != other.set {
+            Some("[set]")
+        } else if self.axes != other.axes {
+            Some("axes")
+        } else {
+            None
+        }
+    }
+
     /// The number of runs: the product of the axes' lengths (1 without axes).
     pub fn len(&self) -> usize {
         self.axes.iter().map(|a| a.values.len()).product()
