@@ -11,8 +11,8 @@
 //!   forms, without a branch (the kernel of [`Pointwise::visit`]: the compiler vectorises both
 //!   loops, two f64 lanes with the baseline SSE2, four with AVX2, eight lanes and 32 registers
 //!   with AVX-512, the widest the CPU has chosen at run time by [`Lanes::detect`]), then the
-//!   fluxes and the bounds. A block with a point the closed forms
-//!   do not take is done again by the reference loop before anything but r is written.
+//!   fluxes and the bounds. A block with a point the closed forms do not take is done again by
+//!   the reference loop before anything but r is written.
 //!
 //! Bit for bit, because each point sees the same operations in the same order (Rust never fuses
 //! a*b + c into one rounding, with or without FMA enabled), max and min are exact in any order,
