@@ -1,8 +1,11 @@
 //! The evaluation in the transforms' stages ([`Skips::separate_passes`]) against the same
-//! evaluation with each transform on its own between separate passes: G^ and the bounds bit for
-//! bit, the energy to round-off (its sum runs in another order), for every solver kernel, on even
-//! and odd nx, one-dimensional grids, sizes around the kernels' switches in
-//! [`Strategy::fastest_for`], blocks larger than a part's rows, and 1, 2 and 3 threads.
+//! evaluation with each transform on its own between separate passes, for every solver kernel,
+//! on even and odd nx, one-dimensional grids, sizes around the kernels' switches in
+//! [`Strategy::fastest_for`], blocks larger than a part's rows, and 1, 2 and 3 threads: G^ and
+//! the bounds bit for bit where the staged transforms are the separate ones (`packed`, and every
+//! kernel that does not stage), to round-off where `transposed` shares the column transforms of
+//! the derivative pair ([`thinning::engine::fft::Stages`]); the energy to round-off (its sum runs
+//! in another order).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -50,9 +53,16 @@ fn bits(g: &[Complex64]) -> Vec<(u64, u64)> {
     g.iter().map(|c| (c.re.to_bits(), c.im.to_bits())).collect()
 }
 
+/// Largest |a - b| over the largest |a|.
+fn relative(a: &[Complex64], b: &[Complex64]) -> f64 {
+    let worst = a.iter().zip(b).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+    worst / a.iter().map(|x| x.norm()).fold(0.0, f64::max)
+}
+
 /// Staged and separate evaluations of `film` on `n` with `strategy` in a pool of `threads`:
-/// the same G^ and bounds bit for bit, energies within 1e-14 relative. Returns whether the
-/// staged flow ran staged.
+/// the same G^ and bounds, bit for bit unless the staged `transposed` kernel shares the column
+/// transforms (then G^ within 1e-14 of its largest mode, each bound within 1e-14 relative),
+/// energies within 1e-14 relative. Returns whether the staged flow ran staged.
 fn compare(film: Film, n: [usize; 2], strategy: Strategy, threads: usize) -> bool {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
@@ -64,8 +74,23 @@ fn compare(film: Film, n: [usize; 2], strategy: Strategy, threads: usize) -> boo
         let (g_st, ev_st) = evaluate(&mut staged, &u_hat);
         let label = format!("{strategy} {n:?} {threads} threads");
         assert!(g_sep.iter().any(|c| c.norm() > 1e-8), "{label}: G^ is not zero");
-        assert!(bits(&g_sep) == bits(&g_st), "{label}: G^ differs");
-        assert_eq!(ev_sep.bounds, ev_st.bounds, "{label}: bounds");
+        if staged.staged() && strategy.kernel == Kernel::Transposed {
+            let err = relative(&g_sep, &g_st);
+            assert!(err < 1e-14, "{label}: G^ differs by {err:e} of its largest mode");
+            let (a, b) = (ev_sep.bounds, ev_st.bounds);
+            for (x, y) in [
+                (a.s_need, b.s_need),
+                (a.a1_need, b.a1_need),
+                (a.a2_need, b.a2_need),
+                (a.min_u, b.min_u),
+                (a.max_u, b.max_u),
+            ] {
+                assert!((x - y).abs() <= 1e-14 * x.abs(), "{label}: bounds {a:?} vs {b:?}");
+            }
+        } else {
+            assert!(bits(&g_sep) == bits(&g_st), "{label}: G^ differs");
+            assert_eq!(ev_sep.bounds, ev_st.bounds, "{label}: bounds");
+        }
         let (a, b) = (ev_sep.energy.unwrap(), ev_st.energy.unwrap());
         assert!((a - b).abs() <= 1e-14 * a.abs(), "{label}: energy {a} vs {b}");
         staged.staged()

@@ -38,7 +38,7 @@ use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 
-use super::fft::{Fft2, Stages, Strategy};
+use super::fft::{plus_times_i, times_i, Fft2, Stages, Strategy};
 use super::grid::Grid;
 use super::pass::{Lanes, Pass};
 use crate::model::{Film, ModelError, Pointwise};
@@ -147,6 +147,8 @@ pub struct Flow {
     staged: bool,
     /// per part of the transforms, the pointwise pass's result on its rows (staged evaluations)
     parts: Vec<Mutex<Result<(Bounds, Compensated), ModelError>>>,
+    /// [k1, -2 k1] per spectrum row m1: D1 u^ = i k1 u^, and the D1 flux's term of G^
+    factors: Vec<[f64; 2]>,
     /// separate passes: u^ / N staged for its inverse, then the spectrum of the flux a1 g1;
     /// staged: (D1 u)^ / N, then the flux a1 g1's (u^ / N is staged in the caller's G^)
     u_then_flux1_hat: Vec<Complex64>,
@@ -224,6 +226,7 @@ impl Flow {
             parts: (0..fft.parts())
                 .map(|_| Mutex::new(Ok((Bounds::EMPTY, Compensated::ZERO))))
                 .collect(),
+            factors: grid.k1.iter().map(|&k1| [k1, -2.0 * k1]).collect(),
             grid,
             u_then_flux1_hat: vec![Complex64::default(); ns],
             g1_then_flux2_hat: vec![Complex64::default(); ns],
@@ -292,7 +295,7 @@ impl Flow {
     /// writes the three scaled spectra (into the two staging buffers, and `scratch` for D2), then
     /// three inverses.
     fn gradients(&mut self, u_hat: &[Complex64], scratch: &mut [Complex64]) {
-        let (grid, two_d) = (&self.grid, self.two_d);
+        let (grid, two_d, factors) = (&self.grid, self.two_d, &self.factors);
         let ny = grid.n[1];
         self.u_then_flux1_hat
             .par_chunks_mut(ny)
@@ -300,7 +303,13 @@ impl Flow {
             .zip(scratch.par_chunks_mut(ny))
             .zip(u_hat.par_chunks(ny))
             .enumerate()
-            .for_each(|(m1, (((s_u, s_1), s_2), inp))| scale_row(grid, two_d, m1, inp, [s_u, s_1, s_2]));
+            .for_each(|(m1, (((s_u, s_1), s_2), inp))| {
+                scale_row(grid, inp, s_u, two_d.then_some(s_2));
+                let [k1, _] = factors[m1];
+                for (d, v) in s_1.iter_mut().zip(s_u.iter()) {
+                    *d = times_i(k1, *v);
+                }
+            });
         self.fft.inverse(&mut self.u_then_flux1_hat, slice(&mut self.u));
         self.fft.inverse(&mut self.g1_then_flux2_hat, slice(&mut self.g1));
         if two_d {
@@ -401,6 +410,7 @@ impl Flow {
             lanes: self.lanes,
             energy,
             parts: &self.parts,
+            factors: &self.factors,
         };
         for p in &self.parts {
             *p.lock().expect("a part panicked") = Ok((Bounds::EMPTY, Compensated::ZERO));
@@ -434,48 +444,42 @@ impl Flow {
         if self.two_d {
             self.fft.forward(slice(&mut self.g2), &mut self.g1_then_flux2_hat);
         }
-        let grid = &self.grid;
+        let (grid, factors) = (&self.grid, &self.factors);
         let ny = grid.n[1];
         g_hat
             .par_chunks_mut(ny)
             .zip(self.u_then_flux1_hat.par_chunks(ny))
             .zip(self.g1_then_flux2_hat.par_chunks(ny))
             .enumerate()
-            .for_each(|(m1, ((row, q1), q2))| assemble_row(grid, two_d, m1, row, q1, q2));
+            .for_each(|(m1, ((row, q1), q2))| {
+                let [_, out] = factors[m1];
+                for (g, q) in row.iter_mut().zip(q1) {
+                    *g = plus_times_i(*g, out, *q);
+                }
+                if two_d {
+                    add_flux2(grid, row, q2);
+                }
+            });
     }
 }
 
-/// Row m1 of u^/N, D1 u^/N and (if `two_d`) D2 u^/N from row m1 of u^ (`inp`).
-fn scale_row(grid: &Grid, two_d: bool, m1: usize, inp: &[Complex64], rows: [&mut [Complex64]; 3]) {
-    let [s_u, s_1, s_2] = rows;
+/// Row m1 of u^/N and, if `s_2` is given, D2 u^/N = i k2 u^/N from row m1 of u^ (`inp`).
+fn scale_row(grid: &Grid, inp: &[Complex64], s_u: &mut [Complex64], s_2: Option<&mut [Complex64]>) {
     let inv_n = 1.0 / grid.len() as f64;
-    let k1 = grid.k1[m1] * inv_n;
-    let i_times = |v: &Complex64| Complex64::new(-v.im, v.re);
-    for ((u, d1), v) in s_u.iter_mut().zip(s_1.iter_mut()).zip(inp) {
+    for (u, v) in s_u.iter_mut().zip(inp) {
         *u = v * inv_n;
-        *d1 = i_times(v) * k1;
     }
-    if two_d {
-        for ((d2, v), k2) in s_2.iter_mut().zip(inp).zip(&grid.k2) {
-            *d2 = i_times(v) * (k2 * inv_n);
+    if let Some(s_2) = s_2 {
+        for ((d2, u), k2) in s_2.iter_mut().zip(s_u.iter()).zip(&grid.k2) {
+            *d2 = times_i(*k2, *u);
         }
     }
 }
 
-/// Row m1 of G^ = r^ - 2 i k1 (a1 g1)^ - 2 i k2 (a2 g2)^: `row` holds r^ and is added to, `q1`,
-/// `q2` the fluxes' spectra (`q2` unread unless `two_d`).
-fn assemble_row(grid: &Grid, two_d: bool, m1: usize, row: &mut [Complex64], q1: &[Complex64], q2: &[Complex64]) {
-    // -2 i (k . q^) = (2 Im, -2 Re) of k . q^
-    let add = |g: &mut Complex64, flux: Complex64| *g += Complex64::new(2.0 * flux.im, -2.0 * flux.re);
-    let k1 = grid.k1[m1];
-    if two_d {
-        for (((g, a), b), k2) in row.iter_mut().zip(q1).zip(q2).zip(&grid.k2) {
-            add(g, a * k1 + b * k2);
-        }
-    } else {
-        for (g, a) in row.iter_mut().zip(q1) {
-            add(g, a * k1);
-        }
+/// Adds the D2 flux's term -2 i k2 (a2 g2)^ (`q2`, a spectrum row) to the row of G^ `row`.
+fn add_flux2(grid: &Grid, row: &mut [Complex64], q2: &[Complex64]) {
+    for ((g, q), k2) in row.iter_mut().zip(q2).zip(&grid.k2) {
+        *g = plus_times_i(*g, -2.0 * k2, *q);
     }
 }
 
@@ -487,12 +491,18 @@ struct Staged<'a> {
     lanes: Lanes,
     energy: bool,
     parts: &'a [Mutex<Result<(Bounds, Compensated), ModelError>>],
+    factors: &'a [[f64; 2]],
 }
 
 impl Stages for Staged<'_> {
-    fn spectra_in(&self, m1: usize, rows: [&mut [Complex64]; 3]) {
+    fn spectra_in(&self, m1: usize, rows: [&mut [Complex64]; 2]) {
         let ny = self.grid.n[1];
-        scale_row(self.grid, true, m1, &self.u_hat[m1 * ny..(m1 + 1) * ny], rows);
+        let [s_u, s_2] = rows;
+        scale_row(self.grid, &self.u_hat[m1 * ny..(m1 + 1) * ny], s_u, Some(s_2));
+    }
+
+    fn factors(&self) -> &[[f64; 2]] {
+        self.factors
     }
 
     fn fields(&self, part: usize, rows: [&mut [f64]; 4]) {
@@ -522,9 +532,9 @@ impl Stages for Staged<'_> {
         }
     }
 
-    fn spectra_out(&self, m1: usize, rows: [&mut [Complex64]; 3]) {
-        let [row, q1, q2] = rows;
-        assemble_row(self.grid, true, m1, row, q1, q2);
+    fn spectra_out(&self, _m1: usize, rows: [&mut [Complex64]; 2]) {
+        let [row, q2] = rows;
+        add_flux2(self.grid, row, q2);
     }
 }
 

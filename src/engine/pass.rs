@@ -29,6 +29,11 @@ use crate::model::{Density, ModelError, Pointwise, Roots, Visit};
 /// (4 KB), large enough to amortise the block's reductions.
 pub const BLOCK: usize = 64;
 
+/// The work rows of a block loop, one [`BLOCK`] each: the fluxes, the terms of the bounds, psi
+/// and the two roots. Made once per parallel chunk: zeroed for every block, they took 2% of a
+/// step's samples under perf.
+type Rows = [[f64; BLOCK]; 8];
+
 /// Which loop runs the pointwise pass (see the module doc).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Lanes {
@@ -127,9 +132,11 @@ impl Visit for Pass<'_> {
                     reference(&kernel, two_d, energy, points, &mut acc)?;
                     return Ok((acc.bounds, acc.psi));
                 }
+                let mut rows: Rows = [[0.0; BLOCK]; 8];
                 for start in (0..u.len()).step_by(BLOCK) {
                     let mut block = points.range(start, (start + BLOCK).min(u.len()));
-                    if !dispatch(lanes, kernel_pair, two_d, energy, block.reborrow(), &mut acc) {
+                    let p = block.reborrow();
+                    if !dispatch(lanes, kernel_pair, two_d, energy, p, &mut rows, &mut acc) {
                         reference(&kernel, two_d, energy, block, &mut acc)?;
                     }
                 }
@@ -241,23 +248,24 @@ fn dispatch(
     two_d: bool,
     energy: bool,
     p: Points<'_>,
+    rows: &mut Rows,
     acc: &mut Sums,
 ) -> bool {
     match (lanes, energy) {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the pass runs a loop only where the CPU has its features (Pass::lanes)
-        (Lanes::Avx2, false) => unsafe { block_avx2::<false>(kernel, two_d, p, acc) },
+        (Lanes::Avx2, false) => unsafe { block_avx2::<false>(kernel, two_d, p, rows, acc) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
-        (Lanes::Avx2, true) => unsafe { block_avx2::<true>(kernel, two_d, p, acc) },
+        (Lanes::Avx2, true) => unsafe { block_avx2::<true>(kernel, two_d, p, rows, acc) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
-        (Lanes::Avx512, false) => unsafe { block_avx512::<false>(kernel, two_d, p, acc) },
+        (Lanes::Avx512, false) => unsafe { block_avx512::<false>(kernel, two_d, p, rows, acc) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
-        (Lanes::Avx512, true) => unsafe { block_avx512::<true>(kernel, two_d, p, acc) },
-        (_, false) => block::<false>(kernel, two_d, p, acc),
-        (_, true) => block::<true>(kernel, two_d, p, acc),
+        (Lanes::Avx512, true) => unsafe { block_avx512::<true>(kernel, two_d, p, rows, acc) },
+        (_, false) => block::<false>(kernel, two_d, p, rows, acc),
+        (_, true) => block::<true>(kernel, two_d, p, rows, acc),
     }
 }
 
@@ -271,9 +279,10 @@ fn block_avx2<const ENERGY: bool>(
     ),
     two_d: bool,
     p: Points<'_>,
+    rows: &mut Rows,
     acc: &mut Sums,
 ) -> bool {
-    block::<ENERGY>(kernel, two_d, p, acc)
+    block::<ENERGY>(kernel, two_d, p, rows, acc)
 }
 
 /// [`block`] with AVX-512.
@@ -286,13 +295,15 @@ fn block_avx512<const ENERGY: bool>(
     ),
     two_d: bool,
     p: Points<'_>,
+    rows: &mut Rows,
     acc: &mut Sums,
 ) -> bool {
-    block::<ENERGY>(kernel, two_d, p, acc)
+    block::<ENERGY>(kernel, two_d, p, rows, acc)
 }
 
-/// The block loop over `p` (at most [`BLOCK`] points), with psi if `ENERGY`: false, with only r
-/// written, if the closed forms do not take every point.
+/// The block loop over `p` (at most [`BLOCK`] points), with psi if `ENERGY`, in the work rows
+/// `rows` (each written before it is read): false, with only r written, if the closed forms do
+/// not take every point.
 #[inline(always)]
 fn block<const ENERGY: bool>(
     kernel: (
@@ -301,13 +312,13 @@ fn block<const ENERGY: bool>(
     ),
     two_d: bool,
     p: Points<'_>,
+    rows: &mut Rows,
     acc: &mut Sums,
 ) -> bool {
     let n = p.u.len();
     let (u, r, g1, g2) = (p.u, &mut p.r[..n], &mut p.g1[..n], &mut p.g2[..n]);
     let (roots, closed) = kernel;
-    let mut rows = [[0.0; BLOCK]; 8];
-    let [flux1, flux2, s_need, a1_need, a2_need, psi, root0, root1] = &mut rows;
+    let [flux1, flux2, s_need, a1_need, a2_need, psi, root0, root1] = rows;
     let (root0, root1) = (&mut root0[..n], &mut root1[..n]);
     for k in 0..n {
         [root0[k], root1[k]] = roots(u[k]);
@@ -507,6 +518,7 @@ mod tests {
             let [u, r, g1, g2] = self.1;
             let mut points = Points { u, r, g1, g2 };
             let mut acc = Sums::EMPTY;
+            let mut rows: Rows = [[0.0; BLOCK]; 8];
             (0..u.len() / BLOCK)
                 .map(|k| {
                     dispatch(
@@ -515,6 +527,7 @@ mod tests {
                         true,
                         false,
                         points.range(k * BLOCK, (k + 1) * BLOCK),
+                        &mut rows,
                         &mut acc,
                     )
                 })

@@ -68,15 +68,38 @@ trait Pair: Send + Sync {
 /// ([`Fft2::evaluate`]), given to the transforms' stages a row at a time while the row is in
 /// cache. Spectrum rows are rows m1 of the transposed spectrum (`[ny]` each); field rows are
 /// whole rows of the `[ny, nx]` fields.
+///
+/// Fields 0 and 1 are a derivative pair: on row m1 the spectrum of field 1 is i a times the
+/// spectrum of field 0, and of the forwards only spectrum 0 + i b spectrum 1 is wanted, with
+/// `[a, b] = factors()[m1]`. A factor constant on a spectrum row commutes with the column
+/// transforms along it, so a kernel whose column transforms run next to the spectrum rows
+/// (`transposed`) does two column inverses and two column forwards where the pair's own
+/// transforms would take three of each.
 pub trait Stages: Sync {
-    /// Writes row m1 of the three spectra that the inverses transform.
-    fn spectra_in(&self, m1: usize, rows: [&mut [Complex64]; 3]);
+    /// Writes row m1 of spectra 0 and 2 that the inverses transform (spectrum 1 is i a times
+    /// spectrum 0, see the trait's doc).
+    fn spectra_in(&self, m1: usize, rows: [&mut [Complex64]; 2]);
+    /// `[a, b]` of every spectrum row m1 (see the trait's doc), `nc` of them.
+    fn factors(&self) -> &[[f64; 2]];
     /// On the same field rows of the four fields: fields 0, 1, 2 hold the inverses; writes
     /// fields 3, 1, 2 for the forward transforms. Called in order of the rows within a part
     /// (`part` < [`Fft2::parts`]), each row once.
     fn fields(&self, part: usize, rows: [&mut [f64]; 4]);
-    /// Reads and writes row m1 of the three forward spectra (of fields 3, 1, 2).
-    fn spectra_out(&self, m1: usize, rows: [&mut [Complex64]; 3]);
+    /// Reads and writes row m1 of the forward spectra: of field 3 plus i b times of field 1's
+    /// (row 0), of field 2 (row 1).
+    fn spectra_out(&self, m1: usize, rows: [&mut [Complex64]; 2]);
+}
+
+/// i a v, for a real a.
+#[inline(always)]
+pub fn times_i(a: f64, v: Complex64) -> Complex64 {
+    Complex64::new(-(v.im * a), v.re * a)
+}
+
+/// g + i b v, for a real b.
+#[inline(always)]
+pub fn plus_times_i(g: Complex64, b: f64, v: Complex64) -> Complex64 {
+    Complex64::new(g.re - v.im * b, g.im + v.re * b)
 }
 
 /// The algorithm of a pair.
@@ -342,15 +365,19 @@ impl Fft2 {
     /// Three inverse transforms, the pointwise work and three forward transforms in three
     /// parallel passes, with `work` done in them (see [`Stages`]):
     ///
-    /// 1. per spectrum row: [`Stages::spectra_in`] writes the row of `spec[0..3]`, then the
-    ///    inverses' first stage on it;
+    /// 1. per spectrum row: [`Stages::spectra_in`] writes the row of `spec[0]` and `spec[2]`,
+    ///    then the inverses' first stage on it;
     /// 2. per block of field rows: the inverses' last stage into `fields[0..3]`,
     ///    [`Stages::fields`], the forwards' first stage of `fields[3]`, `fields[1]`, `fields[2]`;
-    /// 3. per spectrum row: the forwards' last stage into `spec[0]`, `spec[1]`, `spec[2]`, then
-    ///    [`Stages::spectra_out`].
+    /// 3. per spectrum row: the forwards' last stage into `spec[0]` (of field 3 plus i b times of
+    ///    field 1) and `spec[2]`, then [`Stages::spectra_out`] on them.
     ///
-    /// Every transform does the operations of [`Self::inverse`] and [`Self::forward`] in the same
-    /// order on every value: the same spectra bit for bit.
+    /// `spec[1]` is the kernel's scratch. `packed` transforms the pair's spectrum 1 on its own
+    /// (i a spectrum 0, and spectrum 0 + i b spectrum 1 after the forwards, by [`times_i`] and
+    /// [`plus_times_i`]): its transforms do the operations of [`Self::inverse`] and
+    /// [`Self::forward`] in the same order on every value, the same spectra bit for bit.
+    /// `transposed` shares the pair's column transforms (see [`Stages`]): the same spectra to
+    /// round-off.
     ///
     /// # Panics
     /// If not [`Self::stages`], or a slice has the wrong length: the contract.
@@ -358,6 +385,11 @@ impl Fft2 {
         assert!(self.stages(), "{} runs its transforms one at a time", self.strategy);
         assert!(fields.iter().all(|f| f.len() == self.real_len()), "real field length");
         assert!(spec.iter().all(|s| s.len() == self.spectral_len()), "spectrum length");
+        assert_eq!(
+            work.factors().len(),
+            self.nx / 2 + 1,
+            "a pair of factors per spectrum row"
+        );
         self.imp.evaluate(spec, fields, work);
     }
 }

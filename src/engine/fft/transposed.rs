@@ -5,10 +5,17 @@
 //!
 //! The three pairs of an evaluation ([`super::Fft2::evaluate`]) run in three passes: the column
 //! FFTs of the spectra's rows (each written just before); per block of `block` field rows, the
-//! block's columns of the three spectra gathered (the transpose) and c2r into the fields, the
+//! block's columns of the spectra gathered (the transpose) and c2r into the fields, the
 //! pointwise work, r2c of the block and the transpose back into the same columns of the spectra;
 //! the column FFTs of the spectra's rows. The spectra are read and written in place, the parts of
 //! the middle pass each on their own columns, so no `[ny, nc]` buffer is needed.
+//!
+//! The derivative pair of [`Stages`] shares its column transforms: the column inverse of
+//! i a(m1) times a spectrum row is i a(m1) times the row's column inverse, so field 1's half
+//! spectra are made from field 0's in the gathered band, and field 1's row forwards are added,
+//! times i b(m1), to field 3's in the band before the one column forward of both. Four column
+//! transforms per evaluation instead of six, the same spectra to round-off (the factors multiply
+//! before the column transforms instead of after).
 
 use std::marker::PhantomData;
 use std::sync::Arc;
@@ -18,7 +25,7 @@ use rustfft::{Fft, FftPlanner};
 
 use super::rows::Rows;
 use super::split::{chunks_each, parts, split1, split2, split_each};
-use super::{Pair, Stages};
+use super::{plus_times_i, times_i, Pair, Stages};
 use crate::engine::transpose::transpose;
 
 /// Plans and buffers of the `transposed` kernel.
@@ -42,12 +49,14 @@ struct Scratch {
     fft: Vec<Complex64>,
     /// `[block, nc]` half spectra of a block of field rows ([`Pair::evaluate`])
     band: Vec<Complex64>,
+    /// the same for field 1 of the derivative pair ([`Stages`])
+    pair: Vec<Complex64>,
 }
 
-/// The three spectra `[nc, ny]` shared by the parts of the field-row pass of
+/// The two spectra `[nc, ny]` shared by the parts of the field-row pass of
 /// [`Pair::evaluate`], each part reading and writing only the columns y of its own field rows.
 struct Columns<'a> {
-    spectra: [*mut Complex64; 3],
+    spectra: [*mut Complex64; 2],
     nc: usize,
     ny: usize,
     _borrow: PhantomData<&'a mut [Complex64]>,
@@ -59,7 +68,7 @@ struct Columns<'a> {
 unsafe impl Sync for Columns<'_> {}
 
 impl<'a> Columns<'a> {
-    fn new(spec: [&'a mut [Complex64]; 3], nc: usize, ny: usize) -> Self {
+    fn new(spec: [&'a mut [Complex64]; 2], nc: usize, ny: usize) -> Self {
         assert!(spec.iter().all(|s| s.len() == nc * ny), "spectra are [nc, ny]");
         Self {
             spectra: spec.map(|s| s.as_mut_ptr()),
@@ -118,6 +127,7 @@ impl Transposed {
                 .map(|_| Scratch {
                     fft: vec![Complex64::default(); scratch_len],
                     band: vec![Complex64::default(); block.max(1) * nc],
+                    pair: vec![Complex64::default(); block.max(1) * nc],
                 })
                 .collect(),
         }
@@ -155,9 +165,11 @@ impl Pair for Transposed {
 
     fn evaluate(&mut self, spec: [&mut [Complex64]; 3], fields: [&mut [f64]; 4], work: &dyn Stages) {
         let (nx, ny, nc, block, rows) = (self.nx, self.ny, self.nc, self.block, &self.rows);
+        let factors = work.factors();
         let col = &self.col_inv;
-        let [a, b, c] = spec;
-        split_each([&mut *a, &mut *b, &mut *c], ny, &mut self.scratch, &|_, m1, spec, s| {
+        // spectrum 1 (`spec[1]`) is not used: field 1 comes from spectrum 0's column inverses
+        let [a, _, c] = spec;
+        split_each([&mut *a, &mut *c], ny, &mut self.scratch, &|_, m1, spec, s| {
             for (j, mut spec) in chunks_each(spec, ny).enumerate() {
                 work.spectra_in(m1 + j, spec.each_mut().map(|r| &mut **r));
                 for row in spec {
@@ -165,26 +177,41 @@ impl Pair for Transposed {
                 }
             }
         });
-        let columns = Columns::new([&mut *a, &mut *b, &mut *c], nc, ny);
+        let columns = Columns::new([&mut *a, &mut *c], nc, ny);
         split_each(fields, nx, &mut self.scratch, &|part, y_first, fields, s| {
             for (j, [f0, f1, f2, f3]) in chunks_each(fields, block * nx).enumerate() {
                 let y0 = y_first + j * block;
-                let band = &mut s.band[..f0.len() / nx * nc];
-                for (i, f) in [&mut *f0, &mut *f1, &mut *f2].into_iter().enumerate() {
-                    // SAFETY: the columns y0.. of this block are this part's field rows
-                    unsafe { columns.exchange(i, y0, band, true) };
-                    rows.inverse(band, f, &mut s.fft);
+                let len = f0.len() / nx * nc;
+                let (band, pair) = (&mut s.band[..len], &mut s.pair[..len]);
+                // SAFETY: the columns y0.. of this block are this part's field rows
+                unsafe { columns.exchange(0, y0, band, true) };
+                for (band, pair) in band.chunks_exact(nc).zip(pair.chunks_exact_mut(nc)) {
+                    for ((d, v), [into, _]) in pair.iter_mut().zip(band).zip(factors) {
+                        *d = times_i(*into, *v);
+                    }
                 }
+                rows.inverse(band, f0, &mut s.fft);
+                rows.inverse(pair, f1, &mut s.fft);
+                // SAFETY: as above
+                unsafe { columns.exchange(1, y0, band, true) };
+                rows.inverse(band, f2, &mut s.fft);
                 work.fields(part, [&mut *f0, &mut *f1, &mut *f2, &mut *f3]);
-                for (i, f) in [f3, f1, f2].into_iter().enumerate() {
-                    rows.forward(f, band, &mut s.fft);
-                    // SAFETY: as above
-                    unsafe { columns.exchange(i, y0, band, false) };
+                rows.forward(f3, band, &mut s.fft);
+                rows.forward(f1, pair, &mut s.fft);
+                for (band, pair) in band.chunks_exact_mut(nc).zip(pair.chunks_exact(nc)) {
+                    for ((g, v), [_, out]) in band.iter_mut().zip(pair).zip(factors) {
+                        *g = plus_times_i(*g, *out, *v);
+                    }
                 }
+                // SAFETY: as above
+                unsafe { columns.exchange(0, y0, band, false) };
+                rows.forward(f2, band, &mut s.fft);
+                // SAFETY: as above
+                unsafe { columns.exchange(1, y0, band, false) };
             }
         });
         let col = &self.col_fwd;
-        split_each([a, b, c], ny, &mut self.scratch, &|_, m1, spec, s| {
+        split_each([a, c], ny, &mut self.scratch, &|_, m1, spec, s| {
             for (j, mut spec) in chunks_each(spec, ny).enumerate() {
                 for row in spec.each_mut() {
                     col.process_with_scratch(row, &mut s.fft);
