@@ -78,27 +78,72 @@ impl<'a> Columns<'a> {
         }
     }
 
-    /// The columns from y0 of spectrum `s` into `band` (`band[i * nc + m1] = spectrum s [m1][y0 +
-    /// i]` for the `band.len() / nc` columns), or, unless `into_band`, back.
+    /// `f(m1, v, k)` for every value `v` of the columns from y0 of spectrum `s`, `height` of
+    /// them, with k = i * nc + m1 its place in a band (row i of the band is column y0 + i).
     ///
     /// # Safety
     /// No other thread accesses those columns of spectrum `s` during the call.
-    unsafe fn exchange(&self, s: usize, y0: usize, band: &mut [Complex64], into_band: bool) {
+    unsafe fn visit(&self, s: usize, y0: usize, height: usize, mut f: impl FnMut(usize, *mut Complex64, usize)) {
         let (nc, ny) = (self.nc, self.ny);
-        let height = band.len() / nc;
         assert!(y0 + height <= ny, "columns inside the spectrum");
         for m1 in 0..nc {
             // SAFETY: m1 * ny + y0 + i < nc * ny, inside the spectrum; no other thread touches
             // it (the contract)
             let column = unsafe { self.spectra[s].add(m1 * ny + y0) };
             for i in 0..height {
-                let (v, b) = (unsafe { column.add(i) }, &mut band[i * nc + m1]);
-                if into_band {
-                    *b = unsafe { v.read() };
-                } else {
-                    unsafe { v.write(*b) };
-                }
+                f(m1, unsafe { column.add(i) }, i * nc + m1);
             }
+        }
+    }
+
+    /// The columns from y0 of spectrum `s` into `band` (`band[i * nc + m1] = spectrum s [m1][y0 +
+    /// i]` for the `band.len() / nc` columns), or, unless `into_band`, back.
+    ///
+    /// # Safety
+    /// As [`Self::visit`].
+    unsafe fn exchange(&self, s: usize, y0: usize, band: &mut [Complex64], into_band: bool) {
+        let height = band.len() / self.nc;
+        // SAFETY: the caller's contract; v is inside the spectrum
+        unsafe {
+            self.visit(s, y0, height, |_, v, k| {
+                if into_band {
+                    band[k] = v.read();
+                } else {
+                    v.write(band[k]);
+                }
+            })
+        }
+    }
+
+    /// The columns from y0 of spectrum 0 into `band`, and i a(m1) times them into `pair`
+    /// (`[a, _] = factors[m1]`, [`Stages`]).
+    ///
+    /// # Safety
+    /// As [`Self::visit`].
+    unsafe fn gather_pair(&self, y0: usize, band: &mut [Complex64], pair: &mut [Complex64], factors: &[[f64; 2]]) {
+        let height = band.len() / self.nc;
+        // SAFETY: the caller's contract; v is inside the spectrum
+        unsafe {
+            self.visit(0, y0, height, |m1, v, k| {
+                let z = v.read();
+                band[k] = z;
+                pair[k] = times_i(factors[m1][0], z);
+            })
+        }
+    }
+
+    /// `band` plus i b(m1) times `pair` into the columns from y0 of spectrum 0
+    /// (`[_, b] = factors[m1]`).
+    ///
+    /// # Safety
+    /// As [`Self::visit`].
+    unsafe fn scatter_pair(&self, y0: usize, band: &[Complex64], pair: &[Complex64], factors: &[[f64; 2]]) {
+        let height = band.len() / self.nc;
+        // SAFETY: the caller's contract; v is inside the spectrum
+        unsafe {
+            self.visit(0, y0, height, |m1, v, k| {
+                v.write(plus_times_i(band[k], factors[m1][1], pair[k]))
+            })
         }
     }
 }
@@ -184,12 +229,7 @@ impl Pair for Transposed {
                 let len = f0.len() / nx * nc;
                 let (band, pair) = (&mut s.band[..len], &mut s.pair[..len]);
                 // SAFETY: the columns y0.. of this block are this part's field rows
-                unsafe { columns.exchange(0, y0, band, true) };
-                for (band, pair) in band.chunks_exact(nc).zip(pair.chunks_exact_mut(nc)) {
-                    for ((d, v), [into, _]) in pair.iter_mut().zip(band).zip(factors) {
-                        *d = times_i(*into, *v);
-                    }
-                }
+                unsafe { columns.gather_pair(y0, band, pair, factors) };
                 rows.inverse(band, f0, &mut s.fft);
                 rows.inverse(pair, f1, &mut s.fft);
                 // SAFETY: as above
@@ -198,13 +238,8 @@ impl Pair for Transposed {
                 work.fields(part, [&mut *f0, &mut *f1, &mut *f2, &mut *f3]);
                 rows.forward(f3, band, &mut s.fft);
                 rows.forward(f1, pair, &mut s.fft);
-                for (band, pair) in band.chunks_exact_mut(nc).zip(pair.chunks_exact(nc)) {
-                    for ((g, v), [_, out]) in band.iter_mut().zip(pair).zip(factors) {
-                        *g = plus_times_i(*g, *out, *v);
-                    }
-                }
                 // SAFETY: as above
-                unsafe { columns.exchange(0, y0, band, false) };
+                unsafe { columns.scatter_pair(y0, band, pair, factors) };
                 rows.forward(f2, band, &mut s.fft);
                 // SAFETY: as above
                 unsafe { columns.exchange(1, y0, band, false) };
