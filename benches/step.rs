@@ -358,10 +358,15 @@ fn staged(c: &mut Criterion) {
                     [&mut separate, &mut staged],
                     [id(kernel, false, n), id(kernel, true, n)],
                 );
-                assert_eq!(
-                    separate.spectrum(),
-                    staged.spectrum(),
-                    "the two evaluations must step the same state"
+                // packed stages the separate passes' operations; transposed shares the
+                // derivative pair's column transforms, the same state to round-off
+                let (a, b) = (separate.spectrum(), staged.spectrum());
+                let worst = a.iter().zip(b).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+                let largest = a.iter().map(|x| x.norm()).fold(0.0, f64::max);
+                let exact = kernel == Kernel::Packed;
+                assert!(
+                    if exact { a == b } else { worst <= 1e-12 * largest },
+                    "the two evaluations must step the same state ({kernel:?}: {worst:e} of {largest:e})"
                 );
                 bench_pair(
                     &mut group,

@@ -218,14 +218,16 @@ impl Strategy {
     }
 
     /// The solver's default for an `nx x ny` grid, from the measurements in BENCHMARKS.md
-    /// (`thinning bench fft`; the figures behind each row are there):
+    /// (`thinning bench fft`, the step benchmark's `staged/` group; the figures behind each row
+    /// are there):
     ///
     /// - up to 64 x 64 points: `transposed/b16/serial` (a pair is too short to pay for waking a
     ///   second thread);
-    /// - up to 128 x 128: `packed/b16`, parallel (the fastest of ours on 2 threads, level on one);
-    /// - up to 256 x 256: `transposed/b16`, parallel (level with `packed/b16`);
-    /// - larger (even nx): `packed/b8`, its split pass fused into the column pass (two passes over
-    ///   the data per transform, none serial). Odd nx falls back to `strided`.
+    /// - up to 128 x 128: `packed/b16`, parallel (a `packed` euler step 0.46 ms against
+    ///   `transposed`'s 0.66 on 2 threads);
+    /// - larger: `transposed/b16`, parallel, whose staged evaluation shares the column transforms
+    ///   of u and D1 u, and of r and the D1 flux ([`Stages`]): level with `packed` at 256 x 256,
+    ///   its euler step 18% faster at 512 x 512 and 17% at 1024 x 1024.
     ///
     /// A table rather than timing at plan time (FFTW_MEASURE-style): on a shared machine a
     /// measured choice changes with the load from one run to the next, and kernels differ in
@@ -236,10 +238,8 @@ impl Strategy {
             Strategy::new(Kernel::Transposed).serial()
         } else if points <= 128 * 128 {
             Strategy::new(Kernel::Packed).with_block(16)
-        } else if points <= 256 * 256 {
-            Strategy::new(Kernel::Transposed)
         } else {
-            Strategy::new(Kernel::Packed)
+            Strategy::new(Kernel::Transposed)
         }
     }
 }
