@@ -316,6 +316,34 @@ fn a_truncated_recording_reads_up_to_its_last_complete_chunk() {
         seen.push(k);
     }
     assert!(seen.windows(2).all(|w| w[1] >= w[0]), "{seen:?}");
+    // a killed writer leaves its last chunk with the placeholder header (length, sizes and CRC
+    // all ones) and only part of its zstd data: read up to the chunk before, as a clean cut
+    let mut torn_cuts = 0;
+    for frac in [0.35, 0.5, 0.77] {
+        let at = (bytes.len() as f64 * frac) as usize;
+        let Some(start) = chunk_containing(&bytes, at) else {
+            continue;
+        };
+        let mut torn = bytes[..at].to_vec();
+        torn[start + 1..start + 9].fill(0xff);
+        let header = start + 9;
+        torn[header + 16..header + 28].fill(0xff);
+        let name = u32::from_le_bytes(torn[header + 28..header + 32].try_into().unwrap()) as usize;
+        torn[header + 32 + name..header + 40 + name].fill(0xff);
+        let path = dir.join(format!("torn-{frac}.mcap"));
+        std::fs::write(&path, &torn).unwrap();
+        let clean = dir.join(format!("clean-{frac}.mcap"));
+        std::fs::write(&clean, &bytes[..start]).unwrap();
+        let ((c, ending), (want, _)) = (contents(&path), contents(&clean));
+        assert!(
+            matches!(ending, Ending::Unfinished { .. }),
+            "torn at {frac}: {ending:?}"
+        );
+        assert_eq!(c.messages, want.messages, "torn at {frac}");
+        assert_eq!(inspect(&path).unwrap().outputs, inspect(&clean).unwrap().outputs);
+        torn_cuts += 1;
+    }
+    assert!(torn_cuts >= 2, "only {torn_cuts} cuts fell inside a chunk's data");
     // one chunk per output: as the cut moves through the file, outputs become readable one at a
     // time, and all of them before the summary section
     let n = summary.series.len();
@@ -980,4 +1008,19 @@ fn a_foreign_mcap_is_not_a_thinning_recording() {
     let json = dir.join("layout.json");
     fails(2, &["layout", p, "--out", json.to_str().unwrap()], &[p, not_ours]);
     assert!(!json.exists());
+}
+
+/// The start of the chunk record (opcode 0x06) that byte `at` of the MCAP file `bytes` falls in,
+/// past its chunk header, if it falls in one.
+fn chunk_containing(bytes: &[u8], at: usize) -> Option<usize> {
+    let mut start = 8;
+    while start + 9 <= bytes.len() {
+        let len = u64::from_le_bytes(bytes[start + 1..start + 9].try_into().unwrap()) as usize;
+        let end = start + 9 + len;
+        if at < end {
+            return (bytes[start] == 0x06 && at > start + 9 + 64).then_some(start);
+        }
+        start = end;
+    }
+    None
 }

@@ -38,7 +38,7 @@ use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 
-use super::fft::{plus_times_i, times_i, Fft2, Stages, Strategy};
+use super::fft::{plus_times_i, times_i, Derivative, Fft2, Stages, Strategy};
 use super::grid::Grid;
 use super::pass::{Lanes, Pass};
 use crate::model::{Film, ModelError, Pointwise};
@@ -147,8 +147,6 @@ pub struct Flow {
     staged: bool,
     /// per part of the transforms, the pointwise pass's result on its rows (staged evaluations)
     parts: Vec<Mutex<Result<(Bounds, Compensated), ModelError>>>,
-    /// [k1, -2 k1] per spectrum row m1: D1 u^ = i k1 u^, and the D1 flux's term of G^
-    factors: Vec<[f64; 2]>,
     /// separate passes: u^ / N staged for its inverse, then the spectrum of the flux a1 g1;
     /// staged: (D1 u)^ / N, then the flux a1 g1's (u^ / N is staged in the caller's G^)
     u_then_flux1_hat: Vec<Complex64>,
@@ -226,7 +224,6 @@ impl Flow {
             parts: (0..fft.parts())
                 .map(|_| Mutex::new(Ok((Bounds::EMPTY, Compensated::ZERO))))
                 .collect(),
-            factors: grid.k1.iter().map(|&k1| [k1, -2.0 * k1]).collect(),
             grid,
             u_then_flux1_hat: vec![Complex64::default(); ns],
             g1_then_flux2_hat: vec![Complex64::default(); ns],
@@ -295,7 +292,8 @@ impl Flow {
     /// writes the three scaled spectra (into the two staging buffers, and `scratch` for D2), then
     /// three inverses.
     fn gradients(&mut self, u_hat: &[Complex64], scratch: &mut [Complex64]) {
-        let (grid, two_d, factors) = (&self.grid, self.two_d, &self.factors);
+        let (grid, two_d) = (&self.grid, self.two_d);
+        let d = derivative(grid);
         let ny = grid.n[1];
         self.u_then_flux1_hat
             .par_chunks_mut(ny)
@@ -305,7 +303,7 @@ impl Flow {
             .enumerate()
             .for_each(|(m1, (((s_u, s_1), s_2), inp))| {
                 scale_row(grid, inp, s_u, two_d.then_some(s_2));
-                let [k1, _] = factors[m1];
+                let k1 = d.a(m1);
                 for (d, v) in s_1.iter_mut().zip(s_u.iter()) {
                     *d = times_i(k1, *v);
                 }
@@ -410,7 +408,6 @@ impl Flow {
             lanes: self.lanes,
             energy,
             parts: &self.parts,
-            factors: &self.factors,
         };
         for p in &self.parts {
             *p.lock().expect("a part panicked") = Ok((Bounds::EMPTY, Compensated::ZERO));
@@ -444,7 +441,8 @@ impl Flow {
         if self.two_d {
             self.fft.forward(slice(&mut self.g2), &mut self.g1_then_flux2_hat);
         }
-        let (grid, factors) = (&self.grid, &self.factors);
+        let grid = &self.grid;
+        let d = derivative(grid);
         let ny = grid.n[1];
         g_hat
             .par_chunks_mut(ny)
@@ -452,7 +450,7 @@ impl Flow {
             .zip(self.g1_then_flux2_hat.par_chunks(ny))
             .enumerate()
             .for_each(|(m1, ((row, q1), q2))| {
-                let [_, out] = factors[m1];
+                let out = d.b(m1);
                 for (g, q) in row.iter_mut().zip(q1) {
                     *g = plus_times_i(*g, out, *q);
                 }
@@ -461,6 +459,12 @@ impl Flow {
                 }
             });
     }
+}
+
+/// The derivative pair of the evaluation ([`Stages`]): D1 u^ = i k1 u^ on the way in, the D1
+/// flux's term -2 i k1 (a1 g1)^ of G^ on the way out.
+fn derivative(grid: &Grid) -> Derivative<'_> {
+    Derivative { k: &grid.k1, out: -2.0 }
 }
 
 /// Row m1 of u^/N and, if `s_2` is given, D2 u^/N = i k2 u^/N from row m1 of u^ (`inp`).
@@ -491,7 +495,6 @@ struct Staged<'a> {
     lanes: Lanes,
     energy: bool,
     parts: &'a [Mutex<Result<(Bounds, Compensated), ModelError>>],
-    factors: &'a [[f64; 2]],
 }
 
 impl Stages for Staged<'_> {
@@ -501,8 +504,8 @@ impl Stages for Staged<'_> {
         scale_row(self.grid, &self.u_hat[m1 * ny..(m1 + 1) * ny], s_u, Some(s_2));
     }
 
-    fn factors(&self) -> &[[f64; 2]] {
-        self.factors
+    fn derivative(&self) -> Derivative<'_> {
+        derivative(self.grid)
     }
 
     fn fields(&self, part: usize, rows: [&mut [f64]; 4]) {

@@ -1,13 +1,15 @@
 //! Streaming reads: the file record by record, from the start, with memory bounded by one chunk.
 //!
 //! Built on mcap's sans-io [`LinearReader`], which needs neither the summary section nor the
-//! footer: a file whose writer was killed reads up to its last complete chunk (chunk CRCs are
-//! checked before a chunk's messages are handed out, so a torn chunk yields nothing) and the read
-//! ends with [`Ending::Unfinished`].
+//! footer: a file whose writer was killed reads up to its last complete chunk and the read ends
+//! with [`Ending::Unfinished`]. A torn chunk yields nothing: a file without the end magic is fed
+//! to the reader only up to the end of its last whole record ([`whole_prefix`]), because the
+//! chunk the writer was writing still has its placeholder header (length and sizes all ones,
+//! no CRC to check), which the reader would decompress as far as the file goes.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
-use std::io::Read;
+use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
 use std::path::Path;
 
@@ -101,7 +103,6 @@ impl Ending {
 
 /// Does the file at `path` end with the MCAP magic, as a finished recording does?
 fn ends_with_magic(path: &Path) -> bool {
-    use std::io::{Seek, SeekFrom};
     let mut tail = [0u8; 8];
     File::open(path)
         .and_then(|mut f| {
@@ -109,6 +110,27 @@ fn ends_with_magic(path: &Path) -> bool {
             f.read_exact(&mut tail)
         })
         .is_ok_and(|()| tail[..] == *mcap::MAGIC)
+}
+
+/// The length of the file's records that are whole: walked record by record (opcode, u64
+/// length, body) from after the leading magic until a record runs past the end of the file; the
+/// file is left at its start. A record's body is not read.
+fn whole_prefix(file: &mut File) -> std::io::Result<u64> {
+    let len = file.metadata()?.len();
+    let magic = mcap::MAGIC.len() as u64;
+    let mut at = magic;
+    while at + 9 <= len {
+        let mut head = [0u8; 9];
+        file.seek(SeekFrom::Start(at))?;
+        file.read_exact(&mut head)?;
+        let body = u64::from_le_bytes(head[1..].try_into().expect("8 bytes"));
+        match (at + 9).checked_add(body) {
+            Some(end) if end <= len => at = end,
+            _ => break,
+        }
+    }
+    file.seek(SeekFrom::Start(0))?;
+    Ok(at.min(len).max(magic.min(len)))
 }
 
 /// Whether a read is of a thinning recording: ours write the [`META_RUN`] record before any
@@ -156,6 +178,12 @@ pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> 
         path: path.to_path_buf(),
         source,
     })?;
+    // the bytes the reader is given: all of a finished file, the whole records of another
+    let limit = if ends_with_magic(path) {
+        u64::MAX
+    } else {
+        whole_prefix(&mut file).map_err(io)?
+    };
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_prevalidate_chunk_crcs(true)
@@ -177,6 +205,7 @@ pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> 
                     at = fed;
                     after_record = false;
                 }
+                let n = n.min(usize::try_from(limit - fed).unwrap_or(usize::MAX));
                 let got = file.read(reader.insert(n)).map_err(io)?;
                 reader.notify_read(got);
                 fed += got as u64;

@@ -71,7 +71,7 @@ trait Pair: Send + Sync {
 ///
 /// Fields 0 and 1 are a derivative pair: on row m1 the spectrum of field 1 is i a times the
 /// spectrum of field 0, and of the forwards only spectrum 0 + i b spectrum 1 is wanted, with
-/// `[a, b] = factors()[m1]`. A factor constant on a spectrum row commutes with the column
+/// a = [`Derivative::a`]`(m1)`, b = [`Derivative::b`]`(m1)` of [`Stages::derivative`]. A factor constant on a spectrum row commutes with the column
 /// transforms along it, so a kernel whose column transforms run next to the spectrum rows
 /// (`transposed`) does two column inverses and two column forwards where the pair's own
 /// transforms would take three of each.
@@ -79,8 +79,8 @@ pub trait Stages: Sync {
     /// Writes row m1 of spectra 0 and 2 that the inverses transform (spectrum 1 is i a times
     /// spectrum 0, see the trait's doc).
     fn spectra_in(&self, m1: usize, rows: [&mut [Complex64]; 2]);
-    /// `[a, b]` of every spectrum row m1 (see the trait's doc), `nc` of them.
-    fn factors(&self) -> &[[f64; 2]];
+    /// The factors of the derivative pair (see the trait's doc).
+    fn derivative(&self) -> Derivative<'_>;
     /// On the same field rows of the four fields: fields 0, 1, 2 hold the inverses; writes
     /// fields 3, 1, 2 for the forward transforms. Called in order of the rows within a part
     /// (`part` < [`Fft2::parts`]), each row once.
@@ -88,6 +88,30 @@ pub trait Stages: Sync {
     /// Reads and writes row m1 of the forward spectra: of field 3 plus i b times of field 1's
     /// (row 0), of field 2 (row 1).
     fn spectra_out(&self, m1: usize, rows: [&mut [Complex64]; 2]);
+}
+
+/// The factors of the derivative pair of [`Stages`]: a = `k[m1]` on the way in, b = `out` a on
+/// the way out (a wavenumber and the flux form's factor).
+#[derive(Clone, Copy, Debug)]
+pub struct Derivative<'a> {
+    /// a per spectrum row, nc of them
+    pub k: &'a [f64],
+    /// b / a
+    pub out: f64,
+}
+
+impl Derivative<'_> {
+    /// a of row m1.
+    #[inline(always)]
+    pub fn a(&self, m1: usize) -> f64 {
+        self.k[m1]
+    }
+
+    /// b of row m1.
+    #[inline(always)]
+    pub fn b(&self, m1: usize) -> f64 {
+        self.out * self.k[m1]
+    }
 }
 
 /// i a v, for a real a.
@@ -223,11 +247,10 @@ impl Strategy {
     ///
     /// - up to 64 x 64 points: `transposed/b16/serial` (a pair is too short to pay for waking a
     ///   second thread);
-    /// - up to 128 x 128: `packed/b16`, parallel (a `packed` euler step 0.46 ms against
-    ///   `transposed`'s 0.66 on 2 threads);
     /// - larger: `transposed/b16`, parallel, whose staged evaluation shares the column transforms
-    ///   of u and D1 u, and of r and the D1 flux ([`Stages`]): level with `packed` at 256 x 256,
-    ///   its euler step 18% faster at 512 x 512 and 17% at 1024 x 1024.
+    ///   of u and D1 u, and of r and the D1 flux ([`Stages`]): its euler step 10-13% faster than
+    ///   `packed`'s at 128 x 128 (whole runs and the step benchmark's `staged/` group), level at
+    ///   256 x 256, 18% faster at 512 x 512 and 17% at 1024 x 1024 (2 threads).
     ///
     /// A table rather than timing at plan time (FFTW_MEASURE-style): on a shared machine a
     /// measured choice changes with the load from one run to the next, and kernels differ in
@@ -236,8 +259,6 @@ impl Strategy {
         let points = nx * ny;
         if points <= 64 * 64 {
             Strategy::new(Kernel::Transposed).serial()
-        } else if points <= 128 * 128 {
-            Strategy::new(Kernel::Packed).with_block(16)
         } else {
             Strategy::new(Kernel::Transposed)
         }
@@ -386,7 +407,7 @@ impl Fft2 {
         assert!(fields.iter().all(|f| f.len() == self.real_len()), "real field length");
         assert!(spec.iter().all(|s| s.len() == self.spectral_len()), "spectrum length");
         assert_eq!(
-            work.factors().len(),
+            work.derivative().k.len(),
             self.nx / 2 + 1,
             "a pair of factors per spectrum row"
         );

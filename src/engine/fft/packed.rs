@@ -483,7 +483,7 @@ impl Pair for Packed {
                     for m1 in owned_rows(h, u) {
                         let [r0, r1, r2] = rows_of(h, ny, (a, hb), &mut low, &mut high, m1);
                         work.spectra_in(m1, [&mut *r0, r2]);
-                        let [into, _] = work.factors()[m1];
+                        let into = work.derivative().a(m1);
                         for (d, v) in r1.iter_mut().zip(r0.iter()) {
                             *d = times_i(into, *v);
                         }
@@ -528,7 +528,7 @@ impl Pair for Packed {
                     }
                     for m1 in (u0..u1).flat_map(|u| owned_rows(h, u)) {
                         let [r0, r1, r2] = rows_of(h, ny, (a, hb), &mut low, &mut high, m1);
-                        let [_, out] = work.factors()[m1];
+                        let out = work.derivative().b(m1);
                         for (g, v) in r0.iter_mut().zip(r1.iter()) {
                             *g = plus_times_i(*g, out, *v);
                         }

@@ -25,7 +25,7 @@ use rustfft::{Fft, FftPlanner};
 
 use super::rows::Rows;
 use super::split::{chunks_each, parts, split1, split2, split_each};
-use super::{plus_times_i, times_i, Pair, Stages};
+use super::{plus_times_i, times_i, Derivative, Pair, Stages};
 use crate::engine::transpose::transpose;
 
 /// Plans and buffers of the `transposed` kernel.
@@ -116,33 +116,33 @@ impl<'a> Columns<'a> {
     }
 
     /// The columns from y0 of spectrum 0 into `band`, and i a(m1) times them into `pair`
-    /// (`[a, _] = factors[m1]`, [`Stages`]).
+    /// (a = `d.a(m1)`, [`Stages`]).
     ///
     /// # Safety
     /// As [`Self::visit`].
-    unsafe fn gather_pair(&self, y0: usize, band: &mut [Complex64], pair: &mut [Complex64], factors: &[[f64; 2]]) {
+    unsafe fn gather_pair(&self, y0: usize, band: &mut [Complex64], pair: &mut [Complex64], d: Derivative<'_>) {
         let height = band.len() / self.nc;
         // SAFETY: the caller's contract; v is inside the spectrum
         unsafe {
             self.visit(0, y0, height, |m1, v, k| {
                 let z = v.read();
                 band[k] = z;
-                pair[k] = times_i(factors[m1][0], z);
+                pair[k] = times_i(d.a(m1), z);
             })
         }
     }
 
     /// `band` plus i b(m1) times `pair` into the columns from y0 of spectrum 0
-    /// (`[_, b] = factors[m1]`).
+    /// (b = `d.b(m1)`).
     ///
     /// # Safety
     /// As [`Self::visit`].
-    unsafe fn scatter_pair(&self, y0: usize, band: &[Complex64], pair: &[Complex64], factors: &[[f64; 2]]) {
+    unsafe fn scatter_pair(&self, y0: usize, band: &[Complex64], pair: &[Complex64], d: Derivative<'_>) {
         let height = band.len() / self.nc;
         // SAFETY: the caller's contract; v is inside the spectrum
         unsafe {
             self.visit(0, y0, height, |m1, v, k| {
-                v.write(plus_times_i(band[k], factors[m1][1], pair[k]))
+                v.write(plus_times_i(band[k], d.b(m1), pair[k]))
             })
         }
     }
@@ -210,7 +210,7 @@ impl Pair for Transposed {
 
     fn evaluate(&mut self, spec: [&mut [Complex64]; 3], fields: [&mut [f64]; 4], work: &dyn Stages) {
         let (nx, ny, nc, block, rows) = (self.nx, self.ny, self.nc, self.block, &self.rows);
-        let factors = work.factors();
+        let d = work.derivative();
         let col = &self.col_inv;
         // spectrum 1 (`spec[1]`) is not used: field 1 comes from spectrum 0's column inverses
         let [a, _, c] = spec;
@@ -229,7 +229,7 @@ impl Pair for Transposed {
                 let len = f0.len() / nx * nc;
                 let (band, pair) = (&mut s.band[..len], &mut s.pair[..len]);
                 // SAFETY: the columns y0.. of this block are this part's field rows
-                unsafe { columns.gather_pair(y0, band, pair, factors) };
+                unsafe { columns.gather_pair(y0, band, pair, d) };
                 rows.inverse(band, f0, &mut s.fft);
                 rows.inverse(pair, f1, &mut s.fft);
                 // SAFETY: as above
@@ -239,7 +239,7 @@ impl Pair for Transposed {
                 rows.forward(f3, band, &mut s.fft);
                 rows.forward(f1, pair, &mut s.fft);
                 // SAFETY: as above
-                unsafe { columns.scatter_pair(y0, band, pair, factors) };
+                unsafe { columns.scatter_pair(y0, band, pair, d) };
                 rows.forward(f2, band, &mut s.fft);
                 // SAFETY: as above
                 unsafe { columns.exchange(1, y0, band, false) };
