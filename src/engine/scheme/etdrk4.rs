@@ -12,9 +12,13 @@
 //!
 //! Three stage evaluations plus the stepper's: 24 transforms per step on 2D grids, 16 on 1D grids.
 //!
-//! In memory: one stage spectrum (a, then b, then c written over it) and five factors (E = E2^2). The
-//! candidate's u^ accumulates the sum as the stages come, its G^ receives the stage evaluations,
-//! and c recomputes a = E2 u + Q N(u) from the current state instead of keeping it.
+//! In memory: one stage spectrum (a, then b, then c written over it) and five factors (E = E2^2),
+//! held as [E2, Q] and f1, f2, f3 apart, so that each of the four passes over the spectrum reads
+//! only the factors it uses. The candidate's G^ receives the stage evaluations and its u^ the sum:
+//! 2 f2 N(a) when b is formed, then E u + f1 N(u) and 2 f2 N(b) when c is formed (where N(u) is
+//! formed anyway: the first pass reads u, G and writes a alone), then f3 N(c) and, with noise,
+//! g c xi^n in the last pass, added as (((E u + f1 N(u)) + 2 f2 N(a)) + 2 f2 N(b)) + f3 N(c).
+//! c recomputes a = E2 u + Q N(u) from the current state instead of keeping it.
 //!
 //! With thermal fluctuations ([`crate::engine::noise`]) the last update gains g c xi^n, c =
 //! sqrt(2 T dt / dA); the stages see no noise. For a linear mode (N = (Lambda - s) u, s = s_k =
@@ -59,8 +63,12 @@ use crate::model::ModelError;
 
 /// ETDRK4.
 pub struct Etdrk4 {
-    /// [E2, Q, f1, f2, f3]; E = E2^2 is formed as it is read
-    factors: Factors<5>,
+    /// [E2, Q] (every stage reads both); E = E2^2 is formed as it is read
+    half: Factors<2>,
+    /// [f1], [f2], [f3], apart: each pass reads only the ones it needs
+    f1: Factors<1>,
+    f2: Factors<1>,
+    f3: Factors<1>,
     /// the stage state: a, then b, then c
     stage: Vec<Complex64>,
     /// [sqrt(rho)] per mode, with noise only
@@ -71,29 +79,45 @@ impl Etdrk4 {
     /// Buffers for spectra of length `n`.
     pub fn new(n: usize) -> Self {
         Self {
-            factors: Factors::new(n),
+            half: Factors::new(n),
+            f1: Factors::new(n),
+            f2: Factors::new(n),
+            f3: Factors::new(n),
             stage: vec![Complex64::default(); n],
             noise: NoiseWeights::new(),
         }
     }
 }
 
-/// [E2, Q, f1, f2, f3] of one mode, by the contour integrals of [`contour_mean`].
-fn factors(l: f64, dt: f64) -> [f64; 5] {
+/// [E2, Q] of one mode, Q by the contour integral of [`contour_mean`].
+fn half_factors(l: f64, dt: f64) -> [f64; 2] {
     let z = -l * dt;
-    [
-        (0.5 * z).exp(),
-        dt * contour_mean(z, |w| ((0.5 * w).exp() - 1.0) / w),
-        dt * contour_mean(z, |w| (-4.0 - w + w.exp() * (4.0 - 3.0 * w + w * w)) / (w * w * w)),
-        dt * contour_mean(z, |w| (2.0 + w + w.exp() * (w - 2.0)) / (w * w * w)),
-        dt * contour_mean(z, |w| (-4.0 - 3.0 * w - w * w + w.exp() * (4.0 - w)) / (w * w * w)),
-    ]
+    [(0.5 * z).exp(), dt * contour_mean(z, |w| ((0.5 * w).exp() - 1.0) / w)]
+}
+
+/// f1 of one mode, by the contour integral of [`contour_mean`].
+fn f1_factor(l: f64, dt: f64) -> [f64; 1] {
+    [dt * contour_mean(-l * dt, |w| {
+        (-4.0 - w + w.exp() * (4.0 - 3.0 * w + w * w)) / (w * w * w)
+    })]
+}
+
+/// f2 of one mode, by the contour integral of [`contour_mean`].
+fn f2_factor(l: f64, dt: f64) -> [f64; 1] {
+    [dt * contour_mean(-l * dt, |w| (2.0 + w + w.exp() * (w - 2.0)) / (w * w * w))]
+}
+
+/// f3 of one mode, by the contour integral of [`contour_mean`].
+fn f3_factor(l: f64, dt: f64) -> [f64; 1] {
+    [dt * contour_mean(-l * dt, |w| {
+        (-4.0 - 3.0 * w - w * w + w.exp() * (4.0 - w)) / (w * w * w)
+    })]
 }
 
 /// The noise weight g = sqrt(rho) of one mode (the module's doc).
 fn noise_weight(l: f64, dt: f64) -> f64 {
-    let [e2, q, f1, f2, f3] = factors(l, dt);
-    let [q, f1, f2, f3] = [q, f1, f2, f3].map(|f| f / dt);
+    let [e2, q] = half_factors(l, dt);
+    let [q, f1, f2, f3] = [q, f1_factor(l, dt)[0], f2_factor(l, dt)[0], f3_factor(l, dt)[0]].map(|f| f / dt);
     let a = l * dt;
     let (da, db) = (q, q * (1.0 + a * q));
     let dc = q * (1.0 + e2) + 2.0 * a * q * db;
@@ -114,55 +138,66 @@ impl Scheme for Etdrk4 {
     }
 
     fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError> {
-        let (t, dt) = (ctx.t, ctx.dt);
-        self.factors.ensure(ctx.lin, dt, factors);
-        let (f, cur, ls) = (&self.factors.f, ctx.cur, ctx.lin.lambda_s());
+        let (t, dt, lin) = (ctx.t, ctx.dt, ctx.lin);
+        self.half.ensure(lin, dt, half_factors);
+        self.f1.ensure(lin, dt, f1_factor);
+        self.f2.ensure(lin, dt, f2_factor);
+        self.f3.ensure(lin, dt, f3_factor);
+        let (h, f1, f2, f3) = (&self.half.f, &self.f1.f, &self.f2.f, &self.f3.f);
+        let (cur, ls) = (ctx.cur, lin.lambda_s());
         let half = (ctx.field)(t + 0.5 * dt);
-        let u_modes = || cur.u_hat.par_iter().zip(cur.g_hat.par_iter());
-        // a = E2 u + Q N(u); the sum starts as E u + f1 N(u)
+        // a = E2 u + Q N(u)
         self.stage
             .par_iter_mut()
-            .zip(out.u_hat.par_iter_mut())
-            .zip(u_modes().zip(ls.par_iter().zip(f.par_iter())))
-            .for_each(|((a, o), ((&u, &g), (&ls, f)))| {
-                let nu = explicit(u, g, ls);
-                *a = u * f[0] + nu * f[1];
-                *o = u * (f[0] * f[0]) + nu * f[2];
-            });
+            .zip(cur.u_hat.par_iter().zip(cur.g_hat.par_iter()))
+            .zip(ls.par_iter().zip(h.par_iter()))
+            .for_each(|((a, (&u, &g)), (&ls, &[e2, q]))| *a = u * e2 + explicit(u, g, ls) * q);
         ctx.flow.evaluate(&self.stage, half, &mut out.g_hat, false)?;
-        // b = E2 u + Q N(a), over a; the sum gains 2 f2 N(a)
+        // b = E2 u + Q N(a), over a; the sum starts as 2 f2 N(a)
         self.stage
             .par_iter_mut()
             .zip(out.u_hat.par_iter_mut().zip(out.g_hat.par_iter()))
-            .zip(cur.u_hat.par_iter().zip(ls.par_iter().zip(f.par_iter())))
-            .for_each(|((s, (o, &ga)), (&u, (&ls, f)))| {
+            .zip(cur.u_hat.par_iter().zip(ls.par_iter()))
+            .zip(h.par_iter().zip(f2.par_iter()))
+            .for_each(|(((s, (o, &ga)), (&u, &ls)), (&[e2, q], &[f2]))| {
                 let na = explicit(*s, ga, ls);
-                *o += na * (2.0 * f[3]);
-                *s = u * f[0] + na * f[1];
+                *o = na * (2.0 * f2);
+                *s = u * e2 + na * q;
             });
         ctx.flow.evaluate(&self.stage, half, &mut out.g_hat, false)?;
-        // c = E2 a + Q (2 N(b) - N(u)) with a recomputed, over b; the sum gains 2 f2 N(b)
+        // c = E2 a + Q (2 N(b) - N(u)) with a recomputed, over b; the sum becomes
+        // (E u + f1 N(u)) + 2 f2 N(a) + 2 f2 N(b)
         self.stage
             .par_iter_mut()
             .zip(out.u_hat.par_iter_mut().zip(out.g_hat.par_iter()))
-            .zip(u_modes().zip(ls.par_iter().zip(f.par_iter())))
-            .for_each(|((s, (o, &gb)), ((&u, &g), (&ls, f)))| {
-                let nb = explicit(*s, gb, ls);
-                *o += nb * (2.0 * f[3]);
+            .zip(cur.u_hat.par_iter().zip(cur.g_hat.par_iter()).zip(ls.par_iter()))
+            .zip(h.par_iter().zip(f1.par_iter().zip(f2.par_iter())))
+            .for_each(|(((s, (o, &gb)), ((&u, &g), &ls)), (&[e2, q], (&[f1], &[f2])))| {
                 let nu = explicit(u, g, ls);
-                let a = u * f[0] + nu * f[1];
-                *s = a * f[0] + (nb * 2.0 - nu) * f[1];
+                let nb = explicit(*s, gb, ls);
+                *o = (u * (e2 * e2) + nu * f1 + *o) + nb * (2.0 * f2);
+                let a = u * e2 + nu * q;
+                *s = a * e2 + (nb * 2.0 - nu) * q;
             });
         ctx.flow
             .evaluate(&self.stage, (ctx.field)(t + dt), &mut out.g_hat, false)?;
-        // u^{n+1} = E u + f1 N(u) + 2 f2 (N(a) + N(b)) + f3 N(c)
-        out.u_hat
+        // u^{n+1} = E u + f1 N(u) + 2 f2 (N(a) + N(b)) + f3 N(c), and g c xi^n with noise
+        let modes = out
+            .u_hat
             .par_iter_mut()
             .zip(self.stage.par_iter().zip(out.g_hat.par_iter()))
-            .zip(ls.par_iter().zip(f.par_iter()))
-            .for_each(|((o, (&c, &gc)), (&ls, f))| *o += explicit(c, gc, ls) * f[4]);
-        if let Some(noise) = ctx.noise {
-            self.noise.add(ctx.lin, dt, noise_weight, noise, &mut out.u_hat);
+            .zip(ls.par_iter().zip(f3.par_iter()));
+        match ctx.noise {
+            None => modes.for_each(|((o, (&c, &gc)), (&ls, &[f3]))| *o += explicit(c, gc, ls) * f3),
+            Some(noise) => {
+                let (scale, w) = (noise.scale, self.noise.weights(lin, dt, noise_weight));
+                modes.zip(noise.unit.par_iter().zip(w.par_iter())).for_each(
+                    |(((o, (&c, &gc)), (&ls, &[f3])), (&xi, &[g]))| {
+                        *o += explicit(c, gc, ls) * f3;
+                        *o += xi * (scale * g);
+                    },
+                );
+            }
         }
         Ok(None)
     }

@@ -309,6 +309,13 @@ impl NoiseWeights {
         Self(Factors::new(0))
     }
 
+    /// The weights [g] per mode, with `weight(Lambda, dt) = g` (rebuilt as the scheme's factors
+    /// are), for a scheme that adds the noise in its own last pass.
+    pub(crate) fn weights(&mut self, lin: &Linear, dt: f64, weight: impl Fn(f64, f64) -> f64 + Sync) -> &[[f64; 1]] {
+        self.0.ensure(lin, dt, |l, dt| [weight(l, dt)]);
+        &self.0.f
+    }
+
     /// u^ += g c xi^ per mode, with `weight(Lambda, dt) = g` (rebuilt as the scheme's factors are).
     pub(crate) fn add(
         &mut self,
@@ -319,11 +326,10 @@ impl NoiseWeights {
         u_hat: &mut [Complex64],
     ) {
         use rayon::prelude::*;
-        self.0.ensure(lin, dt, |l, dt| [weight(l, dt)]);
         let c = noise.scale;
         u_hat
             .par_iter_mut()
-            .zip(noise.unit.par_iter().zip(self.0.f.par_iter()))
+            .zip(noise.unit.par_iter().zip(self.weights(lin, dt, weight).par_iter()))
             .for_each(|(u, (&xi, g))| *u += xi * (c * g[0]));
     }
 }
