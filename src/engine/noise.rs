@@ -24,12 +24,13 @@
 //!
 //! Reproducible and parallel: the spectrum is cut into blocks of whole rows (one row is one m1)
 //! of at least `MODES_PER_BLOCK` modes, filled in parallel. Block b of accepted step n is
-//! drawn row by row, m2 in storage order, re before im, by the ziggurat (`rand_distr`'s
-//! `StandardNormal`, about one u64 a normal) from its own xoshiro256++, whose state is the first
-//! four u64 of ChaCha8 keyed with (seed, n) on stream b. Distinct (seed, n, b) are distinct
-//! (key, stream) pairs of ChaCha8, so the blocks' states are independent 256-bit words, and B
-//! blocks of at most L words each overlap in xoshiro's period 2^256 - 1 with probability at most
-//! B^2 L / 2^256 (below 2^-100 for 2^40 steps of 2^20 blocks of 2^35 words). The value of a
+//! drawn row by row, m2 in storage order, re before im, by the ziggurat of [`ziggurat`] (the
+//! stream of `rand_distr`'s `StandardNormal`, about one u64 a normal) from its own xoshiro256++,
+//! whose state is the first four u64 of ChaCha8 keyed with (seed, n) on stream b. Distinct
+//! (seed, n, b) are distinct (key, stream) pairs of ChaCha8, so the blocks' states are
+//! independent 256-bit words, and B blocks of at most L words each overlap in xoshiro's period
+//! 2^256 - 1 with probability at most B^2 L / 2^256 (below 2^-100 for 2^40 steps of 2^20
+//! blocks of 2^35 words). The value of a
 //! mode depends only on the seed, the step index, the grid and the mode's index, neither on the
 //! threads nor on the order the blocks are filled nor on rejected attempts. A step retried with
 //! a smaller dt gets the same xi^, scaled by the new sqrt(dt).
@@ -38,15 +39,17 @@
 //! step before when step n follows it, drawn again otherwise, so a retried step sees the same
 //! pair.
 
-use rand::{Rng, RngCore, SeedableRng};
+mod ziggurat;
+
+use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 
 use super::flow::Flow;
 use super::grid::Grid;
+use ziggurat::Ziggurat;
 
 /// Least number of modes a generator fills: a block is this many modes rounded up to whole rows
 /// (one row on two-dimensional grids of ny >= 256; seeding a generator costs one ChaCha8
@@ -57,6 +60,8 @@ const MODES_PER_BLOCK: usize = 256;
 pub struct Noise {
     temperature: f64,
     seed: u64,
+    /// the normal variates' tables
+    normal: Ziggurat,
     /// xi^, the unnormalised DFT of the unit field, the flow's layout
     xi_hat: Vec<Complex64>,
     /// the accepted-step index `xi_hat` was drawn for
@@ -86,6 +91,7 @@ impl Noise {
         Self {
             temperature,
             seed,
+            normal: Ziggurat::new(),
             xi_hat: vec![Complex64::default(); g.nc() * g.n[1]],
             drawn_for: None,
             previous: None,
@@ -109,10 +115,10 @@ impl Noise {
                 if self.drawn_for == Some(step - 1) {
                     std::mem::swap(previous, &mut self.xi_hat);
                 } else {
-                    draw(grid, self.seed, step - 1, previous);
+                    draw(grid, &self.normal, self.seed, step - 1, previous);
                 }
             }
-            draw(grid, self.seed, step, &mut self.xi_hat);
+            draw(grid, &self.normal, self.seed, step, &mut self.xi_hat);
             self.drawn_for = Some(step);
         }
         let [dx, dy] = grid.spacing();
@@ -125,22 +131,19 @@ impl Noise {
 }
 
 /// xi^ of accepted step `step` from `seed` on `grid` into `out` (`[nc, ny]`), as the module doc
-/// says: blocks of whole rows in parallel, each from its own generator.
-fn draw(grid: &Grid, seed: u64, step: u64, out: &mut [Complex64]) {
+/// says: blocks of whole rows in parallel, each from its own generator, variates of `normal`.
+fn draw(grid: &Grid, normal: &Ziggurat, seed: u64, step: u64, out: &mut [Complex64]) {
     let ny = grid.n[1];
     let n = grid.len() as f64;
     let (real_sd, part_sd) = (n.sqrt(), (0.5 * n).sqrt());
     let rows = MODES_PER_BLOCK.div_ceil(ny);
     out.par_chunks_mut(rows * ny).enumerate().for_each(|(block, modes)| {
         let mut rng = generator(seed, step, block as u64);
-        let mut z = || -> f64 { rng.sample(StandardNormal) };
         for (i, row) in modes.chunks_mut(ny).enumerate() {
             if grid.is_real_column(block * rows + i) {
-                real_column(row, real_sd, part_sd, &mut z);
+                real_column(row, real_sd, part_sd, &mut || normal.sample(&mut rng));
             } else {
-                for v in row {
-                    *v = Complex64::new(part_sd * z(), part_sd * z());
-                }
+                complex_row(row, part_sd, normal, &mut rng);
             }
         }
     });
@@ -159,6 +162,17 @@ fn generator(seed: u64, step: u64, block: u64) -> Xoshiro256PlusPlus {
     let mut state = [0u8; 32];
     chacha.fill_bytes(&mut state);
     Xoshiro256PlusPlus::from_seed(state)
+}
+
+/// A row of modes that are not their own conjugates, re and im of deviation `sd`, from `normal`
+/// with `rng`: on a local copy of the generator, whose address is never taken, so that its
+/// state stays in registers over the row.
+fn complex_row(row: &mut [Complex64], sd: f64, normal: &Ziggurat, rng: &mut Xoshiro256PlusPlus) {
+    let mut local = rng.clone();
+    for v in row {
+        *v = Complex64::new(sd * normal.sample(&mut local), sd * normal.sample(&mut local));
+    }
+    *rng = local;
 }
 
 /// A real column from unit normals `z`: m2 = 0 (and ny/2 for even ny) real with deviation
@@ -191,7 +205,7 @@ mod tests {
 
     fn drawn(g: &Grid, seed: u64, step: u64) -> Vec<Complex64> {
         let mut out = vec![Complex64::default(); g.nc() * g.n[1]];
-        draw(g, seed, step, &mut out);
+        draw(g, &Ziggurat::new(), seed, step, &mut out);
         out
     }
 
