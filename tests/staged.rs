@@ -107,7 +107,7 @@ fn films() -> [Film; 2] {
 }
 
 #[test]
-fn staged_evaluation_gives_the_separate_passes_bit_for_bit() {
+fn staged_evaluation_gives_the_separate_passes() {
     let strategies = [
         Strategy::new(Kernel::Transposed),
         Strategy::new(Kernel::Transposed).with_block(5),
@@ -149,10 +149,10 @@ fn staged_evaluation_gives_the_separate_passes_bit_for_bit() {
     }
 }
 
-/// Around the switches of [`Strategy::fastest_for`] (64^2, 128^2, 256^2) with its default
+/// Around the switch of [`Strategy::fastest_for`] (64^2) and the former ones (128^2, 256^2) with its default
 /// strategies and the other solver kernels, on 1 and 2 threads.
 #[test]
-fn staged_evaluation_is_bit_for_bit_at_the_default_sizes() {
+fn staged_evaluation_agrees_at_the_default_sizes() {
     let film = films()[0];
     for n in [
         [64, 64],

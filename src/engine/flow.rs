@@ -27,7 +27,9 @@
 //! grids), the evaluation runs in their stages: the scaling of u^ on each spectrum row before its
 //! column inverses, the pointwise pass on each block of field rows between the row inverses and
 //! the row forwards, the assembly of G^ on each spectrum row after its column forwards; three
-//! parallel passes per evaluation, the same G^ bit for bit ([`Skips::separate_passes`]).
+//! parallel passes per evaluation ([`Skips::separate_passes`]). `packed` gives the separate
+//! passes' G^ bit for bit; `transposed` shares the column transforms of u and D1 u, and of r and
+//! the D1 flux ([`Stages`]), the same G^ to round-off.
 //!
 //! The same pointwise pass returns the bounds the stabilisation needs (second variation of Psi,
 //! see [`Bounds`]), min/max of u, and at output times the mean energy density psi (3.1).
@@ -68,7 +70,8 @@ pub struct Skips {
     /// and the pointwise pass done inside the transforms' stages, where the transforms can
     /// ([`Fft2::evaluate`]): three parallel passes per evaluation instead of about sixteen.
     /// Turned off, each transform runs on its own between separate passes. G^ and the bounds
-    /// are the same bit for bit; the energy's sum runs in another order.
+    /// are the same bit for bit with `packed`, to round-off with `transposed` (which shares the
+    /// derivative pair's column transforms, [`Stages`]); the energy's sum runs in another order.
     pub separate_passes: bool,
 }
 
@@ -148,7 +151,8 @@ pub struct Flow {
     /// per part of the transforms, the pointwise pass's result on its rows (staged evaluations)
     parts: Vec<Mutex<Result<(Bounds, Compensated), ModelError>>>,
     /// separate passes: u^ / N staged for its inverse, then the spectrum of the flux a1 g1;
-    /// staged: (D1 u)^ / N, then the flux a1 g1's (u^ / N is staged in the caller's G^)
+    /// staged: the transforms' spectrum 1, (D1 u)^ / N then the flux a1 g1's, with `packed`
+    /// only (u^ / N is staged in the caller's G^; `transposed` leaves this buffer alone)
     u_then_flux1_hat: Vec<Complex64>,
     /// separate passes: (D1 u)^ staged for its inverse, then the spectrum of the flux a2 g2;
     /// staged: (D2 u)^ / N, then the flux a2 g2's
@@ -304,8 +308,8 @@ impl Flow {
             .for_each(|(m1, (((s_u, s_1), s_2), inp))| {
                 scale_row(grid, inp, s_u, two_d.then_some(s_2));
                 let k1 = d.a(m1);
-                for (d, v) in s_1.iter_mut().zip(s_u.iter()) {
-                    *d = times_i(k1, *v);
+                for (s, v) in s_1.iter_mut().zip(s_u.iter()) {
+                    *s = times_i(k1, *v);
                 }
             });
         self.fft.inverse(&mut self.u_then_flux1_hat, slice(&mut self.u));
@@ -395,9 +399,10 @@ impl Flow {
 
     /// [`Self::gradients`], [`Self::pointwise`] and [`Self::assemble`] in the transforms' three
     /// stages ([`Fft2::evaluate`]), on a two-dimensional grid: u^/N, D1 u^/N, D2 u^/N staged in
-    /// the two buffers and `g_hat`, their inverses into u, g1, g2, the pointwise pass on each
-    /// block of field rows, the forwards of r, a1 g1, a2 g2 into `g_hat` and the two buffers, G^
-    /// assembled row by row. The energy is summed per chunk of [`ROWS_PER_TASK`] rows as in the
+    /// `g_hat` and the two buffers (D1 u^/N made from u^/N by the transforms, [`Stages`]), their
+    /// inverses into u, g1, g2, the pointwise pass on each block of field rows, the forwards of r
+    /// plus the D1 flux's term into `g_hat` and of a2 g2 into the second buffer, G^ assembled row
+    /// by row. The energy is summed per chunk of [`ROWS_PER_TASK`] rows as in the
     /// separate pass, and the chunks' sums with compensation, in the order of the rows (another
     /// order than the separate pass's tree: the last bits may differ).
     fn evaluate_staged(&mut self, u_hat: &[Complex64], e: f64, g_hat: &mut [Complex64], energy: bool) -> Partial {

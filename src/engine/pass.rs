@@ -30,8 +30,7 @@ use crate::model::{Density, ModelError, Pointwise, Roots, Visit};
 pub const BLOCK: usize = 64;
 
 /// The work rows of a block loop, one [`BLOCK`] each: the fluxes, the terms of the bounds, psi
-/// and the two roots. Made once per parallel chunk: zeroed for every block, they took 2% of a
-/// step's samples under perf.
+/// and the two roots. Made once per parallel chunk; each row is written before it is read.
 type Rows = [[f64; BLOCK]; 8];
 
 /// Which loop runs the pointwise pass (see the module doc).

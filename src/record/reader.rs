@@ -4,8 +4,8 @@
 //! footer: a file whose writer was killed reads up to its last complete chunk and the read ends
 //! with [`Ending::Unfinished`]. A torn chunk yields nothing: a file without the end magic is fed
 //! to the reader only up to the end of its last whole record ([`whole_prefix`]), because the
-//! chunk the writer was writing still has its placeholder header (length and sizes all ones,
-//! no CRC to check), which the reader would decompress as far as the file goes.
+//! chunk the writer was writing still has its placeholder header (length, sizes and CRC all
+//! ones), whose data the reader would decompress as far as the file goes before any check.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -113,24 +113,34 @@ fn ends_with_magic(path: &Path) -> bool {
 }
 
 /// The length of the file's records that are whole: walked record by record (opcode, u64
-/// length, body) from after the leading magic until a record runs past the end of the file; the
-/// file is left at its start. A record's body is not read.
+/// length, body) from after the leading magic until a record runs past the end of the file,
+/// through a buffer (a record's body is skipped, not read); the whole file if it does not start
+/// with the magic (the reader then says it is not MCAP). The file is left at its start.
 fn whole_prefix(file: &mut File) -> std::io::Result<u64> {
     let len = file.metadata()?.len();
-    let magic = mcap::MAGIC.len() as u64;
-    let mut at = magic;
+    let mut buffered = std::io::BufReader::new(&mut *file);
+    let mut magic = [0u8; 8];
+    if buffered.read_exact(&mut magic).is_err() || magic[..] != *mcap::MAGIC {
+        drop(buffered);
+        file.seek(SeekFrom::Start(0))?;
+        return Ok(len);
+    }
+    let mut at = magic.len() as u64;
     while at + 9 <= len {
         let mut head = [0u8; 9];
-        file.seek(SeekFrom::Start(at))?;
-        file.read_exact(&mut head)?;
+        buffered.read_exact(&mut head)?;
         let body = u64::from_le_bytes(head[1..].try_into().expect("8 bytes"));
         match (at + 9).checked_add(body) {
-            Some(end) if end <= len => at = end,
+            Some(end) if end <= len => {
+                buffered.seek_relative(i64::try_from(body).expect("inside the file"))?;
+                at = end;
+            }
             _ => break,
         }
     }
+    drop(buffered);
     file.seek(SeekFrom::Start(0))?;
-    Ok(at.min(len).max(magic.min(len)))
+    Ok(at.min(len))
 }
 
 /// Whether a read is of a thinning recording: ours write the [`META_RUN`] record before any

@@ -1,8 +1,8 @@
 //! Standard normal variates by the ziggurat of Marsaglia and Tsang (J. Stat. Softw. 5(8), 2000)
 //! with 256 layers, in the variant of `rand_distr`'s `StandardNormal` (0.4; after Doornik 2005):
 //! one u64 an attempt, its low 8 bits the layer i, its high 52 bits u uniform on [-1, 1), the
-//! candidate x = u x_i accepted at once if |x| < x_{i+1}. Same tables, same bits, same
-//! decisions, so the same stream from the same generator; written here so that the accepting
+//! candidate x = u x_i accepted at once if |x| < x_{i+1}. Same tables (copied, [`tables`]),
+//! same bits, same decisions, so the same stream from the same generator; written here so that the accepting
 //! branch inlines into the caller's loop (the library's `sample` is an out-of-line call that
 //! spills the generator's state for every variate) and the rare rest is a cold call.
 //!
@@ -21,14 +21,16 @@
 //! method (x = r + e / r, kept with probability exp(-e^2 / (2 r^2)) for e exponential), and a
 //! rejection starts a new attempt.
 
+mod tables;
+
 use rand::distributions::Open01;
 use rand::{Rng, RngCore};
+use tables::{F, R, X};
 
 /// Layers of the ziggurat (the bits of a u64 that pick one: 8).
 const LAYERS: usize = 256;
-/// x_1: the base layer's right edge, where the tail begins
-const R: f64 = 3.654_152_885_361_009;
 /// The area of each layer (and of the base with the tail)
+#[cfg(test)]
 const V: f64 = 4.928_673_233_99e-3;
 
 /// The edges x_i and the density there f(x_i), i = 0..=256 (see the module doc).
@@ -43,16 +45,10 @@ fn density(x: f64) -> f64 {
 }
 
 impl Ziggurat {
-    /// The tables by the recurrence of the module doc.
+    /// The tables ([`tables`]: rand_distr's, which the recurrence of the module doc gives to an
+    /// ulp or so).
     pub(crate) fn new() -> Self {
-        let mut x = [0.0; LAYERS + 1];
-        x[0] = V / density(R);
-        x[1] = R;
-        for i in 2..LAYERS {
-            x[i] = (-2.0 * (V / x[i - 1] + density(x[i - 1])).ln()).sqrt();
-        }
-        x[LAYERS] = 0.0;
-        Self { x, f: x.map(density) }
+        Self { x: X, f: F }
     }
 
     /// One N(0, 1) variate from `rng`: the first attempt's test inline, the rest out of line on
