@@ -540,7 +540,7 @@ impl Stages for Staged<'_> {
         }
     }
 
-    fn spectra_out(&self, _m1: usize, rows: [&mut [Complex64]; 2]) {
+    fn spectra_out(&self, rows: [&mut [Complex64]; 2]) {
         let [row, q2] = rows;
         add_flux2(self.grid, row, q2);
     }

@@ -49,7 +49,6 @@ use rustfft::num_complex::Complex64;
 
 use super::flow::Flow;
 use super::grid::Grid;
-use ziggurat::Ziggurat;
 
 /// Least number of modes a generator fills: a block is this many modes rounded up to whole rows
 /// (one row on two-dimensional grids of ny >= 256; seeding a generator costs one ChaCha8
@@ -60,8 +59,6 @@ const MODES_PER_BLOCK: usize = 256;
 pub struct Noise {
     temperature: f64,
     seed: u64,
-    /// the normal variates' tables
-    normal: Ziggurat,
     /// xi^, the unnormalised DFT of the unit field, the flow's layout
     xi_hat: Vec<Complex64>,
     /// the accepted-step index `xi_hat` was drawn for
@@ -91,7 +88,6 @@ impl Noise {
         Self {
             temperature,
             seed,
-            normal: Ziggurat::new(),
             xi_hat: vec![Complex64::default(); g.nc() * g.n[1]],
             drawn_for: None,
             previous: None,
@@ -115,10 +111,10 @@ impl Noise {
                 if self.drawn_for == Some(step - 1) {
                     std::mem::swap(previous, &mut self.xi_hat);
                 } else {
-                    draw(grid, &self.normal, self.seed, step - 1, previous);
+                    draw(grid, self.seed, step - 1, previous);
                 }
             }
-            draw(grid, &self.normal, self.seed, step, &mut self.xi_hat);
+            draw(grid, self.seed, step, &mut self.xi_hat);
             self.drawn_for = Some(step);
         }
         let [dx, dy] = grid.spacing();
@@ -131,8 +127,8 @@ impl Noise {
 }
 
 /// xi^ of accepted step `step` from `seed` on `grid` into `out` (`[nc, ny]`), as the module doc
-/// says: blocks of whole rows in parallel, each from its own generator, variates of `normal`.
-fn draw(grid: &Grid, normal: &Ziggurat, seed: u64, step: u64, out: &mut [Complex64]) {
+/// says: blocks of whole rows in parallel, each from its own generator, normal variates by [`ziggurat::sample`].
+fn draw(grid: &Grid, seed: u64, step: u64, out: &mut [Complex64]) {
     let ny = grid.n[1];
     let n = grid.len() as f64;
     let (real_sd, part_sd) = (n.sqrt(), (0.5 * n).sqrt());
@@ -141,9 +137,9 @@ fn draw(grid: &Grid, normal: &Ziggurat, seed: u64, step: u64, out: &mut [Complex
         let mut rng = generator(seed, step, block as u64);
         for (i, row) in modes.chunks_mut(ny).enumerate() {
             if grid.is_real_column(block * rows + i) {
-                real_column(row, real_sd, part_sd, &mut || normal.sample(&mut rng));
+                real_column(row, real_sd, part_sd, &mut || ziggurat::sample(&mut rng));
             } else {
-                complex_row(row, part_sd, normal, &mut rng);
+                complex_row(row, part_sd, &mut rng);
             }
         }
     });
@@ -164,13 +160,13 @@ fn generator(seed: u64, step: u64, block: u64) -> Xoshiro256PlusPlus {
     Xoshiro256PlusPlus::from_seed(state)
 }
 
-/// A row of modes that are not their own conjugates, re and im of deviation `sd`, from `normal`
-/// with `rng`: on a local copy of the generator, whose address is never taken, so that its
-/// state stays in registers over the row.
-fn complex_row(row: &mut [Complex64], sd: f64, normal: &Ziggurat, rng: &mut Xoshiro256PlusPlus) {
+/// A row of modes that are not their own conjugates, re and im of deviation `sd`, by
+/// [`ziggurat::sample`] with `rng`: on a local copy of the generator, whose address is never
+/// taken, so that its state stays in registers over the row.
+fn complex_row(row: &mut [Complex64], sd: f64, rng: &mut Xoshiro256PlusPlus) {
     let mut local = rng.clone();
     for v in row {
-        *v = Complex64::new(sd * normal.sample(&mut local), sd * normal.sample(&mut local));
+        *v = Complex64::new(sd * ziggurat::sample(&mut local), sd * ziggurat::sample(&mut local));
     }
     *rng = local;
 }
@@ -205,7 +201,7 @@ mod tests {
 
     fn drawn(g: &Grid, seed: u64, step: u64) -> Vec<Complex64> {
         let mut out = vec![Complex64::default(); g.nc() * g.n[1]];
-        draw(g, &Ziggurat::new(), seed, step, &mut out);
+        draw(g, seed, step, &mut out);
         out
     }
 

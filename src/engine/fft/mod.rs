@@ -85,9 +85,9 @@ pub trait Stages: Sync {
     /// fields 3, 1, 2 for the forward transforms. Called in order of the rows within a part
     /// (`part` < [`Fft2::parts`]), each row once.
     fn fields(&self, part: usize, rows: [&mut [f64]; 4]);
-    /// Reads and writes row m1 of the forward spectra: of field 3 plus i b times of field 1's
+    /// Reads and writes a row of the forward spectra: of field 3 plus i b times of field 1's
     /// (row 0), of field 2 (row 1).
-    fn spectra_out(&self, m1: usize, rows: [&mut [Complex64]; 2]);
+    fn spectra_out(&self, rows: [&mut [Complex64]; 2]);
 }
 
 /// The factors of the derivative pair of [`Stages`]: a = `k[m1]` on the way in, b = `out` a on

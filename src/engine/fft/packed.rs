@@ -532,7 +532,7 @@ impl Pair for Packed {
                         for (g, v) in r0.iter_mut().zip(r1.iter()) {
                             *g = plus_times_i(*g, out, *v);
                         }
-                        work.spectra_out(m1, [r0, r2]);
+                        work.spectra_out([r0, r2]);
                     }
                 }
             },

@@ -246,12 +246,12 @@ impl Pair for Transposed {
             }
         });
         let col = &self.col_fwd;
-        split_each([a, c], ny, &mut self.scratch, &|_, m1, spec, s| {
-            for (j, mut spec) in chunks_each(spec, ny).enumerate() {
+        split_each([a, c], ny, &mut self.scratch, &|_, _, spec, s| {
+            for mut spec in chunks_each(spec, ny) {
                 for row in spec.each_mut() {
                     col.process_with_scratch(row, &mut s.fft);
                 }
-                work.spectra_out(m1 + j, spec);
+                work.spectra_out(spec);
             }
         });
     }

@@ -28,69 +28,56 @@ use rand::{Rng, RngCore};
 use tables::{F, R, X};
 
 /// Layers of the ziggurat (the bits of a u64 that pick one: 8).
+#[cfg(test)]
 const LAYERS: usize = 256;
 /// The area of each layer (and of the base with the tail)
 #[cfg(test)]
 const V: f64 = 4.928_673_233_99e-3;
-
-/// The edges x_i and the density there f(x_i), i = 0..=256 (see the module doc).
-pub(crate) struct Ziggurat {
-    x: [f64; LAYERS + 1],
-    f: [f64; LAYERS + 1],
-}
 
 /// The unnormalised density exp(-x^2/2).
 fn density(x: f64) -> f64 {
     (-x * x / 2.0).exp()
 }
 
-impl Ziggurat {
-    /// The tables ([`tables`]: rand_distr's, which the recurrence of the module doc gives to an
-    /// ulp or so).
-    pub(crate) fn new() -> Self {
-        Self { x: X, f: F }
+/// One N(0, 1) variate from `rng`: the first attempt's test inline, the rest out of line on a
+/// copy of the generator (so that `rng`'s address never leaves the caller's loop, and its state
+/// can stay in registers).
+#[inline(always)]
+pub(crate) fn sample<G: RngCore + Clone>(rng: &mut G) -> f64 {
+    let (i, u, x) = attempt(rng);
+    if x.abs() < X[i + 1] {
+        return x;
     }
+    let (x, next) = rejected(rng.clone(), i, u, x);
+    *rng = next;
+    x
+}
 
-    /// One N(0, 1) variate from `rng`: the first attempt's test inline, the rest out of line on
-    /// a copy of the generator (so that `rng`'s address never leaves the caller's loop, and its
-    /// state can stay in registers).
-    #[inline(always)]
-    pub(crate) fn sample<G: RngCore + Clone>(&self, rng: &mut G) -> f64 {
-        let (i, u, x) = self.attempt(rng);
-        if x.abs() < self.x[i + 1] {
-            return x;
+/// One attempt: the layer i, u uniform on [-1, 1) (the high 52 bits with exponent 1, i.e.
+/// [2, 4), less 3) and the candidate u x_i.
+#[inline(always)]
+fn attempt<G: RngCore>(rng: &mut G) -> (usize, f64, f64) {
+    let bits = rng.next_u64();
+    let i = (bits & 0xff) as usize;
+    let u = f64::from_bits((bits >> 12) | (1024 << 52)) - 3.0;
+    (i, u, u * X[i])
+}
+
+/// An attempt outside its layer's inner rectangle: the base's tail, a layer's wedge, or new
+/// attempts until one is accepted; the variate and the generator after it.
+#[cold]
+#[inline(never)]
+fn rejected<G: RngCore>(mut rng: G, mut i: usize, mut u: f64, mut x: f64) -> (f64, G) {
+    loop {
+        if i == 0 {
+            return (tail(&mut rng, u < 0.0), rng);
         }
-        let (x, next) = self.rejected(rng.clone(), i, u, x);
-        *rng = next;
-        x
-    }
-
-    /// One attempt: the layer i, u uniform on [-1, 1) (the high 52 bits with exponent 1, i.e.
-    /// [2, 4), less 3) and the candidate u x_i.
-    #[inline(always)]
-    fn attempt<G: RngCore>(&self, rng: &mut G) -> (usize, f64, f64) {
-        let bits = rng.next_u64();
-        let i = (bits & 0xff) as usize;
-        let u = f64::from_bits((bits >> 12) | (1024 << 52)) - 3.0;
-        (i, u, u * self.x[i])
-    }
-
-    /// An attempt outside its layer's inner rectangle: the base's tail, a layer's wedge, or
-    /// new attempts until one is accepted; the variate and the generator after it.
-    #[cold]
-    #[inline(never)]
-    fn rejected<G: RngCore>(&self, mut rng: G, mut i: usize, mut u: f64, mut x: f64) -> (f64, G) {
-        loop {
-            if i == 0 {
-                return (tail(&mut rng, u < 0.0), rng);
-            }
-            if self.f[i + 1] + (self.f[i] - self.f[i + 1]) * rng.gen::<f64>() < density(x) {
-                return (x, rng);
-            }
-            (i, u, x) = self.attempt(&mut rng);
-            if x.abs() < self.x[i + 1] {
-                return (x, rng);
-            }
+        if F[i + 1] + (F[i] - F[i + 1]) * rng.gen::<f64>() < density(x) {
+            return (x, rng);
+        }
+        (i, u, x) = attempt(&mut rng);
+        if x.abs() < X[i + 1] {
+            return (x, rng);
         }
     }
 }
@@ -122,15 +109,14 @@ mod tests {
     /// sqrt(pi/2) erfc(r / sqrt 2)): to the relative 1e-8 that 12 digits of v allow.
     #[test]
     fn the_layers_have_equal_areas() {
-        let z = Ziggurat::new();
         for i in 1..LAYERS {
-            let area = z.x[i] * (z.f[i + 1] - z.f[i]);
+            let area = X[i] * (F[i + 1] - F[i]);
             assert!((area / V - 1.0).abs() < 1e-8, "layer {i}: area {area} vs {V}");
         }
         let beyond = (std::f64::consts::PI / 2.0).sqrt() * libm::erfc(R / std::f64::consts::SQRT_2);
         let base = R * density(R) + beyond;
         assert!((base / V - 1.0).abs() < 1e-8, "base: {base} vs {V}");
-        assert_eq!((z.x[LAYERS], z.f[LAYERS]), (0.0, 1.0));
+        assert_eq!((X[LAYERS], F[LAYERS]), (0.0, 1.0));
     }
 
     /// 2^20 variates follow Phi: the Kolmogorov-Smirnov distance below 1.95 / sqrt(M) (p = 0.001)
@@ -138,10 +124,9 @@ mod tests {
     /// deviations of M P(|Z| > t).
     #[test]
     fn variates_follow_the_normal_cdf() {
-        let z = Ziggurat::new();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
         let m = 1 << 20;
-        let mut v: Vec<f64> = (0..m).map(|_| z.sample(&mut rng)).collect();
+        let mut v: Vec<f64> = (0..m).map(|_| sample(&mut rng)).collect();
         v.sort_by(f64::total_cmp);
         let d = v
             .iter()
@@ -163,12 +148,11 @@ mod tests {
     /// The stream is `rand_distr`'s `StandardNormal` from the same generator, bit for bit.
     #[test]
     fn the_stream_is_rand_distr_standard_normal() {
-        let z = Ziggurat::new();
         let mut ours = Xoshiro256PlusPlus::seed_from_u64(17);
         let mut theirs = ours.clone();
         for k in 0..1 << 20 {
             let expected: f64 = theirs.sample(rand_distr::StandardNormal);
-            assert_eq!(z.sample(&mut ours).to_bits(), expected.to_bits(), "variate {k}");
+            assert_eq!(sample(&mut ours).to_bits(), expected.to_bits(), "variate {k}");
         }
     }
 }
