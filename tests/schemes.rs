@@ -182,7 +182,7 @@ fn flow_is_the_gradient_of_the_discrete_energy() {
         );
         flow.forward_copy(&u, &mut u_hat);
         flow.forward_copy(&v, &mut v_hat);
-        flow.evaluate(&u_hat, e, &mut g_hat, false).unwrap();
+        flow.evaluate_stage(&u_hat, e, &mut g_hat).unwrap();
         // the full gradient: G^ + 2 beta |k|^4 u^ (k^2 with the Nyquist modes kept, as in Lambda)
         for m1 in 0..grid.nc() {
             for m2 in 0..n[1] {

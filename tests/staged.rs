@@ -40,10 +40,14 @@ fn state(flow: &mut Flow) -> Vec<Complex64> {
 }
 
 /// G^ and the evaluation of `flow` at the state `u_hat`, twice (the second on the buffers the
-/// first left), with the energy.
+/// first left), with the energy; G^ of the inner-stage evaluation (no bounds) checked to be the
+/// same bit for bit.
 fn evaluate(flow: &mut Flow, u_hat: &[Complex64]) -> (Vec<Complex64>, Evaluation) {
     let mut g_hat = vec![Complex64::default(); u_hat.len()];
     let first = flow.evaluate(u_hat, E, &mut g_hat, true).unwrap();
+    let mut g_stage = vec![Complex64::default(); u_hat.len()];
+    flow.evaluate_stage(u_hat, E, &mut g_stage).unwrap();
+    assert_eq!(bits(&g_stage), bits(&g_hat), "the inner stage's G^");
     let again = flow.evaluate(u_hat, E, &mut g_hat, true).unwrap();
     assert_eq!(first.bounds, again.bounds);
     (g_hat, again)
@@ -209,6 +213,10 @@ fn a_point_outside_the_domain_fails_the_staged_evaluation_and_leaves_nothing_beh
                 let mut g_hat = vec![Complex64::default(); good.len()];
                 let label = format!("{strategy} {threads} threads");
                 assert!(used.evaluate(&bad, E, &mut g_hat, true).is_err(), "{label}: no error");
+                assert!(
+                    used.evaluate_stage(&bad, E, &mut g_hat).is_err(),
+                    "{label}: no stage error"
+                );
                 let (g_used, ev_used) = evaluate(&mut used, &good);
                 let (g_fresh, ev_fresh) = evaluate(&mut fresh, &good);
                 assert!(bits(&g_used) == bits(&g_fresh), "{label}: G^ differs after the failure");

@@ -42,7 +42,7 @@ use rustfft::num_complex::Complex64;
 
 use super::fft::{plus_times_i, times_i, Derivative, Fft2, Stages, Strategy};
 use super::grid::Grid;
-use super::pass::{Lanes, Pass};
+use super::pass::{Lanes, Pass, Reduce};
 use crate::model::{Film, ModelError, Pointwise};
 
 /// Work a run leaves out where its result does not need it. The defaults skip; a field set to
@@ -350,15 +350,7 @@ impl Flow {
         g_hat: &mut [Complex64],
         energy: bool,
     ) -> Result<Evaluation, ModelError> {
-        let (bounds, sum) = if self.staged {
-            self.evaluate_staged(u_hat, e, g_hat, energy)?
-        } else {
-            // g_hat is free until the forward transform of r: scratch for D2 u
-            self.gradients(u_hat, g_hat);
-            let pass = self.pointwise(e, energy)?;
-            self.assemble(g_hat);
-            pass
-        };
+        let (bounds, sum) = self.evaluate_reducing(u_hat, e, g_hat, Reduce::bounds(energy))?;
         let beta_energy = if energy && self.beta > 0.0 {
             self.beta * self.laplacian_energy(u_hat)
         } else {
@@ -370,16 +362,37 @@ impl Flow {
         })
     }
 
+    /// G^ alone, as [`Self::evaluate`] writes it bit for bit, without the bounds: for a
+    /// scheme's inner stages, whose bounds nothing reads (the stepper checks the bounds of the
+    /// state it accepts). The pointwise pass leaves out the second derivatives that only the
+    /// bounds take. Errors as [`Self::evaluate`].
+    pub fn evaluate_stage(&mut self, u_hat: &[Complex64], e: f64, g_hat: &mut [Complex64]) -> Result<(), ModelError> {
+        self.evaluate_reducing(u_hat, e, g_hat, Reduce::Nothing).map(drop)
+    }
+
+    /// G^ into `g_hat`, with what `reduce` asks of the pointwise pass.
+    fn evaluate_reducing(&mut self, u_hat: &[Complex64], e: f64, g_hat: &mut [Complex64], reduce: Reduce) -> Partial {
+        if self.staged {
+            self.evaluate_staged(u_hat, e, g_hat, reduce)
+        } else {
+            // g_hat is free until the forward transform of r: scratch for D2 u
+            self.gradients(u_hat, g_hat);
+            let pass = self.pointwise(e, reduce)?;
+            self.assemble(g_hat);
+            Ok(pass)
+        }
+    }
+
     /// The pointwise pass over the physical fields at field `e`: r = phi' + a1' g1^2 + a2' g2^2
-    /// into `r`, the fluxes a_i g_i over the gradients, the [`Bounds`] and, if `energy`, the sum
-    /// of psi without the beta term. One parallel pass, no allocation, in the loop of
+    /// into `r`, the fluxes a_i g_i over the gradients, and as `reduce` asks the [`Bounds`] and
+    /// the sum of psi without the beta term. One parallel pass, no allocation, in the loop of
     /// [`Self::with_lanes`].
-    fn pointwise(&mut self, e: f64, energy: bool) -> Result<(Bounds, f64), ModelError> {
+    fn pointwise(&mut self, e: f64, reduce: Reduce) -> Result<(Bounds, f64), ModelError> {
         Pass {
             kernel: self.kernel(e),
             lanes: self.lanes,
             two_d: self.two_d,
-            energy,
+            reduce,
             chunk: ROWS_PER_TASK * self.grid.n[0],
             u: view(&self.u),
             r: slice(&mut self.r),
@@ -405,13 +418,13 @@ impl Flow {
     /// by row. The energy is summed per chunk of [`ROWS_PER_TASK`] rows as in the
     /// separate pass, and the chunks' sums with compensation, in the order of the rows (another
     /// order than the separate pass's tree: the last bits may differ).
-    fn evaluate_staged(&mut self, u_hat: &[Complex64], e: f64, g_hat: &mut [Complex64], energy: bool) -> Partial {
+    fn evaluate_staged(&mut self, u_hat: &[Complex64], e: f64, g_hat: &mut [Complex64], reduce: Reduce) -> Partial {
         let work = Staged {
             grid: &self.grid,
             u_hat,
             kernel: self.kernel(e),
             lanes: self.lanes,
-            energy,
+            reduce,
             parts: &self.parts,
         };
         for p in &self.parts {
@@ -498,7 +511,7 @@ struct Staged<'a> {
     u_hat: &'a [Complex64],
     kernel: Pointwise,
     lanes: Lanes,
-    energy: bool,
+    reduce: Reduce,
     parts: &'a [Mutex<Result<(Bounds, Compensated), ModelError>>],
 }
 
@@ -528,7 +541,7 @@ impl Stages for Staged<'_> {
                 kernel: self.kernel,
                 lanes: self.lanes,
                 two_d: true,
-                energy: self.energy,
+                reduce: self.reduce,
                 chunk,
                 u,
                 r,

@@ -1,6 +1,8 @@
 //! The flow's pointwise pass ([`super::flow`]): at every grid point the closed forms of
-//! [`Pointwise`], then r = phi' + a1' g1^2 + a2' g2^2, the fluxes a_i g_i over the gradients, the
-//! [`Bounds`] and, at output times, the sum of psi.
+//! [`Pointwise`], then r = phi' + a1' g1^2 + a2' g2^2, the fluxes a_i g_i over the gradients,
+//! and what [`Reduce`] asks for: the [`Bounds`] (not in a scheme's inner stages, whose bounds
+//! nothing reads: the second derivatives they take are then left out of the closed forms) and,
+//! at output times, the sum of psi.
 //!
 //! Two loops compute it, with the same result bit for bit:
 //! - [`Lanes::Scalar`], the reference: point by point through [`Pointwise::density`], which
@@ -32,6 +34,36 @@ pub const BLOCK: usize = 64;
 /// The work rows of a block loop, one [`BLOCK`] each: the fluxes, the terms of the bounds, psi
 /// and the two roots. Made once per parallel chunk; each row is written before it is read.
 type Rows = [[f64; BLOCK]; 8];
+
+/// What the pass reduces over its points besides writing r and the fluxes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reduce {
+    /// nothing: the bounds come back [`Bounds::EMPTY`] and psi's sum 0
+    Nothing,
+    /// the bounds
+    Bounds,
+    /// the bounds and the sum of psi
+    BoundsAndEnergy,
+}
+
+impl Reduce {
+    /// The bounds, and psi's sum if `energy`.
+    pub fn bounds(energy: bool) -> Self {
+        if energy {
+            Reduce::BoundsAndEnergy
+        } else {
+            Reduce::Bounds
+        }
+    }
+
+    fn has_bounds(self) -> bool {
+        self != Reduce::Nothing
+    }
+
+    fn has_energy(self) -> bool {
+        self == Reduce::BoundsAndEnergy
+    }
+}
 
 /// Which loop runs the pointwise pass (see the module doc).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,8 +111,8 @@ pub(super) struct Pass<'a> {
     pub lanes: Lanes,
     /// the a2 terms take g2 (else g2 = 0: a one-dimensional grid with its skip on)
     pub two_d: bool,
-    /// sum psi as well
-    pub energy: bool,
+    /// what the pass reduces
+    pub reduce: Reduce,
     /// points per parallel task
     pub chunk: usize,
     pub u: &'a [f64],
@@ -90,8 +122,8 @@ pub(super) struct Pass<'a> {
 }
 
 impl Pass<'_> {
-    /// r and the fluxes into their fields; the bounds and the sum of psi (0 unless `energy`).
-    /// A point outside the film's domain is the jets' typed error.
+    /// r and the fluxes into their fields; the bounds and the sum of psi as `reduce` asks
+    /// ([`Reduce`]). A point outside the film's domain is the jets' typed error.
     pub fn run(self) -> Result<(Bounds, f64), ModelError> {
         // the block loops' target features must be there (the unsafe calls in `dispatch`)
         assert!(self.lanes.runs_here(), "{:?} does not run on this CPU", self.lanes);
@@ -113,7 +145,7 @@ impl Visit for Pass<'_> {
             kernel,
             lanes,
             two_d,
-            energy,
+            reduce,
             chunk,
             u,
             r,
@@ -128,15 +160,15 @@ impl Visit for Pass<'_> {
                 let mut acc = Sums::EMPTY;
                 let mut points = Points { u, r, g1, g2 };
                 if lanes == Lanes::Scalar {
-                    reference(&kernel, two_d, energy, points, &mut acc)?;
+                    reference(&kernel, two_d, reduce, points, &mut acc)?;
                     return Ok((acc.bounds, acc.psi));
                 }
                 let mut rows: Rows = [[0.0; BLOCK]; 8];
                 for start in (0..u.len()).step_by(BLOCK) {
                     let mut block = points.range(start, (start + BLOCK).min(u.len()));
                     let p = block.reborrow();
-                    if !dispatch(lanes, kernel_pair, two_d, energy, p, &mut rows, &mut acc) {
-                        reference(&kernel, two_d, energy, block, &mut acc)?;
+                    if !dispatch(lanes, kernel_pair, two_d, reduce, p, &mut rows, &mut acc) {
+                        reference(&kernel, two_d, reduce, block, &mut acc)?;
                     }
                 }
                 Ok((acc.bounds, acc.psi))
@@ -215,7 +247,7 @@ fn point(d: &Density, x1: f64, x2: f64) -> Point {
 }
 
 /// The reference loop over `p`, point by point.
-fn reference(kernel: &Pointwise, two_d: bool, energy: bool, p: Points<'_>, acc: &mut Sums) -> Result<(), ModelError> {
+fn reference(kernel: &Pointwise, two_d: bool, reduce: Reduce, p: Points<'_>, acc: &mut Sums) -> Result<(), ModelError> {
     let b = &mut acc.bounds;
     for k in 0..p.u.len() {
         let (x1, x2) = (p.g1[k], if two_d { p.g2[k] } else { 0.0 });
@@ -224,19 +256,21 @@ fn reference(kernel: &Pointwise, two_d: bool, energy: bool, p: Points<'_>, acc: 
         // the fluxes overwrite the gradients
         p.g1[k] = q.flux1;
         p.g2[k] = q.flux2;
-        b.s_need = b.s_need.max(q.s_need);
-        b.a1_need = b.a1_need.max(q.a1_need);
-        b.a2_need = b.a2_need.max(q.a2_need);
-        b.min_u = b.min_u.min(p.u[k]);
-        b.max_u = b.max_u.max(p.u[k]);
-        if energy {
+        if reduce.has_bounds() {
+            b.s_need = b.s_need.max(q.s_need);
+            b.a1_need = b.a1_need.max(q.a1_need);
+            b.a2_need = b.a2_need.max(q.a2_need);
+            b.min_u = b.min_u.min(p.u[k]);
+            b.max_u = b.max_u.max(p.u[k]);
+        }
+        if reduce.has_energy() {
             acc.psi += q.psi;
         }
     }
     Ok(())
 }
 
-/// [`block`] compiled for `lanes` (not [`Lanes::Scalar`]), with psi if `energy`.
+/// [`block`] compiled for `lanes` (not [`Lanes::Scalar`]), reducing what `reduce` asks.
 #[inline(always)]
 fn dispatch(
     lanes: Lanes,
@@ -245,33 +279,41 @@ fn dispatch(
         impl Fn(f64, Roots) -> (Density, bool) + Copy,
     ),
     two_d: bool,
-    energy: bool,
+    reduce: Reduce,
     p: Points<'_>,
     rows: &mut Rows,
     acc: &mut Sums,
 ) -> bool {
-    match (lanes, energy) {
+    use Reduce::{Bounds as B, BoundsAndEnergy as BE, Nothing as N};
+    match (lanes, reduce) {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the pass runs a loop only where the CPU has its features (Pass::lanes)
-        (Lanes::Avx2, false) => unsafe { block_avx2::<false>(kernel, two_d, p, rows, acc) },
+        (Lanes::Avx2, N) => unsafe { block_avx2::<false, false>(kernel, two_d, p, rows, acc) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
-        (Lanes::Avx2, true) => unsafe { block_avx2::<true>(kernel, two_d, p, rows, acc) },
+        (Lanes::Avx2, B) => unsafe { block_avx2::<true, false>(kernel, two_d, p, rows, acc) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
-        (Lanes::Avx512, false) => unsafe { block_avx512::<false>(kernel, two_d, p, rows, acc) },
+        (Lanes::Avx2, BE) => unsafe { block_avx2::<true, true>(kernel, two_d, p, rows, acc) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
-        (Lanes::Avx512, true) => unsafe { block_avx512::<true>(kernel, two_d, p, rows, acc) },
-        (_, false) => block::<false>(kernel, two_d, p, rows, acc),
-        (_, true) => block::<true>(kernel, two_d, p, rows, acc),
+        (Lanes::Avx512, N) => unsafe { block_avx512::<false, false>(kernel, two_d, p, rows, acc) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above
+        (Lanes::Avx512, B) => unsafe { block_avx512::<true, false>(kernel, two_d, p, rows, acc) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above
+        (Lanes::Avx512, BE) => unsafe { block_avx512::<true, true>(kernel, two_d, p, rows, acc) },
+        (_, N) => block::<false, false>(kernel, two_d, p, rows, acc),
+        (_, B) => block::<true, false>(kernel, two_d, p, rows, acc),
+        (_, BE) => block::<true, true>(kernel, two_d, p, rows, acc),
     }
 }
 
 /// [`block`] with AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn block_avx2<const ENERGY: bool>(
+fn block_avx2<const BOUNDS: bool, const ENERGY: bool>(
     kernel: (
         impl Fn(f64) -> Roots + Copy,
         impl Fn(f64, Roots) -> (Density, bool) + Copy,
@@ -281,13 +323,13 @@ fn block_avx2<const ENERGY: bool>(
     rows: &mut Rows,
     acc: &mut Sums,
 ) -> bool {
-    block::<ENERGY>(kernel, two_d, p, rows, acc)
+    block::<BOUNDS, ENERGY>(kernel, two_d, p, rows, acc)
 }
 
 /// [`block`] with AVX-512.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-fn block_avx512<const ENERGY: bool>(
+fn block_avx512<const BOUNDS: bool, const ENERGY: bool>(
     kernel: (
         impl Fn(f64) -> Roots + Copy,
         impl Fn(f64, Roots) -> (Density, bool) + Copy,
@@ -297,14 +339,15 @@ fn block_avx512<const ENERGY: bool>(
     rows: &mut Rows,
     acc: &mut Sums,
 ) -> bool {
-    block::<ENERGY>(kernel, two_d, p, rows, acc)
+    block::<BOUNDS, ENERGY>(kernel, two_d, p, rows, acc)
 }
 
-/// The block loop over `p` (at most [`BLOCK`] points), with psi if `ENERGY`, in the work rows
-/// `rows` (each written before it is read): false, with only r written, if the closed forms do
-/// not take every point.
+/// The block loop over `p` (at most [`BLOCK`] points), with the bounds if `BOUNDS` and psi if
+/// `ENERGY`, in the work rows `rows` (each written before it is read): false, with only r
+/// written, if the closed forms do not take every point. Without `BOUNDS` the second
+/// derivatives of the closed forms feed nothing and the compiler leaves them out.
 #[inline(always)]
-fn block<const ENERGY: bool>(
+fn block<const BOUNDS: bool, const ENERGY: bool>(
     kernel: (
         impl Fn(f64) -> Roots + Copy,
         impl Fn(f64, Roots) -> (Density, bool) + Copy,
@@ -332,9 +375,11 @@ fn block<const ENERGY: bool>(
         r[k] = q.r;
         flux1[k] = q.flux1;
         flux2[k] = q.flux2;
-        s_need[k] = q.s_need;
-        a1_need[k] = q.a1_need;
-        a2_need[k] = q.a2_need;
+        if BOUNDS {
+            s_need[k] = q.s_need;
+            a1_need[k] = q.a1_need;
+            a2_need[k] = q.a2_need;
+        }
         if ENERGY {
             psi[k] = q.psi;
         }
@@ -344,12 +389,14 @@ fn block<const ENERGY: bool>(
     }
     g1.copy_from_slice(flux1);
     g2.copy_from_slice(flux2);
-    let b = &mut acc.bounds;
-    b.s_need = fold(b.s_need, s_need, f64::max);
-    b.a1_need = fold(b.a1_need, a1_need, f64::max);
-    b.a2_need = fold(b.a2_need, a2_need, f64::max);
-    b.min_u = fold(b.min_u, u, f64::min);
-    b.max_u = fold(b.max_u, u, f64::max);
+    if BOUNDS {
+        let b = &mut acc.bounds;
+        b.s_need = fold(b.s_need, s_need, f64::max);
+        b.a1_need = fold(b.a1_need, a1_need, f64::max);
+        b.a2_need = fold(b.a2_need, a2_need, f64::max);
+        b.min_u = fold(b.min_u, u, f64::min);
+        b.max_u = fold(b.max_u, u, f64::max);
+    }
     if ENERGY {
         for q in psi.iter() {
             acc.psi += q;
@@ -439,7 +486,7 @@ mod tests {
         film: &Film,
         lanes: Lanes,
         two_d: bool,
-        energy: bool,
+        reduce: Reduce,
         chunk: usize,
         f: &mut Fields,
     ) -> Result<(Bounds, f64), ModelError> {
@@ -448,7 +495,7 @@ mod tests {
             kernel: film.pointwise(0.6),
             lanes,
             two_d,
-            energy,
+            reduce,
             chunk,
             u,
             r,
@@ -461,9 +508,11 @@ mod tests {
     /// Every block loop this CPU runs gives the reference's fields, bounds and energy bit for
     /// bit, on every film, in 1D and 2D, with whole and partial blocks and with blocks the
     /// closed forms do not take (for the materials that do not lock, points outside
-    /// [`crate::model::pointwise::NORMAL`], where the jets still give values).
+    /// [`crate::model::pointwise::NORMAL`], where the jets still give values); without the
+    /// reductions, the same fields bit for bit, no bounds and no energy.
     #[test]
     fn every_loop_gives_the_reference_bit_for_bit() {
+        use Reduce::{Bounds as B, BoundsAndEnergy as BE, Nothing as N};
         let lanes = block_loops();
         assert!(!lanes.is_empty());
         for film in films() {
@@ -473,19 +522,21 @@ mod tests {
             } else {
                 &[(5, 2e30), (70, 1e-31), (300, 3e30)]
             };
-            for (two_d, energy) in [(true, true), (true, false), (false, true)] {
+            for two_d in [true, false] {
                 let mut reference = fields(400, odd);
-                let want = run(&film, Lanes::Scalar, two_d, energy, 160, &mut reference).unwrap();
-                assert!(want.0.s_need.is_finite(), "{film:?}: {want:?}");
-                assert_eq!(want.0.max_u == 3e30, !locks, "{film:?}: {want:?}");
-                for &l in &lanes {
-                    let mut got = fields(400, odd);
-                    let have = run(&film, l, two_d, energy, 160, &mut got).unwrap();
-                    assert_eq!(
-                        bits(&got, have),
-                        bits(&reference, want),
-                        "{film:?} {l:?} two_d {two_d} energy {energy}"
-                    );
+                let all = run(&film, Lanes::Scalar, two_d, BE, 160, &mut reference).unwrap();
+                assert!(all.0.s_need.is_finite() && all.1 != 0.0, "{film:?}: {all:?}");
+                assert_eq!(all.0.max_u == 3e30, !locks, "{film:?}: {all:?}");
+                for (reduce, want) in [(BE, all), (B, (all.0, 0.0)), (N, (Bounds::EMPTY, 0.0))] {
+                    for l in std::iter::once(Lanes::Scalar).chain(lanes.iter().copied()) {
+                        let mut got = fields(400, odd);
+                        let have = run(&film, l, two_d, reduce, 160, &mut got).unwrap();
+                        assert_eq!(
+                            bits(&got, have),
+                            bits(&reference, want),
+                            "{film:?} {l:?} two_d {two_d} {reduce:?}"
+                        );
+                    }
                 }
             }
         }
@@ -495,11 +546,14 @@ mod tests {
     #[test]
     fn every_loop_gives_the_reference_error() {
         let film = Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap();
-        let want = run(&film, Lanes::Scalar, true, false, 160, &mut fields(400, &[(200, -0.5)])).unwrap_err();
+        let bad = || fields(400, &[(200, -0.5)]);
+        let want = run(&film, Lanes::Scalar, true, Reduce::Bounds, 160, &mut bad()).unwrap_err();
         assert!(want.to_string().contains("-0.5"), "{want}");
         for l in block_loops() {
-            let got = run(&film, l, true, false, 160, &mut fields(400, &[(200, -0.5)])).unwrap_err();
-            assert_eq!(got.to_string(), want.to_string(), "{l:?}");
+            for reduce in [Reduce::Nothing, Reduce::Bounds] {
+                let got = run(&film, l, true, reduce, 160, &mut bad()).unwrap_err();
+                assert_eq!(got.to_string(), want.to_string(), "{l:?} {reduce:?}");
+            }
         }
     }
 
@@ -524,7 +578,7 @@ mod tests {
                         self.0,
                         (roots, closed),
                         true,
-                        false,
+                        Reduce::Bounds,
                         points.range(k * BLOCK, (k + 1) * BLOCK),
                         &mut rows,
                         &mut acc,

@@ -95,7 +95,7 @@ impl Scheme for Etdrk2 {
             .zip(ls.par_iter().zip(f.par_iter()))
             .for_each(|((a, (&u, &g)), (&ls, f))| *a = u * f[0] + explicit(u, g, ls) * f[1]);
         ctx.flow
-            .evaluate(&out.u_hat, (ctx.field)(ctx.t + dt), &mut out.g_hat, false)?;
+            .evaluate_stage(&out.u_hat, (ctx.field)(ctx.t + dt), &mut out.g_hat)?;
         // u^{n+1} = a + d, d = dt phi2 (N(a) - N(u)), the correction and the error estimate
         let ny = ctx.flow.grid().n[1];
         self.row_sums.resize(cur.u_hat.len() / ny, 0.0);

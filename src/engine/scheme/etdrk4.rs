@@ -152,7 +152,7 @@ impl Scheme for Etdrk4 {
             .zip(cur.u_hat.par_iter().zip(cur.g_hat.par_iter()))
             .zip(ls.par_iter().zip(h.par_iter()))
             .for_each(|((a, (&u, &g)), (&ls, &[e2, q]))| *a = u * e2 + explicit(u, g, ls) * q);
-        ctx.flow.evaluate(&self.stage, half, &mut out.g_hat, false)?;
+        ctx.flow.evaluate_stage(&self.stage, half, &mut out.g_hat)?;
         // b = E2 u + Q N(a), over a; the sum starts as 2 f2 N(a)
         self.stage
             .par_iter_mut()
@@ -164,7 +164,7 @@ impl Scheme for Etdrk4 {
                 *o = na * (2.0 * f2);
                 *s = u * e2 + na * q;
             });
-        ctx.flow.evaluate(&self.stage, half, &mut out.g_hat, false)?;
+        ctx.flow.evaluate_stage(&self.stage, half, &mut out.g_hat)?;
         // c = E2 a + Q (2 N(b) - N(u)) with a recomputed, over b; the sum becomes
         // (E u + f1 N(u)) + 2 f2 N(a) + 2 f2 N(b)
         self.stage
@@ -180,7 +180,7 @@ impl Scheme for Etdrk4 {
                 *s = a * e2 + (nb * 2.0 - nu) * q;
             });
         ctx.flow
-            .evaluate(&self.stage, (ctx.field)(t + dt), &mut out.g_hat, false)?;
+            .evaluate_stage(&self.stage, (ctx.field)(t + dt), &mut out.g_hat)?;
         // u^{n+1} = E u + f1 N(u) + 2 f2 (N(a) + N(b)) + f3 N(c), and g c xi^n with noise
         let modes = out
             .u_hat
