@@ -32,7 +32,9 @@
 //! the D1 flux ([`Stages`]), the same G^ to round-off.
 //!
 //! The same pointwise pass returns the bounds the stabilisation needs (second variation of Psi,
-//! see [`Bounds`]), min/max of u, and at output times the mean energy density psi (3.1).
+//! see [`Bounds`]), min/max of u, and at output times the mean energy density psi (3.1); a
+//! scheme's inner stages take G^ alone ([`Flow::evaluate_stage`]), without the second
+//! derivatives only the bounds use.
 
 use std::sync::Mutex;
 

@@ -3,7 +3,9 @@
 //! Every scheme has the same small shape: a struct holding its factor arrays (rebuilt only when
 //! dt or the operator's version changes) and stage buffers, and `step`, which writes the
 //! candidate spectrum for t + dt. The stepper owns the state, evaluates G at the candidate
-//! (first-same-as-last: that evaluation is the next step's first) and accepts or rejects.
+//! (first-same-as-last: that evaluation is the next step's first) and accepts or rejects; the
+//! stages in between take G^ alone ([`super::Flow::evaluate_stage`]): the stepper checks the
+//! bounds of the candidate it accepts, not of the stages.
 //! The family is one table, [`SCHEMES`]: name, order, adaptivity and constructor together;
 //! every message that lists schemes is generated from it. `tests/schemes.rs` measures each order.
 //!
