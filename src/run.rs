@@ -219,7 +219,7 @@ pub struct Summary {
     pub e_c: Option<f64>,
     /// first output E at which the amplitude exceeds 10 x max(its minimum so far, the thermal
     /// amplitude at E(0), 1e-9); the thermal amplitude is
-    /// [`thermal_amplitude`](crate::diagnostics::thermal_amplitude), zero without fluctuations, so
+    /// [`thermal_amplitude`], zero without fluctuations, so
     /// that noise settling to its stationary level from a quieter initial field is no onset
     pub e_onset: Option<f64>,
     /// time of that output

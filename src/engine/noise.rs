@@ -24,7 +24,7 @@
 //!
 //! Reproducible and parallel: the spectrum is cut into blocks of whole rows (one row is one m1)
 //! of at least `MODES_PER_BLOCK` modes, filled in parallel. Block b of accepted step n is
-//! drawn row by row, m2 in storage order, re before im, by the ziggurat of [`ziggurat`] (the
+//! drawn row by row, m2 in storage order, re before im, by the ziggurat of `ziggurat` (the
 //! stream of `rand_distr`'s `StandardNormal`, about one u64 a normal) from its own xoshiro256++,
 //! whose state is the first four u64 of ChaCha8 keyed with (seed, n) on stream b. Distinct
 //! (seed, n, b) are distinct (key, stream) pairs of ChaCha8, so the blocks' states are

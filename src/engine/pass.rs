@@ -38,7 +38,7 @@ type Rows = [[f64; BLOCK]; 8];
 /// What the pass reduces over its points besides writing r and the fluxes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Reduce {
-    /// nothing: the bounds come back [`Bounds::EMPTY`] and psi's sum 0
+    /// nothing: the bounds come back `Bounds::EMPTY` and psi's sum 0
     Nothing,
     /// the bounds
     Bounds,

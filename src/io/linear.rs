@@ -114,7 +114,7 @@ pub struct LandscapePanel {
     /// the unstable direction at E, along which the gradient is taken (it can change with E:
     /// a fixed-lambda1 film's in-plane stretches move along its branch)
     pub direction: Direction,
-    /// psi/mu at (lambda3[i], grad[j]), index j * lambda3.len() + i
+    /// psi/mu at (`lambda3[i]`, `grad[j]`), index j * lambda3.len() + i
     pub psi: Vec<f64>,
 }
 
@@ -223,7 +223,7 @@ pub struct ThresholdMap {
     pub lambda1: Vec<f64>,
     /// the lambda2 axis
     pub lambda2: Vec<f64>,
-    /// the points, index j * lambda1.len() + i for (lambda1[i], lambda2[j])
+    /// the points, index j * lambda1.len() + i for (`lambda1[i]`, `lambda2[j]`)
     pub points: Vec<MapPoint>,
 }
 
@@ -313,7 +313,7 @@ pub struct FailureMap {
     pub dead_load: Vec<f64>,
     /// the parameter axis
     pub parameters: Vec<f64>,
-    /// index j * dead_load.len() + i for (dead_load[i], parameters[j])
+    /// index j * dead_load.len() + i for (`dead_load[i]`, `parameters[j]`)
     pub points: Vec<FailurePoint>,
 }
 

@@ -49,7 +49,7 @@ impl Dtype {
 }
 
 /// The header of an `.npy` file of a C-order array of `dtype` and `shape` (`[]` for a 0-d
-/// array): magic, version 1.0, length, dict, padded to [`ALIGN`] bytes.
+/// array): magic, version 1.0, length, dict, padded to `ALIGN` bytes.
 pub fn header(dtype: Dtype, shape: &[usize]) -> Vec<u8> {
     let dims: Vec<String> = shape.iter().map(ToString::to_string).collect();
     // a one-element tuple needs its trailing comma

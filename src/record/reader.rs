@@ -3,7 +3,7 @@
 //! Built on mcap's sans-io [`LinearReader`], which needs neither the summary section nor the
 //! footer: a file whose writer was killed reads up to its last complete chunk and the read ends
 //! with [`Ending::Unfinished`]. A torn chunk yields nothing: a file without the end magic is fed
-//! to the reader only up to the end of its last whole record ([`whole_prefix`]), because the
+//! to the reader only up to the end of its last whole record (`whole_prefix`), because the
 //! chunk the writer was writing still has its placeholder header (length, sizes and CRC all
 //! ones), whose data the reader would decompress as far as the file goes before any check.
 

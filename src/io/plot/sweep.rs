@@ -1,8 +1,8 @@
 //! The phase map of a sweep ([`PhaseMap`]), to PNG or SVG: one filled rectangle per run over
 //! the two coordinates, drawn in the runs' order; beside it the legend of the categories (the
-//! Tableau 10 [`PALETTE`], in the categories' order) or the colour bar of a numeric column
+//! Tableau 10 `PALETTE`, in the categories' order) or the colour bar of a numeric column
 //! (viridis over the values' range, the largest value at viridis(1)), each cell's value written
-//! in it (up to [`MAX_LABELLED`] cells). A run without a value is light grey, crossed, with the
+//! in it (up to `MAX_LABELLED` cells). A run without a value is light grey, crossed, with the
 //! legend entry "none".
 
 use std::path::Path;

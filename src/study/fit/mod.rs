@@ -4,7 +4,7 @@
 //! Each point is a loading stretch lambda, a load and the field measured there. The model value is
 //! the branch E0 (4.2) of that load (or its fixed-lambda1 counterpart), E0^2 = a W'(I) - b with
 //! (I, a, b) from [`Branch::e0_squared_terms`]; the residual is E0 - e, and Levenberg-Marquardt
-//! ([`lm`]) minimises their sum of squares over the family's parameters, several loads at once.
+//! (`lm`) minimises their sum of squares over the family's parameters, several loads at once.
 //!
 //! Physical data ([`Units::Physical`]) are voltages in kV at loads given as nominal stresses in
 //! Pa; the shear modulus mu is fitted too. A load S enters as the dimensionless s = S/mu of the
