@@ -39,16 +39,18 @@ fn state(flow: &mut Flow) -> Vec<Complex64> {
     u_hat
 }
 
-/// G^ and the evaluation of `flow` at the state `u_hat`, twice (the second on the buffers the
-/// first left), with the energy; G^ of the inner-stage evaluation (no bounds) checked to be the
-/// same bit for bit.
+/// G^ and the evaluation of `flow` at the state `u_hat`, with the energy: first G^ alone as a
+/// scheme's inner stage takes it (no bounds), then the full evaluation twice, each on the
+/// buffers the one before left; the three G^ are checked to be the same bit for bit.
 fn evaluate(flow: &mut Flow, u_hat: &[Complex64]) -> (Vec<Complex64>, Evaluation) {
-    let mut g_hat = vec![Complex64::default(); u_hat.len()];
-    let first = flow.evaluate(u_hat, E, &mut g_hat, true).unwrap();
     let mut g_stage = vec![Complex64::default(); u_hat.len()];
     flow.evaluate_stage(u_hat, E, &mut g_stage).unwrap();
+    let mut g_hat = vec![Complex64::default(); u_hat.len()];
+    let first = flow.evaluate(u_hat, E, &mut g_hat, true).unwrap();
     assert_eq!(bits(&g_stage), bits(&g_hat), "the inner stage's G^");
-    let again = flow.evaluate(u_hat, E, &mut g_hat, true).unwrap();
+    let mut g_again = vec![Complex64::default(); u_hat.len()];
+    let again = flow.evaluate(u_hat, E, &mut g_again, true).unwrap();
+    assert_eq!(bits(&g_again), bits(&g_hat), "G^ evaluated again");
     assert_eq!(first.bounds, again.bounds);
     (g_hat, again)
 }
@@ -217,6 +219,9 @@ fn a_point_outside_the_domain_fails_the_staged_evaluation_and_leaves_nothing_beh
                     used.evaluate_stage(&bad, E, &mut g_hat).is_err(),
                     "{label}: no stage error"
                 );
+                let mut separate = flow(film, n, strategy, false);
+                let failed = separate.evaluate_stage(&bad, E, &mut g_hat).is_err();
+                assert!(failed, "{label}: no stage error with separate passes");
                 let (g_used, ev_used) = evaluate(&mut used, &good);
                 let (g_fresh, ev_fresh) = evaluate(&mut fresh, &good);
                 assert!(bits(&g_used) == bits(&g_fresh), "{label}: G^ differs after the failure");

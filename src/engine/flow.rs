@@ -352,7 +352,7 @@ impl Flow {
         g_hat: &mut [Complex64],
         energy: bool,
     ) -> Result<Evaluation, ModelError> {
-        let (bounds, sum) = self.evaluate_reducing(u_hat, e, g_hat, Reduce::bounds(energy))?;
+        let (bounds, sum) = self.evaluate_reducing(u_hat, e, g_hat, Reduce::with_bounds(energy))?;
         let beta_energy = if energy && self.beta > 0.0 {
             self.beta * self.laplacian_energy(u_hat)
         } else {
@@ -365,9 +365,9 @@ impl Flow {
     }
 
     /// G^ alone, as [`Self::evaluate`] writes it bit for bit, without the bounds: for a
-    /// scheme's inner stages, whose bounds nothing reads (the stepper checks the bounds of the
-    /// state it accepts). The pointwise pass leaves out the second derivatives that only the
-    /// bounds take. Errors as [`Self::evaluate`].
+    /// scheme's inner stages, whose bounds nothing reads (the stepper checks the bounds of every
+    /// candidate, not of the stages on the way to it). The pointwise pass leaves out the second
+    /// derivatives that only the bounds take. Errors as [`Self::evaluate`].
     pub fn evaluate_stage(&mut self, u_hat: &[Complex64], e: f64, g_hat: &mut [Complex64]) -> Result<(), ModelError> {
         self.evaluate_reducing(u_hat, e, g_hat, Reduce::Nothing).map(drop)
     }

@@ -1,8 +1,7 @@
 //! The flow's pointwise pass ([`super::flow`]): at every grid point the closed forms of
 //! [`Pointwise`], then r = phi' + a1' g1^2 + a2' g2^2, the fluxes a_i g_i over the gradients,
-//! and what [`Reduce`] asks for: the [`Bounds`] (not in a scheme's inner stages, whose bounds
-//! nothing reads: the second derivatives they take are then left out of the closed forms) and,
-//! at output times, the sum of psi.
+//! and what `Reduce` asks for: the [`Bounds`] (without them the second derivatives, which only
+//! the bounds take, are left out of the closed forms) and, at output times, the sum of psi.
 //!
 //! Two loops compute it, with the same result bit for bit:
 //! - [`Lanes::Scalar`], the reference: point by point through [`Pointwise::density`], which
@@ -37,7 +36,7 @@ type Rows = [[f64; BLOCK]; 8];
 
 /// What the pass reduces over its points besides writing r and the fluxes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Reduce {
+pub(super) enum Reduce {
     /// nothing: the bounds come back `Bounds::EMPTY` and psi's sum 0
     Nothing,
     /// the bounds
@@ -48,7 +47,7 @@ pub enum Reduce {
 
 impl Reduce {
     /// The bounds, and psi's sum if `energy`.
-    pub fn bounds(energy: bool) -> Self {
+    pub(super) fn with_bounds(energy: bool) -> Self {
         if energy {
             Reduce::BoundsAndEnergy
         } else {
@@ -549,8 +548,8 @@ mod tests {
         let bad = || fields(400, &[(200, -0.5)]);
         let want = run(&film, Lanes::Scalar, true, Reduce::Bounds, 160, &mut bad()).unwrap_err();
         assert!(want.to_string().contains("-0.5"), "{want}");
-        for l in block_loops() {
-            for reduce in [Reduce::Nothing, Reduce::Bounds] {
+        for l in std::iter::once(Lanes::Scalar).chain(block_loops()) {
+            for reduce in [Reduce::Nothing, Reduce::Bounds, Reduce::BoundsAndEnergy] {
                 let got = run(&film, l, true, reduce, 160, &mut bad()).unwrap_err();
                 assert_eq!(got.to_string(), want.to_string(), "{l:?} {reduce:?}");
             }
@@ -558,7 +557,7 @@ mod tests {
     }
 
     /// The blocks of [`block`] a loop takes, over fields in the closed forms' domain.
-    struct Taken<'a>(Lanes, &'a mut Fields);
+    struct Taken<'a>(Lanes, Reduce, &'a mut Fields);
 
     impl Visit for Taken<'_> {
         type Output = Vec<bool>;
@@ -568,7 +567,7 @@ mod tests {
             roots: impl Fn(f64) -> Roots + Copy + Send + Sync,
             closed: impl Fn(f64, Roots) -> (Density, bool) + Copy + Send + Sync,
         ) -> Vec<bool> {
-            let [u, r, g1, g2] = self.1;
+            let [u, r, g1, g2] = self.2;
             let mut points = Points { u, r, g1, g2 };
             let mut acc = Sums::EMPTY;
             let mut rows: Rows = [[0.0; BLOCK]; 8];
@@ -578,7 +577,7 @@ mod tests {
                         self.0,
                         (roots, closed),
                         true,
-                        Reduce::Bounds,
+                        self.1,
                         points.range(k * BLOCK, (k + 1) * BLOCK),
                         &mut rows,
                         &mut acc,
@@ -588,14 +587,17 @@ mod tests {
         }
     }
 
-    /// Every block loop takes every block of a state inside the closed forms' domain (it would
-    /// give the same result through the reference, only slower).
+    /// Every block loop, with every reduction, takes every block of a state inside the closed
+    /// forms' domain (it would give the same result through the reference, only slower).
     #[test]
     fn the_block_loops_take_every_block_in_the_domain() {
         for film in films() {
             for l in block_loops() {
-                let taken = film.pointwise(0.6).visit(Taken(l, &mut fields(4 * BLOCK, &[])));
-                assert_eq!(taken, vec![true; 4], "{film:?} {l:?}");
+                for reduce in [Reduce::Nothing, Reduce::Bounds, Reduce::BoundsAndEnergy] {
+                    let f = &mut fields(4 * BLOCK, &[]);
+                    let taken = film.pointwise(0.6).visit(Taken(l, reduce, f));
+                    assert_eq!(taken, vec![true; 4], "{film:?} {l:?} {reduce:?}");
+                }
             }
         }
     }

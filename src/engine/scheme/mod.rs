@@ -5,7 +5,7 @@
 //! candidate spectrum for t + dt. The stepper owns the state, evaluates G at the candidate
 //! (first-same-as-last: that evaluation is the next step's first) and accepts or rejects; the
 //! stages in between take G^ alone ([`super::Flow::evaluate_stage`]): the stepper checks the
-//! bounds of the candidate it accepts, not of the stages.
+//! bounds of every candidate, not of the stages on the way to it.
 //! The family is one table, [`SCHEMES`]: name, order, adaptivity and constructor together;
 //! every message that lists schemes is generated from it. `tests/schemes.rs` measures each order.
 //!
