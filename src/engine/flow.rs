@@ -309,10 +309,7 @@ impl Flow {
             .enumerate()
             .for_each(|(m1, (((s_u, s_1), s_2), inp))| {
                 scale_row(grid, inp, s_u, two_d.then_some(s_2));
-                let k1 = d.a(m1);
-                for (s, v) in s_1.iter_mut().zip(s_u.iter()) {
-                    *s = times_i(k1, *v);
-                }
+                d.row_in(m1, s_u, s_1);
             });
         self.fft.inverse(&mut self.u_then_flux1_hat, slice(&mut self.u));
         self.fft.inverse(&mut self.g1_then_flux2_hat, slice(&mut self.g1));
@@ -470,10 +467,7 @@ impl Flow {
             .zip(self.g1_then_flux2_hat.par_chunks(ny))
             .enumerate()
             .for_each(|(m1, ((row, q1), q2))| {
-                let out = d.b(m1);
-                for (g, q) in row.iter_mut().zip(q1) {
-                    *g = plus_times_i(*g, out, *q);
-                }
+                d.row_out(m1, row, q1);
                 if two_d {
                     add_flux2(grid, row, q2);
                 }

@@ -112,6 +112,22 @@ impl Derivative<'_> {
     pub fn b(&self, m1: usize) -> f64 {
         self.out * self.k[m1]
     }
+
+    /// Row m1 of the pair's spectrum 1 from row m1 of spectrum 0: `into = i a from`.
+    pub fn row_in(&self, m1: usize, from: &[Complex64], into: &mut [Complex64]) {
+        let a = self.a(m1);
+        for (d, v) in into.iter_mut().zip(from) {
+            *d = times_i(a, *v);
+        }
+    }
+
+    /// Row m1 of the forwards' wanted spectrum: `g += i b pair`.
+    pub fn row_out(&self, m1: usize, g: &mut [Complex64], pair: &[Complex64]) {
+        let b = self.b(m1);
+        for (g, v) in g.iter_mut().zip(pair) {
+            *g = plus_times_i(*g, b, *v);
+        }
+    }
 }
 
 /// i a v, for a real a.
@@ -394,8 +410,8 @@ impl Fft2 {
     ///    field 1) and `spec[2]`, then [`Stages::spectra_out`] on them.
     ///
     /// `spec[1]` is the kernel's scratch. `packed` transforms the pair's spectrum 1 on its own
-    /// (i a spectrum 0, and spectrum 0 + i b spectrum 1 after the forwards, by [`times_i`] and
-    /// [`plus_times_i`]): its transforms do the operations of [`Self::inverse`] and
+    /// (i a spectrum 0, and spectrum 0 + i b spectrum 1 after the forwards, by
+    /// [`Derivative::row_in`] and [`Derivative::row_out`]): its transforms do the operations of [`Self::inverse`] and
     /// [`Self::forward`] in the same order on every value, the same spectra bit for bit.
     /// `transposed` shares the pair's column transforms (see [`Stages`]): the same spectra to
     /// round-off.

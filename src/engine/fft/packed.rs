@@ -46,7 +46,7 @@ use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
 use super::split::{chunks_each, cut, gather_columns, parts, prefetch_range, split1, split_each};
-use super::{plus_times_i, times_i, Pair, Stages};
+use super::{Pair, Stages};
 
 /// Padding between gathered columns (see the `strided` kernel).
 const PAD: usize = 8;
@@ -483,10 +483,7 @@ impl Pair for Packed {
                     for m1 in owned_rows(h, u) {
                         let [r0, r1, r2] = rows_of(h, ny, (a, hb), &mut low, &mut high, m1);
                         work.spectra_in(m1, [&mut *r0, r2]);
-                        let into = work.derivative().a(m1);
-                        for (d, v) in r1.iter_mut().zip(r0.iter()) {
-                            *d = times_i(into, *v);
-                        }
+                        work.derivative().row_in(m1, r0, r1);
                     }
                     for (low, high) in low.iter_mut().zip(high.iter_mut()) {
                         p.inverse_unit(u, (a, hb), low, high, &mut w.fft);
@@ -528,10 +525,7 @@ impl Pair for Packed {
                     }
                     for m1 in (u0..u1).flat_map(|u| owned_rows(h, u)) {
                         let [r0, r1, r2] = rows_of(h, ny, (a, hb), &mut low, &mut high, m1);
-                        let out = work.derivative().b(m1);
-                        for (g, v) in r0.iter_mut().zip(r1.iter()) {
-                            *g = plus_times_i(*g, out, *v);
-                        }
+                        work.derivative().row_out(m1, r0, r1);
                         work.spectra_out([r0, r2]);
                     }
                 }
