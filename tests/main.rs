@@ -7,6 +7,7 @@ mod common;
 mod bench_fft;
 mod cli;
 mod derivatives;
+mod docs;
 mod export;
 mod failure;
 mod fft_scene;
