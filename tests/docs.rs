@@ -149,6 +149,24 @@ fn every_relative_link_resolves() {
     assert!(bad.is_empty(), "broken links:\n{}", bad.join("\n"));
 }
 
+#[test]
+fn every_manual_page_is_in_the_manual_index() {
+    let index = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/README.md");
+    let parts = split(&std::fs::read_to_string(&index).unwrap());
+    let linked: BTreeSet<String> = parts
+        .prose
+        .iter()
+        .flat_map(|p| link_targets(&code_spans(p).1))
+        .collect();
+    let missing: Vec<String> = pages()
+        .iter()
+        .filter(|p| p.parent() == index.parent() && **p != index)
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .filter(|name| !linked.contains(name))
+        .collect();
+    assert!(missing.is_empty(), "not linked from docs/README.md: {missing:?}");
+}
+
 /// Shell words of a command line, with quotes removed; operators (`|`, `;`, `&&`, `>`, `<`) and
 /// comments end the command, whose words are returned.
 fn shell_words(line: &str) -> Vec<String> {
