@@ -4,13 +4,17 @@
 //! section 3a, in the docs are that document's): lengths in undeformed film thicknesses, stresses and energies in the
 //! infinitesimal shear modulus mu = 2 W'(3), E = sqrt(eps/mu) V/h, time in eta/mu.
 //!
-//! Layers, lowest first (nothing imports from a layer above it): [`model`] (materials, films,
-//! thresholds; pure), [`protocol`] (voltage), [`engine`] (grid, transforms, flow, schemes,
-//! stepper), [`diagnostics`] (amplitude, growth rate, pattern of a state), [`run`] (a problem
-//! driven to its end), [`scene`] (TOML parsed and validated into a problem), [`study`] (run time
-//! against error, stress sweeps, the transform timing harness), [`io`] (plots, tables, units,
-//! files), [`record`] (MCAP recordings of runs, read back and rendered); the command line is the
-//! binary's (`src/cli`). Below them all, [`number`]: how numbers are written in messages.
+//! Layers, lowest first (nothing imports from a layer above it): [`number`] (how numbers are
+//! written in messages), [`model`] (materials, films, thresholds, the linear theory; pure),
+//! [`paper`] (the paper's table and figures computed from the model, as plain structs), [`io`]
+//! (file formats: CSV, plots, units, npy, VTK, files replaced whole), [`protocol`] (voltage),
+//! [`engine`] (grid, transforms, flow, schemes, stepper), [`diagnostics`] (amplitude, growth
+//! rate, pattern of a state), [`run`] (a problem driven to its end), [`scene`] (TOML parsed and
+//! validated into a problem), [`study`] (run time against error, stress sweeps, the transform
+//! timing harness, parameter sweeps, the calibration of a material), [`report`] (the studies'
+//! files: a sweep's directory and phase maps, work-precision ladders, calibration data and
+//! figures), [`record`] (MCAP recordings of runs, read back and rendered); the command line is
+//! the binary's (`src/cli`).
 //!
 //! # Example
 //!
@@ -39,8 +43,10 @@ pub mod engine;
 pub mod io;
 pub mod model;
 pub mod number;
+pub mod paper;
 pub mod protocol;
 pub mod record;
+pub mod report;
 pub mod run;
 pub mod scene;
 pub mod study;

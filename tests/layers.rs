@@ -6,15 +6,18 @@
 use std::path::{Path, PathBuf};
 
 /// Lowest first, as in `src/lib.rs`.
-const LAYERS: [&str; 9] = [
+const LAYERS: [&str; 12] = [
+    "number",
     "model",
+    "paper",
+    "io",
     "protocol",
     "engine",
     "diagnostics",
     "run",
     "scene",
     "study",
-    "io",
+    "report",
     "record",
 ];
 

@@ -15,7 +15,7 @@ mod flow_skips;
 mod fluctuations;
 mod growth;
 mod layers;
-mod linear;
+mod linear_theory;
 mod memory;
 mod no_minimiser;
 mod placement;

@@ -5,9 +5,11 @@ use std::io::{BufWriter, Write};
 
 use clap::{Args, Subcommand};
 use thinning::io::csv::write_figure;
-use thinning::io::figures::{creasing_uniaxial, pullin_deadload, pullin_fixed_lambda1, CurveKind, Figure, MarkerKind};
 use thinning::io::plot::render;
 use thinning::model::Material;
+use thinning::paper::figures::{
+    creasing_uniaxial, pullin_deadload, pullin_fixed_lambda1, CurveKind, Figure, MarkerKind,
+};
 
 use super::error::CliError;
 use super::parse::{csv_target, list, material_set, plot_target, CsvTarget, List, MaterialSet, PlotTarget};

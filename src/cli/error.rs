@@ -5,11 +5,11 @@
 
 use std::path::PathBuf;
 
-use thinning::io::fit_data::FitDataError;
 use thinning::io::plot::PlotError;
 use thinning::io::units::UnitError;
 use thinning::model::ModelError;
 use thinning::record::RecordError;
+use thinning::report::fit_data::FitDataError;
 use thinning::study::fit::FitError;
 use thiserror::Error;
 
@@ -68,13 +68,13 @@ pub enum CliError {
     Sweep(#[from] thinning::study::sweep::SweepError),
     /// A sweep's directory whose runs cannot be read as the sweep's.
     #[error(transparent)]
-    SweepDir(#[from] thinning::io::sweep::SweepDirError),
+    SweepDir(#[from] thinning::report::sweep_dir::SweepDirError),
     /// A sweep's results table that cannot be read.
     #[error(transparent)]
-    Results(#[from] thinning::io::results::ResultsError),
+    Results(#[from] thinning::report::results::ResultsError),
     /// A phase map that cannot be made of the results.
     #[error(transparent)]
-    PhaseMap(#[from] thinning::io::phase_map::PhaseMapError),
+    PhaseMap(#[from] thinning::report::phase_map::PhaseMapError),
     /// A run of a sweep that failed in its middle.
     #[error("sweep run {run}: {source}")]
     RunAt {
@@ -213,12 +213,12 @@ impl CliError {
             | CliError::Sweep(_)
             | CliError::PhaseMap(_)
             | CliError::Results(
-                thinning::io::results::ResultsError::Missing { .. }
-                | thinning::io::results::ResultsError::Malformed { .. },
+                thinning::report::results::ResultsError::Missing { .. }
+                | thinning::report::results::ResultsError::Malformed { .. },
             )
             | CliError::SweepDir(
-                thinning::io::sweep::SweepDirError::NotARun { .. }
-                | thinning::io::sweep::SweepDirError::OtherRun { .. },
+                thinning::report::sweep_dir::SweepDirError::NotARun { .. }
+                | thinning::report::sweep_dir::SweepDirError::OtherRun { .. },
             )
             | CliError::OutputDir { .. }
             | CliError::SameOutput { .. }
@@ -242,8 +242,8 @@ impl CliError {
             | CliError::Threads(_)
             | CliError::Run(_)
             | CliError::RunAt { .. }
-            | CliError::SweepDir(thinning::io::sweep::SweepDirError::Read { .. })
-            | CliError::Results(thinning::io::results::ResultsError::Read { .. })
+            | CliError::SweepDir(thinning::report::sweep_dir::SweepDirError::Read { .. })
+            | CliError::Results(thinning::report::results::ResultsError::Read { .. })
             | CliError::Precision(thinning::study::precision::PrecisionError::Run(_))
             | CliError::Record(_)
             | CliError::Signal(_) => 1,

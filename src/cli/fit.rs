@@ -8,12 +8,12 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use thinning::io::figures::fitted_branches;
-use thinning::io::fit_data::read_table;
 use thinning::io::plot::render;
 use thinning::io::units::{parse_length, VoltageScale};
 use thinning::model::Mechanism;
 use thinning::number::Num;
+use thinning::report::fit_data::read_table;
+use thinning::report::fit_figure::fitted_branches;
 use thinning::study::fit::{fit, Data, Failure, Family, Fit, Loading, Units};
 
 use super::error::CliError;

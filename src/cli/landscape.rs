@@ -5,8 +5,9 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use thinning::io::linear::{direction_name, Landscape};
-use thinning::io::plot::linear::render_landscape;
+use thinning::io::csv::write_landscape;
+use thinning::io::plot::theory::render_landscape;
+use thinning::paper::theory::{direction_name, Landscape};
 
 use super::error::CliError;
 use super::film::FilmArgs;
@@ -47,7 +48,7 @@ pub fn run(args: &LandscapeArgs, out: &mut dyn Write) -> Result<(), CliError> {
         &args.out,
         args.plot.as_ref(),
         || Landscape::new(title, &film, fields, args.points as usize).map_err(|e| CliError::model_at(&at, e)),
-        |l, csv| l.write_csv(csv),
+        |l, csv| write_landscape(l, csv),
         |l, t| render_landscape(l, &t.path, t.format),
     )?;
     writeln!(out, "{at}: E_c = {:.6}", landscape.e_c)?;

@@ -6,9 +6,10 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use thinning::io::linear::{direction_name, FailureMap, ThresholdMap};
-use thinning::io::plot::linear::{render_failure_map, render_map};
+use thinning::io::csv::{write_failure_map, write_threshold_map};
+use thinning::io::plot::theory::{render_failure_map, render_map};
 use thinning::model::{Direction, Material, Mechanism};
+use thinning::paper::theory::{direction_name, FailureMap, ThresholdMap};
 
 use super::error::CliError;
 use super::film::{refuse, ClosureKind, FilmKind};
@@ -80,7 +81,7 @@ fn constrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
             ThresholdMap::constrained(&material, (a, b), (c, d), args.points as usize, args.kappa)
                 .map_err(|e| CliError::model_at(&at, e))
         },
-        |m, csv| m.write_csv(csv),
+        |m, csv| write_threshold_map(m, csv),
         |m, t| render_map(m, &t.path, t.format),
     )?;
     writeln!(out, "{}", map.title)?;
@@ -148,7 +149,7 @@ fn unconstrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
             )
             .map_err(|e| CliError::model_at(&at, e))
         },
-        |m, csv| m.write_csv(csv),
+        |m, csv| write_failure_map(m, csv),
         |m, t| render_failure_map(m, &t.path, t.format),
     )?;
     writeln!(out, "{}", map.title)?;

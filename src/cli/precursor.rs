@@ -6,9 +6,10 @@ use std::path::PathBuf;
 
 use clap::Args;
 use serde::Serialize;
-use thinning::io::linear::{direction_name, write_dispersion, PrecursorFigure};
-use thinning::io::plot::linear::render_precursor;
+use thinning::io::csv::write_dispersion;
+use thinning::io::plot::theory::render_precursor;
 use thinning::model::Precursor;
+use thinning::paper::theory::{direction_name, PrecursorFigure};
 
 use super::error::CliError;
 use super::film::{FilmArgs, FilmKind};

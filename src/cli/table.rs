@@ -3,7 +3,7 @@
 use std::io::Write;
 
 use clap::Args;
-use thinning::io::table::table_one;
+use thinning::paper::table::table_one;
 
 use super::error::CliError;
 

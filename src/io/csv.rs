@@ -12,10 +12,18 @@
 //! markers; `param` names the sibling (material spec, dead load `s=`, or `lambda1=`); `lambda` is
 //! the loading stretch (lambda2 for fixed-lambda1); `e` the dimensionless field (E_c / sqrt(2/3)
 //! for `ec-normalised`). Numbers are written in Rust's shortest round-trip form.
+//!
+//! The linear theory's figures ([`crate::paper::theory`]) have a table each: the dispersion
+//! relation `k,sigma`, the landscape `e,lambda3,grad,psi`, the threshold map
+//! `lambda1,lambda2,e_c,direction` and the failure map
+//! `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian`. Fields are quoted by [`field`] and
+//! split back by [`records`].
 
 use std::io::{self, Write};
 
-use super::figures::Figure;
+use crate::model::Mechanism;
+use crate::paper::figures::Figure;
+use crate::paper::theory::{direction_name, FailureMap, Landscape, ThresholdMap};
 
 /// The header line.
 pub const HEADER: &str = "curve,param,lambda,e";
@@ -100,10 +108,77 @@ pub fn write_figure<W: Write>(figure: &Figure, mut out: W) -> io::Result<usize> 
     Ok(rows)
 }
 
+/// The dispersion relation as CSV `k,sigma`; the number of rows.
+pub fn write_dispersion<W: Write>(points: &[(f64, f64)], mut out: W) -> io::Result<usize> {
+    writeln!(out, "k,sigma")?;
+    for (k, s) in points {
+        writeln!(out, "{k},{s}")?;
+    }
+    out.flush()?;
+    Ok(points.len())
+}
+
+/// A [`Landscape`] as CSV `e,lambda3,grad,psi`, one row per field and sample; the number of rows.
+pub fn write_landscape<W: Write>(landscape: &Landscape, mut out: W) -> io::Result<usize> {
+    writeln!(out, "e,lambda3,grad,psi")?;
+    let mut rows = 0;
+    for p in &landscape.panels {
+        for (j, g) in landscape.grad.iter().enumerate() {
+            for (i, x) in landscape.lambda3.iter().enumerate() {
+                writeln!(out, "{},{x},{g},{}", p.e, p.psi[j * landscape.lambda3.len() + i])?;
+                rows += 1;
+            }
+        }
+    }
+    out.flush()?;
+    Ok(rows)
+}
+
+/// A [`ThresholdMap`] as CSV `lambda1,lambda2,e_c,direction`; the number of rows.
+pub fn write_threshold_map<W: Write>(map: &ThresholdMap, mut out: W) -> io::Result<usize> {
+    writeln!(out, "lambda1,lambda2,e_c,direction")?;
+    for p in &map.points {
+        writeln!(
+            out,
+            "{},{},{},{}",
+            p.lambda1,
+            p.lambda2,
+            p.e_c,
+            direction_name(p.direction)
+        )?;
+    }
+    out.flush()?;
+    Ok(map.points.len())
+}
+
+/// A [`FailureMap`] as CSV `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian` (empty cells where there is
+/// no onset or no Hessian peak); the number of rows.
+pub fn write_failure_map<W: Write>(map: &FailureMap, mut out: W) -> io::Result<usize> {
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    writeln!(out, "dead_load,{},e_failure,mechanism,e_c,e_hessian", map.parameter)?;
+    for p in &map.points {
+        let mechanism = p.onset.map_or("", |o| match o.mechanism {
+            Mechanism::SnapThrough => "snap-through",
+            Mechanism::CatastrophicThinning => "catastrophic-thinning",
+        });
+        writeln!(
+            out,
+            "{},{},{},{mechanism},{},{}",
+            p.dead_load,
+            p.parameter,
+            opt(p.e_failure()),
+            opt(p.onset.map(|o| o.e_c)),
+            opt(p.onset.and_then(|o| o.e_hessian))
+        )?;
+    }
+    out.flush()?;
+    Ok(map.points.len())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::figures::{Curve, CurveKind, Marker, MarkerKind};
+    use crate::paper::figures::{Curve, CurveKind, Marker, MarkerKind};
 
     #[test]
     fn records_undo_field() {

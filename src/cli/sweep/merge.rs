@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use thinning::io::sweep::{read_runs, write_results, RESULTS_FILE, SWEEP_FILE};
+use thinning::report::sweep_dir::{read_runs, write_results, RESULTS_FILE, SWEEP_FILE};
 
 use super::super::paths::{self, Named};
 use super::super::CliError;

@@ -3,7 +3,7 @@
 //! ([`merge`]): the results table from the runs present; `thinning sweep slurm` ([`slurm`]): the
 //! batch scripts of a Slurm array job running the shards, and of the merge after it;
 //! `thinning sweep plot DIR` ([`plot`]): a phase map of the results. The
-//! directory's files are [`thinning::io::sweep`]'s.
+//! directory's files are [`thinning::report::sweep_dir`]'s.
 
 mod merge;
 mod plot;
@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use thinning::io::atomic::{create_dirs, write_atomic};
-use thinning::io::sweep::{RUNS_DIR, SWEEP_FILE};
+use thinning::report::sweep_dir::{RUNS_DIR, SWEEP_FILE};
 use thinning::scene::built_in;
 use thinning::study::sweep::{Sweep, SweepFile};
 

@@ -1,14 +1,14 @@
 //! `thinning sweep plot DIR --x KEY --y KEY [--color COLUMN] --out FILE.png|svg`: the phase map
-//! of a sweep's results ([`thinning::io::phase_map`]), drawn by [`thinning::io::plot::sweep`].
+//! of a sweep's results ([`thinning::report::phase_map`]), drawn by [`thinning::report::phase_map_plot`].
 
 use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use thinning::io::phase_map::{PhaseMap, Selection};
-use thinning::io::plot::sweep::render_phase_map;
-use thinning::io::results::Results;
-use thinning::io::sweep::{RESULTS_FILE, SWEEP_FILE};
+use thinning::report::phase_map::{PhaseMap, Selection};
+use thinning::report::phase_map_plot::render_phase_map;
+use thinning::report::results::Results;
+use thinning::report::sweep_dir::{RESULTS_FILE, SWEEP_FILE};
 
 use super::super::parse::{plot_target, PlotTarget};
 use super::super::paths::{self, Named};

@@ -24,7 +24,7 @@ use std::time::Duration;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use thinning::io::atomic::write_atomic;
-use thinning::io::sweep::{read_run, read_runs, run_json, run_path, write_results, Found, RESULTS_FILE};
+use thinning::report::sweep_dir::{read_run, read_runs, run_json, run_path, write_results, Found, RESULTS_FILE};
 use thinning::run::{Problem, Status};
 use thinning::study::sweep::{execute, threads_per_run, Shard, Sweep};
 

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use thinning::io::atomic::{create_dirs, write_atomic};
-use thinning::io::sweep::SWEEP_FILE;
+use thinning::report::sweep_dir::SWEEP_FILE;
 
 use super::super::CliError;
 use super::{load, prepare};

@@ -17,11 +17,10 @@ use plotters::prelude::*;
 use thiserror::Error;
 
 use super::atomic::write_atomic;
-use super::figures::{Curve, CurveKind, Figure, MarkerKind};
+use crate::paper::figures::{Curve, CurveKind, Figure, MarkerKind};
 
 mod legend;
-pub mod linear;
-pub mod sweep;
+pub mod theory;
 
 /// The bundled font.
 const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");

@@ -1,5 +1,5 @@
 //! The linear theory's figures (docs/model.md 5.2), computed from the model and kept as plain
-//! structs, with their CSV, so that writing and plotting never touch the physics:
+//! structs, so that writing them (`crate::io::csv`) and plotting them never touch the physics:
 //! - [`PrecursorFigure`]: the precursor w(X1, X2) and the dispersion relation sigma(k) of one field
 //!   (the paper's Figs. 2 and 3b), CSV `k,sigma`;
 //! - [`Landscape`]: psi/mu = phi(lambda3) + a(lambda3) |grad lambda3|^2 along the unstable direction
@@ -9,9 +9,7 @@
 //! - [`FailureMap`]: the failure field and mechanism of an unconstrained equibiaxial film over
 //!   (dead load, material parameter), CSV `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian`.
 
-use std::io::{self, Write};
-
-use crate::model::linear::{energy_along, Linearisation};
+use crate::model::stability::{energy_along, Linearisation};
 use crate::model::{
     constrained_onset, Branch, Closure, Direction, Film, Material, Mechanism, ModelError, Precursor, Result,
     UnconstrainedOnset,
@@ -94,16 +92,6 @@ impl PrecursorFigure {
     }
 }
 
-/// The dispersion relation as CSV `k,sigma`; the number of rows.
-pub fn write_dispersion<W: Write>(points: &[(f64, f64)], mut out: W) -> io::Result<usize> {
-    writeln!(out, "k,sigma")?;
-    for (k, s) in points {
-        writeln!(out, "{k},{s}")?;
-    }
-    out.flush()?;
-    Ok(points.len())
-}
-
 /// One field of the energy landscape.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LandscapePanel {
@@ -183,22 +171,6 @@ impl Landscape {
             panels,
         })
     }
-
-    /// As CSV `e,lambda3,grad,psi`, one row per field and sample; the number of rows.
-    pub fn write_csv<W: Write>(&self, mut out: W) -> io::Result<usize> {
-        writeln!(out, "e,lambda3,grad,psi")?;
-        let mut rows = 0;
-        for p in &self.panels {
-            for (j, g) in self.grad.iter().enumerate() {
-                for (i, x) in self.lambda3.iter().enumerate() {
-                    writeln!(out, "{},{x},{g},{}", p.e, p.psi[j * self.lambda3.len() + i])?;
-                    rows += 1;
-                }
-            }
-        }
-        out.flush()?;
-        Ok(rows)
-    }
 }
 
 /// E_c and the unstable direction of a constrained film at one pre-stretch.
@@ -260,23 +232,6 @@ impl ThresholdMap {
             lambda2: l2,
             points: out,
         })
-    }
-
-    /// As CSV `lambda1,lambda2,e_c,direction`; the number of rows.
-    pub fn write_csv<W: Write>(&self, mut out: W) -> io::Result<usize> {
-        writeln!(out, "lambda1,lambda2,e_c,direction")?;
-        for p in &self.points {
-            writeln!(
-                out,
-                "{},{},{},{}",
-                p.lambda1,
-                p.lambda2,
-                p.e_c,
-                direction_name(p.direction)
-            )?;
-        }
-        out.flush()?;
-        Ok(self.points.len())
     }
 }
 
@@ -359,29 +314,5 @@ impl FailureMap {
             parameters: params,
             points: out,
         })
-    }
-
-    /// As CSV `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian` (empty cells where there is
-    /// no onset or no Hessian peak); the number of rows.
-    pub fn write_csv<W: Write>(&self, mut out: W) -> io::Result<usize> {
-        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-        writeln!(out, "dead_load,{},e_failure,mechanism,e_c,e_hessian", self.parameter)?;
-        for p in &self.points {
-            let mechanism = p.onset.map_or("", |o| match o.mechanism {
-                Mechanism::SnapThrough => "snap-through",
-                Mechanism::CatastrophicThinning => "catastrophic-thinning",
-            });
-            writeln!(
-                out,
-                "{},{},{},{mechanism},{},{}",
-                p.dead_load,
-                p.parameter,
-                opt(p.e_failure()),
-                opt(p.onset.map(|o| o.e_c)),
-                opt(p.onset.and_then(|o| o.e_hessian))
-            )?;
-        }
-        out.flush()?;
-        Ok(self.points.len())
     }
 }

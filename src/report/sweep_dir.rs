@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize, Serializer};
 use thiserror::Error;
 
-use super::csv::field;
+use crate::io::csv::field;
 use crate::run::Summary;
 use crate::study::sweep::{toml_text, Sweep};
 

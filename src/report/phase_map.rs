@@ -15,7 +15,7 @@
 use thiserror::Error;
 
 use super::results::Results;
-use super::sweep::COLUMNS;
+use super::sweep_dir::COLUMNS;
 use crate::study::sweep::{toml_text, Sweep};
 
 /// The categorical columns of the results table; the rest of [`COLUMNS`] are numbers.

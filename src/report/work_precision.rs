@@ -12,7 +12,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot::{draw_png, draw_svg, register_font, PlotError, FAMILY, PALETTE};
+use crate::io::plot::{draw_png, draw_svg, register_font, PlotError, FAMILY, PALETTE};
 use crate::study::precision::{Point, Reference};
 
 /// Write the ladder as CSV: comment lines (`# ...`) with the reference and `context` (one line

@@ -5,9 +5,9 @@ use std::f64::consts::TAU;
 
 use thinning::diagnostics::for_each_growth_rate;
 use thinning::engine::{lookup, Flow, Grid, StepSize, Stepper};
-use thinning::io::linear::{FailureMap, Landscape, ThresholdMap};
-use thinning::model::linear::{paper_omega, Linearisation};
+use thinning::model::stability::{paper_omega, Linearisation};
 use thinning::model::{Branch, Closure, Direction, Film, Material, Mechanism, Precursor, Shape};
+use thinning::paper::theory::{FailureMap, Landscape, ThresholdMap};
 use thinning::protocol::Voltage;
 
 use crate::common::{json, ok, scratch};

@@ -1,4 +1,4 @@
-//! Plots of the linear theory's figures ([`crate::io::linear`]), to PNG or SVG:
+//! Plots of the linear theory's figures ([`crate::paper::theory`]), to PNG or SVG:
 //! - the precursor: the field w(X1, X2) in the colour map (J0 rings or cosine stripes over
 //!   [`PRECURSOR_WAVELENGTHS`] wavelengths) beside sigma(k) along the unstable direction, its
 //!   neutral wavenumber and, with beta, its maximum marked;
@@ -21,9 +21,9 @@ use plotters::prelude::*;
 
 use super::{draw_png, draw_svg, register_font, PlotError, PlotFormat, FAMILY, PALETTE};
 use crate::io::colormap::Colormap;
-use crate::io::linear::{FailureMap, Landscape, PrecursorFigure, ThresholdMap, PRECURSOR_WAVELENGTHS};
 use crate::model::Mechanism;
 use crate::model::{Direction, Shape};
+use crate::paper::theory::{FailureMap, Landscape, PrecursorFigure, ThresholdMap, PRECURSOR_WAVELENGTHS};
 
 /// Number of colour bands of a shaded contour plot.
 const BANDS: usize = 14;
@@ -36,7 +36,7 @@ type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoor
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 /// A coordinate of a chart over numbers, whose tick values can be written: a linear range
 /// `a..b`, or a logarithmic one `(a..b).log_scale()`.
-pub(super) trait Coordinate: AsRangedCoord<Value = f64, CoordDescType: ValueFormatter<f64>> {}
+pub(crate) trait Coordinate: AsRangedCoord<Value = f64, CoordDescType: ValueFormatter<f64>> {}
 impl<C: AsRangedCoord<Value = f64, CoordDescType: ValueFormatter<f64>>> Coordinate for C {}
 /// A chart over the coordinates `X` x `Y`, or the backend's error.
 type Axes<'a, DB, X, Y> = Result<
@@ -54,10 +54,10 @@ macro_rules! render {
         }
     }};
 }
-pub(super) use render;
+pub(crate) use render;
 
 /// The colour of `v` on `map`, in [`BANDS`] bands if `banded`; grey for no value (NaN).
-pub(super) fn colour(map: &Colormap, v: f64, banded: bool) -> RGBColor {
+pub(crate) fn colour(map: &Colormap, v: f64, banded: bool) -> RGBColor {
     if !v.is_finite() {
         return RGBColor(200, 200, 200);
     }
@@ -100,7 +100,7 @@ fn raster<DB: DrawingBackend>(
 }
 
 /// A vertical colour bar of `map` in `area`, labelled `label`.
-pub(super) fn colour_bar<DB: DrawingBackend>(
+pub(crate) fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     map: &Colormap,
     label: &str,
@@ -146,7 +146,7 @@ fn chart<'a, DB: DrawingBackend>(
 
 /// A chart on `area` over the coordinates `x` x `y` (linear ranges, or logarithmic ones:
 /// `(a..b).log_scale()`) with the house axes, the tick labels written by `tick` if given.
-pub(super) fn axes<'a, DB, X, Y>(
+pub(crate) fn axes<'a, DB, X, Y>(
     area: &'a DrawingArea<DB, Shift>,
     caption: &str,
     x: X,

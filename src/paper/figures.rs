@@ -3,16 +3,14 @@
 //! - [`creasing_uniaxial`]: Fig. 4, E_c / sqrt(2/3) of a constrained film under uniaxial pre-stretch;
 //! - [`pullin_deadload`]: Fig. 5, the equibiaxial branches E0(lambda) (4.2) under dead loads, the
 //!   E_c curve (4.1), their first crossings and the Hessian peaks;
-//! - [`pullin_fixed_lambda1`]: the supplementary figure, E0(lambda2) and E_c(lambda2) at fixed lambda1;
-//! - [`fitted_branches`]: a material calibration, its data points beside the fitted branches, the
-//!   E_c curve and each branch's predicted failure.
+//! - [`pullin_fixed_lambda1`]: the supplementary figure, E0(lambda2) and E_c(lambda2) at fixed lambda1.
+//!
+//! The helpers that frame a pull-in figure (its stretch window, markers and headroom) serve the
+//! figure of a calibration too (`crate::report::fit_figure`).
 
 use serde::Serialize;
 
-use crate::model::{
-    ec_uniaxial_creasing, Branch, Closure, Material, Mechanism, ModelError, Result, UnconstrainedOnset,
-};
-use crate::study::fit::{Data, Fit, Loading, Units};
+use crate::model::{ec_uniaxial_creasing, Branch, Closure, Material, ModelError, Result, UnconstrainedOnset};
 
 /// sqrt(2/3), the neo-Hookean E_c without pre-stretch: the normalisation of Fig. 4.
 const SQRT_TWO_THIRDS: f64 = 0.816_496_580_927_726;
@@ -26,7 +24,7 @@ const OVERSHOOT: f64 = 0.3;
 
 /// How far above the highest marked event the pull-in figures' field axis extends. E0 and E_c
 /// grow without bound near a locking stretch, so the view is set by the events, not the curves.
-const HEADROOM: f64 = 1.35;
+pub(crate) const HEADROOM: f64 = 1.35;
 
 /// What a curve shows; serialised as its CSV name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -143,7 +141,7 @@ fn linspace(a: f64, b: f64, n: usize) -> impl Iterator<Item = f64> {
 
 /// Sample `f` on `n` points of `[a, b]`, dropping the points where it has no value (`None`) and
 /// ending the curve where the material's domain ends ([`ModelError::OutsideDomain`]).
-fn sample<F>(f: F, a: f64, b: f64, n: usize) -> Result<Vec<(f64, f64)>>
+pub(crate) fn sample<F>(f: F, a: f64, b: f64, n: usize) -> Result<Vec<(f64, f64)>>
 where
     F: Fn(f64) -> Result<Option<f64>>,
 {
@@ -289,114 +287,8 @@ pub fn pullin_fixed_lambda1(material: Material, lambda1s: &[f64], traction: f64,
     })
 }
 
-/// A fit's figure: for each load of `data`, its points and the fitted branch E0 (4.2) from its
-/// unloaded stretch, the E_c curve (4.1; one for all, it does not depend on the load) and the
-/// branch's predicted failure, the first of its crossing with E_c and its Hessian peak. Physical
-/// data are drawn in kV (fields times h sqrt(mu/eps) at the fitted mu).
-pub fn fitted_branches(fit: &Fit, data: &Data, points: usize) -> Result<Figure> {
-    let physical = matches!(data.units(), Units::Physical { .. });
-    let to_data = |e: f64| fit.in_data_units(data, e);
-    let branches = fit
-        .branches(data)?
-        .into_iter()
-        .map(|(load, branch)| {
-            let s = fit.dimensionless_load(load);
-            let (param, legend) = match (data.loading(), physical) {
-                (Loading::Equibiaxial, false) => (format!("s={load}"), format!("s = {load}")),
-                (Loading::FixedLambda1 { .. }, false) => (format!("s2={load}"), format!("s2 = {load}")),
-                (_, true) => (
-                    format!("load={}kPa", load / 1e3),
-                    format!("{} kPa (s = {s:.3})", load / 1e3),
-                ),
-            };
-            Ok((load, param, legend, branch, branch.onset()?))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let (mut lo, mut hi) = stretch_window(branches.iter().map(|b| &b.4));
-    for p in data.points() {
-        lo = lo.min(p.stretch);
-        hi = hi.max(p.stretch * 1.05);
-    }
-    let mut curves = Vec::new();
-    for (load, param, legend, branch, onset) in &branches {
-        let e0 = sample(
-            |l| e0_from_unloaded(branch, onset, l),
-            onset.lambda_unloaded,
-            hi,
-            points,
-        )?;
-        curves.push(Curve {
-            kind: CurveKind::E0,
-            param: param.clone(),
-            legend: format!("E0 and data, {legend}"),
-            points: e0.into_iter().map(|(l, e)| (l, to_data(e))).collect(),
-        });
-        curves.push(Curve {
-            kind: CurveKind::Data,
-            param: param.clone(),
-            // in the legend with its branch, whose colour it has
-            legend: String::new(),
-            points: data
-                .points()
-                .iter()
-                .filter(|p| p.load == *load)
-                .map(|p| (p.stretch, p.value))
-                .collect(),
-        });
-    }
-    if let Some((_, _, _, branch, _)) = branches.first() {
-        curves.push(Curve {
-            kind: CurveKind::Ec,
-            param: String::new(),
-            legend: "E_c (4.1)".to_string(),
-            points: sample(|l| branch.ec(l).map(|e| Some(to_data(e))), lo, hi, points)?,
-        });
-    }
-    let mut markers = markers(branches.iter().map(|(_, p, _, _, o)| (p, o)));
-    // the predicted failure only: the crossing unless the Hessian peak comes first
-    markers.retain(|m| {
-        let onset = &branches.iter().find(|b| b.1 == m.param).expect("a marker's branch").4;
-        (m.kind == MarkerKind::Hessian) == (onset.mechanism == Mechanism::SnapThrough)
-    });
-    for m in &mut markers {
-        m.e = to_data(m.e);
-    }
-    let hi = hi.min(last_stretch(&curves));
-    let highest_point = data.points().iter().map(|p| p.value).fold(0.0, f64::max);
-    let (x_label, x_name) = match data.loading() {
-        Loading::Equibiaxial => ("in-plane stretch λ", "lambda"),
-        Loading::FixedLambda1 { .. } => ("in-plane stretch λ2", "lambda2"),
-    };
-    Ok(Figure {
-        title: format!(
-            "{} fitted to {} points: {}",
-            fit.family.name(),
-            fit.points,
-            fit.parameters
-                .iter()
-                .map(|p| match p.name {
-                    "mu" => format!("μ = {:.4} kPa", p.value / 1e3),
-                    name => format!("{name} = {:.4}", p.value),
-                })
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        x_name,
-        x_label,
-        y_label: if physical {
-            "voltage V (kV)"
-        } else {
-            "E = √(ε/μ) V/h"
-        },
-        x_range: (lo, hi),
-        y_range: (0.0, HEADROOM * highest(&markers, hi).max(highest_point)),
-        curves,
-        markers,
-    })
-}
-
 /// E0 along a branch, exactly 0 at its unloaded stretch (where rounding could make E0^2 < 0).
-fn e0_from_unloaded(branch: &Branch, onset: &UnconstrainedOnset, lambda: f64) -> Result<Option<f64>> {
+pub(crate) fn e0_from_unloaded(branch: &Branch, onset: &UnconstrainedOnset, lambda: f64) -> Result<Option<f64>> {
     if lambda == onset.lambda_unloaded {
         Ok(Some(0.0))
     } else {
@@ -406,7 +298,7 @@ fn e0_from_unloaded(branch: &Branch, onset: &UnconstrainedOnset, lambda: f64) ->
 
 /// The stretch window of a pull-in figure: from the smallest unloaded stretch to [`OVERSHOOT`]
 /// past the last crossing (cut back later to where the curves end, if a lock comes first).
-fn stretch_window<'a>(onsets: impl Iterator<Item = &'a UnconstrainedOnset>) -> (f64, f64) {
+pub(crate) fn stretch_window<'a>(onsets: impl Iterator<Item = &'a UnconstrainedOnset>) -> (f64, f64) {
     let (mut lo, mut last) = (f64::INFINITY, f64::NEG_INFINITY);
     for o in onsets {
         lo = lo.min(o.lambda_unloaded);
@@ -416,7 +308,7 @@ fn stretch_window<'a>(onsets: impl Iterator<Item = &'a UnconstrainedOnset>) -> (
 }
 
 /// Crossing and Hessian markers of each branch, labelled by the branch's parameter.
-fn markers<'a>(branches: impl Iterator<Item = (&'a String, &'a UnconstrainedOnset)>) -> Vec<Marker> {
+pub(crate) fn markers<'a>(branches: impl Iterator<Item = (&'a String, &'a UnconstrainedOnset)>) -> Vec<Marker> {
     let mut out = Vec::new();
     for (param, o) in branches {
         out.push(Marker {
@@ -438,7 +330,7 @@ fn markers<'a>(branches: impl Iterator<Item = (&'a String, &'a UnconstrainedOnse
 }
 
 /// The largest field among the markers that lie inside the stretch window ending at `hi`.
-fn highest(markers: &[Marker], hi: f64) -> f64 {
+pub(crate) fn highest(markers: &[Marker], hi: f64) -> f64 {
     markers
         .iter()
         .filter(|m| m.lambda <= hi)
@@ -447,7 +339,7 @@ fn highest(markers: &[Marker], hi: f64) -> f64 {
 }
 
 /// The largest stretch sampled on any curve (curves end early at a lock).
-fn last_stretch(curves: &[Curve]) -> f64 {
+pub(crate) fn last_stretch(curves: &[Curve]) -> f64 {
     curves
         .iter()
         .filter_map(|c| c.points.last().map(|p| p.0))

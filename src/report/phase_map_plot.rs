@@ -11,10 +11,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::linear::{axes, colour, colour_bar, render, Coordinate};
-use super::{draw_png, draw_svg, register_font, PlotError, PlotFormat, FAMILY, PALETTE};
+use super::phase_map::{Cell, PhaseMap, Scale, Shade};
 use crate::io::colormap::{Colormap, LEVELS};
-use crate::io::phase_map::{Cell, PhaseMap, Scale, Shade};
+use crate::io::plot::theory::{axes, colour, colour_bar, render, Coordinate};
+use crate::io::plot::{draw_png, draw_svg, register_font, PlotError, PlotFormat, FAMILY, PALETTE};
 
 /// Pixel size of a phase map.
 const SIZE: (u32, u32) = (1100, 850);

@@ -1,4 +1,4 @@
-//! A sweep's results table, `DIR/results.csv` ([`crate::io::sweep`] writes it), read back: the
+//! A sweep's results table, `DIR/results.csv` ([`crate::report::sweep_dir`] writes it), read back: the
 //! header checked against the sweep (`index`, one column per axis key, then [`COLUMNS`]), each
 //! row's fields as written (an empty field is null).
 
@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::csv::records;
-use super::sweep::{COLUMNS, RESULTS_FILE};
+use super::sweep_dir::{COLUMNS, RESULTS_FILE};
+use crate::io::csv::records;
 use crate::study::sweep::Sweep;
 
 /// A results table that cannot be read as the sweep's.
