@@ -46,6 +46,11 @@ fn synthetic(
     points
 }
 
+/// The fitted family of the model's table named `name`.
+fn family(name: &str) -> Family {
+    Family::named(name).unwrap()
+}
+
 fn fitted(family: Family, loading: Loading, points: Vec<Point>) -> Result<Fit, FitError> {
     fit(family, &Data::new(loading, Units::Dimensionless, points).unwrap())
 }
@@ -59,14 +64,14 @@ fn cases() -> Vec<(Family, Material, Loading, Vec<f64>)> {
     let gent = Material::gent(37.3).unwrap();
     let ab = Material::arruda_boyce(4.6).unwrap();
     vec![
-        (Family::Gent, gent, EQUIBIAXIAL, vec![0.5, 1.0, 2.0]),
-        (Family::Gent, gent, FIXED, vec![0.0, 0.4]),
-        (Family::ArrudaBoyce, ab, EQUIBIAXIAL, vec![0.5, 1.5, 3.0]),
-        (Family::ArrudaBoyce, ab, FIXED, vec![0.0, 0.4]),
-        (Family::WlcGent, wlc, EQUIBIAXIAL, vec![0.5, 1.0, 2.0, 3.0]),
-        (Family::WlcGent, wlc, FIXED, vec![0.0, 0.4, 0.8]),
+        (family("gent"), gent, EQUIBIAXIAL, vec![0.5, 1.0, 2.0]),
+        (family("gent"), gent, FIXED, vec![0.0, 0.4]),
+        (family("arruda-boyce"), ab, EQUIBIAXIAL, vec![0.5, 1.5, 3.0]),
+        (family("arruda-boyce"), ab, FIXED, vec![0.0, 0.4]),
+        (family("wlc-gent"), wlc, EQUIBIAXIAL, vec![0.5, 1.0, 2.0, 3.0]),
+        (family("wlc-gent"), wlc, FIXED, vec![0.0, 0.4, 0.8]),
         (
-            Family::WlcGent,
+            family("wlc-gent"),
             Material::wlc_gent(2.5, 40.0).unwrap(),
             EQUIBIAXIAL,
             vec![0.5, 2.0],
@@ -112,7 +117,7 @@ fn physical_data_recover_mu_too() {
         .collect();
     let kv_scale = VoltageScale::new(1.0, eps_r, h).unwrap().kilovolts("V", 1.0).unwrap();
     let data = Data::new(EQUIBIAXIAL, Units::Physical { kv_scale }, points).unwrap();
-    let f = fit(Family::WlcGent, &data).unwrap();
+    let f = fit(family("wlc-gent"), &data).unwrap();
     let names: Vec<&str> = f.parameters.iter().map(|p| p.name).collect();
     assert_eq!(names, ["b", "jm", "mu"]);
     for (p, t) in f.parameters.iter().zip([-5.0, 65.0, mu]) {
@@ -137,7 +142,7 @@ fn standard_errors_predict_the_spread_over_noisy_draws() {
     let mut stderr_sum = [0.0; 2];
     for seed in 0..draws {
         let points = synthetic(material, EQUIBIAXIAL, &[0.5, 1.0, 2.0, 3.0], 10, Some((0.003, seed)));
-        let f = fitted(Family::WlcGent, EQUIBIAXIAL, points).unwrap();
+        let f = fitted(family("wlc-gent"), EQUIBIAXIAL, points).unwrap();
         for (k, p) in f.parameters.iter().enumerate() {
             assert!(
                 (p.value - t[k]).abs() < 4.0 * p.stderr,
@@ -200,7 +205,7 @@ fn undetermined(result: Result<Fit, FitError>) -> (&'static str, String) {
 fn data_far_from_the_lock_cannot_determine_b() {
     let wlc = Material::wlc_gent(-5.0, 65.0).unwrap();
     let (parameter, detail) = undetermined(fitted(
-        Family::WlcGent,
+        family("wlc-gent"),
         EQUIBIAXIAL,
         near_the_reference(wlc, &[0.0, 0.2], 1.27, 7),
     ));
@@ -212,13 +217,13 @@ fn data_far_from_the_lock_cannot_determine_b() {
     // Gent data at the same distance from the lock: Gent's jm is fixed to a few percent, b is not
     let gent = Material::gent(65.0).unwrap();
     let points = near_the_reference(gent, &[0.0, 0.5], 1.8, 8);
-    let f = fitted(Family::Gent, EQUIBIAXIAL, points.clone()).unwrap();
+    let f = fitted(family("gent"), EQUIBIAXIAL, points.clone()).unwrap();
     let jm = f.parameters[0];
     assert!(
         jm.stderr < 0.05 * jm.value && (jm.value - 65.0).abs() < 3.0 * jm.stderr,
         "{jm:?}"
     );
-    assert_eq!(undetermined(fitted(Family::WlcGent, EQUIBIAXIAL, points)).0, "b");
+    assert_eq!(undetermined(fitted(family("wlc-gent"), EQUIBIAXIAL, points)).0, "b");
 }
 
 #[test]
@@ -226,7 +231,7 @@ fn too_few_points_are_refused() {
     let material = Material::gent(30.0).unwrap();
     let points = synthetic(material, EQUIBIAXIAL, &[1.0], 2, None);
     assert!(matches!(
-        fitted(Family::WlcGent, EQUIBIAXIAL, points),
+        fitted(family("wlc-gent"), EQUIBIAXIAL, points),
         Err(FitError::TooFewPoints {
             points: 2,
             parameters: 2

@@ -3,6 +3,7 @@
 //! closure and loads; and the checks that the flags given go with the film.
 
 use clap::{Args, ValueEnum};
+use thinning::model::material::syntaxes;
 use thinning::model::{Closure, Film, Material};
 
 use super::error::CliError;
@@ -43,8 +44,7 @@ pub struct FilmArgs {
     /// Film: constrained (creasing) or unconstrained (pull-in).
     #[arg(long, value_enum)]
     pub film: FilmKind,
-    /// Material: neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM.
-    #[arg(long, value_name = "SPEC", default_value = "neo-hookean")]
+    #[arg(long, value_name = "SPEC", default_value = "neo-hookean", help = format!("Material: {}", syntaxes(" or ")))]
     pub material: Material,
     /// In-plane pre-stretches of a constrained film.
     #[arg(long, value_name = "L1,L2", value_parser = pair, allow_hyphen_values = true,

@@ -6,7 +6,8 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use clap::Args;
 use serde::Serialize;
 use thinning::io::plot::render;
 use thinning::io::units::{parse_length, VoltageScale};
@@ -24,33 +25,28 @@ use super::paths::{self, Named};
 /// Samples per fitted branch in the plot.
 const PLOT_POINTS: usize = 600;
 
-/// A family that can be fitted, as the command line names it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum FamilyArg {
-    /// Gent: jm
-    Gent,
-    /// five-term Arruda-Boyce: n (real, > 1)
-    ArrudaBoyce,
-    /// WLC-Gent: b and jm
-    WlcGent,
+/// The families that can be fitted, as the command line names them, each with its parameters.
+fn family_parser() -> impl TypedValueParser<Value = Family> {
+    let names = Family::all().map(|f| PossibleValue::new(f.name()).help(f.help()));
+    PossibleValuesParser::new(names).map(|name| Family::named(&name).expect("a listed family"))
 }
 
-impl From<FamilyArg> for Family {
-    fn from(f: FamilyArg) -> Self {
-        match f {
-            FamilyArg::Gent => Family::Gent,
-            FamilyArg::ArrudaBoyce => Family::ArrudaBoyce,
-            FamilyArg::WlcGent => Family::WlcGent,
-        }
-    }
+/// The help of FAMILY: `The material family to fit: gent (jm), ...`.
+fn family_help() -> String {
+    let families: Vec<String> = Family::all()
+        .map(|f| {
+            let names: Vec<&str> = f.parameters().iter().map(|p| p.name).collect();
+            format!("{} ({})", f.name(), names.join(", "))
+        })
+        .collect();
+    format!("The material family to fit: {}", families.join(", "))
 }
 
 /// Arguments of `thinning fit`.
 #[derive(Debug, Args)]
 pub struct FitArgs {
-    /// The material family to fit: gent (jm), arruda-boyce (n), wlc-gent (b, jm).
-    #[arg(value_enum)]
-    family: FamilyArg,
+    #[arg(value_parser = family_parser(), help = family_help())]
+    family: Family,
     /// The measured points (CSV): dead_load,lambda,e (equibiaxial) or traction,lambda2,e
     /// (fixed-lambda1), dimensionless; or physical: lambda (lambda2),voltage_kv and optionally
     /// dead_load_kpa (traction_kpa), with --eps-r and --thickness, fitting mu too.
@@ -135,7 +131,7 @@ pub fn run(args: &FitArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let table = read_table(&args.data, loading)?;
     let units = units(args, table.physical)?;
     let data = table.into_data(units)?;
-    let fitted = fit(args.family.into(), &data)?;
+    let fitted = fit(args.family, &data)?;
     let failures = fitted.failures(&data)?;
     let report = report(args, &fitted, &data, &failures);
     if args.json {

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use clap::Args;
 use thinning::io::csv::{write_failure_map, write_threshold_map};
 use thinning::io::plot::theory::{render_failure_map, render_map};
+use thinning::model::material::syntaxes;
 use thinning::model::{Direction, Material, Mechanism};
 use thinning::paper::theory::{direction_name, FailureMap, ThresholdMap};
 
@@ -22,9 +23,8 @@ pub struct MapArgs {
     /// Film: constrained (E_c over the pre-stretches) or unconstrained (failure over dead load and material).
     #[arg(long, value_enum)]
     film: FilmKind,
-    /// Material: neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM; unconstrained:
-    /// one parameter a range, e.g. gent:jm=20..200.
-    #[arg(long, value_name = "SPEC", default_value = "neo-hookean")]
+    #[arg(long, value_name = "SPEC", default_value = "neo-hookean",
+          help = format!("Material: {}; unconstrained: one parameter a range, e.g. gent:jm=20..200", syntaxes(" or ")))]
     material: String,
     /// Range of the pre-stretch lambda1 (constrained).
     #[arg(long, value_name = "A..B", value_parser = span, required_if_eq("film", "constrained"))]

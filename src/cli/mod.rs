@@ -192,7 +192,7 @@ enum Command {
     /// Calibrate a material to measured homogeneous loading branches (the SM's simultaneous fit)
     ///
     /// Fits the branches E0 of an unconstrained film, several loads at once, by Levenberg-Marquardt:
-    /// FAMILY gent (jm), arruda-boyce (n, real, > 1) or wlc-gent (b, jm). Prints the parameters
+    /// FAMILY is one of those listed under Arguments, with its parameters. Prints the parameters
     /// with their standard errors (from s^2 (J^T J)^-1 at the optimum), the rms residual, the
     /// fitted material as a spec usable as --material, and each branch's predicted failure. Data
     /// (CSV, `#` lines are comments): dead_load,lambda,e (equibiaxial) or traction,lambda2,e

@@ -2,13 +2,14 @@
 
 use thiserror::Error;
 
+use super::material::syntaxes;
 use crate::number::Num;
 
 /// Everything that can go wrong when the model is asked for a state or a threshold.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ModelError {
-    /// A material spec string that is not one of the four families.
-    #[error("unknown material '{spec}': allowed are neo-hookean, arruda-boyce:n=N, gent:jm=JM, wlc-gent:b=B,jm=JM")]
+    /// A material spec string that is not one of the families of [`crate::model::material::MATERIALS`].
+    #[error("unknown material '{spec}': allowed are {}", syntaxes(", "))]
     UnknownMaterial { spec: String },
 
     /// A material spec whose family is known but whose parameters are malformed.

@@ -21,13 +21,14 @@
 mod family;
 mod lm;
 
-pub use family::{Family, Lower, ParameterSpec, Scale, Starts, MU};
+pub use family::{Family, MU};
 
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::{Mat, Parallelism};
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::model::material::calibration::{Calibrated, Lower, Starts};
 use crate::model::{Branch, Closure, Material, Mechanism, ModelError};
 use crate::number::Num;
 
@@ -327,7 +328,7 @@ const PUSHING: f64 = 1e-4;
 struct Problem<'a> {
     family: Family,
     data: &'a Data,
-    specs: Vec<ParameterSpec>,
+    specs: Vec<Calibrated>,
     lowers: Vec<Option<f64>>,
 }
 

@@ -4,6 +4,10 @@
 //! needed for the second lambda3-derivative of the gradient coefficients a_i, which contain W').
 //! Every material is normalised so that mu = 2 W'(3) = 1; a state beyond a material's domain is a
 //! typed [`ModelError::OutsideDomain`], never NaN.
+//!
+//! One file per material: its closed forms, its constructor and its entry of the table
+//! [`MATERIALS`], from which parsing, the unknown-material message, the command line's help
+//! texts and the fit's families take their lists.
 
 use std::fmt;
 use std::str::FromStr;
@@ -11,6 +15,14 @@ use std::str::FromStr;
 use super::error::{ModelError, Result};
 use super::jet::Jet;
 use crate::number::Num;
+
+mod arruda_boyce;
+pub mod calibration;
+mod gent;
+mod neo_hookean;
+mod wlc_gent;
+
+use calibration::Calibration;
 
 /// An isotropic incompressible strain energy W(I), I = tr(F^T F).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,52 +52,82 @@ pub enum Material {
     },
 }
 
-/// Coefficients of I^k - 3^k, k = 1..5, of the Arruda-Boyce series before normalisation.
-fn arruda_boyce_coefficients(n: f64) -> [f64; 5] {
-    [
-        0.5,
-        1.0 / (20.0 * n),
-        11.0 / (1050.0 * n * n),
-        19.0 / (7000.0 * n.powi(3)),
-        519.0 / (673750.0 * n.powi(4)),
-    ]
+/// A material family: what its spec string, its messages and its calibration say of it.
+#[derive(Clone, Copy, Debug)]
+pub struct MaterialInfo {
+    /// its name in a spec string, e.g. `wlc-gent`
+    pub name: &'static str,
+    /// its name in prose, e.g. `WLC-Gent`
+    pub title: &'static str,
+    /// its parameters, in the order of the spec string (`b`, `jm`)
+    pub parameters: &'static [&'static str],
+    /// the material with these parameter values (one per name of `parameters`), checked
+    pub build: fn(&[f64]) -> Result<Material>,
+    /// how `thinning fit` calibrates it, if it can
+    pub calibration: Option<Calibration>,
+}
+
+/// Every material family, in the order of messages and help texts.
+pub const MATERIALS: [&MaterialInfo; 4] = [&neo_hookean::INFO, &arruda_boyce::INFO, &gent::INFO, &wlc_gent::INFO];
+
+impl MaterialInfo {
+    /// The family of spec name `name`.
+    pub fn named(name: &str) -> Option<&'static MaterialInfo> {
+        MATERIALS.into_iter().find(|m| m.name == name)
+    }
+
+    /// Its parameters as a spec string wants them: `b=B,jm=JM` (empty without parameters).
+    pub fn keys(&self) -> String {
+        self.parameters
+            .iter()
+            .map(|p| format!("{p}={}", p.to_uppercase()))
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+
+    /// Its spec string's form: `neo-hookean`, `gent:jm=JM`, `wlc-gent:b=B,jm=JM`.
+    pub fn syntax(&self) -> String {
+        match self.parameters {
+            [] => self.name.to_string(),
+            _ => format!("{}:{}", self.name, self.keys()),
+        }
+    }
+}
+
+/// Every family's [`MaterialInfo::syntax`], separated by commas, the last by `last`
+/// (`neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM`).
+pub fn syntaxes(last: &str) -> String {
+    let all: Vec<String> = MATERIALS.iter().map(|m| m.syntax()).collect();
+    match all.split_last() {
+        Some((tail, rest)) if !rest.is_empty() => format!("{}{last}{tail}", rest.join(", ")),
+        _ => all.join(""),
+    }
 }
 
 impl Material {
     /// Arruda-Boyce with `n` links; `n` must be finite and > 0.
     pub fn arruda_boyce(n: f64) -> Result<Self> {
-        if !(n.is_finite() && n > 0.0) {
-            return Err(ModelError::InvalidParameter {
-                name: "n",
-                value: n,
-                allowed: "arruda-boyce needs a finite n > 0",
-            });
-        }
-        let inv_c0 = 1.0
-            + 3.0 / (5.0 * n)
-            + 99.0 / (175.0 * n * n)
-            + 513.0 / (875.0 * n.powi(3))
-            + 42039.0 / (67375.0 * n.powi(4));
-        Ok(Material::ArrudaBoyce { n, c0: 1.0 / inv_c0 })
+        arruda_boyce::new(n)
     }
 
     /// Gent with locking parameter `jm` > 0.
     pub fn gent(jm: f64) -> Result<Self> {
-        check_jm(jm)?;
-        Ok(Material::Gent { jm })
+        gent::new(jm)
     }
 
     /// WLC-Gent with parameters `b` (not -1 or -1/2) and `jm` > 0.
     pub fn wlc_gent(b: f64, jm: f64) -> Result<Self> {
-        check_jm(jm)?;
-        if !b.is_finite() || b == -1.0 || b == -0.5 {
-            return Err(ModelError::InvalidParameter {
-                name: "b",
-                value: b,
-                allowed: "wlc-gent needs a finite b other than -1 and -0.5",
-            });
+        wlc_gent::new(b, jm)
+    }
+
+    /// The material's family in the table.
+    pub fn info(&self) -> &'static MaterialInfo {
+        match self {
+            Material::NeoHookean => &neo_hookean::INFO,
+            Material::ArrudaBoyce { .. } => &arruda_boyce::INFO,
+            Material::Gent { .. } => &gent::INFO,
+            Material::WlcGent { .. } => &wlc_gent::INFO,
         }
-        Ok(Material::WlcGent { b, jm })
     }
 
     /// The largest admissible I - 3, if the material locks.
@@ -94,15 +136,7 @@ impl Material {
         match *self {
             Material::NeoHookean | Material::ArrudaBoyce { .. } => None,
             Material::Gent { jm } => Some(jm),
-            Material::WlcGent { b, jm } => {
-                let bb = b / (1.0 + b);
-                // second log argument b x + Jm > 0 restricts x only when bb < 0
-                if bb < 0.0 {
-                    Some(jm.min(-jm / bb))
-                } else {
-                    Some(jm)
-                }
-            }
+            Material::WlcGent { b, jm } => Some(wlc_gent::lock_excess(b, jm)),
         }
     }
 
@@ -133,71 +167,28 @@ impl Material {
     pub(crate) fn derivatives_unchecked(&self, i: f64) -> [f64; 4] {
         let x = i - 3.0;
         match *self {
-            Material::NeoHookean => [0.5 * x, 0.5, 0.0, 0.0],
-            Material::ArrudaBoyce { n, c0 } => {
-                let c = arruda_boyce_coefficients(n);
-                let mut w = 0.0;
-                let mut w1 = 0.0;
-                let mut w2 = 0.0;
-                let mut w3 = 0.0;
-                for (k, ck) in c.iter().enumerate() {
-                    let p = (k + 1) as i32;
-                    let kf = p as f64;
-                    w += ck * (i.powi(p) - 3f64.powi(p));
-                    w1 += ck * kf * i.powi(p - 1);
-                    if p >= 2 {
-                        w2 += ck * kf * (kf - 1.0) * i.powi(p - 2);
-                    }
-                    if p >= 3 {
-                        w3 += ck * kf * (kf - 1.0) * (kf - 2.0) * i.powi(p - 3);
-                    }
-                }
-                [c0 * w, c0 * w1, c0 * w2, c0 * w3]
-            }
-            Material::Gent { jm } => {
-                let r = 1.0 / (jm - x);
-                [
-                    -0.5 * jm * (1.0 - x / jm).ln(),
-                    0.5 * jm * r,
-                    0.5 * jm * r * r,
-                    jm * r * r * r,
-                ]
-            }
-            Material::WlcGent { b, jm } => {
-                // W = c [ln(bb x + Jm) - ln(Jm - x)], c = (1/2)(1+B) Jm/(1+2B), bb = B/(1+B)
-                let c = 0.5 * (1.0 + b) * jm / (1.0 + 2.0 * b);
-                let bb = b / (1.0 + b);
-                let p = 1.0 / (bb * x + jm);
-                let q = 1.0 / (jm - x);
-                [
-                    c * ((bb * x + jm) * q).ln(),
-                    c * (bb * p + q),
-                    c * (-bb * bb * p * p + q * q),
-                    c * (2.0 * bb.powi(3) * p.powi(3) + 2.0 * q.powi(3)),
-                ]
-            }
+            Material::NeoHookean => neo_hookean::derivatives(x),
+            Material::ArrudaBoyce { n, c0 } => arruda_boyce::derivatives(n, c0, i),
+            Material::Gent { jm } => gent::derivatives(jm, x),
+            Material::WlcGent { b, jm } => wlc_gent::derivatives(b, jm, x),
         }
     }
 
     /// The material's parameters by name, in the order of its spec string: none (neo-Hookean),
     /// `n`, `jm`, or `b, jm`.
     pub fn parameters(&self) -> Vec<(&'static str, f64)> {
-        match *self {
+        let values = match *self {
             Material::NeoHookean => Vec::new(),
-            Material::ArrudaBoyce { n, .. } => vec![("n", n)],
-            Material::Gent { jm } => vec![("jm", jm)],
-            Material::WlcGent { b, jm } => vec![("b", b), ("jm", jm)],
-        }
+            Material::ArrudaBoyce { n, .. } => vec![n],
+            Material::Gent { jm } => vec![jm],
+            Material::WlcGent { b, jm } => vec![b, jm],
+        };
+        self.info().parameters.iter().copied().zip(values).collect()
     }
 
-    /// dW'/dp at the invariant `i` for each parameter p of [`Material::parameters`], in that order,
-    /// in closed form (the material's parameters, not I, vary; mu = 2 W'(3) stays 1):
-    /// - Arruda-Boyce, W' = c0 S, S = sum_k k a_k n^(1-k) I^(k-1), 1/c0 = D(n):
-    ///   dW'/dn = c0 dS/dn - c0^2 D'(n) S;
-    /// - Gent, W' = (Jm/2)/(Jm - x), x = I - 3: dW'/dJm = -x / (2 (Jm - x)^2);
-    /// - WLC-Gent, W' = c (bb p + q), c = (1+B) Jm / (2 (1+2B)), bb = B/(1+B), p = 1/(bb x + Jm),
-    ///   q = 1/(Jm - x): dW'/dB = c_B (bb p + q) + c Jm p^2/(1+B)^2 with c_B = -Jm/(2 (1+2B)^2),
-    ///   dW'/dJm = (c/Jm)(bb p + q) - c (bb p^2 + q^2).
+    /// dW'/dp at the invariant `i` for each parameter p of [`Material::parameters`], in that
+    /// order, in closed form (the material's parameters, not I, vary; mu = 2 W'(3) stays 1);
+    /// each material's file gives its derivation.
     pub fn w1_parameter_gradient(&self, i: f64) -> Result<Vec<f64>> {
         if !self.admits(i) {
             return Err(self.outside(i));
@@ -205,33 +196,9 @@ impl Material {
         let x = i - 3.0;
         Ok(match *self {
             Material::NeoHookean => Vec::new(),
-            Material::ArrudaBoyce { n, c0 } => {
-                let c = arruda_boyce_coefficients(n);
-                let (mut s, mut ds) = (0.0, 0.0);
-                for (k, ck) in c.iter().enumerate() {
-                    // ck k I^(k-1) with ck proportional to n^(-k) (k counted from 0)
-                    let term = ck * (k + 1) as f64 * i.powi(k as i32);
-                    s += term;
-                    ds -= k as f64 * term / n;
-                }
-                let dd = -3.0 / (5.0 * n * n)
-                    - 2.0 * 99.0 / (175.0 * n.powi(3))
-                    - 3.0 * 513.0 / (875.0 * n.powi(4))
-                    - 4.0 * 42039.0 / (67375.0 * n.powi(5));
-                vec![c0 * ds - c0 * c0 * dd * s]
-            }
-            Material::Gent { jm } => vec![-0.5 * x / ((jm - x) * (jm - x))],
-            Material::WlcGent { b, jm } => {
-                let c = 0.5 * (1.0 + b) * jm / (1.0 + 2.0 * b);
-                let bb = b / (1.0 + b);
-                let p = 1.0 / (bb * x + jm);
-                let q = 1.0 / (jm - x);
-                let c_b = -0.5 * jm / ((1.0 + 2.0 * b) * (1.0 + 2.0 * b));
-                vec![
-                    c_b * (bb * p + q) + c * jm * p * p / ((1.0 + b) * (1.0 + b)),
-                    (c / jm) * (bb * p + q) - c * (bb * p * p + q * q),
-                ]
-            }
+            Material::ArrudaBoyce { n, c0 } => arruda_boyce::w1_gradient(n, c0, i),
+            Material::Gent { jm } => gent::w1_gradient(jm, x),
+            Material::WlcGent { b, jm } => wlc_gent::w1_gradient(b, jm, x),
         })
     }
 
@@ -268,38 +235,26 @@ impl Material {
     }
 }
 
-fn check_jm(jm: f64) -> Result<()> {
-    if jm.is_finite() && jm > 0.0 {
-        Ok(())
-    } else {
-        Err(ModelError::InvalidParameter {
-            name: "jm",
-            value: jm,
-            allowed: "jm must be finite and > 0",
-        })
-    }
-}
-
 impl fmt::Display for Material {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Material::NeoHookean => write!(f, "neo-hookean"),
-            Material::ArrudaBoyce { n, .. } => write!(f, "arruda-boyce:n={}", Num(*n)),
-            Material::Gent { jm } => write!(f, "gent:jm={}", Num(*jm)),
-            Material::WlcGent { b, jm } => write!(f, "wlc-gent:b={},jm={}", Num(*b), Num(*jm)),
+        write!(f, "{}", self.info().name)?;
+        for (k, (name, value)) in self.parameters().into_iter().enumerate() {
+            let separator = if k == 0 { ':' } else { ',' };
+            write!(f, "{separator}{name}={}", Num(value))?;
         }
+        Ok(())
     }
 }
 
 /// Parse `key=value,key=value` into the values of exactly the `keys` given, in that order.
-fn parse_params<const K: usize>(spec: &str, body: &str, keys: [&str; K]) -> Result<[f64; K]> {
+fn parse_params(spec: &str, body: &str, keys: &[&str]) -> Result<Vec<f64>> {
     let malformed = |reason: String| ModelError::MalformedSpec {
         spec: spec.to_string(),
         reason,
     };
     let expected = keys.join(",");
-    let mut out = [f64::NAN; K];
-    let mut seen = [false; K];
+    let mut out = vec![f64::NAN; keys.len()];
+    let mut seen = vec![false; keys.len()];
     for part in body.split(',') {
         let (key, value) = part
             .split_once('=')
@@ -329,40 +284,27 @@ fn parse_params<const K: usize>(spec: &str, body: &str, keys: [&str; K]) -> Resu
 impl FromStr for Material {
     type Err = ModelError;
 
-    /// Parse exactly `neo-hookean`, `arruda-boyce:n=N`, `gent:jm=JM` or `wlc-gent:b=B,jm=JM`.
+    /// Parse exactly one of the forms of [`MATERIALS`]: `neo-hookean`, `arruda-boyce:n=N`,
+    /// `gent:jm=JM` or `wlc-gent:b=B,jm=JM`.
     fn from_str(spec: &str) -> Result<Self> {
         let s = spec.trim();
         let (family, body) = match s.split_once(':') {
             Some((f, b)) => (f, Some(b)),
             None => (s, None),
         };
-        let need_body = |keys: &str| {
-            body.ok_or_else(|| ModelError::MalformedSpec {
-                spec: spec.to_string(),
-                reason: format!("{family} needs parameters: {family}:{keys}"),
-            })
+        let info = MaterialInfo::named(family).ok_or_else(|| ModelError::UnknownMaterial { spec: spec.to_string() })?;
+        let malformed = |reason: String| ModelError::MalformedSpec {
+            spec: spec.to_string(),
+            reason,
         };
-        match family {
-            "neo-hookean" => match body {
-                None => Ok(Material::NeoHookean),
-                Some(_) => Err(ModelError::MalformedSpec {
-                    spec: spec.to_string(),
-                    reason: "neo-hookean takes no parameters".to_string(),
-                }),
-            },
-            "arruda-boyce" => {
-                let [n] = parse_params(spec, need_body("n=N")?, ["n"])?;
-                Material::arruda_boyce(n)
-            }
-            "gent" => {
-                let [jm] = parse_params(spec, need_body("jm=JM")?, ["jm"])?;
-                Material::gent(jm)
-            }
-            "wlc-gent" => {
-                let [b, jm] = parse_params(spec, need_body("b=B,jm=JM")?, ["b", "jm"])?;
-                Material::wlc_gent(b, jm)
-            }
-            _ => Err(ModelError::UnknownMaterial { spec: spec.to_string() }),
+        match (info.parameters, body) {
+            ([], None) => (info.build)(&[]),
+            ([], Some(_)) => Err(malformed(format!("{family} takes no parameters"))),
+            (_, None) => Err(malformed(format!(
+                "{family} needs parameters: {family}:{}",
+                info.keys()
+            ))),
+            (keys, Some(body)) => (info.build)(&parse_params(spec, body, keys)?),
         }
     }
 }
@@ -383,6 +325,34 @@ mod tests {
         .iter()
         .map(|s| s.parse().unwrap())
         .collect()
+    }
+
+    /// Each material's entry is found by its name, builds the material its spec parses to, and
+    /// every entry of the table is among the materials tested here.
+    #[test]
+    fn the_table_holds_every_material_once() {
+        for m in all() {
+            let info = m.info();
+            assert_eq!(MATERIALS.iter().filter(|t| t.name == info.name).count(), 1, "{m}");
+            let values: Vec<f64> = m.parameters().iter().map(|p| p.1).collect();
+            assert_eq!((info.build)(&values).unwrap(), m);
+        }
+        for info in MATERIALS {
+            assert!(
+                all().iter().any(|m| m.info().name == info.name),
+                "{} untested",
+                info.name
+            );
+        }
+        let unknown = ModelError::UnknownMaterial { spec: "rubber".into() };
+        assert_eq!(
+            unknown.to_string(),
+            "unknown material 'rubber': allowed are neo-hookean, arruda-boyce:n=N, gent:jm=JM, wlc-gent:b=B,jm=JM"
+        );
+        assert_eq!(
+            syntaxes(" or "),
+            "neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM"
+        );
     }
 
     #[test]
