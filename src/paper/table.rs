@@ -74,7 +74,57 @@ pub struct Table {
 /// (incompressible), pull-in by the onset of the neo-Hookean equibiaxial branch without dead load.
 pub fn table_one() -> Result<Table> {
     let nh = Material::NeoHookean;
-    let creasing = constrained_onset(&nh, 1.0, 1.0, None)?;
+    Ok(Table {
+        cases: vec![creasing(&nh)?, pullin(nh)?],
+    })
+}
+
+/// A published value given as one number.
+fn single(text: &'static str, v: f64) -> Published {
+    Published { text, low: v, high: v }
+}
+
+/// The creasing case: a constrained film without pre-stretch.
+fn creasing(nh: &Material) -> Result<Case> {
+    let creasing = constrained_onset(nh, 1.0, 1.0, None)?;
+    Ok(Case {
+        case: "creasing, no pre-stretch",
+        setting: "constrained film, neo-Hookean, lambda1 = lambda2 = 1",
+        experiment: Entry {
+            method: "measured",
+            source: "[WaEE11], Fig. 3b",
+            published: single("0.85", 0.85),
+            e_c: None,
+            lambda: None,
+            closed_form: None,
+        },
+        other_theory: Entry {
+            method: "FEM",
+            source: "[WaEE11], Fig. 4b",
+            published: single("1.03", 1.03),
+            e_c: None,
+            lambda: None,
+            closed_form: None,
+        },
+        this_theory: Entry {
+            method: "catastrophic thinning, eq. (4.1)",
+            source: "the paper's eq. (2)",
+            published: single("0.816", 0.816),
+            e_c: Some(creasing.e_c),
+            lambda: Some(1.0),
+            closed_form: Some(ClosedForm {
+                e_c: "sqrt(2/3)",
+                e_c_value: (2.0f64 / 3.0).sqrt(),
+                lambda: None,
+                lambda_value: None,
+            }),
+        },
+    })
+}
+
+/// The pull-in case: an unconstrained equibiaxial film without dead load, its Hessian peak the
+/// other theory's value.
+fn pullin(nh: Material) -> Result<Case> {
     let pullin = Branch::new(nh, Closure::Equibiaxial { dead_load: 0.0 })?.onset()?;
     let (lambda_h, e_h) = match (pullin.lambda_hessian, pullin.e_hessian) {
         (Some(l), Some(e)) => (l, e),
@@ -87,85 +137,47 @@ pub fn table_one() -> Result<Table> {
             })
         }
     };
-    let single = |text: &'static str, v: f64| Published { text, low: v, high: v };
-    Ok(Table {
-        cases: vec![
-            Case {
-                case: "creasing, no pre-stretch",
-                setting: "constrained film, neo-Hookean, lambda1 = lambda2 = 1",
-                experiment: Entry {
-                    method: "measured",
-                    source: "[WaEE11], Fig. 3b",
-                    published: single("0.85", 0.85),
-                    e_c: None,
-                    lambda: None,
-                    closed_form: None,
-                },
-                other_theory: Entry {
-                    method: "FEM",
-                    source: "[WaEE11], Fig. 4b",
-                    published: single("1.03", 1.03),
-                    e_c: None,
-                    lambda: None,
-                    closed_form: None,
-                },
-                this_theory: Entry {
-                    method: "catastrophic thinning, eq. (4.1)",
-                    source: "the paper's eq. (2)",
-                    published: single("0.816", 0.816),
-                    e_c: Some(creasing.e_c),
-                    lambda: Some(1.0),
-                    closed_form: Some(ClosedForm {
-                        e_c: "sqrt(2/3)",
-                        e_c_value: (2.0f64 / 3.0).sqrt(),
-                        lambda: None,
-                        lambda_value: None,
-                    }),
-                },
+    Ok(Case {
+        case: "pull-in, no dead load",
+        setting: "unconstrained film, neo-Hookean, equibiaxial, s = 0",
+        experiment: Entry {
+            method: "measured",
+            source: "[Pelr98]",
+            published: Published {
+                text: "0.678-0.686",
+                low: 0.678,
+                high: 0.686,
             },
-            Case {
-                case: "pull-in, no dead load",
-                setting: "unconstrained film, neo-Hookean, equibiaxial, s = 0",
-                experiment: Entry {
-                    method: "measured",
-                    source: "[Pelr98]",
-                    published: Published {
-                        text: "0.678-0.686",
-                        low: 0.678,
-                        high: 0.686,
-                    },
-                    e_c: None,
-                    lambda: None,
-                    closed_form: None,
-                },
-                other_theory: Entry {
-                    method: "Hessian (peak of E0, snap-through)",
-                    source: "[Suo1]",
-                    published: single("0.687", 0.687),
-                    e_c: Some(e_h),
-                    lambda: Some(lambda_h),
-                    closed_form: Some(ClosedForm {
-                        e_c: "sqrt(3)/2 * 2^(-1/3)",
-                        e_c_value: 0.75f64.sqrt() * 2f64.powf(-1.0 / 3.0),
-                        lambda: Some("2^(1/3)"),
-                        lambda_value: Some(2f64.cbrt()),
-                    }),
-                },
-                this_theory: Entry {
-                    method: "catastrophic thinning, crossing of E0 with E_c (4.1)",
-                    source: "the paper's eq. (2)",
-                    published: single("0.680", 0.680),
-                    e_c: Some(pullin.e_c),
-                    lambda: Some(pullin.lambda_at_onset),
-                    closed_form: Some(ClosedForm {
-                        e_c: "sqrt(2)/3^(2/3)",
-                        e_c_value: 2f64.sqrt() / 3f64.powf(2.0 / 3.0),
-                        lambda: Some("3^(1/6)"),
-                        lambda_value: Some(3f64.powf(1.0 / 6.0)),
-                    }),
-                },
-            },
-        ],
+            e_c: None,
+            lambda: None,
+            closed_form: None,
+        },
+        other_theory: Entry {
+            method: "Hessian (peak of E0, snap-through)",
+            source: "[Suo1]",
+            published: single("0.687", 0.687),
+            e_c: Some(e_h),
+            lambda: Some(lambda_h),
+            closed_form: Some(ClosedForm {
+                e_c: "sqrt(3)/2 * 2^(-1/3)",
+                e_c_value: 0.75f64.sqrt() * 2f64.powf(-1.0 / 3.0),
+                lambda: Some("2^(1/3)"),
+                lambda_value: Some(2f64.cbrt()),
+            }),
+        },
+        this_theory: Entry {
+            method: "catastrophic thinning, crossing of E0 with E_c (4.1)",
+            source: "the paper's eq. (2)",
+            published: single("0.680", 0.680),
+            e_c: Some(pullin.e_c),
+            lambda: Some(pullin.lambda_at_onset),
+            closed_form: Some(ClosedForm {
+                e_c: "sqrt(2)/3^(2/3)",
+                e_c_value: 2f64.sqrt() / 3f64.powf(2.0 / 3.0),
+                lambda: Some("3^(1/6)"),
+                lambda_value: Some(3f64.powf(1.0 / 6.0)),
+            }),
+        },
     })
 }
 

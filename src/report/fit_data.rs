@@ -172,6 +172,9 @@ pub fn read_table(path: &Path, loading: Loading) -> Result<Table, FitDataError> 
     parse_table(&text, path, loading)
 }
 
+/// A column's name and where it is in a line (none: an optional column left out).
+type Column = (&'static str, Option<usize>);
+
 /// Parse the text of a data file (`path` names it in errors).
 pub fn parse_table(text: &str, path: &Path, loading: Loading) -> Result<Table, FitDataError> {
     let mut lines = text
@@ -188,6 +191,26 @@ pub fn parse_table(text: &str, path: &Path, loading: Loading) -> Result<Table, F
         .next()
         .ok_or_else(|| header_error(1, "no header: the file holds no data".to_string()))?;
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let (physical, columns) = read_header(&names, loading).map_err(|reason| header_error(header_line, reason))?;
+    let mut table = Table {
+        path: path.to_path_buf(),
+        physical,
+        loading,
+        columns: columns.map(|(n, _)| n.to_string()),
+        lines: Vec::new(),
+        points: Vec::new(),
+    };
+    for (row, (line, text)) in lines.enumerate() {
+        let point = read_point(text, names.len(), &columns).map_err(|e| e.at(path, line, row + 1))?;
+        table.lines.push(line);
+        table.points.push(point);
+    }
+    Ok(table)
+}
+
+/// The layout the header `names` is of (physical if it names a voltage) and its load, stretch
+/// and value columns; or why it is none.
+fn read_header(names: &[&str], loading: Loading) -> Result<(bool, [Column; 3]), String> {
     let [dimensionless, physical] = layouts(loading);
     let layout = if names.contains(&physical.value) {
         physical
@@ -205,13 +228,12 @@ pub fn parse_table(text: &str, path: &Path, loading: Loading) -> Result<Table, F
     };
     for (k, name) in names.iter().enumerate() {
         if ![layout.load, layout.stretch, layout.value].contains(name) {
-            return Err(header_error(
-                header_line,
-                format!("unknown column '{name}' (the {closure} closure takes {expected})"),
+            return Err(format!(
+                "unknown column '{name}' (the {closure} closure takes {expected})"
             ));
         }
         if names[..k].contains(name) {
-            return Err(header_error(header_line, format!("column '{name}' given twice")));
+            return Err(format!("column '{name}' given twice"));
         }
     }
     let position = |name: &str| names.iter().position(|n| *n == name);
@@ -220,47 +242,63 @@ pub fn parse_table(text: &str, path: &Path, loading: Loading) -> Result<Table, F
         required.insert(0, layout.load);
     }
     if let Some(missing) = required.iter().find(|n| position(n).is_none()) {
-        return Err(header_error(
-            header_line,
-            format!("no column '{missing}' (the {closure} closure takes {expected})"),
+        return Err(format!(
+            "no column '{missing}' (the {closure} closure takes {expected})"
         ));
     }
     let columns = [layout.load, layout.stretch, layout.value].map(|n| (n, position(n)));
-    let mut table = Table {
-        path: path.to_path_buf(),
-        physical: layout.physical,
-        loading,
-        columns: columns.map(|(n, _)| n.to_string()),
-        lines: Vec::new(),
-        points: Vec::new(),
-    };
-    for (row, (line, text)) in lines.enumerate() {
-        let row = row + 1;
-        let fields: Vec<&str> = text.split(',').map(str::trim).collect();
-        if fields.len() != names.len() {
-            return Err(FitDataError::Width {
-                path: path.to_path_buf(),
+    Ok((layout.physical, columns))
+}
+
+/// What is wrong with one data line, before its place in the file is added.
+enum RowError {
+    /// it has `count` fields, not `expected`
+    Width { count: usize, expected: usize },
+    /// a field of `column` is not a number
+    Field { column: &'static str, reason: String },
+}
+
+impl RowError {
+    /// The error at `line` (data row `row`) of `path`.
+    fn at(self, path: &Path, line: usize, row: usize) -> FitDataError {
+        let path = path.to_path_buf();
+        match self {
+            RowError::Width { count, expected } => FitDataError::Width {
+                path,
                 line,
                 row,
-                count: fields.len(),
-                expected: names.len(),
-            });
+                count,
+                expected,
+            },
+            RowError::Field { column, reason } => FitDataError::Field {
+                path,
+                line,
+                row,
+                column: column.to_string(),
+                reason,
+            },
         }
-        let number = |(name, at): (&str, Option<usize>)| -> Result<f64, FitDataError> {
-            let Some(at) = at else { return Ok(0.0) };
-            fields[at].parse::<f64>().map_err(|_| FitDataError::Field {
-                path: path.to_path_buf(),
-                line,
-                row,
-                column: name.to_string(),
-                reason: format!("'{}' is not a number", fields[at]),
-            })
-        };
-        let [load, stretch, value] = [number(columns[0])?, number(columns[1])?, number(columns[2])?];
-        table.lines.push(line);
-        table.points.push(Point { load, stretch, value });
     }
-    Ok(table)
+}
+
+/// The point of one data line of `width` fields (a load left out is 0).
+fn read_point(text: &str, width: usize, columns: &[Column; 3]) -> Result<Point, RowError> {
+    let fields: Vec<&str> = text.split(',').map(str::trim).collect();
+    if fields.len() != width {
+        return Err(RowError::Width {
+            count: fields.len(),
+            expected: width,
+        });
+    }
+    let number = |(name, at): Column| -> Result<f64, RowError> {
+        let Some(at) = at else { return Ok(0.0) };
+        fields[at].parse::<f64>().map_err(|_| RowError::Field {
+            column: name,
+            reason: format!("'{}' is not a number", fields[at]),
+        })
+    };
+    let [load, stretch, value] = [number(columns[0])?, number(columns[1])?, number(columns[2])?];
+    Ok(Point { load, stretch, value })
 }
 
 #[cfg(test)]

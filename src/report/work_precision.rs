@@ -158,6 +158,9 @@ struct Panel {
     target: Option<f64>,
 }
 
+/// A log-log chart of one panel.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -177,82 +180,94 @@ fn draw<DB: DrawingBackend>(
         .collect();
     let areas = root.split_evenly((1, shown.len()));
     for (area, panel) in areas.iter().zip(shown) {
-        let ys = panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1));
-        let yr = log_range(ys, panel.target, 2.5);
-        // more than three decades: label the decades only
-        let wide = yr.end / yr.start > 1e3;
-        let mut chart = ChartBuilder::on(area)
-            .margin(20)
-            .x_label_area_size(60)
-            .y_label_area_size(90)
-            .build_cartesian_2d(xr.clone().log_scale(), yr.clone().log_scale())
-            .map_err(err)?;
+        draw_panel(area, panel, schemes, xr.clone()).map_err(err)?;
+    }
+    Ok(())
+}
+
+/// One panel: its axes over `xr` and the panel's errors, the target guide, the schemes' lines
+/// and the legend.
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    schemes: &[String],
+    xr: Range<f64>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let ys = panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1));
+    let yr = log_range(ys, panel.target, 2.5);
+    // more than three decades: label the decades only
+    let wide = yr.end / yr.start > 1e3;
+    let mut chart = ChartBuilder::on(area)
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(90)
+        .build_cartesian_2d(xr.clone().log_scale(), yr.clone().log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc("wall time (s)")
+        .y_desc(panel.y_desc)
+        .label_style((FAMILY, 18))
+        .axis_desc_style((FAMILY, 20))
+        .x_label_formatter(&|v| tick(*v, false))
+        .y_label_formatter(&|v| tick(*v, wide))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    if let Some(t) = panel.target {
+        let guide = BLACK.mix(0.6).stroke_width(1);
         chart
-            .configure_mesh()
-            .x_desc("wall time (s)")
-            .y_desc(panel.y_desc)
-            .label_style((FAMILY, 18))
-            .axis_desc_style((FAMILY, 20))
-            .x_label_formatter(&|v| tick(*v, false))
-            .y_label_formatter(&|v| tick(*v, wide))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(err)?;
-        if let Some(t) = panel.target {
-            let guide = BLACK.mix(0.6).stroke_width(1);
-            chart
-                .draw_series(DashedLineSeries::new(vec![(xr.start, t), (xr.end, t)], 10, 6, guide))
-                .map_err(err)?
-                .label(format!("error {t:.0e}"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], guide));
-        }
-        for line in &panel.lines {
-            let k = schemes.iter().position(|s| *s == line.scheme).unwrap_or(0);
-            // one colour per scheme, in the order the schemes first appear
-            let c = PALETTE[k % PALETTE.len()];
-            let style = c.stroke_width(2);
-            let pts = line.points.clone();
-            if line.adaptive {
-                chart
-                    .draw_series(DashedLineSeries::new(pts.clone(), 10, 5, style))
-                    .map_err(err)?
-                    .label(line.label.clone())
-                    .legend(move |(x, y)| {
-                        EmptyElement::at((x, y))
-                            + PathElement::new(vec![(0, 0), (24, 0)], style)
-                            + Rectangle::new([(8, -4), (16, 4)], c.filled())
-                    });
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .map(|&p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], c.filled())),
-                    )
-                    .map_err(err)?;
-            } else {
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), style))
-                    .map_err(err)?
-                    .label(line.label.clone())
-                    .legend(move |(x, y)| {
-                        EmptyElement::at((x, y))
-                            + PathElement::new(vec![(0, 0), (24, 0)], style)
-                            + Circle::new((12, 0), 4, c.filled())
-                    });
-                chart
-                    .draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))
-                    .map_err(err)?;
-            }
-        }
-        if panel.target.is_some() || !panel.lines.is_empty() {
-            chart
-                .configure_series_labels()
-                .label_font((FAMILY, 18))
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(err)?;
-        }
+            .draw_series(DashedLineSeries::new(vec![(xr.start, t), (xr.end, t)], 10, 6, guide))?
+            .label(format!("error {t:.0e}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], guide));
+    }
+    for line in &panel.lines {
+        draw_line(&mut chart, line, schemes)?;
+    }
+    if panel.target.is_some() || !panel.lines.is_empty() {
+        chart
+            .configure_series_labels()
+            .label_font((FAMILY, 18))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// One scheme's line in its colour (the order in which the schemes first appear): a tolerance
+/// ladder dashed with squares, fixed steps solid with circles.
+fn draw_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    line: &Line,
+    schemes: &[String],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let k = schemes.iter().position(|s| *s == line.scheme).unwrap_or(0);
+    let c = PALETTE[k % PALETTE.len()];
+    let style = c.stroke_width(2);
+    let pts = line.points.clone();
+    if line.adaptive {
+        chart
+            .draw_series(DashedLineSeries::new(pts.clone(), 10, 5, style))?
+            .label(line.label.clone())
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (24, 0)], style)
+                    + Rectangle::new([(8, -4), (16, 4)], c.filled())
+            });
+        chart.draw_series(
+            pts.iter()
+                .map(|&p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], c.filled())),
+        )?;
+    } else {
+        chart
+            .draw_series(LineSeries::new(pts.clone(), style))?
+            .label(line.label.clone())
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (24, 0)], style)
+                    + Circle::new((12, 0), 4, c.filled())
+            });
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))?;
     }
     Ok(())
 }

@@ -12,6 +12,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use thiserror::Error;
@@ -215,10 +216,16 @@ fn clip(points: &[(f64, f64)], (y0, y1): (f64, f64)) -> Vec<Vec<(f64, f64)>> {
     runs
 }
 
-fn draw<DB: DrawingBackend>(
-    figure: &Figure,
-    root: &DrawingArea<DB, Shift>,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+/// A chart over `x` x `y` of a drawing backend.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+/// A drawing backend's error.
+type DrawError<DB> = DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>;
+/// The runs of each curve that are drawn: clipped to the window (measured points unclipped, one run).
+type Runs = Vec<Vec<Vec<(f64, f64)>>>;
+/// The markers drawn: each one's kind and (lambda, E).
+type Shown = Vec<(MarkerKind, (f64, f64))>;
+
+fn draw<DB: DrawingBackend>(figure: &Figure, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
     root.fill(&WHITE)?;
     let ((x0, x1), (y0, y1)) = (figure.x_range, figure.y_range);
     let mut chart = ChartBuilder::on(root)
@@ -236,9 +243,28 @@ fn draw<DB: DrawingBackend>(
         .light_line_style(RGBColor(235, 235, 235))
         .bold_line_style(RGBColor(205, 205, 205))
         .draw()?;
+    let runs = visible_runs(figure);
+    let mut labels = draw_curves(&mut chart, figure, &runs)?;
+    let shown = draw_markers(&mut chart, figure, &mut labels)?;
+    let font = TextStyle::from((FAMILY, LEGEND_FONT).into_font());
+    let (lx, ly) = legend_position(root, &chart, figure, &runs, &shown, &labels, &font)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::Coordinate(lx as i32, ly as i32))
+        .margin(LEGEND_MARGIN as u32)
+        .legend_area_size(LEGEND_SYMBOL as u32)
+        .label_font(font.clone())
+        .background_style(WHITE.mix(0.9))
+        .border_style(RGBColor(120, 120, 120))
+        .draw()?;
+    Ok(())
+}
 
-    // measured points are not joined: those inside the window are one run, never cut
-    let runs: Vec<Vec<Vec<(f64, f64)>>> = figure
+/// Each curve's runs inside the window: measured points are not joined, so those inside the
+/// window are one run, never cut; the others are clipped to the vertical range.
+fn visible_runs(figure: &Figure) -> Runs {
+    let ((x0, x1), (y0, y1)) = (figure.x_range, figure.y_range);
+    figure
         .curves
         .iter()
         .map(|c| match c.kind {
@@ -253,9 +279,17 @@ fn draw<DB: DrawingBackend>(
             }
             _ => clip(&c.points, figure.y_range),
         })
-        .collect();
+        .collect()
+}
+
+/// Draw the curves' runs, each curve's first run labelled with its legend entry; the labels.
+fn draw_curves<'a, 'f, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    figure: &'f Figure,
+    runs: &Runs,
+) -> Result<Vec<&'f str>, DrawError<DB>> {
     let mut labels: Vec<&str> = Vec::new();
-    for (curve, runs) in figure.curves.iter().zip(&runs) {
+    for (curve, runs) in figure.curves.iter().zip(runs) {
         let style = colour(figure, curve).stroke_width(LINE_WIDTH);
         for (k, run) in runs.iter().enumerate() {
             let points = run.iter().copied();
@@ -283,9 +317,19 @@ fn draw<DB: DrawingBackend>(
             });
         }
     }
+    Ok(labels)
+}
 
+/// Draw the markers inside the window, crossings as circles and Hessian peaks as crosses, each
+/// kind labelled once (its label added to `labels`); the markers drawn.
+fn draw_markers<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    figure: &Figure,
+    labels: &mut Vec<&str>,
+) -> Result<Shown, DrawError<DB>> {
+    let ((x0, x1), (y0, y1)) = (figure.x_range, figure.y_range);
     let inside = |l: f64, e: f64| (x0..=x1).contains(&l) && (y0..=y1).contains(&e);
-    let shown: Vec<(MarkerKind, (f64, f64))> = figure
+    let shown: Shown = figure
         .markers
         .iter()
         .filter(|m| inside(m.lambda, m.e))
@@ -316,12 +360,23 @@ fn draw<DB: DrawingBackend>(
             }
         }
     }
+    Ok(shown)
+}
 
-    // the legend goes where it hides the least: measure curves and markers in pixels
-    let font = TextStyle::from((FAMILY, LEGEND_FONT).into_font());
+/// Where the legend of `labels` hides the least: its size measured in `font`, the curves and
+/// markers (measured points among them) in pixels of the plotting area.
+fn legend_position<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &Chart<'_, DB>,
+    figure: &Figure,
+    runs: &Runs,
+    shown: &[(MarkerKind, (f64, f64))],
+    labels: &[&str],
+    font: &TextStyle,
+) -> Result<(f64, f64), DrawError<DB>> {
     let mut text = (0.0f64, 0.0f64);
-    for label in &labels {
-        let (w, h) = root.estimate_text_size(label, &font)?;
+    for label in labels {
+        let (w, h) = root.estimate_text_size(label, font)?;
         text = (text.0.max(f64::from(w)), text.1.max(f64::from(h)));
     }
     // plotters spaces legend lines LINE_SPACING font sizes apart, the last one a text box high
@@ -340,7 +395,7 @@ fn draw<DB: DrawingBackend>(
     let polylines: Vec<Vec<(f64, f64)>> = figure
         .curves
         .iter()
-        .zip(&runs)
+        .zip(runs)
         .filter(|(c, _)| !is_data(c))
         .flat_map(|(_, runs)| runs)
         .map(|r| r.iter().map(to_pixel).collect())
@@ -349,7 +404,7 @@ fn draw<DB: DrawingBackend>(
     let dots = figure
         .curves
         .iter()
-        .zip(&runs)
+        .zip(runs)
         .filter(|(c, _)| is_data(c))
         .flat_map(|(_, r)| r.iter().flatten());
     let markers: Vec<(f64, f64)> = shown
@@ -358,18 +413,13 @@ fn draw<DB: DrawingBackend>(
         .chain(dots.copied())
         .map(|p| to_pixel(&p))
         .collect();
-    let (lx, ly) = legend::best_position((f64::from(aw), f64::from(ah)), legend, 8.0, &polylines, &markers);
-
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::Coordinate(lx as i32, ly as i32))
-        .margin(LEGEND_MARGIN as u32)
-        .legend_area_size(LEGEND_SYMBOL as u32)
-        .label_font(font.clone())
-        .background_style(WHITE.mix(0.9))
-        .border_style(RGBColor(120, 120, 120))
-        .draw()?;
-    Ok(())
+    Ok(legend::best_position(
+        (f64::from(aw), f64::from(ah)),
+        legend,
+        8.0,
+        &polylines,
+        &markers,
+    ))
 }
 
 #[cfg(test)]

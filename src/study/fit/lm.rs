@@ -100,28 +100,12 @@ pub fn minimise(problem: &impl Residuals, q0: Vec<f64>, m: usize, floor: f64) ->
         if rms <= floor || orthogonal {
             return done(q, r, iteration);
         }
-        let stacked = Mat::<f64>::from_fn(m + p, p, |i, k| {
-            if i < m {
-                jac[(i, k)]
-            } else if i - m == k {
-                damping.sqrt() * d[k]
-            } else {
-                0.0
-            }
-        });
-        let rhs = Mat::<f64>::from_fn(m + p, 1, |i, _| if i < m { -r[i] } else { 0.0 });
-        let delta = stacked.qr().solve_lstsq(&rhs);
-        let step: Vec<f64> = (0..p).map(|k| delta[(k, 0)]).collect();
+        let step = damped_step(&jac, &r, &d, damping);
         let scaled = |v: &[f64]| v.iter().zip(&d).map(|(x, dk)| (x * dk).powi(2)).sum::<f64>().sqrt();
         if scaled(&step) <= STEP_TOLERANCE * (scaled(&q) + STEP_TOLERANCE) {
             return done(q, r, iteration);
         }
-        // the cost the linear model predicts: ||r + J delta||^2
-        let linear: f64 = (0..m)
-            .map(|i| r[i] + (0..p).map(|k| jac[(i, k)] * step[k]).sum::<f64>())
-            .map(|x| x * x)
-            .sum();
-        let predicted = cost - linear;
+        let predicted = cost - linear_cost(&jac, &r, &step);
         let trial: Vec<f64> = q.iter().zip(&step).map(|(a, b)| a + b).collect();
         let admissible = problem.eval(&trial, &mut trial_r, &mut trial_jac);
         let trial_cost = sum_of_squares(&trial_r);
@@ -147,6 +131,33 @@ pub fn minimise(problem: &impl Residuals, q0: Vec<f64>, m: usize, floor: f64) ->
         iterations: MAX_ITERATIONS,
         rms: (cost / m as f64).sqrt(),
     })
+}
+
+/// The Levenberg-Marquardt step delta: the least-squares solution of [J; sqrt(damping) D] delta
+/// = [-r; 0], D the diagonal scales `d`.
+fn damped_step(jac: &Mat<f64>, r: &[f64], d: &[f64], damping: f64) -> Vec<f64> {
+    let (m, p) = (jac.nrows(), jac.ncols());
+    let stacked = Mat::<f64>::from_fn(m + p, p, |i, k| {
+        if i < m {
+            jac[(i, k)]
+        } else if i - m == k {
+            damping.sqrt() * d[k]
+        } else {
+            0.0
+        }
+    });
+    let rhs = Mat::<f64>::from_fn(m + p, 1, |i, _| if i < m { -r[i] } else { 0.0 });
+    let delta = stacked.qr().solve_lstsq(&rhs);
+    (0..p).map(|k| delta[(k, 0)]).collect()
+}
+
+/// The cost the linear model predicts after `step`: ||r + J delta||^2.
+fn linear_cost(jac: &Mat<f64>, r: &[f64], step: &[f64]) -> f64 {
+    let (m, p) = (jac.nrows(), jac.ncols());
+    (0..m)
+        .map(|i| r[i] + (0..p).map(|k| jac[(i, k)] * step[k]).sum::<f64>())
+        .map(|x| x * x)
+        .sum()
 }
 
 #[cfg(test)]
