@@ -1,7 +1,7 @@
-//! How a material's parameters are calibrated (`thinning fit`, [`crate::model`]'s callers in the
-//! studies): each parameter's admissible range during the fit, where the search for a start
-//! looks, the scale its standard error is judged against, and what to do when the data cannot
-//! fix it. Plain data, kept beside each material's closed forms.
+//! How a material's parameters are calibrated to measured loading branches (`thinning fit`):
+//! each parameter's admissible range during the fit, where the search for a start looks, the
+//! scale its standard error is judged against, and what to do when the data cannot fix it.
+//! Plain data, declared in each material's file beside its closed forms.
 
 /// Where a parameter may go during a fit; the free variable q of the minimisation maps onto it.
 #[derive(Clone, Copy, Debug, PartialEq)]
