@@ -9,7 +9,7 @@
 //! | the evaluator ([`super::flow`]): u, g1, g2, r                              | 4 x 8p           |
 //! | its two spectra and the transforms' work spectrum ([`super::fft`])         | 3 x 16m          |
 //! | the stepper: the current state and the candidate, u^ and G^ each           | 4 x 16m          |
-//! | the operator Lambda_s ([`super::linear`])                                  | 8m               |
+//! | the operator Lambda_s ([`super::operator`])                                  | 8m               |
 //! | the scheme ([`Buffers`]): factor arrays, stage spectra, the previous state | 8m f + 16m (s + 2) |
 //! | thermal noise ([`super::noise`]): xi^ (and the step before's, with a previous state), the scheme's noise weights | 16m (32m) + 8m n |
 //! | wavenumbers: the problem's grid, the evaluator's copy, the operator's k^2  | 5 x 8 (nx/2 + 1 + ny) |

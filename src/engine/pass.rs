@@ -23,7 +23,7 @@
 
 use rayon::prelude::*;
 
-use super::flow::Bounds;
+use super::bounds::Bounds;
 use crate::model::{Density, ModelError, Pointwise, Roots, Visit};
 
 /// Points per block of the block loops: small enough that the block's eight work rows stay in L1

@@ -22,25 +22,12 @@ use rustfft::num_complex::Complex64;
 
 use super::control::{Controller, Verdict};
 use super::flow::{Evaluation, Flow};
-use super::linear::Linear;
 use super::noise::Noise;
+use super::operator::Linear;
 use super::scheme::{Context, Scheme, State};
+use super::step_size::StepSize;
 use crate::model::ModelError;
 use crate::protocol::Voltage;
-
-/// Fixed step or adaptive with a tolerance.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum StepSize {
-    /// constant dt
-    Fixed(f64),
-    /// PI control on the scheme's embedded estimate, starting from `initial`
-    Adaptive {
-        /// tolerance on the RMS local error of lambda3
-        tolerance: f64,
-        /// first trial step
-        initial: f64,
-    },
-}
 
 /// Bounds on the steps of a stepper ([`Stepper::with_limits`]); the default bounds nothing.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -10,8 +10,8 @@ use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
 use super::split::{parts, split1, split2};
+use super::transpose::transpose;
 use super::Pair;
-use crate::engine::transpose::transpose;
 
 /// Plans and buffers of the `complex` kernel.
 pub(super) struct Complex {

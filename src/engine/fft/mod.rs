@@ -37,6 +37,7 @@ mod packed;
 mod rows;
 mod split;
 mod strided;
+mod transpose;
 mod transposed;
 
 use std::fmt;
@@ -45,7 +46,7 @@ use std::str::FromStr;
 use rustfft::num_complex::Complex64;
 use thiserror::Error;
 
-use crate::engine::transpose::BLOCK;
+use transpose::BLOCK;
 
 /// One kernel of the pair: forward and inverse on its own plans and buffers, and, for the
 /// kernels that can, the three pairs of one evaluation stage by stage ([`Fft2::evaluate`]).

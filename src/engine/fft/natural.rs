@@ -4,9 +4,9 @@
 
 use rustfft::num_complex::Complex64;
 
+use super::transpose::transpose;
 use super::transposed::Transposed;
 use super::Pair;
-use crate::engine::transpose::transpose;
 
 /// The `transposed` kernel and a spectrum-sized buffer in its layout.
 pub(super) struct Natural {

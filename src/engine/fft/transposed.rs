@@ -25,8 +25,8 @@ use rustfft::{Fft, FftPlanner};
 
 use super::rows::Rows;
 use super::split::{chunks_each, parts, split1, split2, split_each};
+use super::transpose::transpose;
 use super::{plus_times_i, times_i, Derivative, Pair, Stages};
-use crate::engine::transpose::transpose;
 
 /// Plans and buffers of the `transposed` kernel.
 pub(super) struct Transposed {

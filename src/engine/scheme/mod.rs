@@ -1,4 +1,4 @@
-//! Time steppers for d u^/dt = -Lambda u^ + N^(u, t) (see [`super::linear`]).
+//! Time steppers for d u^/dt = -Lambda u^ + N^(u, t) (see [`super::operator`]).
 //!
 //! Every scheme has the same small shape: a struct holding its factor arrays (rebuilt only when
 //! dt or the operator's version changes) and stage buffers, and `step`, which writes the
@@ -38,9 +38,9 @@ use rustfft::num_complex::Complex64;
 use thiserror::Error;
 
 use super::flow::Flow;
-use super::linear::Linear;
 use super::noise::Increment;
-use super::stepper::StepSize;
+use super::operator::Linear;
+use super::step_size::StepSize;
 use crate::model::ModelError;
 
 /// A state: spectrum u^ and G^(u) at its time.
@@ -336,7 +336,7 @@ impl NoiseWeights {
     }
 }
 
-/// The explicit part of one mode, N^ = Lambda_s u^ - G^ ([`super::linear`]).
+/// The explicit part of one mode, N^ = Lambda_s u^ - G^ ([`super::operator`]).
 #[inline]
 pub(crate) fn explicit(u: Complex64, g: Complex64, lambda_s: f64) -> Complex64 {
     u * lambda_s - g

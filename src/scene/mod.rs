@@ -38,40 +38,40 @@ pub const BUILT_IN: [BuiltIn; 7] = [
     BuiltIn {
         name: "creasing-spots",
         description: "constrained film ramped slowly through E_c with thermal fluctuations: circular thinning spots",
-        text: include_str!("../scenarios/creasing-spots.toml"),
+        text: include_str!("../../scenarios/creasing-spots.toml"),
     },
     BuiltIn {
         name: "creasing-stripes",
         description: "constrained film pre-stretched along X1 (lambda1 = 1.5): stripes whose crests run along X1",
-        text: include_str!("../scenarios/creasing-stripes.toml"),
+        text: include_str!("../../scenarios/creasing-stripes.toml"),
     },
     BuiltIn {
         name: "creasing-below",
         description: "constrained film held at 0.95 E_c: the noise dies out, the homogeneous state is the minimiser",
-        text: include_str!("../scenarios/creasing-below.toml"),
+        text: include_str!("../../scenarios/creasing-below.toml"),
     },
     BuiltIn {
         name: "creasing-no-minimiser",
         description: "constrained film without regularisation (beta = 0) at 1.05 E_c: runaway at the grid scale",
-        text: include_str!("../scenarios/creasing-no-minimiser.toml"),
+        text: include_str!("../../scenarios/creasing-no-minimiser.toml"),
     },
     BuiltIn {
         name: "pullin-snap",
         description:
             "free neo-Hookean film, equibiaxial, no fluctuations: E_c = 0.680 passes unseen, snap-through past 0.687",
-        text: include_str!("../scenarios/pullin-snap.toml"),
+        text: include_str!("../../scenarios/pullin-snap.toml"),
     },
     BuiltIn {
         name: "pullin-thermal",
         description:
             "pullin-snap's film with thermal fluctuations: localised thinning between E_c = 0.680 and the snap at 0.687",
-        text: include_str!("../scenarios/pullin-thermal.toml"),
+        text: include_str!("../../scenarios/pullin-thermal.toml"),
     },
     BuiltIn {
         name: "pullin-deadload",
         description:
             "free WLC-Gent film under dead load s = 2: no Hessian peak, yet catastrophic thinning at E = 0.2127",
-        text: include_str!("../scenarios/pullin-deadload.toml"),
+        text: include_str!("../../scenarios/pullin-deadload.toml"),
     },
 ];
 

@@ -6,13 +6,13 @@
 //! ```
 //!
 //! so that d u/dt = -(G + 2 beta Lap^2 u) exactly, whatever S, A1, A2 are. The stabilisation
-//! constants follow the bounds of the second variation ([`super::flow::Bounds`]): they are
+//! constants follow the bounds of the second variation ([`super::bounds::Bounds`]): they are
 //! raised, with headroom, whenever a state needs more, and never lowered, so the factors of a
 //! scheme are rebuilt rarely (and when dt changes).
 
 use rayon::prelude::*;
 
-use super::flow::Bounds;
+use super::bounds::Bounds;
 use super::grid::Grid;
 
 /// Factor by which a constant is raised above what the state needs.
