@@ -143,7 +143,7 @@ fn steps(c: &mut Criterion) {
             let pair = median(&format!("{threads}t/pair/{n}"));
             for scheme in SCHEMES {
                 let st = pool.install(|| stepper(scheme, 16, 0.0));
-                let transforms = st.flow().transforms_per_evaluation() * (1 + st.scheme().stage_evaluations());
+                let transforms = st.flow().transforms_per_evaluation() * (1 + st.scheme().stage_evaluations);
                 let step = median(&format!("{threads}t/{scheme}/{n}"));
                 println!(
                     "{n:>5} {scheme:<8} {transforms:>10} {step:>12.4e} {pair:>12.4e} {:>11.2}",

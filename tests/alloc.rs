@@ -141,7 +141,7 @@ fn film_stepper(scheme: &str) -> Stepper {
     let u0: Vec<f64> = (0..N * N).map(|_| l3 + 1e-3 * (2.0 * rng.gen::<f64>() - 1.0)).collect();
     let flow = Flow::new(film, 1e-3, grid.clone());
     let noise = (temperature > 0.0).then(|| Noise::new(&flow, temperature, 2));
-    let scheme = lookup(scheme).unwrap().scheme(grid.nc() * N);
+    let scheme = lookup(scheme).unwrap();
     Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(DT))
         .unwrap()
         .with_noise(noise)

@@ -25,7 +25,7 @@ fn run(film: Film, grid: &Grid, skips: Skips, scheme: &str, steps: usize) -> (Ve
     let strategy = Strategy::fastest_for(grid.n[0], grid.n[1]);
     let flow = Flow::with(film, 1e-3, grid.clone(), strategy, skips);
     let transforms = flow.transforms_per_evaluation();
-    let scheme = lookup(scheme).unwrap().scheme(grid.nc() * grid.n[1]);
+    let scheme = lookup(scheme).unwrap();
     let mut st = Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(dt)).unwrap();
     for k in 1..=steps {
         assert_eq!(

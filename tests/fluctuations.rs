@@ -115,7 +115,7 @@ fn equipartition(scheme: &str, e_over_ec: f64) -> (f64, f64, f64) {
     let p = problem(16, e_over_ec, &[]);
     let e = p.voltage.at(0.0);
     let flow = Flow::new(p.film, p.beta, p.grid.clone());
-    let stepper_scheme = lookup(scheme).unwrap().scheme(p.grid.nc() * p.grid.n[1]);
+    let stepper_scheme = lookup(scheme).unwrap();
     let noise = Noise::new(&flow, T, p.fluctuations.seed);
     let mut st = Stepper::new(
         flow,

@@ -28,7 +28,7 @@ fn measured_rate(film: Film, e: f64, beta: f64, n: [usize; 2], length: [f64; 2],
         }
     }
     let flow = Flow::new(film, beta, grid.clone());
-    let scheme = lookup("etdrk4").unwrap().scheme(grid.nc() * ny);
+    let scheme = lookup("etdrk4").unwrap();
     let dt = t_end / 400.0;
     let mut st = Stepper::new(flow, scheme, Voltage::constant(e).unwrap(), &u0, StepSize::Fixed(dt)).unwrap();
     let amp = |st: &Stepper| st.spectrum()[m[0] * ny + m[1]].norm();

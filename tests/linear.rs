@@ -265,7 +265,7 @@ fn a_run_grows_the_fastest_mode_of_the_command() {
             .sum::<f64>();
     }
     let flow = Flow::new(film, beta, grid.clone());
-    let scheme = lookup("etdrk4").unwrap().scheme(grid.nc() * n);
+    let scheme = lookup("etdrk4").unwrap();
     let voltage = Voltage::constant(e).unwrap();
     let mut st = Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(1e-2)).unwrap();
     // 18 e-folds of the fastest mode: still linear (amplitude about 1e-2)

@@ -287,7 +287,6 @@ fn measured_orders_match_declared_orders() {
     let mut seen = Vec::new();
     for (name, counts) in ladders {
         let declared = lookup(name).unwrap().order;
-        assert_eq!(lookup(name).unwrap().scheme(1).order(), declared);
         let ladder: Vec<(f64, f64)> = counts
             .iter()
             .map(|&c| {

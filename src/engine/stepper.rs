@@ -24,7 +24,7 @@ use super::control::{Controller, Verdict};
 use super::flow::{Evaluation, Flow};
 use super::noise::Noise;
 use super::operator::Linear;
-use super::scheme::{Context, Scheme, State};
+use super::scheme::{Context, Scheme, SchemeInfo, State};
 use super::step_size::StepSize;
 use crate::model::ModelError;
 use crate::protocol::Voltage;
@@ -80,11 +80,12 @@ pub const DT_MIN: f64 = 1e-13;
 pub struct Stepper {
     flow: Flow,
     lin: Linear,
+    info: &'static SchemeInfo,
     scheme: Box<dyn Scheme>,
     voltage: Voltage,
     cur: State,
     next: State,
-    /// kept only for a scheme that [uses it](Scheme::uses_previous)
+    /// kept only for a scheme that [uses it](super::Buffers::previous)
     prev: Option<State>,
     /// dt of the step that produced `cur` from `prev`, if that step was accepted
     prev_dt: Option<f64>,
@@ -103,10 +104,10 @@ pub struct Stepper {
 }
 
 impl Stepper {
-    /// A stepper from the initial physical field `u0` at t = 0.
+    /// A stepper of `scheme` from the initial physical field `u0` at t = 0.
     pub fn new(
         mut flow: Flow,
-        scheme: Box<dyn Scheme>,
+        scheme: &'static SchemeInfo,
         voltage: Voltage,
         u0: &[f64],
         step: StepSize,
@@ -122,7 +123,7 @@ impl Stepper {
     /// that drops the physical field first never holds both.
     pub fn from_spectrum(
         mut flow: Flow,
-        scheme: Box<dyn Scheme>,
+        scheme: &'static SchemeInfo,
         voltage: Voltage,
         u_hat: Vec<Complex64>,
         step: StepSize,
@@ -137,15 +138,16 @@ impl Stepper {
         let (nominal, control) = match step {
             StepSize::Fixed(dt) => (dt, None),
             StepSize::Adaptive { tolerance, initial } => {
-                let c = Controller::new(tolerance, scheme.order() - 1);
+                let c = Controller::new(tolerance, scheme.order - 1);
                 (initial, Some(c))
             }
         };
-        let prev = scheme.uses_previous().then(|| State::zeros(n));
+        let prev = scheme.buffers.previous.then(|| State::zeros(n));
         Ok(Self {
             flow,
             lin,
-            scheme,
+            info: scheme,
+            scheme: (scheme.make)(n),
             voltage,
             cur,
             next: State::zeros(n),
@@ -171,9 +173,9 @@ impl Stepper {
 
     /// The stepper with thermal fluctuations `noise`, none at temperature 0 (its steps must be
     /// fixed, see [`super::takes_noise`]). The noise keeps the
-    /// previous step's unit only for a scheme that [uses the previous state](Scheme::uses_previous).
+    /// previous step's unit only for a scheme that [uses the previous state](super::Buffers::previous).
     pub fn with_noise(self, noise: Option<Noise>) -> Self {
-        let noise = noise.map(|n| n.keeping_previous(self.scheme.uses_previous()));
+        let noise = noise.map(|n| n.keeping_previous(self.info.buffers.previous));
         Self { noise, ..self }
     }
 
@@ -212,9 +214,9 @@ impl Stepper {
         &self.flow
     }
 
-    /// The scheme.
-    pub fn scheme(&self) -> &dyn Scheme {
-        self.scheme.as_ref()
+    /// The scheme's row of [`super::SCHEMES`].
+    pub fn scheme(&self) -> &'static SchemeInfo {
+        self.info
     }
 
     /// Accepted steps so far.

@@ -202,7 +202,7 @@ fn run_metadata(scene: &Scene) -> BTreeMap<String, String> {
         ("seed", p.initial.seed.to_string()),
         ("grid", format!("{}x{}", p.grid.n[0], p.grid.n[1])),
         ("length", format!("{}x{}", p.grid.length[0], p.grid.length[1])),
-        ("scheme", p.scheme.clone()),
+        ("scheme", p.scheme.name.to_string()),
         ("step", step),
         ("t_end", p.t_end.to_string()),
         ("every", p.every.to_string()),

@@ -20,92 +20,15 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::diagnostics::{amplitude, max_growth_rate, mean, pattern, thermal_amplitude, Diagnostics, Pattern};
-use crate::engine::fft::Strategy;
-use crate::engine::{
-    lookup_for, takes_noise, Advance, Flow, Grid, Limits, Noise, SchemeError, Skips, StepSize, Stepper, DT_MIN,
-};
+use crate::engine::{Advance, Flow, Grid, Limits, Noise, SchemeError, Skips, Stepper, DT_MIN};
 use crate::model::threshold::Branch;
 use crate::model::{Film, ModelError};
 use crate::number::Num;
-use crate::protocol::Voltage;
 
 pub mod failure;
+mod problem;
 pub use failure::{Failure, Mechanism};
-
-/// The initial perturbation on top of the homogeneous state at E(0).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Initial {
-    /// amplitude of uniform noise in [-noise, noise] at every point
-    pub noise: f64,
-    /// seed of the noise (ChaCha8)
-    pub seed: u64,
-    /// (m1, m2, amplitude) of amplitude cos(2 pi (m1 X1/Lx + m2 X2/Ly))
-    pub modes: Vec<(i64, i64, f64)>,
-}
-
-impl Initial {
-    /// How far the initial field can lie from the homogeneous state: noise + sum of |amplitudes|
-    /// (a bound; the field lies within lambda3^0 -/+ it, and the scene checks both ends).
-    pub fn spread(&self) -> f64 {
-        self.noise + self.modes.iter().map(|m| m.2.abs()).sum::<f64>()
-    }
-}
-
-/// Thermal fluctuations of the flow ([`crate::engine::noise`]): none at temperature 0.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Fluctuations {
-    /// T of the Langevin equation (>= 0, in the units of psi times the area in h^2)
-    pub temperature: f64,
-    /// seed of the noise (ChaCha8 keyed with the seed and the accepted step's index)
-    pub seed: u64,
-}
-
-/// A validated problem: film, grid, initial state, protocol, scheme and outputs.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Problem {
-    /// scene name
-    pub name: String,
-    /// the film
-    pub film: Film,
-    /// beta of (3.1)
-    pub beta: f64,
-    /// the periodic grid
-    pub grid: Grid,
-    /// transform strategy forced by the scene (`grid.fft`); `None`: the fastest for the size
-    pub fft: Option<Strategy>,
-    /// initial perturbation
-    pub initial: Initial,
-    /// thermal fluctuations
-    pub fluctuations: Fluctuations,
-    /// E(t)
-    pub voltage: Voltage,
-    /// registry name of the scheme
-    pub scheme: String,
-    /// fixed or adaptive steps
-    pub step: StepSize,
-    /// final time
-    pub t_end: f64,
-    /// stop when min lambda3 falls below this (default: 0.1 x the homogeneous value)
-    pub runaway_lambda3: Option<f64>,
-    /// the dielectric strength: stop at the first output whose true field E / min lambda3
-    /// reaches it (scene key `film.breakdown_field`)
-    pub breakdown_field: Option<f64>,
-    /// simulated time between outputs
-    pub every: f64,
-    /// attempts (accepted + rejected steps) after which the run ends `failed`
-    pub max_steps: u64,
-}
-
-/// Default of [`Problem::max_steps`] (scene key `time.max_steps`).
-pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
-
-impl Problem {
-    /// The transform strategy of the flow: the scene's, or the fastest for the grid.
-    pub fn fft_strategy(&self) -> Strategy {
-        self.fft
-            .unwrap_or_else(|| Strategy::fastest_for(self.grid.n[0], self.grid.n[1]))
-    }
-}
+pub use problem::{Fluctuations, Initial, Problem, DEFAULT_MAX_STEPS};
 
 /// How a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -393,7 +316,7 @@ pub fn run_until(
         setup_seconds,
         step_seconds: stepping.as_secs_f64(),
         pattern: pattern(&problem.grid, st.spectrum(), onsets.amplitude.is_some()),
-        scheme: problem.scheme.clone(),
+        scheme: problem.scheme.name.to_string(),
         transforms_per_evaluation: transforms,
         e_step_bound: e_bound,
         bounded_steps: st.bounded(),
@@ -448,11 +371,7 @@ pub fn e_step_bound(film: &Film) -> Option<f64> {
 /// The stepper of a problem at t = 0, with its limits (max_steps, the E bound `e_bound`), and the
 /// transforms per evaluation of its flow.
 fn stepper(problem: &Problem, skips: Skips, e_bound: Option<f64>) -> Result<(Stepper, usize), RunError> {
-    let scheme = lookup_for(&problem.scheme, &problem.step)?;
     let temperature = problem.fluctuations.temperature;
-    if temperature > 0.0 {
-        takes_noise(&problem.step)?;
-    }
     let grid = problem.grid.clone();
     let mut flow = Flow::with(problem.film, problem.beta, grid, problem.fft_strategy(), skips);
     let transforms = flow.transforms_per_evaluation();
@@ -461,18 +380,12 @@ fn stepper(problem: &Problem, skips: Skips, e_bound: Option<f64>) -> Result<(Ste
     let mut u_hat = vec![Complex64::default(); n_spec];
     flow.forward_copy(&initial_field(problem)?, &mut u_hat);
     let noise = (temperature > 0.0).then(|| Noise::new(&flow, temperature, problem.fluctuations.seed));
-    let st = Stepper::from_spectrum(
-        flow,
-        scheme.scheme(n_spec),
-        problem.voltage.clone(),
-        u_hat,
-        problem.step,
-    )?
-    .with_limits(Limits {
-        max_attempts: problem.max_steps,
-        max_de: e_bound,
-    })
-    .with_noise(noise);
+    let st = Stepper::from_spectrum(flow, problem.scheme, problem.voltage.clone(), u_hat, problem.step)?
+        .with_limits(Limits {
+            max_attempts: problem.max_steps,
+            max_de: e_bound,
+        })
+        .with_noise(noise);
     Ok((st, transforms))
 }
 

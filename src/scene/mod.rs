@@ -11,7 +11,9 @@ use thiserror::Error;
 
 use crate::engine::fft::{Strategy, StrategyError};
 use crate::engine::memory::{estimate, Limit};
-use crate::engine::{default_for, lookup_for, takes_noise, Buffers, Grid, GridError, SchemeError, StepSize};
+use crate::engine::{
+    default_for, lookup_for, takes_noise, Buffers, Grid, GridError, SchemeError, SchemeInfo, StepSize,
+};
 use crate::model::{Closure, Film, Material};
 use crate::number::Num;
 use crate::protocol::Voltage;
@@ -326,7 +328,7 @@ impl SceneFile {
         let initial = self.initial.validate()?;
         let fluctuations = self.fluctuations.validate(&time, initial.seed)?;
         let noise = fluctuations.temperature > 0.0;
-        let (grid, fft) = self.grid.validate(&time.buffers, noise, memory)?;
+        let (grid, fft) = self.grid.validate(&time.scheme.buffers, noise, memory)?;
         let voltage = self.voltage.validate()?;
         let every = positive("output.every", self.output.every.unwrap_or(time.t_end / 100.0))?;
         within("output.every", "outputs", time.t_end, every, time.max_steps)?;
@@ -552,9 +554,7 @@ impl VoltageSection {
 
 /// The validated `[time]` section.
 struct Time {
-    scheme: String,
-    /// what the scheme holds (for the memory estimate)
-    buffers: Buffers,
+    scheme: &'static SchemeInfo,
     step: StepSize,
     t_end: f64,
     runaway_lambda3: Option<f64>,
@@ -594,17 +594,15 @@ impl TimeSection {
             }
             _ => return Err(invalid("time.dt", "give exactly one of time.dt and time.tolerance")),
         };
-        let scheme = self
-            .scheme
-            .clone()
-            .unwrap_or_else(|| default_for(&step).name.to_string());
-        let info = lookup_for(&scheme, &step).map_err(scheme_invalid)?;
+        let scheme = match &self.scheme {
+            Some(name) => lookup_for(name, &step).map_err(scheme_invalid)?,
+            None => default_for(&step),
+        };
         if let Some(r) = self.runaway_lambda3 {
             positive("time.runaway_lambda3", r)?;
         }
         Ok(Time {
             scheme,
-            buffers: info.buffers,
             step,
             t_end,
             runaway_lambda3: self.runaway_lambda3,

@@ -402,9 +402,7 @@ pub mod step_problem {
             .map(|_| l3 + 1e-4 * (2.0 * rng.gen::<f64>() - 1.0))
             .collect();
         let noise = (temperature > 0.0).then(|| Noise::new(&flow, temperature, 2));
-        let scheme = lookup(scheme)
-            .expect("a scheme of the table")
-            .scheme(grid.nc() * grid.n[1]);
+        let scheme = lookup(scheme).expect("a scheme of the table");
         Stepper::new(
             flow,
             scheme,

@@ -213,11 +213,7 @@ fn final_state(
     step: StepSize,
     output: &mut dyn FnMut(f64),
 ) -> Result<(Summary, Array2<f64>), RunError> {
-    let p = Problem {
-        scheme: scheme.to_string(),
-        step,
-        ..problem.clone()
-    };
+    let p = problem.with_steps(scheme, step)?;
     let mut last = Array2::<f64>::zeros((p.grid.n[1], p.grid.n[0]));
     let summary = run(&p, &mut |f| {
         output(f.output.diagnostics.t);

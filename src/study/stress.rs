@@ -5,7 +5,8 @@
 use serde::Serialize;
 
 use crate::engine::memory::estimate;
-use crate::engine::{lookup, Advance, Flow, Grid, GridError, StepSize, Stepper};
+use crate::engine::scheme::EULER;
+use crate::engine::{Advance, Flow, Grid, GridError, SchemeInfo, StepSize, Stepper};
 use crate::model::{Closure, Film, Material};
 use crate::protocol::Voltage;
 use crate::run::{initial_field, Fluctuations, Initial, Problem, DEFAULT_MAX_STEPS};
@@ -47,13 +48,12 @@ impl Sweep {
     /// Estimated peak bytes of one case ([`crate::engine::memory::estimate`]; the cases run one
     /// after another), `None` if the count overflows.
     pub fn memory_estimate(&self) -> Option<u64> {
-        let scheme = lookup(SCHEME).expect("the sweep's scheme is in the table");
-        estimate([self.n, self.n], &scheme.buffers, false, false)
+        estimate([self.n, self.n], &SCHEME.buffers, false, false)
     }
 }
 
 /// The scheme of every case: the first-order one.
-const SCHEME: &str = "euler";
+const SCHEME: &SchemeInfo = &EULER;
 
 /// One case and what happened.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -131,7 +131,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, grid: &Grid, steps: usize) -
         },
         fluctuations: Fluctuations::default(),
         voltage: Voltage::constant(e).expect("E >= 0"),
-        scheme: SCHEME.to_string(),
+        scheme: SCHEME,
         step: StepSize::Fixed(dt),
         t_end: dt * steps as f64,
         runaway_lambda3: None,
@@ -164,10 +164,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, grid: &Grid, steps: usize) -
     };
     let below = 0.1 * u0.iter().cloned().fold(f64::INFINITY, f64::min);
     let flow = Flow::new(film, beta, grid.clone());
-    let scheme = lookup(SCHEME)
-        .expect("the sweep's scheme is in the table")
-        .scheme(grid.nc() * grid.n[1]);
-    let Ok(mut st) = Stepper::new(flow, scheme, problem.voltage.clone(), &u0, StepSize::Fixed(dt)) else {
+    let Ok(mut st) = Stepper::new(flow, SCHEME, problem.voltage.clone(), &u0, StepSize::Fixed(dt)) else {
         report.status = "runaway";
         return report;
     };

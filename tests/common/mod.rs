@@ -97,7 +97,5 @@ pub fn scene_text(name: &str) -> String {
 
 /// A stepper for `flow` with the registered scheme `scheme`, from the field `u0`.
 pub fn stepper(flow: Flow, scheme: &str, voltage: Voltage, u0: &[f64], step: StepSize) -> Stepper {
-    let grid = flow.grid();
-    let scheme = lookup(scheme).unwrap().scheme(grid.nc() * grid.n[1]);
-    Stepper::new(flow, scheme, voltage, u0, step).unwrap()
+    Stepper::new(flow, lookup(scheme).unwrap(), voltage, u0, step).unwrap()
 }

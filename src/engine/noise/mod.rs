@@ -64,7 +64,7 @@ pub struct Noise {
     /// the accepted-step index `xi_hat` was drawn for
     drawn_for: Option<u64>,
     /// xi^ of the accepted step before `drawn_for`, kept only for a scheme that
-    /// [uses the previous state](super::Scheme::uses_previous)
+    /// [uses the previous state](super::Buffers::previous)
     previous: Option<Vec<Complex64>>,
 }
 

@@ -38,8 +38,23 @@
 use rayon::prelude::*;
 
 use super::phi::{phi1, phi2};
-use super::{explicit, rms_of_rows, Context, Factors, NoiseWeights, Scheme, State};
+use super::{explicit, rms_of_rows, Buffers, Context, Factors, NoiseWeights, Scheme, SchemeInfo, State};
 use crate::model::ModelError;
+
+/// etdrk2's row of [`super::SCHEMES`].
+pub const ETDRK2: SchemeInfo = SchemeInfo {
+    name: "etdrk2",
+    order: 2,
+    adaptive: true,
+    stage_evaluations: 1,
+    make: |n| Box::new(Etdrk2::new(n)),
+    buffers: Buffers {
+        factors: 3,
+        stages: 0,
+        previous: false,
+        noise_factors: 1,
+    },
+};
 
 /// ETD2RK with embedded ETD1. The stage a is formed in the candidate's u^ and evaluated into
 /// its G^; N^ is formed mode by mode, so the scheme stores only its factors.
@@ -65,22 +80,6 @@ impl Etdrk2 {
 }
 
 impl Scheme for Etdrk2 {
-    fn name(&self) -> &'static str {
-        "etdrk2"
-    }
-
-    fn order(&self) -> u32 {
-        2
-    }
-
-    fn stage_evaluations(&self) -> usize {
-        1
-    }
-
-    fn has_error_estimate(&self) -> bool {
-        true
-    }
-
     fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError> {
         let dt = ctx.dt;
         self.factors.ensure(ctx.lin, dt, |l, dt| {

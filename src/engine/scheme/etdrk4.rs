@@ -58,8 +58,23 @@ use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 
 use super::phi::contour_mean;
-use super::{explicit, Context, Factors, NoiseWeights, Scheme, State};
+use super::{explicit, Buffers, Context, Factors, NoiseWeights, Scheme, SchemeInfo, State};
 use crate::model::ModelError;
+
+/// etdrk4's row of [`super::SCHEMES`].
+pub const ETDRK4: SchemeInfo = SchemeInfo {
+    name: "etdrk4",
+    order: 4,
+    adaptive: false,
+    stage_evaluations: 3,
+    make: |n| Box::new(Etdrk4::new(n)),
+    buffers: Buffers {
+        factors: 5,
+        stages: 1,
+        previous: false,
+        noise_factors: 1,
+    },
+};
 
 /// ETDRK4.
 pub struct Etdrk4 {
@@ -125,18 +140,6 @@ fn noise_weight(l: f64, dt: f64) -> f64 {
 }
 
 impl Scheme for Etdrk4 {
-    fn name(&self) -> &'static str {
-        "etdrk4"
-    }
-
-    fn order(&self) -> u32 {
-        4
-    }
-
-    fn stage_evaluations(&self) -> usize {
-        3
-    }
-
     fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError> {
         let (t, dt, lin) = (ctx.t, ctx.dt, ctx.lin);
         self.half.ensure(lin, dt, half_factors);

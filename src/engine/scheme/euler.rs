@@ -20,9 +20,24 @@
 //! No stage evaluations: with the stepper's evaluation at the candidate, one evaluation of G
 //! per step, i.e. 6 transforms on 2D grids, 4 on 1D grids (see [`crate::engine::flow`]).
 
-use super::{explicit, Context, Factors, Scheme, State};
+use super::{explicit, Buffers, Context, Factors, Scheme, SchemeInfo, State};
 use crate::model::ModelError;
 use rayon::prelude::*;
+
+/// euler's row of [`super::SCHEMES`].
+pub const EULER: SchemeInfo = SchemeInfo {
+    name: "euler",
+    order: 1,
+    adaptive: false,
+    stage_evaluations: 0,
+    make: |n| Box::new(Euler::new(n)),
+    buffers: Buffers {
+        factors: 1,
+        stages: 0,
+        previous: false,
+        noise_factors: 0,
+    },
+};
 
 /// Stabilised semi-implicit Euler.
 pub struct Euler {
@@ -40,18 +55,6 @@ impl Euler {
 }
 
 impl Scheme for Euler {
-    fn name(&self) -> &'static str {
-        "euler"
-    }
-
-    fn order(&self) -> u32 {
-        1
-    }
-
-    fn stage_evaluations(&self) -> usize {
-        0
-    }
-
     fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError> {
         let dt = ctx.dt;
         self.factors.ensure(ctx.lin, dt, |l, dt| [1.0 / (1.0 + dt * l)]);

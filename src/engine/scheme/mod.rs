@@ -28,10 +28,10 @@ mod euler;
 mod phi;
 mod sbdf2;
 
-pub use etdrk2::Etdrk2;
-pub use etdrk4::Etdrk4;
-pub use euler::Euler;
-pub use sbdf2::Sbdf2;
+pub use etdrk2::{Etdrk2, ETDRK2};
+pub use etdrk4::{Etdrk4, ETDRK4};
+pub use euler::{Euler, EULER};
+pub use sbdf2::{Sbdf2, SBDF2};
 
 use rustfft::num_complex::Complex64;
 
@@ -81,22 +81,9 @@ pub struct Context<'a> {
     pub noise: Option<Increment<'a>>,
 }
 
-/// One member of the family of schemes.
+/// One member of the family of schemes; what it is called and guarantees is its row of
+/// [`SCHEMES`] ([`SchemeInfo`]).
 pub trait Scheme: Send {
-    /// Its name in [`SCHEMES`].
-    fn name(&self) -> &'static str;
-    /// Order of convergence in dt.
-    fn order(&self) -> u32;
-    /// Evaluations of G per step besides the stepper's first-same-as-last one.
-    fn stage_evaluations(&self) -> usize;
-    /// Does `step` return an embedded error estimate (and so support adaptive stepping)?
-    fn has_error_estimate(&self) -> bool {
-        false
-    }
-    /// Does `step` use the previous state ([`Context::prev`])? Only then does the stepper keep it.
-    fn uses_previous(&self) -> bool {
-        false
-    }
     /// Write the candidate u^ at t + dt into `out.u_hat`; return the embedded error estimate (RMS
     /// of the difference of the embedded pair, in lambda3 units) if the scheme has one.
     /// `out.g_hat` is work space: the stepper overwrites it with G^ of the candidate.
@@ -104,6 +91,7 @@ pub trait Scheme: Send {
 }
 
 /// One row of the family: what a scheme is called, what it guarantees, and how to make one.
+/// Each scheme's file exports its own row; [`SCHEMES`] lists them.
 #[derive(Clone, Copy)]
 pub struct SchemeInfo {
     /// the name scenes and flags use (`time.scheme`, `--schemes`)
@@ -112,6 +100,8 @@ pub struct SchemeInfo {
     pub order: u32,
     /// has an embedded error estimate, and so supports adaptive stepping
     pub adaptive: bool,
+    /// evaluations of G per step besides the stepper's first-same-as-last one
+    pub stage_evaluations: usize,
     /// the scheme for spectra of length `n`
     pub make: fn(usize) -> Box<dyn Scheme>,
     /// what a run of it holds besides the stepper's and the evaluator's buffers (the memory estimate)
@@ -125,18 +115,21 @@ pub struct Buffers {
     pub factors: usize,
     /// stage spectra (one complex value per mode)
     pub stages: usize,
-    /// does the stepper keep the previous state (two spectra) for it ([`Scheme::uses_previous`])?
+    /// does `step` use the previous state ([`Context::prev`]), which the stepper then keeps
+    /// (two spectra)?
     pub previous: bool,
     /// real factor arrays it holds only with thermal fluctuations (per-mode noise weights)
     pub noise_factors: usize,
 }
 
-impl SchemeInfo {
-    /// A new scheme of this row for spectra of length `n`.
-    pub fn scheme(&self, n: usize) -> Box<dyn Scheme> {
-        (self.make)(n)
+/// A row is known by its name: two rows of one name are the same row.
+impl PartialEq for SchemeInfo {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
     }
 }
+
+impl Eq for SchemeInfo {}
 
 impl std::fmt::Debug for SchemeInfo {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -149,56 +142,7 @@ impl std::fmt::Debug for SchemeInfo {
 }
 
 /// The family of schemes, in the order they are listed to users.
-pub const SCHEMES: [SchemeInfo; 4] = [
-    SchemeInfo {
-        name: "euler",
-        order: 1,
-        adaptive: false,
-        make: |n| Box::new(Euler::new(n)),
-        buffers: Buffers {
-            factors: 1,
-            stages: 0,
-            previous: false,
-            noise_factors: 0,
-        },
-    },
-    SchemeInfo {
-        name: "sbdf2",
-        order: 2,
-        adaptive: false,
-        make: |n| Box::new(Sbdf2::new(n)),
-        buffers: Buffers {
-            factors: 2,
-            stages: 0,
-            previous: true,
-            noise_factors: 0,
-        },
-    },
-    SchemeInfo {
-        name: "etdrk2",
-        order: 2,
-        adaptive: true,
-        make: |n| Box::new(Etdrk2::new(n)),
-        buffers: Buffers {
-            factors: 3,
-            stages: 0,
-            previous: false,
-            noise_factors: 1,
-        },
-    },
-    SchemeInfo {
-        name: "etdrk4",
-        order: 4,
-        adaptive: false,
-        make: |n| Box::new(Etdrk4::new(n)),
-        buffers: Buffers {
-            factors: 5,
-            stages: 1,
-            previous: false,
-            noise_factors: 1,
-        },
-    },
-];
+pub const SCHEMES: [SchemeInfo; 4] = [EULER, SBDF2, ETDRK2, ETDRK4];
 
 /// A scheme name the table does not hold, or a step size the scheme cannot take.
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
@@ -354,17 +298,6 @@ pub(crate) fn rms_of_rows(flow: &Flow, row_sums: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_table_agrees_with_its_schemes() {
-        for info in &SCHEMES {
-            let scheme = info.scheme(4);
-            assert_eq!(scheme.name(), info.name);
-            assert_eq!(scheme.order(), info.order);
-            assert_eq!(scheme.has_error_estimate(), info.adaptive);
-            assert_eq!(scheme.uses_previous(), info.buffers.previous);
-        }
-    }
 
     #[test]
     fn lookups_name_what_is_allowed() {

@@ -35,11 +35,26 @@
 //! schemes with additive noise of intensity eps (here sqrt(2 T)) by O(dt^2 + eps dt), so order 2
 //! returns as T -> 0.
 
-use super::{explicit, Context, Euler, Factors, Scheme, State};
+use super::{explicit, Buffers, Context, Euler, Factors, Scheme, SchemeInfo, State};
 use crate::engine::noise::Increment;
 use crate::model::ModelError;
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
+
+/// sbdf2's row of [`super::SCHEMES`].
+pub const SBDF2: SchemeInfo = SchemeInfo {
+    name: "sbdf2",
+    order: 2,
+    adaptive: false,
+    stage_evaluations: 0,
+    make: |n| Box::new(Sbdf2::new(n)),
+    buffers: Buffers {
+        factors: 2,
+        stages: 0,
+        previous: true,
+        noise_factors: 0,
+    },
+};
 
 /// Stabilised SBDF2.
 pub struct Sbdf2 {
@@ -66,22 +81,6 @@ fn numerator(u: Complex64, g: Complex64, up: Complex64, gp: Complex64, ls: f64, 
 }
 
 impl Scheme for Sbdf2 {
-    fn name(&self) -> &'static str {
-        "sbdf2"
-    }
-
-    fn order(&self) -> u32 {
-        2
-    }
-
-    fn stage_evaluations(&self) -> usize {
-        0
-    }
-
-    fn uses_previous(&self) -> bool {
-        true
-    }
-
     /// A step without the previous state, or with noise but without the previous step's unit,
     /// is the start step.
     fn step(&mut self, ctx: Context<'_>, out: &mut State) -> Result<Option<f64>, ModelError> {
