@@ -25,13 +25,12 @@ use std::time::{Duration, Instant};
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use thinning::engine::fft::{Kernel, Strategy};
-use thinning::engine::{Flow, Lanes, Noise, Skips, Stepper};
+use thinning::engine::{Flow, Lanes, Noise, Skips, Stepper, SCHEMES};
 use thinning::study::fft_timing::step_problem::{self, DT};
 use thinning::study::fft_timing::{Planned, Subject};
 
 const SIZES: [usize; 4] = [128, 256, 512, 1024];
 const THREADS: [usize; 2] = [1, 2];
-const SCHEMES: [&str; 4] = ["euler", "sbdf2", "etdrk2", "etdrk4"];
 /// the fluctuations group: sizes, threads and temperature
 const NOISE_SIZES: [usize; 3] = [128, 256, 512];
 const NOISE_THREADS: usize = 2;
@@ -127,7 +126,7 @@ fn steps(c: &mut Criterion) {
             // plans, steppers and factors are made once, outside the samples (criterion calls
             // the closure once per sample)
             bench_pair(&mut group, &pool, Subject::Ours(strategy), n, &pair_id);
-            for scheme in SCHEMES {
+            for scheme in SCHEMES.map(|s| s.name) {
                 let id = format!("{threads}t/{scheme}/{n}");
                 let mut st = warmed(&pool, scheme, n, 0.0);
                 bench_steps(&mut group, &pool, scheme, n, &id, &mut st);
@@ -141,7 +140,7 @@ fn steps(c: &mut Criterion) {
         );
         for n in SIZES {
             let pair = median(&format!("{threads}t/pair/{n}"));
-            for scheme in SCHEMES {
+            for scheme in SCHEMES.map(|s| s.name) {
                 let st = pool.install(|| stepper(scheme, 16, 0.0));
                 let transforms = st.flow().transforms_per_evaluation() * (1 + st.scheme().stage_evaluations);
                 let step = median(&format!("{threads}t/{scheme}/{n}"));
@@ -323,6 +322,14 @@ fn pass(c: &mut Criterion) {
     }
 }
 
+/// The kernels that run an evaluation in their transforms' stages (`Fft2::evaluate`).
+const STAGED: [Kernel; 2] = [Kernel::Transposed, Kernel::Packed];
+
+/// Criterion id of euler's step (`staged`) or of the separate passes' with `kernel`.
+fn staged_id(threads: usize, kernel: Kernel, staged: bool, n: usize) -> String {
+    format!("staged/{threads}t/{}/{staged}/{n}", kernel.name())
+}
+
 /// Euler with the evaluation in the transforms' stages and with separate passes
 /// ([`Skips::separate_passes`]), for each staging kernel at N = 128..1024, interleaved step by
 /// step; the table gives each step's median, their ratio and the step in pair-times of the
@@ -335,46 +342,9 @@ fn staged(c: &mut Criterion) {
             .sample_size(20)
             .warm_up_time(Duration::from_millis(300))
             .measurement_time(Duration::from_secs(2));
-        let kernels = [Kernel::Transposed, Kernel::Packed];
-        let id = |kernel: Kernel, staged: bool, n: usize| format!("staged/{threads}t/{}/{staged}/{n}", kernel.name());
         for n in SIZES {
-            for kernel in kernels {
-                let strategy = Strategy::new(kernel);
-                let make = |staged: bool| {
-                    let skips = Skips {
-                        separate_passes: staged,
-                        ..Skips::default()
-                    };
-                    let flow = Flow::with(step_problem::film(), 2e-4, step_problem::grid(n), strategy, skips);
-                    step_problem::stepper(flow, "euler", 0.0)
-                };
-                let mut separate = warmed_on(&pool, || make(false));
-                let mut staged = warmed_on(&pool, || make(true));
-                assert!(staged.flow().staged() && !separate.flow().staged());
-                alternately(
-                    &mut group,
-                    &pool,
-                    BenchmarkId::new(format!("euler {strategy} separate then staged"), n),
-                    [&mut separate, &mut staged],
-                    [id(kernel, false, n), id(kernel, true, n)],
-                );
-                // packed stages the separate passes' operations; transposed shares the
-                // derivative pair's column transforms, the same state to round-off
-                let (a, b) = (separate.spectrum(), staged.spectrum());
-                let worst = a.iter().zip(b).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
-                let largest = a.iter().map(|x| x.norm()).fold(0.0, f64::max);
-                let exact = kernel == Kernel::Packed;
-                assert!(
-                    if exact { a == b } else { worst <= 1e-12 * largest },
-                    "the two evaluations must step the same state ({kernel:?}: {worst:e} of {largest:e})"
-                );
-                bench_pair(
-                    &mut group,
-                    &pool,
-                    Subject::Ours(strategy),
-                    n,
-                    &format!("{}/pair", id(kernel, true, n)),
-                );
+            for kernel in STAGED {
+                staged_against_separate(&mut group, &pool, threads, kernel, n);
             }
             #[cfg(feature = "fftw")]
             bench_pair(
@@ -386,32 +356,80 @@ fn staged(c: &mut Criterion) {
             );
         }
         group.finish();
-        println!("\neuler with separate passes and staged, {threads} thread(s) (medians of this run's samples)");
-        println!(
-            "{:>5} {:<12} {:>12} {:>12} {:>8} {:>12} {:>11}",
-            "N", "kernel", "separate s", "staged s", "ratio", "pair s", "pair-times"
-        );
-        for n in SIZES {
-            for kernel in kernels {
-                let (sep, st) = (median(&id(kernel, false, n)), median(&id(kernel, true, n)));
-                let pair = median(&format!("{}/pair", id(kernel, true, n)));
-                println!(
-                    "{n:>5} {:<12} {sep:>12.4e} {st:>12.4e} {:>8.2} {pair:>12.4e} {:>11.2}",
-                    kernel.name(),
-                    sep / st,
-                    st / pair
-                );
-            }
-            #[cfg(feature = "fftw")]
-            {
-                let fftw = median(&format!("staged/{threads}t/fftw/{n}"));
-                println!(
-                    "{n:>5} FFTW pair {fftw:.4e} s: staged in FFTW pair-times {}",
-                    kernels
-                        .map(|k| format!("{} {:.2}", k.name(), median(&id(k, true, n)) / fftw))
-                        .join(", ")
-                );
-            }
+        staged_table(threads);
+    }
+}
+
+/// Euler with `kernel` on N x N, staged and with separate passes, interleaved; checks that both
+/// step the same state, and times the kernel's pair beside them.
+fn staged_against_separate(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    pool: &rayon::ThreadPool,
+    threads: usize,
+    kernel: Kernel,
+    n: usize,
+) {
+    let strategy = Strategy::new(kernel);
+    let make = |staged: bool| {
+        let skips = Skips {
+            separate_passes: staged,
+            ..Skips::default()
+        };
+        let flow = Flow::with(step_problem::film(), 2e-4, step_problem::grid(n), strategy, skips);
+        step_problem::stepper(flow, "euler", 0.0)
+    };
+    let mut separate = warmed_on(pool, || make(false));
+    let mut staged = warmed_on(pool, || make(true));
+    assert!(staged.flow().staged() && !separate.flow().staged());
+    let id = |staged: bool| staged_id(threads, kernel, staged, n);
+    alternately(
+        group,
+        pool,
+        BenchmarkId::new(format!("euler {strategy} separate then staged"), n),
+        [&mut separate, &mut staged],
+        [id(false), id(true)],
+    );
+    // packed stages the separate passes' operations; transposed shares the
+    // derivative pair's column transforms, the same state to round-off
+    let (a, b) = (separate.spectrum(), staged.spectrum());
+    let worst = a.iter().zip(b).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+    let largest = a.iter().map(|x| x.norm()).fold(0.0, f64::max);
+    let exact = kernel == Kernel::Packed;
+    assert!(
+        if exact { a == b } else { worst <= 1e-12 * largest },
+        "the two evaluations must step the same state ({kernel:?}: {worst:e} of {largest:e})"
+    );
+    bench_pair(group, pool, Subject::Ours(strategy), n, &format!("{}/pair", id(true)));
+}
+
+/// The table of [`staged`] for `threads` threads, from this run's samples.
+fn staged_table(threads: usize) {
+    let id = |kernel: Kernel, staged: bool, n: usize| staged_id(threads, kernel, staged, n);
+    println!("\neuler with separate passes and staged, {threads} thread(s) (medians of this run's samples)");
+    println!(
+        "{:>5} {:<12} {:>12} {:>12} {:>8} {:>12} {:>11}",
+        "N", "kernel", "separate s", "staged s", "ratio", "pair s", "pair-times"
+    );
+    for n in SIZES {
+        for kernel in STAGED {
+            let (sep, st) = (median(&id(kernel, false, n)), median(&id(kernel, true, n)));
+            let pair = median(&format!("{}/pair", id(kernel, true, n)));
+            println!(
+                "{n:>5} {:<12} {sep:>12.4e} {st:>12.4e} {:>8.2} {pair:>12.4e} {:>11.2}",
+                kernel.name(),
+                sep / st,
+                st / pair
+            );
+        }
+        #[cfg(feature = "fftw")]
+        {
+            let fftw = median(&format!("staged/{threads}t/fftw/{n}"));
+            println!(
+                "{n:>5} FFTW pair {fftw:.4e} s: staged in FFTW pair-times {}",
+                STAGED
+                    .map(|k| format!("{} {:.2}", k.name(), median(&id(k, true, n)) / fftw))
+                    .join(", ")
+            );
         }
     }
 }

@@ -239,35 +239,18 @@ pub fn run_until(
     let e_bound = e_step_bound(&problem.film);
     let (mut st, transforms) = stepper(problem, skips, e_bound)?;
     let e_c = problem.film.threshold();
-    let mut series = Vec::new();
-    let mut onsets = Onsets::new(onset_floor(problem)?);
+    let mut seen = Seen {
+        series: Vec::new(),
+        onsets: Onsets::new(onset_floor(problem)?),
+        watch: failure::Watch::default(),
+        l3_last: None,
+    };
     let setup_seconds = start.elapsed().as_secs_f64();
     let mut stepping = std::time::Duration::ZERO;
-    let mut watch = failure::Watch::default();
     let mut ending = (Status::Completed, None);
     let mut k_out: u64 = 0;
-    // the homogeneous lambda3 of the last output that had one (past a fold there is none)
-    let mut l3_last = None;
     loop {
-        // the output at the current time
-        let l3_prev = series.last().and_then(|o: &Output| o.lambda3_homogeneous);
-        let output = output(problem, &st, e_c, l3_prev);
-        l3_last = output.lambda3_homogeneous.or(l3_last);
-        onsets.see(&output);
-        let mean = mean(&problem.grid, st.spectrum());
-        watch.see(&output, mean);
-        if ending.0 == Status::Completed {
-            if let Some(why) = problem
-                .breakdown_field
-                .and_then(|e_b| breakdown(&output, e_b, &problem.grid, st.lambda3()))
-            {
-                ending = (Status::Breakdown, Some(why));
-            }
-        }
-        if matches!(ending.0, Status::Runaway | Status::Breakdown) {
-            watch.ended(&output, mean);
-        }
-        series.push(output);
+        let output = seen.output(problem, &st, e_c, &mut ending);
         let frame = Frame {
             output,
             lambda3: st.lambda3(),
@@ -289,7 +272,7 @@ pub fn run_until(
         k_out += 1;
         let below = problem
             .runaway_lambda3
-            .unwrap_or_else(|| 0.1 * l3_last.unwrap_or(output.diagnostics.min_lambda3.max(0.0)));
+            .unwrap_or_else(|| 0.1 * seen.l3_last.unwrap_or(output.diagnostics.min_lambda3.max(0.0)));
         let started = Instant::now();
         ending = advance(&mut st, problem, skips, k_out, below, interrupted)?;
         stepping += started.elapsed();
@@ -299,6 +282,9 @@ pub fn run_until(
         }
     }
     let (status, reason) = ending;
+    let Seen {
+        series, onsets, watch, ..
+    } = seen;
     Ok(Summary {
         name: problem.name.clone(),
         status,
@@ -322,6 +308,46 @@ pub fn run_until(
         bounded_steps: st.bounded(),
         series,
     })
+}
+
+/// How a run stands: completed so far, or how and why it ended.
+type Ending = (Status, Option<String>);
+
+/// What the outputs of a run have shown so far.
+struct Seen {
+    /// every output
+    series: Vec<Output>,
+    onsets: Onsets,
+    watch: failure::Watch,
+    /// the homogeneous lambda3 of the last output that had one (past a fold there is none)
+    l3_last: Option<f64>,
+}
+
+impl Seen {
+    /// The output at the current time of `st`, seen and kept. If the run has not ended
+    /// (`ending`), a breakdown at it ends the run; the failure watch sees the end of a run that
+    /// ended in the physics (runaway, breakdown).
+    fn output(&mut self, problem: &Problem, st: &Stepper, e_c: Option<f64>, ending: &mut Ending) -> Output {
+        let l3_prev = self.series.last().and_then(|o: &Output| o.lambda3_homogeneous);
+        let output = output(problem, st, e_c, l3_prev);
+        self.l3_last = output.lambda3_homogeneous.or(self.l3_last);
+        self.onsets.see(&output);
+        let mean = mean(&problem.grid, st.spectrum());
+        self.watch.see(&output, mean);
+        if ending.0 == Status::Completed {
+            if let Some(why) = problem
+                .breakdown_field
+                .and_then(|e_b| breakdown(&output, e_b, &problem.grid, st.lambda3()))
+            {
+                *ending = (Status::Breakdown, Some(why));
+            }
+        }
+        if matches!(ending.0, Status::Runaway | Status::Breakdown) {
+            self.watch.ended(&output, mean);
+        }
+        self.series.push(output);
+        output
+    }
 }
 
 /// Why the run breaks down at `output`, if the true field there, E / min lambda3 (the largest
@@ -473,7 +499,7 @@ fn advance(
     k_out: u64,
     below: f64,
     interrupted: &dyn Fn() -> bool,
-) -> Result<(Status, Option<String>), RunError> {
+) -> Result<Ending, RunError> {
     let target = (k_out as f64 * problem.every).min(problem.t_end);
     let how = if skips.diagnostics_at_outputs_only {
         st.advance_until(target, true, below, interrupted)?

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::engine::fft::{Strategy, StrategyError};
+use crate::engine::fft::{names, KernelInfo, Strategy, StrategyError};
 use crate::engine::memory::{estimate, Limit};
 use crate::engine::{
     default_for, lookup_for, takes_noise, Buffers, Grid, GridError, SchemeError, SchemeInfo, StepSize,
@@ -478,7 +478,10 @@ impl GridSection {
         if !strategy.for_solver() {
             return Err(invalid(
                 "grid.fft",
-                format!("'{name}' is a benchmark-only kernel; the solver takes transposed, strided or packed"),
+                format!(
+                    "'{name}' is a benchmark-only kernel; the solver takes one of {}",
+                    names(KernelInfo::for_solver)
+                ),
             ));
         }
         Ok((grid, Some(strategy)))

@@ -14,7 +14,7 @@ use rustfft::num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::engine::fft::{Fft2, Strategy};
+use crate::engine::fft::{Fft2, Strategy, KERNELS};
 use crate::engine::{Lanes, Stepper};
 
 /// What is timed.
@@ -56,28 +56,15 @@ fn serialize_label<S: serde::Serializer>(subject: &Subject, s: S) -> Result<S::O
     s.serialize_str(&subject.label())
 }
 
-/// The strategies worth comparing: both solver kernels at a few block sizes, the two reference
-/// kernels.
+/// The strategies worth comparing: every kernel of [`KERNELS`] at its compared blocks (the
+/// solver kernels at a few, the reference kernels at their default).
 pub fn default_subjects() -> Vec<Subject> {
-    use crate::engine::fft::Kernel::*;
     #[cfg_attr(not(feature = "fftw"), allow(unused_mut))]
-    let mut v: Vec<Subject> = [
-        Strategy::new(Transposed).with_block(8),
-        Strategy::new(Transposed).with_block(16),
-        Strategy::new(Transposed).with_block(32),
-        Strategy::new(Strided).with_block(4),
-        Strategy::new(Strided).with_block(8),
-        Strategy::new(Strided).with_block(16),
-        Strategy::new(Strided).with_block(32),
-        Strategy::new(Packed).with_block(8),
-        Strategy::new(Packed).with_block(16),
-        Strategy::new(Packed).with_block(32),
-        Strategy::new(Natural),
-        Strategy::new(Complex),
-    ]
-    .into_iter()
-    .map(Subject::Ours)
-    .collect();
+    let mut v: Vec<Subject> = KERNELS
+        .iter()
+        .flat_map(|k| k.compared_blocks.iter().map(|&b| Strategy::new(k.kernel).with_block(b)))
+        .map(Subject::Ours)
+        .collect();
     #[cfg(feature = "fftw")]
     v.push(Subject::Fftw);
     v

@@ -150,24 +150,35 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, grid: &Grid, steps: usize) -
         worst_energy_rise: f64::NEG_INFINITY,
         non_finite: false,
     };
-    // start from the homogeneous state at E, or the unloaded one if there is none (beyond a snap)
-    let u0 = initial_field(&problem).or_else(|_| {
+    match start(&problem) {
+        Some((st, below)) => take_steps(st, &mut report, steps, below),
+        None => report.status = "runaway",
+    }
+    report
+}
+
+/// The stepper of a case's `problem` from the homogeneous state at E, or the unloaded one if
+/// there is none (beyond a snap), and the runaway threshold, 0.1 x the least lambda3 of that
+/// state; none where neither state exists or the first evaluation leaves the model.
+fn start(problem: &Problem) -> Option<(Stepper, f64)> {
+    let u0 = initial_field(problem).or_else(|_| {
         let at_rest = Problem {
             voltage: Voltage::constant(0.0).expect("0 is a field"),
             ..problem.clone()
         };
         initial_field(&at_rest)
     });
-    let Ok(u0) = u0 else {
-        report.status = "runaway";
-        return report;
-    };
+    let u0 = u0.ok()?;
     let below = 0.1 * u0.iter().cloned().fold(f64::INFINITY, f64::min);
-    let flow = Flow::new(film, beta, grid.clone());
-    let Ok(mut st) = Stepper::new(flow, SCHEME, problem.voltage.clone(), &u0, StepSize::Fixed(dt)) else {
-        report.status = "runaway";
-        return report;
-    };
+    let flow = Flow::new(problem.film, problem.beta, problem.grid.clone());
+    let st = Stepper::new(flow, SCHEME, problem.voltage.clone(), &u0, problem.step).ok()?;
+    Some((st, below))
+}
+
+/// `steps` steps of the case's dt from `st`, each output checked into `report` (finite, the
+/// energy's rise); a step that leaves the model, or thins below `below`, ends the case.
+fn take_steps(mut st: Stepper, report: &mut Case, steps: usize, below: f64) {
+    let dt = report.dt;
     let first = st.evaluation().energy.unwrap_or(f64::NAN);
     let mut last = first;
     for k in 1..=steps {
@@ -195,7 +206,6 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, grid: &Grid, steps: usize) -
     }
     report.steps = st.steps();
     report.rejected = st.rejected();
-    report
 }
 
 /// Run the whole sweep on a square grid of `sweep.n` points a side, period 8.

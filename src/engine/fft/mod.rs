@@ -32,6 +32,7 @@
 mod complex;
 #[cfg(feature = "fftw")]
 pub mod fftw;
+mod kernel;
 mod natural;
 mod packed;
 mod rows;
@@ -46,7 +47,7 @@ use std::str::FromStr;
 use rustfft::num_complex::Complex64;
 use thiserror::Error;
 
-use transpose::BLOCK;
+pub use kernel::{names, Kernel, KernelInfo, Layout, KERNELS};
 
 /// One kernel of the pair: forward and inverse on its own plans and buffers, and, for the
 /// kernels that can, the three pairs of one evaluation stage by stage ([`Fft2::evaluate`]).
@@ -143,54 +144,6 @@ pub fn plus_times_i(g: Complex64, b: f64, v: Complex64) -> Complex64 {
     Complex64::new(g.re - v.im * b, g.im + v.re * b)
 }
 
-/// The algorithm of a pair.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Kernel {
-    /// realfft rows, blocked transpose, in-place column FFTs on the transposed rows
-    Transposed,
-    /// realfft rows, column bands gathered into out-of-place FFTs (transposes folded in)
-    Strided,
-    /// the field as a complex field of half the width: complex 2D FFT, then one split pass
-    Packed,
-    /// reference: four transposes, natural layout (benchmark only)
-    Natural,
-    /// reference: full complex 2D FFT of the real data (benchmark only)
-    Complex,
-}
-
-impl Kernel {
-    /// Every kernel, solver kernels first.
-    pub const ALL: [Kernel; 5] = [
-        Kernel::Transposed,
-        Kernel::Strided,
-        Kernel::Packed,
-        Kernel::Natural,
-        Kernel::Complex,
-    ];
-
-    /// Name in strategy strings.
-    pub fn name(self) -> &'static str {
-        match self {
-            Kernel::Transposed => "transposed",
-            Kernel::Strided => "strided",
-            Kernel::Packed => "packed",
-            Kernel::Natural => "natural",
-            Kernel::Complex => "complex",
-        }
-    }
-}
-
-/// Layout of a kernel's spectrum.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Layout {
-    /// half spectrum `[nc, ny]`, the solver's layout
-    Transposed,
-    /// half spectrum `[ny, nc]`
-    Natural,
-    /// full spectrum `[nx, ny]`
-    Full,
-}
-
 /// A kernel with its tuning: the tile or band edge `block`, and whether the passes run in
 /// parallel over the current rayon pool. Written `kernel[/bBLOCK][/serial]`, e.g. `strided`,
 /// `transposed/b32`, `strided/b8/serial`.
@@ -214,19 +167,12 @@ pub struct StrategyError {
     pub allowed: String,
 }
 
-/// Default band width of the `strided` kernel (see [`Strategy::fastest_for`]).
-const STRIDED_BAND: usize = 8;
-
 impl Strategy {
     /// `kernel` with its default block, parallel.
     pub fn new(kernel: Kernel) -> Self {
-        let block = match kernel {
-            Kernel::Strided | Kernel::Packed => STRIDED_BAND,
-            _ => BLOCK,
-        };
         Self {
             kernel,
-            block,
+            block: kernel.info().block,
             parallel: true,
         }
     }
@@ -246,16 +192,12 @@ impl Strategy {
 
     /// The layout of the spectrum this strategy writes.
     pub fn layout(&self) -> Layout {
-        match self.kernel {
-            Kernel::Transposed | Kernel::Strided | Kernel::Packed => Layout::Transposed,
-            Kernel::Natural => Layout::Natural,
-            Kernel::Complex => Layout::Full,
-        }
+        self.kernel.info().layout
     }
 
     /// Can the solver use it (does it write the transposed half spectrum)?
     pub fn for_solver(&self) -> bool {
-        self.layout() == Layout::Transposed
+        self.kernel.info().for_solver()
     }
 
     /// The solver's default for an `nx x ny` grid, from the measurements in BENCHMARKS.md
@@ -298,11 +240,11 @@ impl FromStr for Strategy {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let err = || StrategyError {
             given: s.to_string(),
-            allowed: Kernel::ALL.map(Kernel::name).join(", "),
+            allowed: names(|_| true),
         };
         let mut parts = s.split('/');
         let name = parts.next().unwrap_or_default();
-        let kernel = *Kernel::ALL.iter().find(|k| k.name() == name).ok_or_else(err)?;
+        let kernel = KERNELS.iter().find(|k| k.name == name).ok_or_else(err)?.kernel;
         let mut st = Strategy::new(kernel);
         for p in parts {
             if p == "serial" && st.parallel {
@@ -336,16 +278,7 @@ impl Fft2 {
     /// Plans for an `nx x ny` grid (both >= 1) with `strategy`, split for the current rayon pool.
     pub fn with_strategy(nx: usize, ny: usize, strategy: Strategy) -> Self {
         let (b, par) = (strategy.block.max(1), strategy.parallel);
-        let imp: Box<dyn Pair> = match strategy.kernel {
-            Kernel::Transposed | Kernel::Strided | Kernel::Packed | Kernel::Natural if ny == 1 => {
-                Box::new(rows::RowsOnly::new(nx, par))
-            }
-            Kernel::Transposed => Box::new(transposed::Transposed::new(nx, ny, b, par)),
-            Kernel::Packed if nx.is_multiple_of(2) => Box::new(packed::Packed::new(nx, ny, b, par)),
-            Kernel::Strided | Kernel::Packed => Box::new(strided::Strided::new(nx, ny, b, par)),
-            Kernel::Natural => Box::new(natural::Natural::new(nx, ny, b, par)),
-            Kernel::Complex => Box::new(complex::Complex::new(nx, ny, b, par)),
-        };
+        let imp = (strategy.kernel.info().plan)(nx, ny, b, par);
         Self {
             nx,
             ny,
