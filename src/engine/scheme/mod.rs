@@ -6,8 +6,9 @@
 //! (first-same-as-last: that evaluation is the next step's first) and accepts or rejects; the
 //! stages in between take G^ alone ([`super::Flow::evaluate_stage`]): the stepper checks the
 //! bounds of every candidate, not of the stages on the way to it.
-//! The family is one table, [`SCHEMES`]: name, order, adaptivity and constructor together;
-//! every message that lists schemes is generated from it. `tests/schemes.rs` measures each order.
+//! The family is one table, [`SCHEMES`], of the rows the schemes' files export ([`SchemeInfo`]:
+//! name, order, adaptivity, stage evaluations, buffers and constructor together); every message
+//! that lists schemes is generated from it. `tests/schemes.rs` measures each order.
 //!
 //! Memory: a scheme keeps only what it cannot recompute. The explicit part
 //! N^ = Lambda_s u^ - G^ is formed mode by mode from a state (`explicit`), never stored; the
