@@ -2,15 +2,15 @@
 
 use thiserror::Error;
 
-use super::material::syntaxes;
 use crate::number::Num;
 
 /// Everything that can go wrong when the model is asked for a state or a threshold.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ModelError {
-    /// A material spec string that is not one of the families of [`crate::model::material::MATERIALS`].
-    #[error("unknown material '{spec}': allowed are {}", syntaxes(", "))]
-    UnknownMaterial { spec: String },
+    /// A material spec string that is not one of the families of [`crate::model::material::MATERIALS`];
+    /// `allowed` lists their syntaxes (the table's, written by the parser that refused `spec`).
+    #[error("unknown material '{spec}': allowed are {allowed}")]
+    UnknownMaterial { spec: String, allowed: String },
 
     /// A material spec whose family is known but whose parameters are malformed.
     #[error("malformed material spec '{spec}': {reason}")]

@@ -292,7 +292,10 @@ impl FromStr for Material {
             Some((f, b)) => (f, Some(b)),
             None => (s, None),
         };
-        let info = MaterialInfo::named(family).ok_or_else(|| ModelError::UnknownMaterial { spec: spec.to_string() })?;
+        let info = MaterialInfo::named(family).ok_or_else(|| ModelError::UnknownMaterial {
+            spec: spec.to_string(),
+            allowed: syntaxes(", "),
+        })?;
         let malformed = |reason: String| ModelError::MalformedSpec {
             spec: spec.to_string(),
             reason,
@@ -344,7 +347,7 @@ mod tests {
                 info.name
             );
         }
-        let unknown = ModelError::UnknownMaterial { spec: "rubber".into() };
+        let unknown = "rubber".parse::<Material>().unwrap_err();
         assert_eq!(
             unknown.to_string(),
             "unknown material 'rubber': allowed are neo-hookean, arruda-boyce:n=N, gent:jm=JM, wlc-gent:b=B,jm=JM"
