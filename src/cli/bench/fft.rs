@@ -8,11 +8,23 @@ use std::io::Write;
 use std::time::Duration;
 
 use clap::Args;
-use thinning::engine::fft::Strategy;
+use thinning::engine::fft::{Strategy, KERNELS};
 use thinning::engine::lookup;
 use thinning::study::fft_timing::{default_subjects, pair_table, Subject, Table};
 
 use crate::cli::CliError;
+
+/// The long help of `--strategies`: the syntax, then one line per kernel of the table.
+fn strategies_help() -> String {
+    let kernels: Vec<String> = KERNELS
+        .iter()
+        .map(|k| format!("  {:<11} {}", k.name, k.description))
+        .collect();
+    format!(
+        "Strategies (KERNEL[/bBLOCK][/serial]), comma-separated; default: every kernel at a few blocks\n\nKERNEL:\n{}",
+        kernels.join("\n")
+    )
+}
 
 /// Arguments of `thinning bench fft`.
 #[derive(Debug, Args)]
@@ -25,7 +37,7 @@ pub struct FftArgs {
     #[arg(long, value_delimiter = ',', default_values_t = [1u64, 2], value_parser = clap::value_parser!(u64).range(1..=256))]
     threads: Vec<u64>,
     /// Strategies (KERNEL[/bBLOCK][/serial]), comma-separated; default: every kernel at a few blocks
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', long_help = strategies_help())]
     strategies: Vec<Strategy>,
     /// Interleaved rounds per (N, threads); the table gives the median and quartiles over them
     #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u64).range(1..=10000))]
