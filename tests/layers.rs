@@ -112,3 +112,110 @@ fn no_layer_imports_from_a_layer_above_it() {
     );
     assert!(upward.is_empty(), "imports from a higher layer:\n{}", upward.join("\n"));
 }
+
+mod imports;
+
+/// The sources under `src/` as (path relative to `src/`, text).
+fn all_sources() -> Vec<(String, String)> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    files
+        .iter()
+        .map(|f| {
+            let name = f.strip_prefix(&src).unwrap().to_string_lossy().replace('\\', "/");
+            (name, std::fs::read_to_string(f).unwrap())
+        })
+        .collect()
+}
+
+/// No circle of imports between the files of `src/`, library and binary (how the imports are
+/// read is [`imports`]'s: a path names the deepest module file on it, a re-export is followed to
+/// its source, and a module file's paths into its own subtree are the tree's structure, not
+/// imports). Fails listing every cycle, `a.rs -> b.rs -> a.rs`, with the names each file takes
+/// from the next.
+#[test]
+fn no_import_circle_between_files() {
+    let (graph, unreached) = imports::Graph::new(&all_sources());
+    assert!(
+        unreached.is_empty(),
+        "files no `mod` declaration reaches: {unreached:?}"
+    );
+    assert!(
+        graph.edges.len() > 100,
+        "only {} imports between files found: is the scan reading the sources?",
+        graph.edges.len()
+    );
+    let cycles = graph.cycles(100);
+    let described: Vec<String> = cycles.iter().map(|c| format!("  {}", graph.describe(c))).collect();
+    assert!(
+        cycles.is_empty(),
+        "import circles between files of src/:\n{}",
+        described.join("\n")
+    );
+}
+
+/// The resolver on a small tree: groups, `self` in a group, `as`, `super::super::`, `self::`
+/// into an inline module, a re-export followed to its source, a parent's paths into its own
+/// subtree (no import), a child's `super::Y` of its parent, inline paths, `thinning::` in the
+/// binary, both module-file styles, comments and strings ignored; and the cycles it finds.
+#[test]
+fn the_resolver_names_files_and_their_cycles() {
+    let files = [
+        ("lib.rs", "pub mod a;\npub mod b;\nmod c;"),
+        (
+            "a/mod.rs",
+            "mod x;\npub mod y;\npub use x::X;\npub struct P;\nfn f() { y::deep::g() }",
+        ),
+        (
+            "a/x.rs",
+            "use super::P;\npub struct X(crate::c::Q);\n// use crate::b::Comment;\nconst S: &str = \"crate::b::S\";",
+        ),
+        ("a/y.rs", "pub mod deep;"),
+        (
+            "a/y/deep.rs",
+            "use super::super::{self as a, X};\nuse self::inner::Z;\nmod inner { pub struct Z; }\npub fn g() {}",
+        ),
+        (
+            "b.rs",
+            "use crate::{a::X, c::{self, Q}};\npub struct B;\nfn h() -> crate::a::P { todo!() }",
+        ),
+        ("c.rs", "pub use crate::a::x::X as Again;\npub struct Q(crate::b::B);"),
+        ("main.rs", "mod cli;\nfn main() { cli::run() }"),
+        ("cli.rs", "use thinning::a::X;\npub fn run() { thinning::b::B; }"),
+    ];
+    let sources: Vec<(String, String)> = files.iter().map(|(n, t)| (n.to_string(), t.to_string())).collect();
+    let (graph, unreached) = imports::Graph::new(&sources);
+    assert!(unreached.is_empty(), "{unreached:?}");
+    let edges: Vec<String> = graph
+        .edges
+        .iter()
+        .map(|((a, b), names)| {
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            format!("{} -> {}: {}", graph.name(*a), graph.name(*b), names.join(","))
+        })
+        .collect();
+    let expected = [
+        "a/x.rs -> a/mod.rs: P",
+        "a/x.rs -> c.rs: Q",
+        "a/y/deep.rs -> a/mod.rs: a",
+        "a/y/deep.rs -> a/x.rs: X",
+        "b.rs -> a/mod.rs: P",
+        "b.rs -> a/x.rs: X",
+        "b.rs -> c.rs: Q,c",
+        "c.rs -> a/x.rs: X",
+        "c.rs -> b.rs: B",
+        "cli.rs -> a/x.rs: X",
+        "cli.rs -> b.rs: B",
+    ];
+    assert_eq!(edges, expected);
+    let cycles: Vec<String> = graph.cycles(10).iter().map(|c| graph.describe(c)).collect();
+    assert_eq!(
+        cycles,
+        [
+            "a/x.rs -> c.rs -> a/x.rs\n    a/x.rs uses Q of c.rs\n    c.rs uses X of a/x.rs",
+            "a/x.rs -> c.rs -> b.rs -> a/x.rs\n    a/x.rs uses Q of c.rs\n    c.rs uses B of b.rs\n    b.rs uses X of a/x.rs",
+            "b.rs -> c.rs -> b.rs\n    b.rs uses Q, c of c.rs\n    c.rs uses B of b.rs",
+        ]
+    );
+}
