@@ -90,95 +90,119 @@ fn widen(range: &mut Option<[f64; 2]>, v: f64) {
     });
 }
 
-/// Inspect the recording at `path` in one streaming pass, every message on the three topics
-/// decoded and validated: one that is not what its topic promises is [`RecordError::Decode`].
-pub fn inspect(path: &Path) -> Result<Inspection, RecordError> {
-    let mut topics: Vec<Topic> = Vec::new();
-    let mut attachments = Vec::new();
-    let mut run = BTreeMap::new();
-    let mut end = BTreeMap::new();
-    let mut t_range = None;
-    let mut e_range = None;
-    let mut ratio_range = None;
-    let mut outputs = 0;
-    let mut bad = None;
-    let ending = read(path, |item| {
+/// What one pass over a recording has gathered.
+#[derive(Default)]
+struct Gathered {
+    topics: Vec<Topic>,
+    attachments: Vec<AttachmentInfo>,
+    run: BTreeMap<String, String>,
+    end: BTreeMap<String, String>,
+    t_range: Option<[f64; 2]>,
+    e_range: Option<[f64; 2]>,
+    ratio_range: Option<[f64; 2]>,
+    outputs: u64,
+}
+
+impl Gathered {
+    /// Take one item of the recording at `path`.
+    fn item(&mut self, item: Item<'_>, path: &Path) -> Result<(), RecordError> {
         match item {
             Item::Channel {
                 topic,
                 schema,
                 encoding,
                 metadata,
-            } => topics.push(Topic {
+            } => self.topics.push(Topic {
                 topic: topic.to_string(),
                 schema: schema.to_string(),
                 encoding: encoding.to_string(),
                 messages: 0,
                 metadata: metadata.clone(),
             }),
-            Item::Message { topic, log_time, data } => {
-                let mut index = 0;
-                if let Some(t) = topics.iter_mut().find(|t| t.topic == topic) {
-                    index = t.messages;
-                    t.messages += 1;
-                }
-                widen(&mut t_range, sim_time(log_time));
-                let checked = match topic {
-                    TOPIC_GRID => decode_grid(data).map(drop),
-                    TOPIC_IMAGE => decode_image(data).map(drop),
-                    TOPIC_STATS => decode_stats(data).map(|s| {
-                        outputs += 1;
-                        widen(&mut e_range, s.e);
-                        if let Some(r) = s.e_over_ec {
-                            widen(&mut ratio_range, r);
-                        }
-                    }),
-                    _ => Ok(()),
-                };
-                if let Err(e) = checked {
-                    bad = Some(e.at(path, index, log_time));
-                    return ControlFlow::Break(());
-                }
-            }
-            Item::Attachment { name, media_type, data } => attachments.push(AttachmentInfo {
+            Item::Message { topic, log_time, data } => return self.message(topic, log_time, data, path),
+            Item::Attachment { name, media_type, data } => self.attachments.push(AttachmentInfo {
                 name: name.to_string(),
                 media_type: media_type.to_string(),
                 bytes: data.len(),
             }),
-            Item::Metadata { name, metadata } if name == META_RUN => run = metadata.clone(),
-            Item::Metadata { name, metadata } if name == META_END => end = metadata.clone(),
+            Item::Metadata { name, metadata } if name == META_RUN => self.run = metadata.clone(),
+            Item::Metadata { name, metadata } if name == META_END => self.end = metadata.clone(),
             Item::Metadata { .. } => {}
         }
-        ControlFlow::Continue(())
+        Ok(())
+    }
+
+    /// Count one message on `topic`, widen the time range, and decode it (the diagnostics of a
+    /// `/stats` message widen the E ranges); one that does not decode is the error.
+    fn message(&mut self, topic: &str, log_time: u64, data: &[u8], path: &Path) -> Result<(), RecordError> {
+        let mut index = 0;
+        if let Some(t) = self.topics.iter_mut().find(|t| t.topic == topic) {
+            index = t.messages;
+            t.messages += 1;
+        }
+        widen(&mut self.t_range, sim_time(log_time));
+        let checked = match topic {
+            TOPIC_GRID => decode_grid(data).map(drop),
+            TOPIC_IMAGE => decode_image(data).map(drop),
+            TOPIC_STATS => decode_stats(data).map(|s| {
+                self.outputs += 1;
+                widen(&mut self.e_range, s.e);
+                if let Some(r) = s.e_over_ec {
+                    widen(&mut self.ratio_range, r);
+                }
+            }),
+            _ => Ok(()),
+        };
+        checked.map_err(|e| e.at(path, index, log_time))
+    }
+
+    /// The inspection of a read that ended with `ending`.
+    fn inspection(self, ending: Ending) -> Inspection {
+        let (finished, unfinished_reason, corrupt) = match ending {
+            Ending::Finished => (true, None, None),
+            Ending::Unfinished { reason } => (false, Some(reason), None),
+            Ending::Corrupt { offset, reason } => (false, None, Some(Corruption { offset, reason })),
+            Ending::Stopped => unreachable!("the visitor stops only on a bad message, handled above"),
+        };
+        let (run, end) = (self.run, self.end);
+        Inspection {
+            finished,
+            unfinished_reason,
+            corrupt,
+            thinning: !run.is_empty(),
+            status: match end.get("status") {
+                Some(s) => s.clone(),
+                None if run.is_empty() => "unknown".to_string(),
+                None => "unfinished".to_string(),
+            },
+            reason: end.get("reason").cloned(),
+            scene: run.get("name").cloned(),
+            run,
+            end,
+            topics: self.topics,
+            attachments: self.attachments,
+            outputs: self.outputs,
+            t_range: self.t_range,
+            e_range: self.e_range,
+            e_over_ec_range: self.ratio_range,
+        }
+    }
+}
+
+/// Inspect the recording at `path` in one streaming pass, every message on the three topics
+/// decoded and validated: one that is not what its topic promises is [`RecordError::Decode`].
+pub fn inspect(path: &Path) -> Result<Inspection, RecordError> {
+    let mut gathered = Gathered::default();
+    let mut bad = None;
+    let ending = read(path, |item| match gathered.item(item, path) {
+        Ok(()) => ControlFlow::Continue(()),
+        Err(e) => {
+            bad = Some(e);
+            ControlFlow::Break(())
+        }
     })?;
     if let Some(e) = bad {
         return Err(e);
     }
-    let (finished, unfinished_reason, corrupt) = match ending {
-        Ending::Finished => (true, None, None),
-        Ending::Unfinished { reason } => (false, Some(reason), None),
-        Ending::Corrupt { offset, reason } => (false, None, Some(Corruption { offset, reason })),
-        Ending::Stopped => unreachable!("the visitor stops only on a bad message, handled above"),
-    };
-    Ok(Inspection {
-        finished,
-        unfinished_reason,
-        corrupt,
-        thinning: !run.is_empty(),
-        status: match end.get("status") {
-            Some(s) => s.clone(),
-            None if run.is_empty() => "unknown".to_string(),
-            None => "unfinished".to_string(),
-        },
-        reason: end.get("reason").cloned(),
-        scene: run.get("name").cloned(),
-        run,
-        end,
-        topics,
-        attachments,
-        outputs,
-        t_range,
-        e_range,
-        e_over_ec_range: ratio_range,
-    })
+    Ok(gathered.inspection(ending))
 }

@@ -124,90 +124,29 @@ fn stats_path(field: &str, label: &str) -> Value {
 /// [`Fit::lambda3`]), a plot of E/E_c, min and max lambda3 and the amplitude, and a plot of the
 /// energies. Import it in Foxglove with *Layouts*, *Import from file*.
 pub fn layout(fit: &Fit) -> Value {
-    let [cx, cy] = fit.centre;
-    let distance = FRAMING * fit.size[0].max(fit.size[1]);
-    let [lo, hi] = fit.lambda3;
+    let mut stats = plot_panel(
+        "E/E_c and lambda3",
+        &[
+            ("e_over_ec", "E/E_c"),
+            ("min_lambda3", "min lambda3"),
+            ("max_lambda3", "max lambda3"),
+            ("amplitude", "RMS amplitude"),
+        ],
+    );
+    stats["minYValue"] = json!(0);
+    let energy = plot_panel(
+        "energy",
+        &[
+            ("energy", "energy (mean psi)"),
+            ("energy_homogeneous", "homogeneous state"),
+        ],
+    );
     json!({
         "configById": {
-            "Image!lambda3image": {
-                "foxglovePanelTitle": "lambda3 (viridis, fixed range)",
-                "imageMode": {
-                    "imageTopic": TOPIC_IMAGE,
-                    "synchronize": false,
-                    "rotation": 0,
-                    "flipHorizontal": false,
-                    "flipVertical": false
-                },
-                "topics": {},
-                "layers": {},
-                "transforms": {},
-                "scene": {}
-            },
-            "3D!lambda3grid": {
-                "foxglovePanelTitle": "lambda3 grid (turbo, the run's range)",
-                "cameraState": {
-                    "perspective": false,
-                    "distance": distance,
-                    "phi": 0,
-                    "thetaOffset": 0,
-                    "targetOffset": [cx, cy, 0.0],
-                    "targetOrientation": [0, 0, 0, 1],
-                    "fovy": FOVY_DEGREES,
-                    "near": 0.01,
-                    "far": 1000
-                },
-                "followMode": "follow-none",
-                "followTf": FRAME_ID,
-                "scene": {
-                    "backgroundColor": "#ffffff",
-                    "transforms": { "showLabel": false }
-                },
-                "transforms": {},
-                "topics": {
-                    TOPIC_GRID: {
-                        "visible": true,
-                        "frameLocked": true,
-                        "colorField": FIELD,
-                        "colorMode": "colormap",
-                        "colorMap": "turbo",
-                        "minValue": lo,
-                        "maxValue": hi,
-                        "explicitAlpha": 1
-                    }
-                },
-                "layers": {}
-            },
-            "Plot!stats": {
-                "foxglovePanelTitle": "E/E_c and lambda3",
-                "paths": [
-                    stats_path("e_over_ec", "E/E_c"),
-                    stats_path("min_lambda3", "min lambda3"),
-                    stats_path("max_lambda3", "max lambda3"),
-                    stats_path("amplitude", "RMS amplitude")
-                ],
-                "showXAxisLabels": true,
-                "showYAxisLabels": true,
-                "showLegend": true,
-                "legendDisplay": "floating",
-                "showPlotValuesInLegend": true,
-                "isSynced": true,
-                "xAxisVal": "timestamp",
-                "minYValue": 0
-            },
-            "Plot!energy": {
-                "foxglovePanelTitle": "energy",
-                "paths": [
-                    stats_path("energy", "energy (mean psi)"),
-                    stats_path("energy_homogeneous", "homogeneous state")
-                ],
-                "showXAxisLabels": true,
-                "showYAxisLabels": true,
-                "showLegend": true,
-                "legendDisplay": "floating",
-                "showPlotValuesInLegend": true,
-                "isSynced": true,
-                "xAxisVal": "timestamp"
-            }
+            "Image!lambda3image": image_panel(),
+            "3D!lambda3grid": grid_panel(fit),
+            "Plot!stats": stats,
+            "Plot!energy": energy
         },
         "globalVariables": {},
         "userNodes": {},
@@ -228,6 +167,82 @@ pub fn layout(fit: &Fit) -> Value {
                 "second": "Plot!energy"
             }
         }
+    })
+}
+
+/// The Image panel on `/lambda3/image` (the recorder's colours, viridis over a fixed range).
+fn image_panel() -> Value {
+    json!({
+        "foxglovePanelTitle": "lambda3 (viridis, fixed range)",
+        "imageMode": {
+            "imageTopic": TOPIC_IMAGE,
+            "synchronize": false,
+            "rotation": 0,
+            "flipHorizontal": false,
+            "flipVertical": false
+        },
+        "topics": {},
+        "layers": {},
+        "transforms": {},
+        "scene": {}
+    })
+}
+
+/// The 3D panel on `/lambda3`: the camera straight above the grid's centre, framing it, the
+/// field coloured turbo over [`Fit::lambda3`].
+fn grid_panel(fit: &Fit) -> Value {
+    let [cx, cy] = fit.centre;
+    let distance = FRAMING * fit.size[0].max(fit.size[1]);
+    let [lo, hi] = fit.lambda3;
+    json!({
+        "foxglovePanelTitle": "lambda3 grid (turbo, the run's range)",
+        "cameraState": {
+            "perspective": false,
+            "distance": distance,
+            "phi": 0,
+            "thetaOffset": 0,
+            "targetOffset": [cx, cy, 0.0],
+            "targetOrientation": [0, 0, 0, 1],
+            "fovy": FOVY_DEGREES,
+            "near": 0.01,
+            "far": 1000
+        },
+        "followMode": "follow-none",
+        "followTf": FRAME_ID,
+        "scene": {
+            "backgroundColor": "#ffffff",
+            "transforms": { "showLabel": false }
+        },
+        "transforms": {},
+        "topics": {
+            TOPIC_GRID: {
+                "visible": true,
+                "frameLocked": true,
+                "colorField": FIELD,
+                "colorMode": "colormap",
+                "colorMap": "turbo",
+                "minValue": lo,
+                "maxValue": hi,
+                "explicitAlpha": 1
+            }
+        },
+        "layers": {}
+    })
+}
+
+/// A Plot panel titled `title` of the `/stats` fields `lines` (field, label), against time.
+fn plot_panel(title: &str, lines: &[(&str, &str)]) -> Value {
+    let paths: Vec<Value> = lines.iter().map(|(field, label)| stats_path(field, label)).collect();
+    json!({
+        "foxglovePanelTitle": title,
+        "paths": paths,
+        "showXAxisLabels": true,
+        "showYAxisLabels": true,
+        "showLegend": true,
+        "legendDisplay": "floating",
+        "showPlotValuesInLegend": true,
+        "isSynced": true,
+        "xAxisVal": "timestamp"
     })
 }
 

@@ -174,105 +174,127 @@ struct ChannelInfo {
     metadata: BTreeMap<String, String>,
 }
 
-/// Read `path` from the start, calling `visit` with each channel, message, attachment and
-/// metadata record of its data section until the end or until `visit` breaks.
-///
-/// A file that does not start as an MCAP is an error; one that breaks off later is read up to
-/// there and ends [`Ending::Unfinished`], one damaged later up to the damage, [`Ending::Corrupt`].
-pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> Result<Ending, RecordError> {
-    let io = |source| RecordError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut file = File::open(path).map_err(|source| RecordError::Open {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    // the bytes the reader is given: all of a finished file, the whole records of another
-    let limit = if ends_with_magic(path) {
-        u64::MAX
-    } else {
-        whole_prefix(&mut file).map_err(io)?
-    };
-    let mut reader = LinearReader::new_with_options(
-        LinearReaderOptions::default()
-            .with_prevalidate_chunk_crcs(true)
-            .with_record_length_limit(RECORD_LIMIT),
-    );
-    let mut schemas: HashMap<u16, String> = HashMap::new();
-    let mut channels: HashMap<u16, ChannelInfo> = HashMap::new();
-    let mut started = false;
-    let mut in_summary = false;
-    let mut footer = false;
-    // bytes handed to the reader, and where the record being read starts: the reader asks for
-    // exactly the bytes it needs, so after a record the bytes fed end where the next one starts
-    let (mut fed, mut at, mut after_record) = (0u64, 0u64, false);
-    let corrupt = |offset: u64, reason: String| Ok(Ending::Corrupt { offset, reason });
-    while let Some(event) = reader.next_event() {
-        let (opcode, data) = match event {
-            Ok(LinearReadEvent::ReadRequest(n)) => {
-                if after_record {
-                    at = fed;
-                    after_record = false;
-                }
-                let n = n.min(usize::try_from(limit - fed).unwrap_or(usize::MAX));
-                let got = file.read(reader.insert(n)).map_err(io)?;
-                reader.notify_read(got);
-                fed += got as u64;
-                continue;
-            }
-            Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
-            Err(e) if !started => {
-                return Err(RecordError::NotMcap {
-                    path: path.to_path_buf(),
-                    source: e,
-                })
-            }
-            Err(mcap::McapError::UnexpectedEof) if !ends_with_magic(path) => {
-                return Ok(Ending::Unfinished {
-                    reason: mcap::McapError::UnexpectedEof.to_string(),
-                })
-            }
-            Err(e) => return corrupt(at, e.to_string()),
+/// The bytes of a recording as mcap's reader asks for them: all of a finished file, the whole
+/// records of another; and where the record being read starts.
+struct Feed<'a> {
+    path: &'a Path,
+    file: File,
+    /// bytes the reader may be given
+    limit: u64,
+    /// bytes handed to the reader
+    fed: u64,
+    /// where the record being read starts: the reader asks for exactly the bytes it needs, so
+    /// after a record the bytes fed end where the next one starts
+    at: u64,
+    /// a record was read since the last request
+    after_record: bool,
+}
+
+impl<'a> Feed<'a> {
+    /// Open the recording at `path`.
+    fn open(path: &'a Path) -> Result<Self, RecordError> {
+        let mut file = File::open(path).map_err(|source| RecordError::Open {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let limit = if ends_with_magic(path) {
+            u64::MAX
+        } else {
+            whole_prefix(&mut file).map_err(|source| io_error(path, source))?
         };
-        started = true;
-        after_record = true;
-        let record = match mcap::parse_record(opcode, data) {
-            Ok(r) => r,
-            Err(e) => return corrupt(at, e.to_string()),
-        };
-        if in_summary {
-            footer |= matches!(record, Record::Footer(_));
-            continue;
+        Ok(Self {
+            path,
+            file,
+            limit,
+            fed: 0,
+            at: 0,
+            after_record: false,
+        })
+    }
+
+    /// Hand the reader the `n` bytes it asks for (fewer at the limit or the end of the file).
+    fn request(&mut self, reader: &mut LinearReader, n: usize) -> Result<(), RecordError> {
+        if self.after_record {
+            self.at = self.fed;
+            self.after_record = false;
         }
-        let flow = match record {
+        let n = n.min(usize::try_from(self.limit - self.fed).unwrap_or(usize::MAX));
+        let got = self
+            .file
+            .read(reader.insert(n))
+            .map_err(|source| io_error(self.path, source))?;
+        reader.notify_read(got);
+        self.fed += got as u64;
+        Ok(())
+    }
+
+    /// The read's end at an error of the reader: a file that is no MCAP at all (nothing read
+    /// yet) is an error; one that breaks off is unfinished, one damaged is corrupt.
+    fn failed(&self, e: mcap::McapError, started: bool) -> Result<Ending, RecordError> {
+        match e {
+            e if !started => Err(RecordError::NotMcap {
+                path: self.path.to_path_buf(),
+                source: e,
+            }),
+            mcap::McapError::UnexpectedEof if !ends_with_magic(self.path) => Ok(Ending::Unfinished {
+                reason: mcap::McapError::UnexpectedEof.to_string(),
+            }),
+            e => Ok(self.corrupt(e.to_string())),
+        }
+    }
+
+    /// The record being read is damaged.
+    fn corrupt(&self, reason: String) -> Ending {
+        Ending::Corrupt {
+            offset: self.at,
+            reason,
+        }
+    }
+}
+
+fn io_error(path: &Path, source: std::io::Error) -> RecordError {
+    RecordError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The data section read so far: the schemas and channels met, and whether the summary
+/// section and the footer were reached.
+#[derive(Default)]
+struct Section {
+    schemas: HashMap<u16, String>,
+    channels: HashMap<u16, ChannelInfo>,
+    started: bool,
+    in_summary: bool,
+    footer: bool,
+}
+
+impl Section {
+    /// Take one record, handing `visit` what it is to see; a message on a channel not met is
+    /// the error (the reason the record is damaged).
+    fn take(
+        &mut self,
+        record: Record<'_>,
+        visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>,
+    ) -> Result<ControlFlow<()>, String> {
+        if self.in_summary {
+            self.footer |= matches!(record, Record::Footer(_));
+            return Ok(ControlFlow::Continue(()));
+        }
+        Ok(match record {
             Record::Schema { header, .. } => {
-                schemas.insert(header.id, header.name);
+                self.schemas.insert(header.id, header.name);
                 ControlFlow::Continue(())
             }
-            Record::Channel(c) => {
-                let info = ChannelInfo {
-                    topic: c.topic,
-                    schema_id: c.schema_id,
-                    encoding: c.message_encoding,
-                    metadata: c.metadata,
-                };
-                let flow = visit(Item::Channel {
-                    topic: &info.topic,
-                    schema: schemas.get(&info.schema_id).map_or("", String::as_str),
-                    encoding: &info.encoding,
-                    metadata: &info.metadata,
-                });
-                channels.insert(c.id, info);
-                flow
-            }
-            Record::Message { header, data } => match channels.get(&header.channel_id) {
+            Record::Channel(c) => self.channel(c, visit),
+            Record::Message { header, data } => match self.channels.get(&header.channel_id) {
                 Some(ch) => visit(Item::Message {
                     topic: &ch.topic,
                     log_time: header.log_time,
                     data: &data,
                 }),
-                None => return corrupt(at, format!("message on unknown channel {}", header.channel_id)),
+                None => return Err(format!("message on unknown channel {}", header.channel_id)),
             },
             Record::Attachment { header, data, .. } => visit(Item::Attachment {
                 name: &header.name,
@@ -284,26 +306,86 @@ pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> 
                 metadata: &m.metadata,
             }),
             Record::DataEnd(_) => {
-                in_summary = true;
+                self.in_summary = true;
                 ControlFlow::Continue(())
             }
             Record::Footer(_) => {
-                footer = true;
+                self.footer = true;
                 ControlFlow::Continue(())
             }
             _ => ControlFlow::Continue(()),
+        })
+    }
+
+    /// Note a channel and show it to `visit`.
+    fn channel(
+        &mut self,
+        c: mcap::records::Channel,
+        visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>,
+    ) -> ControlFlow<()> {
+        let info = ChannelInfo {
+            topic: c.topic,
+            schema_id: c.schema_id,
+            encoding: c.message_encoding,
+            metadata: c.metadata,
         };
-        if flow.is_break() {
-            return Ok(Ending::Stopped);
+        let flow = visit(Item::Channel {
+            topic: &info.topic,
+            schema: self.schemas.get(&info.schema_id).map_or("", String::as_str),
+            encoding: &info.encoding,
+            metadata: &info.metadata,
+        });
+        self.channels.insert(c.id, info);
+        flow
+    }
+
+    /// How a read that reached the end of what it was given ended.
+    fn ending(&self) -> Ending {
+        if self.footer {
+            Ending::Finished
+        } else {
+            Ending::Unfinished {
+                reason: "no footer".to_string(),
+            }
         }
     }
-    Ok(if footer {
-        Ending::Finished
-    } else {
-        Ending::Unfinished {
-            reason: "no footer".to_string(),
+}
+
+/// Read `path` from the start, calling `visit` with each channel, message, attachment and
+/// metadata record of its data section until the end or until `visit` breaks.
+///
+/// A file that does not start as an MCAP is an error; one that breaks off later is read up to
+/// there and ends [`Ending::Unfinished`], one damaged later up to the damage, [`Ending::Corrupt`].
+pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> Result<Ending, RecordError> {
+    let mut feed = Feed::open(path)?;
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_prevalidate_chunk_crcs(true)
+            .with_record_length_limit(RECORD_LIMIT),
+    );
+    let mut section = Section::default();
+    while let Some(event) = reader.next_event() {
+        let (opcode, data) = match event {
+            Ok(LinearReadEvent::ReadRequest(n)) => {
+                feed.request(&mut reader, n)?;
+                continue;
+            }
+            Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
+            Err(e) => return feed.failed(e, section.started),
+        };
+        section.started = true;
+        feed.after_record = true;
+        let record = match mcap::parse_record(opcode, data) {
+            Ok(r) => r,
+            Err(e) => return Ok(feed.corrupt(e.to_string())),
+        };
+        match section.take(record, &mut visit) {
+            Ok(ControlFlow::Continue(())) => {}
+            Ok(ControlFlow::Break(())) => return Ok(Ending::Stopped),
+            Err(reason) => return Ok(feed.corrupt(reason)),
         }
-    })
+    }
+    Ok(section.ending())
 }
 
 /// The scene TOML attached to a recording (read up to its [`META_RUN`] record, which follows

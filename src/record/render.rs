@@ -12,6 +12,7 @@
 //! part of one that looks complete.
 
 use std::borrow::Cow;
+use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::ops::ControlFlow;
@@ -317,6 +318,23 @@ impl Renderer<'_> {
         }
     }
 
+    /// The colormap of the `/lambda3` channel's `metadata` (its [`META_RANGE`]): none there is
+    /// none here, a range that is not finite and increasing is an error.
+    fn colours(&mut self, metadata: &BTreeMap<String, String>) -> Result<(), RecordError> {
+        let bound = |k: &str| metadata.get(k).and_then(|v| v.parse::<f64>().ok());
+        match (bound(META_RANGE[0]), bound(META_RANGE[1])) {
+            (Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo < hi => {
+                self.map = Some(Colormap::new(lo, hi));
+                Ok(())
+            }
+            (Some(lo), Some(hi)) => Err(self.fail(format!(
+                "{TOPIC_GRID} has the colormap range {lo} .. {hi} in its channel metadata: \
+                 not finite and increasing"
+            ))),
+            _ => Ok(()),
+        }
+    }
+
     fn create_parent(&self, path: &Path) -> Result<(), RecordError> {
         create_parent(path).map_err(|e| self.fail(e.to_string()))
     }
@@ -400,6 +418,53 @@ fn write_png(path: &Path, w: usize, h: usize, palette: &[u8], indices: &[u8]) ->
     write_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 
+/// What a rendering has read of its recording so far.
+struct Reading<'a> {
+    /// the recording
+    path: &'a Path,
+    /// render every this many outputs
+    every: usize,
+    /// the latest `/stats` message, with its log time
+    stats: Option<(u64, Stats)>,
+    /// the latest output not rendered yet, kept for the end
+    pending: Option<(GridField, Option<Stats>)>,
+    /// `/lambda3` messages read
+    outputs: usize,
+    /// `/stats` messages read
+    stats_read: u64,
+}
+
+impl Reading<'_> {
+    /// Take one item of the recording: the colormap range from the `/lambda3` channel, the
+    /// diagnostics of each output from `/stats`, and each K-th field drawn by `r`.
+    fn item(&mut self, r: &mut Renderer<'_>, item: Item<'_>) -> Result<(), RecordError> {
+        match item {
+            Item::Channel { topic, metadata, .. } if topic == TOPIC_GRID => r.colours(metadata),
+            Item::Message { topic, log_time, data } if topic == TOPIC_STATS => {
+                let k = self.stats_read;
+                self.stats_read += 1;
+                decode_stats(data)
+                    .map(|s| self.stats = Some((log_time, s)))
+                    .map_err(|e| e.at(self.path, k, log_time))
+            }
+            Item::Message { topic, log_time, data } if topic == TOPIC_GRID => {
+                let k = self.outputs;
+                self.outputs += 1;
+                let field = decode_grid(data).map_err(|e| e.at(self.path, k as u64, log_time))?;
+                let s = self.stats.as_ref().filter(|(t, _)| *t == log_time).map(|(_, s)| *s);
+                if k.is_multiple_of(self.every) {
+                    self.pending = None;
+                    r.frame(&field, s.as_ref())
+                } else {
+                    self.pending = Some((field, s));
+                    Ok(())
+                }
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// Render the recording at `path` to `target`: outputs 0, K, 2K, ... and the last one.
 pub fn render(path: &Path, target: &RenderTarget, options: &RenderOptions) -> Result<Rendered, RecordError> {
     register_font().map_err(|e| RecordError::Render {
@@ -417,63 +482,18 @@ pub fn render(path: &Path, target: &RenderTarget, options: &RenderOptions) -> Re
         files: Vec::new(),
         frames: 0,
     };
-    let every = options.every.max(1);
-    let mut stats: Option<(u64, Stats)> = None;
-    // the latest output not rendered yet, kept for the end
-    let mut pending: Option<(GridField, Option<Stats>)> = None;
-    let mut outputs: usize = 0;
-    let mut stats_read: u64 = 0;
+    let mut reading = Reading {
+        path,
+        every: options.every.max(1),
+        stats: None,
+        pending: None,
+        outputs: 0,
+        stats_read: 0,
+    };
     let mut error = None;
     let mut provenance = Provenance::default();
     let ending = read(path, |item| {
-        if let Err(e) = provenance.see(&item, path) {
-            error = Some(e);
-            return ControlFlow::Break(());
-        }
-        let step = match item {
-            Item::Channel { topic, metadata, .. } if topic == TOPIC_GRID => {
-                let bound = |k: &str| metadata.get(k).and_then(|v| v.parse::<f64>().ok());
-                match (bound(META_RANGE[0]), bound(META_RANGE[1])) {
-                    (Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo < hi => {
-                        r.map = Some(Colormap::new(lo, hi));
-                        Ok(())
-                    }
-                    (Some(lo), Some(hi)) => Err(r.fail(format!(
-                        "{TOPIC_GRID} has the colormap range {lo} .. {hi} in its channel metadata: \
-                         not finite and increasing"
-                    ))),
-                    _ => Ok(()),
-                }
-            }
-            Item::Message { topic, log_time, data } if topic == TOPIC_STATS => {
-                let k = stats_read;
-                stats_read += 1;
-                decode_stats(data)
-                    .map(|s| stats = Some((log_time, s)))
-                    .map_err(|e| e.at(path, k, log_time))
-            }
-            Item::Message { topic, log_time, data } if topic == TOPIC_GRID => {
-                let k = outputs;
-                outputs += 1;
-                let field = match decode_grid(data) {
-                    Ok(field) => field,
-                    Err(e) => {
-                        error = Some(e.at(path, k as u64, log_time));
-                        return ControlFlow::Break(());
-                    }
-                };
-                let s = stats.as_ref().filter(|(t, _)| *t == log_time).map(|(_, s)| *s);
-                if k.is_multiple_of(every) {
-                    pending = None;
-                    r.frame(&field, s.as_ref())
-                } else {
-                    pending = Some((field, s));
-                    Ok(())
-                }
-            }
-            _ => Ok(()),
-        };
-        match step {
+        match provenance.see(&item, path).and_then(|()| reading.item(&mut r, item)) {
             Ok(()) => ControlFlow::Continue(()),
             Err(e) => {
                 error = Some(e);
@@ -484,10 +504,11 @@ pub fn render(path: &Path, target: &RenderTarget, options: &RenderOptions) -> Re
     if let Some(e) = error {
         return Err(e);
     }
-    if let Some((field, s)) = pending {
+    if let Some((field, s)) = reading.pending {
         r.frame(&field, s.as_ref())?;
     }
     r.close()?;
+    let outputs = reading.outputs;
     if r.frames == 0 {
         // the frames may be in the damaged part
         ending.check(path, outputs as u64)?;
