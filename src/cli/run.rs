@@ -23,7 +23,7 @@ use thinning::engine::Skips;
 use thinning::io::atomic::write_atomic;
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
-use thinning::run::{run_until, Frame, Status, Summary};
+use thinning::run::{run_until, Frame, Problem, RunError, Status, Summary};
 use thinning::scene::{built_in, Scene, DEFAULT_SCENE};
 
 use super::paths::{self, Named};
@@ -133,26 +133,26 @@ fn check_paths(args: &RunArgs, summary: Option<&Path>, mcap: Option<&Path>) -> R
     outputs.into_iter().try_for_each(paths::writable)
 }
 
-/// Run `thinning run`; the exit code of how it ended ([`exit_code`]).
-pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+/// The scene to run: the recording's (`--from-mcap`), the file or built-in scene named, or the
+/// default scene; with the `--set` overrides, within the memory limit.
+fn load_scene(args: &RunArgs) -> Result<Scene, CliError> {
     let text = match (&args.scene, &args.from_mcap) {
         (_, Some(rec)) => scene_source(rec)?,
         (Some(p), None) => scene_text(p)?,
         (None, None) => DEFAULT_SCENE.to_string(),
     };
-    let scene = Scene::parse_within(&text, &args.set, super::memory::limit()?)?;
-    // a re-run from a recording writes only where this command line says
-    let from_scene = |p: &Option<PathBuf>| if args.from_mcap.is_some() { None } else { p.clone() };
-    let summary_path = args.summary.clone().or(from_scene(&scene.summary));
-    let mcap_path = args.mcap.clone().or(from_scene(&scene.mcap));
-    check_paths(args, summary_path.as_deref(), mcap_path.as_deref())?;
-    signals::install().map_err(CliError::Signal)?;
-    let mut recorder = mcap_path
-        .as_deref()
-        .map(|p| Recorder::create(p, &scene, args.overwrite))
-        .transpose()?;
-    let problem = &scene.problem;
-    let bar = progress(problem.t_end, args.quiet);
+    Ok(Scene::parse_within(&text, &args.set, super::memory::limit()?)?)
+}
+
+/// Run `problem` with a progress bar (unless `quiet` or off a terminal), each output handed to
+/// `recorder`; the run's result, and whether the recorder stopped it (a recording that could
+/// not be written).
+fn simulate(
+    problem: &Problem,
+    mut recorder: Option<&mut Recorder>,
+    quiet: bool,
+) -> Result<(Result<Summary, RunError>, bool), CliError> {
+    let bar = progress(problem.t_end, quiet);
     // run on a worker of our own pool: jobs injected from outside a rayon pool allocate in its
     // queue (tests/alloc.rs), inside it the step loop allocates nothing
     let pool = rayon::ThreadPoolBuilder::new().build()?;
@@ -175,16 +175,58 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    // the recording is finished whatever happened to the run, and says how it ended
+    Ok((result, recording_failed))
+}
+
+/// Finish the recording, whatever happened to the run, saying how it ended; its outputs, or
+/// `None` with the error pushed onto `errors`.
+fn finish_recording(
+    recorder: Option<Recorder>,
+    result: &Result<Summary, RunError>,
+    errors: &mut Vec<CliError>,
+) -> Option<u64> {
     let failure = result.as_ref().err().map(ToString::to_string);
     let recorded = recorder
         .map(|r| r.finish(result.as_ref().map_err(|_| failure.as_deref().unwrap_or_default())))
         .transpose();
-    let mut errors = Vec::new();
-    let recorded = recorded.unwrap_or_else(|e| {
+    recorded.unwrap_or_else(|e| {
         errors.push(CliError::from(e));
         None
-    });
+    })
+}
+
+/// Write the summary `json` to `path` where there is one; the path written, or `None` with the
+/// error pushed onto `errors`.
+fn write_summary<'p>(path: Option<&'p Path>, json: &str, errors: &mut Vec<CliError>) -> Option<&'p Path> {
+    let p = path?;
+    match write_atomic(p, json.as_bytes()) {
+        Ok(()) => Some(p),
+        Err(source) => {
+            errors.push(CliError::Write {
+                path: p.to_path_buf(),
+                source,
+            });
+            None
+        }
+    }
+}
+
+/// Run `thinning run`; the exit code of how it ended ([`exit_code`]).
+pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+    let scene = load_scene(args)?;
+    // a re-run from a recording writes only where this command line says
+    let from_scene = |p: &Option<PathBuf>| if args.from_mcap.is_some() { None } else { p.clone() };
+    let summary_path = args.summary.clone().or(from_scene(&scene.summary));
+    let mcap_path = args.mcap.clone().or(from_scene(&scene.mcap));
+    check_paths(args, summary_path.as_deref(), mcap_path.as_deref())?;
+    signals::install().map_err(CliError::Signal)?;
+    let mut recorder = mcap_path
+        .as_deref()
+        .map(|p| Recorder::create(p, &scene, args.overwrite))
+        .transpose()?;
+    let (result, recording_failed) = simulate(&scene.problem, recorder.as_mut(), args.quiet)?;
+    let mut errors = Vec::new();
+    let recorded = finish_recording(recorder, &result, &mut errors);
     let mut summary = match result {
         Ok(summary) => summary,
         Err(e) => {
@@ -201,16 +243,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
         });
     }
     let json = serde_json::to_string_pretty(&summary)?;
-    let mut summary_written = None;
-    if let Some(p) = &summary_path {
-        match write_atomic(p, json.as_bytes()) {
-            Ok(()) => summary_written = Some(p.as_path()),
-            Err(source) => errors.push(CliError::Write {
-                path: p.clone(),
-                source,
-            }),
-        }
-    }
+    let summary_written = write_summary(summary_path.as_deref(), &json, &mut errors);
     let recording = mcap_path.as_deref().zip(recorded);
     match report(&summary, &json, args, summary_written, recording, out) {
         // a reader that stopped early (`| head`) has what it wanted; after a signal the terminal

@@ -210,11 +210,11 @@ fn done_line(index: usize, runs: usize, label: &str, wall: f64, point: Option<&P
     format!("[{}/{runs}] {label}: {wall:.2} s{detail}", index + 1)
 }
 
-/// Run `thinning bench work-precision`.
-pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), CliError> {
+/// The scene of the ladder, with its fluctuations off: the error of a scheme is that of the
+/// deterministic flow (runs at different dt draw different noise, so a noisy run has no error
+/// against a reference); the scene's temperature, 0 if it had none.
+fn scene(args: &WorkPrecisionArgs) -> Result<(Scene, f64), CliError> {
     let mut scene = Scene::parse_within(&scene_text(Path::new(&args.scene))?, &args.set, memory::limit()?)?;
-    // the error of a scheme is that of the deterministic flow: runs at different dt draw
-    // different noise, so a noisy run has no error against a reference
     let temperature = std::mem::take(&mut scene.problem.fluctuations.temperature);
     if temperature > 0.0 && !args.quiet {
         eprintln!(
@@ -223,8 +223,11 @@ pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
             Num(temperature)
         );
     }
-    let ladder = ladder(args, &scene)?;
-    let every = scene.problem.every;
+    Ok((scene, temperature))
+}
+
+/// Say on stderr which steps of the ladder do not divide the output cadence `every`.
+fn note_cadence(ladder: &Ladder, every: f64) {
     let off: Vec<String> = std::iter::once(ladder.reference_dt)
         .chain(ladder.dts.iter().copied())
         .filter(|dt| {
@@ -233,37 +236,54 @@ pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
         })
         .map(|dt| dt.to_string())
         .collect();
-    if !off.is_empty() && !args.quiet {
+    if !off.is_empty() {
         eprintln!(
             "note: dt {} does not divide output.every = {every}: steps are shortened to land on outputs, \
              which blurs the measured order",
             off.join(", ")
         );
     }
-    let csv_path = args.out.join("work-precision.csv");
-    let png_path = args.out.join("work-precision.png");
-    let svg_path = args.out.join("work-precision.svg");
-    // the directory is created and each file checked before the (long) ladder runs
-    [&csv_path, &png_path, &svg_path]
-        .into_iter()
-        .try_for_each(|f| paths::writable(Named::new("--out", f)))?;
-    let problem = &scene.problem;
+}
 
-    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = ProgressBar::new(RUN_TICKS);
-        b.set_style(
-            ProgressStyle::with_template("{bar:30} {prefix} {msg}")
-                .expect("the template is valid")
-                .progress_chars("=> "),
-        );
-        b
-    });
-    let lines = !args.quiet && bar.is_none();
-    // run on a worker of our own pool, as `thinning run` does (the step loop allocates nothing there)
-    let pool = rayon::ThreadPoolBuilder::new().build()?;
-    let threads = pool.current_num_threads();
-    let result = pool.install(|| {
-        run_ladder(problem, &ladder, &mut |p| match p {
+/// How the ladder's progress is shown on stderr: a bar on a terminal, else a line per ended
+/// run, nothing with `--quiet`.
+struct Shown {
+    bar: Option<ProgressBar>,
+    lines: bool,
+    /// the ladder's --stop-below, for the lines of skipped rungs
+    stop_below: f64,
+}
+
+impl Shown {
+    fn new(quiet: bool, stop_below: Option<f64>) -> Self {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = ProgressBar::new(RUN_TICKS);
+            b.set_style(
+                ProgressStyle::with_template("{bar:30} {prefix} {msg}")
+                    .expect("the template is valid")
+                    .progress_chars("=> "),
+            );
+            b
+        });
+        let lines = !quiet && bar.is_none();
+        Self {
+            bar,
+            lines,
+            stop_below: stop_below.unwrap_or(0.0),
+        }
+    }
+
+    /// A line above the bar, or on its own.
+    fn line(&self, line: String) {
+        if let Some(b) = &self.bar {
+            b.println(line);
+        } else if self.lines {
+            eprintln!("{line}");
+        }
+    }
+
+    fn show(&self, p: &Progress<'_>) {
+        match p {
             Progress::Output {
                 index,
                 runs,
@@ -271,7 +291,7 @@ pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
                 t,
                 t_end,
             } => {
-                if let Some(b) = &bar {
+                if let Some(b) = &self.bar {
                     b.set_length(*runs as u64 * RUN_TICKS);
                     b.set_position(*index as u64 * RUN_TICKS + ((t / t_end) * RUN_TICKS as f64) as u64);
                     b.set_prefix(format!("run {}/{runs}", index + 1));
@@ -284,63 +304,47 @@ pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
                 label,
                 wall_seconds,
                 point,
-            } => {
-                let line = done_line(*index, *runs, label, *wall_seconds, *point);
-                if let Some(b) = &bar {
-                    b.println(line);
-                } else if lines {
-                    eprintln!("{line}");
-                }
-            }
-            Progress::Skipped { label, rungs } => {
-                let line = format!(
-                    "{label}: error below --stop-below {:e}, its last {rungs} rung(s) skipped",
-                    ladder.stop_below.unwrap_or(0.0)
-                );
-                if let Some(b) = &bar {
-                    b.println(line);
-                } else if lines {
-                    eprintln!("{line}");
-                }
-            }
-        })
-    });
-    if let Some(b) = bar {
+            } => self.line(done_line(*index, *runs, label, *wall_seconds, *point)),
+            Progress::Skipped { label, rungs } => self.line(format!(
+                "{label}: error below --stop-below {:e}, its last {rungs} rung(s) skipped",
+                self.stop_below
+            )),
+        }
+    }
+}
+
+/// Run `thinning bench work-precision`.
+pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let (scene, temperature) = scene(args)?;
+    let ladder = ladder(args, &scene)?;
+    if !args.quiet {
+        note_cadence(&ladder, scene.problem.every);
+    }
+    let csv_path = args.out.join("work-precision.csv");
+    let png_path = args.out.join("work-precision.png");
+    let svg_path = args.out.join("work-precision.svg");
+    // the directory is created and each file checked before the (long) ladder runs
+    [&csv_path, &png_path, &svg_path]
+        .into_iter()
+        .try_for_each(|f| paths::writable(Named::new("--out", f)))?;
+    let problem = &scene.problem;
+    let shown = Shown::new(args.quiet, ladder.stop_below);
+    // run on a worker of our own pool, as `thinning run` does (the step loop allocates nothing there)
+    let pool = rayon::ThreadPoolBuilder::new().build()?;
+    let threads = pool.current_num_threads();
+    let result = pool.install(|| run_ladder(problem, &ladder, &mut |p| shown.show(p)));
+    if let Some(b) = shown.bar {
         b.finish_and_clear();
     }
     let (reference, points) = result?;
-
-    let [nx, ny] = problem.grid.n;
-    let [lx, ly] = problem.grid.length;
-    let header = Header {
-        scene: format!(
-            "scene {}, grid {nx}x{ny}, length {lx}x{ly}, t_end {}, outputs every {}, {threads} threads{}",
-            problem.name,
-            problem.t_end,
-            problem.every,
-            if temperature > 0.0 {
-                format!(", fluctuations off (the scene's temperature {})", Num(temperature))
-            } else {
-                String::new()
-            }
-        ),
-        ladder: format!(
-            "ladder: dt {:?}, tolerances {:?}; a scheme's ladder stops once its error is below {}; \
-             wall time the least of {} run(s) per rung",
-            ladder.dts,
-            ladder.tolerances,
-            ladder
-                .stop_below
-                .map_or("- (never)".to_string(), |e| Num(e).to_string()),
-            ladder.repeat
-        ),
-    };
+    let header = Header::new(problem, &ladder, threads, temperature);
     let mut csv = Vec::new();
     write_csv(&points, &reference, &header.csv_lines(), &mut csv)?;
     write_atomic(&csv_path, &csv).map_err(|source| CliError::Write {
         path: csv_path.clone(),
         source,
     })?;
+    let [nx, ny] = problem.grid.n;
     let title = format!(
         "{} {nx}x{ny}, t_end {}: wall time against error (reference {} dt {})",
         problem.name, problem.t_end, reference.scheme, reference.dt
@@ -367,6 +371,34 @@ struct Header {
 }
 
 impl Header {
+    /// The header of a ladder run on `problem` with `threads` threads, fluctuations off (the
+    /// scene's `temperature`, 0 for none).
+    fn new(problem: &Problem, ladder: &Ladder, threads: usize, temperature: f64) -> Self {
+        let [nx, ny] = problem.grid.n;
+        let [lx, ly] = problem.grid.length;
+        let fluctuations = if temperature > 0.0 {
+            format!(", fluctuations off (the scene's temperature {})", Num(temperature))
+        } else {
+            String::new()
+        };
+        Header {
+            scene: format!(
+                "scene {}, grid {nx}x{ny}, length {lx}x{ly}, t_end {}, outputs every {}, {threads} threads{fluctuations}",
+                problem.name, problem.t_end, problem.every,
+            ),
+            ladder: format!(
+                "ladder: dt {:?}, tolerances {:?}; a scheme's ladder stops once its error is below {}; \
+                 wall time the least of {} run(s) per rung",
+                ladder.dts,
+                ladder.tolerances,
+                ladder
+                    .stop_below
+                    .map_or("- (never)".to_string(), |e| Num(e).to_string()),
+                ladder.repeat
+            ),
+        }
+    }
+
     /// What the errors and wall times mean (the CSV's second comment line).
     const DEFINITIONS: &'static str = "error_l2: ||lambda3 - lambda3_ref||_2 / ||lambda3_ref||_2 at t_end; \
          e_onset: first crossing of the amplitude threshold, interpolated in log amplitude between outputs; \

@@ -130,6 +130,76 @@ struct Tally {
     errors: Vec<CliError>,
 }
 
+impl Tally {
+    /// Count a run that `ended` (its status and wall time, or why it wrote no file), naming it
+    /// on stderr where `log`; whether to go on (not after a file that cannot be written: the
+    /// next one would not be either).
+    fn count(
+        &mut self,
+        index: usize,
+        ended: Result<(Status, f64), CliError>,
+        pending: usize,
+        log: bool,
+    ) -> ControlFlow<()> {
+        if log {
+            let what = match &ended {
+                Ok((status, seconds)) => format!("{status} in {seconds:.1} s"),
+                Err(_) => "not written".to_string(),
+            };
+            let k = self.written + self.errors.len() + 1;
+            eprintln!("run {index:05} {what} ({k} of {pending})");
+        }
+        match ended {
+            Ok((status, _)) => {
+                self.written += 1;
+                self.failed += usize::from(status == Status::Failed);
+                ControlFlow::Continue(())
+            }
+            Err(e @ CliError::Write { .. }) => {
+                self.errors.push(e);
+                ControlFlow::Break(())
+            }
+            Err(e) => {
+                self.errors.push(e);
+                ControlFlow::Continue(())
+            }
+        }
+    }
+}
+
+/// Run `pending`, `jobs` at once on `threads` threads each, writing each run's file into `dir`
+/// as it ends; a run stopped by a signal keeps nothing.
+fn execute_runs(
+    dir: &Path,
+    sweep: &Sweep,
+    pending: &[(usize, &Problem)],
+    (jobs, threads): (usize, usize),
+    quiet: bool,
+) -> Result<Tally, CliError> {
+    let bar = progress(pending.len(), quiet);
+    // one line per ended run where there is no bar (a log, e.g. Slurm's)
+    let log = bar.is_none() && !quiet;
+    let mut tally = Tally::default();
+    execute(pending, jobs, threads, &signals::interrupted, &mut |index, result| {
+        let ended = match result {
+            // stopped by a signal: nothing of it is kept
+            Ok(summary) if summary.status == Status::Interrupted => return ControlFlow::Continue(()),
+            Ok(summary) => write_run(dir, sweep, index, &summary).map(|()| (summary.status, summary.wall_seconds)),
+            Err(e) => Err(CliError::RunAt { run: index, source: e }),
+        };
+        let go_on = tally.count(index, ended, pending.len(), log);
+        if let Some(b) = &bar {
+            b.inc(1);
+            b.set_message(format!("{} failed", tally.failed + tally.errors.len()));
+        }
+        go_on
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok(tally)
+}
+
 /// Run `thinning sweep SWEEP.toml --out DIR`; the exit code (0; 128 + a signal that stopped it).
 pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let (Some(sweep_path), Some(dir)) = (&args.sweep, &args.out) else {
@@ -156,50 +226,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
         .map(|r| (r, &problems[r]))
         .collect();
     signals::install().map_err(CliError::Signal)?;
-    let bar = progress(pending.len(), args.quiet);
-    // one line per ended run where there is no bar (a log, e.g. Slurm's)
-    let log = bar.is_none() && !args.quiet;
-    let mut tally = Tally::default();
-    execute(&pending, jobs, threads, &signals::interrupted, &mut |index, result| {
-        let ended = match result {
-            // stopped by a signal: nothing of it is kept
-            Ok(summary) if summary.status == Status::Interrupted => return ControlFlow::Continue(()),
-            Ok(summary) => write_run(dir, &sweep, index, &summary).map(|()| (summary.status, summary.wall_seconds)),
-            Err(e) => Err(CliError::RunAt { run: index, source: e }),
-        };
-        if log {
-            let what = match &ended {
-                Ok((status, seconds)) => format!("{status} in {seconds:.1} s"),
-                Err(_) => "not written".to_string(),
-            };
-            let k = tally.written + tally.errors.len() + 1;
-            eprintln!("run {index:05} {what} ({k} of {})", pending.len());
-        }
-        let go_on = match ended {
-            Ok((status, _)) => {
-                tally.written += 1;
-                tally.failed += usize::from(status == Status::Failed);
-                ControlFlow::Continue(())
-            }
-            // a file that cannot be written: the next one would not be either
-            Err(e @ CliError::Write { .. }) => {
-                tally.errors.push(e);
-                ControlFlow::Break(())
-            }
-            Err(e) => {
-                tally.errors.push(e);
-                ControlFlow::Continue(())
-            }
-        };
-        if let Some(b) = &bar {
-            b.inc(1);
-            b.set_message(format!("{} failed", tally.failed + tally.errors.len()));
-        }
-        go_on
-    })?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let tally = execute_runs(dir, &sweep, &pending, (jobs, threads), args.quiet)?;
     let before = mine.len() - pending.len();
     writeln!(
         out,
