@@ -816,12 +816,15 @@ fn curve_json_matches_the_csv() {
     );
 }
 
-/// The top-level `--help` documents the exit codes and RAYON_NUM_THREADS.
+/// The top-level `--help` documents the rule for outputs that exist, the exit codes and
+/// RAYON_NUM_THREADS.
 #[test]
 fn help_documents_exit_codes_and_threads() {
     let help = ok(&["--help"]);
     for needle in [
         "RAYON_NUM_THREADS",
+        "Outputs:",
+        "with --overwrite it is replaced whole",
         "Exit codes",
         "0  success",
         "1  runtime failure",
@@ -958,18 +961,18 @@ fn unwritable_outputs_are_refused_before_the_run_and_no_empty_summary_is_left() 
     refused_in(&dir, &run(&["--summary", "."]), &["--summary", "directory"]);
     assert!(started.elapsed().as_secs_f64() < 20.0, "a run started before the error");
     assert_eq!(names_in(&dir), ["file"]);
-    // the recording exists: refused after the check, and neither summary is touched or created
+    // the recording exists, or the summary: refused, and neither summary is touched or created
     std::fs::write(dir.join("r.mcap"), "keep").unwrap();
     std::fs::write(dir.join("old.json"), "keep").unwrap();
     refused_in(
         &dir,
         &run(&["--mcap", "r.mcap", "--summary", "s.json"]),
-        &["r.mcap", "exists"],
+        &["--mcap", "r.mcap", "exists"],
     );
     refused_in(
         &dir,
         &run(&["--mcap", "r.mcap", "--summary", "old.json"]),
-        &["r.mcap", "exists"],
+        &["--summary", "old.json", "exists", "--overwrite"],
     );
     assert_eq!(std::fs::read_to_string(dir.join("old.json")).unwrap(), "keep");
     assert_eq!(names_in(&dir), ["file", "old.json", "r.mcap"]);

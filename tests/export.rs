@@ -300,8 +300,9 @@ fn unfinished_recordings_export_their_complete_outputs_and_outputs_are_replaced(
     let npz = dir.join("run.npz");
     export(&rec, "npz", &npz);
     assert_eq!(npz_entries(&npz)["t.npy"].shape, [OUTPUTS]);
-    // the cut file over the same output: replaced, k outputs
-    let report = export(&cut, "npz", &npz);
+    // the cut file over the same output: replaced with --overwrite, k outputs
+    let (cut_s, npz_s) = (cut.to_str().unwrap(), npz.to_str().unwrap());
+    let report = ok(&["export", cut_s, "--format", "npz", "--out", npz_s, "--overwrite"]);
     assert!(report.contains("UNFINISHED"), "{report}");
     let entries = npz_entries(&npz);
     assert_eq!(entries["lambda3.npy"].shape, [k, N[1], N[0]]);

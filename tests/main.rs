@@ -18,6 +18,7 @@ mod layers;
 mod linear;
 mod memory;
 mod no_minimiser;
+mod outputs;
 mod placement;
 mod record;
 mod run_ends;

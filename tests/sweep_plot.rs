@@ -34,7 +34,7 @@ const ONSETS: [(f64, &str); 6] = [
 ];
 
 /// A sweep directory with [`SWEEP`] and its results table.
-fn sweep_dir(name: &str) -> PathBuf {
+pub(crate) fn sweep_dir(name: &str) -> PathBuf {
     let dir = scratch(name);
     std::fs::write(dir.join("sweep.toml"), SWEEP).unwrap();
     let mut csv = String::from(

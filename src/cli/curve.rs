@@ -11,7 +11,7 @@ use thinning::model::Material;
 
 use super::error::CliError;
 use super::parse::{csv_target, list, material_set, plot_target, CsvTarget, List, MaterialSet, PlotTarget};
-use super::paths::{self, Named};
+use super::paths::{self, Named, Overwrite};
 
 /// Where the curve goes, and how finely it is sampled.
 #[derive(Debug, Args)]
@@ -28,6 +28,8 @@ pub struct CurveOutput {
     /// Samples per curve.
     #[arg(long, value_name = "N", default_value_t = 1000, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
     points: u32,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 /// Which figure.
@@ -92,7 +94,7 @@ pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
     .into_iter()
     .flatten()
     .collect();
-    paths::check_outputs(&files)?;
+    paths::check_outputs(&files, &[], output.overwrite)?;
     let mut report = Vec::new();
     summarise(&figure, &mut report)?;
     match &output.out {

@@ -112,6 +112,14 @@ pub enum CliError {
         /// why
         source: std::io::Error,
     },
+    /// An output that exists, without `--overwrite`.
+    #[error("{by} '{}' exists: pass --overwrite to replace it", path.display())]
+    Exists {
+        /// the flag or scene key
+        by: String,
+        /// the path
+        path: PathBuf,
+    },
     /// Two outputs of one command that are the same file.
     #[error("{first} '{}' and {second} '{}' are the same file: give each output its own path", path.display(), other.display())]
     SameOutput {
@@ -221,6 +229,7 @@ impl CliError {
                 | thinning::io::sweep::SweepDirError::OtherRun { .. },
             )
             | CliError::OutputDir { .. }
+            | CliError::Exists { .. }
             | CliError::SameOutput { .. }
             | CliError::OverwritesInput { .. }
             | CliError::Unwritable { .. }

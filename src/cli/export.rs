@@ -9,7 +9,7 @@ use thinning::io::atomic::{check_writable, create_dirs};
 use thinning::record::export::{self, vti_name};
 use thinning::record::Ending;
 
-use super::paths::{self, Named};
+use super::paths::{self, Named, Overwrite};
 use super::CliError;
 
 /// What to export to.
@@ -33,6 +33,8 @@ pub struct ExportArgs {
     /// NAME the recording's file name without its extension
     #[arg(long, value_name = "PATH")]
     out: PathBuf,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 /// The series name of a vti export: the recording's file name without its extension.
@@ -50,7 +52,8 @@ fn series_name(recording: &Path) -> Result<String, CliError> {
         })
 }
 
-/// Check the npz output before reading: a `.npz` file, not the recording, writable.
+/// Check the npz output before reading: a `.npz` file, not the recording, not there (or
+/// `--overwrite`), writable.
 fn check_npz(args: &ExportArgs) -> Result<(), CliError> {
     let is_npz = args.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("npz"));
     if !is_npz {
@@ -60,12 +63,12 @@ fn check_npz(args: &ExportArgs) -> Result<(), CliError> {
         )));
     }
     let out = [Named::new("--out", &args.out)];
-    paths::not_an_input(&out, &[Named::new("the recording", &args.recording)])?;
-    paths::check_outputs(&out)
+    paths::check_outputs(&out, &[Named::new("the recording", &args.recording)], args.overwrite)
 }
 
-/// Check the vti outputs before reading: the directory can be made and written into, and no
-/// file of the series (the .pvd, a .vti an output would replace) is the recording.
+/// Check the vti outputs before reading: no file of the series (the .pvd, any file the .vti
+/// pattern names) is the recording or exists without `--overwrite`, and the directory can be
+/// made and written into.
 fn check_vti(args: &ExportArgs, name: &str) -> Result<(), CliError> {
     let pvd = args.out.join(format!("{name}.pvd"));
     let pattern = args.out.join(format!("{name}_%05d.vti"));
@@ -73,6 +76,7 @@ fn check_vti(args: &ExportArgs, name: &str) -> Result<(), CliError> {
     files.push(pvd.clone());
     let outputs: Vec<Named<'_>> = files.iter().map(|f| Named::new("--out", f)).collect();
     paths::not_an_input(&outputs, &[Named::new("the recording", &args.recording)])?;
+    paths::not_existing(&outputs, args.overwrite)?;
     let unwritable = |source| CliError::Unwritable {
         by: "--out".to_string(),
         path: args.out.clone(),

@@ -19,7 +19,7 @@ use thinning::study::fit::{fit, Data, Failure, Family, Fit, Loading, Units};
 use super::error::CliError;
 use super::film::ClosureKind;
 use super::parse::{plot_target, PlotTarget};
-use super::paths::{self, Named};
+use super::paths::{self, Named, Overwrite};
 
 /// Samples per fitted branch in the plot.
 const PLOT_POINTS: usize = 600;
@@ -79,6 +79,8 @@ pub struct FitArgs {
     /// Undeformed thickness with unit (physical data), e.g. 0.5mm.
     #[arg(long, value_name = "H", value_parser = parse_length, allow_hyphen_values = true)]
     thickness: Option<f64>,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 /// One parameter in the JSON report.
@@ -128,9 +130,8 @@ pub fn run(args: &FitArgs, out: &mut dyn Write) -> Result<(), CliError> {
         }
     };
     if let Some(plot) = &args.plot {
-        let plot = Named::new("--plot", &plot.path);
-        paths::not_an_input(&[plot], &[Named::new("the data", &args.data)])?;
-        paths::writable(plot)?;
+        let plot = [Named::new("--plot", &plot.path)];
+        paths::check_outputs(&plot, &[Named::new("the data", &args.data)], args.overwrite)?;
     }
     let table = read_table(&args.data, loading)?;
     let units = units(args, table.physical)?;

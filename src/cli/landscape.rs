@@ -11,7 +11,7 @@ use thinning::io::plot::linear::render_landscape;
 use super::error::CliError;
 use super::film::FilmArgs;
 use super::parse::{list, plot_target, List, PlotTarget};
-use super::paths;
+use super::paths::{self, Overwrite};
 use super::precursor::DEFAULT_KAPPA;
 
 /// Arguments of `thinning landscape`.
@@ -31,6 +31,8 @@ pub struct LandscapeArgs {
     /// Samples per axis.
     #[arg(long, value_name = "N", default_value_t = 81, value_parser = clap::value_parser!(u32).range(2..=2000))]
     points: u32,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 /// Run `thinning landscape`.
@@ -46,6 +48,7 @@ pub fn run(args: &LandscapeArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let (landscape, notes) = paths::csv_and_plot(
         &args.out,
         args.plot.as_ref(),
+        args.overwrite,
         || Landscape::new(title, &film, fields, args.points as usize).map_err(|e| CliError::model_at(&at, e)),
         |l, csv| l.write_csv(csv),
         |l, t| render_landscape(l, &t.path, t.format),

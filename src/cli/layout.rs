@@ -7,9 +7,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 use thinning::io::atomic::{create_parent, write_atomic};
-use thinning::record::{fit, layout, Ending, RecordError};
+use thinning::record::{fit, layout, Ending};
 
-use super::paths::{self, Named};
+use super::paths::{self, Named, Overwrite};
 use super::CliError;
 
 /// Arguments of `thinning layout`.
@@ -26,36 +26,20 @@ pub struct LayoutArgs {
     /// Write the layout JSON here; `-` for standard output
     #[arg(long, value_name = "PATH")]
     out: PathBuf,
-    /// Replace an existing output file
-    #[arg(long)]
-    overwrite: bool,
-}
-
-/// Refuse an output that is the recording itself or a directory, or that exists without
-/// `--overwrite`.
-fn check_output(args: &LayoutArgs) -> Result<(), CliError> {
-    paths::not_an_input(
-        &[Named::new("--out", &args.out)],
-        &[Named::new("the recording", &args.recording)],
-    )?;
-    if args.out.is_dir() {
-        return Err(CliError::Usage(format!(
-            "--out '{}' is a directory; name the layout file",
-            args.out.display()
-        )));
-    }
-    // a dangling symlink exists too: it is not replaced without asking
-    if !args.overwrite && args.out.symlink_metadata().is_ok() {
-        return Err(RecordError::Exists { path: args.out.clone() }.into());
-    }
-    Ok(())
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 /// Run `thinning layout`.
 pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let to_stdout = args.out.as_os_str() == "-";
     if !to_stdout {
-        check_output(args)?;
+        // not the recording itself, a directory, or (without --overwrite) a file that exists
+        paths::check_outputs(
+            &[Named::new("--out", &args.out)],
+            &[Named::new("the recording", &args.recording)],
+            args.overwrite,
+        )?;
     }
     let fitted = fit(&args.recording)?;
     let mut json = serde_json::to_string_pretty(&layout(&fitted))?;

@@ -9,6 +9,7 @@ use clap::{Args, CommandFactory};
 use clap_mangen::Man;
 use thinning::io::atomic::{create_dirs, write_atomic};
 
+use super::paths::{self, Named, Overwrite};
 use super::{Cli, CliError};
 
 /// Arguments of `thinning manpage`.
@@ -18,6 +19,8 @@ pub struct ManpageArgs {
     /// printing the top-level page
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 /// The command line as the pages describe it (without clap's `help` subcommand, which has no
@@ -35,13 +38,21 @@ pub fn run(args: &ManpageArgs, out: &mut dyn Write) -> Result<(), CliError> {
         out.write_all(&page(Man::new(cmd))?)?;
         return Ok(());
     };
+    let mut pages = Vec::new();
+    collect_pages(cmd, dir, &mut pages)?;
+    let files: Vec<Named<'_>> = pages.iter().map(|(path, _)| Named::new("--out", path)).collect();
+    paths::not_existing(&files, args.overwrite)?;
     create_dirs(dir).map_err(|source| CliError::OutputDir {
         path: dir.clone(),
         source,
     })?;
-    let mut written = Vec::new();
-    write_pages(cmd, dir, &mut written)?;
-    for path in &written {
+    for (path, page) in &pages {
+        write_atomic(path, page).map_err(|source| CliError::Write {
+            path: path.clone(),
+            source,
+        })?;
+    }
+    for (path, _) in &pages {
         writeln!(out, "wrote {}", path.display())?;
     }
     Ok(())
@@ -64,18 +75,15 @@ fn page(man: Man) -> Result<Vec<u8>, CliError> {
     Ok(page.into_bytes())
 }
 
-/// Write the page of `cmd`, then those of its visible subcommands, depth first, into `dir`.
-fn write_pages(cmd: clap::Command, dir: &Path, written: &mut Vec<PathBuf>) -> Result<(), CliError> {
+/// The page of `cmd`, then those of its visible subcommands, depth first, each with its path in
+/// `dir`.
+fn collect_pages(cmd: clap::Command, dir: &Path, pages: &mut Vec<(PathBuf, Vec<u8>)>) -> Result<(), CliError> {
     let subcommands: Vec<clap::Command> = cmd.get_subcommands().filter(|s| !s.is_hide_set()).cloned().collect();
     let man = Man::new(cmd);
     let path = dir.join(man.get_filename());
-    write_atomic(&path, &page(man)?).map_err(|source| CliError::Write {
-        path: path.clone(),
-        source,
-    })?;
-    written.push(path);
+    pages.push((path, page(man)?));
     for sub in subcommands {
-        write_pages(sub, dir, written)?;
+        collect_pages(sub, dir, pages)?;
     }
     Ok(())
 }

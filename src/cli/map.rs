@@ -13,7 +13,7 @@ use thinning::model::{Direction, Material, Mechanism};
 use super::error::CliError;
 use super::film::{refuse, ClosureKind, FilmKind};
 use super::parse::{material_family, plot_target, span, PlotTarget, Span};
-use super::paths;
+use super::paths::{self, Overwrite};
 
 /// Arguments of `thinning map`.
 #[derive(Debug, Args)]
@@ -50,6 +50,8 @@ pub struct MapArgs {
     /// Also plot to this file (.png or .svg): the E_c heatmap with the regions of stripes and spots.
     #[arg(long, value_name = "FILE.png|FILE.svg", value_parser = plot_target)]
     plot: Option<PlotTarget>,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 /// Run `thinning map`.
@@ -76,6 +78,7 @@ fn constrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let (map, notes) = paths::csv_and_plot(
         &args.out,
         args.plot.as_ref(),
+        args.overwrite,
         || {
             ThresholdMap::constrained(&material, (a, b), (c, d), args.points as usize, args.kappa)
                 .map_err(|e| CliError::model_at(&at, e))
@@ -137,6 +140,7 @@ fn unconstrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let (map, notes) = paths::csv_and_plot(
         &args.out,
         args.plot.as_ref(),
+        args.overwrite,
         || {
             FailureMap::equibiaxial(
                 title,

@@ -69,10 +69,20 @@ macro_rules! examples {
     name = "thinning",
     version,
     verbatim_doc_comment,
-    after_help = concat!(examples!(), "\n\nExit codes and environment: see --help."),
+    after_help = concat!(examples!(), "\n\nOutputs, exit codes and environment: see --help."),
     after_long_help = concat!(
         examples!(),
         "
+
+Outputs:
+  A file a command would write (--out, --plot, --summary, --mcap, output.summary, output.mcap)
+  that exists is refused before any work, exit 2, one line naming the flag or scene key and the
+  path; with --overwrite it is replaced whole (written beside it, then renamed into place). In an
+  output directory (export --format vti, manpage --out, bench work-precision --out) and for a
+  frame pattern (render --out frames/%04d.png) each file the command writes is such an output (of
+  a .vti series and of frames, any file the pattern names); other files there are left as they
+  are. `--out -` (standard output) is never refused. A sweep's DIR is the sweep's own: `sweep`
+  resumes in it, `sweep merge` and `sweep slurm` rewrite its results.csv and scripts.
 
 Exit codes:
   0  success
@@ -80,9 +90,10 @@ Exit codes:
      a run that failed (its report printed first), a corrupt recording (inspect, render, layout and
      export print or write what they read before the damage)
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
-     that exists, two outputs that are one file, an output that is the command's input, an output
-     that cannot be written (checked before a run starts), a grid or a frame estimated to need more
-     memory than is available; one line on stderr names the value and what is allowed
+     that exists (without --overwrite, see Outputs), two outputs that are one file, an output that
+     is the command's input, an output that cannot be written (checked before a run starts), a
+     grid or a frame estimated to need more memory than is available; one line on stderr names
+     the value and what is allowed
   130 SIGINT (Ctrl-C), 143 SIGTERM, 129 SIGHUP (128 + the signal): `run` stopped within one step,
      its files finished and its report printed; a second signal exits at once, leaving the
      finished files in place and an unfinished recording in its partial file; `sweep` stopped
@@ -236,7 +247,8 @@ enum Command {
     /// whose file exists is skipped, so a stopped sweep resumes. A sweep run whole writes
     /// DIR/results.csv: index, one column per axis key (values as TOML), status, mechanism, e_c,
     /// e_onset, e_linear_onset, e_failure, pattern_kind, anisotropy, wavelength, steps,
-    /// wall_seconds. --shard I/N runs the runs with index % N == I (under a Slurm array, without
+    /// wall_seconds. DIR is the sweep's own: running the sweep again in it resumes it (no
+    /// --overwrite). --shard I/N runs the runs with index % N == I (under a Slurm array, without
     /// --shard: I = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN, N = SLURM_ARRAY_TASK_COUNT); `sweep
     /// merge DIR` builds results.csv from the shards' runs. --jobs J runs J at once, each on a
     /// rayon pool of cores/J threads (cores: RAYON_NUM_THREADS, else SLURM_CPUS_PER_TASK, else
@@ -293,7 +305,7 @@ enum Command {
     /// film thicknesses, field data TimeValue = t and E), then DIR/NAME.pvd with each file at its
     /// t, which ParaView opens as an animation; NAME is the recording's file name without .mcap.
     /// Streams one output at a time; an unfinished recording is exported up to its last complete
-    /// chunk. Existing outputs are replaced, each file written whole.
+    /// chunk. Each file is written whole; one that exists is replaced only with --overwrite.
     #[command(
         verbatim_doc_comment,
         after_help = "Examples:
@@ -317,7 +329,8 @@ enum Command {
     /// The manual page (roff) on stdout, or with `--out DIR` one page per command in DIR
     ///
     /// `thinning manpage | man -l -` reads it; `--out DIR` writes thinning.1, thinning-run.1, ...
-    /// (each to a temporary file in DIR, then renamed into place).
+    /// (each to a temporary file in DIR, then renamed into place; pages that exist need
+    /// --overwrite).
     #[command(verbatim_doc_comment)]
     Manpage(manpage::ManpageArgs),
 }

@@ -1,5 +1,7 @@
 //! The files one command reads and writes, checked before it starts: no two outputs are the same
-//! file, no output is one of the command's inputs, and every output can be written.
+//! file, no output is one of the command's inputs, no output exists unless `--overwrite` says to
+//! replace it ([`not_existing`], the one rule for outputs that exist), and every output can be
+//! written.
 //!
 //! Two paths are the same file when they lead to the same place once symlinks, `.` and `..` are
 //! resolved and relative paths are taken from the working directory ([`place`]); for files that
@@ -7,6 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
+use clap::Args;
 use thinning::io::atomic::{check_writable, create_parent, write_atomic};
 
 use thinning::io::plot::PlotError;
@@ -29,6 +32,14 @@ impl<'a> Named<'a> {
     pub fn new(by: &'a str, path: &'a Path) -> Self {
         Self { by, path }
     }
+}
+
+/// `--overwrite`, flattened into every command that writes files ([`not_existing`]).
+#[derive(Args, Clone, Copy, Debug, Default)]
+pub struct Overwrite {
+    /// Replace outputs that exist, each written whole (see Outputs in `thinning --help`)
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Symlinks followed at most (as Linux's `ELOOP` limit).
@@ -91,7 +102,7 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
 }
 
 /// Refuse two outputs that are the same file, naming both and the path.
-pub fn distinct_outputs(outputs: &[Named<'_>]) -> Result<(), CliError> {
+fn distinct_outputs(outputs: &[Named<'_>]) -> Result<(), CliError> {
     for (k, a) in outputs.iter().enumerate() {
         if let Some(b) = outputs[k + 1..].iter().find(|b| same_file(a.path, b.path)) {
             return Err(CliError::SameOutput {
@@ -120,6 +131,29 @@ pub fn not_an_input(outputs: &[Named<'_>], inputs: &[Named<'_>]) -> Result<(), C
     Ok(())
 }
 
+/// The one rule for outputs that exist: an output that exists (a dangling symlink too) is
+/// refused, naming what gave it, unless `overwrite` (the command then replaces it whole); a
+/// directory where a file is to be written is refused either way. `-` (standard output) is
+/// never given here.
+pub fn not_existing(outputs: &[Named<'_>], overwrite: Overwrite) -> Result<(), CliError> {
+    for out in outputs {
+        if out.path.is_dir() {
+            return Err(CliError::Usage(format!(
+                "{} '{}' is a directory: name the file to write",
+                out.by,
+                out.path.display()
+            )));
+        }
+        if !overwrite.overwrite && out.path.symlink_metadata().is_ok() {
+            return Err(CliError::Exists {
+                by: out.by.to_string(),
+                path: out.path.to_path_buf(),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Create the directory of `out` and check that a file can be written there (a temporary is
 /// created and removed beside it: `out` itself is not touched, nor created).
 pub fn writable(out: Named<'_>) -> Result<(), CliError> {
@@ -132,9 +166,12 @@ pub fn writable(out: Named<'_>) -> Result<(), CliError> {
     check_writable(out.path).map_err(unwritable)
 }
 
-/// Check the outputs of a command before its work: no two are one file, each can be written.
-pub fn check_outputs(outputs: &[Named<'_>]) -> Result<(), CliError> {
+/// Check the outputs of a command before its work: no two are one file, none is one of its
+/// `inputs`, none exists unless `overwrite` ([`not_existing`]), each can be written.
+pub fn check_outputs(outputs: &[Named<'_>], inputs: &[Named<'_>], overwrite: Overwrite) -> Result<(), CliError> {
     distinct_outputs(outputs)?;
+    not_an_input(outputs, inputs)?;
+    not_existing(outputs, overwrite)?;
     outputs.iter().copied().try_for_each(writable)
 }
 
@@ -151,19 +188,20 @@ pub fn write_csv(path: &Path, fill: impl FnOnce(&mut Vec<u8>) -> std::io::Result
     Ok(rows)
 }
 
-/// Check a CSV `out` and a `plot` (the flags `--out`, `--plot`), then make the figure
-/// (`compute`), write its CSV (`fill`, which returns its rows) and its plot (`draw`): the figure,
-/// and one line per file written for the summary.
+/// Check a CSV `out` and a `plot` (the flags `--out`, `--plot`; replaced if they exist only with
+/// `overwrite`), then make the figure (`compute`), write its CSV (`fill`, which returns its rows)
+/// and its plot (`draw`): the figure, and one line per file written for the summary.
 pub fn csv_and_plot<T>(
     out: &Path,
     plot: Option<&PlotTarget>,
+    overwrite: Overwrite,
     compute: impl FnOnce() -> Result<T, CliError>,
     fill: impl FnOnce(&T, &mut Vec<u8>) -> std::io::Result<usize>,
     draw: impl FnOnce(&T, &PlotTarget) -> Result<(), PlotError>,
 ) -> Result<(T, Vec<String>), CliError> {
     let mut files = vec![Named::new("--out", out)];
     files.extend(plot.map(|p| Named::new("--plot", &p.path)));
-    check_outputs(&files)?;
+    check_outputs(&files, &[], overwrite)?;
     let figure = compute()?;
     let rows = write_csv(out, |csv| fill(&figure, csv))?;
     let mut notes = vec![format!("wrote {rows} rows to {}", out.display())];
@@ -244,6 +282,30 @@ mod tests {
         // a symlinked directory
         std::os::unix::fs::symlink(&dir, dir.join("here")).unwrap();
         assert!(same_file(&dir.join("here/new"), &dir.join("new")));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn an_output_that_exists_is_refused_unless_overwritten_and_a_directory_always() {
+        let dir = scratch("existing");
+        let (keep, replace) = (Overwrite { overwrite: false }, Overwrite { overwrite: true });
+        let new = dir.join("new.csv");
+        assert!(not_existing(&[Named::new("--out", &new)], keep).is_ok());
+        // a dangling symlink exists too
+        std::os::unix::fs::symlink(dir.join("nowhere"), &new).unwrap();
+        let e = not_existing(&[Named::new("--out", &new)], keep).unwrap_err();
+        assert!(
+            matches!(&e, CliError::Exists { by, path } if by == "--out" && *path == new),
+            "{e}"
+        );
+        assert!(not_existing(&[Named::new("--out", &new)], replace).is_ok());
+        let e = not_existing(&[Named::new("--plot", &dir)], replace)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--plot '") && e.ends_with("is a directory: name the file to write"),
+            "{e}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -13,7 +13,7 @@ use thinning::model::Precursor;
 use super::error::CliError;
 use super::film::{FilmArgs, FilmKind};
 use super::parse::{plot_target, PlotTarget};
-use super::paths::{self, Named};
+use super::paths::{self, Named, Overwrite};
 
 /// The bulk modulus over mu of a constrained film without --kappa: the paper's figures'.
 pub const DEFAULT_KAPPA: f64 = 1000.0;
@@ -41,6 +41,8 @@ pub struct PrecursorArgs {
     /// Samples of sigma(k) in --out.
     #[arg(long, value_name = "N", default_value_t = 400, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
     points: u32,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 #[derive(Serialize)]
@@ -76,7 +78,7 @@ pub fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliError> {
     .into_iter()
     .flatten()
     .collect();
-    paths::check_outputs(&files)?;
+    paths::check_outputs(&files, &[], args.overwrite)?;
     let precursor =
         Precursor::new(&film, args.e, args.beta).map_err(|e| CliError::model_at(format!("{at} --e {}", args.e), e))?;
     let constrained = args.film.film == FilmKind::Constrained;

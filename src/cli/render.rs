@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 use thinning::record::{render, Ending, RenderOptions, RenderTarget};
 
-use super::paths::{self, Named};
+use super::paths::{self, Named, Overwrite};
 use super::CliError;
 
 /// Arguments of `thinning render`.
@@ -28,6 +28,8 @@ pub struct RenderArgs {
     /// GIF frames per second, (0, 100]
     #[arg(long, value_name = "F", default_value_t = 10.0, value_parser = fps)]
     fps: f64,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 fn fps(s: &str) -> Result<f64, String> {
@@ -39,18 +41,17 @@ fn fps(s: &str) -> Result<f64, String> {
     }
 }
 
-/// Refuse an output that is the recording: the GIF, or an existing file a PNG frame would replace
-/// (by its name or through a symlink).
+/// Refuse an output that is the recording (by its name or through a symlink) or that exists
+/// without `--overwrite`: the GIF, or any existing file the PNG frame pattern names.
 fn check_output(args: &RenderArgs, target: &RenderTarget) -> Result<(), CliError> {
     let input = [Named::new("the recording", &args.recording)];
-    match target {
-        RenderTarget::Gif(path) => paths::not_an_input(&[Named::new("--out", path)], &input),
-        RenderTarget::Png(pattern) => {
-            let frames = paths::frame_files(pattern);
-            let outputs: Vec<Named<'_>> = frames.iter().map(|f| Named::new("--out", f)).collect();
-            paths::not_an_input(&outputs, &input)
-        }
-    }
+    let files = match target {
+        RenderTarget::Gif(path) => vec![path.clone()],
+        RenderTarget::Png(pattern) => paths::frame_files(pattern),
+    };
+    let outputs: Vec<Named<'_>> = files.iter().map(|f| Named::new("--out", f)).collect();
+    paths::not_an_input(&outputs, &input)?;
+    paths::not_existing(&outputs, args.overwrite)
 }
 
 /// Run `thinning render`.

@@ -26,7 +26,7 @@ use thinning::record::Recorder;
 use thinning::run::{run_until, Frame, Problem, RunError, Status, Summary};
 use thinning::scene::{built_in, Scene, DEFAULT_SCENE};
 
-use super::paths::{self, Named};
+use super::paths::{self, Named, Overwrite};
 use super::{signals, CliError};
 
 /// Arguments of `thinning run`.
@@ -48,9 +48,8 @@ pub struct RunArgs {
     /// Record the run to this MCAP file (overrides output.mcap)
     #[arg(long, value_name = "PATH")]
     mcap: Option<PathBuf>,
-    /// Replace an existing recording
-    #[arg(long)]
-    overwrite: bool,
+    #[command(flatten)]
+    overwrite: Overwrite,
     /// Print the summary JSON on stdout, and nothing else
     #[arg(long)]
     json: bool,
@@ -101,8 +100,8 @@ fn exit_code(status: Status) -> u8 {
 }
 
 /// Before anything is computed: the outputs are distinct files, none is the scene file or the
-/// recording being re-run, and each can be written (its directory is created). Each is named by
-/// the flag, or the scene key, that gave it.
+/// recording being re-run, none exists (without `--overwrite`), and each can be written (its
+/// directory is created). Each is named by the flag, or the scene key, that gave it.
 fn check_paths(args: &RunArgs, summary: Option<&Path>, mcap: Option<&Path>) -> Result<(), CliError> {
     let by = |flag: &Option<PathBuf>, flag_name: &'static str, key: &'static str| {
         if flag.is_some() {
@@ -128,9 +127,7 @@ fn check_paths(args: &RunArgs, summary: Option<&Path>, mcap: Option<&Path>) -> R
     .into_iter()
     .flatten()
     .collect();
-    paths::distinct_outputs(&outputs)?;
-    paths::not_an_input(&outputs, &inputs)?;
-    outputs.into_iter().try_for_each(paths::writable)
+    paths::check_outputs(&outputs, &inputs, args.overwrite)
 }
 
 /// The scene to run: the recording's (`--from-mcap`), the file or built-in scene named, or the
@@ -222,7 +219,7 @@ pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     signals::install().map_err(CliError::Signal)?;
     let mut recorder = mcap_path
         .as_deref()
-        .map(|p| Recorder::create(p, &scene, args.overwrite))
+        .map(|p| Recorder::create(p, &scene, args.overwrite.overwrite))
         .transpose()?;
     let (result, recording_failed) = simulate(&scene.problem, recorder.as_mut(), args.quiet)?;
     let mut errors = Vec::new();

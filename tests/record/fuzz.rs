@@ -215,7 +215,11 @@ fn a_failed_render_leaves_no_gif_and_keeps_an_older_one() {
     fails(1, &["render", p, "--out", gif.to_str().unwrap()], &needles);
     assert!(!gif.exists(), "a failed render left a GIF");
     std::fs::write(&gif, b"older").unwrap();
-    fails(1, &["render", p, "--out", gif.to_str().unwrap()], &needles);
+    fails(
+        1,
+        &["render", p, "--out", gif.to_str().unwrap(), "--overwrite"],
+        &needles,
+    );
     assert_eq!(std::fs::read(&gif).unwrap(), b"older");
     assert_eq!(names_in(&dir), ["bad-last.mcap", "out.gif"]);
 }

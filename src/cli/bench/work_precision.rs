@@ -17,7 +17,7 @@ use thinning::scene::{too_many, Scene};
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 
 use crate::cli::memory;
-use crate::cli::paths::{self, Named};
+use crate::cli::paths::{self, Named, Overwrite};
 use crate::cli::run::scene_text;
 use crate::cli::CliError;
 
@@ -77,6 +77,8 @@ pub struct WorkPrecisionArgs {
     /// No progress on stderr
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 fn known_scheme(flag: &str, name: &str) -> Result<(), CliError> {
@@ -324,9 +326,8 @@ pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
     let png_path = args.out.join("work-precision.png");
     let svg_path = args.out.join("work-precision.svg");
     // the directory is created and each file checked before the (long) ladder runs
-    [&csv_path, &png_path, &svg_path]
-        .into_iter()
-        .try_for_each(|f| paths::writable(Named::new("--out", f)))?;
+    let files = [&csv_path, &png_path, &svg_path].map(|f| Named::new("--out", f));
+    paths::check_outputs(&files, &[], args.overwrite)?;
     let problem = &scene.problem;
     let shown = Shown::new(args.quiet, ladder.stop_below);
     // run on a worker of our own pool, as `thinning run` does (the step loop allocates nothing there)

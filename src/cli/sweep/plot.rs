@@ -11,7 +11,7 @@ use thinning::io::results::Results;
 use thinning::io::sweep::{RESULTS_FILE, SWEEP_FILE};
 
 use super::super::parse::{plot_target, PlotTarget};
-use super::super::paths::{self, Named};
+use super::super::paths::{self, Named, Overwrite};
 use super::super::CliError;
 use super::load;
 
@@ -40,6 +40,8 @@ pub struct PlotArgs {
     /// The picture (.png or .svg)
     #[arg(long, value_name = "FILE.png|FILE.svg", value_parser = plot_target)]
     out: PlotTarget,
+    #[command(flatten)]
+    overwrite: Overwrite,
 }
 
 /// Run `thinning sweep plot`.
@@ -54,8 +56,7 @@ pub fn run(args: &PlotArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let results_path = args.dir.join(RESULTS_FILE);
     let outputs = [Named::new("--out", &args.out.path)];
     let inputs = [Named::new("the sweep", &file), Named::new("the results", &results_path)];
-    paths::not_an_input(&outputs, &inputs)?;
-    paths::check_outputs(&outputs)?;
+    paths::check_outputs(&outputs, &inputs, args.overwrite)?;
     let sweep = load(&file)?;
     let results = Results::read(&args.dir, &sweep)?;
     let selection = Selection {

@@ -38,7 +38,7 @@ pub struct RunArgs {
     /// The sweep file (TOML: scene, [set], [[axis]] key and values)
     #[arg(value_name = "SWEEP.toml", required = true)]
     sweep: Option<PathBuf>,
-    /// The sweep's directory: sweep.toml, runs/NNNNN.json, results.csv
+    /// The sweep's directory: sweep.toml, runs/NNNNN.json, results.csv (an existing one resumes)
     #[arg(long, value_name = "DIR", required = true)]
     out: Option<PathBuf>,
     /// Run only the runs whose index is I modulo N (default: the Slurm array task's, else all)
