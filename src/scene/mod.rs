@@ -9,9 +9,11 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::engine::fft::{Strategy, StrategyError};
+use crate::engine::fft::{names, KernelInfo, Strategy, StrategyError};
 use crate::engine::memory::{estimate, Limit};
-use crate::engine::{default_for, lookup_for, takes_noise, Buffers, Grid, GridError, SchemeError, StepSize};
+use crate::engine::{
+    default_for, lookup_for, takes_noise, Buffers, Grid, GridError, SchemeError, SchemeInfo, StepSize,
+};
 use crate::model::{Closure, Film, Material};
 use crate::number::Num;
 use crate::protocol::Voltage;
@@ -38,40 +40,40 @@ pub const BUILT_IN: [BuiltIn; 7] = [
     BuiltIn {
         name: "creasing-spots",
         description: "constrained film ramped slowly through E_c with thermal fluctuations: circular thinning spots",
-        text: include_str!("../scenarios/creasing-spots.toml"),
+        text: include_str!("../../scenarios/creasing-spots.toml"),
     },
     BuiltIn {
         name: "creasing-stripes",
         description: "constrained film pre-stretched along X1 (lambda1 = 1.5): stripes whose crests run along X1",
-        text: include_str!("../scenarios/creasing-stripes.toml"),
+        text: include_str!("../../scenarios/creasing-stripes.toml"),
     },
     BuiltIn {
         name: "creasing-below",
         description: "constrained film held at 0.95 E_c: the noise dies out, the homogeneous state is the minimiser",
-        text: include_str!("../scenarios/creasing-below.toml"),
+        text: include_str!("../../scenarios/creasing-below.toml"),
     },
     BuiltIn {
         name: "creasing-no-minimiser",
         description: "constrained film without regularisation (beta = 0) at 1.05 E_c: runaway at the grid scale",
-        text: include_str!("../scenarios/creasing-no-minimiser.toml"),
+        text: include_str!("../../scenarios/creasing-no-minimiser.toml"),
     },
     BuiltIn {
         name: "pullin-snap",
         description:
             "free neo-Hookean film, equibiaxial, no fluctuations: E_c = 0.680 passes unseen, snap-through past 0.687",
-        text: include_str!("../scenarios/pullin-snap.toml"),
+        text: include_str!("../../scenarios/pullin-snap.toml"),
     },
     BuiltIn {
         name: "pullin-thermal",
         description:
             "pullin-snap's film with thermal fluctuations: localised thinning between E_c = 0.680 and the snap at 0.687",
-        text: include_str!("../scenarios/pullin-thermal.toml"),
+        text: include_str!("../../scenarios/pullin-thermal.toml"),
     },
     BuiltIn {
         name: "pullin-deadload",
         description:
             "free WLC-Gent film under dead load s = 2: no Hessian peak, yet catastrophic thinning at E = 0.2127",
-        text: include_str!("../scenarios/pullin-deadload.toml"),
+        text: include_str!("../../scenarios/pullin-deadload.toml"),
     },
 ];
 
@@ -326,7 +328,7 @@ impl SceneFile {
         let initial = self.initial.validate()?;
         let fluctuations = self.fluctuations.validate(&time, initial.seed)?;
         let noise = fluctuations.temperature > 0.0;
-        let (grid, fft) = self.grid.validate(&time.buffers, noise, memory)?;
+        let (grid, fft) = self.grid.validate(&time.scheme.buffers, noise, memory)?;
         let voltage = self.voltage.validate()?;
         let every = positive("output.every", self.output.every.unwrap_or(time.t_end / 100.0))?;
         within("output.every", "outputs", time.t_end, every, time.max_steps)?;
@@ -476,7 +478,10 @@ impl GridSection {
         if !strategy.for_solver() {
             return Err(invalid(
                 "grid.fft",
-                format!("'{name}' is a benchmark-only kernel; the solver takes transposed, strided or packed"),
+                format!(
+                    "'{name}' is a benchmark-only kernel; the solver takes one of {}",
+                    names(KernelInfo::for_solver)
+                ),
             ));
         }
         Ok((grid, Some(strategy)))
@@ -552,9 +557,7 @@ impl VoltageSection {
 
 /// The validated `[time]` section.
 struct Time {
-    scheme: String,
-    /// what the scheme holds (for the memory estimate)
-    buffers: Buffers,
+    scheme: &'static SchemeInfo,
     step: StepSize,
     t_end: f64,
     runaway_lambda3: Option<f64>,
@@ -594,17 +597,15 @@ impl TimeSection {
             }
             _ => return Err(invalid("time.dt", "give exactly one of time.dt and time.tolerance")),
         };
-        let scheme = self
-            .scheme
-            .clone()
-            .unwrap_or_else(|| default_for(&step).name.to_string());
-        let info = lookup_for(&scheme, &step).map_err(scheme_invalid)?;
+        let scheme = match &self.scheme {
+            Some(name) => lookup_for(name, &step).map_err(scheme_invalid)?,
+            None => default_for(&step),
+        };
         if let Some(r) = self.runaway_lambda3 {
             positive("time.runaway_lambda3", r)?;
         }
         Ok(Time {
             scheme,
-            buffers: info.buffers,
             step,
             t_end,
             runaway_lambda3: self.runaway_lambda3,

@@ -5,9 +5,9 @@ use std::f64::consts::TAU;
 
 use thinning::diagnostics::for_each_growth_rate;
 use thinning::engine::{lookup, Flow, Grid, StepSize, Stepper};
-use thinning::io::linear::{FailureMap, Landscape, ThresholdMap};
-use thinning::model::linear::{paper_omega, Linearisation};
+use thinning::model::stability::{paper_omega, Linearisation};
 use thinning::model::{Branch, Closure, Direction, Film, Material, Mechanism, Precursor, Shape};
+use thinning::paper::theory::{FailureMap, Landscape, ThresholdMap};
 use thinning::protocol::Voltage;
 
 use crate::common::{json, ok, scratch};
@@ -265,7 +265,7 @@ fn a_run_grows_the_fastest_mode_of_the_command() {
             .sum::<f64>();
     }
     let flow = Flow::new(film, beta, grid.clone());
-    let scheme = lookup("etdrk4").unwrap().scheme(grid.nc() * n);
+    let scheme = lookup("etdrk4").unwrap();
     let voltage = Voltage::constant(e).unwrap();
     let mut st = Stepper::new(flow, scheme, voltage, &u0, StepSize::Fixed(1e-2)).unwrap();
     // 18 e-folds of the fastest mode: still linear (amplitude about 1e-2)

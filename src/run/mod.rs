@@ -20,92 +20,15 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::diagnostics::{amplitude, max_growth_rate, mean, pattern, thermal_amplitude, Diagnostics, Pattern};
-use crate::engine::fft::Strategy;
-use crate::engine::{
-    lookup_for, takes_noise, Advance, Flow, Grid, Limits, Noise, SchemeError, Skips, StepSize, Stepper, DT_MIN,
-};
+use crate::engine::{Advance, Flow, Grid, Limits, Noise, SchemeError, Skips, Stepper, DT_MIN};
 use crate::model::threshold::Branch;
 use crate::model::{Film, ModelError};
 use crate::number::Num;
-use crate::protocol::Voltage;
 
 pub mod failure;
+mod problem;
 pub use failure::{Failure, Mechanism};
-
-/// The initial perturbation on top of the homogeneous state at E(0).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Initial {
-    /// amplitude of uniform noise in [-noise, noise] at every point
-    pub noise: f64,
-    /// seed of the noise (ChaCha8)
-    pub seed: u64,
-    /// (m1, m2, amplitude) of amplitude cos(2 pi (m1 X1/Lx + m2 X2/Ly))
-    pub modes: Vec<(i64, i64, f64)>,
-}
-
-impl Initial {
-    /// How far the initial field can lie from the homogeneous state: noise + sum of |amplitudes|
-    /// (a bound; the field lies within lambda3^0 -/+ it, and the scene checks both ends).
-    pub fn spread(&self) -> f64 {
-        self.noise + self.modes.iter().map(|m| m.2.abs()).sum::<f64>()
-    }
-}
-
-/// Thermal fluctuations of the flow ([`crate::engine::noise`]): none at temperature 0.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Fluctuations {
-    /// T of the Langevin equation (>= 0, in the units of psi times the area in h^2)
-    pub temperature: f64,
-    /// seed of the noise (ChaCha8 keyed with the seed and the accepted step's index)
-    pub seed: u64,
-}
-
-/// A validated problem: film, grid, initial state, protocol, scheme and outputs.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Problem {
-    /// scene name
-    pub name: String,
-    /// the film
-    pub film: Film,
-    /// beta of (3.1)
-    pub beta: f64,
-    /// the periodic grid
-    pub grid: Grid,
-    /// transform strategy forced by the scene (`grid.fft`); `None`: the fastest for the size
-    pub fft: Option<Strategy>,
-    /// initial perturbation
-    pub initial: Initial,
-    /// thermal fluctuations
-    pub fluctuations: Fluctuations,
-    /// E(t)
-    pub voltage: Voltage,
-    /// registry name of the scheme
-    pub scheme: String,
-    /// fixed or adaptive steps
-    pub step: StepSize,
-    /// final time
-    pub t_end: f64,
-    /// stop when min lambda3 falls below this (default: 0.1 x the homogeneous value)
-    pub runaway_lambda3: Option<f64>,
-    /// the dielectric strength: stop at the first output whose true field E / min lambda3
-    /// reaches it (scene key `film.breakdown_field`)
-    pub breakdown_field: Option<f64>,
-    /// simulated time between outputs
-    pub every: f64,
-    /// attempts (accepted + rejected steps) after which the run ends `failed`
-    pub max_steps: u64,
-}
-
-/// Default of [`Problem::max_steps`] (scene key `time.max_steps`).
-pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
-
-impl Problem {
-    /// The transform strategy of the flow: the scene's, or the fastest for the grid.
-    pub fn fft_strategy(&self) -> Strategy {
-        self.fft
-            .unwrap_or_else(|| Strategy::fastest_for(self.grid.n[0], self.grid.n[1]))
-    }
-}
+pub use problem::{Fluctuations, Initial, Problem, DEFAULT_MAX_STEPS};
 
 /// How a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -316,35 +239,18 @@ pub fn run_until(
     let e_bound = e_step_bound(&problem.film);
     let (mut st, transforms) = stepper(problem, skips, e_bound)?;
     let e_c = problem.film.threshold();
-    let mut series = Vec::new();
-    let mut onsets = Onsets::new(onset_floor(problem)?);
+    let mut seen = Seen {
+        series: Vec::new(),
+        onsets: Onsets::new(onset_floor(problem)?),
+        watch: failure::Watch::default(),
+        l3_last: None,
+    };
     let setup_seconds = start.elapsed().as_secs_f64();
     let mut stepping = std::time::Duration::ZERO;
-    let mut watch = failure::Watch::default();
     let mut ending = (Status::Completed, None);
     let mut k_out: u64 = 0;
-    // the homogeneous lambda3 of the last output that had one (past a fold there is none)
-    let mut l3_last = None;
     loop {
-        // the output at the current time
-        let l3_prev = series.last().and_then(|o: &Output| o.lambda3_homogeneous);
-        let output = output(problem, &st, e_c, l3_prev);
-        l3_last = output.lambda3_homogeneous.or(l3_last);
-        onsets.see(&output);
-        let mean = mean(&problem.grid, st.spectrum());
-        watch.see(&output, mean);
-        if ending.0 == Status::Completed {
-            if let Some(why) = problem
-                .breakdown_field
-                .and_then(|e_b| breakdown(&output, e_b, &problem.grid, st.lambda3()))
-            {
-                ending = (Status::Breakdown, Some(why));
-            }
-        }
-        if matches!(ending.0, Status::Runaway | Status::Breakdown) {
-            watch.ended(&output, mean);
-        }
-        series.push(output);
+        let output = seen.output(problem, &st, e_c, &mut ending);
         let frame = Frame {
             output,
             lambda3: st.lambda3(),
@@ -366,7 +272,7 @@ pub fn run_until(
         k_out += 1;
         let below = problem
             .runaway_lambda3
-            .unwrap_or_else(|| 0.1 * l3_last.unwrap_or(output.diagnostics.min_lambda3.max(0.0)));
+            .unwrap_or_else(|| 0.1 * seen.l3_last.unwrap_or(output.diagnostics.min_lambda3.max(0.0)));
         let started = Instant::now();
         ending = advance(&mut st, problem, skips, k_out, below, interrupted)?;
         stepping += started.elapsed();
@@ -376,6 +282,9 @@ pub fn run_until(
         }
     }
     let (status, reason) = ending;
+    let Seen {
+        series, onsets, watch, ..
+    } = seen;
     Ok(Summary {
         name: problem.name.clone(),
         status,
@@ -393,12 +302,52 @@ pub fn run_until(
         setup_seconds,
         step_seconds: stepping.as_secs_f64(),
         pattern: pattern(&problem.grid, st.spectrum(), onsets.amplitude.is_some()),
-        scheme: problem.scheme.clone(),
+        scheme: problem.scheme.name.to_string(),
         transforms_per_evaluation: transforms,
         e_step_bound: e_bound,
         bounded_steps: st.bounded(),
         series,
     })
+}
+
+/// How a run stands: completed so far, or how and why it ended.
+type Ending = (Status, Option<String>);
+
+/// What the outputs of a run have shown so far.
+struct Seen {
+    /// every output
+    series: Vec<Output>,
+    onsets: Onsets,
+    watch: failure::Watch,
+    /// the homogeneous lambda3 of the last output that had one (past a fold there is none)
+    l3_last: Option<f64>,
+}
+
+impl Seen {
+    /// The output at the current time of `st`, seen and kept. If the run has not ended
+    /// (`ending`), a breakdown at it ends the run; the failure watch sees the end of a run that
+    /// ended in the physics (runaway, breakdown).
+    fn output(&mut self, problem: &Problem, st: &Stepper, e_c: Option<f64>, ending: &mut Ending) -> Output {
+        let l3_prev = self.series.last().and_then(|o: &Output| o.lambda3_homogeneous);
+        let output = output(problem, st, e_c, l3_prev);
+        self.l3_last = output.lambda3_homogeneous.or(self.l3_last);
+        self.onsets.see(&output);
+        let mean = mean(&problem.grid, st.spectrum());
+        self.watch.see(&output, mean);
+        if ending.0 == Status::Completed {
+            if let Some(why) = problem
+                .breakdown_field
+                .and_then(|e_b| breakdown(&output, e_b, &problem.grid, st.lambda3()))
+            {
+                *ending = (Status::Breakdown, Some(why));
+            }
+        }
+        if matches!(ending.0, Status::Runaway | Status::Breakdown) {
+            self.watch.ended(&output, mean);
+        }
+        self.series.push(output);
+        output
+    }
 }
 
 /// Why the run breaks down at `output`, if the true field there, E / min lambda3 (the largest
@@ -448,11 +397,7 @@ pub fn e_step_bound(film: &Film) -> Option<f64> {
 /// The stepper of a problem at t = 0, with its limits (max_steps, the E bound `e_bound`), and the
 /// transforms per evaluation of its flow.
 fn stepper(problem: &Problem, skips: Skips, e_bound: Option<f64>) -> Result<(Stepper, usize), RunError> {
-    let scheme = lookup_for(&problem.scheme, &problem.step)?;
     let temperature = problem.fluctuations.temperature;
-    if temperature > 0.0 {
-        takes_noise(&problem.step)?;
-    }
     let grid = problem.grid.clone();
     let mut flow = Flow::with(problem.film, problem.beta, grid, problem.fft_strategy(), skips);
     let transforms = flow.transforms_per_evaluation();
@@ -461,18 +406,12 @@ fn stepper(problem: &Problem, skips: Skips, e_bound: Option<f64>) -> Result<(Ste
     let mut u_hat = vec![Complex64::default(); n_spec];
     flow.forward_copy(&initial_field(problem)?, &mut u_hat);
     let noise = (temperature > 0.0).then(|| Noise::new(&flow, temperature, problem.fluctuations.seed));
-    let st = Stepper::from_spectrum(
-        flow,
-        scheme.scheme(n_spec),
-        problem.voltage.clone(),
-        u_hat,
-        problem.step,
-    )?
-    .with_limits(Limits {
-        max_attempts: problem.max_steps,
-        max_de: e_bound,
-    })
-    .with_noise(noise);
+    let st = Stepper::from_spectrum(flow, problem.scheme, problem.voltage.clone(), u_hat, problem.step)?
+        .with_limits(Limits {
+            max_attempts: problem.max_steps,
+            max_de: e_bound,
+        })
+        .with_noise(noise);
     Ok((st, transforms))
 }
 
@@ -560,7 +499,7 @@ fn advance(
     k_out: u64,
     below: f64,
     interrupted: &dyn Fn() -> bool,
-) -> Result<(Status, Option<String>), RunError> {
+) -> Result<Ending, RunError> {
     let target = (k_out as f64 * problem.every).min(problem.t_end);
     let how = if skips.diagnostics_at_outputs_only {
         st.advance_until(target, true, below, interrupted)?
