@@ -161,7 +161,8 @@ fn no_import_circle_between_files() {
 /// The resolver on a small tree: groups, `self` in a group, `as`, `super::super::`, `self::`
 /// into an inline module, a re-export followed to its source, a parent's paths into its own
 /// subtree (no import), a child's `super::Y` of its parent, inline paths, `thinning::` in the
-/// binary, both module-file styles, comments and strings ignored; and the cycles it finds.
+/// binary, both module-file styles, comments, strings and unit tests ignored; and the cycles it
+/// finds.
 #[test]
 fn the_resolver_names_files_and_their_cycles() {
     let files = [
@@ -172,7 +173,8 @@ fn the_resolver_names_files_and_their_cycles() {
         ),
         (
             "a/x.rs",
-            "use super::P;\npub struct X(crate::c::Q);\n// use crate::b::Comment;\nconst S: &str = \"crate::b::S\";",
+            "use super::P;\npub struct X(crate::c::Q);\n// use crate::b::Comment;\nconst S: &str = \"crate::b::S\";\n\
+             #[cfg(test)]\nmod tests {\n    use crate::b::B;\n}",
         ),
         ("a/y.rs", "pub mod deep;"),
         (

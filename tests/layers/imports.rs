@@ -2,7 +2,10 @@
 //!
 //! Files: each file's module comes from the `mod NAME;` declarations followed from `lib.rs` (the
 //! library) and `main.rs` (the binary), `NAME.rs` or `NAME/mod.rs` beside the declaring module;
-//! a file's inline `mod NAME { .. }` blocks are modules inside that file.
+//! a file's inline `mod NAME { .. }` blocks are modules inside that file. Unit tests (a module
+//! under `#[cfg(test)]`, inline or in its own file) are not part of the graph: they are not
+//! compiled into the crate, and a test may well reach its own file through a table that lists
+//! it.
 //!
 //! Imports: every path in code (comments and literals dropped) that starts at `crate::`,
 //! `super::` (`super::super::`), `self::`, a submodule or re-exported name of the module it is
@@ -44,6 +47,10 @@ struct File {
     code: String,
     /// its inline modules: the span of each block and its name
     inline: Vec<(Range<usize>, String)>,
+    /// the spans of its inline `#[cfg(test)]` modules
+    tests: Vec<Range<usize>>,
+    /// the whole file is a `#[cfg(test)]` module
+    test: bool,
 }
 
 /// A path found in a file.
@@ -273,10 +280,14 @@ fn public_paren(before: &str) -> bool {
         .is_some_and(|k| before[..k].trim_end().ends_with("pub"))
 }
 
-/// The `mod NAME;` declarations of `code` outside inline modules, and its inline modules' spans.
-fn declarations(code: &str) -> (Vec<String>, Vec<(Range<usize>, String)>) {
+/// The modules `code` declares: those in files (`mod NAME;` outside inline modules), whether
+/// each is under `#[cfg(test)]`; and the spans of its inline modules, of which those under
+/// `#[cfg(test)]` also apart.
+type Declarations = (Vec<(String, bool)>, Vec<(Range<usize>, String)>, Vec<Range<usize>>);
+
+fn declarations(code: &str) -> Declarations {
     let s = code.as_bytes();
-    let (mut files, mut inline) = (Vec::new(), Vec::new());
+    let (mut files, mut inline, mut tests) = (Vec::new(), Vec::new(), Vec::new());
     for (at, _) in code.match_indices("mod") {
         if (at > 0 && ident_byte(s[at - 1])) || s.get(at + 3).is_none_or(|&b| ident_byte(b)) {
             continue;
@@ -284,13 +295,24 @@ fn declarations(code: &str) -> (Vec<String>, Vec<(Range<usize>, String)>) {
         let k = skip_space(s, at + 3);
         let name = ident(s, k).to_string();
         let next = skip_space(s, k + name.len());
+        let test = code[..at]
+            .trim_end()
+            .trim_end_matches("pub")
+            .trim_end()
+            .ends_with("#[cfg(test)]");
         match s.get(next) {
-            Some(b';') if !name.is_empty() && !inside(&inline, at) => files.push(name),
-            Some(b'{') if !name.is_empty() => inline.push((next..block_end(s, next), name)),
+            Some(b';') if !name.is_empty() && !inside(&inline, at) => files.push((name, test)),
+            Some(b'{') if !name.is_empty() => {
+                let span = next..block_end(s, next);
+                if test {
+                    tests.push(span.clone());
+                }
+                inline.push((span, name));
+            }
             _ => {}
         }
     }
-    (files, inline)
+    (files, inline, tests)
 }
 
 /// The end of the `{ .. }` block opened at `i`.
@@ -328,7 +350,7 @@ impl Graph {
         };
         for (root, krate) in [("lib.rs", Crate::Lib), ("main.rs", Crate::Bin)] {
             if texts.contains_key(root) {
-                graph.add(&texts, root, (krate, Vec::new()));
+                graph.add(&texts, root, (krate, Vec::new()), false);
             }
         }
         let reached: BTreeSet<&str> = graph.files.iter().map(|f| f.name.as_str()).collect();
@@ -342,10 +364,10 @@ impl Graph {
         (graph, unreached)
     }
 
-    /// Add the file `name` as `module`, then its submodules' files.
-    fn add(&mut self, texts: &HashMap<&str, &str>, name: &str, module: Module) {
+    /// Add the file `name` as `module` (a `test` module or not), then its submodules' files.
+    fn add(&mut self, texts: &HashMap<&str, &str>, name: &str, module: Module, test: bool) {
         let code = strip(texts[name]);
-        let (children, inline) = declarations(&code);
+        let (children, inline, tests) = declarations(&code);
         let dir = match name.rsplit_once('/') {
             _ if name == "lib.rs" || name == "main.rs" => String::new(),
             Some((dir, "mod.rs")) => format!("{dir}/"),
@@ -357,15 +379,17 @@ impl Graph {
             module: module.clone(),
             code,
             inline,
+            tests,
+            test,
         });
-        for child in children {
+        for (child, child_test) in children {
             let (flat, nested) = (format!("{dir}{child}.rs"), format!("{dir}{child}/mod.rs"));
             let Some(file) = [flat, nested].into_iter().find(|f| texts.contains_key(f.as_str())) else {
                 continue;
             };
             let mut path = module.1.clone();
             path.push(child);
-            self.add(texts, &file, (module.0, path));
+            self.add(texts, &file, (module.0, path), test || child_test);
         }
     }
 
@@ -472,7 +496,15 @@ impl Graph {
     fn collect_edges(&mut self) {
         let mut edges: BTreeMap<(usize, usize), BTreeSet<String>> = BTreeMap::new();
         for f in 0..self.files.len() {
-            for p in paths(&self.files[f].code) {
+            let file = &self.files[f];
+            if file.test {
+                continue;
+            }
+            let code: Vec<Found> = paths(&file.code)
+                .into_iter()
+                .filter(|p| !file.tests.iter().any(|t| t.contains(&p.at)))
+                .collect();
+            for p in code {
                 let Some(rooted) = self.rooted(f, p.at, &p.path) else {
                     continue;
                 };
