@@ -19,6 +19,7 @@ mod layers;
 mod linear_theory;
 mod memory;
 mod no_minimiser;
+mod outputs;
 mod placement;
 mod record;
 mod run_ends;
