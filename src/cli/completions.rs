@@ -10,7 +10,7 @@ use super::{Cli, CliError};
 
 /// Arguments of `thinning completions`.
 #[derive(Debug, Args)]
-pub struct CompletionsArgs {
+pub(crate) struct CompletionsArgs {
     /// The shell
     #[arg(value_enum)]
     shell: Shell,
@@ -18,7 +18,7 @@ pub struct CompletionsArgs {
 
 /// Run `thinning completions SHELL`: the script on `out` (a write error is returned, not a panic
 /// as in `clap_complete::generate`).
-pub fn run(args: &CompletionsArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &CompletionsArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let mut cmd = Cli::command().bin_name("thinning");
     cmd.build();
     args.shell.try_generate(&cmd, out)?;

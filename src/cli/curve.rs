@@ -17,7 +17,7 @@ use super::paths::{self, Named, Overwrite};
 
 /// Where the curve goes, and how finely it is sampled.
 #[derive(Debug, Args)]
-pub struct CurveOutput {
+pub(crate) struct CurveOutput {
     /// CSV file to write (long format: curve,param,lambda,e); `-` writes it to stdout
     #[arg(long, value_name = "FILE.csv", value_parser = csv_target, required_unless_present = "json")]
     out: Option<CsvTarget>,
@@ -36,7 +36,7 @@ pub struct CurveOutput {
 
 /// Which figure.
 #[derive(Debug, Subcommand)]
-pub enum CurveCommand {
+pub(crate) enum CurveCommand {
     /// Fig. 4: E_c / sqrt(2/3) of a constrained film under uniaxial pre-stretch lambda = 1..6.
     #[command(name = "creasing-uniaxial")]
     CreasingUniaxial {
@@ -78,7 +78,7 @@ pub enum CurveCommand {
 /// Run `thinning curve ...`: compute the figure, write its CSV (to a file or stdout) and its
 /// JSON where asked, plot it if asked, summarise. Whenever stdout carries the CSV or the JSON, the
 /// summary goes to stderr, so that stdout holds the data and nothing else.
-pub fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
     let (figure, output) = figure(which)?;
     let csv_on_stdout = output.out == Some(CsvTarget::Stdout);
     if csv_on_stdout && output.json {

@@ -15,7 +15,7 @@ use thiserror::Error;
 
 /// Anything a subcommand can fail with.
 #[derive(Debug, Error)]
-pub enum CliError {
+pub(crate) enum CliError {
     /// The model refused the input (or found no root for it).
     #[error("{0}")]
     Model(#[from] ModelError),
@@ -171,12 +171,12 @@ pub enum CliError {
 
 impl CliError {
     /// A model error with the flags that led to it.
-    pub fn model_at(at: impl Into<String>, source: ModelError) -> Self {
+    pub(crate) fn model_at(at: impl Into<String>, source: ModelError) -> Self {
         CliError::ModelAt { at: at.into(), source }
     }
 
     /// `errors` as one error: the only one, or [`CliError::All`]. `errors` must not be empty.
-    pub fn all(mut errors: Vec<CliError>) -> Self {
+    pub(crate) fn all(mut errors: Vec<CliError>) -> Self {
         assert!(!errors.is_empty(), "CliError::all of no errors");
         if errors.len() == 1 {
             errors.remove(0)
@@ -186,7 +186,7 @@ impl CliError {
     }
 
     /// The failures to report, one a line: those of [`CliError::All`], else this one.
-    pub fn each(&self) -> Vec<&CliError> {
+    pub(crate) fn each(&self) -> Vec<&CliError> {
         match self {
             CliError::All(errors) => errors.iter().flat_map(CliError::each).collect(),
             e => vec![e],
@@ -195,12 +195,12 @@ impl CliError {
 
     /// Standard output was closed by its reader (`thinning ... | head`): the reader has what it
     /// wanted, so this is no failure (as in ripgrep).
-    pub fn is_broken_pipe(&self) -> bool {
+    pub(crate) fn is_broken_pipe(&self) -> bool {
         matches!(self, CliError::Stdout(e) if e.kind() == std::io::ErrorKind::BrokenPipe)
     }
 
     /// 1 for runtime failures (files, no root found), 2 for bad input; of several, the largest.
-    pub fn exit_code(&self) -> u8 {
+    pub(crate) fn exit_code(&self) -> u8 {
         match self {
             CliError::All(errors) => errors.iter().map(CliError::exit_code).max().unwrap_or(1),
             CliError::Model(ModelError::NoRoot { .. })

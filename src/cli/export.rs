@@ -23,7 +23,7 @@ enum Format {
 
 /// Arguments of `thinning export`.
 #[derive(Debug, Args)]
-pub struct ExportArgs {
+pub(crate) struct ExportArgs {
     /// The recording
     recording: PathBuf,
     /// The format
@@ -87,7 +87,7 @@ fn check_vti(args: &ExportArgs, name: &str) -> Result<(), CliError> {
 }
 
 /// Run `thinning export`.
-pub fn run(args: &ExportArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &ExportArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let (done, what) = match args.format {
         Format::Npz => {
             check_npz(args)?;

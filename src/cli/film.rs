@@ -11,7 +11,7 @@ use super::parse::{pair, Pair};
 
 /// Which film.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum FilmKind {
+pub(crate) enum FilmKind {
     /// one side bonded to a rigid substrate: creasing (MODEL 3a)
     Constrained,
     /// free film under edge loads: pull-in (MODEL 3b)
@@ -20,7 +20,7 @@ pub enum FilmKind {
 
 /// How the in-plane stretches of an unconstrained film follow its thickness.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ClosureKind {
+pub(crate) enum ClosureKind {
     /// lambda1 = lambda2, equal dead loads s on both edges
     Equibiaxial,
     /// lambda1 fixed (--lambda1), traction s2 along X2
@@ -30,7 +30,7 @@ pub enum ClosureKind {
 
 impl ClosureKind {
     /// The name on the command line.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             ClosureKind::Equibiaxial => "equibiaxial",
             ClosureKind::FixedLambda1 => "fixed-lambda1",
@@ -40,25 +40,25 @@ impl ClosureKind {
 
 /// The flags of one film.
 #[derive(Debug, Args)]
-pub struct FilmArgs {
+pub(crate) struct FilmArgs {
     /// Film: constrained (creasing) or unconstrained (pull-in).
     #[arg(long, value_enum)]
-    pub film: FilmKind,
+    pub(crate) film: FilmKind,
     #[arg(long, value_name = "SPEC", default_value = "neo-hookean", help = format!("Material: {}", syntaxes(" or ")))]
-    pub material: Material,
+    pub(crate) material: Material,
     /// In-plane pre-stretches of a constrained film.
     #[arg(long, value_name = "L1,L2", value_parser = pair, allow_hyphen_values = true,
           required_if_eq("film", "constrained"))]
-    pub stretch: Option<Pair>,
+    pub(crate) stretch: Option<Pair>,
     /// Bulk modulus over mu of a constrained film (threshold: omit for the incompressible formula; precursor, landscape: default 1000).
     #[arg(long, value_name = "K", allow_hyphen_values = true)]
-    pub kappa: Option<f64>,
+    pub(crate) kappa: Option<f64>,
     /// In-plane closure of an unconstrained film.
     #[arg(long, value_enum, required_if_eq("film", "unconstrained"))]
-    pub closure: Option<ClosureKind>,
+    pub(crate) closure: Option<ClosureKind>,
     /// Equibiaxial dead load s (nominal stress over mu) [default: 0].
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    pub dead_load: Option<f64>,
+    pub(crate) dead_load: Option<f64>,
     /// The fixed in-plane stretch of the fixed-lambda1 closure.
     #[arg(
         long,
@@ -66,14 +66,14 @@ pub struct FilmArgs {
         allow_hyphen_values = true,
         required_if_eq("closure", "fixed-lambda1")
     )]
-    pub lambda1: Option<f64>,
+    pub(crate) lambda1: Option<f64>,
     /// Traction s2 along X2 (over mu) of the fixed-lambda1 closure [default: 0].
     #[arg(long, value_name = "S2", allow_hyphen_values = true)]
-    pub traction: Option<f64>,
+    pub(crate) traction: Option<f64>,
 }
 
 /// Refuse `flag` if it was given but does not apply.
-pub fn refuse(flag: &str, given: bool, context: &str) -> Result<(), CliError> {
+pub(crate) fn refuse(flag: &str, given: bool, context: &str) -> Result<(), CliError> {
     if given {
         Err(CliError::Usage(format!("{flag} does not apply to {context}")))
     } else {
@@ -83,7 +83,7 @@ pub fn refuse(flag: &str, given: bool, context: &str) -> Result<(), CliError> {
 
 impl FilmArgs {
     /// The pre-stretch of a constrained film, refusing the unconstrained film's flags.
-    pub fn stretch(&self) -> Result<Pair, CliError> {
+    pub(crate) fn stretch(&self) -> Result<Pair, CliError> {
         const CONTEXT: &str = "--film constrained";
         refuse("--closure", self.closure.is_some(), CONTEXT)?;
         refuse("--dead-load", self.dead_load.is_some(), CONTEXT)?;
@@ -95,7 +95,7 @@ impl FilmArgs {
 
     /// The closure of an unconstrained film and the flags that gave it (for messages), refusing
     /// the constrained film's flags and those of the other closure.
-    pub fn closure(&self) -> Result<(ClosureKind, Closure, String), CliError> {
+    pub(crate) fn closure(&self) -> Result<(ClosureKind, Closure, String), CliError> {
         refuse(
             "--stretch",
             self.stretch.is_some(),
@@ -144,7 +144,7 @@ impl FilmArgs {
 
     /// The film, a constrained one with bulk modulus `kappa` (the flag's, else `default_kappa`),
     /// and the flags that gave it (for messages).
-    pub fn film(&self, default_kappa: f64) -> Result<(Film, String), CliError> {
+    pub(crate) fn film(&self, default_kappa: f64) -> Result<(Film, String), CliError> {
         match self.film {
             FilmKind::Constrained => {
                 let Pair(l1, l2) = self.stretch()?;

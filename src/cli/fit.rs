@@ -44,7 +44,7 @@ fn family_help() -> String {
 
 /// Arguments of `thinning fit`.
 #[derive(Debug, Args)]
-pub struct FitArgs {
+pub(crate) struct FitArgs {
     #[arg(value_parser = family_parser(), help = family_help())]
     family: Family,
     /// The measured points (CSV): dead_load,lambda,e (equibiaxial) or traction,lambda2,e
@@ -112,7 +112,7 @@ struct Report {
 }
 
 /// Run `thinning fit`.
-pub fn run(args: &FitArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &FitArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let loading = match (args.closure, args.lambda1) {
         (ClosureKind::Equibiaxial, Some(_)) => {
             return Err(CliError::Usage(

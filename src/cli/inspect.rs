@@ -11,7 +11,7 @@ use super::CliError;
 
 /// Arguments of `thinning inspect`.
 #[derive(Debug, Args)]
-pub struct InspectArgs {
+pub(crate) struct InspectArgs {
     /// The recording
     recording: PathBuf,
     /// Print JSON instead of text
@@ -101,7 +101,7 @@ fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), C
 }
 
 /// Run `thinning inspect`: what was read is printed; a corrupt file is then an error (exit 1).
-pub fn run(args: &InspectArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &InspectArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let i = inspect(&args.recording)?;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&i)?)?;

@@ -17,7 +17,7 @@ use super::precursor::DEFAULT_KAPPA;
 
 /// Arguments of `thinning landscape`.
 #[derive(Debug, Args)]
-pub struct LandscapeArgs {
+pub(crate) struct LandscapeArgs {
     #[command(flatten)]
     film: FilmArgs,
     /// The fields E, one panel each.
@@ -37,7 +37,7 @@ pub struct LandscapeArgs {
 }
 
 /// Run `thinning landscape`.
-pub fn run(args: &LandscapeArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &LandscapeArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let (film, at) = args.film.film(DEFAULT_KAPPA)?;
     let fields = &args.e.0;
     if let Some(e) = fields.iter().find(|e| !(e.is_finite() && **e >= 0.0)) {

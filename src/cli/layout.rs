@@ -20,7 +20,7 @@ use super::CliError;
 coloured (turbo) from the least min_lambda3 to the largest max_lambda3 of the /stats messages: every \
 value the run's field took. Import the file in Foxglove: Layouts, Import from file."
 )]
-pub struct LayoutArgs {
+pub(crate) struct LayoutArgs {
     /// The recording
     recording: PathBuf,
     /// Write the layout JSON here; `-` for standard output
@@ -31,7 +31,7 @@ pub struct LayoutArgs {
 }
 
 /// Run `thinning layout`.
-pub fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let to_stdout = args.out.as_os_str() == "-";
     if !to_stdout {
         // not the recording itself, a directory, or (without --overwrite) a file that exists

@@ -14,7 +14,7 @@ use super::{Cli, CliError};
 
 /// Arguments of `thinning manpage`.
 #[derive(Debug, Args)]
-pub struct ManpageArgs {
+pub(crate) struct ManpageArgs {
     /// Write thinning.1 and one page per subcommand into this directory (created) instead of
     /// printing the top-level page
     #[arg(long, value_name = "DIR")]
@@ -32,7 +32,7 @@ fn command() -> clap::Command {
 }
 
 /// Run `thinning manpage`.
-pub fn run(args: &ManpageArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &ManpageArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let cmd = command();
     let Some(dir) = &args.out else {
         out.write_all(&page(Man::new(cmd))?)?;

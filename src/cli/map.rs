@@ -19,7 +19,7 @@ use super::paths::{self, Overwrite};
 
 /// Arguments of `thinning map`.
 #[derive(Debug, Args)]
-pub struct MapArgs {
+pub(crate) struct MapArgs {
     /// Film: constrained (E_c over the pre-stretches) or unconstrained (failure over dead load and material).
     #[arg(long, value_enum)]
     film: FilmKind,
@@ -56,7 +56,7 @@ pub struct MapArgs {
 }
 
 /// Run `thinning map`.
-pub fn run(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
     match args.film {
         FilmKind::Constrained => constrained(args, out),
         FilmKind::Unconstrained => unconstrained(args, out),

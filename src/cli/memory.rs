@@ -8,7 +8,7 @@ use thinning::engine::memory::Limit;
 use super::CliError;
 
 /// The environment variable that sets the limit.
-pub const VARIABLE: &str = "THINNING_MEMORY_LIMIT";
+pub(crate) const VARIABLE: &str = "THINNING_MEMORY_LIMIT";
 
 /// Units of [`VARIABLE`], with their size in bytes.
 const UNITS: [(&str, u64); 9] = [
@@ -24,7 +24,7 @@ const UNITS: [(&str, u64); 9] = [
 ];
 
 /// The limit of this machine (see the module doc); a malformed [`VARIABLE`] is an error naming it.
-pub fn limit() -> Result<Limit, CliError> {
+pub(crate) fn limit() -> Result<Limit, CliError> {
     if let Some(value) = std::env::var_os(VARIABLE) {
         let text = value.to_string_lossy();
         let bytes = parse_bytes(&text).ok_or_else(|| {

@@ -32,7 +32,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-pub use error::CliError;
+pub(crate) use error::CliError;
 
 /// The top-level examples, shown by `-h` and, with exit codes and environment, by `--help`.
 macro_rules! examples {
@@ -108,7 +108,7 @@ Environment:
                          MemAvailable of /proc/meminfo; 4 GiB where that cannot be read)"
     )
 )]
-pub struct Cli {
+pub(crate) struct Cli {
     #[command(subcommand)]
     command: Command,
 }
@@ -337,7 +337,7 @@ enum Command {
 
 /// Run the parsed command line, writing results to `out`; the exit code of a command that did
 /// its work (0, or for `run` one that says how the run ended).
-pub fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
+pub(crate) fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
     match cli.command {
         Command::Run(args) => return run::run(&args, out),
         Command::Sweep(args) => return sweep::run(&args, out),
@@ -363,7 +363,7 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
 
 /// Report a command-line parse error: help and version go out in full; a usage error becomes one
 /// line on stderr (clap's message without its usage block) with clap's exit code, 2.
-pub fn report_parse_error(err: clap::Error) -> ExitCode {
+pub(crate) fn report_parse_error(err: clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
     let code = u8::try_from(err.exit_code()).unwrap_or(2);
     if matches!(

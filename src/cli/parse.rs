@@ -11,7 +11,7 @@ const MAX_RANGE: i64 = 20;
 
 /// Why a flag's value could not be read; clap prefixes the flag and the value.
 #[derive(Debug, Error)]
-pub enum ParseError {
+pub(crate) enum ParseError {
     /// An item of a list that is not a number.
     #[error("'{item}' is not a number (expected {expected})")]
     NotANumber {
@@ -53,23 +53,23 @@ pub enum ParseError {
 
 /// Two numbers `L1,L2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pair(pub f64, pub f64);
+pub(crate) struct Pair(pub f64, pub f64);
 
 /// A non-empty list of numbers `A,B,...`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct List(pub Vec<f64>);
+pub(crate) struct List(pub Vec<f64>);
 
 /// One or more materials, from a spec with at most one integer range (`arruda-boyce:n=2..7`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct MaterialSet(pub Vec<Material>);
+pub(crate) struct MaterialSet(pub Vec<Material>);
 
 /// A plot file and its format.
 #[derive(Clone, Debug, PartialEq)]
-pub struct PlotTarget {
+pub(crate) struct PlotTarget {
     /// where
-    pub path: PathBuf,
+    pub(crate) path: PathBuf,
     /// PNG or SVG
-    pub format: PlotFormat,
+    pub(crate) format: PlotFormat,
 }
 
 fn numbers(text: &str, expected: &'static str) -> Result<Vec<f64>, ParseError> {
@@ -84,7 +84,7 @@ fn numbers(text: &str, expected: &'static str) -> Result<Vec<f64>, ParseError> {
 }
 
 /// `L1,L2`: exactly two numbers (their admissibility is the model's to check).
-pub fn pair(text: &str) -> Result<Pair, ParseError> {
+pub(crate) fn pair(text: &str) -> Result<Pair, ParseError> {
     const EXPECTED: &str = "two stretches L1,L2";
     match numbers(text, EXPECTED)?.as_slice() {
         [a, b] => Ok(Pair(*a, *b)),
@@ -96,7 +96,7 @@ pub fn pair(text: &str) -> Result<Pair, ParseError> {
 }
 
 /// `A,B,...`: one or more numbers.
-pub fn list(text: &str) -> Result<List, ParseError> {
+pub(crate) fn list(text: &str) -> Result<List, ParseError> {
     numbers(text, "a comma-separated list of numbers, e.g. 0.5,1,2").map(List)
 }
 
@@ -110,7 +110,7 @@ fn split_range(spec: &str) -> Option<(&str, &str, &str, &str)> {
 }
 
 /// A material spec, where one parameter may be an integer range `A..B` (e.g. `arruda-boyce:n=2..7`).
-pub fn material_set(spec: &str) -> Result<MaterialSet, ParseError> {
+pub(crate) fn material_set(spec: &str) -> Result<MaterialSet, ParseError> {
     let Some((before, a, b, after)) = split_range(spec) else {
         return Ok(MaterialSet(vec![spec.parse()?]));
     };
@@ -130,26 +130,26 @@ pub fn material_set(spec: &str) -> Result<MaterialSet, ParseError> {
 
 /// A material family: a spec with one parameter a real range `A..B` (e.g. `gent:jm=20..200`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct MaterialFamily {
+pub(crate) struct MaterialFamily {
     /// the spec before the range, ending in `key=`
     before: String,
     /// the spec after the range
     after: String,
     /// the parameter's name
-    pub parameter: String,
+    pub(crate) parameter: String,
     /// its range
-    pub range: Span,
+    pub(crate) range: Span,
 }
 
 impl MaterialFamily {
     /// The member with the parameter at `value`.
-    pub fn at(&self, value: f64) -> Result<Material, ModelError> {
+    pub(crate) fn at(&self, value: f64) -> Result<Material, ModelError> {
         format!("{}{value}{}", self.before, self.after).parse()
     }
 }
 
 /// A material spec with one real range, e.g. `gent:jm=20..200`; both ends must be materials.
-pub fn material_family(spec: &str) -> Result<MaterialFamily, ParseError> {
+pub(crate) fn material_family(spec: &str) -> Result<MaterialFamily, ParseError> {
     let (before, a, b, after) = split_range(spec).ok_or_else(|| ParseError::Span {
         range: spec.to_string(),
     })?;
@@ -173,10 +173,10 @@ pub fn material_family(spec: &str) -> Result<MaterialFamily, ParseError> {
 
 /// A range `A..B` of real numbers, A < B.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Span(pub f64, pub f64);
+pub(crate) struct Span(pub f64, pub f64);
 
 /// `A..B`: two numbers with A < B.
-pub fn span(text: &str) -> Result<Span, ParseError> {
+pub(crate) fn span(text: &str) -> Result<Span, ParseError> {
     const EXPECTED: &str = "a range A..B with A < B";
     let bad = || ParseError::Span {
         range: text.to_string(),
@@ -200,7 +200,7 @@ pub fn span(text: &str) -> Result<Span, ParseError> {
 
 /// Where a CSV goes: a file, or standard output (`-`).
 #[derive(Clone, Debug, PartialEq)]
-pub enum CsvTarget {
+pub(crate) enum CsvTarget {
     /// standard output, given as `-`
     Stdout,
     /// this file
@@ -208,7 +208,7 @@ pub enum CsvTarget {
 }
 
 /// A CSV path, `-` meaning standard output.
-pub fn csv_target(text: &str) -> Result<CsvTarget, std::convert::Infallible> {
+pub(crate) fn csv_target(text: &str) -> Result<CsvTarget, std::convert::Infallible> {
     Ok(match text {
         "-" => CsvTarget::Stdout,
         path => CsvTarget::File(PathBuf::from(path)),
@@ -216,7 +216,7 @@ pub fn csv_target(text: &str) -> Result<CsvTarget, std::convert::Infallible> {
 }
 
 /// A `.png` or `.svg` path.
-pub fn plot_target(text: &str) -> Result<PlotTarget, ParseError> {
+pub(crate) fn plot_target(text: &str) -> Result<PlotTarget, ParseError> {
     let path = PathBuf::from(text);
     let format = PlotFormat::from_path(&path).ok_or_else(|| ParseError::PlotFormat { path: text.to_string() })?;
     Ok(PlotTarget { path, format })

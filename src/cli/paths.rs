@@ -20,26 +20,26 @@ use super::CliError;
 /// A file of a command, with what named it: a flag (`--mcap`), a scene key (`output.summary`),
 /// or for an input what it is (`the recording`).
 #[derive(Clone, Copy, Debug)]
-pub struct Named<'a> {
+pub(crate) struct Named<'a> {
     /// the flag, the scene key, or (inputs) what the command reads it as
-    pub by: &'a str,
+    pub(crate) by: &'a str,
     /// the path as given
-    pub path: &'a Path,
+    pub(crate) path: &'a Path,
 }
 
 impl<'a> Named<'a> {
     /// `path`, named by `by`.
-    pub fn new(by: &'a str, path: &'a Path) -> Self {
+    pub(crate) fn new(by: &'a str, path: &'a Path) -> Self {
         Self { by, path }
     }
 }
 
 /// `--overwrite`, flattened into every command that writes files ([`not_existing`]).
 #[derive(Args, Clone, Copy, Debug, Default)]
-pub struct Overwrite {
+pub(crate) struct Overwrite {
     /// Replace outputs that exist, each written whole (see Outputs in `thinning --help`)
     #[arg(long)]
-    pub overwrite: bool,
+    pub(crate) overwrite: bool,
 }
 
 /// Symlinks followed at most (as Linux's `ELOOP` limit).
@@ -94,7 +94,7 @@ fn inode(_: &Path) -> Option<(u64, u64)> {
 }
 
 /// Do `a` and `b` name the same file (existing or not)?
-pub fn same_file(a: &Path, b: &Path) -> bool {
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
     match (inode(a), inode(b)) {
         (Some(x), Some(y)) => x == y,
         _ => place(a) == place(b),
@@ -117,7 +117,7 @@ fn distinct_outputs(outputs: &[Named<'_>]) -> Result<(), CliError> {
 }
 
 /// Refuse an output that is one of the inputs, naming both.
-pub fn not_an_input(outputs: &[Named<'_>], inputs: &[Named<'_>]) -> Result<(), CliError> {
+pub(crate) fn not_an_input(outputs: &[Named<'_>], inputs: &[Named<'_>]) -> Result<(), CliError> {
     for out in outputs {
         if let Some(input) = inputs.iter().find(|i| same_file(out.path, i.path)) {
             return Err(CliError::OverwritesInput {
@@ -135,7 +135,7 @@ pub fn not_an_input(outputs: &[Named<'_>], inputs: &[Named<'_>]) -> Result<(), C
 /// refused, naming what gave it, unless `overwrite` (the command then replaces it whole); a
 /// directory where a file is to be written is refused either way. `-` (standard output) is
 /// never given here.
-pub fn not_existing(outputs: &[Named<'_>], overwrite: Overwrite) -> Result<(), CliError> {
+pub(crate) fn not_existing(outputs: &[Named<'_>], overwrite: Overwrite) -> Result<(), CliError> {
     for out in outputs {
         if out.path.is_dir() {
             return Err(CliError::Usage(format!(
@@ -156,7 +156,7 @@ pub fn not_existing(outputs: &[Named<'_>], overwrite: Overwrite) -> Result<(), C
 
 /// Create the directory of `out` and check that a file can be written there (a temporary is
 /// created and removed beside it: `out` itself is not touched, nor created).
-pub fn writable(out: Named<'_>) -> Result<(), CliError> {
+pub(crate) fn writable(out: Named<'_>) -> Result<(), CliError> {
     let unwritable = |source| CliError::Unwritable {
         by: out.by.to_string(),
         path: out.path.to_path_buf(),
@@ -168,7 +168,7 @@ pub fn writable(out: Named<'_>) -> Result<(), CliError> {
 
 /// Check the outputs of a command before its work: no two are one file, none is one of its
 /// `inputs`, none exists unless `overwrite` ([`not_existing`]), each can be written.
-pub fn check_outputs(outputs: &[Named<'_>], inputs: &[Named<'_>], overwrite: Overwrite) -> Result<(), CliError> {
+pub(crate) fn check_outputs(outputs: &[Named<'_>], inputs: &[Named<'_>], overwrite: Overwrite) -> Result<(), CliError> {
     distinct_outputs(outputs)?;
     not_an_input(outputs, inputs)?;
     not_existing(outputs, overwrite)?;
@@ -177,7 +177,10 @@ pub fn check_outputs(outputs: &[Named<'_>], inputs: &[Named<'_>], overwrite: Ove
 
 /// Write a CSV made by `fill` (which returns its number of rows) whole to `path`, through the
 /// atomic writer; the number of rows.
-pub fn write_csv(path: &Path, fill: impl FnOnce(&mut Vec<u8>) -> std::io::Result<usize>) -> Result<usize, CliError> {
+pub(crate) fn write_csv(
+    path: &Path,
+    fill: impl FnOnce(&mut Vec<u8>) -> std::io::Result<usize>,
+) -> Result<usize, CliError> {
     let write_error = |source| CliError::Write {
         path: path.to_path_buf(),
         source,
@@ -191,7 +194,7 @@ pub fn write_csv(path: &Path, fill: impl FnOnce(&mut Vec<u8>) -> std::io::Result
 /// Check a CSV `out` and a `plot` (the flags `--out`, `--plot`; replaced if they exist only with
 /// `overwrite`), then make the figure (`compute`), write its CSV (`fill`, which returns its rows)
 /// and its plot (`draw`): the figure, and one line per file written for the summary.
-pub fn csv_and_plot<T>(
+pub(crate) fn csv_and_plot<T>(
     out: &Path,
     plot: Option<&PlotTarget>,
     overwrite: Overwrite,
@@ -215,7 +218,7 @@ pub fn csv_and_plot<T>(
 /// The existing files in the directory of a frame `pattern` (one `%d` or `%0Nd` in its file
 /// name, e.g. `frames/%04d.png`) whose names a frame could take: the prefix, digits (or the
 /// spaces of `%Nd`), the suffix. A pattern with its `%` in a directory yields none.
-pub fn frame_files(pattern: &str) -> Vec<PathBuf> {
+pub(crate) fn frame_files(pattern: &str) -> Vec<PathBuf> {
     let path = Path::new(pattern);
     let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
         return Vec::new();

@@ -17,11 +17,11 @@ use super::parse::{plot_target, PlotTarget};
 use super::paths::{self, Named, Overwrite};
 
 /// The bulk modulus over mu of a constrained film without --kappa: the paper's figures'.
-pub const DEFAULT_KAPPA: f64 = 1000.0;
+pub(crate) const DEFAULT_KAPPA: f64 = 1000.0;
 
 /// Arguments of `thinning precursor`.
 #[derive(Debug, Args)]
-pub struct PrecursorArgs {
+pub(crate) struct PrecursorArgs {
     #[command(flatten)]
     film: FilmArgs,
     /// The field E (dimensionless, E = sqrt(eps/mu) V/h) of the homogeneous state.
@@ -58,7 +58,7 @@ struct Report {
 }
 
 /// Run `thinning precursor`.
-pub fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let beta = args.beta.unwrap_or(0.0);
     if !(beta.is_finite() && beta >= 0.0) {
         return Err(CliError::Usage(format!(

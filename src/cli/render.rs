@@ -12,7 +12,7 @@ use super::CliError;
 
 /// Arguments of `thinning render`.
 #[derive(Debug, Args)]
-pub struct RenderArgs {
+pub(crate) struct RenderArgs {
     /// The recording
     recording: PathBuf,
     /// Output: a .gif file, or a PNG frame pattern such as frames/%04d.png
@@ -55,7 +55,7 @@ fn check_output(args: &RenderArgs, target: &RenderTarget) -> Result<(), CliError
 }
 
 /// Run `thinning render`.
-pub fn run(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let target = RenderTarget::parse(&args.out).map_err(CliError::Usage)?;
     check_output(args, &target)?;
     let options = RenderOptions {

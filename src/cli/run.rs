@@ -31,7 +31,7 @@ use super::{signals, CliError};
 
 /// Arguments of `thinning run`.
 #[derive(Debug, Args)]
-pub struct RunArgs {
+pub(crate) struct RunArgs {
     /// Scene: a TOML file, or a built-in scene by name (`thinning scenes` lists them); without it,
     /// creasing-spots
     #[arg(conflicts_with = "from_mcap")]
@@ -209,7 +209,7 @@ fn write_summary<'p>(path: Option<&'p Path>, json: &str, errors: &mut Vec<CliErr
 }
 
 /// Run `thinning run`; the exit code of how it ended ([`exit_code`]).
-pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+pub(crate) fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let scene = load_scene(args)?;
     // a re-run from a recording writes only where this command line says
     let from_scene = |p: &Option<PathBuf>| if args.from_mcap.is_some() { None } else { p.clone() };

@@ -10,7 +10,7 @@ use super::CliError;
 
 /// Arguments of `thinning scenes`.
 #[derive(Debug, Args)]
-pub struct ScenesArgs {
+pub(crate) struct ScenesArgs {
     #[command(subcommand)]
     show: Option<ScenesCommand>,
 }
@@ -33,7 +33,7 @@ pub(crate) fn names() -> String {
 }
 
 /// Run `thinning scenes`.
-pub fn run(args: &ScenesArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &ScenesArgs, out: &mut dyn Write) -> Result<(), CliError> {
     match &args.show {
         None => {
             let width = BUILT_IN.iter().map(|s| s.name.len()).max().unwrap_or(0);

@@ -23,7 +23,7 @@ static FIRST: LazyLock<Arc<AtomicUsize>> = LazyLock::new(Arc::default);
 
 /// Install the handlers. For each signal the order matters: the exit runs first, and only once a
 /// signal was caught; then the signal's number is noted, before the flag that says one arrived.
-pub fn install() -> std::io::Result<()> {
+pub(crate) fn install() -> std::io::Result<()> {
     for sig in STOPPING {
         flag::register_conditional_shutdown(sig, 128 + sig, Arc::clone(&CAUGHT))?;
         flag::register_usize(sig, Arc::clone(&FIRST), sig as usize)?;
@@ -33,13 +33,13 @@ pub fn install() -> std::io::Result<()> {
 }
 
 /// Whether a stopping signal has arrived.
-pub fn interrupted() -> bool {
+pub(crate) fn interrupted() -> bool {
     CAUGHT.load(Ordering::SeqCst)
 }
 
 /// The exit code after a stopping signal: 128 + the number of the first that arrived (of two at
 /// the same instant on two threads, either), if any arrived.
-pub fn exit_code() -> Option<u8> {
+pub(crate) fn exit_code() -> Option<u8> {
     match FIRST.load(Ordering::SeqCst) {
         0 => None,
         sig => u8::try_from(128 + sig).ok(),

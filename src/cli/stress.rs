@@ -9,7 +9,7 @@ use super::CliError;
 
 /// Arguments of `thinning stress`.
 #[derive(Debug, Args)]
-pub struct StressArgs {
+pub(crate) struct StressArgs {
     /// Grid points per side of each case
     #[arg(long, default_value_t = 16)]
     n: usize,
@@ -43,7 +43,7 @@ fn row(out: &mut dyn Write, label: &str, cases: &[&Case]) -> std::io::Result<()>
 }
 
 /// Run `thinning stress`.
-pub fn run(args: &StressArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &StressArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if args.n < 2 || args.steps < 1 {
         return Err(CliError::Usage(format!(
             "--n {} --steps {}: need n >= 2 and steps >= 1",

@@ -9,14 +9,14 @@ use super::error::CliError;
 
 /// Arguments of `thinning table`.
 #[derive(Debug, Args)]
-pub struct TableArgs {
+pub(crate) struct TableArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
 }
 
 /// Run `thinning table`.
-pub fn run(args: &TableArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &TableArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let table = table_one()?;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&table)?)?;

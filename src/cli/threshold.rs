@@ -14,7 +14,7 @@ use super::parse::Pair;
 
 /// Arguments of `thinning threshold`.
 #[derive(Debug, Args)]
-pub struct ThresholdArgs {
+pub(crate) struct ThresholdArgs {
     #[command(flatten)]
     film: FilmArgs,
     /// Print JSON instead of text.
@@ -85,7 +85,7 @@ struct UnconstrainedReport {
 }
 
 /// Run `thinning threshold`.
-pub fn run(args: &ThresholdArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &ThresholdArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let scale = args.scale()?;
     match args.film.film {
         FilmKind::Constrained => constrained(args, scale, out),

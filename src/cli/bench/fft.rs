@@ -28,7 +28,7 @@ fn strategies_help() -> String {
 
 /// Arguments of `thinning bench fft`.
 #[derive(Debug, Args)]
-pub struct FftArgs {
+pub(crate) struct FftArgs {
     /// Grid edges N (N x N), comma-separated
     #[arg(long = "n", value_delimiter = ',', default_values_t = [64u64, 128, 256, 512, 1024],
           value_parser = clap::value_parser!(u64).range(1..=8192))]

@@ -11,12 +11,12 @@ use std::io::Write;
 use clap::Subcommand;
 
 use super::CliError;
-pub use fft::FftArgs;
-pub use work_precision::WorkPrecisionArgs;
+pub(crate) use fft::FftArgs;
+pub(crate) use work_precision::WorkPrecisionArgs;
 
 /// What to benchmark.
 #[derive(Debug, Subcommand)]
-pub enum BenchCommand {
+pub(crate) enum BenchCommand {
     /// The 2D real transform pair (r2c + c2r, f64) of every strategy, N x N grids.
     Fft(FftArgs),
     /// Wall time against error: each scheme over a ladder of dt (and tolerances) against a reference.
@@ -24,7 +24,7 @@ pub enum BenchCommand {
 }
 
 /// Run `thinning bench ...`.
-pub fn run(cmd: &BenchCommand, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(cmd: &BenchCommand, out: &mut dyn Write) -> Result<(), CliError> {
     match cmd {
         BenchCommand::Fft(args) => fft::run(args, out),
         BenchCommand::WorkPrecision(args) => work_precision::run(args, out),

@@ -33,7 +33,7 @@ const DEFAULT_TOLERANCES: [f64; 5] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
 
 /// Arguments of `thinning bench work-precision`.
 #[derive(Debug, Args)]
-pub struct WorkPrecisionArgs {
+pub(crate) struct WorkPrecisionArgs {
     /// Scene: a TOML file, or a built-in scene (`thinning scenes` lists them); its time.scheme and
     /// time.dt are replaced by the ladder's
     scene: String,

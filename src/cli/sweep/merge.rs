@@ -14,14 +14,14 @@ use super::{load, ranges};
 
 /// Arguments of `thinning sweep merge`.
 #[derive(Debug, Args)]
-pub struct MergeArgs {
+pub(crate) struct MergeArgs {
     /// The sweep's directory (with sweep.toml and runs/)
     #[arg(value_name = "DIR")]
     dir: PathBuf,
 }
 
 /// Run `thinning sweep merge DIR`: 0 with every run present, 1 with some missing.
-pub fn run(args: &MergeArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+pub(crate) fn run(args: &MergeArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let file = args.dir.join(SWEEP_FILE);
     if !file.is_file() {
         return Err(CliError::Usage(format!(

@@ -25,7 +25,7 @@ use super::CliError;
 /// (the command's settings, `args_conflicts_with_subcommands` and `subcommand_negates_reqs`, are
 /// on its variant in [`super::Command`]: `sweep FILE --out DIR` and `sweep merge DIR` both parse)
 #[derive(Debug, Args)]
-pub struct SweepArgs {
+pub(crate) struct SweepArgs {
     #[command(subcommand)]
     command: Option<SweepCommand>,
     #[command(flatten)]
@@ -79,7 +79,7 @@ enum SweepCommand {
 
 /// Run `thinning sweep ...`; the exit code of a sweep that did its work (0, or 128 + the signal
 /// that stopped it; 1 for `merge` with runs missing).
-pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+pub(crate) fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     match &args.command {
         None => run::run(&args.run, out),
         Some(SweepCommand::Merge(a)) => merge::run(a, out),

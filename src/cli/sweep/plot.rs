@@ -17,7 +17,7 @@ use super::load;
 
 /// Arguments of `thinning sweep plot`.
 #[derive(Debug, Args)]
-pub struct PlotArgs {
+pub(crate) struct PlotArgs {
     /// The sweep's directory (with sweep.toml and results.csv)
     #[arg(value_name = "DIR")]
     dir: PathBuf,
@@ -45,7 +45,7 @@ pub struct PlotArgs {
 }
 
 /// Run `thinning sweep plot`.
-pub fn run(args: &PlotArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &PlotArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let file = args.dir.join(SWEEP_FILE);
     if !file.is_file() {
         return Err(CliError::Usage(format!(

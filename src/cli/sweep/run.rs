@@ -34,7 +34,7 @@ use super::{load, prepare, ranges};
 
 /// Arguments of `thinning sweep SWEEP.toml`.
 #[derive(Debug, Args)]
-pub struct RunArgs {
+pub(crate) struct RunArgs {
     /// The sweep file (TOML: scene, [set], [[axis]] key and values)
     #[arg(value_name = "SWEEP.toml", required = true)]
     sweep: Option<PathBuf>,
@@ -201,7 +201,7 @@ fn execute_runs(
 }
 
 /// Run `thinning sweep SWEEP.toml --out DIR`; the exit code (0; 128 + a signal that stopped it).
-pub fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+pub(crate) fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let (Some(sweep_path), Some(dir)) = (&args.sweep, &args.out) else {
         return Err(CliError::Usage(
             "thinning sweep takes SWEEP.toml and --out DIR".to_string(),

@@ -18,7 +18,7 @@ use super::{load, prepare};
 
 /// Arguments of `thinning sweep slurm`.
 #[derive(Debug, Args)]
-pub struct SlurmArgs {
+pub(crate) struct SlurmArgs {
     /// The sweep file
     #[arg(value_name = "SWEEP.toml")]
     sweep: PathBuf,
@@ -123,7 +123,7 @@ fn job_name(kind: &str, sweep: &Path) -> String {
 }
 
 /// Run `thinning sweep slurm`.
-pub fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
+pub(crate) fn run(args: &SlurmArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let sweep = load(&args.sweep)?;
     sweep.validate(super::super::memory::limit()?)?;
     if args.array as usize > sweep.len() {
