@@ -1,5 +1,5 @@
 //! Scenes: every bad-scene class is rejected naming its key; the shipped scenes show what the
-//! README says they show.
+//! manual (docs/simulator.md) says they show.
 
 use std::ops::ControlFlow;
 

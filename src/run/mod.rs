@@ -90,7 +90,7 @@ pub struct Frame<'a> {
 }
 
 /// The series as the summary JSON holds it: one array per field of [`Output`] (the pinned
-/// shape, see the README), the keys as serde names them (also for an empty series).
+/// shape, docs/simulator.md), the keys as serde names them (also for an empty series).
 fn columns<S: serde::Serializer>(rows: &[Output], s: S) -> Result<S::Ok, S::Error> {
     use serde::ser::{Error, SerializeMap};
     use serde_json::Value;
@@ -115,7 +115,7 @@ fn columns<S: serde::Serializer>(rows: &[Output], s: S) -> Result<S::Ok, S::Erro
     map.end()
 }
 
-/// The summary of a run (pinned fields; see the README).
+/// The summary of a run (pinned fields; docs/simulator.md, "The report, the flags and the summary").
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
     /// scene name
