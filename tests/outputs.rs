@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::common::{fails, ok, scratch};
+use crate::common::{fails, ok, scratch, small_recording};
 
 /// What an output holds before the command runs.
 const OLD: &[u8] = b"an older file\n";
@@ -131,27 +131,10 @@ fn a_run_refuses_an_existing_summary_or_recording_before_it_starts() {
     refused_then_replaced(&args, "output.summary", Path::new(&summary));
 }
 
-/// A recording of a short run in `dir`.
-fn recording(dir: &Path) -> PathBuf {
-    let rec = dir.join("rec.mcap");
-    let r = rec.to_str().unwrap();
-    ok(&[
-        "run",
-        "--quiet",
-        "--set",
-        "grid.n=[16,16]",
-        "--set",
-        "time.t_end=1",
-        "--mcap",
-        r,
-    ]);
-    rec
-}
-
 #[test]
 fn commands_on_a_recording_refuse_an_existing_output() {
     let dir = scratch("outputs-recording");
-    let rec = recording(&dir);
+    let rec = small_recording(&dir, 1.0);
     let r = rec.to_str().unwrap();
     let (json, gif, npz) = (file(&dir, "l.json"), file(&dir, "r.gif"), file(&dir, "r.npz"));
     refused_then_replaced(&["layout", r, "--out", &json], "--out", Path::new(&json));
@@ -165,7 +148,7 @@ fn commands_on_a_recording_refuse_an_existing_output() {
     refused_then_replaced(&["render", r, "--out", &pattern], "--out", &frames.join("002.png"));
     let vti = dir.join("vti");
     let vti_args = ["export", r, "--format", "vti", "--out", vti.to_str().unwrap()];
-    for name in ["rec_00001.vti", "rec.pvd"] {
+    for name in ["good_00001.vti", "good.pvd"] {
         let _ = std::fs::remove_dir_all(&vti);
         std::fs::create_dir(&vti).unwrap();
         refused_then_replaced(&vti_args, "--out", &vti.join(name));

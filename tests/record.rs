@@ -6,9 +6,9 @@ mod fuzz;
 
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use crate::common::{fails, names_in, ok, scene_text, scratch};
+use crate::common::{fails, names_in, ok, scene_text, scratch, small_recording};
 use foxglove::schemas::RawImage;
 use foxglove::Decode;
 use serde_json::Value;
@@ -876,23 +876,6 @@ fn record_around(bytes: &[u8], at: usize) -> (u8, usize, usize) {
         }
         k += 9 + len;
     }
-}
-
-/// `dir`/good.mcap: the default scene on a 16 x 16 grid to `t_end`.
-fn small_recording(dir: &Path, t_end: f64) -> PathBuf {
-    let good = dir.join("good.mcap");
-    let t_end = format!("time.t_end={t_end:?}");
-    ok(&[
-        "run",
-        "--quiet",
-        "--set",
-        "grid.n=[16,16]",
-        "--set",
-        &t_end,
-        "--mcap",
-        good.to_str().unwrap(),
-    ]);
-    good
 }
 
 #[test]

@@ -99,3 +99,20 @@ pub fn scene_text(name: &str) -> String {
 pub fn stepper(flow: Flow, scheme: &str, voltage: Voltage, u0: &[f64], step: StepSize) -> Stepper {
     Stepper::new(flow, lookup(scheme).unwrap(), voltage, u0, step).unwrap()
 }
+
+/// `dir`/good.mcap: the default scene on a 16 x 16 grid to `t_end`.
+pub fn small_recording(dir: &Path, t_end: f64) -> PathBuf {
+    let good = dir.join("good.mcap");
+    let t_end = format!("time.t_end={t_end:?}");
+    ok(&[
+        "run",
+        "--quiet",
+        "--set",
+        "grid.n=[16,16]",
+        "--set",
+        &t_end,
+        "--mcap",
+        good.to_str().unwrap(),
+    ]);
+    good
+}
