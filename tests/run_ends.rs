@@ -4,8 +4,8 @@
 use std::cell::Cell;
 use std::ops::ControlFlow;
 
-use thinning::engine::{Skips, StepSize};
-use thinning::run::{run, run_until, Status, Summary};
+use thinning::engine::{SchemeError, Skips, StepSize};
+use thinning::run::{run, run_until, RunError, Status, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
 use crate::common::{adaptive_scene, scene_text, scratch, thinning};
@@ -69,6 +69,29 @@ fn an_adaptive_run_that_makes_max_steps_attempts_fails() {
     assert!(summary.t_final < s.problem.t_end);
     let reason = summary.reason.unwrap();
     assert!(reason.contains("time.max_steps = 200 attempts"), "{reason}");
+}
+
+/// A problem edited by hand past its scene's checks: adaptive steps for euler (no error
+/// estimate), then for etdrk2 with thermal fluctuations. The run refuses both before a step,
+/// with the scene's errors, instead of stepping at a fixed dt or adding noise to adaptive steps.
+#[test]
+fn a_problem_whose_scheme_does_not_take_its_steps_is_refused() {
+    let adaptive = StepSize::Adaptive {
+        tolerance: 1e-4,
+        initial: 1e-3,
+    };
+    let mut s = scene(DEFAULT_SCENE, &["grid.n=[16,16]"]);
+    assert_eq!(s.problem.scheme.name, "euler");
+    s.problem.step = adaptive;
+    let err = run(&s.problem, &mut |_| ControlFlow::Continue(())).unwrap_err();
+    assert!(
+        matches!(&err, RunError::Scheme(SchemeError::NotAdaptive { name }) if name == "euler"),
+        "{err}"
+    );
+    let mut s = scene(&adaptive_scene(), &["time.tolerance=1e-6"]);
+    s.problem.fluctuations.temperature = 1e-8;
+    let err = run(&s.problem, &mut |_| ControlFlow::Continue(())).unwrap_err();
+    assert!(matches!(err, RunError::Scheme(SchemeError::AdaptiveNoise)), "{err}");
 }
 
 /// A tolerance no step meets (past the scene's bound, set on the problem directly): the step size

@@ -397,6 +397,7 @@ pub fn e_step_bound(film: &Film) -> Option<f64> {
 /// The stepper of a problem at t = 0, with its limits (max_steps, the E bound `e_bound`), and the
 /// transforms per evaluation of its flow.
 fn stepper(problem: &Problem, skips: Skips, e_bound: Option<f64>) -> Result<(Stepper, usize), RunError> {
+    problem.check_steps()?;
     let temperature = problem.fluctuations.temperature;
     let grid = problem.grid.clone();
     let mut flow = Flow::with(problem.film, problem.beta, grid, problem.fft_strategy(), skips);

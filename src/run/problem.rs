@@ -2,7 +2,7 @@
 //! the voltage protocol, the scheme and its steps, and the outputs.
 
 use crate::engine::fft::Strategy;
-use crate::engine::{lookup_for, takes_noise, Grid, SchemeError, SchemeInfo, StepSize};
+use crate::engine::{lookup, takes_noise, Grid, SchemeError, SchemeInfo, StepSize};
 use crate::model::Film;
 use crate::protocol::Voltage;
 
@@ -83,18 +83,26 @@ impl Problem {
     }
 
     /// The problem with the scheme named `scheme` taking steps `step`, checked as a scene's
-    /// `[time]` and `[fluctuations]` sections are: the scheme is in the table and takes steps of
-    /// that kind ([`lookup_for`]), and adaptive steps take no thermal fluctuations
-    /// ([`takes_noise`]).
+    /// `[time]` and `[fluctuations]` sections are ([`Problem::check_steps`]).
     pub fn with_steps(&self, scheme: &str, step: StepSize) -> Result<Problem, SchemeError> {
-        let scheme = lookup_for(scheme, &step)?;
-        if self.fluctuations.temperature > 0.0 {
-            takes_noise(&step)?;
-        }
-        Ok(Problem {
-            scheme,
+        let problem = Problem {
+            scheme: lookup(scheme)?,
             step,
             ..self.clone()
-        })
+        };
+        problem.check_steps()?;
+        Ok(problem)
+    }
+
+    /// Does the scheme take the problem's steps ([`SchemeInfo::takes`]), and do they take its
+    /// thermal fluctuations ([`takes_noise`])? A scene's problem does (the scene checks both);
+    /// the run asks again of a problem built or edited by hand, on the typed row, so that an
+    /// adaptive step never reaches a scheme without an error estimate.
+    pub fn check_steps(&self) -> Result<(), SchemeError> {
+        self.scheme.takes(&self.step)?;
+        if self.fluctuations.temperature > 0.0 {
+            takes_noise(&self.step)?;
+        }
+        Ok(())
     }
 }

@@ -124,6 +124,18 @@ pub struct Buffers {
 }
 
 /// A row is known by its name: two rows of one name are the same row.
+impl SchemeInfo {
+    /// Does the scheme take steps of kind `step`? Adaptive steps need an embedded error estimate.
+    pub fn takes(&self, step: &StepSize) -> Result<(), SchemeError> {
+        if matches!(step, StepSize::Adaptive { .. }) && !self.adaptive {
+            return Err(SchemeError::NotAdaptive {
+                name: self.name.to_string(),
+            });
+        }
+        Ok(())
+    }
+}
+
 impl PartialEq for SchemeInfo {
     fn eq(&self, other: &Self) -> bool {
         self.name == other.name
@@ -198,9 +210,7 @@ pub fn default_for(step: &StepSize) -> &'static SchemeInfo {
 /// embedded error estimate).
 pub fn lookup_for(name: &str, step: &StepSize) -> Result<&'static SchemeInfo, SchemeError> {
     let info = lookup(name)?;
-    if matches!(step, StepSize::Adaptive { .. }) && !info.adaptive {
-        return Err(SchemeError::NotAdaptive { name: name.to_string() });
-    }
+    info.takes(step)?;
     Ok(info)
 }
 
