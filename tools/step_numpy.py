@@ -8,7 +8,7 @@ field against this one's (--compare).
 Needs numpy and scipy: `pip install numpy scipy`, or Debian's `apt-get install python3-numpy
 python3-scipy` (then run with /usr/bin/python3).
 
-The algebra is the simulator's (src/engine/flow.rs, linear.rs, scheme/euler.rs): constrained
+The algebra is the simulator's (src/engine/flow.rs, operator.rs, scheme/euler.rs): constrained
 neo-Hookean film without pre-stretch (lambda1 = lambda2 = 1, J = l3), u = lambda3,
 
     phi(u) = (Ibar - 3)/2 + kappa (J^2 + J^-2 - 2)/8 - E^2/(2 u),  Ibar = (u^2 + 2) u^(-2/3)

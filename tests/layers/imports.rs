@@ -11,8 +11,8 @@
 //! `super::` (`super::super::`), `self::`, a submodule or re-exported name of the module it is
 //! in, or, in the binary, `thinning::` (the library's root): `use` trees with their groups, and
 //! paths inline in code (`crate::a::b::f(..)`). A path names the deepest module file on it
-//! (`crate::engine::flow::Bounds` names `engine/flow.rs`); a name that a module file re-exports
-//! (`pub use`) is followed to the file it comes from, so `crate::engine::Bounds` names
+//! (`crate::engine::flow::Flow` names `engine/flow.rs`); a name that a module file re-exports
+//! (`pub use`) is followed to the file it comes from, so `crate::engine::Flow` names
 //! `engine/flow.rs` too, and a child's `super::Y` names the file that defines `Y`.
 //!
 //! The module tree's own structure is no import: a module file's paths into its own subtree

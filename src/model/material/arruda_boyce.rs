@@ -10,7 +10,7 @@ pub(super) const INFO: MaterialInfo = MaterialInfo {
     name: "arruda-boyce",
     title: "five-term Arruda-Boyce",
     parameters: &["n"],
-    build: |values| new(values[0]),
+    make: |values| new(values[0]),
     calibration: Some(Calibration {
         parameters: &[Calibrated {
             name: "n",

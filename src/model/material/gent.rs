@@ -9,7 +9,7 @@ pub(super) const INFO: MaterialInfo = MaterialInfo {
     name: "gent",
     title: "Gent",
     parameters: &["jm"],
-    build: |values| new(values[0]),
+    make: |values| new(values[0]),
     calibration: Some(Calibration {
         parameters: &[JM],
         determination_order: &[0],

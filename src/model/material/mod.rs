@@ -61,8 +61,9 @@ pub struct MaterialInfo {
     pub title: &'static str,
     /// its parameters, in the order of the spec string (`b`, `jm`)
     pub parameters: &'static [&'static str],
-    /// the material with these parameter values (one per name of `parameters`), checked
-    pub build: fn(&[f64]) -> Result<Material>,
+    /// the material with these parameter values, one per name of `parameters` ([`Self::build`]
+    /// checks the count)
+    pub(super) make: fn(&[f64]) -> Result<Material>,
     /// how `thinning fit` calibrates it, if it can
     pub calibration: Option<Calibration>,
 }
@@ -71,6 +72,23 @@ pub struct MaterialInfo {
 pub const MATERIALS: [&MaterialInfo; 4] = [&neo_hookean::INFO, &arruda_boyce::INFO, &gent::INFO, &wlc_gent::INFO];
 
 impl MaterialInfo {
+    /// The material with parameter values `values`, one per name of [`Self::parameters`] in that
+    /// order, each checked by the family's constructor.
+    pub fn build(&self, values: &[f64]) -> Result<Material> {
+        if values.len() != self.parameters.len() {
+            return Err(ModelError::MalformedSpec {
+                spec: self.name.to_string(),
+                reason: format!(
+                    "{} values given; it takes {} ({})",
+                    values.len(),
+                    self.parameters.len(),
+                    self.parameters.join(", ")
+                ),
+            });
+        }
+        (self.make)(values)
+    }
+
     /// The family of spec name `name`.
     pub fn named(name: &str) -> Option<&'static MaterialInfo> {
         MATERIALS.into_iter().find(|m| m.name == name)
@@ -301,13 +319,13 @@ impl FromStr for Material {
             reason,
         };
         match (info.parameters, body) {
-            ([], None) => (info.build)(&[]),
+            ([], None) => info.build(&[]),
             ([], Some(_)) => Err(malformed(format!("{family} takes no parameters"))),
             (_, None) => Err(malformed(format!(
                 "{family} needs parameters: {family}:{}",
                 info.keys()
             ))),
-            (keys, Some(body)) => (info.build)(&parse_params(spec, body, keys)?),
+            (keys, Some(body)) => info.build(&parse_params(spec, body, keys)?),
         }
     }
 }
@@ -338,7 +356,7 @@ mod tests {
             let info = m.info();
             assert_eq!(MATERIALS.iter().filter(|t| t.name == info.name).count(), 1, "{m}");
             let values: Vec<f64> = m.parameters().iter().map(|p| p.1).collect();
-            assert_eq!((info.build)(&values).unwrap(), m);
+            assert_eq!(info.build(&values).unwrap(), m);
         }
         for info in MATERIALS {
             assert!(
@@ -347,6 +365,11 @@ mod tests {
                 info.name
             );
         }
+        let wrong = MATERIALS[3].build(&[2.0]).unwrap_err();
+        assert_eq!(
+            wrong.to_string(),
+            "malformed material spec 'wlc-gent': 1 values given; it takes 2 (b, jm)"
+        );
         let unknown = "rubber".parse::<Material>().unwrap_err();
         assert_eq!(
             unknown.to_string(),
@@ -356,6 +379,18 @@ mod tests {
             syntaxes(" or "),
             "neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM"
         );
+    }
+
+    /// A calibration names the family's parameters in the table's order: the fit hands its values
+    /// to [`MaterialInfo::build`] in that order.
+    #[test]
+    fn a_calibration_names_the_parameters_in_the_tables_order() {
+        for info in MATERIALS {
+            if let Some(c) = info.calibration {
+                let names: Vec<&str> = c.parameters.iter().map(|p| p.name).collect();
+                assert_eq!(names, info.parameters, "{}", info.name);
+            }
+        }
     }
 
     #[test]

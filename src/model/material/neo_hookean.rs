@@ -8,11 +8,11 @@ pub(super) const INFO: MaterialInfo = MaterialInfo {
     name: "neo-hookean",
     title: "neo-Hookean",
     parameters: &[],
-    build,
+    make,
     calibration: None,
 };
 
-fn build(_: &[f64]) -> Result<Material> {
+fn make(_: &[f64]) -> Result<Material> {
     Ok(Material::NeoHookean)
 }
 

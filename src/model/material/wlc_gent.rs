@@ -12,7 +12,7 @@ pub(super) const INFO: MaterialInfo = MaterialInfo {
     name: "wlc-gent",
     title: "WLC-Gent",
     parameters: &["b", "jm"],
-    build: |values| new(values[0], values[1]),
+    make: |values| new(values[0], values[1]),
     calibration: Some(Calibration {
         parameters: &[B, JM],
         // the Gent locking parameter before the WLC correction B, which only modifies it

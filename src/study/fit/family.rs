@@ -68,15 +68,9 @@ impl Family {
         self.calibration.determination_order
     }
 
-    /// The material with these parameter values (in the order of [`Family::parameters`]).
+    /// The material with these parameter values (in the order of [`Family::parameters`], the
+    /// table's own), their count checked ([`MaterialInfo::build`]).
     pub fn material(self, values: &[f64]) -> Result<Material> {
-        assert_eq!(
-            values.len(),
-            self.parameters().len(),
-            "{} takes {} parameters",
-            self.name(),
-            self.parameters().len()
-        );
-        (self.info.build)(values)
+        self.info.build(values)
     }
 }
