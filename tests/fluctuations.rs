@@ -137,7 +137,7 @@ fn equipartition(scheme: &str, e_over_ec: f64) -> (f64, f64, f64) {
     assert_eq!(st.rejected(), 0);
     let measured = sum / samples as f64;
     // the prediction per mode: T / (A s_k), and the scheme's stationary ratio of it
-    let lambda: Vec<f64> = st.linear().lambda().collect();
+    let lambda: Vec<f64> = st.operator().lambda().collect();
     let [lx, ly] = p.grid.length;
     let ny = p.grid.n[1];
     let l3 = p.film.homogeneous_lambda3(e).unwrap();

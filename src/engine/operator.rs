@@ -31,7 +31,7 @@ pub struct Stabilisation {
 
 /// Lambda_s per mode, in the transposed spectral layout; Lambda from it on demand (half a
 /// field-sized array: only the rare factor rebuilds of the schemes read Lambda).
-pub struct Linear {
+pub struct Operator {
     stab: Stabilisation,
     beta: f64,
     lam_s: Vec<f64>,
@@ -42,7 +42,7 @@ pub struct Linear {
     ny: usize,
 }
 
-impl Linear {
+impl Operator {
     /// The operator for `grid` with constants covering `bounds`.
     pub fn new(grid: &Grid, beta: f64, bounds: &Bounds) -> Self {
         let n = grid.nc() * grid.n[1];

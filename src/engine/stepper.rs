@@ -23,7 +23,7 @@ use rustfft::num_complex::Complex64;
 use super::control::{Controller, Verdict};
 use super::flow::{Evaluation, Flow};
 use super::noise::Noise;
-use super::operator::Linear;
+use super::operator::Operator;
 use super::scheme::{Context, Scheme, SchemeInfo, State};
 use super::step_size::StepSize;
 use crate::model::ModelError;
@@ -79,7 +79,7 @@ pub const DT_MIN: f64 = 1e-13;
 /// Owner of the state and everything that advances it.
 pub struct Stepper {
     flow: Flow,
-    lin: Linear,
+    lin: Operator,
     info: &'static SchemeInfo,
     scheme: Box<dyn Scheme>,
     voltage: Voltage,
@@ -134,7 +134,7 @@ impl Stepper {
             g_hat: vec![Complex64::default(); n],
         };
         let eval = flow.evaluate(&cur.u_hat, voltage.at(0.0), &mut cur.g_hat, true)?;
-        let lin = Linear::new(flow.grid(), flow.beta(), &eval.bounds);
+        let lin = Operator::new(flow.grid(), flow.beta(), &eval.bounds);
         let (nominal, control) = match step {
             StepSize::Fixed(dt) => (dt, None),
             StepSize::Adaptive { tolerance, initial } => {
@@ -180,7 +180,7 @@ impl Stepper {
     }
 
     /// The linear operator in force (its stabilisation constants and Lambda per mode).
-    pub fn linear(&self) -> &Linear {
+    pub fn operator(&self) -> &Operator {
         &self.lin
     }
 

@@ -134,9 +134,9 @@ fn at_least_one<T>(name: &'static str, items: &[T]) -> Result<()> {
 }
 
 /// `n >= 2` equally spaced points from `a` to `b`.
-fn linspace(a: f64, b: f64, n: usize) -> impl Iterator<Item = f64> {
+pub(super) fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     let n = n.max(2);
-    (0..n).map(move |k| a + (b - a) * k as f64 / (n - 1) as f64)
+    (0..n).map(|k| a + (b - a) * k as f64 / (n - 1) as f64).collect()
 }
 
 /// Sample `f` on `n` points of `[a, b]`, dropping the points where it has no value (`None`) and

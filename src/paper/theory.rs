@@ -9,6 +9,7 @@
 //! - [`FailureMap`]: the failure field and mechanism of an unconstrained equibiaxial film over
 //!   (dead load, material parameter), CSV `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian`.
 
+use super::figures::linspace;
 use crate::model::stability::{energy_along, Linearisation};
 use crate::model::{
     constrained_onset, Branch, Closure, Direction, Film, Material, Mechanism, ModelError, Precursor, Result,
@@ -22,12 +23,6 @@ pub fn direction_name(d: Direction) -> &'static str {
         Direction::X2 => "x2",
         Direction::Both => "both",
     }
-}
-
-/// `n >= 2` equally spaced points from `a` to `b`.
-fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
-    let n = n.max(2);
-    (0..n).map(|k| a + (b - a) * k as f64 / (n - 1) as f64).collect()
 }
 
 /// The precursor of one field and what its plot shows.

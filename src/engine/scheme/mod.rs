@@ -40,7 +40,7 @@ use thiserror::Error;
 
 use super::flow::Flow;
 use super::noise::Increment;
-use super::operator::Linear;
+use super::operator::Operator;
 use super::step_size::StepSize;
 use crate::model::ModelError;
 
@@ -67,7 +67,7 @@ pub struct Context<'a> {
     /// evaluator of G for stage states
     pub flow: &'a mut Flow,
     /// the operator Lambda, Lambda_s
-    pub lin: &'a Linear,
+    pub lin: &'a Operator,
     /// E(t) of the voltage protocol
     pub field: &'a dyn Fn(f64) -> f64,
     /// time at the start of the step
@@ -241,7 +241,7 @@ impl<const K: usize> Factors<K> {
 
     /// Rebuild with `build(Lambda, dt) -> [f64; K]` per mode if (dt, version) changed (sized to
     /// the operator's modes at the first build if made with `new(0)`).
-    pub(crate) fn ensure(&mut self, lin: &Linear, dt: f64, build: impl Fn(f64, f64) -> [f64; K] + Sync) {
+    pub(crate) fn ensure(&mut self, lin: &Operator, dt: f64, build: impl Fn(f64, f64) -> [f64; K] + Sync) {
         use rayon::prelude::*;
         let key = (dt, lin.version());
         if self.key == Some(key) {
@@ -268,7 +268,7 @@ impl NoiseWeights {
 
     /// The weights [g] per mode, with `weight(Lambda, dt) = g` (rebuilt as the scheme's factors
     /// are), for a scheme that adds the noise in its own last pass.
-    pub(crate) fn weights(&mut self, lin: &Linear, dt: f64, weight: impl Fn(f64, f64) -> f64 + Sync) -> &[[f64; 1]] {
+    pub(crate) fn weights(&mut self, lin: &Operator, dt: f64, weight: impl Fn(f64, f64) -> f64 + Sync) -> &[[f64; 1]] {
         self.0.ensure(lin, dt, |l, dt| [weight(l, dt)]);
         &self.0.f
     }
@@ -276,7 +276,7 @@ impl NoiseWeights {
     /// u^ += g c xi^ per mode, with `weight(Lambda, dt) = g` (rebuilt as the scheme's factors are).
     pub(crate) fn add(
         &mut self,
-        lin: &Linear,
+        lin: &Operator,
         dt: f64,
         weight: impl Fn(f64, f64) -> f64 + Sync,
         noise: Increment<'_>,
