@@ -13,7 +13,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::phase_map::{Cell, PhaseMap, Scale, Shade};
 use crate::io::colormap::{Colormap, LEVELS};
-use crate::io::plot::theory::{axes, colour, colour_bar, render, Coordinate};
+use crate::io::plot::chart::{axes, colour, colour_bar, render, Coordinate, DrawResult};
 use crate::io::plot::{draw_png, draw_svg, register_font, PlotError, PlotFormat, FAMILY, PALETTE};
 
 /// Pixel size of a phase map.
@@ -29,8 +29,6 @@ const LEGEND_FONT: i32 = 20;
 const LEGEND_LINE: i32 = 34;
 /// The most cells whose values are written in them.
 const MAX_LABELLED: usize = 100;
-
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// Draw `map` into `path` as `format`.
 pub fn render_phase_map(map: &PhaseMap, path: &Path, format: PlotFormat) -> Result<(), PlotError> {

@@ -20,6 +20,7 @@ use thiserror::Error;
 use super::atomic::write_atomic;
 use crate::paper::figures::{Curve, CurveKind, Figure, MarkerKind};
 
+pub(crate) mod chart;
 mod legend;
 pub mod theory;
 
