@@ -10,7 +10,7 @@
 //!   parameter), the cells where snap-through comes first crossed, grey where there is no onset.
 //!
 //! Conventions: colours are viridis ([`Colormap`]); shaded contours are the colour map in
-//! bands ([`super::chart::colour`]).
+//! bands (`plot::chart::colour`).
 
 use std::path::Path;
 
