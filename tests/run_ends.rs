@@ -115,10 +115,11 @@ fn a_collapsed_step_size_fails_and_is_no_runaway() {
 }
 
 /// pullin-snap at 64^2 runs away at E = 0.69873 with its dt = 1e-2. With dt = 1e3 (cut to one
-/// step an output, 0.25, before the E bound) it reported `completed` at E = 0.72: the stabilised
-/// step lags the drift past the fold, and the runaway threshold followed the thinning field down.
-/// Now both run away below 0.1 x the last homogeneous lambda3 (0.644 at E = 0.687); dt = 1e3
-/// runs as substeps of 3.74e-5 / 0.003 = 0.0125 and stops at E = 0.69892 (measured: 1.9e-4 apart).
+/// step an output, 0.25, before the E bound) a stabilised step would lag the drift past the fold,
+/// and a runaway threshold that followed the thinning field down would never be crossed (the run
+/// would end `completed` at E = 0.72). Both run away below 0.1 x the last homogeneous lambda3
+/// (0.644 at E = 0.687); dt = 1e3 runs as substeps of 3.74e-5 / 0.003 = 0.0125 and stops at
+/// E = 0.69892 (measured: 1.9e-4 apart).
 #[test]
 fn a_huge_dt_near_the_fold_runs_away_like_the_scenes_dt() {
     let text = scene_text("pullin-snap");
