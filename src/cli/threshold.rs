@@ -5,7 +5,7 @@ use std::io::Write;
 use clap::Args;
 use serde::Serialize;
 use thinning::io::units::{parse_length, parse_pressure, VoltageScale};
-use thinning::model::{constrained_onset, Branch, Closure, ConstrainedOnset, Direction, Mechanism, UnconstrainedOnset};
+use thinning::model::{constrained_onset, Branch, Closure, ConstrainedOnset, Direction, UnconstrainedOnset};
 use thinning::number::Num;
 
 use super::error::CliError;
@@ -185,7 +185,7 @@ fn unconstrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dy
     writeln!(
         out,
         "first failure: {}; unstable direction: {}",
-        mechanism(onset.mechanism),
+        onset.mechanism.name(),
         direction(onset.unstable_direction)
     )?;
     if let (Some(s), Some(v)) = (scale, report.v_c_kv) {
@@ -203,13 +203,6 @@ fn direction(d: Direction) -> &'static str {
         Direction::X1 => "x1 (wavevectors along X1: stripes along X2)",
         Direction::X2 => "x2 (wavevectors along X2: stripes along X1)",
         Direction::Both => "both (isotropic ring of wavevectors: circular spots)",
-    }
-}
-
-fn mechanism(m: Mechanism) -> &'static str {
-    match m {
-        Mechanism::CatastrophicThinning => "catastrophic-thinning",
-        Mechanism::SnapThrough => "snap-through",
     }
 }
 

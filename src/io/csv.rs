@@ -21,7 +21,6 @@
 
 use std::io::{self, Write};
 
-use crate::model::Mechanism;
 use crate::paper::figures::Figure;
 use crate::paper::theory::{direction_name, FailureMap, Landscape, ThresholdMap};
 
@@ -157,10 +156,7 @@ pub fn write_failure_map<W: Write>(map: &FailureMap, mut out: W) -> io::Result<u
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     writeln!(out, "dead_load,{},e_failure,mechanism,e_c,e_hessian", map.parameter)?;
     for p in &map.points {
-        let mechanism = p.onset.map_or("", |o| match o.mechanism {
-            Mechanism::SnapThrough => "snap-through",
-            Mechanism::CatastrophicThinning => "catastrophic-thinning",
-        });
+        let mechanism = p.onset.map_or("", |o| o.mechanism.name());
         writeln!(
             out,
             "{},{},{},{mechanism},{},{}",

@@ -41,13 +41,29 @@ impl Direction {
 }
 
 /// Which instability ends the homogeneous loading path first.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mechanism {
     /// E0 meets the E_c curve before any peak of E0.
     CatastrophicThinning,
     /// E0 peaks (Hessian loss of convexity) before it meets the E_c curve.
     SnapThrough,
+}
+
+impl Mechanism {
+    /// Its name in JSON, CSV and reports: `catastrophic-thinning` or `snap-through`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mechanism::CatastrophicThinning => "catastrophic-thinning",
+            Mechanism::SnapThrough => "snap-through",
+        }
+    }
+}
+
+/// Serialised as its [`Mechanism::name`].
+impl Serialize for Mechanism {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
 }
 
 /// E_c of (4.1) for an incompressible film with in-plane stretches `lambda1`, `lambda2`:

@@ -109,11 +109,7 @@ pub(crate) fn register_font() -> Result<(), PlotError> {
 
 /// Draw `figure` into `path` as `format`.
 pub fn render(figure: &Figure, path: &Path, format: PlotFormat) -> Result<(), PlotError> {
-    register_font()?;
-    match format {
-        PlotFormat::Png => draw_png(path, SIZE, |root| draw(figure, root).map_err(|e| e.to_string())),
-        PlotFormat::Svg => draw_svg(path, SIZE, |root| draw(figure, root).map_err(|e| e.to_string())),
-    }
+    chart::render!(path, format, SIZE, draw, figure)
 }
 
 /// Draw with `paint` on an RGB canvas of `size` pixels and write it to `path` as a PNG (encoded by
