@@ -123,7 +123,6 @@ pub struct Buffers {
     pub noise_factors: usize,
 }
 
-/// A row is known by its name: two rows of one name are the same row.
 impl SchemeInfo {
     /// Does the scheme take steps of kind `step`? Adaptive steps need an embedded error estimate.
     pub fn takes(&self, step: &StepSize) -> Result<(), SchemeError> {
@@ -136,6 +135,7 @@ impl SchemeInfo {
     }
 }
 
+/// A row is known by its name: two rows of one name are the same row.
 impl PartialEq for SchemeInfo {
     fn eq(&self, other: &Self) -> bool {
         self.name == other.name

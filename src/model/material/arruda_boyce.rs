@@ -9,24 +9,27 @@ use crate::model::{ModelError, Result};
 pub(super) const INFO: MaterialInfo = MaterialInfo {
     name: "arruda-boyce",
     title: "five-term Arruda-Boyce",
-    parameters: &["n"],
+    parameters: &[N.name],
     make: |values| new(values[0]),
     calibration: Some(Calibration {
-        parameters: &[Calibrated {
-            name: "n",
-            // the 8-chain model's chains lock at stretch sqrt(n): n <= 1 would lock the reference state
-            lower: Lower::Fixed(1.0),
-            starts: Starts::Decades {
-                a: -2.0,
-                b: 4.0,
-                count: 37,
-            },
-            scale: Scale::Relative,
-            hint: "add points at larger stretch, where the chains stiffen",
-        }],
+        parameters: &[N],
         determination_order: &[0],
         help: "n (real, > 1)",
     }),
+};
+
+/// n as the fit searches it.
+const N: Calibrated = Calibrated {
+    name: "n",
+    // the 8-chain model's chains lock at stretch sqrt(n): n <= 1 would lock the reference state
+    lower: Lower::Fixed(1.0),
+    starts: Starts::Decades {
+        a: -2.0,
+        b: 4.0,
+        count: 37,
+    },
+    scale: Scale::Relative,
+    hint: "add points at larger stretch, where the chains stiffen",
 };
 
 /// Arruda-Boyce with `n` links; `n` must be finite and > 0.

@@ -8,7 +8,7 @@ use crate::model::{ModelError, Result};
 pub(super) const INFO: MaterialInfo = MaterialInfo {
     name: "gent",
     title: "Gent",
-    parameters: &["jm"],
+    parameters: &[JM.name],
     make: |values| new(values[0]),
     calibration: Some(Calibration {
         parameters: &[JM],

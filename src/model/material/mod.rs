@@ -59,7 +59,8 @@ pub struct MaterialInfo {
     pub name: &'static str,
     /// its name in prose, e.g. `WLC-Gent`
     pub title: &'static str,
-    /// its parameters, in the order of the spec string (`b`, `jm`)
+    /// its parameters, in the order of the spec string (`b`, `jm`); a calibrated family's are its
+    /// calibration's names, in that order
     pub parameters: &'static [&'static str],
     /// the material with these parameter values, one per name of `parameters` ([`Self::build`]
     /// checks the count)
@@ -379,18 +380,6 @@ mod tests {
             syntaxes(" or "),
             "neo-hookean, arruda-boyce:n=N, gent:jm=JM or wlc-gent:b=B,jm=JM"
         );
-    }
-
-    /// A calibration names the family's parameters in the table's order: the fit hands its values
-    /// to [`MaterialInfo::build`] in that order.
-    #[test]
-    fn a_calibration_names_the_parameters_in_the_tables_order() {
-        for info in MATERIALS {
-            if let Some(c) = info.calibration {
-                let names: Vec<&str> = c.parameters.iter().map(|p| p.name).collect();
-                assert_eq!(names, info.parameters, "{}", info.name);
-            }
-        }
     }
 
     #[test]

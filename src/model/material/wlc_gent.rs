@@ -11,7 +11,7 @@ use crate::model::{ModelError, Result};
 pub(super) const INFO: MaterialInfo = MaterialInfo {
     name: "wlc-gent",
     title: "WLC-Gent",
-    parameters: &["b", "jm"],
+    parameters: &[B.name, JM.name],
     make: |values| new(values[0], values[1]),
     calibration: Some(Calibration {
         parameters: &[B, JM],
