@@ -22,6 +22,7 @@ mod no_minimiser;
 mod outputs;
 mod placement;
 mod record;
+mod reliability;
 mod run_ends;
 mod scenes;
 mod schemes;
