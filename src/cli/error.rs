@@ -237,6 +237,7 @@ impl CliError {
             | CliError::Record(
                 RecordError::Exists { .. }
                 | RecordError::Open { .. }
+                | RecordError::NotAFile { .. }
                 | RecordError::NotMcap { .. }
                 | RecordError::Missing { .. }
                 | RecordError::TimeRange { .. }

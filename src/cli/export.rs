@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use thinning::io::atomic::{check_writable, create_dirs};
+use thinning::number::Num;
 use thinning::record::export::{self, vti_name};
 use thinning::record::Ending;
 
@@ -119,8 +120,10 @@ pub(crate) fn run(args: &ExportArgs, out: &mut dyn Write) -> Result<(), CliError
     let [t0, t1] = done.t_range;
     writeln!(
         out,
-        "exported   {} outputs of {nx} x {ny} points, t = {t0} .. {t1}, to {what}",
-        done.outputs
+        "exported   {} outputs of {nx} x {ny} points, t = {} .. {}, to {what}",
+        done.outputs,
+        Num(t0),
+        Num(t1)
     )?;
     // what was read is exported; a corrupt file is then an error
     done.ending.check(&args.recording, done.outputs as u64)?;

@@ -5,6 +5,7 @@
 use clap::{Args, ValueEnum};
 use thinning::model::material::syntaxes;
 use thinning::model::{Closure, Film, Material};
+use thinning::number::Num;
 
 use super::error::CliError;
 use super::parse::{pair, Pair};
@@ -120,7 +121,7 @@ impl FilmArgs {
                 let s = self.dead_load.unwrap_or(0.0);
                 (
                     Closure::Equibiaxial { dead_load: s },
-                    format!("--closure equibiaxial --dead-load {s}"),
+                    format!("--closure equibiaxial --dead-load {}", Num(s)),
                 )
             }
             ClosureKind::FixedLambda1 => {
@@ -135,7 +136,11 @@ impl FilmArgs {
                 let s2 = self.traction.unwrap_or(0.0);
                 (
                     Closure::FixedLambda1 { lambda1, traction: s2 },
-                    format!("--closure fixed-lambda1 --lambda1 {lambda1} --traction {s2}"),
+                    format!(
+                        "--closure fixed-lambda1 --lambda1 {} --traction {}",
+                        Num(lambda1),
+                        Num(s2)
+                    ),
                 )
             }
         };
@@ -149,7 +154,13 @@ impl FilmArgs {
             FilmKind::Constrained => {
                 let Pair(l1, l2) = self.stretch()?;
                 let kappa = self.kappa.unwrap_or(default_kappa);
-                let at = format!("--material {} --stretch {l1},{l2} --kappa {kappa}", self.material);
+                let at = format!(
+                    "--material {} --stretch {},{} --kappa {}",
+                    self.material,
+                    Num(l1),
+                    Num(l2),
+                    Num(kappa)
+                );
                 let film =
                     Film::constrained(self.material, l1, l2, kappa).map_err(|e| CliError::model_at(at.clone(), e))?;
                 Ok((film, at))

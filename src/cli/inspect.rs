@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
+use thinning::number::Num;
 use thinning::record::{inspect, Inspection, RecordError, META_RANGE, META_RUN};
 
 use super::CliError;
@@ -20,7 +21,9 @@ pub(crate) struct InspectArgs {
 }
 
 fn range(r: Option<[f64; 2]>, digits: usize) -> String {
-    r.map_or("-".to_string(), |[a, b]| format!("{a:.digits$} .. {b:.digits$}"))
+    r.map_or("-".to_string(), |[a, b]| {
+        format!("{:.digits$} .. {:.digits$}", Num(a), Num(b))
+    })
 }
 
 fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), CliError> {
@@ -40,7 +43,7 @@ fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), C
     let get = |k: &str| i.run.get(k).map_or("?", String::as_str);
     // numbers are stored exactly; shown rounded
     let rounded = |v: Option<&String>, digits: usize| match v.map(|s| s.parse::<f64>()) {
-        Some(Ok(x)) => format!("{x:.digits$}"),
+        Some(Ok(x)) => format!("{:.digits$}", Num(x)),
         Some(Err(_)) => v.cloned().unwrap_or_default(),
         None => "?".to_string(),
     };

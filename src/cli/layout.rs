@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use thinning::io::atomic::{create_parent, write_atomic};
+use thinning::number::Num;
 use thinning::record::{fit, layout, Ending};
 
 use super::paths::{self, Named, Overwrite};
@@ -74,8 +75,14 @@ pub(crate) fn run(args: &LayoutArgs, out: &mut dyn Write) -> Result<(), CliError
     let ([cx, cy], [lx, ly], [lo, hi]) = (fitted.centre, fitted.size, fitted.lambda3);
     writeln!(
         out,
-        "layout     {} (domain {lx} x {ly} centred at ({cx}, {cy}); lambda3 {lo:.4} .. {hi:.4} over {} outputs)",
+        "layout     {} (domain {} x {} centred at ({}, {}); lambda3 {:.4} .. {:.4} over {} outputs)",
         args.out.display(),
+        Num(lx),
+        Num(ly),
+        Num(cx),
+        Num(cy),
+        Num(lo),
+        Num(hi),
         fitted.outputs
     )?;
     // fitted to what was read; a corrupt file is then an error

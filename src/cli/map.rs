@@ -10,6 +10,7 @@ use thinning::io::csv::{write_failure_map, write_threshold_map};
 use thinning::io::plot::theory::{render_failure_map, render_map};
 use thinning::model::material::syntaxes;
 use thinning::model::{Direction, Material, Mechanism};
+use thinning::number::Num;
 use thinning::paper::theory::{direction_name, FailureMap, ThresholdMap};
 
 use super::error::CliError;
@@ -27,10 +28,10 @@ pub(crate) struct MapArgs {
           help = format!("Material: {}; unconstrained: one parameter a range, e.g. gent:jm=20..200", syntaxes(" or ")))]
     material: String,
     /// Range of the pre-stretch lambda1 (constrained).
-    #[arg(long, value_name = "A..B", value_parser = span, required_if_eq("film", "constrained"))]
+    #[arg(long, value_name = "A..B", value_parser = span, allow_hyphen_values = true, required_if_eq("film", "constrained"))]
     lambda1: Option<Span>,
     /// Range of the pre-stretch lambda2 (constrained).
-    #[arg(long, value_name = "C..D", value_parser = span, required_if_eq("film", "constrained"))]
+    #[arg(long, value_name = "C..D", value_parser = span, allow_hyphen_values = true, required_if_eq("film", "constrained"))]
     lambda2: Option<Span>,
     /// In-plane closure of an unconstrained film (equibiaxial only).
     #[arg(long, value_enum)]
@@ -75,7 +76,13 @@ fn constrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
             "--film constrained needs --lambda1 A..B and --lambda2 C..D".to_string(),
         ));
     };
-    let at = format!("--material {material} --lambda1 {a}..{b} --lambda2 {c}..{d}");
+    let at = format!(
+        "--material {material} --lambda1 {}..{} --lambda2 {}..{}",
+        Num(a),
+        Num(b),
+        Num(c),
+        Num(d)
+    );
     let (map, notes) = paths::csv_and_plot(
         &args.out,
         args.plot.as_ref(),
@@ -96,8 +103,8 @@ fn constrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
             out,
             "  {what} E_c = {:.6} at lambda1 = {}, lambda2 = {} (direction {})",
             p.e_c,
-            p.lambda1,
-            p.lambda2,
+            Num(p.lambda1),
+            Num(p.lambda2),
             direction_name(p.direction)
         )?;
     }
@@ -136,7 +143,7 @@ fn unconstrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
             "--film unconstrained needs --dead-load A..B".to_string(),
         ));
     };
-    let at = format!("--material {} --dead-load {s0}..{s1}", args.material);
+    let at = format!("--material {} --dead-load {}..{}", args.material, Num(s0), Num(s1));
     let title = format!("Failure of an unconstrained equibiaxial film, {}", args.material);
     let (map, notes) = paths::csv_and_plot(
         &args.out,

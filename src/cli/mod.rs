@@ -30,7 +30,7 @@ mod threshold;
 use std::io::Write;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 pub(crate) use error::CliError;
 
@@ -335,6 +335,26 @@ enum Command {
     Manpage(manpage::ManpageArgs),
 }
 
+/// The command line's definition, [`Cli`]'s with every option that takes a value taking a
+/// negative number as its value (`--points -3`, `--kappa -1`), so that the value's own check
+/// refuses it naming the flag (exit code 2) instead of clap calling `-3` an unknown argument.
+/// Ranges and lists (`-1..2`, `-1,2`) are no numbers to clap: their options allow hyphen values
+/// themselves.
+pub(crate) fn command() -> clap::Command {
+    negative_values(Cli::command())
+}
+
+fn negative_values(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|arg| {
+        if arg.get_action().takes_values() && !arg.is_positional() {
+            arg.allow_negative_numbers(true)
+        } else {
+            arg
+        }
+    })
+    .mut_subcommands(negative_values)
+}
+
 /// Run the parsed command line, writing results to `out`; the exit code of a command that did
 /// its work (0, or for `run` one that says how the run ended).
 pub(crate) fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
@@ -384,4 +404,36 @@ pub(crate) fn report_parse_error(err: clap::Error) -> ExitCode {
         .join(" ");
     let _ = writeln!(std::io::stderr(), "{line} (see --help)");
     ExitCode::from(code)
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::error::ErrorKind;
+
+    /// Every option that takes a value, of every subcommand, takes `-1` as its value: clap never
+    /// calls it an unknown argument (the value's own check, if any, names the flag).
+    #[test]
+    fn every_option_takes_a_negative_number() {
+        fn walk(cmd: &clap::Command, path: &[&str], refused: &mut Vec<String>) {
+            for arg in cmd
+                .get_arguments()
+                .filter(|a| a.get_action().takes_values() && !a.is_positional())
+            {
+                let Some(long) = arg.get_long() else { continue };
+                let flag = format!("--{long}");
+                let args = [&["thinning"], path, &[flag.as_str(), "-1"]].concat();
+                if let Err(e) = super::command().try_get_matches_from(&args) {
+                    if e.kind() == ErrorKind::UnknownArgument {
+                        refused.push(args.join(" "));
+                    }
+                }
+            }
+            for sub in cmd.get_subcommands() {
+                walk(sub, &[path, &[sub.get_name()]].concat(), refused);
+            }
+        }
+        let mut refused = Vec::new();
+        walk(&super::command(), &[], &mut refused);
+        assert!(refused.is_empty(), "-1 taken for an unknown argument: {refused:#?}");
+    }
 }

@@ -2,9 +2,10 @@
 //! animated GIF (or PNG frames with `--out frames/%04d.png`), streaming one output at a time.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
+use thinning::number::Num;
 use thinning::record::{render, Ending, RenderOptions, RenderTarget};
 
 use super::paths::{self, Named, Overwrite};
@@ -37,12 +38,13 @@ fn fps(s: &str) -> Result<f64, String> {
     if v.is_finite() && v > 0.0 && v <= 100.0 {
         Ok(v)
     } else {
-        Err(format!("{v} is not in (0, 100]"))
+        Err(format!("{} is not in (0, 100]", Num(v)))
     }
 }
 
-/// Refuse an output that is the recording (by its name or through a symlink) or that exists
-/// without `--overwrite`: the GIF, or any existing file the PNG frame pattern names.
+/// Refuse an output that is the recording (by its name or through a symlink), that exists
+/// without `--overwrite` (the GIF, or any existing file the PNG frame pattern names), or that
+/// cannot be written (the GIF's or the frames' directory is made and tried with a temporary file).
 fn check_output(args: &RenderArgs, target: &RenderTarget) -> Result<(), CliError> {
     let input = [Named::new("the recording", &args.recording)];
     let files = match target {
@@ -51,7 +53,8 @@ fn check_output(args: &RenderArgs, target: &RenderTarget) -> Result<(), CliError
     };
     let outputs: Vec<Named<'_>> = files.iter().map(|f| Named::new("--out", f)).collect();
     paths::not_an_input(&outputs, &input)?;
-    paths::not_existing(&outputs, args.overwrite)
+    paths::not_existing(&outputs, args.overwrite)?;
+    paths::writable(Named::new("--out", Path::new(&args.out)))
 }
 
 /// Run `thinning render`.

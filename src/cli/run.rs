@@ -21,6 +21,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use thinning::engine::Skips;
 use thinning::io::atomic::write_atomic;
+use thinning::io::file_kind;
+use thinning::number::Num;
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
 use thinning::run::{run_until, Frame, Problem, RunError, Status, Summary};
@@ -71,7 +73,7 @@ fn progress(t_end: f64, quiet: bool) -> Option<ProgressBar> {
             .expect("the template is valid")
             .progress_chars("=> "),
     );
-    bar.set_prefix(format!("0/{t_end}"));
+    bar.set_prefix(format!("0/{}", Num(t_end)));
     Some(bar)
 }
 
@@ -82,10 +84,13 @@ fn describe(f: &Frame<'_>) -> String {
         0.0
     };
     let d = &f.output.diagnostics;
-    let ratio = d.e_over_ec.map_or("-".to_string(), |r| format!("{r:.4}"));
+    let ratio = d.e_over_ec.map_or("-".to_string(), |r| format!("{:.4}", Num(r)));
     format!(
         "E {:.4}  E/E_c {ratio}  energy {:.6}  min l3 {:.4}  {:.0} steps/s",
-        d.e, d.energy, d.min_lambda3, steps_per_s
+        Num(d.e),
+        Num(d.energy),
+        Num(d.min_lambda3),
+        steps_per_s
     )
 }
 
@@ -159,7 +164,7 @@ fn simulate(
             if let Some(b) = &bar {
                 let t = f.output.diagnostics.t;
                 b.set_position(((t / problem.t_end) * TICKS as f64) as u64);
-                b.set_prefix(format!("{t:.2}/{}", problem.t_end));
+                b.set_prefix(format!("{:.2}/{}", Num(t), Num(problem.t_end)));
                 b.set_message(describe(f));
             }
             // a signal reaches the run through `interrupted`, asked before every step
@@ -270,7 +275,7 @@ fn report(
         writeln!(out, "{json}")?;
         return Ok(());
     }
-    let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4}"));
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{:.4}", Num(x)));
     writeln!(
         out,
         "scene      {}  ({} steps, {} rejected, {:.2} s: set-up {:.3}, steps {:.3}, outputs {:.3})",
@@ -286,7 +291,9 @@ fn report(
     writeln!(
         out,
         "status     {} at t = {:.3}, E = {:.4}{reason}",
-        summary.status, summary.t_final, summary.e_final
+        summary.status,
+        Num(summary.t_final),
+        Num(summary.e_final)
     )?;
     writeln!(out, "E_c        {} (model)", opt(summary.e_c))?;
     writeln!(
@@ -328,7 +335,7 @@ pub(crate) fn scene_text(spec: &Path) -> Result<String, CliError> {
     }
     let what = match std::fs::metadata(spec) {
         Ok(m) if m.is_dir() => " is a directory, not a scene file".to_string(),
-        Ok(m) => format!(" is not a regular file ({})", kind(&m.file_type())),
+        Ok(m) => format!(" is not a regular file ({})", file_kind(&m.file_type())),
         Err(_) => ": no such file".to_string(),
     };
     Err(CliError::Usage(format!(
@@ -338,30 +345,10 @@ pub(crate) fn scene_text(spec: &Path) -> Result<String, CliError> {
     )))
 }
 
-/// What a file that is neither a regular file nor a directory is.
-#[cfg(unix)]
-fn kind(t: &std::fs::FileType) -> &'static str {
-    use std::os::unix::fs::FileTypeExt;
-    if t.is_char_device() {
-        "a character device"
-    } else if t.is_block_device() {
-        "a block device"
-    } else if t.is_fifo() {
-        "a named pipe"
-    } else if t.is_socket() {
-        "a socket"
-    } else {
-        "a special file"
-    }
-}
-
-#[cfg(not(unix))]
-fn kind(_: &std::fs::FileType) -> &'static str {
-    "a special file"
-}
-
 /// The failure verdict as the reports print it: the mechanism and, for an event, its (E, t).
 pub(super) fn failure(mechanism: impl std::fmt::Display, at: Option<(f64, f64)>) -> String {
-    let at = at.map_or(String::new(), |(e, t)| format!(" at E = {e:.4}, t = {t:.3}"));
+    let at = at.map_or(String::new(), |(e, t)| {
+        format!(" at E = {:.4}, t = {:.3}", Num(e), Num(t))
+    });
     format!("{mechanism}{at}")
 }

@@ -13,6 +13,8 @@ use std::f64::consts::PI;
 
 use thiserror::Error;
 
+use crate::number::Num;
+
 /// A grid that cannot be made; each variant holds what was asked for.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum GridError {
@@ -29,7 +31,7 @@ pub enum GridError {
         n: [usize; 2],
     },
     /// a period that is not finite and > 0
-    #[error("both entries must be finite and > 0 (got [{}, {}])", length[0], length[1])]
+    #[error("both entries must be finite and > 0 (got [{}, {}])", Num(length[0]), Num(length[1]))]
     BadLength {
         /// the periods asked for
         length: [f64; 2],

@@ -16,3 +16,33 @@ pub mod npy;
 pub mod plot;
 pub mod units;
 pub mod vtk;
+
+/// What a file of type `t` is, for a message that refuses it where a regular file is needed:
+/// "a directory", "a named pipe", ...
+pub fn file_kind(t: &std::fs::FileType) -> &'static str {
+    if t.is_dir() {
+        "a directory"
+    } else if t.is_file() {
+        "a regular file"
+    } else {
+        special_kind(t).unwrap_or("a special file")
+    }
+}
+
+#[cfg(unix)]
+fn special_kind(t: &std::fs::FileType) -> Option<&'static str> {
+    use std::os::unix::fs::FileTypeExt;
+    [
+        (t.is_char_device(), "a character device"),
+        (t.is_block_device(), "a block device"),
+        (t.is_fifo(), "a named pipe"),
+        (t.is_socket(), "a socket"),
+    ]
+    .into_iter()
+    .find_map(|(is, kind)| is.then_some(kind))
+}
+
+#[cfg(not(unix))]
+fn special_kind(_: &std::fs::FileType) -> Option<&'static str> {
+    None
+}

@@ -127,13 +127,13 @@ impl VoltageScale {
     pub fn new(mu_pa: f64, eps_r: f64, thickness_m: f64) -> Result<Self, UnitError> {
         for (what, v) in [
             ("shear modulus (Pa)", mu_pa),
-            ("relative permittivity", eps_r),
+            ("relative permittivity --eps-r", eps_r),
             ("thickness (m)", thickness_m),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(UnitError::NotPositive {
                     what,
-                    text: v.to_string(),
+                    text: Num(v).to_string(),
                 });
             }
         }

@@ -22,6 +22,7 @@ use crate::diagnostics::Diagnostics;
 
 use super::RecordError;
 use crate::io::colormap::Colormap;
+use crate::number::Num;
 
 /// The Foxglove frame every message is in.
 pub const FRAME_ID: &str = "film";
@@ -293,7 +294,7 @@ fn grid_cell_size(grid: &Grid, n: [usize; 2]) -> Result<[f64; 2], String> {
     let cell = grid.cell_size.as_ref().ok_or("no cell_size")?;
     for (axis, v) in [("x", cell.x), ("y", cell.y)] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(format!("cell_size.{axis} = {v}: must be positive and finite"));
+            return Err(format!("cell_size.{axis} = {}: must be positive and finite", Num(v)));
         }
     }
     let cell_size = [cell.x, cell.y];
@@ -301,7 +302,12 @@ fn grid_cell_size(grid: &Grid, n: [usize; 2]) -> Result<[f64; 2], String> {
     if !size.iter().all(|s| s.is_finite()) {
         return Err(format!(
             "cell_size {} x {} over {} x {} cells spans {} x {}: not finite",
-            cell.x, cell.y, n[0], n[1], size[0], size[1]
+            Num(cell.x),
+            Num(cell.y),
+            n[0],
+            n[1],
+            Num(size[0]),
+            Num(size[1])
         ));
     }
     Ok(cell_size)

@@ -37,6 +37,8 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+use crate::number::Num;
+
 pub use colormap::Colormap;
 pub use inspect::{inspect, Inspection};
 pub use layout::{fit, layout, Fit};
@@ -95,6 +97,14 @@ pub enum RecordError {
         path: PathBuf,
         /// why
         source: std::io::Error,
+    },
+    /// A recording to read that is not a regular file (a directory, a named pipe, a device).
+    #[error("'{}' is {kind}, not a recording: give an MCAP file", path.display())]
+    NotAFile {
+        /// the path
+        path: PathBuf,
+        /// what is there, e.g. "a directory"
+        kind: &'static str,
     },
     /// A file that does not start as an MCAP recording.
     #[error("'{}' is not an MCAP recording: {source}", path.display())]
@@ -161,7 +171,7 @@ pub enum RecordError {
         what: String,
     },
     /// A run whose simulated time does not fit a Foxglove timestamp.
-    #[error("time.t_end = {t_end} does not fit a recording's timestamps (at most {max:.3e})")]
+    #[error("time.t_end = {} does not fit a recording's timestamps (at most {max:.3e})", Num(*t_end))]
     TimeRange {
         /// the scene's t_end
         t_end: f64,

@@ -17,6 +17,7 @@ use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use super::{RecordError, META_RUN};
+use crate::io::file_kind;
 
 /// Longest record the reader accepts (guards memory against a corrupt length field).
 const RECORD_LIMIT: usize = 1 << 30;
@@ -101,15 +102,15 @@ impl Ending {
     }
 }
 
-/// Does the file at `path` end with the MCAP magic, as a finished recording does?
-fn ends_with_magic(path: &Path) -> bool {
+/// Does `file` end with the MCAP magic, as a finished recording does? The file is left at its
+/// start.
+fn ends_with_magic(file: &mut File) -> std::io::Result<bool> {
     let mut tail = [0u8; 8];
-    File::open(path)
-        .and_then(|mut f| {
-            f.seek(SeekFrom::End(-(tail.len() as i64)))?;
-            f.read_exact(&mut tail)
-        })
-        .is_ok_and(|()| tail[..] == *mcap::MAGIC)
+    let read = file
+        .seek(SeekFrom::End(-(tail.len() as i64)))
+        .and_then(|_| file.read_exact(&mut tail));
+    file.seek(SeekFrom::Start(0))?;
+    Ok(read.is_ok() && tail[..] == *mcap::MAGIC)
 }
 
 /// The length of the file's records that are whole: walked record by record (opcode, u64
@@ -179,6 +180,8 @@ struct ChannelInfo {
 struct Feed<'a> {
     path: &'a Path,
     file: File,
+    /// the file ends with the MCAP magic, as a finished recording does
+    finished: bool,
     /// bytes the reader may be given
     limit: u64,
     /// bytes handed to the reader
@@ -191,13 +194,23 @@ struct Feed<'a> {
 }
 
 impl<'a> Feed<'a> {
-    /// Open the recording at `path`.
+    /// Open the recording at `path`, a regular file: anything else is refused before it is opened
+    /// (a named pipe's open waits for a writer, and the read seeks), and the file is opened once.
     fn open(path: &'a Path) -> Result<Self, RecordError> {
-        let mut file = File::open(path).map_err(|source| RecordError::Open {
+        let open_error = |source| RecordError::Open {
             path: path.to_path_buf(),
             source,
-        })?;
-        let limit = if ends_with_magic(path) {
+        };
+        let kind = std::fs::metadata(path).map_err(open_error)?.file_type();
+        if !kind.is_file() {
+            return Err(RecordError::NotAFile {
+                path: path.to_path_buf(),
+                kind: file_kind(&kind),
+            });
+        }
+        let mut file = File::open(path).map_err(open_error)?;
+        let finished = ends_with_magic(&mut file).map_err(|source| io_error(path, source))?;
+        let limit = if finished {
             u64::MAX
         } else {
             whole_prefix(&mut file).map_err(|source| io_error(path, source))?
@@ -205,6 +218,7 @@ impl<'a> Feed<'a> {
         Ok(Self {
             path,
             file,
+            finished,
             limit,
             fed: 0,
             at: 0,
@@ -236,7 +250,7 @@ impl<'a> Feed<'a> {
                 path: self.path.to_path_buf(),
                 source: e,
             }),
-            mcap::McapError::UnexpectedEof if !ends_with_magic(self.path) => Ok(Ending::Unfinished {
+            mcap::McapError::UnexpectedEof if !self.finished => Ok(Ending::Unfinished {
                 reason: mcap::McapError::UnexpectedEof.to_string(),
             }),
             e => Ok(self.corrupt(e.to_string())),

@@ -512,7 +512,10 @@ pub fn render(path: &Path, target: &RenderTarget, options: &RenderOptions) -> Re
     if r.frames == 0 {
         // the frames may be in the damaged part
         ending.check(path, outputs as u64)?;
-        return Err(r.fail(format!("'{}' has no messages on {TOPIC_GRID}", path.display())));
+        return Err(RecordError::Missing {
+            path: path.to_path_buf(),
+            what: format!("messages on {TOPIC_GRID}"),
+        });
     }
     let layout = r.layout.as_ref().expect("a frame was drawn");
     Ok(Rendered {

@@ -43,6 +43,7 @@ use crate::engine::StepSize;
 use crate::io::atomic::{create_parent, place};
 use crate::io::colormap::Colormap;
 use crate::model::ModelError;
+use crate::number::Num;
 use crate::run::{initial_field, Frame, Problem, Summary};
 use crate::scene::Scene;
 
@@ -192,20 +193,20 @@ fn open(target: &Path, overwrite: bool) -> Result<(File, PathBuf), RecordError> 
 fn run_metadata(scene: &Scene) -> BTreeMap<String, String> {
     let p = &scene.problem;
     let step = match p.step {
-        StepSize::Fixed(dt) => format!("dt={dt}"),
-        StepSize::Adaptive { tolerance, .. } => format!("tolerance={tolerance}"),
+        StepSize::Fixed(dt) => format!("dt={}", Num(dt)),
+        StepSize::Adaptive { tolerance, .. } => format!("tolerance={}", Num(tolerance)),
     };
-    let e_c = p.film.threshold().map_or("none".to_string(), |e| e.to_string());
+    let e_c = p.film.threshold().map_or("none".to_string(), |e| Num(e).to_string());
     [
         ("version", env!("CARGO_PKG_VERSION").to_string()),
         ("name", p.name.clone()),
         ("seed", p.initial.seed.to_string()),
         ("grid", format!("{}x{}", p.grid.n[0], p.grid.n[1])),
-        ("length", format!("{}x{}", p.grid.length[0], p.grid.length[1])),
+        ("length", format!("{}x{}", Num(p.grid.length[0]), Num(p.grid.length[1]))),
         ("scheme", p.scheme.name.to_string()),
         ("step", step),
-        ("t_end", p.t_end.to_string()),
-        ("every", p.every.to_string()),
+        ("t_end", Num(p.t_end).to_string()),
+        ("every", Num(p.every).to_string()),
         ("e_c", e_c),
         ("epoch", EPOCH.to_string()),
     ]
@@ -226,14 +227,14 @@ fn end_metadata(ending: Result<&Summary, &str>) -> BTreeMap<String, String> {
             let f = &s.failure;
             m.insert("mechanism".to_string(), f.mechanism.to_string());
             if let (Some(e), Some(t)) = (f.e_failure, f.t_failure) {
-                m.insert("e_failure".to_string(), e.to_string());
-                m.insert("t_failure".to_string(), t.to_string());
+                m.insert("e_failure".to_string(), Num(e).to_string());
+                m.insert("t_failure".to_string(), Num(t).to_string());
             }
             m.insert("steps".to_string(), s.steps.to_string());
             m.insert("rejected_steps".to_string(), s.rejected_steps.to_string());
-            m.insert("t_final".to_string(), s.t_final.to_string());
-            m.insert("e_final".to_string(), s.e_final.to_string());
-            m.insert("wall_seconds".to_string(), s.wall_seconds.to_string());
+            m.insert("t_final".to_string(), Num(s.t_final).to_string());
+            m.insert("e_final".to_string(), Num(s.e_final).to_string());
+            m.insert("wall_seconds".to_string(), Num(s.wall_seconds).to_string());
         }
         Err(error) => {
             m.insert("status".to_string(), "failed".to_string());
@@ -272,8 +273,8 @@ fn add_channels(writer: &mut Writer<BufWriter<File>>, (lo, hi): (f64, f64)) -> R
     let image_id = writer.add_schema(&image_schema.name, &image_schema.encoding, &image_schema.data)?;
     let stats_id = writer.add_schema(STATS_SCHEMA_NAME, "jsonschema", STATS_SCHEMA.as_bytes())?;
     let mut range = BTreeMap::new();
-    range.insert(META_RANGE[0].to_string(), lo.to_string());
-    range.insert(META_RANGE[1].to_string(), hi.to_string());
+    range.insert(META_RANGE[0].to_string(), Num(lo).to_string());
+    range.insert(META_RANGE[1].to_string(), Num(hi).to_string());
     let mut image_meta = range.clone();
     image_meta.insert("colormap".to_string(), "viridis".to_string());
     image_meta.insert(

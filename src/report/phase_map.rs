@@ -16,6 +16,7 @@ use thiserror::Error;
 
 use super::results::Results;
 use super::sweep_dir::COLUMNS;
+use crate::number::Num;
 use crate::study::sweep::{toml_text, Sweep};
 
 /// The categorical columns of the results table; the rest of [`COLUMNS`] are numbers.
@@ -49,7 +50,7 @@ pub enum PhaseMapError {
         allowed: String,
     },
     /// a value that a logarithmic axis cannot show
-    #[error("{role} key '{key}' is {value} in run {run}: a logarithmic axis needs values > 0")]
+    #[error("{role} key '{key}' is {} in run {run}: a logarithmic axis needs values > 0", Num(*value))]
     NotPositive {
         /// `x` or `y`
         role: &'static str,
@@ -79,7 +80,7 @@ pub enum PhaseMapError {
         value: String,
     },
     /// two runs on one cell: x and y do not tell the runs apart
-    #[error("runs {first} and {second} are both at ({x}, {y}): x and y must tell the runs apart (the sweep's other axes vary: {others})")]
+    #[error("runs {first} and {second} are both at ({}, {}): x and y must tell the runs apart (the sweep's other axes vary: {others})", Num(*x), Num(*y))]
     SameCell {
         /// the earlier run
         first: usize,

@@ -10,6 +10,7 @@
 
 use super::{invalid, SceneError};
 use crate::model::{Closure, Film, ModelError};
+use crate::number::Num;
 use crate::run::{Initial, Problem};
 
 /// The homogeneous state at E(0) exists, the initial field's range is > 0 and inside the model's
@@ -34,8 +35,12 @@ pub(super) fn check(problem: &Problem) -> Result<(), SceneError> {
         Some(r) if r >= least => Err(invalid(
             "time.runaway_lambda3",
             format!(
-                "must be below the initial field's least lambda3, {least} (the homogeneous state {l3} at \
-                 E(0) = {e0} less noise + sum of |amplitudes|); at or above it the run stops at once (got {r})"
+                "must be below the initial field's least lambda3, {} (the homogeneous state {} at \
+                 E(0) = {} less noise + sum of |amplitudes|); at or above it the run stops at once (got {})",
+                Num(least),
+                Num(l3),
+                Num(e0),
+                Num(r)
             ),
         )),
         _ => Ok(()),
@@ -48,8 +53,11 @@ fn inside(film: &Film, e0: f64, l3: f64, initial: &Initial) -> Result<(), String
     let spread = initial.spread();
     if spread >= l3 {
         return Err(format!(
-            "noise + sum of |amplitudes| = {spread} must be < {l3}, the homogeneous lambda3 at E(0) = {e0}, \
-             so that lambda3 stays > 0"
+            "noise + sum of |amplitudes| = {} must be < {}, the homogeneous lambda3 at E(0) = {}, \
+             so that lambda3 stays > 0",
+            Num(spread),
+            Num(l3),
+            Num(e0)
         ));
     }
     for end in [l3 - spread, l3 + spread] {
@@ -69,8 +77,12 @@ fn inside(film: &Film, e0: f64, l3: f64, initial: &Initial) -> Result<(), String
         });
         finite.map_err(|e| {
             format!(
-                "the initial field reaches lambda3 = {end} ({l3} at E(0) = {e0}, -/+ noise + sum of \
-                 |amplitudes| = {spread}), outside the model's domain: {e}"
+                "the initial field reaches lambda3 = {} ({} at E(0) = {}, -/+ noise + sum of \
+                 |amplitudes| = {}), outside the model's domain: {e}",
+                Num(end),
+                Num(l3),
+                Num(e0),
+                Num(spread)
             )
         })?;
     }
@@ -80,7 +92,7 @@ fn inside(film: &Film, e0: f64, l3: f64, initial: &Initial) -> Result<(), String
 /// The error of a film without a homogeneous state at E(0), naming the key to change: the voltage
 /// if the film has a state at E = 0, else the load the film cannot carry.
 fn no_homogeneous_state(film: &Film, e0: f64, err: ModelError) -> SceneError {
-    let why = format!("the film has no homogeneous state at E(0) = {e0} ({err})");
+    let why = format!("the film has no homogeneous state at E(0) = {} ({err})", Num(e0));
     if e0 > 0.0 && film.homogeneous_lambda3(0.0).is_ok() {
         return invalid(
             "voltage.points",

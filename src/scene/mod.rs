@@ -340,7 +340,8 @@ impl SceneFile {
             return Err(invalid(
                 "film.beta",
                 format!(
-                    "2 beta |k|^4 = {stiffest} at the grid's largest wavenumber: beta = {} is too large",
+                    "2 beta |k|^4 = {} at the grid's largest wavenumber: beta = {} is too large",
+                    Num(stiffest),
                     Num(beta)
                 ),
             ));
@@ -387,7 +388,10 @@ impl FilmSection {
         };
         let beta = self.beta.unwrap_or(0.0);
         if !(beta.is_finite() && beta >= 0.0) {
-            return Err(invalid("film.beta", format!("must be finite and >= 0 (got {beta})")));
+            return Err(invalid(
+                "film.beta",
+                format!("must be finite and >= 0 (got {})", Num(beta)),
+            ));
         }
         Ok((film, beta))
     }
@@ -410,7 +414,7 @@ impl FilmSection {
         not_for("unconstrained", "film.kappa", self.kappa.is_some())?;
         let load = self.dead_load.unwrap_or(0.0);
         if !load.is_finite() {
-            return Err(invalid("film.dead_load", format!("must be finite (got {load})")));
+            return Err(invalid("film.dead_load", format!("must be finite (got {})", Num(load))));
         }
         let closure = match self.closure.as_deref() {
             Some("equibiaxial") | None => {
@@ -494,7 +498,7 @@ impl InitialSection {
         if !(noise.is_finite() && noise >= 0.0) {
             return Err(invalid(
                 "initial.noise",
-                format!("must be finite and >= 0 (got {noise})"),
+                format!("must be finite and >= 0 (got {})", Num(noise)),
             ));
         }
         let modes: Vec<(i64, i64, f64)> = self
@@ -506,7 +510,7 @@ impl InitialSection {
         if let Some(m) = modes.iter().find(|m| !m.2.is_finite()) {
             return Err(invalid(
                 "initial.modes",
-                format!("amplitude must be finite (got {})", m.2),
+                format!("amplitude must be finite (got {})", Num(m.2)),
             ));
         }
         Ok(Initial {
@@ -535,7 +539,7 @@ impl FluctuationsSection {
         if !(temperature.is_finite() && temperature >= 0.0) {
             return Err(invalid(
                 "fluctuations.temperature",
-                format!("must be finite and >= 0 (got {temperature})"),
+                format!("must be finite and >= 0 (got {})", Num(temperature)),
             ));
         }
         if temperature > 0.0 {

@@ -21,6 +21,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::engine::{lookup, StepSize};
+use crate::number::Num;
 use crate::run::{run, Output, Problem, RunError, Status, Summary};
 
 /// One run of the ladder.
@@ -144,8 +145,11 @@ pub enum PrecisionError {
     Run(#[from] RunError),
     /// the reference ran away or was stopped before t_end: there is no field to compare with
     #[error(
-        "the reference ({scheme} dt {dt}) ended {status:?} at t = {t_final:.4} before t_end = {t_end}: \
-         shorten the scene (--set time.t_end=...)"
+        "the reference ({scheme} dt {}) ended {status:?} at t = {:.4} before t_end = {}: \
+         shorten the scene (--set time.t_end=...)",
+        Num(*dt),
+        Num(*t_final),
+        Num(*t_end)
     )]
     ReferenceIncomplete {
         /// scheme of the reference
@@ -243,7 +247,7 @@ fn order(scheme: &str) -> u32 {
 /// Label of a ladder point, e.g. "euler dt 0.05" or "etdrk2 tol 1e-6".
 fn label(scheme: &str, step: StepSize) -> String {
     match step {
-        StepSize::Fixed(dt) => format!("{scheme} dt {dt}"),
+        StepSize::Fixed(dt) => format!("{scheme} dt {}", Num(dt)),
         StepSize::Adaptive { tolerance, .. } => format!("{scheme} tol {tolerance:e}"),
     }
 }

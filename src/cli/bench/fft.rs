@@ -10,6 +10,7 @@ use std::time::Duration;
 use clap::Args;
 use thinning::engine::fft::{Strategy, KERNELS};
 use thinning::engine::lookup;
+use thinning::number::Num;
 use thinning::study::fft_timing::{default_subjects, pair_table, Subject, Table};
 
 use crate::cli::CliError;
@@ -30,11 +31,11 @@ fn strategies_help() -> String {
 #[derive(Debug, Args)]
 pub(crate) struct FftArgs {
     /// Grid edges N (N x N), comma-separated
-    #[arg(long = "n", value_delimiter = ',', default_values_t = [64u64, 128, 256, 512, 1024],
+    #[arg(long = "n", value_delimiter = ',', allow_hyphen_values = true, default_values_t = [64u64, 128, 256, 512, 1024],
           value_parser = clap::value_parser!(u64).range(1..=8192))]
     n: Vec<u64>,
     /// Rayon pool sizes, comma-separated
-    #[arg(long, value_delimiter = ',', default_values_t = [1u64, 2], value_parser = clap::value_parser!(u64).range(1..=256))]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [1u64, 2], value_parser = clap::value_parser!(u64).range(1..=256))]
     threads: Vec<u64>,
     /// Strategies (KERNEL[/bBLOCK][/serial]), comma-separated; default: every kernel at a few blocks
     #[arg(long, value_delimiter = ',', long_help = strategies_help())]
@@ -64,7 +65,7 @@ pub(super) fn run(args: &FftArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if !(args.sample_ms.is_finite() && args.sample_ms >= 0.0) {
         return Err(CliError::Usage(format!(
             "--sample-ms must be finite and >= 0 (got {})",
-            args.sample_ms
+            Num(args.sample_ms)
         )));
     }
     let ours: Vec<Subject> = if args.strategies.is_empty() {

@@ -45,11 +45,16 @@ pub(crate) struct WorkPrecisionArgs {
     schemes: Vec<String>,
     /// Fixed steps, comma-separated; default: six halvings from the largest output.every / 2^m
     /// that is at most 8 x the scene's time.dt
-    #[arg(long = "dt", value_delimiter = ',', value_name = "DT,...")]
+    #[arg(
+        long = "dt",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "DT,..."
+    )]
     dt: Vec<f64>,
     /// Tolerances of the adaptive schemes (those with an error estimate), comma-separated; default:
     /// 1e-3 .. 1e-7 by decades
-    #[arg(long, value_delimiter = ',', value_name = "TOL,...")]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_name = "TOL,...")]
     tolerances: Vec<f64>,
     /// Scheme of the reference run
     #[arg(long = "reference-scheme", default_value = "etdrk4")]
@@ -89,7 +94,10 @@ fn known_scheme(flag: &str, name: &str) -> Result<(), CliError> {
 
 fn positive_values(flag: &str, values: &[f64]) -> Result<(), CliError> {
     match values.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-        Some(v) => Err(CliError::Usage(format!("{flag}: must be finite and > 0 (got {v})"))),
+        Some(v) => Err(CliError::Usage(format!(
+            "{flag}: must be finite and > 0 (got {})",
+            Num(*v)
+        ))),
         None => Ok(()),
     }
 }
@@ -167,7 +175,8 @@ fn ladder(args: &WorkPrecisionArgs, scene: &Scene) -> Result<Ladder, CliError> {
     let stop_below = args.stop_below.unwrap_or(args.target / 100.0);
     if !(stop_below.is_finite() && stop_below >= 0.0) {
         return Err(CliError::Usage(format!(
-            "--stop-below: must be finite and >= 0 (got {stop_below})"
+            "--stop-below: must be finite and >= 0 (got {})",
+            Num(stop_below)
         )));
     }
     Ok(Ladder {
@@ -189,7 +198,7 @@ const RUN_TICKS: u64 = 1000;
 /// "dt 0.05" or "tol 1e-6".
 fn step_label(p: &Point) -> String {
     match (p.dt, p.tolerance) {
-        (Some(dt), _) => format!("dt {dt}"),
+        (Some(dt), _) => format!("dt {}", Num(dt)),
         (_, Some(tol)) => format!("tol {tol:.0e}"),
         _ => "-".to_string(),
     }
@@ -348,7 +357,10 @@ pub(super) fn run(args: &WorkPrecisionArgs, out: &mut dyn Write) -> Result<(), C
     let [nx, ny] = problem.grid.n;
     let title = format!(
         "{} {nx}x{ny}, t_end {}: wall time against error (reference {} dt {})",
-        problem.name, problem.t_end, reference.scheme, reference.dt
+        problem.name,
+        Num(problem.t_end),
+        reference.scheme,
+        Num(reference.dt)
     );
     plot_ladder(&points, &title, Some(args.target), &png_path)?;
     plot_ladder(&points, &title, Some(args.target), &svg_path)?;
@@ -384,8 +396,12 @@ impl Header {
         };
         Header {
             scene: format!(
-                "scene {}, grid {nx}x{ny}, length {lx}x{ly}, t_end {}, outputs every {}, {threads} threads{fluctuations}",
-                problem.name, problem.t_end, problem.every,
+                "scene {}, grid {nx}x{ny}, length {}x{}, t_end {}, outputs every {}, {threads} threads{fluctuations}",
+                problem.name,
+                Num(lx),
+                Num(ly),
+                Num(problem.t_end),
+                Num(problem.every),
             ),
             ladder: format!(
                 "ladder: dt {:?}, tolerances {:?}; a scheme's ladder stops once its error is below {}; \
@@ -429,10 +445,10 @@ fn print_table(
         out,
         "# reference {} dt {} ({} s), e_onset {}; vs dt {}: {} (reference error about {})",
         reference.scheme,
-        reference.dt,
+        Num(reference.dt),
         format_args!("{:.2}", reference.wall_seconds),
         reference.e_onset.map_or("-".to_string(), |e| format!("{e:.6}")),
-        2.0 * reference.dt,
+        Num(2.0 * reference.dt),
         sci(reference.check),
         sci(reference.estimated_error()),
     )?;
