@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use clap::FromArgMatches;
 
 fn main() -> ExitCode {
+    cli::cap_threads();
     let args = match cli::command()
         .try_get_matches()
         .and_then(|m| cli::Cli::from_arg_matches(&m))

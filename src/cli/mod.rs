@@ -25,6 +25,7 @@ mod signals;
 mod stress;
 mod sweep;
 mod table;
+mod threads;
 mod threshold;
 
 use std::io::Write;
@@ -33,6 +34,7 @@ use std::process::ExitCode;
 use clap::{CommandFactory, Parser, Subcommand};
 
 pub(crate) use error::CliError;
+pub(crate) use threads::cap as cap_threads;
 
 /// The top-level examples, shown by `-h` and, with exit codes and environment, by `--help`.
 macro_rules! examples {
@@ -101,7 +103,7 @@ Exit codes:
 
 Environment:
   RAYON_NUM_THREADS      the number of worker threads (default: all cores; `sweep`: SLURM_CPUS_PER_TASK
-                         where that is set)
+                         where that is set); more than 4 x the cores is capped there, with a warning
   SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_COUNT
                          `sweep` without --shard in a Slurm array task: shard ID - MIN of COUNT
   THINNING_MEMORY_LIMIT  the memory a run, stress sweep or rendering may use, e.g. 8GiB (default:

@@ -215,13 +215,15 @@ fn write_summary<'p>(path: Option<&'p Path>, json: &str, errors: &mut Vec<CliErr
 
 /// Run `thinning run`; the exit code of how it ended ([`exit_code`]).
 pub(crate) fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+    // first: a signal while the scene is checked or the pool starts stops the run before its
+    // first step
+    signals::install().map_err(CliError::Signal)?;
     let scene = load_scene(args)?;
     // a re-run from a recording writes only where this command line says
     let from_scene = |p: &Option<PathBuf>| if args.from_mcap.is_some() { None } else { p.clone() };
     let summary_path = args.summary.clone().or(from_scene(&scene.summary));
     let mcap_path = args.mcap.clone().or(from_scene(&scene.mcap));
     check_paths(args, summary_path.as_deref(), mcap_path.as_deref())?;
-    signals::install().map_err(CliError::Signal)?;
     let mut recorder = mcap_path
         .as_deref()
         .map(|p| Recorder::create(p, &scene, args.overwrite.overwrite))

@@ -301,3 +301,70 @@ fn render_refuses_a_foreign_recording_and_an_unwritable_pattern() {
         &["--out", "cannot be written", "is not a directory"],
     );
 }
+
+/// The warning of a thread count capped on this machine.
+fn capped_warning(asked: usize) -> String {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!(
+        "warning: RAYON_NUM_THREADS={asked} is more than 4 x the {cores} cores: using {} threads",
+        4 * cores
+    )
+}
+
+/// A thread count far above the cores is capped, with a warning naming it: a tiny run finishes.
+#[test]
+fn a_thread_count_far_above_the_cores_is_capped() {
+    let out = assert_cmd::cargo::cargo_bin_cmd!("thinning")
+        .env("RAYON_NUM_THREADS", "10000")
+        .args(["run", "--quiet", "--set", "grid.n=[16,16]", "--set", "time.t_end=1.0"])
+        .timeout(std::time::Duration::from_secs(60))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert_eq!(err.trim(), capped_warning(10000));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("status     completed at t = 1.000"));
+}
+
+/// SIGTERM early in a run with a huge thread count asked for stops it (exit code 143, status
+/// interrupted) within seconds: the handlers are in place before the scene is read and the pool
+/// is capped.
+#[cfg(unix)]
+#[test]
+fn sigterm_early_in_a_run_with_many_threads_stops_it() {
+    use std::time::Duration;
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_thinning"))
+        .env("RAYON_NUM_THREADS", "10000")
+        .args([
+            "run",
+            "scenarios/creasing-below.toml",
+            "--set",
+            "grid.n=[16,16]",
+            "--set",
+            "time.t_end=1e5",
+            "--quiet",
+            "--json",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let pid = libc::pid_t::try_from(child.id()).unwrap();
+    // SAFETY: kill(2) with a process id we own and a valid signal number
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    // the summary is more than a pipe holds: read it while waiting
+    let (sender, receiver) = std::sync::mpsc::channel();
+    std::thread::spawn(move || sender.send(child.wait_with_output().unwrap()));
+    let Ok(out) = receiver.recv_timeout(Duration::from_secs(30)) else {
+        // SAFETY: as above
+        unsafe { libc::kill(pid, libc::SIGKILL) };
+        panic!("the run did not stop within 30 s of SIGTERM");
+    };
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{err}");
+    assert!(err.starts_with(&capped_warning(10000)), "{err}");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["status"], "interrupted");
+}
