@@ -7,7 +7,9 @@
 //! An `.npz` archive is a zip of such files, one an array, named `NAME.npy`; entries are stored
 //! (not compressed), as `numpy.savez` writes them, and an entry of 4 GiB or more is a zip64 one.
 
-use std::io::{Seek, Write};
+use std::io::{Seek, SeekFrom, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipWriter};
@@ -75,17 +77,34 @@ pub fn header(dtype: Dtype, shape: &[usize]) -> Vec<u8> {
 }
 
 /// An `.npz` archive being written into `W`: add arrays with [`Npz::array`] (and its shorthands
-/// [`Npz::f64s`], [`Npz::text`]), then [`Npz::finish`].
+/// [`Npz::f64s`], [`Npz::text`]), then [`Npz::finish`]. An archive dropped unfinished (an error
+/// on the way) writes nothing more: the zip writer's own drop would write the central directory
+/// and print its failure, a full disk's, on stderr.
 pub struct Npz<W: Write + Seek> {
-    zip: ZipWriter<W>,
+    /// the archive; `None` only while [`Npz::finish`] takes it
+    zip: Option<ZipWriter<Abandonable<W>>>,
+    /// set when the archive is dropped unfinished, or a write into `W` failed
+    abandoned: Arc<AtomicBool>,
 }
 
 impl<W: Write + Seek> Npz<W> {
     /// An empty archive at the start of `writer`.
     pub fn new(writer: W) -> Self {
+        let abandoned = Arc::new(AtomicBool::new(false));
+        let inner = Abandonable {
+            inner: writer,
+            abandoned: Arc::clone(&abandoned),
+            at: 0,
+            end: 0,
+        };
         Self {
-            zip: ZipWriter::new(writer),
+            zip: Some(ZipWriter::new(inner)),
+            abandoned,
         }
+    }
+
+    fn zip(&mut self) -> &mut ZipWriter<Abandonable<W>> {
+        self.zip.as_mut().expect("taken only by finish")
     }
 
     /// Start the entry `NAME.npy` of an array of `dtype` and `shape` and write its header; the
@@ -100,9 +119,10 @@ impl<W: Write + Seek> Npz<W> {
         let options = SimpleFileOptions::default()
             .compression_method(CompressionMethod::Stored)
             .large_file(bytes.is_none_or(|b| b >= u64::from(u32::MAX)));
-        self.zip.start_file(format!("{name}.npy"), options)?;
-        self.zip.write_all(&header)?;
-        Ok(&mut self.zip)
+        let zip = self.zip();
+        zip.start_file(format!("{name}.npy"), options)?;
+        zip.write_all(&header)?;
+        Ok(zip)
     }
 
     /// The entry `NAME.npy` of a one-dimensional `<f8` array.
@@ -125,9 +145,74 @@ impl<W: Write + Seek> Npz<W> {
         Ok(())
     }
 
-    /// Write the central directory; the writer back.
-    pub fn finish(self) -> std::io::Result<W> {
-        Ok(self.zip.finish()?)
+    /// Write the central directory; the writer back. An archive a write of which failed is an
+    /// error here too, whether or not that error was passed on.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        let inner = self.zip.take().expect("taken only here").finish()?;
+        if self.abandoned.load(Ordering::Relaxed) {
+            return Err(std::io::Error::other("an earlier write to the archive failed"));
+        }
+        Ok(inner.inner)
+    }
+}
+
+impl<W: Write + Seek> Drop for Npz<W> {
+    fn drop(&mut self) {
+        // before the zip writer's own drop, which then writes into nothing
+        self.abandoned.store(true, Ordering::Relaxed);
+    }
+}
+
+/// The writer of an [`Npz`]: `W` until the archive is abandoned (dropped unfinished, or a write or
+/// seek into `W` failed), then a sink that takes everything and touches nothing. It keeps the
+/// position and the length written, so that the zip writer's seeks still add up in the sink.
+struct Abandonable<W> {
+    inner: W,
+    abandoned: Arc<AtomicBool>,
+    /// the position
+    at: u64,
+    /// the length written (`W` starts empty)
+    end: u64,
+}
+
+impl<W> Abandonable<W> {
+    /// `op` on the inner writer, unless abandoned (then `idle`); a failure abandons it.
+    fn pass<T>(&mut self, idle: T, op: impl FnOnce(&mut W) -> std::io::Result<T>) -> std::io::Result<T> {
+        if self.abandoned.load(Ordering::Relaxed) {
+            return Ok(idle);
+        }
+        op(&mut self.inner).inspect_err(|_| self.abandoned.store(true, Ordering::Relaxed))
+    }
+
+    /// Move to `at`.
+    fn moved(&mut self, at: u64) -> u64 {
+        self.at = at;
+        self.end = self.end.max(at);
+        at
+    }
+}
+
+impl<W: Write> Write for Abandonable<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.pass(buf.len(), |w| w.write(buf))?;
+        self.moved(self.at + n as u64);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.pass((), Write::flush)
+    }
+}
+
+impl<W: Seek> Seek for Abandonable<W> {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        let (base, offset) = match pos {
+            SeekFrom::Start(at) => (at, 0),
+            SeekFrom::Current(d) => (self.at, d),
+            SeekFrom::End(d) => (self.end, d),
+        };
+        let at = self.pass(base.saturating_add_signed(offset), |w| w.seek(pos))?;
+        Ok(self.moved(at))
     }
 }
 
@@ -152,6 +237,68 @@ mod tests {
         for shape in [&[][..], &[1], &[10, 20, 30], &[usize::MAX, usize::MAX, usize::MAX]] {
             assert_eq!(header(Dtype::F32, shape).len() % ALIGN, 0, "{shape:?}");
         }
+    }
+
+    /// A writer that takes `room` bytes, then fails as a full disk does; what it was asked after.
+    struct Full {
+        room: usize,
+        written: Vec<u8>,
+        asked_after: usize,
+    }
+
+    impl Write for Full {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.written.len() + buf.len() > self.room {
+                self.asked_after += 1;
+                return Err(std::io::Error::from(std::io::ErrorKind::StorageFull));
+            }
+            self.written.extend_from_slice(buf);
+            Ok(buf.len())
+        }
+
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl Seek for Full {
+        fn seek(&mut self, _: SeekFrom) -> std::io::Result<u64> {
+            Ok(self.written.len() as u64)
+        }
+    }
+
+    /// On a full disk the first failing write is the error; the archive, dropped, writes nothing
+    /// more (the zip writer's drop would write the central directory and print its failure).
+    #[test]
+    fn an_archive_on_a_full_disk_fails_once_and_writes_nothing_more() {
+        let full = std::rc::Rc::new(std::cell::RefCell::new(Full {
+            room: 300,
+            written: Vec::new(),
+            asked_after: 0,
+        }));
+        struct Shared(std::rc::Rc<std::cell::RefCell<Full>>);
+        impl Write for Shared {
+            fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+                self.0.borrow_mut().write(buf)
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Ok(())
+            }
+        }
+        impl Seek for Shared {
+            fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+                self.0.borrow_mut().seek(pos)
+            }
+        }
+        let mut archive = Npz::new(Shared(std::rc::Rc::clone(&full)));
+        let err = archive.f64s("t", &[0.0; 100]).unwrap_err();
+        assert_eq!(err.kind(), std::io::ErrorKind::StorageFull);
+        drop(archive);
+        assert_eq!(full.borrow().asked_after, 1);
+        // a failure passed over is still one at the end
+        let archive = Npz::new(std::io::Cursor::new(Vec::new()));
+        archive.abandoned.store(true, Ordering::Relaxed);
+        assert!(archive.finish().is_err());
     }
 
     #[test]
