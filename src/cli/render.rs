@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
+use thinning::io::atomic::check_writable;
 use thinning::number::Num;
 use thinning::record::{render, Ending, RenderOptions, RenderTarget};
 
@@ -44,7 +45,7 @@ fn fps(s: &str) -> Result<f64, String> {
 
 /// Refuse an output that is the recording (by its name or through a symlink), that exists
 /// without `--overwrite` (the GIF, or any existing file the PNG frame pattern names), or that
-/// cannot be written (the GIF's or the frames' directory is made and tried with a temporary file).
+/// cannot be written ([`can_write`]).
 fn check_output(args: &RenderArgs, target: &RenderTarget) -> Result<(), CliError> {
     let input = [Named::new("the recording", &args.recording)];
     let files = match target {
@@ -54,7 +55,32 @@ fn check_output(args: &RenderArgs, target: &RenderTarget) -> Result<(), CliError
     let outputs: Vec<Named<'_>> = files.iter().map(|f| Named::new("--out", f)).collect();
     paths::not_an_input(&outputs, &input)?;
     paths::not_existing(&outputs, args.overwrite)?;
-    paths::writable(Named::new("--out", Path::new(&args.out)))
+    can_write(Path::new(&args.out))
+}
+
+/// Check, creating nothing (frames too large are refused later, with no directory left behind),
+/// that the file `--out` names can be written: its directory, where it exists, takes a temporary
+/// file; where it does not, its nearest existing ancestor is a directory (render makes the rest).
+fn can_write(out: &Path) -> Result<(), CliError> {
+    let unwritable = |source| CliError::Unwritable {
+        by: "--out".to_string(),
+        path: out.to_path_buf(),
+        source,
+    };
+    let dir = out
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if dir.is_dir() {
+        return check_writable(out).map_err(unwritable);
+    }
+    match dir.ancestors().find(|a| a.exists()) {
+        Some(file) if !file.is_dir() => Err(unwritable(std::io::Error::new(
+            std::io::ErrorKind::NotADirectory,
+            format!("'{}' is not a directory", file.display()),
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// Run `thinning render`.
