@@ -7,7 +7,7 @@
 //! need one set it.
 
 use std::os::unix::process::CommandExt;
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use thinning::engine::lookup;
@@ -21,32 +21,16 @@ const FIELD: f64 = 8.0 * 1024.0 * 1024.0;
 const TIGHT: f64 = 0.7;
 
 /// Peak RSS in bytes of `thinning run` on `n` points for three steps of dt = 0.02 (an output,
-/// with its energy, at every step), with `args` appended. The child is reaped by wait4, which
-/// returns its own rusage (RUSAGE_CHILDREN would mix in the other tests' children).
-#[allow(clippy::zombie_processes)]
+/// with its energy, at every step), with `args` appended.
 fn peak_rss(n: &str, args: &[&str]) -> f64 {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_thinning"));
     cmd.env_remove("THINNING_MEMORY_LIMIT")
         .args(["run", "--quiet", "--set", &format!("grid.n={n}")])
         .args(["--set", "time.t_end=0.06", "--set", "output.every=0.02"])
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null());
-    let child = cmd.spawn().expect("the binary starts");
-    let pid = child.id() as libc::pid_t;
-    let mut status = 0;
-    // SAFETY: an all-zero rusage is a valid value of the plain C struct
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: pid is our own child, not waited for by anyone else (`child` is never waited on);
-    // status and usage are valid for writes
-    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-    assert_eq!(waited, pid, "wait4: {}", std::io::Error::last_os_error());
-    assert!(
-        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
-        "thinning run {args:?} failed: {status}"
-    );
-    // ru_maxrss is in KiB on Linux
-    usage.ru_maxrss as f64 * 1024.0
+        .args(args);
+    let (code, peak) = crate::common::peak_rss(&mut cmd);
+    assert_eq!(code, Some(0), "thinning run {args:?} failed");
+    peak
 }
 
 /// The peak RSS of a run of `scheme` on `n` points, with thermal noise (the default scene's) or

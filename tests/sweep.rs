@@ -474,7 +474,7 @@ fn the_slurm_scripts_run_the_shards_then_the_merge() {
     assert_eq!(
         report,
         format!(
-            "jobid=$(sbatch --parsable {}) && jobid=${{jobid%%;*}}\nsbatch --dependency=afterok:$jobid {}\n",
+            "jobid=$(sbatch --parsable {}) && jobid=${{jobid%%;*}}\nsbatch --dependency=afterany:$jobid {}\n",
             quoted("sweep.sbatch"),
             quoted("merge.sbatch")
         )
@@ -489,9 +489,9 @@ fn the_slurm_scripts_run_the_shards_then_the_merge() {
         "#SBATCH --time=00:05:00".to_string(),
         "#SBATCH --partition=debug".to_string(),
         "#SBATCH --cpus-per-task=1".to_string(),
-        // the directory's copy of the sweep, its scene inline, not the user's file
+        // the directory's copy of the sweep, its scene inline, not the user's file; task I's shard
         format!(
-            "exec {} sweep '{}' --out '{}'",
+            "exec {} sweep '{}' --out '{}' --shard \"$SLURM_ARRAY_TASK_ID/2\"",
             exe.display(),
             dir.join("sweep.toml").display(),
             dir.display()

@@ -251,7 +251,10 @@ impl CliError {
             | CliError::Threads(_)
             | CliError::Run(_)
             | CliError::RunAt { .. }
-            | CliError::SweepDir(thinning::report::sweep_dir::SweepDirError::Read { .. })
+            | CliError::SweepDir(
+                thinning::report::sweep_dir::SweepDirError::Read { .. }
+                | thinning::report::sweep_dir::SweepDirError::Lock { .. },
+            )
             | CliError::Results(thinning::report::results::ResultsError::Read { .. })
             | CliError::Precision(thinning::study::precision::PrecisionError::Run(_))
             | CliError::Record(_)

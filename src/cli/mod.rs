@@ -87,8 +87,9 @@ Outputs:
 Exit codes:
   0  success
   1  runtime failure: a file that cannot be written (e.g. a full disk), a root not found in range,
-     a run that failed (its report printed first), a corrupt recording (inspect, render, layout and
-     export print or write what they read before the damage)
+     a run that failed (its report printed first), a sweep or `sweep merge` with a run that
+     failed (named on stderr, everything written first), a corrupt recording (inspect, render,
+     layout and export print or write what they read before the damage)
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
      that exists (without --overwrite, see Outputs), two outputs that are one file, an output that
      is the command's input, an output that cannot be written (checked before a run starts), a
@@ -242,18 +243,21 @@ enum Command {
     ///
     /// A sweep file (TOML) names a scene (built-in, or a file beside the sweep file), overrides of
     /// every run ([set], as --set) and axes ([[axis]] key = "film.stretch", values = [...]); the runs
-    /// are the product of the axes, the last fastest, numbered from 0, and every one is validated
-    /// before the first starts. Each run's summary goes to DIR/runs/NNNNN.json as it ends; a run
-    /// whose file exists is skipped, so a stopped sweep resumes. A sweep run whole writes
-    /// DIR/results.csv: index, one column per axis key (values as TOML), status, mechanism, e_c,
-    /// e_onset, e_linear_onset, e_failure, pattern_kind, anisotropy, wavelength, steps,
-    /// wall_seconds. DIR is the sweep's own: running the sweep again in it resumes it (no
-    /// --overwrite). --shard I/N runs the runs with index % N == I (under a Slurm array, without
-    /// --shard: I = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN, N = SLURM_ARRAY_TASK_COUNT); `sweep
-    /// merge DIR` builds results.csv from the shards' runs. --jobs J runs J at once, each on a
-    /// rayon pool of cores/J threads (cores: RAYON_NUM_THREADS, else SLURM_CPUS_PER_TASK, else
-    /// all); the results do not depend on J. Ctrl-C (SIGTERM, SIGHUP) stops the runs in progress,
-    /// which write nothing; exit code 130 (143, 129).
+    /// are the product of the axes, the last fastest, numbered from 0, at most --max-runs (default
+    /// the file's max_runs, else 100000), and every one is validated before the first starts.
+    /// Each run's summary goes to DIR/runs/NNNNN.json as it ends; a run whose file exists is
+    /// skipped, so a stopped sweep resumes. A sweep run whole writes DIR/results.csv: index, one
+    /// column per axis key (values as TOML), status, mechanism, e_c, e_onset, e_linear_onset,
+    /// e_failure, pattern_kind, anisotropy, wavelength, steps, wall_seconds. DIR is the sweep's
+    /// own: running the sweep again in it resumes it (no --overwrite); processes of one sweep
+    /// share DIR (a run is claimed while it runs), a sweep of another definition is refused.
+    /// --shard I/N runs the runs with index % N == I (under a Slurm array, without --shard:
+    /// I = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN, N = SLURM_ARRAY_TASK_COUNT); `sweep merge
+    /// DIR` builds results.csv from the shards' runs. --jobs J runs J at once, each on a rayon
+    /// pool of cores/J threads (cores: RAYON_NUM_THREADS, else SLURM_CPUS_PER_TASK, else all) and
+    /// 1/J of the memory; the results do not depend on J. Exit code 1 when a run ended failed.
+    /// Ctrl-C (SIGTERM, SIGHUP) stops the runs in progress, which write nothing; exit code 130
+    /// (143, 129).
     #[command(
         verbatim_doc_comment,
         args_conflicts_with_subcommands = true,

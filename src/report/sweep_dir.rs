@@ -7,13 +7,22 @@
 //!   order and the run's whole summary ([`crate::run::Summary`]);
 //! - `DIR/results.csv`: one row per run present, in index order, columns `index`, one per axis
 //!   key (the value as TOML, e.g. `[1.25, 1.0]`), then [`COLUMNS`]; an empty cell for null,
-//!   numbers in Rust's shortest round-trip form.
+//!   numbers in Rust's shortest round-trip form;
+//! - `DIR/sweep.lock`: the directory's advisory lock ([`DirLock`]), held shared by every
+//!   process running the sweep, exclusively by the one that writes `sweep.toml`;
+//! - `DIR/runs/NNNNN.lock`: the claim of a run in progress ([`DirLock::claim`]), locked by the
+//!   process running it, removed when it lets go of the run.
 //!
 //! The CSV is made from the runs' files alone, so a sweep run whole and one merged from its
 //! shards write the same results.
+//!
+//! The locks are `flock`s: they end with the process that holds them, however it ends. Where
+//! the file system has none, nothing is locked ([`DirLock::unlocked`] says why).
 
+use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use serde::{Deserialize, Serialize, Serializer};
 use thiserror::Error;
@@ -28,6 +37,8 @@ pub const SWEEP_FILE: &str = "sweep.toml";
 pub const RUNS_DIR: &str = "runs";
 /// The results table.
 pub const RESULTS_FILE: &str = "results.csv";
+/// The directory's lock.
+pub const LOCK_FILE: &str = "sweep.lock";
 
 /// The columns of `results.csv` after `index` and the axes' keys, in order.
 pub const COLUMNS: [&str; 11] = [
@@ -139,6 +150,14 @@ pub enum SweepDirError {
         /// what is wrong
         message: String,
     },
+    /// a lock that cannot be taken
+    #[error("cannot lock '{}': {source}", path.display())]
+    Lock {
+        /// the lock file
+        path: PathBuf,
+        /// why
+        source: io::Error,
+    },
     /// a run's file of another sweep, or of another run
     #[error("'{}' is not run {run} of this sweep: it holds run {index} with {found}, run {run} is {expected}", path.display())]
     OtherRun {
@@ -210,10 +229,10 @@ pub fn read_run(dir: &Path, sweep: &Sweep, run: usize) -> Result<Found, SweepDir
     Ok(Found::Present(file))
 }
 
-/// The runs of `sweep` in its directory `dir` ([`read_run`] of each).
-pub fn read_runs(dir: &Path, sweep: &Sweep) -> Result<Runs, SweepDirError> {
+/// The runs `which` (in index order) of `sweep` in its directory `dir` ([`read_run`] of each).
+pub fn read_runs(dir: &Path, sweep: &Sweep, which: impl IntoIterator<Item = usize>) -> Result<Runs, SweepDirError> {
     let mut runs = Runs::default();
-    for run in 0..sweep.len() {
+    for run in which {
         match read_run(dir, sweep, run)? {
             Found::Present(file) => runs.present.push(file),
             Found::Missing => runs.missing.push(run),
@@ -279,4 +298,219 @@ fn columns(s: &SummaryColumns) -> [String; 11] {
         s.steps.to_string(),
         s.wall_seconds.to_string(),
     ]
+}
+
+/// The lock of a sweep's directory, held until dropped: exclusive when taken alone
+/// ([`DirLock::take`]), shared after [`DirLock::share`].
+#[derive(Debug)]
+pub struct DirLock {
+    /// the locked `DIR/sweep.lock` and its path; `None` where the file system has no locks
+    file: Option<(File, PathBuf)>,
+    /// why nothing is locked
+    unlocked: Option<io::Error>,
+}
+
+impl DirLock {
+    /// Lock the sweep's directory `dir` (which exists): exclusively when no other process holds
+    /// its lock, so that the holder may write `sweep.toml`; else shared, waiting while another
+    /// process holds it exclusively, once `sweep.toml` is there (the holder may only read it: no
+    /// process writes it while another holds the lock). Where the file system has no locks
+    /// (`flock` fails with other than "would block"), nothing is locked.
+    pub fn take(dir: &Path) -> Result<Self, SweepDirError> {
+        let path = dir.join(LOCK_FILE);
+        let lock_error = |source| SweepDirError::Lock {
+            path: path.clone(),
+            source,
+        };
+        let file = open_lock(&path).map_err(lock_error)?;
+        loop {
+            match file.try_lock() {
+                Ok(()) => break,
+                Err(TryLockError::WouldBlock) => {}
+                Err(TryLockError::Error(e)) => {
+                    return Ok(DirLock {
+                        file: None,
+                        unlocked: Some(e),
+                    })
+                }
+            }
+            file.lock_shared().map_err(lock_error)?;
+            if dir.join(SWEEP_FILE).is_file() {
+                break;
+            }
+            // the exclusive holder ended without writing sweep.toml: try again
+            file.unlock().map_err(lock_error)?;
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        Ok(DirLock {
+            file: Some((file, path)),
+            unlocked: None,
+        })
+    }
+
+    /// Hold the lock shared from now on (the directory's `sweep.toml` is settled).
+    pub fn share(&self) -> Result<(), SweepDirError> {
+        match &self.file {
+            Some((file, path)) => file.lock_shared().map_err(|source| SweepDirError::Lock {
+                path: path.clone(),
+                source,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Why nothing is locked, where the file system has no locks.
+    pub fn unlocked(&self) -> Option<&io::Error> {
+        self.unlocked.as_ref()
+    }
+
+    /// Claim run `run` of `sweep` in its directory `dir` (this lock's): [`Claimed::Busy`] while
+    /// another process holds its claim, [`Claimed::Done`] once its file is there, else the
+    /// claim, held until dropped. Without locks every run not done is [`Claimed::Mine`].
+    pub fn claim(&self, dir: &Path, sweep: &Sweep, run: usize) -> Result<Claimed, SweepDirError> {
+        let claim = match self.file {
+            Some(_) => match lock_claim(&claim_path(dir, run))? {
+                Some(claim) => claim,
+                None => return Ok(Claimed::Busy),
+            },
+            None => Claim { file: None },
+        };
+        match read_run(dir, sweep, run)? {
+            Found::Present(found) => Ok(Claimed::Done(Box::new(found))),
+            Found::Missing | Found::Broken(_) => Ok(Claimed::Mine(claim)),
+        }
+    }
+}
+
+/// The claim file `path` locked, `None` while another process holds it. A file locked after
+/// its holder removed it (opened before, locked after) is no claim: it is opened again.
+fn lock_claim(path: &Path) -> Result<Option<Claim>, SweepDirError> {
+    let lock_error = |source| SweepDirError::Lock {
+        path: path.to_path_buf(),
+        source,
+    };
+    loop {
+        let file = open_lock(path).map_err(lock_error)?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => return Ok(None),
+            Err(TryLockError::Error(e)) => return Err(lock_error(e)),
+        }
+        if still_at(&file, path).map_err(lock_error)? {
+            return Ok(Some(Claim {
+                file: Some((file, path.to_path_buf())),
+            }));
+        }
+    }
+}
+
+/// Whether the open `file` is still the one at `path` (not removed or replaced since).
+#[cfg(unix)]
+fn still_at(file: &File, path: &Path) -> io::Result<bool> {
+    use std::os::unix::fs::MetadataExt;
+    let open = file.metadata()?;
+    match std::fs::metadata(path) {
+        Ok(there) => Ok((there.dev(), there.ino()) == (open.dev(), open.ino())),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(false),
+        Err(e) => Err(e),
+    }
+}
+
+/// Whether the open `file` is still the one at `path`: elsewhere an open file cannot be removed.
+#[cfg(not(unix))]
+fn still_at(_: &File, _: &Path) -> io::Result<bool> {
+    Ok(true)
+}
+
+/// `path` opened for a lock, created where it is not there.
+fn open_lock(path: &Path) -> io::Result<File> {
+    OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+}
+
+/// The claim file of run `run` in the sweep's directory `dir`.
+pub fn claim_path(dir: &Path, run: usize) -> PathBuf {
+    dir.join(RUNS_DIR).join(format!("{run:05}.lock"))
+}
+
+/// What claiming a run found.
+#[derive(Debug)]
+pub enum Claimed {
+    /// the run is this process's to run, until the claim is dropped
+    Mine(Claim),
+    /// another process is running it
+    Busy,
+    /// its file is there (written by another process since it was looked for)
+    Done(Box<RunFile>),
+}
+
+/// The claim of a run in progress: its lock file locked; dropped, the file is removed, then
+/// unlocked (so a claim file is there only while its run is claimed, or after a process that
+/// could not remove it, which the next claim locks as any other).
+#[derive(Debug)]
+pub struct Claim {
+    /// the locked file and its path; `None` without locks
+    file: Option<(File, PathBuf)>,
+}
+
+impl Drop for Claim {
+    fn drop(&mut self) {
+        if let Some((_, path)) = &self.file {
+            // a file left behind is harmless: the next claim locks it
+            let _ = std::fs::remove_file(path);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::sweep::SweepFile;
+
+    /// A fresh directory `name` (with runs/) under the system's temporary directory.
+    fn fresh(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("thinning-sweep-dir-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join(RUNS_DIR)).unwrap();
+        dir
+    }
+
+    fn sweep() -> Sweep {
+        let file = SweepFile::parse("scene = \"s\"\n[[axis]]\nkey = \"film.beta\"\nvalues = [1, 2]\n").unwrap();
+        file.with_scene(String::new(), None).unwrap()
+    }
+
+    #[test]
+    fn a_run_is_claimed_by_one_holder_at_a_time_and_its_claim_goes_with_it() {
+        let dir = fresh("claims");
+        let sweep = sweep();
+        let first = DirLock::take(&dir).unwrap();
+        std::fs::write(dir.join(SWEEP_FILE), sweep.to_toml()).unwrap();
+        first.share().unwrap();
+        // a second holder (another open file, as another process) shares the lock
+        let second = DirLock::take(&dir).unwrap();
+        let Claimed::Mine(claim) = first.claim(&dir, &sweep, 1).unwrap() else {
+            panic!("run 1 is free")
+        };
+        assert!(claim_path(&dir, 1).is_file());
+        assert!(matches!(second.claim(&dir, &sweep, 1).unwrap(), Claimed::Busy));
+        drop(claim);
+        assert!(!claim_path(&dir, 1).exists());
+        // once the run's file is there, the run is done for whoever comes to it
+        let summary = r#"{"status": "failed", "mechanism": "none", "e_c": null, "e_onset": null,
+            "e_linear_onset": null, "e_failure": null, "pattern": {"kind": "none", "anisotropy": null,
+            "wavelength": null}, "steps": 3, "wall_seconds": 0.5}"#;
+        let run = format!(r#"{{"index": 1, "overrides": {{"film.beta": 2}}, "summary": {summary}}}"#);
+        std::fs::write(run_path(&dir, 1), run).unwrap();
+        let Claimed::Done(found) = second.claim(&dir, &sweep, 1).unwrap() else {
+            panic!("run 1 is done")
+        };
+        assert_eq!((found.index, found.summary.steps), (1, 3));
+        assert!(!claim_path(&dir, 1).exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

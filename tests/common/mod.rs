@@ -4,7 +4,7 @@
 use std::ffi::OsStr;
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
-use std::process::Output;
+use std::process::{Command, Output, Stdio};
 
 use serde_json::Value;
 use thinning::engine::{lookup, Flow, StepSize, Stepper};
@@ -20,6 +20,29 @@ pub fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap()
+}
+
+/// Run `cmd` (its output discarded) to its end: its exit code (`None`: ended by a signal) and
+/// its peak RSS in bytes. The child is reaped by wait4, which returns its own rusage
+/// (RUSAGE_CHILDREN would mix in the other tests' children).
+#[allow(clippy::zombie_processes)]
+pub fn peak_rss(cmd: &mut Command) -> (Option<i32>, f64) {
+    let child = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("the binary starts");
+    let pid = child.id() as libc::pid_t;
+    let mut status = 0;
+    // SAFETY: an all-zero rusage is a valid value of the plain C struct
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: pid is our own child, not waited for by anyone else (`child` is never waited on);
+    // status and usage are valid for writes
+    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    assert_eq!(waited, pid, "wait4: {}", std::io::Error::last_os_error());
+    let code = libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status));
+    // ru_maxrss is in KiB on Linux
+    (code, usage.ru_maxrss as f64 * 1024.0)
 }
 
 /// Run, expect success, return stdout.

@@ -1,6 +1,6 @@
 //! `thinning sweep merge DIR`: DIR/results.csv from the runs' files present, the missing runs
-//! named on stderr, with the runs' files that do not parse (exit code 1 when any is missing;
-//! the table is written all the same).
+//! named on stderr, with the runs' files that do not parse, and the runs that ended `failed`
+//! (exit code 1 when any is missing or failed; the table is written all the same).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -10,7 +10,7 @@ use thinning::report::sweep_dir::{read_runs, write_results, RESULTS_FILE, SWEEP_
 
 use super::super::paths::{self, Named};
 use super::super::CliError;
-use super::{load, ranges};
+use super::{failed, load, ranges};
 
 /// Arguments of `thinning sweep merge`.
 #[derive(Debug, Args)]
@@ -20,7 +20,7 @@ pub(crate) struct MergeArgs {
     dir: PathBuf,
 }
 
-/// Run `thinning sweep merge DIR`: 0 with every run present, 1 with some missing.
+/// Run `thinning sweep merge DIR`: 0 with every run present, 1 with some missing or failed.
 pub(crate) fn run(args: &MergeArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let file = args.dir.join(SWEEP_FILE);
     if !file.is_file() {
@@ -29,10 +29,10 @@ pub(crate) fn run(args: &MergeArgs, out: &mut dyn Write) -> Result<u8, CliError>
             args.dir.display()
         )));
     }
-    let sweep = load(&file)?;
+    let sweep = load(&file, None)?;
     let results = args.dir.join(RESULTS_FILE);
     paths::writable(Named::new("DIR", &results))?;
-    let runs = read_runs(&args.dir, &sweep)?;
+    let runs = read_runs(&args.dir, &sweep, 0..sweep.len())?;
     let rows = paths::write_csv(&results, |csv| write_results(&sweep, &runs.present, csv))?;
     writeln!(
         out,
@@ -41,7 +41,7 @@ pub(crate) fn run(args: &MergeArgs, out: &mut dyn Write) -> Result<u8, CliError>
         results.display()
     )?;
     if runs.missing.is_empty() {
-        return Ok(0);
+        return failed(&args.dir, &runs.present, sweep.len());
     }
     let mut stderr = std::io::stderr().lock();
     writeln!(
@@ -55,5 +55,7 @@ pub(crate) fn run(args: &MergeArgs, out: &mut dyn Write) -> Result<u8, CliError>
     for (path, message) in &runs.broken {
         writeln!(stderr, "missing: '{}' does not parse: {message}", path.display()).map_err(CliError::Stdout)?;
     }
+    drop(stderr);
+    failed(&args.dir, &runs.present, sweep.len())?;
     Ok(1)
 }

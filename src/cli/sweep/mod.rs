@@ -14,8 +14,11 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
+use rayon::ThreadPoolBuilder;
+use thinning::engine::memory::{bytes, Limit};
 use thinning::io::atomic::{create_dirs, write_atomic};
-use thinning::report::sweep_dir::{RUNS_DIR, SWEEP_FILE};
+use thinning::report::sweep_dir::{run_path, DirLock, RunFile, LOCK_FILE, RUNS_DIR, SWEEP_FILE};
+use thinning::run::Status;
 use thinning::scene::built_in;
 use thinning::study::sweep::{Sweep, SweepFile};
 
@@ -49,11 +52,11 @@ enum SweepCommand {
     /// Slurm batch scripts: DIR/sweep.sbatch (an array job, one shard a task) and DIR/merge.sbatch
     ///
     /// Validates the sweep, prepares DIR (sweep.toml, runs/, logs/) and writes the two scripts;
-    /// each array task runs `thinning sweep DIR/sweep.toml --out DIR` (the copy of the sweep with
-    /// its scene inline: the tasks need not see SWEEP.toml), which takes its shard from
-    /// SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT; the merge is to run
-    /// after all of them (--dependency=afterok). Prints the two sbatch commands. Paths in the
-    /// scripts are absolute (this binary's own, DIR's).
+    /// array task I runs `thinning sweep DIR/sweep.toml --out DIR --shard I/N` (the copy of the
+    /// sweep with its scene inline: the tasks need not see SWEEP.toml), so a task resubmitted
+    /// alone (sbatch --array=I) runs its own shard; the merge is to run once all of them have
+    /// ended (--dependency=afterany). Prints the two sbatch commands. Paths in the scripts are
+    /// absolute (this binary's own, DIR's); every value that goes into them is one line of text.
     #[command(
         verbatim_doc_comment,
         after_help = "Examples:
@@ -89,8 +92,9 @@ pub(crate) fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<u8, CliError>
 }
 
 /// The sweep of the file `path`, its scene resolved: the inline `scene_text`, else a scene
-/// file at `scene` relative to the sweep file's directory, else the built-in scene of that name.
-fn load(path: &Path) -> Result<Sweep, CliError> {
+/// file at `scene` relative to the sweep file's directory, else the built-in scene of that name;
+/// its runs counted, within `max_runs` (`--max-runs`) where given, else the file's own limit.
+fn load(path: &Path, max_runs: Option<usize>) -> Result<Sweep, CliError> {
     let text = std::fs::read_to_string(path).map_err(|source| CliError::ReadSweep {
         path: path.to_path_buf(),
         source,
@@ -106,17 +110,63 @@ fn load(path: &Path) -> Result<Sweep, CliError> {
             }
         }
     };
-    Ok(file.with_scene(scene_text))
+    Ok(file.with_scene(scene_text, max_runs)?)
 }
 
-/// Make the sweep's directory `dir` (with runs/) ready for `sweep`: its sweep.toml written, or,
-/// where there is one, the same sweep (else an error: the directory holds another sweep's runs).
-fn prepare(dir: &Path, sweep: &Sweep, sweep_path: &Path) -> Result<(), CliError> {
+/// The share of `memory` that each of `jobs` runs at once may use.
+const SHARE: &str = "each run's share of the memory under --jobs";
+
+/// Check every run of `sweep` against its share of `memory` with `jobs` runs at once, on a pool
+/// of `cores` threads; the share. A run that fits `memory` but not its share is an error naming
+/// --jobs and the share.
+fn validate(sweep: &Sweep, memory: Limit, jobs: usize, cores: usize) -> Result<Limit, CliError> {
+    let share = match jobs {
+        0 | 1 => memory,
+        _ => Limit {
+            bytes: memory.bytes / jobs as u64,
+            source: SHARE,
+        },
+    };
+    let pool = ThreadPoolBuilder::new().num_threads(cores).build()?;
+    pool.install(|| match sweep.validate(share) {
+        Err(e) if share != memory && sweep.validate(memory).is_ok() => Err(CliError::Usage(format!(
+            "--jobs {jobs}: each of the {jobs} runs at once may use {}, 1/{jobs} of the {} available ({}): {e}; \
+             give fewer --jobs",
+            bytes(share.bytes),
+            bytes(memory.bytes),
+            memory.source
+        ))),
+        result => result.map_err(CliError::from),
+    })?;
+    Ok(share)
+}
+
+/// Make the sweep's directory `dir` (with runs/) ready for `sweep`, under its lock (held, shared,
+/// until the returned lock is dropped): its sweep.toml written, or, where there is one, the
+/// same sweep (else an error: the directory holds another sweep's runs). The definition is
+/// settled under the lock, so of two sweeps started into one directory at once the second is
+/// refused before it runs anything, and the processes of one sweep hold it side by side.
+fn prepare(dir: &Path, sweep: &Sweep, sweep_path: &Path) -> Result<DirLock, CliError> {
     let unwritable = |path: PathBuf| move |source| CliError::OutputDir { path, source };
     create_dirs(&dir.join(RUNS_DIR)).map_err(unwritable(dir.join(RUNS_DIR)))?;
+    let lock = DirLock::take(dir)?;
+    if let Some(e) = lock.unlocked() {
+        eprintln!(
+            "warning: '{}' cannot be locked ({e}): sweeps started into '{}' at the same time are not kept apart",
+            dir.join(LOCK_FILE).display(),
+            dir.display()
+        );
+    }
+    settle(dir, sweep, sweep_path)?;
+    lock.share()?;
+    Ok(lock)
+}
+
+/// Write DIR/sweep.toml, or check that the one there is `sweep`'s (the caller holds the lock).
+fn settle(dir: &Path, sweep: &Sweep, sweep_path: &Path) -> Result<(), CliError> {
     let file = dir.join(SWEEP_FILE);
     if file.exists() {
-        let there = load(&file)?;
+        let there = load(&file, sweep.max_runs)?;
         if let Some(part) = there.differs_from(sweep) {
             return Err(CliError::Usage(format!(
                 "--out '{}' holds another sweep: its {SWEEP_FILE} is not the sweep of '{}' \
@@ -134,11 +184,42 @@ fn prepare(dir: &Path, sweep: &Sweep, sweep_path: &Path) -> Result<(), CliError>
     write_atomic(&file, text.as_bytes()).map_err(|source| CliError::Write { path: file, source })
 }
 
-/// Indices as ranges: `3, 5-7, 9`.
+/// Name the runs of `present` (of `of` runs) that ended `failed` on stderr; the exit code: 1
+/// with any, else 0.
+fn failed(dir: &Path, present: &[RunFile], of: usize) -> Result<u8, CliError> {
+    let status = Status::Failed.to_string();
+    let failed: Vec<usize> = present
+        .iter()
+        .filter(|r| r.summary.status == status)
+        .map(|r| r.index)
+        .collect();
+    let Some(&first) = failed.first() else {
+        return Ok(0);
+    };
+    writeln!(
+        std::io::stderr().lock(),
+        "failed: {} of {of} runs ended failed: {} (each file says why, e.g. '{}')",
+        failed.len(),
+        ranges(&failed),
+        run_path(dir, first).display()
+    )
+    .map_err(CliError::Stdout)?;
+    Ok(1)
+}
+
+/// The most ranges [`ranges`] writes.
+const RANGES: usize = 20;
+
+/// Indices as ranges: `3, 5-7, 9`; past [`RANGES`] ranges, the first of them and how many
+/// indices are left (`..., 40 (and 17 more)`).
 fn ranges(indices: &[usize]) -> String {
     let mut parts: Vec<String> = Vec::new();
     let mut k = 0;
     while k < indices.len() {
+        if parts.len() == RANGES {
+            parts.push(format!("... (and {} more)", indices.len() - k));
+            break;
+        }
         let start = indices[k];
         while k + 1 < indices.len() && indices[k + 1] == indices[k] + 1 {
             k += 1;
@@ -162,5 +243,8 @@ mod tests {
         assert_eq!(ranges(&[]), "");
         assert_eq!(ranges(&[4]), "4");
         assert_eq!(ranges(&[0, 1, 2, 5, 7, 8]), "0-2, 5, 7-8");
+        let odd: Vec<usize> = (0..100).map(|k| 2 * k + 1).collect();
+        let first: Vec<String> = odd[..RANGES].iter().map(ToString::to_string).collect();
+        assert_eq!(ranges(&odd), format!("{}, ... (and 80 more)", first.join(", ")));
     }
 }

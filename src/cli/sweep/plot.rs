@@ -57,7 +57,7 @@ pub(crate) fn run(args: &PlotArgs, out: &mut dyn Write) -> Result<(), CliError> 
     let outputs = [Named::new("--out", &args.out.path)];
     let inputs = [Named::new("the sweep", &file), Named::new("the results", &results_path)];
     paths::check_outputs(&outputs, &inputs, args.overwrite)?;
-    let sweep = load(&file)?;
+    let sweep = load(&file, None)?;
     let results = Results::read(&args.dir, &sweep)?;
     let selection = Selection {
         x: args.x.clone(),

@@ -1,8 +1,16 @@
-//! `thinning sweep SWEEP.toml --out DIR [--shard I/N] [--jobs J]`: validate every run, then
-//! run those of the shard whose file DIR/runs/NNNNN.json is not there yet, J at once, each on
-//! its share of the cores, writing each run's file (atomically) as it ends; a sweep run whole
-//! then writes DIR/results.csv from all the runs' files. A run's file that does not parse
-//! (empty, cut short) counts as not there: the run is run again and its file replaced.
+//! `thinning sweep SWEEP.toml --out DIR [--shard I/N] [--jobs J]`: count the runs (at most
+//! `--max-runs`, else the file's `max_runs`, else 100,000), validate every run, then lock DIR
+//! and run those of the shard whose file DIR/runs/NNNNN.json is not there yet, J at once, each
+//! on its share of the cores and of the memory, writing each run's file (atomically) as it
+//! ends; a sweep run whole then writes DIR/results.csv from all the runs' files. A run's file
+//! that does not parse (empty, cut short) counts as not there: the run is run again and its
+//! file replaced. The exit code is 1 when a run of the shard ended `failed` (named on stderr).
+//!
+//! Processes of one sweep share DIR (its lock is held shared; a sweep of another definition is
+//! refused before it runs anything): each claims a run before it runs it, skips a run another
+//! process is running, and at the end waits for those and runs any that their process left
+//! unwritten (stopped by a signal), so two processes of one shard share its runs and each ends
+//! with all of them written.
 //!
 //! On a terminal a progress bar shows the runs; elsewhere (a log, e.g. Slurm's) each ended run
 //! is a line on stderr, `run NNNNN STATUS in S s (k of n)`; `--quiet` shows neither.
@@ -19,18 +27,22 @@
 use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, PoisonError};
 use std::time::Duration;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use thinning::engine::memory::Limit;
 use thinning::io::atomic::write_atomic;
-use thinning::report::sweep_dir::{read_run, read_runs, run_json, run_path, write_results, Found, RESULTS_FILE};
+use thinning::report::sweep_dir::{
+    read_run, read_runs, run_json, run_path, write_results, Claim, Claimed, DirLock, Found, RESULTS_FILE,
+};
 use thinning::run::{Problem, Status};
 use thinning::study::sweep::{execute, threads_per_run, Shard, Sweep};
 
 use super::super::paths::{self, Named};
 use super::super::{memory, signals, CliError};
-use super::{load, prepare, ranges};
+use super::{failed, load, prepare, ranges, validate};
 
 /// Arguments of `thinning sweep SWEEP.toml`.
 #[derive(Debug, Args)]
@@ -44,9 +56,12 @@ pub(crate) struct RunArgs {
     /// Run only the runs whose index is I modulo N (default: the Slurm array task's, else all)
     #[arg(long, value_name = "I/N")]
     shard: Option<Shard>,
-    /// Runs at once, each on its share of the cores
+    /// Runs at once, each on its share of the cores and of the memory
     #[arg(long, value_name = "J", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     jobs: u32,
+    /// The most runs the sweep may have (default: the sweep file's max_runs, else 100000)
+    #[arg(long = "max-runs", value_name = "N", value_parser = max_runs)]
+    max_runs: Option<usize>,
     /// No progress bar, and no line per ended run where stderr is not a terminal
     #[arg(long)]
     quiet: bool,
@@ -80,9 +95,17 @@ fn slurm_shard(var: &dyn Fn(&str) -> Option<String>) -> Result<Option<Shard>, Cl
         .map_err(|e| CliError::Usage(format!("the shard of {ARRAY_ID}, {ARRAY_MIN} and {ARRAY_COUNT}: {e}")))
 }
 
+/// A `--max-runs`: a whole number >= 1.
+pub(super) fn max_runs(v: &str) -> Result<usize, String> {
+    match v.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!("'{v}' is not a number of runs: expected a whole number >= 1")),
+    }
+}
+
 /// The cores a sweep shares out: RAYON_NUM_THREADS (a number >= 1), else SLURM_CPUS_PER_TASK,
 /// else the threads this process may run on.
-fn cores(var: &dyn Fn(&str) -> Option<String>) -> Result<usize, CliError> {
+pub(super) fn cores(var: &dyn Fn(&str) -> Option<String>) -> Result<usize, CliError> {
     if let Some(n) = var("RAYON_NUM_THREADS").and_then(|v| v.trim().parse::<usize>().ok()) {
         if n >= 1 {
             return Ok(n);
@@ -99,7 +122,7 @@ fn cores(var: &dyn Fn(&str) -> Option<String>) -> Result<usize, CliError> {
     Ok(std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-fn env(name: &str) -> Option<String> {
+pub(super) fn env(name: &str) -> Option<String> {
     std::env::var(name).ok()
 }
 
@@ -126,6 +149,8 @@ struct Tally {
     written: usize,
     /// of which ended `failed`
     failed: usize,
+    /// runs whose file another process wrote while this one ran
+    elsewhere: usize,
     /// runs that wrote no file (refused in their middle, or the file could not be written)
     errors: Vec<CliError>,
 }
@@ -167,12 +192,71 @@ impl Tally {
     }
 }
 
-/// Run `pending`, `jobs` at once on `threads` threads each, writing each run's file into `dir`
-/// as it ends; a run stopped by a signal keeps nothing.
+/// What the workers found of the runs they came to, besides the runs they ran.
+#[derive(Default)]
+struct Skipped {
+    /// runs another process was running
+    busy: Vec<usize>,
+    /// runs whose file another process had written
+    elsewhere: usize,
+    /// the first run that could not be claimed or made; no run starts after it
+    error: Option<CliError>,
+}
+
+/// Where a pass over the runs reads and writes: the sweep, its directory and its lock, and each
+/// run's share of the memory.
+struct Place<'a> {
+    dir: &'a Path,
+    sweep: &'a Sweep,
+    lock: &'a DirLock,
+    memory: Limit,
+}
+
+impl Place<'_> {
+    /// The problem of run `run` and its claim, if this process is to run it: not while another
+    /// process runs it (noted in `skipped`, or, where `wait`, waited for), nor once its file is
+    /// there.
+    fn start(&self, run: usize, wait: bool, skipped: &Mutex<Skipped>) -> Option<(Problem, Claim)> {
+        let skipped = || skipped.lock().unwrap_or_else(PoisonError::into_inner);
+        if skipped().error.is_some() {
+            return None;
+        }
+        let made = self.claim(run, wait).and_then(|claimed| match claimed {
+            Claimed::Mine(claim) => Ok(Some((self.sweep.problem(run, self.memory)?, claim))),
+            Claimed::Busy => {
+                skipped().busy.push(run);
+                Ok(None)
+            }
+            Claimed::Done(_) => {
+                skipped().elsewhere += 1;
+                Ok(None)
+            }
+        });
+        made.unwrap_or_else(|e| {
+            skipped().error.get_or_insert(e);
+            None
+        })
+    }
+
+    /// The claim of run `run`; where `wait`, none is busy: it is tried again every 0.1 s until
+    /// its process lets go of it (or a signal arrives).
+    fn claim(&self, run: usize, wait: bool) -> Result<Claimed, CliError> {
+        loop {
+            match self.lock.claim(self.dir, self.sweep, run)? {
+                Claimed::Busy if wait && !signals::interrupted() => std::thread::sleep(Duration::from_millis(100)),
+                claimed => return Ok(claimed),
+            }
+        }
+    }
+}
+
+/// Run `pending`, `jobs` at once on `threads` threads each, writing each run's file into the
+/// sweep's directory as it ends; a run stopped by a signal keeps nothing. The runs another
+/// process is running are skipped, then waited for, and run where their file is not there when
+/// their process lets go of them.
 fn execute_runs(
-    dir: &Path,
-    sweep: &Sweep,
-    pending: &[(usize, &Problem)],
+    place: &Place,
+    pending: &[usize],
     (jobs, threads): (usize, usize),
     quiet: bool,
 ) -> Result<Tally, CliError> {
@@ -180,57 +264,88 @@ fn execute_runs(
     // one line per ended run where there is no bar (a log, e.g. Slurm's)
     let log = bar.is_none() && !quiet;
     let mut tally = Tally::default();
-    execute(pending, jobs, threads, &signals::interrupted, &mut |index, result| {
-        let ended = match result {
-            // stopped by a signal: nothing of it is kept
-            Ok(summary) if summary.status == Status::Interrupted => return ControlFlow::Continue(()),
-            Ok(summary) => write_run(dir, sweep, index, &summary).map(|()| (summary.status, summary.wall_seconds)),
-            Err(e) => Err(CliError::RunAt { run: index, source: e }),
-        };
-        let go_on = tally.count(index, ended, pending.len(), log);
+    let mut todo = pending.to_vec();
+    for wait in [false, true] {
+        let skipped = Mutex::new(Skipped::default());
+        let start = |run| place.start(run, wait, &skipped);
+        // the claim of each run is let go of once its file is written, or it wrote none
+        execute(
+            &todo,
+            (jobs, threads),
+            &signals::interrupted,
+            &start,
+            &mut |index, result, _claim| {
+                let ended = match result {
+                    // stopped by a signal: nothing of it is kept
+                    Ok(summary) if summary.status == Status::Interrupted => return ControlFlow::Continue(()),
+                    Ok(summary) => write_run(place.dir, place.sweep, index, &summary)
+                        .map(|()| (summary.status, summary.wall_seconds)),
+                    Err(e) => Err(CliError::RunAt { run: index, source: e }),
+                };
+                let go_on = tally.count(index, ended, pending.len(), log);
+                if let Some(b) = &bar {
+                    b.inc(1);
+                    b.set_message(format!("{} failed", tally.failed + tally.errors.len()));
+                }
+                go_on
+            },
+        )?;
+        let skipped = skipped.into_inner().unwrap_or_else(|e| e.into_inner());
+        tally.elsewhere += skipped.elsewhere;
         if let Some(b) = &bar {
-            b.inc(1);
-            b.set_message(format!("{} failed", tally.failed + tally.errors.len()));
+            b.inc(skipped.elsewhere as u64);
         }
-        go_on
-    })?;
+        tally.errors.extend(skipped.error);
+        todo = skipped.busy;
+        if todo.is_empty() || signals::interrupted() || !tally.errors.is_empty() {
+            break;
+        }
+    }
     if let Some(b) = bar {
         b.finish_and_clear();
     }
     Ok(tally)
 }
 
-/// Run `thinning sweep SWEEP.toml --out DIR`; the exit code (0; 128 + a signal that stopped it).
+/// Run `thinning sweep SWEEP.toml --out DIR`; the exit code (0; 1 with runs ended `failed`;
+/// 128 + a signal that stopped it).
 pub(crate) fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let (Some(sweep_path), Some(dir)) = (&args.sweep, &args.out) else {
         return Err(CliError::Usage(
             "thinning sweep takes SWEEP.toml and --out DIR".to_string(),
         ));
     };
-    let sweep = load(sweep_path)?;
-    let problems = sweep.validate(memory::limit()?)?;
+    let sweep = load(sweep_path, args.max_runs)?;
     let shard = match args.shard {
         Some(s) => s,
         None => slurm_shard(&env)?.unwrap_or(Shard::WHOLE),
     };
     let jobs = args.jobs as usize;
-    let threads = threads_per_run(cores(&env)?, jobs);
-    prepare(dir, &sweep, sweep_path)?;
+    let cores = cores(&env)?;
+    let memory = validate(&sweep, memory::limit()?, jobs, cores)?;
+    let lock = prepare(dir, &sweep, sweep_path)?;
     let results = dir.join(RESULTS_FILE);
     if shard.is_whole() {
         paths::writable(Named::new("--out", &results))?;
     }
     let mine: Vec<usize> = (0..sweep.len()).filter(|&r| shard.holds(r)).collect();
-    let pending: Vec<(usize, &Problem)> = not_done(dir, &sweep, &mine)?
-        .into_iter()
-        .map(|r| (r, &problems[r]))
-        .collect();
+    let pending = not_done(dir, &sweep, &mine)?;
     signals::install().map_err(CliError::Signal)?;
-    let tally = execute_runs(dir, &sweep, &pending, (jobs, threads), args.quiet)?;
+    let place = Place {
+        dir,
+        sweep: &sweep,
+        lock: &lock,
+        memory,
+    };
+    let tally = execute_runs(&place, &pending, (jobs, threads_per_run(cores, jobs)), args.quiet)?;
     let before = mine.len() - pending.len();
+    let elsewhere = match tally.elsewhere {
+        0 => String::new(),
+        n => format!(", {n} by another process"),
+    };
     writeln!(
         out,
-        "sweep      {} runs, shard {shard}: {} runs, {before} done before, {} now ({} failed), {} not written",
+        "sweep      {} runs, shard {shard}: {} runs, {before} done before, {} now ({} failed), {} not written{elsewhere}",
         sweep.len(),
         mine.len(),
         tally.written,
@@ -244,15 +359,16 @@ pub(crate) fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
         )?;
         return finish(tally.errors, code);
     }
+    let runs = read_runs(dir, &sweep, mine.iter().copied())?;
     if shard.is_whole() {
-        let runs = read_runs(dir, &sweep)?;
         let rows = paths::write_csv(&results, |csv| write_results(&sweep, &runs.present, csv))?;
         writeln!(out, "results    {} ({rows} rows)", results.display())?;
         if !runs.missing.is_empty() && tally.errors.is_empty() {
             writeln!(out, "missing    runs {}", ranges(&runs.missing))?;
         }
     }
-    finish(tally.errors, 0)
+    let code = failed(dir, &runs.present, mine.len())?;
+    finish(tally.errors, code)
 }
 
 /// The runs of `mine` without their file in `dir`, or whose file does not parse (named once on

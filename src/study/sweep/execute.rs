@@ -22,18 +22,20 @@ pub fn threads_per_run(cores: usize, jobs: usize) -> usize {
     (cores / jobs.max(1)).max(1)
 }
 
-/// Run `runs` ((index, problem), in the order given), `jobs` at once, each on a pool of
-/// `threads` threads, every run asking `interrupted` before each step ([`run_until`]).
-/// `ended` is called on this thread with each run's index and result as it ends (a run
-/// stopped by `interrupted` ends with status `interrupted`); once it breaks, or once
-/// `interrupted` says true, no further run starts (a worker waits for the caller's word on each
-/// run it hands over before it takes the next). Returns when every started run has ended.
-pub fn execute(
-    runs: &[(usize, &Problem)],
-    jobs: usize,
-    threads: usize,
+/// Run `runs` (indices, in the order given), `jobs` at once, each on a pool of `threads`
+/// threads, every run asking `interrupted` before each step ([`run_until`]). A worker takes the
+/// next run and asks `start` for its problem, with a token the caller keeps until the run is
+/// dealt with (a claim on it, say); `None` skips the run. `ended` is called on this thread with
+/// each run's index, result and token as it ends (a run stopped by `interrupted` ends with
+/// status `interrupted`); once it breaks, or once `interrupted` says true, no further run starts
+/// (a worker waits for the caller's word on each run it hands over before it takes the next).
+/// Returns when every started run has ended.
+pub fn execute<T: Send>(
+    runs: &[usize],
+    (jobs, threads): (usize, usize),
     interrupted: &(dyn Fn() -> bool + Sync),
-    ended: &mut dyn FnMut(usize, Result<Summary, RunError>) -> ControlFlow<()>,
+    start: &(dyn Fn(usize) -> Option<(Problem, T)> + Sync),
+    ended: &mut dyn FnMut(usize, Result<Summary, RunError>, T) -> ControlFlow<()>,
 ) -> Result<(), ThreadPoolBuildError> {
     let pools: Vec<ThreadPool> = (0..jobs.min(runs.len()))
         .map(|_| ThreadPoolBuilder::new().num_threads(threads).build())
@@ -48,27 +50,30 @@ pub fn execute(
                 // the caller's word on each run this worker hands over: go on or not
                 let (reply, word) = mpsc::channel();
                 while !stop.load(Ordering::SeqCst) && !interrupted() {
-                    let Some(&(index, problem)) = runs.get(next.fetch_add(1, Ordering::SeqCst)) else {
+                    let Some(&index) = runs.get(next.fetch_add(1, Ordering::SeqCst)) else {
                         break;
+                    };
+                    let Some((problem, token)) = start(index) else {
+                        continue;
                     };
                     // on a worker of the pool: the run's parallel work stays in it
                     let result = pool.install(|| {
                         run_until(
-                            problem,
+                            &problem,
                             Skips::default(),
                             &mut |_| ControlFlow::Continue(()),
                             interrupted,
                         )
                     });
-                    if sender.send((index, result, reply.clone())).is_err() || !word.recv().unwrap_or(false) {
+                    if sender.send((index, result, token, reply.clone())).is_err() || !word.recv().unwrap_or(false) {
                         break;
                     }
                 }
             });
         }
         drop(sender);
-        for (index, result, reply) in results {
-            let go_on = ended(index, result).is_continue();
+        for (index, result, token, reply) in results {
+            let go_on = ended(index, result, token).is_continue();
             if !go_on {
                 stop.store(true, Ordering::SeqCst);
             }
@@ -102,18 +107,33 @@ mod tests {
         assert_eq!(threads_per_run(2, 0), 2);
     }
 
+    const BETAS: [f64; 4] = [1e-4, 2e-4, 3e-4, 4e-4];
+
+    /// The problem of run `index` (10 + k: beta BETAS[k]) with the token `index`.
+    fn start(index: usize) -> Option<(Problem, usize)> {
+        Some((problem(BETAS[index - 10]), index))
+    }
+
     #[test]
-    fn every_run_ends_once_with_the_summary_of_a_run_alone() {
-        let problems: Vec<Problem> = [1e-4, 2e-4, 3e-4].map(problem).into();
-        let runs: Vec<(usize, &Problem)> = problems.iter().enumerate().map(|(k, p)| (10 + k, p)).collect();
+    fn every_run_started_ends_once_with_its_token_and_the_summary_of_a_run_alone() {
         let mut seen = Vec::new();
-        execute(&runs, 2, 1, &|| false, &mut |index, result| {
-            seen.push((index, result.unwrap()));
-            ControlFlow::Continue(())
-        })
+        // run 13 is skipped: its start gives no problem
+        let skip_13 = |index: usize| if index == 13 { None } else { start(index) };
+        execute(
+            &[10, 11, 12, 13],
+            (2, 1),
+            &|| false,
+            &skip_13,
+            &mut |index, result, token| {
+                assert_eq!(token, index);
+                seen.push((index, result.unwrap()));
+                ControlFlow::Continue(())
+            },
+        )
         .unwrap();
         seen.sort_by_key(|s| s.0);
         assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), [10, 11, 12]);
+        let problems = BETAS.map(problem);
         for ((_, summary), p) in seen.iter().zip(&problems) {
             let alone = crate::run::run(p, &mut |_| ControlFlow::Continue(())).unwrap();
             assert_eq!(summary.status, Status::Completed);
@@ -124,17 +144,16 @@ mod tests {
 
     #[test]
     fn a_break_or_an_interrupt_starts_no_further_run() {
-        let problems: Vec<Problem> = [1e-4, 2e-4, 3e-4].map(problem).into();
-        let runs: Vec<(usize, &Problem)> = problems.iter().enumerate().collect();
+        let runs = [10, 11, 12];
         let mut ended = 0;
-        execute(&runs, 1, 1, &|| false, &mut |_, _| {
+        execute(&runs, (1, 1), &|| false, &start, &mut |_, _, _| {
             ended += 1;
             ControlFlow::Break(())
         })
         .unwrap();
         assert_eq!(ended, 1);
         let mut ended = 0;
-        execute(&runs, 1, 1, &|| true, &mut |_, _| {
+        execute(&runs, (1, 1), &|| true, &start, &mut |_, _, _| {
             ended += 1;
             ControlFlow::Continue(())
         })

@@ -16,9 +16,12 @@
 //! Every key and value is a `--set KEY=VALUE` of `thinning run`, the value written as TOML
 //! ([`Scene::parse`] applies them). The runs are numbered from 0 in axis order, the last axis
 //! fastest: run `i` takes value `d_k` of axis `k`, where `i = sum_k d_k prod_{j > k} len_j`.
-//! Every run is validated ([`Sweep::validate`]) before any starts. A shard `I/N` of the sweep
-//! ([`Shard`]) holds the runs whose index is `I` modulo `N`; [`execute`] runs some of the runs,
-//! several at once, each in a rayon pool of its own.
+//! The runs are counted before anything is made of them, and a sweep of more than `max_runs`
+//! runs ([`DEFAULT_MAX_RUNS`] unless the sweep file or the caller says otherwise) is refused
+//! ([`SweepFile::with_scene`]). Every run is validated ([`Sweep::validate`]) before any starts,
+//! one scene at a time (none is kept). A shard `I/N` of the sweep ([`Shard`]) holds the runs
+//! whose index is `I` modulo `N`; [`execute`] runs some of the runs, several at once, each in a
+//! rayon pool of its own, making each run's problem ([`Sweep::problem`]) as it starts.
 //!
 //! The scene is resolved by the caller (a built-in scene or a file) and kept inline in
 //! `scene_text`: [`Sweep::to_toml`] writes the sweep with its scene, a sweep file that needs
@@ -43,12 +46,13 @@
 //! "#;
 //! let file = SweepFile::parse(text)?;
 //! let scene = built_in(&file.scene).expect("a built-in scene");
-//! let sweep = file.with_scene(scene.to_string());
+//! let sweep = file.with_scene(scene.to_string(), None)?;
 //! assert_eq!(sweep.len(), 6);
 //! // run 3: the second stretch, the second beta
 //! assert_eq!(sweep.sets(3), ["grid.n=[16, 16]", "film.stretch=[1.25, 1.0]", "film.beta=0.001"]);
-//! let problems = sweep.validate(thinning::engine::memory::Limit::FALLBACK)?;
-//! assert_eq!(problems[3].beta, 1e-3);
+//! let memory = thinning::engine::memory::Limit::FALLBACK;
+//! sweep.validate(memory)?;
+//! assert_eq!(sweep.problem(3, memory)?.beta, 1e-3);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -58,6 +62,7 @@ mod shard;
 pub use execute::{execute, threads_per_run};
 pub use shard::{Shard, ShardError};
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -87,9 +92,22 @@ pub enum SweepError {
         /// where again
         second: String,
     },
-    /// more runs than an index can count
-    #[error("sweep: the axes make more than {} runs", usize::MAX)]
-    TooMany,
+    /// more runs than the limit, or than an index can count
+    #[error(
+        "sweep: the axes ({axes}) make {} runs, more than the limit of {limit} ({by}); \
+         raise it with max_runs = N in the sweep file or --max-runs N",
+        runs.map_or(format!("more than {}", usize::MAX), |n| n.to_string())
+    )]
+    TooMany {
+        /// each axis's key and number of values, `film.beta 1000 x film.kappa 1000`
+        axes: String,
+        /// the number of runs, `None` past [`usize::MAX`]
+        runs: Option<usize>,
+        /// the largest number of runs allowed
+        limit: usize,
+        /// where the limit comes from
+        by: MaxRuns,
+    },
     /// a value of an axis that makes a run invalid
     #[error("sweep axis {key}, value {index} ({value}) in run {run}: {source}")]
     AxisValue {
@@ -127,6 +145,31 @@ pub enum SweepError {
     },
 }
 
+/// Where a sweep's limit on its number of runs comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MaxRuns {
+    /// [`DEFAULT_MAX_RUNS`]
+    Default,
+    /// the sweep file's `max_runs`
+    File,
+    /// the caller's (`--max-runs`)
+    Caller,
+}
+
+impl std::fmt::Display for MaxRuns {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            MaxRuns::Default => "the default",
+            MaxRuns::File => "max_runs in the sweep file",
+            MaxRuns::Caller => "--max-runs",
+        })
+    }
+}
+
+/// The most runs a sweep may have unless its file (`max_runs`) or its caller says otherwise:
+/// at about 0.1 ms to validate a run, 10 s to check them all, and as many files in `runs/`.
+pub const DEFAULT_MAX_RUNS: usize = 100_000;
+
 /// One axis: a scene key and the values it takes, in order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -147,6 +190,9 @@ pub struct SweepFile {
     /// its name
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scene_text: Option<String>,
+    /// the most runs the sweep may have (default [`DEFAULT_MAX_RUNS`]); it changes no run
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_runs: Option<usize>,
     /// overrides of every run, dotted key to value (sub-tables are flattened: `[set.grid] n = ...`
     /// is `"grid.n"`)
     #[serde(default)]
@@ -157,7 +203,7 @@ pub struct SweepFile {
 }
 
 impl SweepFile {
-    /// Parse a sweep file: every axis has values, no key is given twice, the runs can be counted.
+    /// Parse a sweep file: every axis has values, no key is given twice.
     pub fn parse(text: &str) -> Result<Self, SweepError> {
         let mut file: SweepFile = serde_path_to_error::deserialize(toml::Deserializer::new(text)).map_err(|e| {
             let path = e.path().to_string();
@@ -178,21 +224,36 @@ impl SweepFile {
             }
             seen.push((&axis.key, format!("axis {k}")));
         }
-        file.axis
-            .iter()
-            .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
-            .ok_or(SweepError::TooMany)?;
         Ok(file)
     }
 
-    /// The sweep of this file with its scene's TOML `scene_text`.
-    pub fn with_scene(self, scene_text: String) -> Sweep {
-        Sweep {
+    /// The sweep of this file with its scene's TOML `scene_text`, its runs counted (without
+    /// making them): more than `max_runs` (the caller's, else the file's, else
+    /// [`DEFAULT_MAX_RUNS`]) is an error naming the axes and the count. The sweep keeps the
+    /// caller's or the file's `max_runs`.
+    pub fn with_scene(self, scene_text: String, max_runs: Option<usize>) -> Result<Sweep, SweepError> {
+        let (limit, by) = match (max_runs, self.max_runs) {
+            (Some(n), _) => (n, MaxRuns::Caller),
+            (None, Some(n)) => (n, MaxRuns::File),
+            (None, None) => (DEFAULT_MAX_RUNS, MaxRuns::Default),
+        };
+        let runs = self.axis.iter().try_fold(1usize, |n, a| n.checked_mul(a.values.len()));
+        if runs.is_none_or(|n| n > limit) {
+            let axes = self.axis.iter().map(|a| format!("{} {}", a.key, a.values.len()));
+            return Err(SweepError::TooMany {
+                axes: axes.collect::<Vec<_>>().join(" x "),
+                runs,
+                limit,
+                by,
+            });
+        }
+        Ok(Sweep {
             scene: self.scene,
             scene_text,
             set: self.set.into_iter().collect(),
             axes: self.axis,
-        }
+            max_runs: max_runs.or(self.max_runs),
+        })
     }
 }
 
@@ -225,13 +286,15 @@ pub struct Sweep {
     pub set: Vec<(String, toml::Value)>,
     /// the axes, in order
     pub axes: Vec<Axis>,
+    /// the limit on the number of runs the sweep was made within, where not the default
+    pub max_runs: Option<usize>,
 }
 
 impl Sweep {
     /// Which part of the sweep makes different runs from `other`'s, if any: `"scene"`, `"[set]"`
     /// or `"axes"`. Scenes are compared as parsed TOML, so that a comment or a layout change in
     /// a scene file (or a built-in scene's) changes nothing; a scene that does not parse is
-    /// compared as text.
+    /// compared as text. `max_runs` changes no run and is not compared.
     pub fn differs_from(&self, other: &Sweep) -> Option<&'static str> {
         let table = |text: &str| text.parse::<toml::Table>().ok();
         let same_scene = match (table(&self.scene_text), table(&other.scene_text)) {
@@ -249,7 +312,8 @@ impl Sweep {
         }
     }
 
-    /// The number of runs: the product of the axes' lengths (1 without axes).
+    /// The number of runs: the product of the axes' lengths (1 without axes), within
+    /// `usize` and the sweep's limit ([`SweepFile::with_scene`] counted them).
     pub fn len(&self) -> usize {
         self.axes.iter().map(|a| a.values.len()).product()
     }
@@ -298,17 +362,25 @@ impl Sweep {
         Scene::parse_within(&self.scene_text, &self.sets(run), memory)
     }
 
-    /// Every run's problem, in index order; the first run that is not a valid scene is an error
-    /// naming the key at fault: the axis (with its value's index) or the `[set]` key the scene
-    /// error names, else the run with all its axis values.
-    pub fn validate(&self, memory: Limit) -> Result<Vec<Problem>, SweepError> {
-        (0..self.len())
-            .map(|run| {
-                self.scene(run, memory)
-                    .map(|s| s.problem)
-                    .map_err(|e| self.blame(run, e))
-            })
-            .collect()
+    /// The problem of run `run`; a run that is not a valid scene is an error naming the key at
+    /// fault: the axis (with its value's index) or the `[set]` key the scene error names, else
+    /// the run with all its axis values.
+    pub fn problem(&self, run: usize, memory: Limit) -> Result<Problem, SweepError> {
+        self.scene(run, memory)
+            .map(|s| s.problem)
+            .map_err(|e| self.blame(run, e))
+    }
+
+    /// Check every run's problem ([`Sweep::problem`]), on the current rayon pool, each dropped
+    /// once made; the error of the first run in index order that is not valid.
+    pub fn validate(&self, memory: Limit) -> Result<(), SweepError> {
+        match (0..self.len())
+            .into_par_iter()
+            .find_map_first(|run| self.problem(run, memory).err())
+        {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 
     /// The error of run `run` that failed with `source`, naming the key of the sweep it is about.
@@ -343,12 +415,14 @@ impl Sweep {
     }
 
     /// The sweep as a sweep file with its scene inline (`scene_text`): parsed back with
-    /// [`SweepFile::parse`] and [`SweepFile::with_scene`] of its `scene_text`, the same sweep.
+    /// [`SweepFile::parse`] and [`SweepFile::with_scene`] of its `scene_text` (and no
+    /// `max_runs` of the caller's), the same sweep.
     pub fn to_toml(&self) -> String {
         let file = SweepFile {
             scene: self.scene.clone(),
             scene_text: Some(self.scene_text.clone()),
             set: self.set.iter().cloned().collect(),
+            max_runs: self.max_runs,
             axis: self.axes.clone(),
         };
         toml::to_string(&file).expect("a sweep of TOML values is TOML")
@@ -389,4 +463,53 @@ fn unique<T: Copy>(items: impl Iterator<Item = T>, pred: impl Fn(&T) -> bool) ->
     let mut found = items.filter(|t| pred(t));
     let first = found.next()?;
     found.next().is_none().then_some(first)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sweep file of `axes` axes of `values` values each, with `extra` lines first.
+    fn file(extra: &str, axes: usize, values: usize) -> SweepFile {
+        let list: Vec<String> = (0..values).map(|v| v.to_string()).collect();
+        let axis = |k: usize| format!("[[axis]]\nkey = \"a.k{k}\"\nvalues = [{}]\n", list.join(", "));
+        let axes: String = (0..axes).map(axis).collect();
+        SweepFile::parse(&format!("scene = \"s\"\n{extra}\n{axes}")).unwrap()
+    }
+
+    fn too_many(e: SweepError) -> (Option<usize>, usize, MaxRuns) {
+        match e {
+            SweepError::TooMany { runs, limit, by, .. } => (runs, limit, by),
+            e => panic!("{e}"),
+        }
+    }
+
+    #[test]
+    fn the_runs_are_counted_within_the_callers_limit_else_the_files_else_the_default() {
+        let e = file("", 3, 1000).with_scene(String::new(), None).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("(a.k0 1000 x a.k1 1000 x a.k2 1000) make 1000000000 runs"),
+            "{e}"
+        );
+        assert_eq!(too_many(e), (Some(1_000_000_000), DEFAULT_MAX_RUNS, MaxRuns::Default));
+        let e = file("", 7, 1000)
+            .with_scene(String::new(), Some(usize::MAX))
+            .unwrap_err();
+        assert_eq!(too_many(e), (None, usize::MAX, MaxRuns::Caller));
+        let e = file("max_runs = 5", 2, 3).with_scene(String::new(), None).unwrap_err();
+        assert_eq!(too_many(e), (Some(9), 5, MaxRuns::File));
+        let e = file("max_runs = 10", 2, 3)
+            .with_scene(String::new(), Some(8))
+            .unwrap_err();
+        assert_eq!(too_many(e), (Some(9), 8, MaxRuns::Caller));
+        // within: the sweep keeps the limit, which its TOML carries and no comparison reads
+        let sweep = file("max_runs = 5", 2, 3).with_scene(String::new(), Some(9)).unwrap();
+        assert_eq!((sweep.len(), sweep.max_runs), (9, Some(9)));
+        let back = SweepFile::parse(&sweep.to_toml()).unwrap();
+        assert_eq!(back.max_runs, Some(9));
+        let unlimited = file("", 2, 3).with_scene(String::new(), None).unwrap();
+        assert_eq!(unlimited.max_runs, None);
+        assert_eq!(unlimited.differs_from(&sweep), None);
+    }
 }
