@@ -264,6 +264,52 @@ fn two_processes_of_one_sweep_share_its_runs_and_shards_run_side_by_side() {
     assert_eq!(runs_dir(&out).len(), 6);
 }
 
+/// Wait until `path` exists, while `child` runs (at most 60 s).
+fn until_there(path: &Path, child: &mut Child) {
+    let t0 = Instant::now();
+    while !path.exists() {
+        assert!(child.try_wait().unwrap().is_none(), "ended before {path:?} was there");
+        assert!(t0.elapsed() < Duration::from_secs(60), "{path:?} not there after 60 s");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+#[test]
+fn a_run_another_process_left_unwritten_is_waited_for_then_run() {
+    let dir = scratch("reliability-sweep-wait");
+    // run 0 takes seconds (200,000 steps), runs 1-3 a moment
+    let file = dir.join("w.toml");
+    let sweep = "scene = \"creasing-spots\"\n[set]\n\"grid.n\" = [16, 16]\n\"film.beta\" = 1e-3\n\
+                 \"voltage.points\" = [[0.0, 0.5], [1.0, 0.5]]\n[[axis]]\nkey = \"time.t_end\"\n\
+                 values = [4000.0, 1.0, 1.0, 1.0]\n";
+    std::fs::write(&file, sweep).unwrap();
+    let out = dir.join("out");
+    // one process runs run 0 (its shard 0/4); the whole sweep, started while it does, skips it
+    let mut first = start(&["sweep", s(&file), "--out", s(&out), "--shard", "0/4", "--quiet"]);
+    until_there(&out.join("runs/00000.lock"), &mut first);
+    let mut whole = start(&["sweep", s(&file), "--out", s(&out), "--quiet"]);
+    for run in 1..4 {
+        until_there(&out.join(format!("runs/{run:05}.json")), &mut whole);
+    }
+    // ... and waits for it, while the first process runs it
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(
+        whole.try_wait().unwrap().is_none(),
+        "the whole sweep did not wait for run 0"
+    );
+    assert!(!out.join("runs/00000.json").exists());
+    // stopped, the first process writes nothing of run 0; the whole sweep then runs it itself
+    let pid = libc::pid_t::try_from(first.id()).unwrap();
+    // SAFETY: kill(2) with a process id we own and a valid signal number
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    assert_eq!(within(first, Duration::from_secs(30)).status.code(), Some(143));
+    let o = within(whole, Duration::from_secs(120));
+    let report = text(&o.stdout);
+    assert!(o.status.success(), "{report}{}", text(&o.stderr));
+    assert!(report.contains("4 runs, 0 done before, 4 now"), "{report}");
+    assert_eq!(runs_dir(&out), ["00000.json", "00001.json", "00002.json", "00003.json"]);
+}
+
 /// The output of `thinning sweep slurm SWEEP --out OUT --array 2` with `extra`.
 fn slurm(sweep: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["sweep", "slurm", s(sweep), "--out", s(out), "--array", "2"];
