@@ -364,11 +364,15 @@ fn bad_sweeps_exit_2_naming_the_key_and_write_nothing() {
         "\"film.beta\"",
         &["film.beta is given twice ([set] and axis 1)"],
     );
-    bad(
-        "sweep-unknown-field",
-        "[set]",
-        "sets = 1\n[set]",
-        &["unknown field `sets`"],
+    // a TOML error: the key, then where the file has it (its line with a caret beneath)
+    let file = sweep_file("sweep-unknown-field", &SWEEP.replace("[set]", "sets = 1\n[set]"));
+    let out = thinning(&["sweep", s(&file), "--out", s(&file.with_file_name("out"))]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.starts_with("error: sweep: sets: unknown field `sets`"), "{err}");
+    assert!(
+        err.contains(&format!(" --> {}:", s(&file))) && err.contains("| sets = 1\n"),
+        "{err}"
     );
     bad(
         "sweep-no-scene",

@@ -10,7 +10,6 @@ use thinning::io::units::UnitError;
 use thinning::model::ModelError;
 use thinning::record::RecordError;
 use thinning::report::fit_data::FitDataError;
-use thinning::study::fit::FitError;
 use thiserror::Error;
 
 /// Anything a subcommand can fail with.
@@ -154,12 +153,10 @@ pub(crate) enum CliError {
         /// why
         source: std::io::Error,
     },
-    /// A data file for `fit` that cannot be used.
+    /// A data file for `fit` that cannot be used, or a fit of it that cannot be made (the data
+    /// do not determine it) or did not converge.
     #[error(transparent)]
     FitData(#[from] FitDataError),
-    /// A fit that cannot be made (the data do not determine it) or did not converge.
-    #[error(transparent)]
-    Fit(#[from] FitError),
     /// A work-precision ladder that could not be run.
     #[error(transparent)]
     Precision(#[from] thinning::study::precision::PrecisionError),
@@ -208,11 +205,10 @@ impl CliError {
                 source: ModelError::NoRoot { .. },
                 ..
             } => 1,
-            CliError::Fit(FitError::NotConverged { .. } | FitError::Model(ModelError::NoRoot { .. })) => 1,
+            CliError::FitData(FitDataError::Fit { source, .. }) if source.is_runtime() => 1,
             CliError::Model(_)
             | CliError::ModelAt { .. }
             | CliError::FitData(_)
-            | CliError::Fit(_)
             | CliError::Usage(_)
             | CliError::Unit(_)
             | CliError::ReadScene { .. }

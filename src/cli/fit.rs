@@ -131,9 +131,9 @@ pub(crate) fn run(args: &FitArgs, out: &mut dyn Write) -> Result<(), CliError> {
     }
     let table = read_table(&args.data, loading)?;
     let units = units(args, table.physical)?;
-    let data = table.into_data(units)?;
-    let fitted = fit(args.family, &data)?;
-    let failures = fitted.failures(&data)?;
+    let data = table.to_data(units)?;
+    let fitted = fit(args.family, &data).map_err(|e| table.located(e))?;
+    let failures = fitted.failures(&data).map_err(|e| table.located(e))?;
     let report = report(args, &fitted, &data, &failures);
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;

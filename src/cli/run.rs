@@ -135,10 +135,18 @@ fn check_paths(args: &RunArgs, summary: Option<&Path>, mcap: Option<&Path>) -> R
 fn load_scene(args: &RunArgs) -> Result<Scene, CliError> {
     let text = match (&args.scene, &args.from_mcap) {
         (_, Some(rec)) => scene_source(rec)?,
-        (Some(p), None) => scene_text(p)?,
+        (Some(p), None) => return parse_scene(p, &args.set),
         (None, None) => DEFAULT_SCENE.to_string(),
     };
     Ok(Scene::parse_within(&text, &args.set, super::memory::limit()?)?)
+}
+
+/// The scene `spec` (a file or a built-in scene, [`scene_text`]) with the `--set` overrides,
+/// within the memory limit; a TOML syntax error in a file names the file.
+pub(crate) fn parse_scene(spec: &Path, sets: &[String]) -> Result<Scene, CliError> {
+    let text = scene_text(spec)?;
+    let scene = Scene::parse_within(&text, sets, super::memory::limit()?);
+    Ok(scene.map_err(|e| if spec.is_file() { e.in_file(spec) } else { e })?)
 }
 
 /// Run `problem` with a progress bar (unless `quiet` or off a terminal), each output handed to

@@ -6,6 +6,7 @@
 //! - [`plot`]: those figures as PNG or SVG, with a bundled font;
 //! - [`atomic`]: files replaced whole (a temporary beside them, renamed into place);
 //! - [`npy`]: numpy's `.npy` arrays and `.npz` archives;
+//! - [`toml`]: TOML read into typed values, its errors located (file, line, column, a caret);
 //! - [`vtk`]: VTK XML ImageData (`.vti`) and time series (`.pvd`) for ParaView;
 //! - [`colormap`]: viridis, the colour map of recordings, renderings and the linear theory's maps.
 
@@ -14,5 +15,6 @@ pub mod colormap;
 pub mod csv;
 pub mod npy;
 pub mod plot;
+pub mod toml;
 pub mod units;
 pub mod vtk;

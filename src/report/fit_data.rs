@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::number::Num;
 use crate::study::fit::{Data, FitError, Loading, Point, Quantity, Units};
 
 /// Why a data file cannot be used.
@@ -66,13 +67,16 @@ pub enum FitDataError {
         /// fields in the header
         expected: usize,
     },
-    /// Points that cannot be fitted as a whole (too few of them).
-    #[error("data '{}': {source}", path.display())]
+    /// Points that cannot be fitted as a whole (too few of them, some on no branch), or a fit
+    /// of them that failed.
+    #[error("data '{}': {message}", path.display())]
     Fit {
         /// the file
         path: PathBuf,
         /// why
-        source: FitError,
+        source: Box<FitError>,
+        /// its message, each point named by its line and values ([`Table::name`])
+        message: String,
     },
 }
 
@@ -113,6 +117,8 @@ pub struct Table {
     pub physical: bool,
     loading: Loading,
     columns: [String; 3],
+    /// whether each column is in the file (an optional load may be left out)
+    given: [bool; 3],
     lines: Vec<usize>,
     points: Vec<Point>,
 }
@@ -120,7 +126,7 @@ pub struct Table {
 impl Table {
     /// The data with these units (loads in kPa become Pa); a point the fit refuses is named by
     /// its line and column.
-    pub fn into_data(self, units: Units) -> Result<Data, FitDataError> {
+    pub fn to_data(&self, units: Units) -> Result<Data, FitDataError> {
         let kpa = if self.physical { 1e3 } else { 1.0 };
         let points = self
             .points
@@ -130,36 +136,51 @@ impl Table {
                 ..*p
             })
             .collect();
-        Data::new(self.loading, units, points).map_err(|e| match e {
-            FitError::BadPoint {
-                index,
-                quantity,
-                allowed,
-                ..
-            } => {
-                let column = match quantity {
-                    Quantity::Load => 0,
-                    Quantity::Stretch => 1,
-                    Quantity::Value => 2,
-                };
-                let value = [
-                    self.points[index].load,
-                    self.points[index].stretch,
-                    self.points[index].value,
-                ][column];
-                FitDataError::Field {
-                    path: self.path.clone(),
-                    line: self.lines[index],
-                    row: index + 1,
-                    column: self.columns[column].clone(),
-                    reason: format!("{value} is not allowed: {allowed}"),
-                }
-            }
-            source => FitDataError::Fit {
+        Data::new(self.loading, units, points).map_err(|e| self.located(e))
+    }
+
+    /// Point `index` as messages name it: its line and its values as the file gives them,
+    /// e.g. `line 12 (dead_load 0.5, lambda 0.9, e 0.3)`.
+    pub fn name(&self, index: usize) -> String {
+        let p = &self.points[index];
+        let values: Vec<String> = (self.columns.iter().zip([p.load, p.stretch, p.value]))
+            .zip(self.given)
+            .filter(|(_, given)| *given)
+            .map(|((column, value), _)| format!("{column} {}", Num(value)))
+            .collect();
+        format!("line {} ({})", self.lines[index], values.join(", "))
+    }
+
+    /// The error `e` of the points of this file (or of a fit of them), naming the file and each
+    /// point by its line: a bad number as [`FitDataError::Field`].
+    pub fn located(&self, e: FitError) -> FitDataError {
+        if let FitError::BadPoint {
+            index,
+            quantity,
+            allowed,
+            ..
+        } = e
+        {
+            let column = match quantity {
+                Quantity::Load => 0,
+                Quantity::Stretch => 1,
+                Quantity::Value => 2,
+            };
+            let p = &self.points[index];
+            let value = [p.load, p.stretch, p.value][column];
+            return FitDataError::Field {
                 path: self.path.clone(),
-                source,
-            },
-        })
+                line: self.lines[index],
+                row: index + 1,
+                column: self.columns[column].clone(),
+                reason: format!("{} is not allowed: {allowed}", Num(value)),
+            };
+        }
+        FitDataError::Fit {
+            path: self.path.clone(),
+            message: e.describe(&|index| self.name(index)),
+            source: Box::new(e),
+        }
     }
 }
 
@@ -197,6 +218,7 @@ pub fn parse_table(text: &str, path: &Path, loading: Loading) -> Result<Table, F
         physical,
         loading,
         columns: columns.map(|(n, _)| n.to_string()),
+        given: columns.map(|(_, at)| at.is_some()),
         lines: Vec::new(),
         points: Vec::new(),
     };
@@ -327,7 +349,7 @@ mod tests {
         assert_eq!(t.points[0].load, 0.0);
         let data = parse("dead_load_kpa,lambda,voltage_kv\n2.5,1.5,3\n")
             .unwrap()
-            .into_data(Units::Physical { kv_scale: 1.0 })
+            .to_data(Units::Physical { kv_scale: 1.0 })
             .unwrap();
         assert_eq!(data.points()[0].load, 2500.0);
     }
@@ -340,7 +362,7 @@ mod tests {
         assert_eq!(e, "data 'd.csv' line 3 (row 2), column 'lambda': 'x' is not a number");
         let e = parse("dead_load,lambda,e\n1,1.5,0.3\n# gap\n1,-2,0.4\n")
             .unwrap()
-            .into_data(Units::Dimensionless)
+            .to_data(Units::Dimensionless)
             .unwrap_err()
             .to_string();
         assert!(

@@ -96,10 +96,7 @@ mod tests {
     }
 
     fn read(text: &str) -> Result<Doc, String> {
-        serde_path_to_error::deserialize(toml::Deserializer::new(text)).map_err(|e| {
-            let path = e.path().to_string();
-            format!("{path}: {}", e.into_inner().message())
-        })
+        crate::io::toml::parse(text).map_err(|e| e.summary())
     }
 
     #[test]

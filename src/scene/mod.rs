@@ -4,7 +4,7 @@
 //! the allowed range. `--set section.key=value` overrides are applied to the TOML tree before
 //! validation, so they are checked exactly like the file.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use thiserror::Error;
@@ -14,6 +14,7 @@ use crate::engine::memory::{estimate, Limit};
 use crate::engine::{
     default_for, lookup_for, takes_noise, Buffers, Grid, GridError, SchemeError, SchemeInfo, StepSize,
 };
+use crate::io::toml::{parse as parse_toml, TomlError};
 use crate::model::{Closure, Film, Material};
 use crate::number::Num;
 use crate::protocol::Voltage;
@@ -89,9 +90,11 @@ pub fn built_in(name: &str) -> Option<&'static str> {
 /// A bad scene.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SceneError {
-    /// TOML syntax, an unknown key or a wrong type (the message names the key)
+    /// TOML syntax, an unknown key or a wrong type (naming the key), located where the scene's
+    /// text has it (line, column, the line with a caret; the file, once named by
+    /// [`SceneError::in_file`])
     #[error("scene: {0}")]
-    Parse(String),
+    Parse(Box<TomlError>),
     /// a value out of range
     #[error("scene key {key}: {message}")]
     Invalid {
@@ -103,6 +106,16 @@ pub enum SceneError {
     /// a malformed --set
     #[error("--set '{0}': expected section.key=value")]
     MalformedSet(String),
+}
+
+impl SceneError {
+    /// The error, the scene's text being the file `path`: a syntax error then names it.
+    pub fn in_file(self, path: &Path) -> Self {
+        match self {
+            SceneError::Parse(e) => SceneError::Parse(Box::new(e.in_file(path))),
+            other => other,
+        }
+    }
 }
 
 fn invalid(key: &str, message: impl Into<String>) -> SceneError {
@@ -212,7 +225,8 @@ pub struct Scene {
 }
 
 /// Apply `section.key=value` overrides to a TOML tree; values are TOML (`[64,64]`, `1e-3`,
-/// `"sbdf2"`), bare words are taken as strings.
+/// `"sbdf2"`), bare words are taken as strings; a value that opens an array, a table or a string
+/// and is not TOML is refused, naming the `--set` value and where it fails.
 fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), SceneError> {
     let (path, value) = set
         .split_once('=')
@@ -222,10 +236,20 @@ fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), SceneError> {
         return Err(SceneError::MalformedSet(set.to_string()));
     }
     let value = value.trim();
-    let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(value.to_string()));
+    const PREFIX: &str = "v = ";
+    let parsed = match parse_toml::<toml::Table>(&format!("{PREFIX}{value}")) {
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(value.to_string())),
+        Err(e) if value.starts_with(['[', '{', '"', '\'']) => {
+            let at = e.at.map_or(String::new(), |at| {
+                format!(" at its character {}", at.column.saturating_sub(PREFIX.len()))
+            });
+            return Err(invalid(
+                path.trim(),
+                format!("--set value '{value}' is not TOML{at}: {}", e.message),
+            ));
+        }
+        Err(_) => toml::Value::String(value.to_string()),
+    };
     let mut table = tree;
     for k in &keys[..keys.len() - 1] {
         table = table
@@ -294,16 +318,13 @@ impl Scene {
     /// of the scene is estimated ([`crate::engine::memory::estimate`]) to need more than `memory`,
     /// which is checked before the grid is made.
     pub fn parse_within(text: &str, sets: &[String], memory: Limit) -> Result<Self, SceneError> {
-        let mut tree: toml::Table = toml::from_str(text).map_err(|e| SceneError::Parse(e.message().to_string()))?;
+        let mut tree: toml::Table = parse_toml(text).map_err(|e| SceneError::Parse(Box::new(e)))?;
         for s in sets {
             apply_set(&mut tree, s)?;
         }
-        let source = toml::to_string(&tree).map_err(|e| SceneError::Parse(e.to_string()))?;
-        // serde_path_to_error names the key of a wrong type (toml's own message does not)
-        let file: SceneFile = serde_path_to_error::deserialize(toml::Deserializer::new(&source)).map_err(|e| {
-            let path = e.path().to_string();
-            SceneError::Parse(format!("{path}: {}", e.into_inner().message()))
-        })?;
+        let source =
+            toml::to_string(&tree).map_err(|e| SceneError::Parse(Box::new(TomlError::unlocated(e.to_string()))))?;
+        let file: SceneFile = parse_toml(&source).map_err(|e| SceneError::Parse(Box::new(located_in(text, e))))?;
         let problem = file.validate(memory)?;
         Ok(Scene {
             problem,
@@ -311,6 +332,15 @@ impl Scene {
             mcap: file.output.mcap,
             source,
         })
+    }
+}
+
+/// `e`, an error of the scene's tree (the text with the `--set` overrides), where `text` has it
+/// too; unlocated where it has not (the error is a `--set`'s) or has another first.
+fn located_in(text: &str, e: TomlError) -> TomlError {
+    match parse_toml::<SceneFile>(text) {
+        Err(there) if there.key == e.key && there.message == e.message => there,
+        _ => TomlError { at: None, ..e },
     }
 }
 

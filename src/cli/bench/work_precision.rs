@@ -16,9 +16,8 @@ use thinning::run::Problem;
 use thinning::scene::{too_many, Scene};
 use thinning::study::precision::{run_ladder, wall_at_error, Ladder, Point, Progress, Reference, WallAt};
 
-use crate::cli::memory;
 use crate::cli::paths::{self, Named, Overwrite};
-use crate::cli::run::scene_text;
+use crate::cli::run::parse_scene;
 use crate::cli::CliError;
 
 /// Rungs of the default ladder: halvings from the largest output.every / 2^m at most
@@ -216,7 +215,7 @@ fn done_line(index: usize, runs: usize, label: &str, wall: f64, point: Option<&P
 /// deterministic flow (runs at different dt draw different noise, so a noisy run has no error
 /// against a reference); the scene's temperature, 0 if it had none.
 fn scene(args: &WorkPrecisionArgs) -> Result<(Scene, f64), CliError> {
-    let mut scene = Scene::parse_within(&scene_text(Path::new(&args.scene))?, &args.set, memory::limit()?)?;
+    let mut scene = parse_scene(Path::new(&args.scene), &args.set)?;
     let temperature = std::mem::take(&mut scene.problem.fluctuations.temperature);
     if temperature > 0.0 && !args.quiet {
         eprintln!(

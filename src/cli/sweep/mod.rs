@@ -95,7 +95,7 @@ fn load(path: &Path) -> Result<Sweep, CliError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let file = SweepFile::parse(&text)?;
+    let file = SweepFile::parse(&text).map_err(|e| e.in_file(path))?;
     let scene_text = match &file.scene_text {
         Some(text) => text.clone(),
         None => {

@@ -18,15 +18,16 @@
 //! At the optimum, the covariance is s^2 (J^T J)^-1 with s^2 = ||r||^2 / (m - p), from the QR of
 //! the Jacobian in the natural parameters.
 
+mod error;
 mod family;
 mod lm;
 
+pub use error::{FitError, Off, Quantity, Stray};
 pub use family::{Family, MU};
 
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::{Mat, Parallelism};
 use serde::Serialize;
-use thiserror::Error;
 
 use crate::model::material::calibration::{Calibrated, Lower, Starts};
 use crate::model::{Branch, Closure, Material, Mechanism, ModelError};
@@ -66,6 +67,17 @@ pub enum Units {
     },
 }
 
+impl Units {
+    /// The field `e` as the data give it: e itself, or the voltage in kV at the shear modulus
+    /// `mu` (Pa) of physical data.
+    pub fn value(self, e: f64, mu: Option<f64>) -> f64 {
+        match (self, mu) {
+            (Units::Physical { kv_scale }, Some(mu)) => kv_scale * mu.sqrt() * e,
+            _ => e,
+        }
+    }
+}
+
 /// One measured point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Point {
@@ -75,81 +87,6 @@ pub struct Point {
     pub stretch: f64,
     /// the field e, or the voltage in kV
     pub value: f64,
-}
-
-/// Which number of a point is bad.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Quantity {
-    /// [`Point::load`]
-    Load,
-    /// [`Point::stretch`]
-    Stretch,
-    /// [`Point::value`]
-    Value,
-}
-
-/// Why a fit cannot be made, or failed.
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum FitError {
-    /// A point whose number is not allowed.
-    #[error("point {index}: {} is not allowed: {allowed}", Num(*value))]
-    BadPoint {
-        /// its index in the data, from 0
-        index: usize,
-        /// which number
-        quantity: Quantity,
-        /// the number
-        value: f64,
-        /// what is allowed
-        allowed: &'static str,
-    },
-    /// Fewer points than parameters plus one (no standard errors without a residual degree of freedom).
-    #[error("{points} point(s) cannot fit {parameters} parameter(s): give at least {}", parameters + 1)]
-    TooFewPoints {
-        /// points given
-        points: usize,
-        /// parameters fitted
-        parameters: usize,
-    },
-    /// The loading itself is not allowed (e.g. lambda1 <= 0).
-    #[error(transparent)]
-    Model(#[from] ModelError),
-    /// No parameter values of the starting grid put every point on a branch (E0^2 > 0) inside
-    /// the material's domain.
-    #[error(
-        "no {family} material puts every point on a loading branch (E0^2 > 0 inside its domain): \
-         are the columns and the closure right?"
-    )]
-    NoStart {
-        /// the family
-        family: &'static str,
-    },
-    /// A parameter the data cannot fix.
-    #[error("the data cannot determine {parameter}: {detail}")]
-    Undetermined {
-        /// its name
-        parameter: &'static str,
-        /// why, and what would help
-        detail: String,
-    },
-    /// The best fit lies on a bound of a parameter.
-    #[error("the best fit puts {parameter} on its bound {} (at {}): the data want a material outside the family's range", Num(*bound), Num(*value))]
-    AtBound {
-        /// its name
-        parameter: &'static str,
-        /// where it ended
-        value: f64,
-        /// the bound
-        bound: f64,
-    },
-    /// Levenberg-Marquardt did not converge.
-    #[error("the fit did not converge in {iterations} iterations (rms residual {})", Num(*rms))]
-    NotConverged {
-        /// iterations taken
-        iterations: usize,
-        /// the rms residual reached
-        rms: f64,
-    },
 }
 
 /// A validated data set.
@@ -273,10 +210,7 @@ impl Fit {
 
     /// The field `e` in the data's units: e itself, or the voltage in kV.
     pub fn in_data_units(&self, data: &Data, e: f64) -> f64 {
-        match (data.units, self.mu_pa) {
-            (Units::Physical { kv_scale }, Some(mu)) => kv_scale * mu.sqrt() * e,
-            _ => e,
-        }
+        data.units.value(e, self.mu_pa)
     }
 
     /// The fitted branch of each load of `data`, in the order of [`Data::loads`].
@@ -292,11 +226,11 @@ impl Fit {
 
     /// The predicted failure of each fitted branch: the first of its crossing with the E_c curve
     /// and its Hessian peak ([`Branch::onset`]).
-    pub fn failures(&self, data: &Data) -> Result<Vec<Failure>, ModelError> {
+    pub fn failures(&self, data: &Data) -> Result<Vec<Failure>, FitError> {
         self.branches(data)?
             .into_iter()
             .map(|(load, branch)| {
-                let onset = branch.onset()?;
+                let onset = branch.onset().map_err(|source| FitError::NoFailure { load, source })?;
                 let (lambda, e) = match (onset.mechanism, onset.lambda_hessian, onset.e_hessian) {
                     (Mechanism::SnapThrough, Some(l), Some(e)) => (l, e),
                     _ => (onset.lambda_at_onset, onset.e_c),
@@ -319,10 +253,8 @@ const RANK_TOLERANCE: f64 = 1e-10;
 /// A parameter is determined when its standard error is below its scale over this (two standard
 /// errors inside the scale, the usual t > 2).
 const SIGNIFICANCE: f64 = 2.0;
-/// A parameter this close to its lower bound (relative) is on it.
+/// A parameter this close to its lower bound (relative) is on it, whatever its standard error.
 const AT_BOUND: f64 = 1e-6;
-/// At a bound the residuals are not orthogonal to the parameter's column: cosine above this.
-const PUSHING: f64 = 1e-4;
 
 /// The fitting problem: the data, the parameters and their ranges.
 struct Problem<'a> {
@@ -330,7 +262,12 @@ struct Problem<'a> {
     data: &'a Data,
     specs: Vec<Calibrated>,
     lowers: Vec<Option<f64>>,
+    /// the point of the largest I - 3, which sets the lock bound
+    lock_at: Option<usize>,
 }
+
+/// E0 at a point and what its derivatives need: (E0, a, W', dW'/dp) with E0^2 = a W' - b.
+type OnBranch = (f64, f64, f64, Vec<f64>);
 
 impl<'a> Problem<'a> {
     fn new(family: Family, data: &'a Data) -> Result<Self, FitError> {
@@ -339,7 +276,7 @@ impl<'a> Problem<'a> {
             specs.push(MU);
         }
         // the largest I - 3 of the data (I depends on the kinematics alone, not on the material)
-        let lock = data
+        let excess = data
             .points
             .iter()
             .map(|p| {
@@ -348,9 +285,9 @@ impl<'a> Problem<'a> {
                     .0
                     - 3.0)
             })
-            .collect::<Result<Vec<f64>, ModelError>>()?
-            .into_iter()
-            .fold(0.0, f64::max);
+            .collect::<Result<Vec<f64>, ModelError>>()?;
+        let lock = excess.iter().copied().fold(0.0, f64::max);
+        let lock_at = excess.iter().position(|&x| x == lock);
         let lowers = specs
             .iter()
             .map(|s| match s.lower {
@@ -364,6 +301,7 @@ impl<'a> Problem<'a> {
             data,
             specs,
             lowers,
+            lock_at,
         })
     }
 
@@ -394,6 +332,20 @@ impl<'a> Problem<'a> {
             .collect()
     }
 
+    /// E0 at point `p` on the branch of `material` under the dimensionless load `s`, with what
+    /// its derivatives need; or why the point is on no branch of it ([`Off::NoField`] for any
+    /// E0^2 <= 0: [`Problem::why_off`] tells a point below its branch).
+    fn on_branch(&self, material: Material, s: f64, p: &Point) -> Result<OnBranch, Off> {
+        let (i, a, b) = Branch::new(material, self.data.loading.closure(s))?.e0_squared_terms(p.stretch)?;
+        let d = material.derivatives(i)?;
+        let grad = material.w1_parameter_gradient(i)?;
+        let e2 = a * d[1] - b;
+        if !(e2 > 0.0 && e2.is_finite()) {
+            return Err(Off::NoField { e0_squared: e2 });
+        }
+        Ok((e2.sqrt(), a, d[1], grad))
+    }
+
     /// Residuals and Jacobian in the natural parameters; `false` where they are not admissible
     /// (a material that cannot be built, a point outside its domain or below its branch).
     fn eval_natural(&self, theta: &[f64], r: &mut [f64], jac: &mut Mat<f64>) -> bool {
@@ -403,25 +355,14 @@ impl<'a> Problem<'a> {
         };
         let mu = theta.get(k).copied();
         for (row, p) in self.data.points.iter().enumerate() {
-            let s = p.load / mu.unwrap_or(1.0);
-            let Ok((i, a, b)) =
-                Branch::new(material, self.data.loading.closure(s)).and_then(|br| br.e0_squared_terms(p.stretch))
-            else {
+            let Ok((e, a, w1, grad)) = self.on_branch(material, p.load / mu.unwrap_or(1.0), p) else {
                 return false;
             };
-            let (Ok(d), Ok(grad)) = (material.derivatives(i), material.w1_parameter_gradient(i)) else {
-                return false;
-            };
-            let e2 = a * d[1] - b;
-            if !(e2 > 0.0 && e2.is_finite()) {
-                return false;
-            }
-            let e = e2.sqrt();
             // dE0/dp = a dW'/dp / (2 E0); in kV with V = kv sqrt(mu) E0
             let (factor, value) = match (self.data.units, mu) {
                 (Units::Physical { kv_scale }, Some(mu)) => {
                     let f = kv_scale * mu.sqrt();
-                    jac[(row, k)] = kv_scale * a * d[1] / (2.0 * mu.sqrt() * e);
+                    jac[(row, k)] = kv_scale * a * w1 / (2.0 * mu.sqrt() * e);
                     (f, f * e)
                 }
                 _ => (1.0, e),
@@ -442,8 +383,9 @@ impl<'a> Problem<'a> {
             .then(|| r.iter().map(|x| x * x).sum())
     }
 
-    /// The best admissible point of the starting grid (natural parameters).
-    fn start(&self) -> Result<Vec<f64>, FitError> {
+    /// The starting grid (natural parameters), each with its best mu (physical data; a material
+    /// with none is left out).
+    fn grid(&self) -> Vec<Vec<f64>> {
         let k = self.materials();
         let mut grid: Vec<Vec<f64>> = vec![Vec::new()];
         for (spec, lower) in self.specs[..k].iter().zip(&self.lowers) {
@@ -465,23 +407,102 @@ impl<'a> Problem<'a> {
                 })
                 .collect();
         }
-        let mut best: Option<(f64, Vec<f64>)> = None;
-        for mut theta in grid {
-            if self.specs.len() > k {
-                match self.best_mu(&theta) {
-                    Some(mu) => theta.push(mu),
-                    None => continue,
-                }
-            }
-            if let Some(c) = self.cost(&theta) {
+        if self.specs.len() == k {
+            return grid;
+        }
+        grid.into_iter()
+            .filter_map(|mut theta| {
+                let mu = self.best_mu(&theta)?;
+                theta.push(mu);
+                Some(theta)
+            })
+            .collect()
+    }
+
+    /// The best admissible point of the starting grid (natural parameters).
+    fn start(&self) -> Result<Vec<f64>, FitError> {
+        let grid = self.grid();
+        let mut best: Option<(f64, &Vec<f64>)> = None;
+        for theta in &grid {
+            if let Some(c) = self.cost(theta) {
                 if best.as_ref().is_none_or(|(b, _)| c < *b) {
                     best = Some((c, theta));
                 }
             }
         }
-        best.map(|(_, t)| t).ok_or(FitError::NoStart {
-            family: self.family.name(),
-        })
+        match best {
+            Some((_, theta)) => Ok(theta.clone()),
+            None => Err(self.off_branch(&grid)),
+        }
+    }
+
+    /// Why no point of `grid` is admissible: the points off the branches of the material that
+    /// leaves the fewest off (of those, the one nearest the others); of them, those off the
+    /// branches of every material of the grid, if any and the data are dimensionless (with
+    /// physical data another mu moves every branch).
+    fn off_branch(&self, grid: &[Vec<f64>]) -> FitError {
+        let k = self.materials();
+        let mut off_count = vec![0usize; self.data.points.len()];
+        let mut tried = 0usize;
+        // the closest so far: its material and mu, its strays, their count and the others' cost
+        let (mut closest, mut best, mut best_key) = (None, Vec::new(), (usize::MAX, f64::INFINITY));
+        for theta in grid {
+            let Ok(material) = self.family.material(&theta[..k]) else {
+                continue;
+            };
+            let mu = theta.get(k).copied();
+            let (mut strays, mut cost) = (Vec::new(), 0.0);
+            for (index, p) in self.data.points.iter().enumerate() {
+                match self.on_branch(material, p.load / mu.unwrap_or(1.0), p) {
+                    Ok((e, ..)) => cost += (self.data.units.value(e, mu) - p.value).powi(2),
+                    Err(why) => {
+                        off_count[index] += 1;
+                        strays.push(Stray { index, why });
+                    }
+                }
+            }
+            tried += 1;
+            if closest.is_none() || (strays.len(), cost) < best_key {
+                (closest, best_key, best) = (Some((material, mu)), (strays.len(), cost), strays);
+            }
+        }
+        let family = self.family.name();
+        let Some((material, mu)) = closest else {
+            let (everywhere, strays) = (false, Vec::new());
+            return FitError::OffBranch {
+                family,
+                tried,
+                closest,
+                everywhere,
+                strays,
+            };
+        };
+        let mut strays = best;
+        let everywhere = self.data.units == Units::Dimensionless && strays.iter().any(|s| off_count[s.index] == tried);
+        if everywhere {
+            strays.retain(|s| off_count[s.index] == tried);
+        }
+        for s in &mut strays {
+            s.why = self.why_off(material, mu, s.index, s.why.clone());
+        }
+        FitError::OffBranch {
+            family,
+            tried,
+            closest,
+            everywhere,
+            strays,
+        }
+    }
+
+    /// `why` point `index` is off the branch of `material` (and `mu`), told as [`Off::Below`]
+    /// where it lies below the branch's unloaded stretch.
+    fn why_off(&self, material: Material, mu: Option<f64>, index: usize, why: Off) -> Off {
+        let p = &self.data.points[index];
+        let closure = self.data.loading.closure(p.load / mu.unwrap_or(1.0));
+        match (&why, Branch::new(material, closure).and_then(|b| b.unloaded_stretch())) {
+            (Off::NoField { .. }, Ok(unloaded)) if p.stretch < unloaded => Off::Below { unloaded },
+            _ => why,
+        }
     }
 
     /// mu minimising sum (V^2/kv^2 - (mu a W' - S b1))^2 at these material parameters: linear
@@ -557,8 +578,8 @@ pub fn fit(family: Family, data: &Data) -> Result<Fit, FitError> {
     let variance = r.iter().map(|x| x * x).sum::<f64>() / (m - p) as f64;
     check_determined(&problem, &theta, variance, &jac)?;
     converged?;
-    check_bounds(&problem, &theta, &r, &jac)?;
     let stderrs = standard_errors(&jac, variance);
+    check_bounds(&problem, &theta, &stderrs)?;
     let k = problem.materials();
     let material = family.material(&theta[..k])?;
     Ok(Fit {
@@ -588,19 +609,23 @@ fn column(jac: &Mat<f64>, k: usize) -> (Vec<f64>, f64) {
     (c, norm)
 }
 
-/// Refuse a minimum on a lower bound: the parameter is within [`AT_BOUND`] of it and the
-/// residuals still pull it there (r not orthogonal to its column).
-fn check_bounds(problem: &Problem<'_>, theta: &[f64], r: &[f64], jac: &Mat<f64>) -> Result<(), FitError> {
-    let r_norm = r.iter().map(|x| x * x).sum::<f64>().sqrt();
+/// Refuse a minimum on a lower bound: the parameter within [`AT_BOUND`] of it, or within
+/// [`SIGNIFICANCE`] standard errors (the data cannot tell it from the bound: a point held at the
+/// lock fits any field there).
+fn check_bounds(problem: &Problem<'_>, theta: &[f64], stderrs: &[f64]) -> Result<(), FitError> {
     for (k, (spec, lower)) in problem.specs.iter().zip(&problem.lowers).enumerate() {
         let Some(bound) = *lower else { continue };
-        let (c, norm) = column(jac, k);
-        let cosine = c.iter().zip(r).map(|(a, b)| a * b).sum::<f64>().abs() / (norm * r_norm);
-        if theta[k] - bound <= AT_BOUND * theta[k].abs().max(1.0) && cosine > PUSHING {
+        let gap = theta[k] - bound;
+        if gap <= AT_BOUND * theta[k].abs().max(1.0) || gap <= SIGNIFICANCE * stderrs[k] {
             return Err(FitError::AtBound {
                 parameter: spec.name,
                 value: theta[k],
+                stderr: stderrs[k],
                 bound,
+                set_by: match spec.lower {
+                    Lower::Lock => problem.lock_at,
+                    _ => None,
+                },
             });
         }
     }

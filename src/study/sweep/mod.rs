@@ -62,15 +62,17 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::engine::memory::Limit;
+use crate::io::toml::{parse as parse_toml, TomlError};
 use crate::run::Problem;
 use crate::scene::{Scene, SceneError};
 
 /// A bad sweep file, or a run of it that is not a valid scene.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SweepError {
-    /// TOML syntax, an unknown key or a wrong type
+    /// TOML syntax, an unknown key or a wrong type, located (line, column, the line with a caret;
+    /// the file, once named by [`SweepError::in_file`])
     #[error("sweep: {0}")]
-    Parse(String),
+    Parse(Box<TomlError>),
     /// an axis without values
     #[error("sweep axis {key}: values is empty; give at least one value")]
     EmptyAxis {
@@ -127,6 +129,16 @@ pub enum SweepError {
     },
 }
 
+impl SweepError {
+    /// The error, the sweep's text being the file `path`: a TOML error then names it.
+    pub fn in_file(self, path: &std::path::Path) -> Self {
+        match self {
+            SweepError::Parse(e) => SweepError::Parse(Box::new(e.in_file(path))),
+            other => other,
+        }
+    }
+}
+
 /// One axis: a scene key and the values it takes, in order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -159,10 +171,7 @@ pub struct SweepFile {
 impl SweepFile {
     /// Parse a sweep file: every axis has values, no key is given twice, the runs can be counted.
     pub fn parse(text: &str) -> Result<Self, SweepError> {
-        let mut file: SweepFile = serde_path_to_error::deserialize(toml::Deserializer::new(text)).map_err(|e| {
-            let path = e.path().to_string();
-            SweepError::Parse(format!("{path}: {}", e.into_inner().message()))
-        })?;
+        let mut file: SweepFile = parse_toml(text).map_err(|e| SweepError::Parse(Box::new(e)))?;
         file.set = flatten(std::mem::take(&mut file.set));
         let mut seen: Vec<(&str, String)> = file.set.keys().map(|k| (k.as_str(), "[set]".to_string())).collect();
         for (k, axis) in file.axis.iter().enumerate() {
@@ -360,15 +369,15 @@ pub fn toml_text(value: &toml::Value) -> String {
     value.to_string()
 }
 
-/// The dotted scene key a scene error is about: the key of a bad value, or the path before
-/// the first `:` of a parse error (`film.betta: unknown field ...`, `voltage.points[1]: ...`)
-/// without its list indices; none for a malformed `--set`.
+/// The dotted scene key a scene error is about: the key of a bad value, or the key path of a
+/// parse error (`film.betta`, `voltage.points[1]`) without its list indices; none for a TOML
+/// syntax error or a malformed `--set`.
 fn scene_key(e: &SceneError) -> Option<String> {
     match e {
         SceneError::Invalid { key, .. } => Some(key.clone()),
-        SceneError::Parse(message) => message.split_once(':').map(|(path, _)| match path.split_once('[') {
+        SceneError::Parse(e) => (!e.key.is_empty()).then(|| match e.key.split_once('[') {
             Some((key, _)) => key.to_string(),
-            None => path.to_string(),
+            None => e.key.clone(),
         }),
         SceneError::MalformedSet(set) => set.split_once('=').map(|(k, _)| k.trim().to_string()),
     }
