@@ -150,7 +150,7 @@ impl FitError {
     }
 
     /// The message, each point it speaks of named by `name` (of its index in the data, from 0);
-    /// [`std::fmt::Display`] names them by [`numbered`].
+    /// [`std::fmt::Display`] names them `point 3` (from 1).
     pub fn describe(&self, name: &dyn Fn(usize) -> String) -> String {
         match self {
             FitError::BadPoint {
