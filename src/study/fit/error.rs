@@ -243,6 +243,6 @@ fn at_bound(
         Num(value),
         Num(stderr),
         Num(bound),
-        super::SIGNIFICANCE
+        super::checks::SIGNIFICANCE
     )
 }
