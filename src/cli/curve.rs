@@ -8,7 +8,7 @@ use thinning::io::csv::write_figure;
 use thinning::io::plot::render;
 use thinning::model::Material;
 use thinning::paper::figures::{
-    creasing_uniaxial, pullin_deadload, pullin_fixed_lambda1, CurveKind, Figure, MarkerKind,
+    creasing_uniaxial, creasing_uniaxial_warnings, pullin_deadload, pullin_fixed_lambda1, CurveKind, Figure, MarkerKind,
 };
 
 use super::error::CliError;
@@ -80,6 +80,12 @@ pub(crate) enum CurveCommand {
 /// summary goes to stderr, so that stdout holds the data and nothing else.
 pub(crate) fn run(which: &CurveCommand, out: &mut dyn Write) -> Result<(), CliError> {
     let (figure, output) = figure(which)?;
+    if let CurveCommand::CreasingUniaxial { material, .. } = which {
+        for w in creasing_uniaxial_warnings(&material.0) {
+            // stderr is the last resort for messages: if even it fails, there is nowhere to say so
+            let _ = writeln!(std::io::stderr(), "warning: {w}");
+        }
+    }
     let csv_on_stdout = output.out == Some(CsvTarget::Stdout);
     if csv_on_stdout && output.json {
         return Err(CliError::Usage(

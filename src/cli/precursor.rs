@@ -121,14 +121,11 @@ fn describe(r: &Report, at: &str, out: &mut dyn Write) -> Result<(), CliError> {
     let p = &r.precursor;
     let opt = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.6}"));
     writeln!(out, "{} film, {at}, beta = {}", r.film, r.beta)?;
-    writeln!(
-        out,
-        "E = {} (E_c = {:.6}, E/E_c = {:.4}): lambda3 = {:.6}",
-        p.e,
-        p.e_c,
-        p.e / p.e_c,
-        p.lambda3
-    )?;
+    let threshold = match p.e_c {
+        Some(e_c) => format!("E_c = {e_c:.6}, E/E_c = {:.4}", p.e / e_c),
+        None => "no E_c found".to_string(),
+    };
+    writeln!(out, "E = {} ({threshold}): lambda3 = {:.6}", p.e, p.lambda3)?;
     writeln!(
         out,
         "phi'' = {:.6}, a1 = {:.6e}, a2 = {:.6e}; unstable direction {}",

@@ -41,6 +41,24 @@ pub enum ModelError {
         to: f64,
     },
 
+    /// A field beyond an unconstrained film's homogeneous branch: E0(lambda) stays below `e`
+    /// on the whole branch, so that the film has no homogeneous state there (it has snapped
+    /// through, or its branch only approaches a bound). Bad input, like a stretch past a lock.
+    #[error(
+        "E = {} is beyond the film's homogeneous branch: no homogeneous state there ({})",
+        Num(*e),
+        match largest {
+            Some(l) => format!("the branch's field E0 reaches {} at most", Num(*l)),
+            None => "the branch's largest field is not known".to_string(),
+        }
+    )]
+    BeyondBranch {
+        /// the field asked for
+        e: f64,
+        /// the supremum of E0 along the branch, where known ([`crate::model::Branch::largest_field`])
+        largest: Option<f64>,
+    },
+
     /// A search whose first step already leaves the material's domain: the admissible range
     /// is too narrow to search (e.g. a Gent material whose jm locks it almost at once).
     #[error(
@@ -58,6 +76,34 @@ pub enum ModelError {
         step: f64,
         /// what the material said there
         domain: String,
+    },
+}
+
+/// What the model computes but cannot vouch for: the caller decides whether and how to say so
+/// (the command line prints each on stderr); the model never prints.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ModelWarning {
+    /// The five-term Arruda-Boyce series evaluated past the 8-chain model's lock I = 3n (its
+    /// chains fully extended at stretch sqrt(n)): there the series is a polynomial in I, no
+    /// longer the 8-chain model it truncates.
+    #[error(
+        "{material}: the five-term Arruda-Boyce series is evaluated past the 8-chain lock I = 3n = {} \
+         (from {variable} = {:.4}, up to I = {:.1}), where it no longer stands for the 8-chain model",
+        Num(*lock),
+        Num(*from),
+        Num(*reached)
+    )]
+    PastChainLock {
+        /// the material's spec
+        material: String,
+        /// the lock's invariant, 3n
+        lock: f64,
+        /// the loading variable by name, e.g. `lambda`
+        variable: &'static str,
+        /// where the curve passes the lock
+        from: f64,
+        /// the largest invariant the curve reaches
+        reached: f64,
     },
 }
 

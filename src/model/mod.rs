@@ -11,7 +11,7 @@ pub mod roots;
 pub mod stability;
 pub mod threshold;
 
-pub use error::{ModelError, Result};
+pub use error::{ModelError, ModelWarning, Result};
 pub use film::{Closure, Density, Film};
 pub use jet::Jet;
 pub use material::Material;

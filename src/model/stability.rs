@@ -177,8 +177,9 @@ pub fn paper_omega(film: &Film, e: f64) -> Option<f64> {
 pub struct Precursor {
     /// the field E
     pub e: f64,
-    /// the film's catastrophic-thinning field
-    pub e_c: f64,
+    /// the film's catastrophic-thinning field; none where the model finds none in range (say, a
+    /// material that locks before the film creases)
+    pub e_c: Option<f64>,
     /// lambda3^0(E)
     pub lambda3: f64,
     /// phi''(lambda3^0)
@@ -213,10 +214,10 @@ pub struct FastestFields {
 
 impl Precursor {
     /// The precursor of `film` at field `e`, with the fastest mode for `beta` > 0 (`None` or
-    /// `Some(0)` leaves it out); the film's E_c from [`Film::onset_field`].
+    /// `Some(0)` leaves it out); the film's E_c from [`Film::onset_in_range`].
     pub fn new(film: &Film, e: f64, beta: Option<f64>) -> Result<Self> {
         let lin = Linearisation::at(film, e)?;
-        let e_c = film.onset_field()?;
+        let e_c = film.onset_in_range()?;
         let k_n = lin.neutral_wavenumber();
         let fastest = beta.filter(|&b| b > 0.0).map(|b| {
             let f = lin.fastest(b);

@@ -277,6 +277,35 @@ impl Branch {
         brent(f, a, b, 1e-15, name)
     }
 
+    /// The supremum of E0 along the branch above its unloaded stretch, where it is known: the
+    /// larger of the first Hessian peak's E0 and [`Branch::limiting_field`]; none where E0 grows
+    /// without bound (a material that stiffens, or locks). A field above it has no homogeneous
+    /// state ([`ModelError::BeyondBranch`]).
+    pub fn largest_field(&self) -> Result<Option<f64>> {
+        let Some(limit) = self.limiting_field() else {
+            return Ok(None);
+        };
+        let peak = self.hessian_peak(self.unloaded_stretch()?)?;
+        Ok(Some(peak.map_or(limit, |(_, e)| e.max(limit))))
+    }
+
+    /// The limit of E0 as the loading stretch grows without bound, for a material whose W' is
+    /// a constant (neo-Hookean, W' = 1/2); none for the others, whose W' grows with I (or
+    /// diverges at a lock) and with it E0. With E0^2 = a W' - b ([`Branch::e0_squared_terms`]),
+    /// b -> 0 for both closures, a = 2 (lambda^-2 - lambda^-8) -> 0 for the equibiaxial one and
+    /// a = (2 lambda - 2 lambda^-3 / lambda1^2) / (lambda1^2 lambda) -> 2 / lambda1^2 at fixed
+    /// lambda1: the limit is 0, resp. sqrt(2 W') / lambda1 (1 / lambda1 for neo-Hookean).
+    pub fn limiting_field(&self) -> Option<f64> {
+        if !self.material.is_linear() {
+            return None;
+        }
+        let w1 = self.material.w1(3.0).ok()?;
+        Some(match self.closure {
+            Closure::Equibiaxial { .. } => 0.0,
+            Closure::FixedLambda1 { lambda1, .. } => (2.0 * w1).sqrt() / lambda1,
+        })
+    }
+
     /// The first local maximum of E0 above `from`, if any in range: (lambda, E0).
     pub fn hessian_peak(&self, from: f64) -> Result<Option<(f64, f64)>> {
         let slope = |l: f64| self.e0_squared(l).map(|(_, d)| d);
@@ -349,8 +378,52 @@ impl Film {
         }
     }
 
+    /// [`Film::onset_field`], none where its search finds no root in range (other errors,
+    /// such as a state past a lock, are returned).
+    pub fn onset_in_range(&self) -> Result<Option<f64>> {
+        match self.onset_field() {
+            Ok(e_c) => Ok(Some(e_c)),
+            Err(ModelError::NoRoot { .. } | ModelError::DomainTooNarrow { .. }) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
     /// [`Film::onset_field`], none where the model finds no crossing.
     pub fn threshold(&self) -> Option<f64> {
         self.onset_field().ok()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The branch's largest field against its closed forms: fixed lambda1, neo-Hookean,
+    /// E0^2 = (1 - 1/(lambda1^2 lambda2^4) - s2/lambda2) / lambda1^2 rises to 1/lambda1^2 for s2 >= 0
+    /// (no peak); equibiaxial, E0^2 = lambda^-2 - lambda^-8 peaks at lambda^6 = 4, E0 =
+    /// sqrt(3)/2 2^(-1/3); a negative traction adds a peak above the limit, at lambda2^3 =
+    /// -4/(lambda1^2 s2); stiffening and locking materials have none.
+    #[test]
+    fn the_largest_field_of_a_branch_is_its_closed_form() {
+        let nh = Material::NeoHookean;
+        let largest = |closure| Branch::new(nh, closure).unwrap().largest_field().unwrap().unwrap();
+        for lambda1 in [1.5, 2.0, 3.0] {
+            for traction in [0.0, 0.3] {
+                let got = largest(Closure::FixedLambda1 { lambda1, traction });
+                assert_eq!(got, 1.0 / lambda1, "lambda1 = {lambda1}, s2 = {traction}");
+            }
+        }
+        let peak = largest(Closure::Equibiaxial { dead_load: 0.0 });
+        let want = 3f64.sqrt() / 2.0 * 2f64.powf(-1.0 / 3.0);
+        assert!((peak - want).abs() < 1e-12, "{peak} vs {want}");
+        let (lambda1, s2) = (2.0f64, -0.5f64);
+        let l2 = (-4.0 / (lambda1 * lambda1 * s2)).cbrt();
+        let want = ((1.0 - 1.0 / (lambda1 * lambda1 * l2.powi(4)) - s2 / l2) / (lambda1 * lambda1)).sqrt();
+        let got = largest(Closure::FixedLambda1 { lambda1, traction: s2 });
+        assert!(got > 1.0 / lambda1 && (got - want).abs() < 1e-12, "{got} vs {want}");
+        for m in [Material::gent(97.2).unwrap(), Material::arruda_boyce(2.0).unwrap()] {
+            let b = Branch::new(m, Closure::Equibiaxial { dead_load: 0.0 }).unwrap();
+            assert_eq!(b.largest_field().unwrap(), None, "{m}");
+        }
     }
 }

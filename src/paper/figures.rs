@@ -10,7 +10,9 @@
 
 use serde::Serialize;
 
-use crate::model::{ec_uniaxial_creasing, Branch, Closure, Material, ModelError, Result, UnconstrainedOnset};
+use crate::model::{
+    ec_uniaxial_creasing, Branch, Closure, Material, ModelError, ModelWarning, Result, UnconstrainedOnset,
+};
 
 /// sqrt(2/3), the neo-Hookean E_c without pre-stretch: the normalisation of Fig. 4.
 const SQRT_TWO_THIRDS: f64 = 0.816_496_580_927_726;
@@ -157,8 +159,53 @@ where
     Ok(points)
 }
 
+/// The stretch at which Fig. 4's state (I = lambda^2 + 2/lambda) reaches the 8-chain lock I = 3n
+/// of an Arruda-Boyce `material`, if it does within the figure's range: the largest root of
+/// lambda^3 - 3n lambda + 2 = 0, lambda = 2 sqrt(n) cos(acos(-n^(-3/2)) / 3) (n >= 1; below,
+/// the reference state I = 3 is already past the lock: lambda = 1).
+fn uniaxial_chain_lock(material: &Material) -> Option<f64> {
+    let lock = material.chain_lock()?;
+    let n = lock / 3.0;
+    let lambda = if n >= 1.0 {
+        2.0 * n.sqrt() * ((-n.powf(-1.5)).acos() / 3.0).cos()
+    } else {
+        CREASING_STRETCH.0
+    };
+    (lambda < CREASING_STRETCH.1).then_some(lambda)
+}
+
+/// What Fig. 4 computes but cannot vouch for: each Arruda-Boyce curve that passes the 8-chain
+/// lock within lambda = 1..6 ([`ModelWarning::PastChainLock`]).
+pub fn creasing_uniaxial_warnings(materials: &[Material]) -> Vec<ModelWarning> {
+    let b = CREASING_STRETCH.1;
+    materials
+        .iter()
+        .filter_map(|m| {
+            let from = uniaxial_chain_lock(m)?;
+            Some(ModelWarning::PastChainLock {
+                material: m.to_string(),
+                lock: m.chain_lock()?,
+                variable: "lambda",
+                from,
+                reached: b * b + 2.0 / b,
+            })
+        })
+        .collect()
+}
+
+/// Fig. 4's legend entry of `material`: its spec, and where an Arruda-Boyce curve passes the
+/// 8-chain lock ([`creasing_uniaxial_warnings`]).
+fn creasing_legend(material: &Material) -> String {
+    match uniaxial_chain_lock(material) {
+        Some(from) => format!("{material} (past the chain lock I = 3n from λ = {from:.2})"),
+        None => material.to_string(),
+    }
+}
+
 /// Fig. 4: E_c / sqrt(2/3) against lambda = 1..6 for lambda1 = lambda, lambda2 = lambda3 = lambda^(-1/2),
-/// one curve per material (each ends at its lock, if it has one).
+/// one curve per material (each ends at its lock, if it has one; an Arruda-Boyce curve's legend
+/// says where it passes the 8-chain lock, past which the five-term series is no longer the
+/// 8-chain model, [`creasing_uniaxial_warnings`]).
 pub fn creasing_uniaxial(materials: &[Material], points: usize) -> Result<Figure> {
     at_least_one("number of materials", materials)?;
     let (a, b) = CREASING_STRETCH;
@@ -174,7 +221,7 @@ pub fn creasing_uniaxial(materials: &[Material], points: usize) -> Result<Figure
             Ok(Curve {
                 kind: CurveKind::EcNormalised,
                 param: m.to_string(),
-                legend: m.to_string(),
+                legend: creasing_legend(m),
                 points,
             })
         })
@@ -357,6 +404,28 @@ fn value_range(curves: &[Curve]) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Fig. 4's state reaches the 8-chain lock where lambda^2 + 2/lambda = 3n: n = 2..7 all within
+    /// lambda = 1..6, neo-Hookean and Gent never (no chain lock).
+    #[test]
+    fn the_uniaxial_chain_lock_solves_its_cubic() {
+        for n in 2..=7 {
+            let m = Material::arruda_boyce(n as f64).unwrap();
+            let l = uniaxial_chain_lock(&m).unwrap();
+            assert!(
+                (l * l + 2.0 / l - 3.0 * n as f64).abs() < 1e-12,
+                "n = {n}: lambda = {l}"
+            );
+        }
+        let far = Material::arruda_boyce(20.0).unwrap();
+        assert_eq!(uniaxial_chain_lock(&far), None, "I = 60 lies past lambda = 6");
+        let all = [
+            Material::NeoHookean,
+            Material::gent(10.0).unwrap(),
+            Material::arruda_boyce(2.0).unwrap(),
+        ];
+        assert_eq!(creasing_uniaxial_warnings(&all).len(), 1);
+    }
 
     /// JSON (`thinning curve --json`) and CSV name every kind alike.
     #[test]

@@ -118,7 +118,8 @@ pub struct Landscape {
 
 impl Landscape {
     /// The landscape of `film` at `fields` on `points` x `points` samples. The lambda3 axis spans
-    /// the homogeneous states widened by sqrt(2 / phi'') each side (phi rises by about 1 over it);
+    /// each field's homogeneous state widened by its sqrt(2 / phi'') each side (phi rises by
+    /// about 1 over it; below, by half the state at most), the fields' ranges joined;
     /// the gradient axis runs from 0 to 1 / sqrt(max |a|) (the gradient term reaches about 1).
     pub fn new(title: String, film: &Film, fields: &[f64], points: usize) -> Result<Self> {
         if fields.is_empty() {
@@ -132,14 +133,17 @@ impl Landscape {
             .iter()
             .map(|&e| Linearisation::at(film, e))
             .collect::<Result<Vec<_>>>()?;
-        let (mut lo, mut hi, mut width, mut a_max) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64);
+        let (mut lo, mut hi, mut a_max) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
         for l in &lins {
-            lo = lo.min(l.lambda3);
-            hi = hi.max(l.lambda3);
-            width = width.max((2.0 / l.phi2.abs()).sqrt());
+            // each field's own range: the hull of ranges inside the material's domain (an
+            // interval in lambda3) lies inside it too, where one field's width about another's
+            // state might not
+            let width = (2.0 / l.phi2.abs()).sqrt();
+            lo = lo.min((l.lambda3 - width).max(0.5 * l.lambda3));
+            hi = hi.max(l.lambda3 + width);
             a_max = a_max.max(l.unstable_coefficient().abs());
         }
-        let lambda3 = linspace((lo - width).max(0.5 * lo), hi + width, points);
+        let lambda3 = linspace(lo, hi, points);
         let grad = linspace(0.0, 1.0 / a_max.max(1e-6).sqrt(), points);
         let panels = lins
             .iter()

@@ -422,7 +422,7 @@ fn output(problem: &Problem, st: &Stepper, e_c: Option<f64>, l3_prev: Option<f64
     let film = &problem.film;
     let (t, e) = (st.time(), st.field_strength());
     let l3_hom = match l3_prev {
-        Some(prev) => film.homogeneous_lambda3_from(e, prev * 1.2).ok(),
+        Some(prev) => film.homogeneous_lambda3_near(e, prev).ok(),
         None => film.homogeneous_lambda3(e).ok(),
     };
     let ev = *st.evaluation();

@@ -159,6 +159,15 @@ impl Material {
         }
     }
 
+    /// The invariant I = 3n of the 8-chain lock behind the five-term Arruda-Boyce series (none
+    /// for the other materials): the series is defined past it, but no longer the 8-chain model.
+    pub fn chain_lock(&self) -> Option<f64> {
+        match *self {
+            Material::ArrudaBoyce { n, .. } => Some(3.0 * n),
+            _ => None,
+        }
+    }
+
     /// Is the invariant `i` inside the domain?
     #[inline]
     pub fn admits(&self, i: f64) -> bool {
