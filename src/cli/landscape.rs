@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 use thinning::io::csv::write_landscape;
 use thinning::io::plot::theory::render_landscape;
+use thinning::number::Num;
 use thinning::paper::theory::{direction_name, Landscape};
 
 use super::error::CliError;
@@ -45,12 +46,14 @@ pub(crate) fn run(args: &LandscapeArgs, out: &mut dyn Write) -> Result<(), CliEr
             "--e {e} is not allowed: every field must be finite and >= 0"
         )));
     }
+    let listed: Vec<String> = fields.iter().map(|e| Num(*e).to_string()).collect();
+    let at_fields = format!("{at} --e {}", listed.join(","));
     let title = format!("Energy landscape ψ/μ = φ(λ3) + a(λ3) |∇λ3|², {at} (Fig. 6)");
     let (landscape, notes) = paths::csv_and_plot(
         &args.out,
         args.plot.as_ref(),
         args.overwrite,
-        || Landscape::new(title, &film, fields, args.points as usize).map_err(|e| CliError::model_at(&at, e)),
+        || Landscape::new(title, &film, fields, args.points as usize).map_err(|e| CliError::model_at(&at_fields, e)),
         |l, csv| write_landscape(l, csv),
         |l, t| render_landscape(l, &t.path, t.format),
     )?;

@@ -16,8 +16,6 @@
 use super::error::{finite, positive, ModelError, Result};
 use super::jet::Jet;
 use super::material::Material;
-use super::roots::{brent, scan, toward_edge, Edge, Named};
-use super::threshold::Branch;
 
 /// The in-plane closure of an unconstrained film (MODEL 3b).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,88 +183,4 @@ impl Film {
             }
         }
     }
-
-    /// The homogeneous thickness stretch lambda3^0(E): the largest root of d phi/d lambda3 = 0,
-    /// which is the stable branch connected to the unloaded state (thinning lowers lambda3).
-    ///
-    /// Scans down from above the reference state on a 0.5% geometric grid and refines with
-    /// Brent. Beyond a snap-through (no stable root) the result is [`ModelError::NoRoot`], for
-    /// an unconstrained film [`ModelError::BeyondBranch`] with the largest field its branch
-    /// reaches ([`Branch::largest_field`]).
-    pub fn homogeneous_lambda3(&self, e: f64) -> Result<f64> {
-        self.homogeneous_lambda3_from(e, self.reference_lambda3())
-    }
-
-    /// [`Film::homogeneous_lambda3`] continued from `prev`, the state of a nearby field (the
-    /// previous one on a ramp): the scan starts at 1.2 `prev`, or, where that lies beyond the
-    /// material's domain, between `prev` and the domain's edge (where `d phi / d lambda3` first
-    /// changes sign from its value at `prev`, or at the edge).
-    pub fn homogeneous_lambda3_near(&self, e: f64, prev: f64) -> Result<f64> {
-        let mut dphi = |l3: f64| self.density(l3, e).map(|d| d.phi.d);
-        let mut start = 1.2 * prev;
-        if let Err(ModelError::OutsideDomain { .. }) = dphi(start) {
-            let f_prev = dphi(prev)?;
-            start = match toward_edge(&mut dphi, prev, f_prev, start)? {
-                Edge::Bracket(_, b) => b,
-                Edge::Reached(last) => last,
-            };
-        }
-        self.homogeneous_lambda3_from(e, start)
-    }
-
-    /// [`Film::homogeneous_lambda3`] scanning from `start`.
-    pub fn homogeneous_lambda3_from(&self, e: f64, start: f64) -> Result<f64> {
-        let mut dphi = |l3: f64| self.density(l3, e).map(|d| d.phi.d);
-        let name = Named {
-            what: "homogeneous state (d phi / d lambda3 = 0)",
-            variable: "lambda3",
-        };
-        let hi = climb(&mut dphi, start, name)?;
-        let (a, b) = scan(&mut dphi, hi, 0.995, 1e-6 * start, name).map_err(|err| self.beyond_branch(e, err))?;
-        brent(dphi, b, a, 1e-15 * a, name)
-    }
-
-    /// The error of a scan that found no homogeneous state at `e`: for an unconstrained film
-    /// [`ModelError::BeyondBranch`], with the largest field of its branch where known.
-    fn beyond_branch(&self, e: f64, err: ModelError) -> ModelError {
-        match (err, Branch::of(self)) {
-            (ModelError::NoRoot { .. }, Some(branch)) => ModelError::BeyondBranch {
-                e,
-                largest: branch.largest_field().ok().flatten(),
-            },
-            (err, _) => err,
-        }
-    }
-}
-
-/// The least point at or above `start` where `dphi` > 0, walking up by 5%: the top of the
-/// homogeneous scan (the largest root lies below it). A step past the material's domain is
-/// bisected back towards the edge, where `dphi` often diverges to +infinity (a lock).
-fn climb<F>(dphi: &mut F, start: f64, name: Named) -> Result<f64>
-where
-    F: FnMut(f64) -> Result<f64>,
-{
-    let (mut hi, mut f_hi) = (start, dphi(start)?);
-    while f_hi <= 0.0 {
-        let next = hi * 1.05;
-        if next > 1e3 * start {
-            return Err(ModelError::NoRoot {
-                what: name.what,
-                variable: name.variable,
-                from: start,
-                to: next,
-            });
-        }
-        match dphi(next) {
-            Ok(v) => (hi, f_hi) = (next, v),
-            Err(e @ ModelError::OutsideDomain { .. }) => {
-                return match toward_edge(dphi, hi, f_hi, next)? {
-                    Edge::Bracket(_, b) => Ok(b),
-                    Edge::Reached(_) => Err(e),
-                }
-            }
-            Err(e) => return Err(e),
-        }
-    }
-    Ok(hi)
 }
