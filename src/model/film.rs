@@ -16,7 +16,6 @@
 use super::error::{finite, positive, ModelError, Result};
 use super::jet::Jet;
 use super::material::Material;
-use super::roots::{brent, scan, Named};
 
 /// The in-plane closure of an unconstrained film (MODEL 3b).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -183,38 +182,5 @@ impl Film {
                 Ok(Density { phi, a1, a2 })
             }
         }
-    }
-
-    /// The homogeneous thickness stretch lambda3^0(E): the largest root of d phi/d lambda3 = 0,
-    /// which is the stable branch connected to the unloaded state (thinning lowers lambda3).
-    ///
-    /// Scans down from above the reference state on a 0.5% geometric grid and refines with
-    /// Brent. Beyond a snap-through (no stable root) the result is [`ModelError::NoRoot`].
-    pub fn homogeneous_lambda3(&self, e: f64) -> Result<f64> {
-        self.homogeneous_lambda3_from(e, self.reference_lambda3())
-    }
-
-    /// [`Film::homogeneous_lambda3`] scanning from `start` (e.g. the previous state on a ramp).
-    pub fn homogeneous_lambda3_from(&self, e: f64, start: f64) -> Result<f64> {
-        let dphi = |l3: f64| self.density(l3, e).map(|d| d.phi.d);
-        let name = Named {
-            what: "homogeneous state (d phi / d lambda3 = 0)",
-            variable: "lambda3",
-        };
-        // climb until phi' > 0: the largest root lies below
-        let mut hi = start;
-        while dphi(hi)? <= 0.0 {
-            hi *= 1.05;
-            if hi > 1e3 * start {
-                return Err(ModelError::NoRoot {
-                    what: name.what,
-                    variable: name.variable,
-                    from: start,
-                    to: hi,
-                });
-            }
-        }
-        let (a, b) = scan(dphi, hi, 0.995, 1e-6 * start, name)?;
-        brent(dphi, b, a, 1e-15 * a, name)
     }
 }

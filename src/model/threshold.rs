@@ -1,7 +1,9 @@
 //! Thresholds of docs/model.md section 4 (equation numbers are that document's), no time stepping: the catastrophic-thinning field E_c (4.1) of a
 //! constrained film, incompressible or self-consistently compressible; the homogeneous branch
 //! E0 (4.2) of an unconstrained film, its Hessian (snap-through) peak and its first crossing with
-//! the E_c curve; which failure comes first and which direction goes unstable.
+//! the E_c curve; which failure comes first and which direction goes unstable; and the
+//! homogeneous state lambda3^0(E) of a film on which they rest ([`Film::homogeneous_lambda3`]),
+//! refused beyond an unconstrained film's branch ([`Branch::largest_field`]).
 
 use serde::Serialize;
 
@@ -9,7 +11,7 @@ use super::error::{positive, ModelError, Result};
 use super::film::{Closure, Film};
 use super::jet::Jet;
 use super::material::Material;
-use super::roots::{brent, scan, Named};
+use super::roots::{brent, scan, toward_edge, Edge, Named};
 
 /// 2/sqrt(3).
 const TWO_OVER_SQRT3: f64 = 1.154_700_538_379_251_5;
@@ -277,6 +279,35 @@ impl Branch {
         brent(f, a, b, 1e-15, name)
     }
 
+    /// The supremum of E0 along the branch above its unloaded stretch, where it is known: the
+    /// larger of the first Hessian peak's E0 and [`Branch::limiting_field`]; none where E0 grows
+    /// without bound (a material that stiffens, or locks). A field above it has no homogeneous
+    /// state ([`ModelError::BeyondBranch`]).
+    pub fn largest_field(&self) -> Result<Option<f64>> {
+        let Some(limit) = self.limiting_field() else {
+            return Ok(None);
+        };
+        let peak = self.hessian_peak(self.unloaded_stretch()?)?;
+        Ok(Some(peak.map_or(limit, |(_, e)| e.max(limit))))
+    }
+
+    /// The limit of E0 as the loading stretch grows without bound, for a material whose W' is
+    /// a constant (neo-Hookean, W' = 1/2); none for the others, whose W' grows with I (or
+    /// diverges at a lock) and with it E0. With E0^2 = a W' - b ([`Branch::e0_squared_terms`]),
+    /// b -> 0 for both closures, a = 2 (lambda^-2 - lambda^-8) -> 0 for the equibiaxial one and
+    /// a = (2 lambda - 2 lambda^-3 / lambda1^2) / (lambda1^2 lambda) -> 2 / lambda1^2 at fixed
+    /// lambda1: the limit is 0, resp. sqrt(2 W') / lambda1 (1 / lambda1 for neo-Hookean).
+    pub fn limiting_field(&self) -> Option<f64> {
+        if !self.material.is_linear() {
+            return None;
+        }
+        let w1 = self.material.w1(3.0).ok()?;
+        Some(match self.closure {
+            Closure::Equibiaxial { .. } => 0.0,
+            Closure::FixedLambda1 { lambda1, .. } => (2.0 * w1).sqrt() / lambda1,
+        })
+    }
+
     /// The first local maximum of E0 above `from`, if any in range: (lambda, E0).
     pub fn hessian_peak(&self, from: f64) -> Result<Option<(f64, f64)>> {
         let slope = |l: f64| self.e0_squared(l).map(|(_, d)| d);
@@ -335,6 +366,58 @@ impl Branch {
 }
 
 impl Film {
+    /// The homogeneous thickness stretch lambda3^0(E): the largest root of d phi/d lambda3 = 0,
+    /// which is the stable branch connected to the unloaded state (thinning lowers lambda3).
+    ///
+    /// Scans down from above the reference state on a 0.5% geometric grid and refines with
+    /// Brent. Beyond a snap-through (no stable root) the result is [`ModelError::NoRoot`], for
+    /// an unconstrained film [`ModelError::BeyondBranch`] with the largest field its branch
+    /// reaches ([`Branch::largest_field`]).
+    pub fn homogeneous_lambda3(&self, e: f64) -> Result<f64> {
+        self.homogeneous_lambda3_from(e, self.reference_lambda3())
+    }
+
+    /// [`Film::homogeneous_lambda3`] continued from `prev`, the state of a nearby field (the
+    /// previous one on a ramp): the scan starts at 1.2 `prev`, or, where that lies beyond the
+    /// material's domain, between `prev` and the domain's edge (where `d phi / d lambda3` first
+    /// changes sign from its value at `prev`, or at the edge).
+    pub fn homogeneous_lambda3_near(&self, e: f64, prev: f64) -> Result<f64> {
+        let mut dphi = |l3: f64| self.density(l3, e).map(|d| d.phi.d);
+        let mut start = 1.2 * prev;
+        if let Err(ModelError::OutsideDomain { .. }) = dphi(start) {
+            let f_prev = dphi(prev)?;
+            start = match toward_edge(&mut dphi, prev, f_prev, start)? {
+                Edge::Bracket(_, b) => b,
+                Edge::Reached(last) => last,
+            };
+        }
+        self.homogeneous_lambda3_from(e, start)
+    }
+
+    /// [`Film::homogeneous_lambda3`] scanning from `start`.
+    pub fn homogeneous_lambda3_from(&self, e: f64, start: f64) -> Result<f64> {
+        let mut dphi = |l3: f64| self.density(l3, e).map(|d| d.phi.d);
+        let name = Named {
+            what: "homogeneous state (d phi / d lambda3 = 0)",
+            variable: "lambda3",
+        };
+        let hi = climb(&mut dphi, start, name)?;
+        let (a, b) = scan(&mut dphi, hi, 0.995, 1e-6 * start, name).map_err(|err| self.beyond_branch(e, err))?;
+        brent(dphi, b, a, 1e-15 * a, name)
+    }
+
+    /// The error of a scan that found no homogeneous state at `e`: for an unconstrained film
+    /// [`ModelError::BeyondBranch`], with the largest field of its branch where known.
+    fn beyond_branch(&self, e: f64, err: ModelError) -> ModelError {
+        match (err, Branch::of(self)) {
+            (ModelError::NoRoot { .. }, Some(branch)) => ModelError::BeyondBranch {
+                e,
+                largest: branch.largest_field().ok().flatten(),
+            },
+            (err, _) => err,
+        }
+    }
+
     /// The model's E_c for the film: the constrained onset (creasing) or the onset of the
     /// unconstrained branch (pull-in), or the typed error of the search.
     pub fn onset_field(&self) -> Result<f64> {
@@ -349,8 +432,84 @@ impl Film {
         }
     }
 
+    /// [`Film::onset_field`], none where its search finds no root in range (other errors,
+    /// such as a state past a lock, are returned).
+    pub fn onset_in_range(&self) -> Result<Option<f64>> {
+        match self.onset_field() {
+            Ok(e_c) => Ok(Some(e_c)),
+            Err(ModelError::NoRoot { .. } | ModelError::DomainTooNarrow { .. }) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
     /// [`Film::onset_field`], none where the model finds no crossing.
     pub fn threshold(&self) -> Option<f64> {
         self.onset_field().ok()
+    }
+}
+
+/// The least point at or above `start` where `dphi` > 0, walking up by 5%: the top of the
+/// homogeneous scan (the largest root lies below it). A step past the material's domain is
+/// bisected back towards the edge, where `dphi` often diverges to +infinity (a lock).
+fn climb<F>(dphi: &mut F, start: f64, name: Named) -> Result<f64>
+where
+    F: FnMut(f64) -> Result<f64>,
+{
+    let (mut hi, mut f_hi) = (start, dphi(start)?);
+    while f_hi <= 0.0 {
+        let next = hi * 1.05;
+        if next > 1e3 * start {
+            return Err(ModelError::NoRoot {
+                what: name.what,
+                variable: name.variable,
+                from: start,
+                to: next,
+            });
+        }
+        match dphi(next) {
+            Ok(v) => (hi, f_hi) = (next, v),
+            Err(e @ ModelError::OutsideDomain { .. }) => {
+                return match toward_edge(dphi, hi, f_hi, next)? {
+                    Edge::Bracket(_, b) => Ok(b),
+                    Edge::Reached(_) => Err(e),
+                }
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The branch's largest field against its closed forms: fixed lambda1, neo-Hookean,
+    /// E0^2 = (1 - 1/(lambda1^2 lambda2^4) - s2/lambda2) / lambda1^2 rises to 1/lambda1^2 for s2 >= 0
+    /// (no peak); equibiaxial, E0^2 = lambda^-2 - lambda^-8 peaks at lambda^6 = 4, E0 =
+    /// sqrt(3)/2 2^(-1/3); a negative traction adds a peak above the limit, at lambda2^3 =
+    /// -4/(lambda1^2 s2); stiffening and locking materials have none.
+    #[test]
+    fn the_largest_field_of_a_branch_is_its_closed_form() {
+        let nh = Material::NeoHookean;
+        let largest = |closure| Branch::new(nh, closure).unwrap().largest_field().unwrap().unwrap();
+        for lambda1 in [1.5, 2.0, 3.0] {
+            for traction in [0.0, 0.3] {
+                let got = largest(Closure::FixedLambda1 { lambda1, traction });
+                assert_eq!(got, 1.0 / lambda1, "lambda1 = {lambda1}, s2 = {traction}");
+            }
+        }
+        let peak = largest(Closure::Equibiaxial { dead_load: 0.0 });
+        let want = 3f64.sqrt() / 2.0 * 2f64.powf(-1.0 / 3.0);
+        assert!((peak - want).abs() < 1e-12, "{peak} vs {want}");
+        let (lambda1, s2) = (2.0f64, -0.5f64);
+        let l2 = (-4.0 / (lambda1 * lambda1 * s2)).cbrt();
+        let want = ((1.0 - 1.0 / (lambda1 * lambda1 * l2.powi(4)) - s2 / l2) / (lambda1 * lambda1)).sqrt();
+        let got = largest(Closure::FixedLambda1 { lambda1, traction: s2 });
+        assert!(got > 1.0 / lambda1 && (got - want).abs() < 1e-12, "{got} vs {want}");
+        for m in [Material::gent(97.2).unwrap(), Material::arruda_boyce(2.0).unwrap()] {
+            let b = Branch::new(m, Closure::Equibiaxial { dead_load: 0.0 }).unwrap();
+            assert_eq!(b.largest_field().unwrap(), None, "{m}");
+        }
     }
 }
