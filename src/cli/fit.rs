@@ -228,7 +228,7 @@ fn with_error(value: f64, stderr: f64) -> String {
 fn describe(report: &Report, fitted: &Fit, data: &Data, out: &mut dyn Write) -> Result<(), CliError> {
     let loads = data.loads().len();
     let closure = match report.lambda1 {
-        Some(l1) => format!("fixed-lambda1 closure, lambda1 = {l1}"),
+        Some(l1) => format!("fixed-lambda1 closure, lambda1 = {}", Num(l1)),
         None => "equibiaxial closure".to_string(),
     };
     writeln!(
@@ -266,8 +266,12 @@ fn describe(report: &Report, fitted: &Fit, data: &Data, out: &mut dyn Write) -> 
     };
     for f in &report.failures {
         let load = match fitted.mu_pa {
-            Some(_) => format!("{} kPa ({load_name} = {:.4})", f.failure.load * 1e-3, f.failure.s),
-            None => format!("{load_name} = {}", f.failure.load),
+            Some(_) => format!(
+                "{} kPa ({load_name} = {:.4})",
+                Num(f.failure.load * 1e-3),
+                Num(f.failure.s)
+            ),
+            None => format!("{load_name} = {}", Num(f.failure.load)),
         };
         let mechanism = match f.failure.mechanism {
             Mechanism::CatastrophicThinning => "catastrophic thinning",

@@ -43,7 +43,8 @@ pub(crate) fn run(args: &LandscapeArgs, out: &mut dyn Write) -> Result<(), CliEr
     let fields = &args.e.0;
     if let Some(e) = fields.iter().find(|e| !(e.is_finite() && **e >= 0.0)) {
         return Err(CliError::Usage(format!(
-            "--e {e} is not allowed: every field must be finite and >= 0"
+            "--e {} is not allowed: every field must be finite and >= 0",
+            Num(*e)
         )));
     }
     let listed: Vec<String> = fields.iter().map(|e| Num(*e).to_string()).collect();

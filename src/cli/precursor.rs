@@ -9,6 +9,7 @@ use serde::Serialize;
 use thinning::io::csv::write_dispersion;
 use thinning::io::plot::theory::render_precursor;
 use thinning::model::Precursor;
+use thinning::number::Num;
 use thinning::paper::theory::{direction_name, PrecursorFigure};
 
 use super::error::CliError;
@@ -62,13 +63,14 @@ pub(crate) fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliEr
     let beta = args.beta.unwrap_or(0.0);
     if !(beta.is_finite() && beta >= 0.0) {
         return Err(CliError::Usage(format!(
-            "--beta {beta} is not allowed: beta must be finite and >= 0"
+            "--beta {} is not allowed: beta must be finite and >= 0",
+            Num(beta)
         )));
     }
     if !args.e.is_finite() || args.e < 0.0 {
         return Err(CliError::Usage(format!(
             "--e {} is not allowed: the field must be finite and >= 0",
-            args.e
+            Num(args.e)
         )));
     }
     let (film, at) = args.film.film(DEFAULT_KAPPA)?;
@@ -80,8 +82,8 @@ pub(crate) fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliEr
     .flatten()
     .collect();
     paths::check_outputs(&files, &[], args.overwrite)?;
-    let precursor =
-        Precursor::new(&film, args.e, args.beta).map_err(|e| CliError::model_at(format!("{at} --e {}", args.e), e))?;
+    let precursor = Precursor::new(&film, args.e, args.beta)
+        .map_err(|e| CliError::model_at(format!("{at} --e {}", Num(args.e)), e))?;
     let constrained = args.film.film == FilmKind::Constrained;
     let report = Report {
         film: if constrained { "constrained" } else { "unconstrained" },
@@ -91,7 +93,7 @@ pub(crate) fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliEr
         precursor,
     };
     let figure = PrecursorFigure {
-        title: format!("Failure precursor, {} film, {at}, E = {}", report.film, args.e),
+        title: format!("Failure precursor, {} film, {at}, E = {}", report.film, Num(args.e)),
         precursor,
         beta,
     };

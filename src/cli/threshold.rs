@@ -96,8 +96,8 @@ pub(crate) fn run(args: &ThresholdArgs, out: &mut dyn Write) -> Result<(), CliEr
 fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn Write) -> Result<(), CliError> {
     let Pair(l1, l2) = args.film.stretch()?;
     let at = match args.film.kappa {
-        Some(k) => format!("--stretch {l1},{l2} --kappa {k}"),
-        None => format!("--stretch {l1},{l2}"),
+        Some(k) => format!("--stretch {},{} --kappa {}", Num(l1), Num(l2), Num(k)),
+        None => format!("--stretch {},{}", Num(l1), Num(l2)),
     };
     let onset =
         constrained_onset(&args.film.material, l1, l2, args.film.kappa).map_err(|e| CliError::model_at(at, e))?;
@@ -113,7 +113,7 @@ fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn 
         return Ok(());
     }
     let compressibility = match args.film.kappa {
-        Some(k) => format!("compressible, kappa = {k}"),
+        Some(k) => format!("compressible, kappa = {}", Num(k)),
         None => "incompressible".to_string(),
     };
     writeln!(
@@ -160,8 +160,10 @@ fn unconstrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dy
         return Ok(());
     }
     let load = match closure {
-        Closure::Equibiaxial { dead_load } => format!("equibiaxial, dead load s = {dead_load}"),
-        Closure::FixedLambda1 { lambda1, traction } => format!("fixed lambda1 = {lambda1}, traction s2 = {traction}"),
+        Closure::Equibiaxial { dead_load } => format!("equibiaxial, dead load s = {}", Num(dead_load)),
+        Closure::FixedLambda1 { lambda1, traction } => {
+            format!("fixed lambda1 = {}, traction s2 = {}", Num(lambda1), Num(traction))
+        }
     };
     let var = if kind == ClosureKind::Equibiaxial {
         "lambda"

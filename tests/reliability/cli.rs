@@ -368,3 +368,50 @@ fn sigterm_early_in_a_run_with_many_threads_stops_it() {
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["status"], "interrupted");
 }
+
+/// The linear-theory commands' own messages (the flags they echo, their bad fields) write far
+/// numbers in exponent form too.
+#[test]
+fn linear_theory_messages_write_far_numbers_in_exponent_form() {
+    let dir = scratch("reliability-far-numbers");
+    let csv = dir.join("land.csv");
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &[
+                "precursor",
+                "--film",
+                "constrained",
+                "--stretch",
+                "1,1",
+                "--beta",
+                "-1e300",
+                "--e",
+                "0.5",
+            ],
+            "--beta -1e300 is not allowed",
+        ),
+        (
+            &["threshold", "--film", "constrained", "--stretch", "1e300,1"],
+            "--stretch 1e300,1:",
+        ),
+        (
+            &[
+                "landscape",
+                "--film",
+                "constrained",
+                "--stretch",
+                "1,1",
+                "--e=-1e300",
+                "--out",
+                csv.to_str().unwrap(),
+            ],
+            "--e -1e300 is not allowed",
+        ),
+    ];
+    for (args, said) in cases {
+        let out = thinning(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(said) && longest_digits(&err) < 20, "{args:?}: {err}");
+    }
+}

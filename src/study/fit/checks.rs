@@ -4,6 +4,7 @@
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::{Mat, Parallelism};
 
+use super::error::SIGNIFICANCE;
 use super::{FitError, Problem};
 use crate::model::material::calibration::Lower;
 use crate::number::Num;
@@ -11,9 +12,6 @@ use crate::number::Num;
 /// A standard error below this fraction of a unit column's length means a numerically singular
 /// Jacobian: the parameter's column is a combination of the earlier ones.
 const RANK_TOLERANCE: f64 = 1e-10;
-/// A parameter is determined when its standard error is below its scale over this (two standard
-/// errors inside the scale, the usual t > 2).
-pub(super) const SIGNIFICANCE: f64 = 2.0;
 /// A parameter this close to its lower bound (relative) is on it, whatever its standard error.
 const AT_BOUND: f64 = 1e-6;
 

@@ -7,6 +7,10 @@ use thiserror::Error;
 use crate::model::{Material, ModelError};
 use crate::number::Num;
 
+/// A parameter is determined when its standard error is below its scale over this (two standard
+/// errors inside the scale, the usual t > 2).
+pub(super) const SIGNIFICANCE: f64 = 2.0;
+
 /// Which number of a point is bad.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
@@ -243,6 +247,6 @@ fn at_bound(
         Num(value),
         Num(stderr),
         Num(bound),
-        super::checks::SIGNIFICANCE
+        SIGNIFICANCE
     )
 }
