@@ -36,9 +36,10 @@ pub fn field(text: &str) -> String {
     }
 }
 
-/// A CSV text that is not one: a quoted field left open.
+/// A CSV text that is not one: a quoted field left open. Its message leaves the line to the
+/// caller, who names the file with it.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("line {line}: a quoted field is not closed")]
+#[error("a quoted field is not closed")]
 pub struct UnclosedQuote {
     /// the line (from 1) the field starts on
     pub line: usize,

@@ -495,3 +495,39 @@ fn each_of_j_runs_at_once_must_fit_a_jth_of_the_memory() {
     let o = with_limit("1");
     assert!(o.status.success(), "{}", text(&o.stderr));
 }
+
+/// A results table with a quoted field left open is named with its file and line, the line once.
+#[test]
+fn an_unclosed_quote_in_a_results_table_names_its_line_once() {
+    let dir = crate::sweep_plot::sweep_dir("reliability-results-quote");
+    let table = dir.join("results.csv");
+    let text = std::fs::read_to_string(&table).unwrap();
+    let broken: String = text
+        .lines()
+        .take(2)
+        .chain(["2,\"[2.0, 1.0],5e-06"])
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&table, broken).unwrap();
+    let plot = dir.join("map.svg");
+    let out = thinning(&[
+        "sweep",
+        "plot",
+        dir.to_str().unwrap(),
+        "--x",
+        "film.stretch[0]",
+        "--y",
+        "film.stretch[1]",
+        "--color",
+        "status",
+        "--out",
+        plot.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("results.csv' line 3: a quoted field is not closed"),
+        "{err}"
+    );
+    assert_eq!(err.matches("line 3").count(), 1, "{err}");
+}
