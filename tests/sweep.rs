@@ -12,7 +12,7 @@ use crate::common::{fails, ok, scratch, thinning};
 
 /// 3 x 2 runs of the default scene on 16^2 points to t = 5 (260 steps each): stretches along
 /// X1 that make the film run away or not, two betas.
-const SWEEP: &str = r#"
+pub(crate) const SWEEP: &str = r#"
 scene = "creasing-spots"
 [set]
 "grid.n" = [16, 16]

@@ -9,24 +9,20 @@ use std::time::{Duration, Instant};
 
 use crate::common::{fails, ok, peak_rss, scratch, thinning};
 
-/// 3 x 2 runs of the default scene on 16^2 points to t = `T_END` (the same as tests/sweep.rs's).
-const SWEEP: &str = r#"
-scene = "creasing-spots"
-[set]
-"grid.n" = [16, 16]
-"time.t_end" = T_END
-[[axis]]
-key = "film.stretch"
-values = [[1.0, 1.0], [1.25, 1.0], [1.5, 1.0]]
-[[axis]]
-key = "film.beta"
-values = [2e-4, 1e-3]
-"#;
+/// The end time's line of [`crate::sweep::SWEEP`], which the sweeps here replace.
+const T_END: &str = "\"time.t_end\" = 5.0";
 
-/// [`SWEEP`] to t = `t_end`, written as `name` in `dir`; its path.
+/// [`crate::sweep::SWEEP`] (3 x 2 runs of the default scene on 16^2 points) with `t_end` for
+/// its end time's value (and any lines after it).
+fn sweep_text(t_end: &str) -> String {
+    assert!(crate::sweep::SWEEP.contains(T_END));
+    crate::sweep::SWEEP.replace(T_END, &format!("\"time.t_end\" = {t_end}"))
+}
+
+/// [`crate::sweep::SWEEP`] to t = `t_end`, written as `name` in `dir`; its path.
 fn sweep_in(dir: &Path, name: &str, t_end: &str) -> PathBuf {
     let file = dir.join(name);
-    std::fs::write(&file, SWEEP.replace("T_END", t_end)).unwrap();
+    std::fs::write(&file, sweep_text(t_end)).unwrap();
     file
 }
 
@@ -186,7 +182,7 @@ fn of_two_different_sweeps_started_into_one_directory_one_is_refused_before_it_r
     let dir = scratch("reliability-sweep-two");
     let ours = sweep_in(&dir, "ours.toml", "5.0");
     let theirs = dir.join("theirs.toml");
-    std::fs::write(&theirs, SWEEP.replace("T_END", "5.0").replace("1e-3]", "6.0]")).unwrap();
+    std::fs::write(&theirs, sweep_text("5.0").replace("1e-3]", "6.0]")).unwrap();
     for attempt in 0..3 {
         let out = dir.join(format!("out{attempt}"));
         let (a, b) = at_once(
@@ -435,9 +431,8 @@ fn a_sweep_with_runs_that_failed_exits_1_naming_them_after_writing_everything() 
     let scene = crate::common::adaptive_scene().replace("[time]\n", "[time]\ntolerance = 1e-8\n");
     std::fs::write(dir.join("adaptive.toml"), scene).unwrap();
     let file = dir.join("s.toml");
-    let sweep = SWEEP
-        .replace("creasing-spots", "adaptive.toml")
-        .replace("T_END", "5.0\n\"time.max_steps\" = 20\n\"output.every\" = 5.0");
+    let sweep =
+        sweep_text("5.0\n\"time.max_steps\" = 20\n\"output.every\" = 5.0").replace("creasing-spots", "adaptive.toml");
     std::fs::write(&file, sweep).unwrap();
     let out = dir.join("out");
     let o = thinning(&["sweep", s(&file), "--out", s(&out), "--quiet"]);
