@@ -91,39 +91,75 @@ fn breakdown_exits_zero_and_bad_fields_are_bad_input() {
     }
 }
 
-/// creasing-no-minimiser at 48^2 runs away by grid-scale thinning: the event is the runaway's
-/// output, far from homogeneous.
-#[test]
-fn a_runaway_at_the_grid_scale_is_localised_thinning() {
-    let s = summary("creasing-no-minimiser", &["grid.n=[48,48]"]);
-    assert_eq!(s.status, Status::Runaway);
-    assert_eq!(s.failure.mechanism, Mechanism::LocalisedThinning);
-    let last = &s.series.last().unwrap().diagnostics;
-    assert_eq!((s.failure.e_failure, s.failure.t_failure), (Some(last.e), Some(last.t)));
-    let report = ok(&["run", "creasing-no-minimiser", "--set", "grid.n=[48,48]", "--quiet"]);
-    assert!(
-        report.contains(&format!(
-            "\nfailure    localised-thinning at E = 0.8420, t = {:.3}\n",
-            last.t
-        )),
-        "{report}"
-    );
+/// (t, mean, min, RMS about the mean) of a field, computed here from the grid values.
+fn moments(t: f64, lambda3: ndarray::ArrayView2<'_, f64>) -> (f64, f64, f64, f64) {
+    let n = lambda3.len() as f64;
+    let mean = lambda3.sum() / n;
+    let min = lambda3.fold(f64::INFINITY, |m, &v| m.min(v));
+    let rms = (lambda3.fold(0.0, |s, &v| s + (v - mean) * (v - mean)) / n).sqrt();
+    (t, mean, min, rms)
 }
 
-/// pullin-snap at 64^2 passes the fold at E_h = 0.687 (lambda3^0 is lost at E = 0.68775) and
-/// thins homogeneously until it runs away at E = 0.69873.
+/// The summary of scene `name` with `sets`, and the moments of every output's field.
+fn history(name: &str, sets: &[&str]) -> (Summary, Vec<(f64, f64, f64, f64)>) {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let s = Scene::parse(&scene_text(name), &sets).unwrap();
+    let mut seen = Vec::new();
+    let summary = run(&s.problem, &mut |f| {
+        seen.push(moments(f.output.diagnostics.t, f.lambda3));
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    (summary, seen)
+}
+
+/// creasing-no-minimiser at 48^2, held at 1.05 E_c, localises by grid-scale thinning before
+/// it runs away: the event is the first output whose field, measured here, has its thinnest
+/// point at half the mean or its RMS at 5% of the mean, earlier than the runaway.
 #[test]
-fn pullin_snap_fails_by_snap_through_past_the_fold() {
-    let s = summary("pullin-snap", &["grid.n=[64,64]"]);
-    assert_eq!(s.failure.mechanism, Mechanism::SnapThrough);
-    let (e, t) = (s.failure.e_failure.unwrap(), s.failure.t_failure.unwrap());
-    assert!(e > 0.687 && e < 0.70, "{e}");
-    // the mean falls from 0.567 (E = 0.69675) to the runaway within one output: the event is
-    // the runaway's output, where the film is homogeneous to round-off
+fn grid_scale_thinning_localises_before_the_runaway() {
+    let (s, seen) = history("creasing-no-minimiser", &["grid.n=[48,48]"]);
     assert_eq!(s.status, Status::Runaway);
-    let last = &s.series.last().unwrap().diagnostics;
-    assert_eq!((e, t), (last.e, last.t));
-    assert!(last.amplitude < 1e-9 * last.min_lambda3, "{}", last.amplitude);
+    assert_eq!(s.failure.mechanism, Mechanism::LocalisedThinning);
+    let first = seen
+        .iter()
+        .find(|&&(_, mean, min, rms)| mean - min >= 0.5 * mean || rms >= 0.05 * mean)
+        .unwrap();
+    assert_eq!(s.failure.t_failure, Some(first.0));
+    assert!(first.0 < s.t_final, "event {} at the runaway {}", first.0, s.t_final);
+    let report = ok(&["run", "creasing-no-minimiser", "--set", "grid.n=[48,48]", "--quiet"]);
+    let line = format!(
+        "\nfailure    localised-thinning at E = {:.4}, t = {:.3}\n",
+        s.failure.e_failure.unwrap(),
+        first.0
+    );
+    assert!(report.contains(&line), "{line} not in {report}");
+}
+
+/// pullin-snap at 64^2 passes the fold at E_h: the homogeneous state, there at one output, is
+/// gone at the next (within the ramp's 0.12 / 40 x 0.25 = 7.5e-4 of E_h), while the film is
+/// homogeneous to round-off: a snap-through there, the fold's E; the film then thins
+/// homogeneously until it runs away later.
+#[test]
+fn pullin_snap_fails_by_snap_through_at_the_fold() {
+    let (s, seen) = history("pullin-snap", &["grid.n=[64,64]"]);
+    let eh = Branch::of(&Scene::parse(&scene_text("pullin-snap"), &[]).unwrap().problem.film)
+        .unwrap()
+        .onset()
+        .unwrap()
+        .e_hessian
+        .unwrap();
+    let f = s.failure;
+    assert_eq!(f.mechanism, Mechanism::SnapThrough);
+    let e = f.e_failure.unwrap();
+    assert_eq!(f.e_fold, Some(e));
+    assert!(eh < e && e <= eh + 7.5e-4 + 1e-12, "fold at {e}, E_h {eh}");
+    let k = s.series.iter().position(|o| o.diagnostics.e == e).unwrap();
+    assert!(s.series[k].lambda3_homogeneous.is_none() && s.series[k - 1].lambda3_homogeneous.is_some());
+    let (_, mean, min, rms) = seen[k];
+    assert!(rms < 1e-9 * mean && mean - min < 1e-9 * mean, "{:?}", seen[k]);
+    assert_eq!(s.status, Status::Runaway);
+    assert!(s.e_final > e + 0.005, "{}", s.e_final);
 }
 
 /// creasing-below never fails: mechanism none, e_failure and t_failure null in the JSON, and
@@ -141,8 +177,7 @@ fn a_film_that_does_not_fail_has_no_mechanism() {
 /// A Gent film (J_m = 10), unconstrained, ramped 0.5 -> 1.2 past its Hessian peak E_h = 0.7118:
 /// the homogeneous state jumps from lambda3^0 ~ 0.57 to the stiffened branch at ~ 0.24, and the
 /// film follows it and stays there to t_end. The run completes, and the snap is its failure
-/// event: at E = 0.7406 (t = 13.75), the first output whose mean lambda3 (0.398) lies below the
-/// midpoint of the two branches; the output before (E = 0.7362) still lay above it.
+/// event, at the output where lambda3^0 jumps (within the ramp's 0.7 / 40 x 0.25 = 4.4e-3 of E_h).
 #[test]
 fn a_snap_onto_a_stiffened_branch_is_a_failure_of_a_completed_run() {
     let s = summary(
@@ -154,10 +189,18 @@ fn a_snap_onto_a_stiffened_branch_is_a_failure_of_a_completed_run() {
         ],
     );
     assert_eq!(s.status, Status::Completed);
-    assert_eq!(s.failure.mechanism, Mechanism::SnapThrough);
-    let (e, t) = (s.failure.e_failure.unwrap(), s.failure.t_failure.unwrap());
-    assert!(e > 0.7118 && e < 0.745, "{e}");
-    assert!((t - 13.75).abs() < 1e-9, "{t}");
+    let f = s.failure;
+    assert_eq!(f.mechanism, Mechanism::SnapThrough);
+    let e = f.e_failure.unwrap();
+    assert_eq!(f.e_fold, Some(e));
+    assert!(e > 0.7118 && e <= 0.7118 + 4.4e-3, "{e}");
+    let k = s.series.iter().position(|o| o.diagnostics.e == e).unwrap();
+    let (l0, l1) = (
+        s.series[k - 1].lambda3_homogeneous.unwrap(),
+        s.series[k].lambda3_homogeneous.unwrap(),
+    );
+    assert!(l0 > 0.5 && l1 < 0.25, "lambda3^0 {l0} -> {l1}");
+    assert_eq!(f.t_failure, Some(s.series[k].diagnostics.t));
     let last = s.series.last().unwrap();
     let stiff = last.lambda3_homogeneous.unwrap();
     assert!(

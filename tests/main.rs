@@ -33,4 +33,5 @@ mod stress;
 mod sweep;
 mod sweep_plot;
 mod thresholds;
+mod verdicts;
 mod work_precision;

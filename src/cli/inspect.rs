@@ -77,6 +77,17 @@ fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), C
         let number = |key: &str| i.end.get(key).and_then(|v| v.parse::<f64>().ok());
         let at = number("e_failure").zip(number("t_failure"));
         writeln!(out, "failure    {}", super::run::failure(mechanism, at))?;
+        if let Some(e) = i.end.get("e_fold") {
+            writeln!(out, "fold       E = {e}")?;
+        }
+        if let Some(resolved) = i.end.get("resolved") {
+            let wavelength = i.end.get("fastest_wavelength").map_or("none", String::as_str);
+            let long = i.end.get("long_wave").map_or("?", String::as_str);
+            writeln!(
+                out,
+                "grid       resolved {resolved} (fastest wavelength {wavelength}), long wave {long}"
+            )?;
+        }
     }
     writeln!(out, "outputs    {}, t = {}", i.outputs, range(i.t_range, 3))?;
     writeln!(

@@ -19,13 +19,14 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use thinning::engine::Skips;
+use thinning::engine::{Grid, Skips};
 use thinning::io::atomic::write_atomic;
 use thinning::io::file_kind;
 use thinning::number::Num;
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
-use thinning::run::{run_until, Frame, Problem, RunError, Status, Summary};
+use thinning::run::resolution::RESOLVED_POINTS;
+use thinning::run::{run_until, Frame, Problem, Resolution, RunError, Status, Summary};
 use thinning::scene::{built_in, Scene, DEFAULT_SCENE};
 
 use super::paths::{self, Named, Overwrite};
@@ -254,6 +255,11 @@ pub(crate) fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
             None => "the recording could not be written".to_string(),
         });
     }
+    if !args.quiet {
+        if let Some(w) = unresolved_warning(&summary.resolution, &scene.problem.grid) {
+            eprintln!("{w}");
+        }
+    }
     let json = serde_json::to_string_pretty(&summary)?;
     let summary_written = write_summary(summary_path.as_deref(), &json, &mut errors);
     let recording = mcap_path.as_deref().zip(recorded);
@@ -321,6 +327,17 @@ fn report(
     )?;
     let f = &summary.failure;
     writeln!(out, "failure    {}", failure(f.mechanism, f.e_failure.zip(f.t_failure)))?;
+    if let Some(e) = f.e_fold {
+        writeln!(
+            out,
+            "fold       the homogeneous branch is gone or jumped at E = {:.4}",
+            Num(e)
+        )?;
+    }
+    writeln!(out, "grid       {}", resolution(&summary.resolution))?;
+    if !summary.resolution.long_wave {
+        writeln!(out, "long wave  {}", SHORT_WAVE)?;
+    }
     if let Some(p) = summary_path {
         writeln!(out, "summary    {}", p.display())?;
     }
@@ -353,6 +370,50 @@ pub(crate) fn scene_text(spec: &Path) -> Result<String, CliError> {
         spec.display(),
         super::scenes::names()
     )))
+}
+
+/// What the report says of a run whose fastest mode is shorter than the long-wave range.
+const SHORT_WAVE: &str = "no: the fastest mode is shorter than 2 pi thicknesses (k h > 1), outside the \
+     model's long-wave range; the failure field is the model's, the pattern after it not the 3-D \
+     film's (docs/linear-theory.md)";
+
+/// Whether the grid resolves the fastest mode, in words.
+pub(super) fn resolution(r: &Resolution) -> String {
+    let at = r
+        .resolution_field
+        .map_or(String::new(), |e| format!(" at E = {:.4}", Num(e)));
+    match (r.fastest_wavelength, r.points_per_wavelength) {
+        (Some(w), Some(p)) => format!(
+            "fastest mode{at}: wavelength {:.4}, {:.1} points per wavelength ({}; {:.2} needed)",
+            Num(w),
+            Num(p),
+            if r.resolved { "resolved" } else { "not resolved" },
+            Num(RESOLVED_POINTS),
+        ),
+        _ if r.resolved => format!("nothing unstable{at}: nothing to resolve"),
+        _ => format!("fastest mode{at}: the grid's cut-off (film.beta = 0): not resolved"),
+    }
+}
+
+/// The warning an unresolved run prints on stderr: the outcome depends on the grid, and what
+/// to set.
+pub(crate) fn unresolved_warning(r: &Resolution, grid: &Grid) -> Option<String> {
+    if r.resolved {
+        return None;
+    }
+    let what = match (r.points_per_wavelength, r.least_n(grid)) {
+        (Some(p), Some(n)) => format!(
+            "the fastest-growing mode has {:.1} grid points per wavelength, fewer than {:.2}; set grid.n to \
+             {n} or more along the coarser axis (or a larger film.beta)",
+            Num(p),
+            Num(RESOLVED_POINTS)
+        ),
+        _ => "with film.beta = 0 every mode shorter than the neutral wavelength grows, the fastest at the \
+              grid's cut-off; set film.beta > 0 and a grid.n that resolves the fastest mode (4 sqrt 2 points \
+              per wavelength)"
+            .to_string(),
+    };
+    Some(format!("warning: the outcome of this run depends on the grid: {what}"))
 }
 
 /// The failure verdict as the reports print it: the mechanism and, for an event, its (E, t).

@@ -57,7 +57,12 @@ impl Linearisation {
     /// The linearisation about the homogeneous state of `film` at field `e`
     /// ([`Film::homogeneous_lambda3`]); none beyond a snap-through.
     pub fn at(film: &Film, e: f64) -> Result<Self> {
-        let lambda3 = film.homogeneous_lambda3(e)?;
+        Self::of_state(film, film.homogeneous_lambda3(e)?, e)
+    }
+
+    /// The linearisation about the homogeneous state `lambda3` of `film` at field `e` (a root of
+    /// d phi / d lambda3 found by the caller, e.g. continued along a loading path).
+    pub fn of_state(film: &Film, lambda3: f64, e: f64) -> Result<Self> {
         let d = film.density(lambda3, e)?;
         let (l1, l2) = film.in_plane(lambda3);
         Ok(Self {

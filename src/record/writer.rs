@@ -230,6 +230,15 @@ fn end_metadata(ending: Result<&Summary, &str>) -> BTreeMap<String, String> {
                 m.insert("e_failure".to_string(), Num(e).to_string());
                 m.insert("t_failure".to_string(), Num(t).to_string());
             }
+            if let Some(e) = f.e_fold {
+                m.insert("e_fold".to_string(), Num(e).to_string());
+            }
+            let r = &s.resolution;
+            m.insert("resolved".to_string(), r.resolved.to_string());
+            m.insert("long_wave".to_string(), r.long_wave.to_string());
+            if let Some(w) = r.fastest_wavelength {
+                m.insert("fastest_wavelength".to_string(), Num(w).to_string());
+            }
             m.insert("steps".to_string(), s.steps.to_string());
             m.insert("rejected_steps".to_string(), s.rejected_steps.to_string());
             m.insert("t_final".to_string(), Num(s.t_final).to_string());

@@ -102,7 +102,7 @@ pub struct RunFile {
 pub struct SummaryColumns {
     /// completed, runaway, breakdown, interrupted or failed
     pub status: String,
-    /// none, localised-thinning or snap-through
+    /// none, localised-thinning, snap-through or breakdown
     pub mechanism: String,
     /// the model's threshold
     pub e_c: Option<f64>,

@@ -27,8 +27,10 @@ use crate::number::Num;
 
 pub mod failure;
 mod problem;
+pub mod resolution;
 pub use failure::{Failure, Mechanism};
 pub use problem::{Fluctuations, Initial, Problem, DEFAULT_MAX_STEPS};
+pub use resolution::Resolution;
 
 /// How a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -124,12 +126,17 @@ pub struct Summary {
     pub status: Status,
     /// why a runaway, a breakdown or a failed run stopped, in words
     pub reason: Option<String>,
-    /// how the film failed, at its first failure event (a runaway, a breakdown, or the
-    /// homogeneous state's snap-through past a fold; see [`failure`]): `mechanism` (none,
-    /// localised-thinning or snap-through), `e_failure` and `t_failure` (E and time of the
-    /// event's output, null for none)
+    /// how the film failed, read from the outputs ([`failure`]): `mechanism` (none,
+    /// localised-thinning, snap-through or breakdown), `e_failure` and `t_failure` (E and time
+    /// of the first failure event's output: a runaway, a breakdown, the fold passed,
+    /// localisation; null for none), `e_fold` (E of the first output past the fold)
     #[serde(flatten)]
     pub failure: Failure,
+    /// whether the grid resolves the fastest mode at the failure (or the final field) and
+    /// whether that mode is long ([`resolution`]): `fastest_wavelength`,
+    /// `points_per_wavelength`, `resolved`, `long_wave`, `resolution_field`
+    #[serde(flatten)]
+    pub resolution: Resolution,
     /// accepted steps
     pub steps: u64,
     /// rejected steps
@@ -285,11 +292,21 @@ pub fn run_until(
     let Seen {
         series, onsets, watch, ..
     } = seen;
+    let reference = watch.failure_index().unwrap_or(series.len().saturating_sub(1));
+    let resolution = Resolution::of(
+        &problem.film,
+        problem.beta,
+        &problem.grid,
+        &series,
+        reference,
+        watch.fold_index(),
+    );
     Ok(Summary {
         name: problem.name.clone(),
         status,
         reason,
         failure: watch.failure(),
+        resolution,
         steps: st.steps(),
         rejected_steps: st.rejected(),
         t_final: st.time(),
@@ -342,8 +359,10 @@ impl Seen {
                 *ending = (Status::Breakdown, Some(why));
             }
         }
-        if matches!(ending.0, Status::Runaway | Status::Breakdown) {
-            self.watch.ended(&output, mean);
+        match ending.0 {
+            Status::Runaway => self.watch.ended(&output, failure::Ending::Runaway),
+            Status::Breakdown => self.watch.ended(&output, failure::Ending::Breakdown),
+            _ => {}
         }
         self.series.push(output);
         output

@@ -511,12 +511,16 @@ fn inspect_reports_how_the_film_failed() {
     .unwrap();
     assert_eq!(summary["mechanism"], "localised-thinning");
     let v: Value = serde_json::from_str(&ok(&["inspect", rec_s, "--json"])).unwrap();
-    for key in ["mechanism", "e_failure", "t_failure"] {
-        assert_eq!(
-            v["end"][key].as_str().unwrap(),
-            summary[key].to_string().trim_matches('"')
-        );
+    assert_eq!(v["end"]["mechanism"], summary["mechanism"]);
+    for key in ["e_failure", "t_failure"] {
+        let recorded: f64 = v["end"][key].as_str().unwrap().parse().unwrap();
+        assert_eq!(recorded, summary[key].as_f64().unwrap(), "{key}");
     }
+    // beta = 0 above E_c: the fastest mode is the grid's cut-off
+    assert_eq!(
+        (&v["end"]["resolved"], &v["end"]["long_wave"]),
+        (&"false".into(), &"false".into())
+    );
     let e = summary["e_failure"].as_f64().unwrap();
     let text = ok(&["inspect", rec_s]);
     let line = format!("failure    localised-thinning at E = {e:.4}, t = ");
