@@ -145,7 +145,7 @@ fn the_runs_are_the_product_of_the_axes_the_last_fastest_each_the_run_of_its_ove
     assert_eq!(
         lines[0],
         "index,film.stretch,film.beta,status,mechanism,e_c,e_onset,e_linear_onset,e_failure,\
-         pattern_kind,anisotropy,wavelength,steps,wall_seconds"
+         e_fold,pattern_kind,anisotropy,wavelength,resolved,steps,wall_seconds"
     );
     assert_eq!(lines.len(), 7);
     let cells = |run: usize| -> Vec<String> {
@@ -165,12 +165,14 @@ fn the_runs_are_the_product_of_the_axes_the_last_fastest_each_the_run_of_its_ove
     assert_eq!(r4[5].parse::<f64>().unwrap(), summary["e_c"].as_f64().unwrap());
     assert_eq!(r4[6].parse::<f64>().unwrap(), summary["e_onset"].as_f64().unwrap());
     assert_eq!(r4[8].parse::<f64>().unwrap(), summary["e_failure"].as_f64().unwrap());
-    assert_eq!(r4[9], summary["pattern"]["kind"].as_str().unwrap());
+    assert_eq!(r4[9], "");
+    assert_eq!(r4[10], summary["pattern"]["kind"].as_str().unwrap());
     assert_eq!(
-        r4[10].parse::<f64>().unwrap(),
+        r4[11].parse::<f64>().unwrap(),
         summary["pattern"]["anisotropy"].as_f64().unwrap()
     );
-    assert_eq!(r4[12], summary["steps"].to_string());
+    assert_eq!(r4[13], summary["resolved"].to_string());
+    assert_eq!(r4[14], summary["steps"].to_string());
     // null is an empty cell: the unpatterned run 0 has no onset and no failure
     let r0 = cells(0);
     assert_eq!((r0[3].as_str(), r0[6].as_str(), r0[8].as_str()), ("completed", "", ""));

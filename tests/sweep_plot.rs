@@ -38,7 +38,7 @@ pub(crate) fn sweep_dir(name: &str) -> PathBuf {
     let dir = scratch(name);
     std::fs::write(dir.join("sweep.toml"), SWEEP).unwrap();
     let mut csv = String::from(
-        "index,film.stretch,film.beta,status,mechanism,e_c,e_onset,e_linear_onset,e_failure,pattern_kind,anisotropy,wavelength,steps,wall_seconds\n",
+        "index,film.stretch,film.beta,status,mechanism,e_c,e_onset,e_linear_onset,e_failure,e_fold,pattern_kind,anisotropy,wavelength,resolved,steps,wall_seconds\n",
     );
     let stretches = [
         "[1.0, 1.0]",
@@ -52,7 +52,7 @@ pub(crate) fn sweep_dir(name: &str) -> PathBuf {
         let (e_c, onset) = ONSETS[run];
         let status = if onset.is_empty() { "completed" } else { "runaway" };
         csv.push_str(&format!(
-            "{run},\"{}\",5e-06,{status},none,{e_c},{onset},,,{},1,0.3,100,0.5\n",
+            "{run},\"{}\",5e-06,{status},none,{e_c},{onset},,,,{},1,0.3,true,100,0.5\n",
             stretches[run], KINDS[run]
         ));
     }

@@ -250,7 +250,7 @@ enum Command {
     /// Each run's summary goes to DIR/runs/NNNNN.json as it ends; a run whose file exists is
     /// skipped, so a stopped sweep resumes. A sweep run whole writes DIR/results.csv: index, one
     /// column per axis key (values as TOML), status, mechanism, e_c, e_onset, e_linear_onset,
-    /// e_failure, pattern_kind, anisotropy, wavelength, steps, wall_seconds. DIR is the sweep's
+    /// e_failure, e_fold, pattern_kind, anisotropy, wavelength, resolved, steps, wall_seconds. DIR is the sweep's
     /// own: running the sweep again in it resumes it (no --overwrite); processes of one sweep
     /// share DIR (a run is claimed while it runs), a sweep of another definition is refused.
     /// --shard I/N runs the runs with index % N == I (under a Slurm array, without --shard:

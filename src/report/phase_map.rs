@@ -4,7 +4,7 @@
 //! - The coordinates ([`Coordinate`]) are axis keys, or components of list-valued ones:
 //!   `film.stretch[0]` is lambda1 of `film.stretch = [lambda1, lambda2]`, `voltage.points[1][0]` the
 //!   time of the protocol's second point; x and y may be two components of one axis.
-//! - The colour ([`Colour`]) is a column: categorical (`status`, `mechanism`, `pattern_kind`; the
+//! - The colour ([`Colour`]) is a column: categorical (`status`, `mechanism`, `pattern_kind`, `resolved`; the
 //!   categories present, in alphabetical order), numeric (the others), or the ratio of two numeric
 //!   columns (`e_onset/e_c`). An empty field, or a ratio with one, is no value.
 //! - Each cell is centred on its run's (x, y) and reaches halfway to the neighbouring values
@@ -20,7 +20,7 @@ use crate::number::Num;
 use crate::study::sweep::{toml_text, Sweep};
 
 /// The categorical columns of the results table; the rest of [`COLUMNS`] are numbers.
-pub const CATEGORICAL: [&str; 3] = ["status", "mechanism", "pattern_kind"];
+pub const CATEGORICAL: [&str; 4] = ["status", "mechanism", "pattern_kind", "resolved"];
 
 /// A phase map that cannot be made.
 #[derive(Debug, Error, Clone, PartialEq)]

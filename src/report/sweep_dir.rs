@@ -41,16 +41,18 @@ pub const RESULTS_FILE: &str = "results.csv";
 pub const LOCK_FILE: &str = "sweep.lock";
 
 /// The columns of `results.csv` after `index` and the axes' keys, in order.
-pub const COLUMNS: [&str; 11] = [
+pub const COLUMNS: [&str; 13] = [
     "status",
     "mechanism",
     "e_c",
     "e_onset",
     "e_linear_onset",
     "e_failure",
+    "e_fold",
     "pattern_kind",
     "anisotropy",
     "wavelength",
+    "resolved",
     "steps",
     "wall_seconds",
 ];
@@ -112,6 +114,10 @@ pub struct SummaryColumns {
     pub e_linear_onset: Option<f64>,
     /// E at the failure event
     pub e_failure: Option<f64>,
+    /// E past the fold (missing in the files of runs made before the summary had it)
+    pub e_fold: Option<f64>,
+    /// whether the grid resolved the fastest mode (missing likewise: an empty cell)
+    pub resolved: Option<bool>,
     /// the final pattern
     pub pattern: PatternColumns,
     /// accepted steps
@@ -283,7 +289,7 @@ pub fn write_results<W: Write>(sweep: &Sweep, runs: &[RunFile], mut out: W) -> i
 }
 
 /// The cells of [`COLUMNS`] of a summary.
-fn columns(s: &SummaryColumns) -> [String; 11] {
+fn columns(s: &SummaryColumns) -> [String; 13] {
     let number = |x: Option<f64>| x.map_or(String::new(), |x| x.to_string());
     [
         field(&s.status),
@@ -292,9 +298,11 @@ fn columns(s: &SummaryColumns) -> [String; 11] {
         number(s.e_onset),
         number(s.e_linear_onset),
         number(s.e_failure),
+        number(s.e_fold),
         field(&s.pattern.kind),
         number(s.pattern.anisotropy),
         number(s.pattern.wavelength),
+        s.resolved.map_or(String::new(), |r| r.to_string()),
         s.steps.to_string(),
         s.wall_seconds.to_string(),
     ]
@@ -502,7 +510,7 @@ mod tests {
         assert!(!claim_path(&dir, 1).exists());
         // once the run's file is there, the run is done for whoever comes to it
         let summary = r#"{"status": "failed", "mechanism": "none", "e_c": null, "e_onset": null,
-            "e_linear_onset": null, "e_failure": null, "pattern": {"kind": "none", "anisotropy": null,
+            "e_linear_onset": null, "e_failure": null, "e_fold": null, "resolved": true, "pattern": {"kind": "none", "anisotropy": null,
             "wavelength": null}, "steps": 3, "wall_seconds": 0.5}"#;
         let run = format!(r#"{{"index": 1, "overrides": {{"film.beta": 2}}, "summary": {summary}}}"#);
         std::fs::write(run_path(&dir, 1), run).unwrap();

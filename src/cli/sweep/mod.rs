@@ -68,7 +68,7 @@ enum SweepCommand {
     ///
     /// One cell per run, centred on its (x, y) and reaching halfway to the neighbouring values.
     /// KEY is an axis key of DIR/sweep.toml, or a component of a list-valued one (film.stretch[0],
-    /// voltage.points[1][0]). COLUMN is pattern_kind, mechanism or status (a legend of the
+    /// voltage.points[1][0]). COLUMN is pattern_kind, mechanism, status or resolved (a legend of the
     /// categories), a numeric column (viridis, a colour bar), or a ratio of two (e_onset/e_c);
     /// runs without a value are grey, crossed ("none").
     #[command(

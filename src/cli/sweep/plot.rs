@@ -27,7 +27,7 @@ pub(crate) struct PlotArgs {
     /// Vertical coordinate, as --x
     #[arg(long, value_name = "KEY")]
     y: String,
-    /// Colour by this column of results.csv: pattern_kind, mechanism, status (categories), a
+    /// Colour by this column of results.csv: pattern_kind, mechanism, status, resolved (categories), a
     /// numeric column, or a ratio of two (e_onset/e_c)
     #[arg(long, value_name = "COLUMN", default_value = "pattern_kind")]
     color: String,
