@@ -17,6 +17,7 @@ mod fluctuations;
 mod growth;
 mod layers;
 mod linear_theory;
+mod long_wave;
 mod memory;
 mod no_minimiser;
 mod outputs;

@@ -1,6 +1,7 @@
 //! `thinning precursor`: the linear theory of one homogeneous state (docs/model.md 5.2): the
 //! neutral and fastest wavenumbers, the precursor's shape and the SM's closed form beside them.
 
+use std::f64::consts::TAU;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -8,6 +9,7 @@ use clap::Args;
 use serde::Serialize;
 use thinning::io::csv::write_dispersion;
 use thinning::io::plot::theory::render_precursor;
+use thinning::model::long_wave::CONSTRAINED_FIELD_CAP;
 use thinning::model::Precursor;
 use thinning::number::Num;
 use thinning::paper::theory::{direction_name, PrecursorFigure};
@@ -161,5 +163,34 @@ fn describe(r: &Report, at: &str, out: &mut dyn Write) -> Result<(), CliError> {
         )?;
     }
     writeln!(out, "paper's omega (SM closed form): {}", opt(p.paper_omega))?;
+    describe_long_wave(r, out)
+}
+
+/// The long-wave onset in a line, and a line when the precursor itself is shorter than 2 pi
+/// thicknesses (its fastest wavelength for beta > 0, its neutral one for beta = 0).
+fn describe_long_wave(r: &Report, out: &mut dyn Write) -> Result<(), CliError> {
+    let p = &r.precursor;
+    let range = "long-wave range (k h <= 1, wavelengths of 2 pi thicknesses and more)";
+    match p.long_wave_onset {
+        Some(e) => writeln!(out, "{range}: a mode in it first grows at E = {e:.6}")?,
+        None if r.film == "constrained" => writeln!(
+            out,
+            "{range}: no mode in it grows at any E up to {}",
+            Num(CONSTRAINED_FIELD_CAP)
+        )?,
+        None => writeln!(out, "{range}: no mode in it grows on the homogeneous branch")?,
+    }
+    let (what, wavelength) = if r.beta > 0.0 {
+        ("fastest", p.linearisation().fastest_wavelength(r.beta))
+    } else {
+        ("neutral", p.neutral_wavelength)
+    };
+    if let Some(l) = wavelength.filter(|&l| l < TAU) {
+        writeln!(
+            out,
+            "outside the long-wave range: the {what} wavelength {l:.6} is below 2 pi thicknesses, where the \
+             thin-film energy no longer stands for the 3-D film"
+        )?;
+    }
     Ok(())
 }

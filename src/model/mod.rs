@@ -5,6 +5,7 @@
 pub mod error;
 pub mod film;
 pub mod jet;
+pub mod long_wave;
 pub mod material;
 pub mod pointwise;
 pub mod roots;

@@ -24,8 +24,14 @@ use serde::Serialize;
 
 use super::error::Result;
 use super::film::Film;
+use super::long_wave::long_wave_onset;
 use super::material::Material;
 use super::threshold::Direction;
+
+/// The largest wavenumber of the model's long-wave range, k h <= 1 (lengths in undeformed
+/// thicknesses h): the film energy (3.1) is an expansion in the thickness over the wavelength, so
+/// it stands for the 3-D film only for wavelengths of 2 pi thicknesses and more.
+pub const LONG_WAVE_K: f64 = 1.0;
 
 /// phi'', a1, a2 at the homogeneous state of one field: everything (5.2) needs.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -57,7 +63,13 @@ impl Linearisation {
     /// The linearisation about the homogeneous state of `film` at field `e`
     /// ([`Film::homogeneous_lambda3`]); none beyond a snap-through.
     pub fn at(film: &Film, e: f64) -> Result<Self> {
-        let lambda3 = film.homogeneous_lambda3(e)?;
+        Self::of_state(film, e, film.homogeneous_lambda3(e)?)
+    }
+
+    /// The linearisation about the state `lambda3` of `film` at field `e`, which the caller
+    /// vouches is homogeneous (d phi / d lambda3 = 0), as a point of an unconstrained film's
+    /// branch is at its own field E0.
+    pub fn of_state(film: &Film, e: f64, lambda3: f64) -> Result<Self> {
         let d = film.density(lambda3, e)?;
         let (l1, l2) = film.in_plane(lambda3);
         Ok(Self {
@@ -102,6 +114,33 @@ impl Linearisation {
             wavenumber: (-a / (2.0 * beta)).sqrt(),
             growth_rate: -self.phi2 + a * a / (2.0 * beta),
         })
+    }
+
+    /// The fastest wavelength 2 pi / k_f (in thicknesses) of a mode that grows: none unless
+    /// [`Linearisation::fastest`] has one and sigma(k_f) > 0.
+    pub fn fastest_wavelength(&self, beta: f64) -> Option<f64> {
+        self.fastest(beta)
+            .filter(|f| f.growth_rate > 0.0)
+            .map(|f| std::f64::consts::TAU / f.wavenumber)
+    }
+
+    /// The largest growth rate of a mode with 0 < |k| <= [`LONG_WAVE_K`] (wavelengths of at least
+    /// 2 pi thicknesses), in closed form. For |k|^2 = q, 2 a1 k1^2 + 2 a2 k2^2 is least, 2 a q with
+    /// a = min(a1, a2), along the axis of the smaller coefficient, so that the rate is
+    /// -g(q), g(q) = phi'' + 2 a q + 2 beta q^2, a quadratic in q whose least value on [0, 1] lies at
+    /// an end or, for beta > 0, at its vertex q = -a / (2 beta) when that is inside. Where it lies at
+    /// q = 0 (a >= 0: the rate -phi'' is approached as k -> 0, not reached) the supremum is
+    /// returned; on a stable homogeneous state (phi'' >= 0) it is then <= 0.
+    pub fn long_wave_growth(&self, beta: f64) -> f64 {
+        let a = self.a1.min(self.a2);
+        let q_max = LONG_WAVE_K * LONG_WAVE_K;
+        let g = |q: f64| self.phi2 + 2.0 * a * q + 2.0 * beta * q * q;
+        let vertex = if beta > 0.0 {
+            (-a / (2.0 * beta)).clamp(0.0, q_max)
+        } else {
+            0.0
+        };
+        -g(0.0).min(g(q_max)).min(g(vertex))
     }
 
     /// The precursor's shape: J0 rings for a1 = a2, cosine stripes otherwise; none below E_c.
@@ -180,6 +219,9 @@ pub struct Precursor {
     /// the film's catastrophic-thinning field; none where the model finds none in range (say, a
     /// material that locks before the film creases)
     pub e_c: Option<f64>,
+    /// the lowest field at which a mode with k h <= 1 grows, for the record's beta (0 without
+    /// one): [`long_wave_onset`]; none where none does in its range
+    pub long_wave_onset: Option<f64>,
     /// lambda3^0(E)
     pub lambda3: f64,
     /// phi''(lambda3^0)
@@ -214,10 +256,12 @@ pub struct FastestFields {
 
 impl Precursor {
     /// The precursor of `film` at field `e`, with the fastest mode for `beta` > 0 (`None` or
-    /// `Some(0)` leaves it out); the film's E_c from [`Film::onset_in_range`].
+    /// `Some(0)` leaves it out); the film's E_c from [`Film::onset_in_range`], its long-wave
+    /// onset from [`long_wave_onset`] (a `beta` < 0 is [`super::ModelError::InvalidParameter`]).
     pub fn new(film: &Film, e: f64, beta: Option<f64>) -> Result<Self> {
         let lin = Linearisation::at(film, e)?;
         let e_c = film.onset_in_range()?;
+        let long_wave_onset = long_wave_onset(film, beta.unwrap_or(0.0))?;
         let k_n = lin.neutral_wavenumber();
         let fastest = beta.filter(|&b| b > 0.0).map(|b| {
             let f = lin.fastest(b);
@@ -229,6 +273,7 @@ impl Precursor {
         Ok(Self {
             e,
             e_c,
+            long_wave_onset,
             lambda3: lin.lambda3,
             phi2: lin.phi2,
             a1: lin.a1,
@@ -266,6 +311,44 @@ pub fn energy_along(film: &Film, direction: Direction, e: f64, lambda3: f64, g: 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The closed form of the long-wave growth rate against the largest sigma(k1, k2) on a polar
+    /// grid of the disc 0 < |k| <= 1, for the vertex inside and outside (0, 1], a1 != a2 either
+    /// way round and both coefficients positive (the supremum -phi'' at k -> 0).
+    #[test]
+    fn the_long_wave_growth_is_the_largest_sigma_on_the_unit_disc() {
+        let lin = |a1: f64, a2: f64| Linearisation {
+            e: 1.0,
+            lambda3: 1.0,
+            phi2: 0.3,
+            a1,
+            a2,
+            direction: Direction::from_stretches(1.0, 1.0),
+        };
+        for (a1, a2, beta) in [
+            (-0.5, 0.2, 0.0),
+            (0.2, -0.5, 1.0),
+            (-0.5, -0.5, 0.1),
+            (-0.05, 0.1, 0.1),
+            (0.1, 0.2, 0.5),
+        ] {
+            let l = lin(a1, a2);
+            let mut best = f64::NEG_INFINITY;
+            for i in 1..=2000 {
+                let k = i as f64 / 2000.0;
+                for j in 0..360 {
+                    let t = (j as f64).to_radians();
+                    best = best.max(l.sigma(beta, k * t.cos(), k * t.sin()));
+                }
+            }
+            let got = l.long_wave_growth(beta);
+            let tol = if a1.min(a2) >= 0.0 { 1e-5 } else { 1e-6 };
+            assert!(
+                got >= best - 1e-12 && got - best < tol,
+                "{a1} {a2} {beta}: {got} vs {best}"
+            );
+        }
+    }
 
     /// The spot's profile is J0 of the distance (libm's j0): tabulated values at k = 1, and a
     /// spot the same on every ray.

@@ -183,9 +183,9 @@ pub struct UnconstrainedOnset {
 }
 
 /// Largest loading stretch the branch searches are allowed to scan.
-const LAMBDA_MAX: f64 = 100.0;
+pub(super) const LAMBDA_MAX: f64 = 100.0;
 /// Ratio of the geometric scanning grid along the branch.
-const SCAN_RATIO: f64 = 1.001;
+pub(super) const SCAN_RATIO: f64 = 1.001;
 
 impl Branch {
     /// The branch of an unconstrained film with this material and closure.
