@@ -9,7 +9,7 @@ use clap::Args;
 use serde::Serialize;
 use thinning::io::csv::write_dispersion;
 use thinning::io::plot::theory::render_precursor;
-use thinning::model::long_wave::CONSTRAINED_FIELD_CAP;
+use thinning::model::long_wave::{long_wave_onset, CONSTRAINED_FIELD_CAP};
 use thinning::model::Precursor;
 use thinning::number::Num;
 use thinning::paper::theory::{direction_name, PrecursorFigure};
@@ -56,6 +56,8 @@ struct Report {
     #[serde(skip_serializing_if = "Option::is_none")]
     kappa: Option<f64>,
     beta: f64,
+    /// the lowest field at which a mode with k h <= 1 grows, for this film and beta
+    long_wave_onset: Option<f64>,
     #[serde(flatten)]
     precursor: Precursor,
 }
@@ -86,12 +88,15 @@ pub(crate) fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliEr
     paths::check_outputs(&files, &[], args.overwrite)?;
     let precursor = Precursor::new(&film, args.e, args.beta)
         .map_err(|e| CliError::model_at(format!("{at} --e {}", Num(args.e)), e))?;
+    let long_wave_onset =
+        long_wave_onset(&film, beta).map_err(|e| CliError::model_at(format!("{at} --beta {}", Num(beta)), e))?;
     let constrained = args.film.film == FilmKind::Constrained;
     let report = Report {
         film: if constrained { "constrained" } else { "unconstrained" },
         material: args.film.material.to_string(),
         kappa: constrained.then(|| args.film.kappa.unwrap_or(DEFAULT_KAPPA)),
         beta,
+        long_wave_onset,
         precursor,
     };
     let figure = PrecursorFigure {
@@ -171,7 +176,7 @@ fn describe(r: &Report, at: &str, out: &mut dyn Write) -> Result<(), CliError> {
 fn describe_long_wave(r: &Report, out: &mut dyn Write) -> Result<(), CliError> {
     let p = &r.precursor;
     let range = "long-wave range (k h <= 1, wavelengths of 2 pi thicknesses and more)";
-    match p.long_wave_onset {
+    match r.long_wave_onset {
         Some(e) => writeln!(out, "{range}: a mode in it first grows at E = {e:.6}")?,
         None if r.film == "constrained" => writeln!(
             out,

@@ -24,7 +24,6 @@ use serde::Serialize;
 
 use super::error::Result;
 use super::film::Film;
-use super::long_wave::long_wave_onset;
 use super::material::Material;
 use super::threshold::Direction;
 
@@ -219,9 +218,6 @@ pub struct Precursor {
     /// the film's catastrophic-thinning field; none where the model finds none in range (say, a
     /// material that locks before the film creases)
     pub e_c: Option<f64>,
-    /// the lowest field at which a mode with k h <= 1 grows, for the record's beta (0 without
-    /// one): [`long_wave_onset`]; none where none does in its range
-    pub long_wave_onset: Option<f64>,
     /// lambda3^0(E)
     pub lambda3: f64,
     /// phi''(lambda3^0)
@@ -256,12 +252,10 @@ pub struct FastestFields {
 
 impl Precursor {
     /// The precursor of `film` at field `e`, with the fastest mode for `beta` > 0 (`None` or
-    /// `Some(0)` leaves it out); the film's E_c from [`Film::onset_in_range`], its long-wave
-    /// onset from [`long_wave_onset`] (a `beta` < 0 is [`super::ModelError::InvalidParameter`]).
+    /// `Some(0)` leaves it out); the film's E_c from [`Film::onset_in_range`].
     pub fn new(film: &Film, e: f64, beta: Option<f64>) -> Result<Self> {
         let lin = Linearisation::at(film, e)?;
         let e_c = film.onset_in_range()?;
-        let long_wave_onset = long_wave_onset(film, beta.unwrap_or(0.0))?;
         let k_n = lin.neutral_wavenumber();
         let fastest = beta.filter(|&b| b > 0.0).map(|b| {
             let f = lin.fastest(b);
@@ -273,7 +267,6 @@ impl Precursor {
         Ok(Self {
             e,
             e_c,
-            long_wave_onset,
             lambda3: lin.lambda3,
             phi2: lin.phi2,
             a1: lin.a1,
