@@ -2,8 +2,9 @@
 //!
 //! The film energy (3.1) expands the 3-D film's energy in the thickness over the wavelength, so it
 //! stands for the film only where k h << 1. [`long_wave_onset`] is the lowest field E at which
-//! some mode with 0 < |k| <= [`LONG_WAVE_K`](super::stability::LONG_WAVE_K) (lengths in undeformed thicknesses) grows at the
-//! homogeneous state of E, sigma(k) > 0 in (5.2), through the closed form
+//! some mode with 0 < |k| <= [`LONG_WAVE_K`](super::stability::LONG_WAVE_K) (lengths in
+//! undeformed thicknesses) grows at the homogeneous state of E, sigma(k) > 0 in (5.2), through
+//! the closed form
 //! [`Linearisation::long_wave_growth`]. Below it every unstable mode the model predicts is
 //! shorter than 2 pi thicknesses.
 //!
@@ -12,7 +13,11 @@
 //!   fold, beyond which the homogeneous state of E is another branch's), or, without a peak, to
 //!   the branch's scan limit or the material's lock, walked in the loading stretch lambda as the
 //!   branch's other searches are (the state of lambda is the homogeneous state of E0(lambda),
-//!   [`Linearisation::at`] of that field, and E0 rises with lambda below the peak);
+//!   and E0 rises with lambda below the peak). It is the state [`Linearisation::at`] finds for
+//!   that field, except within about 5e-7 of the fold, where the two roots of d phi / d lambda3
+//!   lie closer than the 0.5% step of [`Film::homogeneous_lambda3`]'s walk and it finds none
+//!   (the free neo-Hookean film: from E = 0.6873643, E_h = 0.6873648), while the walk in lambda
+//!   reaches the fold itself;
 //! - a constrained film: E from 0 to [`CONSTRAINED_FIELD_CAP`], or to the first field of the walk
 //!   at which its homogeneous state is not found.
 //!
