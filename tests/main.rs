@@ -6,6 +6,7 @@ mod common;
 
 mod bench_fft;
 mod cli;
+mod converge;
 mod derivatives;
 mod docs;
 mod export;

@@ -82,6 +82,14 @@ pub(crate) enum CliError {
         /// what the run said
         source: thinning::run::RunError,
     },
+    /// A run of a refinement study (`converge`) that failed in its middle.
+    #[error("grid {n}: {source}")]
+    GridRun {
+        /// the grid's N
+        n: usize,
+        /// what the run said
+        source: thinning::run::RunError,
+    },
     /// A scene that is not valid.
     #[error(transparent)]
     Scene(#[from] thinning::scene::SceneError),
@@ -248,6 +256,7 @@ impl CliError {
             | CliError::Threads(_)
             | CliError::Run(_)
             | CliError::RunAt { .. }
+            | CliError::GridRun { .. }
             | CliError::SweepDir(
                 thinning::report::sweep_dir::SweepDirError::Read { .. }
                 | thinning::report::sweep_dir::SweepDirError::Lock { .. },

@@ -4,6 +4,7 @@
 
 mod bench;
 mod completions;
+mod converge;
 mod curve;
 mod error;
 mod export;
@@ -90,7 +91,8 @@ Exit codes:
   0  success
   1  runtime failure: a file that cannot be written (e.g. a full disk), a root not found in range,
      a run that failed (its report printed first), a sweep or `sweep merge` with a run that
-     failed (named on stderr, everything written first), a corrupt recording (inspect, render,
+     failed (named on stderr, everything written first), `converge` not converged or with a run
+     that failed (why, in its table and on stderr), a corrupt recording (inspect, render,
      layout and export print or write what they read before the damage)
   2  bad input: a value out of range, an unknown name, flags that do not go together, an output
      that exists (without --overwrite, see Outputs), two outputs that are one file, an output that
@@ -100,7 +102,8 @@ Exit codes:
   130 SIGINT (Ctrl-C), 143 SIGTERM, 129 SIGHUP (128 + the signal): `run` stopped within one step,
      its files finished and its report printed; a second signal exits at once, leaving the
      finished files in place and an unfinished recording in its partial file; `sweep` stopped
-     its runs in progress, which wrote nothing, and kept the files of those that ended
+     its runs in progress, which wrote nothing, and kept the files of those that ended;
+     `converge` stopped its run in progress and printed the rows of those that ended
 
 Environment:
   RAYON_NUM_THREADS      the number of worker threads (default: all cores; `sweep`: SLURM_CPUS_PER_TASK
@@ -272,6 +275,30 @@ enum Command {
   thinning sweep slurm prestretch.toml --out /scratch/prestretch --array 8 --time 02:00:00"
     )]
     Sweep(sweep::SweepArgs),
+    /// A refinement study: a scene on grids of N1, N2, ... points over its own domain, and whether its verdict converged
+    ///
+    /// Runs the scene (a file or a built-in scene, with the --set overrides of `run`) on each
+    /// grid, coarsest first, one run at a time: grid N has [N, N ny / nx] points, grid.length and
+    /// every other key are the scene's, dt too (every scheme treats the stiff terms implicitly or
+    /// exactly, so no grid bounds it; an adaptive run keeps its tolerance). Prints a table, one
+    /// row per grid as its run ends (progress on stderr), then the verdict; --json prints
+    /// {scene, rows: [{n, grid, status, mechanism, e_onset, e_failure, wavelength, steps,
+    /// wall_seconds}], converged}. Converged: every run ended with the same status and mechanism,
+    /// none failed, and the two finest grids agree in e_failure (e_onset when neither failed)
+    /// within 1% and in the final wavelength within 10% (of the finest grid's value; two nulls
+    /// agree, a null and a number do not). Exit code 0 when converged, 1 when not (why, on
+    /// stderr) or when a run failed, 2 for bad input (a grid below 4 points, an N that gives no
+    /// whole number of points along X2, a grid given twice, one grid, a bad --set). Ctrl-C
+    /// (SIGTERM, SIGHUP) stops the run in progress; the rows that ended are printed; exit code
+    /// 130 (143, 129).
+    #[command(
+        verbatim_doc_comment,
+        after_help = "Examples:
+  thinning converge creasing-spots --grids 64,128
+  thinning converge pullin-thermal --grids 64,128,256 --json
+  thinning converge my-scene.toml --set time.t_end=20 --set 'grid.n=[32,32]'"
+    )]
+    Converge(converge::ConvergeArgs),
     /// The built-in scenes, one a line with what each shows; `scenes show NAME` prints one's TOML.
     Scenes(scenes::ScenesArgs),
     /// Stability stress: dt 1e-6..1e2, kappa 1..1e6, stretches 0.5..6, E up to 10 E_c, beta 0..1.
@@ -367,6 +394,7 @@ pub(crate) fn run(cli: Cli, out: &mut dyn Write) -> Result<u8, CliError> {
     match cli.command {
         Command::Run(args) => return run::run(&args, out),
         Command::Sweep(args) => return sweep::run(&args, out),
+        Command::Converge(args) => return converge::run(&args, out),
         Command::Threshold(args) => threshold::run(&args, out),
         Command::Precursor(args) => precursor::run(&args, out),
         Command::Landscape(args) => landscape::run(&args, out),
