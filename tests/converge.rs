@@ -11,9 +11,9 @@ use serde_json::Value;
 
 use crate::common::{fails, json, ok, scratch, thinning};
 
-/// The default scene with beta = 2e-5 (a fastest wavelength of about 0.36 thicknesses): on 64 and
-/// 128 points over its 4 x 4 thicknesses 11 and 22 points a wavelength; 2 s of runs.
-const RESOLVED: [&str; 2] = ["--set", "film.beta=2e-5"];
+/// The default scene with beta = 2e-5 on 2 x 2 thicknesses: a fastest wavelength of 0.31 at the
+/// failure, 7.4 and 15 points of it on 48 and 96 points (resolved: at least 4 sqrt 2); 2 s of runs.
+const RESOLVED: [&str; 4] = ["--set", "film.beta=2e-5", "--set", "grid.length=[2,2]"];
 
 /// The `converge` JSON of `args`, with its exit code.
 fn study(args: &[&str]) -> (Option<i32>, Value, String) {
@@ -30,14 +30,14 @@ fn number(v: &Value) -> f64 {
 
 #[test]
 fn a_resolved_scene_converges_and_each_row_is_its_grids_own_run() {
-    let (code, s, _) = study(&[&["creasing-spots", "--grids", "128,64", "--json"][..], &RESOLVED].concat());
+    let (code, s, _) = study(&[&["creasing-spots", "--grids", "96,48", "--json"][..], &RESOLVED].concat());
     assert_eq!(code, Some(0), "{s}");
     assert_eq!(s["scene"], "creasing-spots");
     assert_eq!(s["converged"], true);
     let rows = s["rows"].as_array().unwrap();
     // coarsest first, whatever the order given
     let grids: Vec<&Value> = rows.iter().map(|r| &r["grid"]).collect();
-    assert_eq!(grids, [&serde_json::json!([64, 64]), &serde_json::json!([128, 128])]);
+    assert_eq!(grids, [&serde_json::json!([48, 48]), &serde_json::json!([96, 96])]);
     for row in rows {
         let n = row["n"].as_u64().unwrap();
         let grid = format!("grid.n=[{n},{n}]");
@@ -54,14 +54,19 @@ fn a_resolved_scene_converges_and_each_row_is_its_grids_own_run() {
             ("e_onset", &alone["e_onset"]),
             ("e_failure", &alone["e_failure"]),
             ("wavelength", &alone["pattern"]["wavelength"]),
+            ("resolved", &alone["resolved"]),
             ("steps", &alone["steps"]),
         ] {
             assert_eq!(&row[key], value, "grid {n}, {key}");
         }
     }
-    // measured: both run away by localised thinning, e_failure 0.8368 and 0.8371, wavelength
-    // 0.3578 on both grids (the same mode, 4 / sqrt(125) thicknesses)
+    // measured: both run away by localised thinning, e_failure 0.8362 and 0.8359 (0.04%
+    // apart), wavelength 0.3430 and 0.3536 (3%), both grids resolved
     assert_eq!(rows[0]["status"], "runaway");
+    assert_eq!(
+        (&rows[0]["resolved"], &rows[1]["resolved"]),
+        (&Value::Bool(true), &Value::Bool(true))
+    );
     assert_eq!(rows[1]["mechanism"], "localised-thinning");
     let (coarse, fine) = (number(&rows[0]["e_failure"]), number(&rows[1]["e_failure"]));
     assert!((coarse - fine).abs() / fine < 0.01, "{coarse} vs {fine}");
@@ -79,6 +84,7 @@ fn a_film_without_regularisation_above_e_c_does_not_converge_its_grid_decides() 
     let stderr = String::from_utf8(out.stderr).unwrap();
     let lines: Vec<&str> = table.lines().collect();
     assert!(lines[2].starts_with("32 x 32     completed   none "), "{table}");
+    assert!(lines[2].contains(" 0.7542      no  "), "{table}");
     assert!(
         lines[3].starts_with("64 x 64     runaway     localised-thinning "),
         "{table}"
@@ -96,6 +102,11 @@ fn a_film_without_regularisation_above_e_c_does_not_converge_its_grid_decides() 
     let (code, s, _) = study(&["creasing-no-minimiser", "--grids", "32,64", "--json"]);
     assert_eq!((code, &s["converged"]), (Some(1), &Value::Bool(false)));
     assert_eq!(s["rows"][0]["e_failure"], Value::Null);
+    // beta = 0: the fastest mode is the grid's cut-off, resolved on no grid
+    assert_eq!(
+        (&s["rows"][0]["resolved"], &s["rows"][1]["resolved"]),
+        (&Value::Bool(false), &Value::Bool(false))
+    );
     assert!(s["rows"][1]["e_failure"].is_f64());
 }
 
@@ -132,6 +143,7 @@ fn the_json_holds_the_pinned_keys_and_types_on_the_default_grids() {
             "e_onset",
             "e_failure",
             "wavelength",
+            "resolved",
             "steps",
             "wall_seconds",
         ]
@@ -145,6 +157,8 @@ fn the_json_holds_the_pinned_keys_and_types_on_the_default_grids() {
         assert_eq!(row["mechanism"], "none");
         assert!(row["e_onset"].is_null() && row["e_failure"].is_null());
         assert!(row["wavelength"].is_f64());
+        // below E_c nothing is unstable: resolved
+        assert_eq!(row["resolved"], true);
         // t = 1 at dt = 0.02: at least 50 steps
         assert!(row["steps"].as_u64().unwrap() >= 50, "{row}");
         assert!(row["wall_seconds"].as_f64().unwrap() > 0.0);

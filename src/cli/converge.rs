@@ -62,19 +62,20 @@ fn grids_error(args: &ConvergeArgs, scene_n: usize, e: ConvergeError) -> CliErro
 }
 
 /// The columns of the table, in order, with their widths.
-const COLUMNS: [(&str, usize); 8] = [
+const COLUMNS: [(&str, usize); 9] = [
     ("grid", 12),
     ("status", 12),
     ("mechanism", 20),
     ("e_onset", 12),
     ("e_failure", 12),
     ("wavelength", 12),
+    ("resolved", 10),
     ("steps", 9),
     ("wall s", 0),
 ];
 
 /// One line of the table: each cell padded to its column's width.
-fn line(cells: [String; 8]) -> String {
+fn line(cells: [String; 9]) -> String {
     let padded = cells.iter().zip(COLUMNS).map(|(c, (_, w))| format!("{c:<w$}"));
     padded.collect::<String>().trim_end().to_string()
 }
@@ -89,6 +90,7 @@ fn row_line(row: &Row) -> String {
         opt(row.e_onset),
         opt(row.e_failure),
         opt(row.wavelength),
+        (if row.resolved { "yes" } else { "no" }).to_string(),
         row.steps.to_string(),
         format!("{:.2}", Num(row.wall_seconds)),
     ])

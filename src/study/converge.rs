@@ -221,6 +221,8 @@ pub struct Row {
     pub e_failure: Option<f64>,
     /// the final pattern's wavelength (`pattern.wavelength`)
     pub wavelength: Option<f64>,
+    /// whether the grid resolves the fastest mode ([`crate::run::Resolution`])
+    pub resolved: bool,
     /// accepted steps
     pub steps: u64,
     /// wall-clock seconds of the run
@@ -238,6 +240,7 @@ impl Row {
             e_onset: summary.e_onset,
             e_failure: summary.failure.e_failure,
             wavelength: summary.pattern.wavelength,
+            resolved: summary.resolution.resolved,
             steps: summary.steps,
             wall_seconds: summary.wall_seconds,
         }
@@ -459,6 +462,7 @@ mod tests {
             e_onset: Some(0.81),
             e_failure,
             wavelength,
+            resolved: true,
             steps: 1000,
             wall_seconds: 1.0,
         }
