@@ -3,11 +3,10 @@
 
 use std::ops::ControlFlow;
 
-use thinning::model::threshold::Branch;
 use thinning::run::{run, Mechanism, Status, Summary};
 use thinning::scene::Scene;
 
-use crate::common::{fails, json, ok, scene_text};
+use crate::common::{fails, json, ok, scene_text, UNREGULARISED_PULLIN};
 
 fn summary(name: &str, sets: &[&str]) -> Summary {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -110,11 +109,15 @@ fn a_runaway_at_the_grid_scale_is_localised_thinning() {
     );
 }
 
-/// pullin-snap at 64^2 passes the fold at E_h = 0.687 (lambda3^0 is lost at E = 0.68775) and
-/// thins homogeneously until it runs away at E = 0.69873.
+/// pullin-snap without regularisation ([`UNREGULARISED_PULLIN`]) at 64^2 passes the fold at
+/// E_h = 0.687 (lambda3^0 is lost at E = 0.68775) and thins homogeneously until it runs away at
+/// E = 0.69873.
 #[test]
 fn pullin_snap_fails_by_snap_through_past_the_fold() {
-    let s = summary("pullin-snap", &["grid.n=[64,64]"]);
+    let s = summary(
+        "pullin-snap",
+        &[&UNREGULARISED_PULLIN[..], &["grid.n=[64,64]"]].concat(),
+    );
     assert_eq!(s.failure.mechanism, Mechanism::SnapThrough);
     let (e, t) = (s.failure.e_failure.unwrap(), s.failure.t_failure.unwrap());
     assert!(e > 0.687 && e < 0.70, "{e}");
@@ -148,10 +151,14 @@ fn a_snap_onto_a_stiffened_branch_is_a_failure_of_a_completed_run() {
     let s = summary(
         "pullin-snap",
         &[
-            "grid.n=[32,32]",
-            "film.material=\"gent:jm=10\"",
-            "voltage.points=[[0.0,0.5],[40.0,1.2]]",
-        ],
+            &UNREGULARISED_PULLIN[..],
+            &[
+                "grid.n=[32,32]",
+                "film.material=\"gent:jm=10\"",
+                "voltage.points=[[0.0,0.5],[40.0,1.2]]",
+            ],
+        ]
+        .concat(),
     );
     assert_eq!(s.status, Status::Completed);
     assert_eq!(s.failure.mechanism, Mechanism::SnapThrough);
@@ -164,31 +171,4 @@ fn a_snap_onto_a_stiffened_branch_is_a_failure_of_a_completed_run() {
         stiff < 0.25 && (last.diagnostics.min_lambda3 - stiff).abs() < 1e-3,
         "{last:?}"
     );
-}
-
-/// The pull-in race (pullin-thermal at its spacing on a quarter of its area, 64^2 on [0, 8]^2):
-/// with thermal fluctuations the free film thins catastrophically between the crossing E_c and
-/// the Hessian peak E_h, by localised thinning; the same film without them stays homogeneous
-/// and snaps through at or past E_h.
-#[test]
-fn the_pullin_race_is_won_by_localised_thinning_with_fluctuations_and_by_the_snap_without() {
-    let quarter = ["grid.n=[64,64]", "grid.length=[8.0,8.0]"];
-    let film = Scene::parse(&scene_text("pullin-thermal"), &[]).unwrap().problem.film;
-    let onset = Branch::of(&film).unwrap().onset().unwrap();
-    let (ec, eh) = (onset.e_c, onset.e_hessian.unwrap());
-    assert!(eh - ec > 0.005, "E_c {ec}, E_h {eh}");
-    let thermal = summary("pullin-thermal", &quarter);
-    let f = thermal.failure;
-    assert_eq!(f.mechanism, Mechanism::LocalisedThinning);
-    let e = f.e_failure.unwrap();
-    assert!(ec < e && e < eh, "thermal: failure at {e}, E_c {ec}, E_h {eh}");
-    assert_eq!(thermal.status, Status::Runaway);
-    let cold = summary(
-        "pullin-thermal",
-        &[&quarter[..], &["fluctuations.temperature=0"]].concat(),
-    );
-    let f = cold.failure;
-    assert_eq!(f.mechanism, Mechanism::SnapThrough);
-    let e = f.e_failure.unwrap();
-    assert!(e >= eh, "without fluctuations: failure at {e}, E_h {eh}");
 }

@@ -8,7 +8,7 @@ use thinning::engine::{SchemeError, Skips, StepSize};
 use thinning::run::{run, run_until, RunError, Status, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
-use crate::common::{adaptive_scene, scene_text, scratch, thinning};
+use crate::common::{adaptive_scene, scene_text, scratch, thinning, UNREGULARISED_PULLIN};
 
 fn scene(text: &str, sets: &[&str]) -> Scene {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -114,7 +114,8 @@ fn a_collapsed_step_size_fails_and_is_no_runaway() {
     );
 }
 
-/// pullin-snap at 64^2 runs away at E = 0.69873 with its dt = 1e-2. With dt = 1e3 (cut to one
+/// pullin-snap without regularisation ([`UNREGULARISED_PULLIN`]) at 64^2 runs away at E = 0.69873
+/// with its dt = 1e-2. With dt = 1e3 (cut to one
 /// step an output, 0.25, before the E bound) a stabilised step would lag the drift past the fold,
 /// and a runaway threshold that followed the thinning field down would never be crossed (the run
 /// would end `completed` at E = 0.72). Both run away below 0.1 x the last homogeneous lambda3
@@ -123,8 +124,14 @@ fn a_collapsed_step_size_fails_and_is_no_runaway() {
 #[test]
 fn a_huge_dt_near_the_fold_runs_away_like_the_scenes_dt() {
     let text = scene_text("pullin-snap");
-    let fine = quiet(&scene(&text, &["grid.n=[64,64]"]));
-    let huge = quiet(&scene(&text, &["grid.n=[64,64]", "time.dt=1e3"]));
+    let fine = quiet(&scene(
+        &text,
+        &[&UNREGULARISED_PULLIN[..], &["grid.n=[64,64]"]].concat(),
+    ));
+    let huge = quiet(&scene(
+        &text,
+        &[&UNREGULARISED_PULLIN[..], &["grid.n=[64,64]", "time.dt=1e3"]].concat(),
+    ));
     for s in [&fine, &huge] {
         assert_eq!(s.status, Status::Runaway);
         assert_eq!(s.reason.as_deref(), Some("min lambda3 fell below 0.0644"));

@@ -1,10 +1,13 @@
 //! Scenes: every bad-scene class is rejected naming its key; the shipped scenes show what the
 //! manual (docs/simulator.md) says they show.
 
+use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
 use crate::common::{adaptive_scene, fails, scene_text};
-use thinning::run::{run, Mechanism, Status, Summary};
+use thinning::model::threshold::Branch;
+use thinning::model::Linearisation;
+use thinning::run::{run, Frame, Mechanism, Problem, Status, Summary};
 use thinning::scene::{Scene, SceneError, DEFAULT_SCENE};
 
 fn run_scene(text: &str, sets: &[&str]) -> Summary {
@@ -151,49 +154,260 @@ fn a_voltage_that_starts_past_the_snap_through_is_bad_input() {
     );
 }
 
-/// The showcase scenes grow their pattern from the thermal fluctuations within 3% of E_c (and
-/// not below it) and fail by localised thinning.
-fn assert_onset_within_3_percent_and_localised(s: &Summary) {
-    let (ec, onset) = (s.e_c.unwrap(), s.e_onset.unwrap());
-    assert!(ec < onset && onset <= 1.03 * ec, "onset {onset}, E_c {ec}");
+/// Each output's E, homogeneous lambda3^0 and the mean, min and RMS of lambda3, recomputed from
+/// the run's frames (the field itself, not the summary's diagnostics).
+#[derive(Default)]
+struct Outputs {
+    e: Vec<f64>,
+    branch: Vec<Option<f64>>,
+    mean: Vec<f64>,
+    min: Vec<f64>,
+    rms: Vec<f64>,
+}
+
+impl Outputs {
+    fn see(&mut self, frame: &Frame<'_>) {
+        let field = frame.lambda3;
+        let n = field.len() as f64;
+        let mean = field.sum() / n;
+        let var = field.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+        self.e.push(frame.output.diagnostics.e);
+        self.branch.push(frame.output.lambda3_homogeneous);
+        self.mean.push(mean);
+        self.min.push(field.iter().copied().fold(f64::INFINITY, f64::min));
+        self.rms.push(var.sqrt());
+    }
+
+    /// The first output past the fold: lambda3^0 gone, or jumped by more than 20% of its last value.
+    fn fold(&self) -> Option<usize> {
+        (1..self.e.len()).find(|&i| match (self.branch[i - 1], self.branch[i]) {
+            (Some(old), Some(new)) => (new - old).abs() > 0.2 * old,
+            (Some(_), None) => true,
+            _ => false,
+        })
+    }
+
+    /// The first localised output: (mean - min)/mean >= 0.5 or RMS/mean >= 0.05.
+    fn localised(&self) -> Option<usize> {
+        (0..self.e.len()).find(|&i| {
+            let m = self.mean[i];
+            (m - self.min[i]) / m >= 0.5 || self.rms[i] / m >= 0.05
+        })
+    }
+}
+
+/// A run's verdict under the rules of docs/simulator.md, found from its outputs: the mechanism,
+/// the failure's and the fold's output, and the resolution of the fastest mode.
+#[derive(Debug)]
+struct Verdict {
+    mechanism: Mechanism,
+    e_failure: Option<f64>,
+    e_fold: Option<f64>,
+    /// the field the linear theory is taken at: the failure's (the last output without one;
+    /// the last on the branch past a fold)
+    e_reference: f64,
+    /// grid points per fastest wavelength 2 pi / k_f, k_f = sqrt(-a / (2 beta)) (none when nothing
+    /// grows or beta = 0)
+    points_per_wavelength: Option<f64>,
+    resolved: bool,
+}
+
+/// 4 sqrt 2 points per fastest wavelength: the Nyquist wavenumber holds the unstable band
+/// (k < sqrt 2 k_f) and its quadratic products (up to 2 sqrt 2 k_f).
+const RESOLVED: f64 = 4.0 * std::f64::consts::SQRT_2;
+
+fn verdict(problem: &Problem, s: &Summary, o: &Outputs) -> Verdict {
+    let fold = o.fold();
+    let ended = matches!(s.status, Status::Runaway | Status::Breakdown).then(|| o.e.len() - 1);
+    let thinned = [o.localised(), ended].into_iter().flatten().min();
+    let failure = [fold, thinned].into_iter().flatten().min();
+    let mechanism = match (fold, thinned) {
+        (Some(f), t) if t.is_none_or(|t| f <= t) => Mechanism::SnapThrough,
+        (_, Some(_)) => Mechanism::LocalisedThinning,
+        _ => Mechanism::None,
+    };
+    let mut reference = failure.unwrap_or(o.e.len() - 1);
+    if let Some(f) = fold.filter(|&f| reference >= f) {
+        reference = f - 1;
+    }
+    let e_reference = o.e[reference];
+    let lin = Linearisation::at(&problem.film, e_reference).unwrap();
+    let (a, beta) = (lin.unstable_coefficient(), problem.beta);
+    let grid = &problem.grid;
+    let dx = (grid.length[0] / grid.n[0] as f64).max(grid.length[1] / grid.n[1] as f64);
+    let (points_per_wavelength, resolved) = if a >= 0.0 || (beta > 0.0 && a * a / (2.0 * beta) <= lin.phi2) {
+        (None, true)
+    } else if beta == 0.0 {
+        (None, false)
+    } else {
+        let ppw = 2.0 * PI / (-a / (2.0 * beta)).sqrt() / dx;
+        (Some(ppw), ppw >= RESOLVED)
+    };
+    Verdict {
+        mechanism,
+        e_failure: failure.map(|i| o.e[i]),
+        e_fold: fold.map(|i| o.e[i]),
+        e_reference,
+        points_per_wavelength,
+        resolved,
+    }
+}
+
+/// A built-in scene run with `sets`: its problem, summary and verdict.
+fn judged(name: &str, sets: &[&str]) -> (Problem, Summary, Verdict) {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let problem = Scene::parse(&scene_text(name), &sets).unwrap().problem;
+    let mut o = Outputs::default();
+    let s = run(&problem, &mut |f| {
+        o.see(f);
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    let v = verdict(&problem, &s, &o);
+    (problem, s, v)
+}
+
+/// E_c and the Hessian peak E_h of an unconstrained film, from the model (`thinning threshold`).
+fn pullin_fields(problem: &Problem) -> (f64, f64) {
+    let onset = Branch::of(&problem.film).unwrap().onset().unwrap();
+    (onset.e_c, onset.e_hessian.unwrap())
+}
+
+/// The step in E between two outputs on a ramp of `rate` per unit time: a fold is seen at the
+/// first output past it, within this of the fold's field.
+fn output_step(problem: &Problem, rate: f64) -> f64 {
+    rate * problem.every
+}
+
+/// The showcase onset: the failure by localised thinning within 3% of E_c (and above it).
+fn assert_localised_within_3_percent(s: &Summary, v: &Verdict) {
+    let ec = s.e_c.unwrap();
+    let e = v.e_failure.unwrap();
+    assert_eq!(v.mechanism, Mechanism::LocalisedThinning, "{v:?}");
+    assert!(ec < e && e <= 1.03 * ec, "failure at {e}, E_c {ec}");
+    assert!(v.resolved, "{v:?}");
+}
+
+/// creasing-spots (E_c = 0.8019 for kappa = 2) runs away by localised thinning within 3% of
+/// E_c, in circular spots (anisotropy <k2^2>/<k1^2> near 1), resolved (6.5 points per fastest
+/// wavelength at 128^2).
+#[test]
+fn creasing_spots_runs_away_in_resolved_spots_within_3_percent_of_ec() {
+    let (_, s, v) = judged("creasing-spots", &[]);
     assert_eq!(s.status, Status::Runaway);
-    assert_eq!(s.failure.mechanism, Mechanism::LocalisedThinning);
-}
-
-#[test]
-fn creasing_spots_ends_in_spots() {
-    let s = run_scene(DEFAULT_SCENE, &[]);
-    let a = s.pattern.anisotropy.unwrap();
+    assert_localised_within_3_percent(&s, &v);
+    let onset = s.e_onset.unwrap();
+    assert!(onset <= 1.03 * s.e_c.unwrap(), "onset {onset}");
     assert_eq!(format!("{:?}", s.pattern.kind), "Spots");
+    let a = s.pattern.anisotropy.unwrap();
     assert!((0.5..=2.0).contains(&a), "anisotropy {a}");
-    assert_onset_within_3_percent_and_localised(&s);
 }
 
+/// creasing-stripes (lambda1 = 1.5, E_c = 0.5585) runs away by localised thinning within 3% of
+/// E_c, in stripes whose wavevector lies along X2 (crests along X1), resolved.
 #[test]
-fn creasing_stripes_ends_in_stripes_along_x2() {
-    let s = run_scene(&scene_text("creasing-stripes"), &[]);
-    let a = s.pattern.anisotropy.unwrap();
+fn creasing_stripes_runs_away_in_resolved_stripes_along_x1_within_3_percent_of_ec() {
+    let (_, s, v) = judged("creasing-stripes", &[]);
+    assert_eq!(s.status, Status::Runaway);
+    assert_localised_within_3_percent(&s, &v);
     assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");
-    assert!(a > 10.0, "anisotropy {a}");
     let [k1, k2] = s.pattern.wavevector;
     assert!(k2.abs() > 10.0 * k1.abs(), "wavevector [{k1}, {k2}] not along X2");
-    assert_onset_within_3_percent_and_localised(&s);
+    assert!(s.pattern.anisotropy.unwrap() > 10.0);
 }
 
+/// creasing-below at 0.95 E_c: nothing fails, nothing is unstable (a > 0), and the seeded mode
+/// (2, 0) of wavelength 16 / 2 = 8 is the final pattern and decays at the linear-theory rate
+/// s = phi'' + 2 a k^2 (3.630), slowed by the first-order scheme's stabilisation to
+/// s / (1 + dt Lambda) per unit time: between 0.9 s and s at dt s = 0.07.
 #[test]
-fn below_threshold_noise_decays_and_pullin_snap_runs_away_in_window() {
-    let s = run_scene(&scene_text("creasing-below"), &[]);
+fn creasing_below_completes_and_its_seeded_mode_decays_at_the_linear_rate() {
+    let (problem, s, v) = judged("creasing-below", &[]);
     assert_eq!(s.status, Status::Completed);
-    let amp: Vec<f64> = s.series.iter().map(|o| o.diagnostics.amplitude).collect();
+    assert_eq!((v.mechanism, v.e_failure), (Mechanism::None, None));
+    assert!(v.resolved && v.points_per_wavelength.is_none(), "{v:?}");
+    assert_eq!(s.pattern.wavelength, Some(8.0));
+    let lin = Linearisation::at(&problem.film, v.e_reference).unwrap();
+    let k = 2.0 * PI / 8.0;
+    let rate = lin.phi2 + 2.0 * lin.a1 * k * k;
+    assert!(lin.a1 > 0.0 && (rate - 3.630).abs() < 1e-3, "{lin:?}");
+    let (first, last) = (&s.series[5], s.series.last().unwrap());
+    let measured =
+        (first.diagnostics.amplitude / last.diagnostics.amplitude).ln() / (last.diagnostics.t - first.diagnostics.t);
     assert!(
-        amp.last().unwrap() < &(1e-3 * amp[0]),
-        "noise did not decay: {} -> {}",
-        amp[0],
-        amp.last().unwrap()
+        0.9 * rate <= measured && measured <= rate,
+        "decay {measured}, linear theory {rate}"
     );
-    let p = run_scene(&scene_text("pullin-snap"), &[]);
-    assert_eq!(p.status, Status::Runaway);
-    assert!((0.67..=0.70).contains(&p.e_final), "pull-in ran away at {}", p.e_final);
+}
+
+/// creasing-no-minimiser (beta = 0, 1.05 E_c): runs away by localised thinning at the grid scale;
+/// not resolved, since the fastest mode is the grid's cut-off.
+#[test]
+fn creasing_no_minimiser_runs_away_at_the_grid_scale_unresolved() {
+    let (_, s, v) = judged("creasing-no-minimiser", &[]);
+    assert_eq!(s.status, Status::Runaway);
+    assert_eq!(v.mechanism, Mechanism::LocalisedThinning);
+    assert!(!v.resolved && v.points_per_wavelength.is_none(), "{v:?}");
+}
+
+/// A snap-through at the fold: the first output past E_h, with the ramp's `rate`, is the failure,
+/// and the grid resolves the fastest mode at the last state on the branch.
+fn assert_snaps_at_the_fold(problem: &Problem, v: &Verdict, rate: f64) {
+    let (_, eh) = pullin_fields(problem);
+    let e = v.e_failure.unwrap();
+    assert_eq!(v.mechanism, Mechanism::SnapThrough, "{v:?}");
+    assert_eq!(v.e_fold, Some(e));
+    assert!(
+        eh <= e && e <= eh + output_step(problem, rate) + 1e-12,
+        "snap at {e}, E_h {eh}"
+    );
+    assert!(v.resolved, "{v:?}");
+}
+
+/// pullin-snap (free neo-Hookean film, beta = 1e-6, E_h = 0.68736, ramp 0.001 per unit time from
+/// E = 0.68): a snap-through at the fold, then the run away; resolved.
+#[test]
+fn pullin_snap_snaps_through_at_the_fold_resolved() {
+    let (problem, s, v) = judged("pullin-snap", &[]);
+    assert_eq!(s.status, Status::Runaway);
+    assert_snaps_at_the_fold(&problem, &v, 0.001);
+}
+
+/// pullin-thermal (pullin-snap's film with thermal fluctuations): localised thinning between
+/// E_c = 0.6799 and E_h = 0.6874, before any fold; resolved (7.3 points per fastest wavelength).
+#[test]
+fn pullin_thermal_thins_locally_below_the_hessian_peak_resolved() {
+    let (problem, s, v) = judged("pullin-thermal", &[]);
+    let (ec, eh) = pullin_fields(&problem);
+    assert_eq!(s.status, Status::Runaway);
+    assert_eq!((v.mechanism, v.e_fold), (Mechanism::LocalisedThinning, None), "{v:?}");
+    let e = v.e_failure.unwrap();
+    assert!(ec < e && e < eh, "failure at {e}, E_c {ec}, E_h {eh}");
+    assert!(v.resolved, "{v:?}");
+}
+
+/// pullin-thermal without fluctuations (and without initial noise) stays homogeneous and snaps
+/// through at the fold.
+#[test]
+fn pullin_thermal_without_fluctuations_snaps_through_at_the_fold() {
+    let (problem, s, v) = judged("pullin-thermal", &["fluctuations.temperature=0"]);
+    assert_eq!(s.status, Status::Runaway);
+    assert_snaps_at_the_fold(&problem, &v, 0.001);
+}
+
+/// pullin-deadload (WLC-Gent b = -5, Jm = 65, dead load 2: E_c = 0.2127, no Hessian peak): fails
+/// by localised thinning within 3% of E_c, in stripes whose wavevector lies along X1 (the strip
+/// is narrower than any unstable wavelength across), resolved; the lock stops the thinning and the
+/// run completes.
+#[test]
+fn pullin_deadload_thins_locally_within_3_percent_of_ec_resolved() {
+    let (problem, s, v) = judged("pullin-deadload", &[]);
+    assert!(Branch::of(&problem.film).unwrap().onset().unwrap().e_hessian.is_none());
+    assert!((s.e_c.unwrap() - 0.2127).abs() < 5e-5, "E_c {:?}", s.e_c);
+    assert_eq!(s.status, Status::Completed);
+    assert_localised_within_3_percent(&s, &v);
+    assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");
+    assert_eq!(s.pattern.wavevector[1], 0.0);
 }
 
 /// A slow ramp with beta = 0: E_c <= e_linear_onset <= e_onset <= 1.02 E_c, and e_linear_onset

@@ -40,40 +40,40 @@ pub struct BuiltIn {
 pub const BUILT_IN: [BuiltIn; 7] = [
     BuiltIn {
         name: "creasing-spots",
-        description: "constrained film ramped slowly through E_c with thermal fluctuations: circular thinning spots",
+        description: "constrained film ramped through E_c with thermal fluctuations: runaway, localised thinning within 3% of E_c, circular spots, resolved",
         text: include_str!("../../scenarios/creasing-spots.toml"),
     },
     BuiltIn {
         name: "creasing-stripes",
-        description: "constrained film pre-stretched along X1 (lambda1 = 1.5): stripes whose crests run along X1",
+        description: "constrained film pre-stretched along X1 (lambda1 = 1.5): runaway, localised thinning within 3% of E_c, stripes whose crests run along X1, resolved",
         text: include_str!("../../scenarios/creasing-stripes.toml"),
     },
     BuiltIn {
         name: "creasing-below",
-        description: "constrained film held at 0.95 E_c: the noise dies out, the homogeneous state is the minimiser",
+        description: "constrained film held at 0.95 E_c: completed, no failure, a seeded mode of wavelength 8 decays at the linear-theory rate",
         text: include_str!("../../scenarios/creasing-below.toml"),
     },
     BuiltIn {
         name: "creasing-no-minimiser",
-        description: "constrained film without regularisation (beta = 0) at 1.05 E_c: runaway at the grid scale",
+        description: "constrained film without regularisation (beta = 0) at 1.05 E_c: runaway, localised thinning at the grid scale, not resolved",
         text: include_str!("../../scenarios/creasing-no-minimiser.toml"),
     },
     BuiltIn {
         name: "pullin-snap",
         description:
-            "free neo-Hookean film, equibiaxial, no fluctuations: E_c = 0.680 passes unseen, snap-through past 0.687",
+            "free neo-Hookean film (beta = 1e-6), no fluctuations: snap-through at the fold, the first output past E_h = 0.6874, then runaway; resolved",
         text: include_str!("../../scenarios/pullin-snap.toml"),
     },
     BuiltIn {
         name: "pullin-thermal",
         description:
-            "pullin-snap's film with thermal fluctuations: localised thinning between E_c = 0.680 and the snap at 0.687",
+            "pullin-snap's film with thermal fluctuations: runaway, localised thinning between E_c = 0.6799 and E_h = 0.6874, before the fold; resolved",
         text: include_str!("../../scenarios/pullin-thermal.toml"),
     },
     BuiltIn {
         name: "pullin-deadload",
         description:
-            "free WLC-Gent film under dead load s = 2: no Hessian peak, yet catastrophic thinning at E = 0.2127",
+            "free WLC-Gent film under dead load s = 2, no Hessian peak: localised thinning within 3% of E_c = 0.2127, stripes whose crests run along X2, completed at the lock; resolved",
         text: include_str!("../../scenarios/pullin-deadload.toml"),
     },
 ];

@@ -113,6 +113,17 @@ pub fn adaptive_scene() -> String {
         .replace("scheme = \"euler\"", "scheme = \"etdrk2\"")
 }
 
+/// `--set`s that make pullin-snap a free neo-Hookean film without regularisation (beta = 0) on a
+/// 16 x 16 domain, ramped 0.60 -> 0.72 over t = 40, outputs every 0.25: the grid's cut-off is its
+/// fastest mode, and the homogeneous film passes the fold and runs away (at 64^2, E = 0.69873).
+pub const UNREGULARISED_PULLIN: [&str; 5] = [
+    "film.beta=0",
+    "grid.length=[16.0,16.0]",
+    "voltage.points=[[0.0,0.60],[40.0,0.72]]",
+    "time.t_end=40.0",
+    "output.every=0.25",
+];
+
 /// The text of `scenarios/NAME.toml`.
 pub fn scene_text(name: &str) -> String {
     std::fs::read_to_string(format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
