@@ -264,7 +264,25 @@ fn judged(name: &str, sets: &[&str]) -> (Problem, Summary, Verdict) {
     })
     .unwrap();
     let v = verdict(&problem, &s, &o);
+    assert_summary_says(&s, &v);
     (problem, s, v)
+}
+
+/// The summary's verdict keys are the verdict found here from the frames.
+fn assert_summary_says(s: &Summary, v: &Verdict) {
+    let f = s.failure;
+    assert_eq!(
+        (f.mechanism, f.e_failure, f.e_fold),
+        (v.mechanism, v.e_failure, v.e_fold),
+        "{v:?}"
+    );
+    let r = s.resolution;
+    assert_eq!(r.resolved, v.resolved, "{r:?} {v:?}");
+    match (r.points_per_wavelength, v.points_per_wavelength) {
+        (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-9 * b, "{a} {b}"),
+        (a, b) => assert_eq!(a, b),
+    }
+    assert_eq!(r.resolution_field, Some(v.e_reference));
 }
 
 /// E_c and the Hessian peak E_h of an unconstrained film, from the model (`thinning threshold`).
