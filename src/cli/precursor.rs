@@ -1,6 +1,7 @@
 //! `thinning precursor`: the linear theory of one homogeneous state (docs/model.md 5.2): the
 //! neutral and fastest wavenumbers, the precursor's shape and the SM's closed form beside them.
 
+use std::f64::consts::TAU;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -8,6 +9,7 @@ use clap::Args;
 use serde::Serialize;
 use thinning::io::csv::write_dispersion;
 use thinning::io::plot::theory::render_precursor;
+use thinning::model::long_wave::{long_wave_onset, CONSTRAINED_FIELD_CAP};
 use thinning::model::Precursor;
 use thinning::number::Num;
 use thinning::paper::theory::{direction_name, PrecursorFigure};
@@ -54,6 +56,8 @@ struct Report {
     #[serde(skip_serializing_if = "Option::is_none")]
     kappa: Option<f64>,
     beta: f64,
+    /// the lowest field at which a mode with k h <= 1 grows, for this film and beta
+    long_wave_onset: Option<f64>,
     #[serde(flatten)]
     precursor: Precursor,
 }
@@ -84,12 +88,15 @@ pub(crate) fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliEr
     paths::check_outputs(&files, &[], args.overwrite)?;
     let precursor = Precursor::new(&film, args.e, args.beta)
         .map_err(|e| CliError::model_at(format!("{at} --e {}", Num(args.e)), e))?;
+    let long_wave_onset =
+        long_wave_onset(&film, beta).map_err(|e| CliError::model_at(format!("{at} --beta {}", Num(beta)), e))?;
     let constrained = args.film.film == FilmKind::Constrained;
     let report = Report {
         film: if constrained { "constrained" } else { "unconstrained" },
         material: args.film.material.to_string(),
         kappa: constrained.then(|| args.film.kappa.unwrap_or(DEFAULT_KAPPA)),
         beta,
+        long_wave_onset,
         precursor,
     };
     let figure = PrecursorFigure {
@@ -161,5 +168,34 @@ fn describe(r: &Report, at: &str, out: &mut dyn Write) -> Result<(), CliError> {
         )?;
     }
     writeln!(out, "paper's omega (SM closed form): {}", opt(p.paper_omega))?;
+    describe_long_wave(r, out)
+}
+
+/// The long-wave onset in a line, and a line when the precursor itself is shorter than 2 pi
+/// thicknesses (its fastest wavelength for beta > 0, its neutral one for beta = 0).
+fn describe_long_wave(r: &Report, out: &mut dyn Write) -> Result<(), CliError> {
+    let p = &r.precursor;
+    let range = "long-wave range (k h <= 1, wavelengths of 2 pi thicknesses and more)";
+    match r.long_wave_onset {
+        Some(e) => writeln!(out, "{range}: a mode in it first grows at E = {e:.6}")?,
+        None if r.film == "constrained" => writeln!(
+            out,
+            "{range}: no mode in it grows at any E up to {}",
+            Num(CONSTRAINED_FIELD_CAP)
+        )?,
+        None => writeln!(out, "{range}: no mode in it grows on the homogeneous branch")?,
+    }
+    let (what, wavelength) = if r.beta > 0.0 {
+        ("fastest", p.linearisation().fastest_wavelength(r.beta))
+    } else {
+        ("neutral", p.neutral_wavelength)
+    };
+    if let Some(l) = wavelength.filter(|&l| l < TAU) {
+        writeln!(
+            out,
+            "outside the long-wave range: the {what} wavelength {l:.6} is below 2 pi thicknesses, where the \
+             thin-film energy no longer stands for the 3-D film"
+        )?;
+    }
     Ok(())
 }

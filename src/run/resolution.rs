@@ -24,7 +24,7 @@ use serde::Serialize;
 
 use super::Output;
 use crate::engine::Grid;
-use crate::model::stability::Linearisation;
+use crate::model::stability::{Linearisation, LONG_WAVE_K};
 use crate::model::Film;
 
 /// Grid points per fastest wavelength at or above which the grid resolves the fastest mode:
@@ -32,8 +32,8 @@ use crate::model::Film;
 pub const RESOLVED_POINTS: f64 = 4.0 * std::f64::consts::SQRT_2;
 
 /// The shortest fastest wavelength, in undeformed thicknesses, inside the long-wave range:
-/// 2 pi (k_f h <= 1).
-pub const LONG_WAVE: f64 = 2.0 * std::f64::consts::PI;
+/// 2 pi / [`LONG_WAVE_K`] (k_f h <= 1).
+pub const LONG_WAVE: f64 = std::f64::consts::TAU / LONG_WAVE_K;
 
 /// What the linear theory says of the run's grid (the summary's keys).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -77,7 +77,7 @@ impl Resolution {
         let Some((l3, e)) = state else {
             return Self::NOTHING;
         };
-        let Ok(lin) = Linearisation::of_state(film, l3, e) else {
+        let Ok(lin) = Linearisation::of_state(film, e, l3) else {
             return Self::NOTHING;
         };
         Self {
@@ -91,19 +91,18 @@ impl Resolution {
         if lin.unstable_coefficient() >= 0.0 {
             return Self::NOTHING;
         }
-        let Some(fastest) = lin.fastest(beta) else {
-            // beta = 0 with a < 0: the cut-off grows fastest
+        if beta <= 0.0 {
+            // a < 0 without regularisation: the cut-off grows fastest
             return Self {
                 resolved: false,
                 long_wave: false,
                 resolution_field: Some(lin.e),
                 ..Self::NOTHING
             };
-        };
-        if fastest.growth_rate <= 0.0 {
-            return Self::NOTHING;
         }
-        let wavelength = 2.0 * std::f64::consts::PI / fastest.wavenumber;
+        let Some(wavelength) = lin.fastest_wavelength(beta) else {
+            return Self::NOTHING;
+        };
         let [dx, dy] = grid.spacing();
         let points = wavelength / dx.max(dy);
         Self {
