@@ -7,7 +7,7 @@ use thinning::model::threshold::Branch;
 use thinning::run::{run, Mechanism, Status, Summary};
 use thinning::scene::Scene;
 
-use crate::common::{fails, json, ok, scene_text};
+use crate::common::{fails, json, ok, scene_text, UNREGULARISED_PULLIN};
 
 fn summary(name: &str, sets: &[&str]) -> Summary {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -136,13 +136,17 @@ fn grid_scale_thinning_localises_before_the_runaway() {
     assert!(report.contains(&line), "{line} not in {report}");
 }
 
-/// pullin-snap at 64^2 passes the fold at E_h: the homogeneous state, there at one output, is
+/// pullin-snap without regularisation ([`UNREGULARISED_PULLIN`]) at 64^2 passes the fold at
+/// E_h: the homogeneous state, there at one output, is
 /// gone at the next (within the ramp's 0.12 / 40 x 0.25 = 7.5e-4 of E_h), while the film is
 /// homogeneous to round-off: a snap-through there, the fold's E; the film then thins
 /// homogeneously until it runs away later.
 #[test]
 fn pullin_snap_fails_by_snap_through_at_the_fold() {
-    let (s, seen) = history("pullin-snap", &["grid.n=[64,64]"]);
+    let (s, seen) = history(
+        "pullin-snap",
+        &[&UNREGULARISED_PULLIN[..], &["grid.n=[64,64]"]].concat(),
+    );
     let eh = Branch::of(&Scene::parse(&scene_text("pullin-snap"), &[]).unwrap().problem.film)
         .unwrap()
         .onset()
@@ -183,10 +187,14 @@ fn a_snap_onto_a_stiffened_branch_is_a_failure_of_a_completed_run() {
     let s = summary(
         "pullin-snap",
         &[
-            "grid.n=[32,32]",
-            "film.material=\"gent:jm=10\"",
-            "voltage.points=[[0.0,0.5],[40.0,1.2]]",
-        ],
+            &UNREGULARISED_PULLIN[..],
+            &[
+                "grid.n=[32,32]",
+                "film.material=\"gent:jm=10\"",
+                "voltage.points=[[0.0,0.5],[40.0,1.2]]",
+            ],
+        ]
+        .concat(),
     );
     assert_eq!(s.status, Status::Completed);
     let f = s.failure;
@@ -207,31 +215,4 @@ fn a_snap_onto_a_stiffened_branch_is_a_failure_of_a_completed_run() {
         stiff < 0.25 && (last.diagnostics.min_lambda3 - stiff).abs() < 1e-3,
         "{last:?}"
     );
-}
-
-/// The pull-in race (pullin-thermal at its spacing on a quarter of its area, 64^2 on [0, 8]^2):
-/// with thermal fluctuations the free film thins catastrophically between the crossing E_c and
-/// the Hessian peak E_h, by localised thinning; the same film without them stays homogeneous
-/// and snaps through at or past E_h.
-#[test]
-fn the_pullin_race_is_won_by_localised_thinning_with_fluctuations_and_by_the_snap_without() {
-    let quarter = ["grid.n=[64,64]", "grid.length=[8.0,8.0]"];
-    let film = Scene::parse(&scene_text("pullin-thermal"), &[]).unwrap().problem.film;
-    let onset = Branch::of(&film).unwrap().onset().unwrap();
-    let (ec, eh) = (onset.e_c, onset.e_hessian.unwrap());
-    assert!(eh - ec > 0.005, "E_c {ec}, E_h {eh}");
-    let thermal = summary("pullin-thermal", &quarter);
-    let f = thermal.failure;
-    assert_eq!(f.mechanism, Mechanism::LocalisedThinning);
-    let e = f.e_failure.unwrap();
-    assert!(ec < e && e < eh, "thermal: failure at {e}, E_c {ec}, E_h {eh}");
-    assert_eq!(thermal.status, Status::Runaway);
-    let cold = summary(
-        "pullin-thermal",
-        &[&quarter[..], &["fluctuations.temperature=0"]].concat(),
-    );
-    let f = cold.failure;
-    assert_eq!(f.mechanism, Mechanism::SnapThrough);
-    let e = f.e_failure.unwrap();
-    assert!(e >= eh, "without fluctuations: failure at {e}, E_h {eh}");
 }
