@@ -1,6 +1,7 @@
 //! `thinning inspect REC.mcap [--json]`: what a recording holds and how its run ended, read in one
 //! streaming pass (a file without its footer is read up to its last complete chunk).
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -73,22 +74,7 @@ fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), C
         }
     };
     writeln!(out, "ended      {ended}")?;
-    if let Some(mechanism) = i.end.get("mechanism") {
-        let number = |key: &str| i.end.get(key).and_then(|v| v.parse::<f64>().ok());
-        let at = number("e_failure").zip(number("t_failure"));
-        writeln!(out, "failure    {}", super::run::failure(mechanism, at))?;
-        if let Some(e) = i.end.get("e_fold") {
-            writeln!(out, "fold       E = {e}")?;
-        }
-        if let Some(resolved) = i.end.get("resolved") {
-            let wavelength = i.end.get("fastest_wavelength").map_or("none", String::as_str);
-            let long = i.end.get("long_wave").map_or("?", String::as_str);
-            writeln!(
-                out,
-                "grid       resolved {resolved} (fastest wavelength {wavelength}), long wave {long}"
-            )?;
-        }
-    }
+    verdict(&i.end, out)?;
     writeln!(out, "outputs    {}, t = {}", i.outputs, range(i.t_range, 3))?;
     writeln!(
         out,
@@ -110,6 +96,29 @@ fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), C
     }
     for a in &i.attachments {
         writeln!(out, "attachment {}  {}  {} bytes", a.name, a.media_type, a.bytes)?;
+    }
+    Ok(())
+}
+
+/// The failure verdict of an end record `end` (none before the end record or in a foreign file):
+/// the failure line as the run printed it, the fold and the grid's resolution.
+fn verdict(end: &BTreeMap<String, String>, out: &mut dyn Write) -> Result<(), CliError> {
+    let Some(mechanism) = end.get("mechanism") else {
+        return Ok(());
+    };
+    let number = |key: &str| end.get(key).and_then(|v| v.parse::<f64>().ok());
+    let at = number("e_failure").zip(number("t_failure"));
+    writeln!(out, "failure    {}", super::run::failure(mechanism, at))?;
+    if let Some(e) = end.get("e_fold") {
+        writeln!(out, "fold       E = {e}")?;
+    }
+    if let Some(resolved) = end.get("resolved") {
+        let wavelength = end.get("fastest_wavelength").map_or("none", String::as_str);
+        let long = end.get("long_wave").map_or("?", String::as_str);
+        writeln!(
+            out,
+            "grid       resolved {resolved} (fastest wavelength {wavelength}), long wave {long}"
+        )?;
     }
     Ok(())
 }

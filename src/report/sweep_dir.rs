@@ -200,7 +200,7 @@ pub enum Found {
     /// a file that does not parse as JSON (empty, cut short), with what the parser said
     Broken(String),
     /// the run's file
-    Present(RunFile),
+    Present(Box<RunFile>),
 }
 
 /// The file of run `run` of `sweep` in its directory `dir`. A file that is JSON but not a
@@ -232,7 +232,7 @@ pub fn read_run(dir: &Path, sweep: &Sweep, run: usize) -> Result<Found, SweepDir
             expected: serde_json::Value::Object(expected).to_string(),
         });
     }
-    Ok(Found::Present(file))
+    Ok(Found::Present(Box::new(file)))
 }
 
 /// The runs `which` (in index order) of `sweep` in its directory `dir` ([`read_run`] of each).
@@ -240,7 +240,7 @@ pub fn read_runs(dir: &Path, sweep: &Sweep, which: impl IntoIterator<Item = usiz
     let mut runs = Runs::default();
     for run in which {
         match read_run(dir, sweep, run)? {
-            Found::Present(file) => runs.present.push(file),
+            Found::Present(file) => runs.present.push(*file),
             Found::Missing => runs.missing.push(run),
             Found::Broken(message) => {
                 runs.missing.push(run);
@@ -384,7 +384,7 @@ impl DirLock {
             None => Claim { file: None },
         };
         match read_run(dir, sweep, run)? {
-            Found::Present(found) => Ok(Claimed::Done(Box::new(found))),
+            Found::Present(found) => Ok(Claimed::Done(found)),
             Found::Missing | Found::Broken(_) => Ok(Claimed::Mine(claim)),
         }
     }

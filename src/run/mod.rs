@@ -289,18 +289,10 @@ pub fn run_until(
         }
     }
     let (status, reason) = ending;
+    let resolution = seen.resolution(problem);
     let Seen {
         series, onsets, watch, ..
     } = seen;
-    let reference = watch.failure_index().unwrap_or(series.len().saturating_sub(1));
-    let resolution = Resolution::of(
-        &problem.film,
-        problem.beta,
-        &problem.grid,
-        &series,
-        reference,
-        watch.fold_index(),
-    );
     Ok(Summary {
         name: problem.name.clone(),
         status,
@@ -341,6 +333,23 @@ struct Seen {
 }
 
 impl Seen {
+    /// The resolution of the run's grid at its first failure event's output (the last output
+    /// without one).
+    fn resolution(&self, problem: &Problem) -> Resolution {
+        let reference = self
+            .watch
+            .failure_index()
+            .unwrap_or(self.series.len().saturating_sub(1));
+        Resolution::of(
+            &problem.film,
+            problem.beta,
+            &problem.grid,
+            &self.series,
+            reference,
+            self.watch.fold_index(),
+        )
+    }
+
     /// The output at the current time of `st`, seen and kept. If the run has not ended
     /// (`ending`), a breakdown at it ends the run; the failure watch sees the end of a run that
     /// ended in the physics (runaway, breakdown).
