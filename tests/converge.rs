@@ -84,7 +84,7 @@ fn a_film_without_regularisation_above_e_c_does_not_converge_its_grid_decides() 
     let stderr = String::from_utf8(out.stderr).unwrap();
     let lines: Vec<&str> = table.lines().collect();
     assert!(lines[2].starts_with("32 x 32     completed   none "), "{table}");
-    assert!(lines[2].contains(" 0.7542      no  "), "{table}");
+    assert!(lines[2].contains(" 0.7542      no (cut-off)  "), "{table}");
     assert!(
         lines[3].starts_with("64 x 64     runaway     localised-thinning "),
         "{table}"
@@ -144,6 +144,7 @@ fn the_json_holds_the_pinned_keys_and_types_on_the_default_grids() {
             "e_failure",
             "wavelength",
             "resolved",
+            "points_per_wavelength",
             "steps",
             "wall_seconds",
         ]
@@ -255,4 +256,24 @@ fn the_completions_and_the_manual_hold_the_command() {
     ok(&["manpage", "--out", dir.to_str().unwrap()]);
     let page = std::fs::read_to_string(dir.join("thinning-converge.1")).unwrap();
     assert!(page.contains("grids"), "{page}");
+}
+
+/// Every built-in scene but creasing-no-minimiser (beta = 0: its grid's cut-off grows fastest)
+/// is resolved on its own grid and on twice it and converges there; creasing-no-minimiser does
+/// not (its wavelength follows the grid).
+#[test]
+fn every_built_in_scene_but_the_unregularised_one_converges_on_its_grid_and_twice_it() {
+    for scene in thinning::scene::BUILT_IN.iter().map(|b| b.name) {
+        let out = thinning(&["converge", scene, "--json"]);
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let rows = v["rows"].as_array().unwrap();
+        assert_eq!(rows.len(), 2, "{scene}: {v}");
+        assert_eq!(rows[1]["n"].as_u64(), rows[0]["n"].as_u64().map(|n| 2 * n), "{scene}");
+        let unregularised = scene == "creasing-no-minimiser";
+        assert_eq!(v["converged"], !unregularised, "{scene}: {v}");
+        assert_eq!(out.status.code(), Some(if unregularised { 1 } else { 0 }), "{scene}");
+        for row in rows {
+            assert_eq!(row["resolved"], !unregularised, "{scene}: {row}");
+        }
+    }
 }

@@ -69,7 +69,7 @@ const COLUMNS: [(&str, usize); 9] = [
     ("e_onset", 12),
     ("e_failure", 12),
     ("wavelength", 12),
-    ("resolved", 10),
+    ("resolved", 14),
     ("steps", 9),
     ("wall s", 0),
 ];
@@ -90,10 +90,20 @@ fn row_line(row: &Row) -> String {
         opt(row.e_onset),
         opt(row.e_failure),
         opt(row.wavelength),
-        (if row.resolved { "yes" } else { "no" }).to_string(),
+        resolved(row),
         row.steps.to_string(),
         format!("{:.2}", Num(row.wall_seconds)),
     ])
+}
+
+/// Whether the row's grid resolves the fastest mode, with its points per wavelength.
+fn resolved(row: &Row) -> String {
+    let verdict = if row.resolved { "yes" } else { "no" };
+    match row.points_per_wavelength {
+        Some(p) => format!("{verdict} ({:.1})", Num(p)),
+        None if row.resolved => verdict.to_string(),
+        None => format!("{verdict} (cut-off)"),
+    }
 }
 
 /// The line before the table: the scene, its grids, its domain and its steps.

@@ -113,7 +113,7 @@ fn verdict(end: &BTreeMap<String, String>, out: &mut dyn Write) -> Result<(), Cl
         writeln!(out, "fold       E = {e}")?;
     }
     if let Some(resolved) = end.get("resolved") {
-        let wavelength = end.get("fastest_wavelength").map_or("none", String::as_str);
+        let wavelength = number("fastest_wavelength").map_or("none".to_string(), |w| format!("{:.4}", Num(w)));
         let long = end.get("long_wave").map_or("?", String::as_str);
         writeln!(
             out,

@@ -223,6 +223,8 @@ pub struct Row {
     pub wavelength: Option<f64>,
     /// whether the grid resolves the fastest mode ([`crate::run::Resolution`])
     pub resolved: bool,
+    /// grid points per fastest wavelength (null when nothing grew or the cut-off is fastest)
+    pub points_per_wavelength: Option<f64>,
     /// accepted steps
     pub steps: u64,
     /// wall-clock seconds of the run
@@ -241,6 +243,7 @@ impl Row {
             e_failure: summary.failure.e_failure,
             wavelength: summary.pattern.wavelength,
             resolved: summary.resolution.resolved,
+            points_per_wavelength: summary.resolution.points_per_wavelength,
             steps: summary.steps,
             wall_seconds: summary.wall_seconds,
         }
@@ -463,6 +466,7 @@ mod tests {
             e_failure,
             wavelength,
             resolved: true,
+            points_per_wavelength: Some(8.0),
             steps: 1000,
             wall_seconds: 1.0,
         }
