@@ -259,10 +259,26 @@ fn the_completions_and_the_manual_hold_the_command() {
 }
 
 /// Every built-in scene but creasing-no-minimiser (beta = 0: its grid's cut-off grows fastest)
-/// is resolved on its own grid and on twice it and converges there; creasing-no-minimiser does
-/// not (its wavelength follows the grid).
+/// is resolved on its own grid and on twice it and converges there, and so does pullin-thermal
+/// without fluctuations (a snap-through on both grids); creasing-no-minimiser does not (its
+/// wavelength follows the grid).
 #[test]
 fn every_built_in_scene_but_the_unregularised_one_converges_on_its_grid_and_twice_it() {
+    let cold = thinning(&[
+        "converge",
+        "pullin-thermal",
+        "--set",
+        "fluctuations.temperature=0",
+        "--json",
+    ]);
+    let v: Value = serde_json::from_slice(&cold.stdout).unwrap();
+    assert_eq!(v["converged"], true, "{v}");
+    for row in v["rows"].as_array().unwrap() {
+        assert_eq!(
+            (&row["mechanism"], &row["resolved"]),
+            (&"snap-through".into(), &true.into())
+        );
+    }
     for scene in thinning::scene::BUILT_IN.iter().map(|b| b.name) {
         let out = thinning(&["converge", scene, "--json"]);
         let v: Value = serde_json::from_slice(&out.stdout).unwrap();

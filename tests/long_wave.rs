@@ -53,7 +53,7 @@ fn precursor_json(args: &[&str]) -> serde_json::Value {
 const FREE: [&str; 4] = ["--film", "unconstrained", "--closure", "equibiaxial"];
 
 /// With beta = 0 the fastest long mode is k h = 1: the onset is phi'' + 2 a = 0, i.e.
-/// 3 u^2 + 95 u - 24 = 0, the 0.687364, a hair below the fold E_h = sqrt(3)/2 2^(-1/3);
+/// 3 u^2 + 95 u - 24 = 0, E = 0.687364, a hair below the fold E_h = sqrt(3)/2 2^(-1/3);
 /// the state at the reported field, solved here from E^2 = lambda3 - lambda3^4 on the stable side
 /// of the fold, has phi'' + 2 a = 0, and so does the model's own homogeneous state of that field.
 #[test]

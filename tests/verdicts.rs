@@ -194,5 +194,11 @@ fn an_unresolved_run_warns_on_stderr_unless_quiet() {
     assert_eq!(v["mechanism"], "snap-through");
     assert!(v["e_fold"].as_f64().unwrap() > 0.687);
     let quiet = thinning(&["run", scene.to_str().unwrap(), "--json", "--quiet"]);
+    assert_eq!(quiet.status.code(), Some(0));
     assert!(!String::from_utf8_lossy(&quiet.stderr).contains("warning"));
+    let v: serde_json::Value = serde_json::from_slice(&quiet.stdout).unwrap();
+    assert_eq!(
+        (&v["mechanism"], &v["resolved"]),
+        (&"snap-through".into(), &false.into())
+    );
 }

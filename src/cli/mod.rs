@@ -283,7 +283,7 @@ enum Command {
     /// exactly, so no grid bounds it; an adaptive run keeps its tolerance). Prints a table, one
     /// row per grid as its run ends (progress on stderr), then the verdict; --json prints
     /// {scene, rows: [{n, grid, status, mechanism, e_onset, e_failure, wavelength, resolved,
-    /// steps, wall_seconds}], converged}. Converged: every run ended with the same status and mechanism,
+    /// points_per_wavelength, steps, wall_seconds}], converged}. Converged: every run ended with the same status and mechanism,
     /// none failed, and the two finest grids agree in e_failure (e_onset when neither failed)
     /// within 1% and in the final wavelength within 10% (of the finest grid's value; two nulls
     /// agree, a null and a number do not). Exit code 0 when converged, 1 when not (why, on

@@ -56,7 +56,7 @@ pub(crate) struct RunArgs {
     /// Print the summary JSON on stdout, and nothing else
     #[arg(long)]
     json: bool,
-    /// No progress bar
+    /// No progress bar, and no warning that the grid does not resolve the fastest mode
     #[arg(long)]
     quiet: bool,
 }
