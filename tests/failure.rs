@@ -3,16 +3,13 @@
 
 use std::ops::ControlFlow;
 
-use thinning::model::threshold::Branch;
 use thinning::run::{run, Mechanism, Status, Summary};
 use thinning::scene::Scene;
 
-use crate::common::{fails, json, ok, scene_text, UNREGULARISED_PULLIN};
+use crate::common::{fails, json, ok, onset_fields, run_text, scene_text, UNREGULARISED_PULLIN};
 
 fn summary(name: &str, sets: &[&str]) -> Summary {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let s = Scene::parse(&scene_text(name), &sets).unwrap();
-    run(&s.problem, &mut |_| ControlFlow::Continue(())).unwrap()
+    run_text(&scene_text(name), sets)
 }
 
 /// E / min lambda3 of every output.
@@ -147,11 +144,8 @@ fn pullin_snap_fails_by_snap_through_at_the_fold() {
         "pullin-snap",
         &[&UNREGULARISED_PULLIN[..], &["grid.n=[64,64]"]].concat(),
     );
-    let eh = Branch::of(&Scene::parse(&scene_text("pullin-snap"), &[]).unwrap().problem.film)
-        .unwrap()
-        .onset()
-        .unwrap()
-        .e_hessian
+    let eh = onset_fields(&Scene::parse(&scene_text("pullin-snap"), &[]).unwrap().problem.film)
+        .1
         .unwrap();
     let f = s.failure;
     assert_eq!(f.mechanism, Mechanism::SnapThrough);

@@ -4,17 +4,10 @@
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
-use crate::common::{adaptive_scene, fails, scene_text};
-use thinning::model::threshold::Branch;
+use crate::common::{adaptive_scene, fails, onset_fields, run_text, scene_text};
 use thinning::model::Linearisation;
 use thinning::run::{run, Frame, Mechanism, Problem, Status, Summary};
 use thinning::scene::{Scene, SceneError, DEFAULT_SCENE};
-
-fn run_scene(text: &str, sets: &[&str]) -> Summary {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let s = Scene::parse(text, &sets).unwrap();
-    run(&s.problem, &mut |_| ControlFlow::Continue(())).unwrap()
-}
 
 fn rejected(sets: &[&str], key: &str) {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -287,8 +280,8 @@ fn assert_summary_says(s: &Summary, v: &Verdict) {
 
 /// E_c and the Hessian peak E_h of an unconstrained film, from the model (`thinning threshold`).
 fn pullin_fields(problem: &Problem) -> (f64, f64) {
-    let onset = Branch::of(&problem.film).unwrap().onset().unwrap();
-    (onset.e_c, onset.e_hessian.unwrap())
+    let (e_c, e_h) = onset_fields(&problem.film);
+    (e_c, e_h.unwrap())
 }
 
 /// The step in E between two outputs on a ramp of `rate` per unit time: a fold is seen at the
@@ -420,7 +413,7 @@ fn pullin_thermal_without_fluctuations_snaps_through_at_the_fold() {
 #[test]
 fn pullin_deadload_thins_locally_within_3_percent_of_ec_resolved() {
     let (problem, s, v) = judged("pullin-deadload", &[]);
-    assert!(Branch::of(&problem.film).unwrap().onset().unwrap().e_hessian.is_none());
+    assert!(onset_fields(&problem.film).1.is_none());
     assert!((s.e_c.unwrap() - 0.2127).abs() < 5e-5, "E_c {:?}", s.e_c);
     assert_eq!(s.status, Status::Completed);
     assert_localised_within_3_percent(&s, &v);
@@ -435,7 +428,7 @@ fn slow_ramp_onsets_bracket_the_threshold_and_converge_with_n() {
     let base = scene_text("creasing-no-minimiser");
     let mut gaps = Vec::new();
     for n in [32, 64, 128] {
-        let s = run_scene(
+        let s = run_text(
             &base,
             &[
                 &format!("grid.n=[{n},{n}]"),

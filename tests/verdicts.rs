@@ -6,13 +6,10 @@
 //! on a coarse grid, a free Gent film (J_m = 97.2) ramped through its snap, and a free WLC-Gent
 //! film under dead load with beta = 0.
 
-use std::ops::ControlFlow;
-
-use thinning::model::threshold::Branch;
-use thinning::run::{run, Mechanism, Status, Summary};
+use thinning::run::{Mechanism, Status, Summary};
 use thinning::scene::Scene;
 
-use crate::common::{scratch, thinning};
+use crate::common::{onset_fields, run_text, scratch, thinning};
 
 /// A free neo-Hookean film (equibiaxial, no dead load, beta = 0), 32^2 on 16 x 16, thermal
 /// fluctuations, ramped slowly through E_c = 0.680 and the Hessian peak E_h = 0.68736.
@@ -95,16 +92,9 @@ t_end = 1.0
 every = 0.01
 "#;
 
-fn summary(text: &str) -> Summary {
-    let s = Scene::parse(text, &[]).unwrap();
-    run(&s.problem, &mut |_| ControlFlow::Continue(())).unwrap()
-}
-
 /// E_c and the Hessian peak E_h of the scene's film (none for a film without a peak).
 fn thresholds(text: &str) -> (f64, Option<f64>) {
-    let film = Scene::parse(text, &[]).unwrap().problem.film;
-    let onset = Branch::of(&film).unwrap().onset().unwrap();
-    (onset.e_c, onset.e_hessian)
+    onset_fields(&Scene::parse(text, &[]).unwrap().problem.film)
 }
 
 /// The index of the output at field `e`.
@@ -119,7 +109,7 @@ fn output_at(s: &Summary, e: f64) -> usize {
 fn a_film_that_loses_its_branch_while_uniform_snaps_through_at_the_fold() {
     let (_, eh) = thresholds(COARSE_THERMAL);
     let eh = eh.unwrap();
-    let s = summary(COARSE_THERMAL);
+    let s = run_text(COARSE_THERMAL, &[]);
     let f = s.failure;
     assert_eq!(f.mechanism, Mechanism::SnapThrough);
     let e = f.e_failure.unwrap();
@@ -140,7 +130,7 @@ fn a_film_that_loses_its_branch_while_uniform_snaps_through_at_the_fold() {
 fn a_coexistence_after_a_jump_is_a_snap_through_though_the_run_completes() {
     let (_, eh) = thresholds(GENT_SNAP);
     let eh = eh.unwrap();
-    let s = summary(GENT_SNAP);
+    let s = run_text(GENT_SNAP, &[]);
     assert_eq!(s.status, Status::Completed);
     let f = s.failure;
     assert_eq!(f.mechanism, Mechanism::SnapThrough);
@@ -163,7 +153,7 @@ fn a_coexistence_after_a_jump_is_a_snap_through_though_the_run_completes() {
 fn an_unregularised_pattern_that_localises_is_localised_thinning_and_unresolved() {
     let (ec, eh) = thresholds(DEADLOAD_UNREGULARISED);
     assert_eq!(eh, None);
-    let s = summary(DEADLOAD_UNREGULARISED);
+    let s = run_text(DEADLOAD_UNREGULARISED, &[]);
     assert_eq!(s.status, Status::Completed);
     let f = s.failure;
     assert_eq!((f.mechanism, f.e_fold), (Mechanism::LocalisedThinning, None));

@@ -8,8 +8,11 @@ use std::process::{Command, Output, Stdio};
 
 use serde_json::Value;
 use thinning::engine::{lookup, Flow, StepSize, Stepper};
+use thinning::model::threshold::Branch;
+use thinning::model::Film;
 use thinning::protocol::Voltage;
-use thinning::scene::DEFAULT_SCENE;
+use thinning::run::{run, Summary};
+use thinning::scene::{Scene, DEFAULT_SCENE};
 
 /// Run the built `thinning` binary with `args`, capturing its output, without the caller's
 /// `THINNING_MEMORY_LIMIT` (the memory estimates are checked against the machine's).
@@ -123,6 +126,19 @@ pub const UNREGULARISED_PULLIN: [&str; 5] = [
     "time.t_end=40.0",
     "output.every=0.25",
 ];
+
+/// The summary of the scene `text` with the overrides `sets` (as `--set` takes them), run to its end.
+pub fn run_text(text: &str, sets: &[&str]) -> Summary {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let s = Scene::parse(text, &sets).unwrap();
+    run(&s.problem, &mut |_| std::ops::ControlFlow::Continue(())).unwrap()
+}
+
+/// E_c and the Hessian peak E_h (none without one) of `film`, from the model (`thinning threshold`).
+pub fn onset_fields(film: &Film) -> (f64, Option<f64>) {
+    let onset = Branch::of(film).unwrap().onset().unwrap();
+    (onset.e_c, onset.e_hessian)
+}
 
 /// The text of `scenarios/NAME.toml`.
 pub fn scene_text(name: &str) -> String {
