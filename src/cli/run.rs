@@ -378,7 +378,7 @@ const SHORT_WAVE: &str = "no: the fastest mode is shorter than 2 pi thicknesses 
      film's (docs/linear-theory.md)";
 
 /// Whether the grid resolves the fastest mode, in words.
-pub(super) fn resolution(r: &Resolution) -> String {
+fn resolution(r: &Resolution) -> String {
     let at = r
         .resolution_field
         .map_or(String::new(), |e| format!(" at E = {:.4}", Num(e)));
@@ -397,7 +397,7 @@ pub(super) fn resolution(r: &Resolution) -> String {
 
 /// The warning an unresolved run prints on stderr: the outcome depends on the grid, and what
 /// to set.
-pub(crate) fn unresolved_warning(r: &Resolution, grid: &Grid) -> Option<String> {
+fn unresolved_warning(r: &Resolution, grid: &Grid) -> Option<String> {
     if r.resolved {
         return None;
     }

@@ -129,6 +129,11 @@ impl Watch {
         );
     }
 
+    /// lambda3^0 of the last output seen that had one (past a fold there is none).
+    pub fn branch(&self) -> Option<f64> {
+        self.branch
+    }
+
     /// The index of the first output past the fold (in the order seen, from 0), if any.
     pub fn fold_index(&self) -> Option<usize> {
         self.fold.map(|f| f.0)

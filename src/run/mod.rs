@@ -250,7 +250,6 @@ pub fn run_until(
         series: Vec::new(),
         onsets: Onsets::new(onset_floor(problem)?),
         watch: failure::Watch::default(),
-        l3_last: None,
     };
     let setup_seconds = start.elapsed().as_secs_f64();
     let mut stepping = std::time::Duration::ZERO;
@@ -279,7 +278,7 @@ pub fn run_until(
         k_out += 1;
         let below = problem
             .runaway_lambda3
-            .unwrap_or_else(|| 0.1 * seen.l3_last.unwrap_or(output.diagnostics.min_lambda3.max(0.0)));
+            .unwrap_or_else(|| 0.1 * seen.watch.branch().unwrap_or(output.diagnostics.min_lambda3.max(0.0)));
         let started = Instant::now();
         ending = advance(&mut st, problem, skips, k_out, below, interrupted)?;
         stepping += started.elapsed();
@@ -291,7 +290,7 @@ pub fn run_until(
     let (status, reason) = ending;
     let resolution = seen.resolution(problem);
     let Seen {
-        series, onsets, watch, ..
+        series, onsets, watch
     } = seen;
     Ok(Summary {
         name: problem.name.clone(),
@@ -328,8 +327,6 @@ struct Seen {
     series: Vec<Output>,
     onsets: Onsets,
     watch: failure::Watch,
-    /// the homogeneous lambda3 of the last output that had one (past a fold there is none)
-    l3_last: Option<f64>,
 }
 
 impl Seen {
@@ -356,7 +353,6 @@ impl Seen {
     fn output(&mut self, problem: &Problem, st: &Stepper, e_c: Option<f64>, ending: &mut Ending) -> Output {
         let l3_prev = self.series.last().and_then(|o: &Output| o.lambda3_homogeneous);
         let output = output(problem, st, e_c, l3_prev);
-        self.l3_last = output.lambda3_homogeneous.or(self.l3_last);
         self.onsets.see(&output);
         let mean = mean(&problem.grid, st.spectrum());
         self.watch.see(&output, mean);
