@@ -6,9 +6,11 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
+use thinning::io::units::Units;
 use thinning::number::Num;
 use thinning::record::{inspect, Inspection, RecordError, META_RANGE, META_RUN};
 
+use super::run::Beside;
 use super::CliError;
 
 /// Arguments of `thinning inspect`.
@@ -74,7 +76,11 @@ fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), C
         }
     };
     writeln!(out, "ended      {ended}")?;
-    verdict(&i.end, out)?;
+    let units = units(&i.run);
+    verdict(&i.end, units, out)?;
+    if let Some(u) = &units {
+        writeln!(out, "units      {}", super::run::describe_units(u))?;
+    }
     writeln!(out, "outputs    {}, t = {}", i.outputs, range(i.t_range, 3))?;
     writeln!(
         out,
@@ -102,13 +108,13 @@ fn text(args: &InspectArgs, i: &Inspection, out: &mut dyn Write) -> Result<(), C
 
 /// The failure verdict of an end record `end` (none before the end record or in a foreign file):
 /// the failure line as the run printed it, the fold and the grid's resolution.
-fn verdict(end: &BTreeMap<String, String>, out: &mut dyn Write) -> Result<(), CliError> {
+fn verdict(end: &BTreeMap<String, String>, units: Option<Units>, out: &mut dyn Write) -> Result<(), CliError> {
     let Some(mechanism) = end.get("mechanism") else {
         return Ok(());
     };
     let number = |key: &str| end.get(key).and_then(|v| v.parse::<f64>().ok());
     let at = number("e_failure").zip(number("t_failure"));
-    writeln!(out, "failure    {}", super::run::failure(mechanism, at))?;
+    writeln!(out, "failure    {}", super::run::failure(mechanism, at, Beside(units)))?;
     if let Some(e) = end.get("e_fold") {
         writeln!(out, "fold       E = {e}")?;
     }
@@ -121,6 +127,18 @@ fn verdict(end: &BTreeMap<String, String>, out: &mut dyn Write) -> Result<(), Cl
         )?;
     }
     Ok(())
+}
+
+/// The units of a [`META_RUN`] record, if the scene had them.
+fn units(run: &BTreeMap<String, String>) -> Option<Units> {
+    let number = |key: &str| run.get(key).and_then(|v| v.parse::<f64>().ok());
+    Units::new(
+        number("mu_pa")?,
+        number("thickness_m")?,
+        number("eps_r")?,
+        number("relaxation_time_s"),
+    )
+    .ok()
 }
 
 /// Run `thinning inspect`: what was read is printed; a corrupt file is then an error (exit 1).

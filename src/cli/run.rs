@@ -22,6 +22,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use thinning::engine::{Grid, Skips};
 use thinning::io::atomic::write_atomic;
 use thinning::io::file_kind;
+use thinning::io::units::Units;
 use thinning::number::Num;
 use thinning::record::reader::scene_source;
 use thinning::record::Recorder;
@@ -304,17 +305,32 @@ fn report(
         summary.wall_seconds - summary.setup_seconds - summary.step_seconds
     )?;
     let reason = summary.reason.as_deref().map_or(String::new(), |r| format!(": {r}"));
+    let beside = Beside(summary.units);
     writeln!(
         out,
-        "status     {} at t = {:.3}, E = {:.4}{reason}",
+        "status     {} at t = {:.3}{}, E = {:.4}{}{reason}",
         summary.status,
         Num(summary.t_final),
-        Num(summary.e_final)
+        beside.seconds(summary.t_final),
+        Num(summary.e_final),
+        beside.kilovolts(summary.e_final)
     )?;
-    writeln!(out, "E_c        {} (model)", opt(summary.e_c))?;
+    let nominal = summary.units.zip(summary.e_c).map_or(String::new(), |(u, e)| {
+        format!(", nominal field {:.3} MV/m", Num(u.megavolts_per_metre(e)))
+    });
+    let e_c = summary.e_c.map_or(String::new(), |e| beside.kilovolts(e));
+    writeln!(out, "E_c        {} (model){e_c}{nominal}", opt(summary.e_c))?;
+    let onset = summary.e_onset.zip(summary.t_onset).map_or(String::new(), |(e, t)| {
+        let at = beside.seconds(t);
+        format!(
+            "{}{}",
+            beside.kilovolts(e),
+            if at.is_empty() { at } else { format!(" at t{at}") }
+        )
+    });
     writeln!(
         out,
-        "onset      E = {} (amplitude), {} (linear growth on this grid)",
+        "onset      E = {}{onset} (amplitude), {} (linear growth on this grid)",
         opt(summary.e_onset),
         opt(summary.e_linear_onset)
     )?;
@@ -326,7 +342,11 @@ fn report(
         opt(summary.pattern.wavelength)
     )?;
     let f = &summary.failure;
-    writeln!(out, "failure    {}", failure(f.mechanism, f.e_failure.zip(f.t_failure)))?;
+    writeln!(
+        out,
+        "failure    {}",
+        failure(f.mechanism, f.e_failure.zip(f.t_failure), beside)
+    )?;
     if let Some(e) = f.e_fold {
         writeln!(
             out,
@@ -337,6 +357,9 @@ fn report(
     writeln!(out, "grid       {}", resolution(&summary.resolution))?;
     if !summary.resolution.long_wave {
         writeln!(out, "long wave  {}", SHORT_WAVE)?;
+    }
+    if let Some(u) = &summary.units {
+        writeln!(out, "units      {}", describe_units(u))?;
     }
     if let Some(p) = summary_path {
         writeln!(out, "summary    {}", p.display())?;
@@ -416,10 +439,52 @@ fn unresolved_warning(r: &Resolution, grid: &Grid) -> Option<String> {
     Some(format!("warning: the outcome of this run depends on the grid: {what}"))
 }
 
-/// The failure verdict as the reports print it: the mechanism and, for an event, its (E, t).
-pub(super) fn failure(mechanism: impl std::fmt::Display, at: Option<(f64, f64)>) -> String {
+/// The failure verdict as the reports print it: the mechanism and, for an event, its (E, t),
+/// with kV and s `beside` them.
+pub(super) fn failure(mechanism: impl std::fmt::Display, at: Option<(f64, f64)>, beside: Beside) -> String {
     let at = at.map_or(String::new(), |(e, t)| {
-        format!(" at E = {:.4}, t = {:.3}", Num(e), Num(t))
+        format!(
+            " at E = {:.4}{}, t = {:.3}{}",
+            Num(e),
+            beside.kilovolts(e),
+            Num(t),
+            beside.seconds(t)
+        )
     });
     format!("{mechanism}{at}")
+}
+
+/// A field's voltage and a time in seconds beside the model's E and t, in a scene's units;
+/// nothing without them (and no seconds without a relaxation time).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Beside(pub(super) Option<Units>);
+
+impl Beside {
+    /// ` = 26.000 kV` for the field `e`.
+    pub(super) fn kilovolts(&self, e: f64) -> String {
+        self.0
+            .map_or(String::new(), |u| format!(" = {:.3} kV", Num(u.kilovolts(e))))
+    }
+
+    /// ` = 30.000 s` for the time `t`.
+    pub(super) fn seconds(&self, t: f64) -> String {
+        self.0
+            .and_then(|u| u.seconds(t))
+            .map_or(String::new(), |s| format!(" = {:.3} s", Num(s)))
+    }
+}
+
+/// `mu = 40 kPa, h = 1 mm, eps_r = 4.7, eta/mu = 0.5 s`.
+pub(super) fn describe_units(u: &Units) -> String {
+    let tau = u
+        .relaxation_time_s
+        .map_or(", no relaxation time (times dimensionless)".to_string(), |t| {
+            format!(", eta/mu = {} s", Num(t))
+        });
+    format!(
+        "mu = {} kPa, h = {} mm, eps_r = {}{tau}",
+        Num(u.mu_pa * 1e-3),
+        Num(u.thickness_m * 1e3),
+        Num(u.eps_r)
+    )
 }

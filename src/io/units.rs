@@ -1,6 +1,7 @@
 //! Dimensional quantities for output: parsing `20.5kPa`, `0.5mm`, and the voltage scale of MODEL 1,
 //! V = E h sqrt(mu/eps), eps = eps_r eps_0.
 
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::number::Num;
@@ -8,11 +9,131 @@ use crate::number::Num;
 /// Vacuum permittivity eps_0 in F/m (CODATA 2018).
 pub const VACUUM_PERMITTIVITY: f64 = 8.854_187_812_8e-12;
 
-/// Pressure units accepted for the shear modulus, with their power of ten to Pa.
-pub const PRESSURE_UNITS: &[(&str, i32)] = &[("Pa", 0), ("kPa", 3), ("MPa", 6)];
+/// Boltzmann's constant k_B in J/K (exact in the SI since 2019).
+pub const BOLTZMANN: f64 = 1.380_649e-23;
 
-/// Length units accepted for the film thickness, with their power of ten to m.
-pub const LENGTH_UNITS: &[(&str, i32)] = &[("m", 0), ("mm", -3), ("um", -6), ("µm", -6)];
+/// What a dimensional value measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dimension {
+    /// a stress or a modulus, in Pa
+    Stress,
+    /// a length, in m
+    Length,
+    /// a time, in s
+    Time,
+    /// a voltage, in V
+    Voltage,
+    /// an electric field, in V/m
+    Field,
+    /// a temperature, in K
+    Temperature,
+}
+
+impl Dimension {
+    /// Its name with an article, as messages use it: "a stress".
+    pub fn name(self) -> &'static str {
+        match self {
+            Dimension::Stress => "a stress",
+            Dimension::Length => "a length",
+            Dimension::Time => "a time",
+            Dimension::Voltage => "a voltage",
+            Dimension::Field => "a field",
+            Dimension::Temperature => "a temperature",
+        }
+    }
+
+    /// The units of this dimension, comma-separated, in the order of [`UNITS`].
+    pub fn units(self) -> String {
+        UNITS
+            .iter()
+            .filter(|u| u.dimension == self)
+            .map(|u| u.name)
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// A unit: `value name` is `value x factor x 10^exponent` in the SI unit of its dimension.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unit {
+    /// as written after the number
+    pub name: &'static str,
+    /// what it measures
+    pub dimension: Dimension,
+    /// an integer factor (60 for min)
+    factor: f64,
+    /// the power of ten, applied by an exact multiplication or division (`50um` is exactly 5e-5)
+    exponent: i32,
+}
+
+const fn unit(name: &'static str, dimension: Dimension, factor: f64, exponent: i32) -> Unit {
+    Unit {
+        name,
+        dimension,
+        factor,
+        exponent,
+    }
+}
+
+/// Every unit a quantity may carry.
+pub const UNITS: &[Unit] = &[
+    unit("Pa", Dimension::Stress, 1.0, 0),
+    unit("kPa", Dimension::Stress, 1.0, 3),
+    unit("MPa", Dimension::Stress, 1.0, 6),
+    unit("m", Dimension::Length, 1.0, 0),
+    unit("mm", Dimension::Length, 1.0, -3),
+    unit("um", Dimension::Length, 1.0, -6),
+    unit("µm", Dimension::Length, 1.0, -6),
+    unit("s", Dimension::Time, 1.0, 0),
+    unit("ms", Dimension::Time, 1.0, -3),
+    unit("min", Dimension::Time, 60.0, 0),
+    unit("V", Dimension::Voltage, 1.0, 0),
+    unit("kV", Dimension::Voltage, 1.0, 3),
+    unit("V/m", Dimension::Field, 1.0, 0),
+    unit("kV/mm", Dimension::Field, 1.0, 6),
+    unit("MV/m", Dimension::Field, 1.0, 6),
+    unit("V/um", Dimension::Field, 1.0, 6),
+    unit("V/µm", Dimension::Field, 1.0, 6),
+    unit("K", Dimension::Temperature, 1.0, 0),
+];
+
+impl Unit {
+    /// `value` of this unit in SI.
+    pub fn si(&self, value: f64) -> f64 {
+        let v = value * self.factor;
+        if self.exponent >= 0 {
+            v * 10f64.powi(self.exponent)
+        } else {
+            v / 10f64.powi(-self.exponent)
+        }
+    }
+}
+
+/// Why a text is not `<number> <unit>`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Unreadable {
+    /// the part before the unit is not a number
+    Number(String),
+    /// the unit is none of [`UNITS`]
+    Unit(String),
+}
+
+/// `<number><unit>` (spaces allowed between): the number and its unit. The unit starts at the
+/// first letter other than an exponent `e`/`E` (no unit starts with e).
+pub fn read_quantity(text: &str) -> Result<(f64, &'static Unit), Unreadable> {
+    let t = text.trim();
+    let split = t
+        .char_indices()
+        .find(|&(_, c)| c.is_alphabetic() && c != 'e' && c != 'E')
+        .map_or(t.len(), |(k, _)| k);
+    let (number, name) = (t[..split].trim(), t[split..].trim());
+    let value: f64 = number.parse().map_err(|_| Unreadable::Number(number.to_string()))?;
+    let unit = UNITS
+        .iter()
+        .find(|u| u.name == name)
+        .ok_or_else(|| Unreadable::Unit(name.to_string()))?;
+    Ok((value, unit))
+}
 
 /// A quantity that could not be read; each variant names the text and what is allowed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -55,41 +176,31 @@ pub enum UnitError {
     },
 }
 
-/// Parse `<number><unit>` (spaces allowed between) into SI with the power of ten of `unit` from
-/// `units` (multiplying or dividing by an exact power of ten, so `50um` is exactly `5e-5`).
-/// The unit starts at the first letter other than an exponent `e`/`E` (no unit here starts with e).
+/// Parse `<number><unit>` of `dimension` into SI, finite and > 0.
 fn parse_quantity(
     text: &str,
     what: &'static str,
     example: &'static str,
-    units: &[(&str, i32)],
+    dimension: Dimension,
 ) -> Result<f64, UnitError> {
-    let t = text.trim();
-    let split = t
-        .char_indices()
-        .find(|&(_, c)| c.is_alphabetic() && c != 'e' && c != 'E')
-        .map_or(t.len(), |(k, _)| k);
-    let (number, unit) = (t[..split].trim(), t[split..].trim());
-    let value: f64 = number.parse().map_err(|_| UnitError::BadNumber {
+    let bad_unit = |unit: String| UnitError::BadUnit {
         what,
         text: text.to_string(),
-        number: number.to_string(),
-        example,
-    })?;
-    let exponent = units
-        .iter()
-        .find(|(name, _)| *name == unit)
-        .map(|(_, k)| *k)
-        .ok_or_else(|| UnitError::BadUnit {
-            what,
-            text: text.to_string(),
-            unit: unit.to_string(),
-            allowed: units.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
-        })?;
-    let si = if exponent >= 0 {
-        value * 10f64.powi(exponent)
-    } else {
-        value / 10f64.powi(-exponent)
+        unit,
+        allowed: dimension.units(),
+    };
+    let si = match read_quantity(text) {
+        Ok((value, unit)) if unit.dimension == dimension => unit.si(value),
+        Ok((_, unit)) => return Err(bad_unit(unit.name.to_string())),
+        Err(Unreadable::Unit(unit)) => return Err(bad_unit(unit)),
+        Err(Unreadable::Number(number)) => {
+            return Err(UnitError::BadNumber {
+                what,
+                text: text.to_string(),
+                number,
+                example,
+            })
+        }
     };
     if si.is_finite() && si > 0.0 {
         Ok(si)
@@ -103,12 +214,12 @@ fn parse_quantity(
 
 /// A shear modulus such as `20.5kPa`, in Pa.
 pub fn parse_pressure(text: &str) -> Result<f64, UnitError> {
-    parse_quantity(text, "shear modulus", "20.5kPa", PRESSURE_UNITS)
+    parse_quantity(text, "shear modulus", "20.5kPa", Dimension::Stress)
 }
 
 /// A thickness such as `0.5mm` or `50um`, in m.
 pub fn parse_length(text: &str) -> Result<f64, UnitError> {
-    parse_quantity(text, "thickness", "0.5mm", LENGTH_UNITS)
+    parse_quantity(text, "thickness", "0.5mm", Dimension::Length)
 }
 
 /// The scale that turns the dimensionless field E of MODEL 1 into a voltage.
@@ -163,6 +274,98 @@ impl VoltageScale {
                 scale: *self,
             })
         }
+    }
+}
+
+/// The scale a scene is written in: the film's shear modulus, undeformed thickness and relative
+/// permittivity, and the relaxation time eta/mu that is one unit of the flow's time, if given.
+/// Model values are dimensionless (MODEL 1): E = (V/h) sqrt(eps_r eps_0/mu), lengths in h, stresses
+/// in mu, times in eta/mu and the temperature k_B T/(mu h^3) (energies in mu h^3).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Units {
+    /// shear modulus mu in Pa
+    pub mu_pa: f64,
+    /// undeformed thickness h in m
+    pub thickness_m: f64,
+    /// relative permittivity eps_r
+    pub eps_r: f64,
+    /// eta/mu in s
+    pub relaxation_time_s: Option<f64>,
+}
+
+impl Units {
+    /// Units from SI values, each finite and > 0, and such that a field, a voltage and an energy
+    /// of the model are finite and non-zero in SI; the error names the value or the scale.
+    pub fn new(mu_pa: f64, thickness_m: f64, eps_r: f64, relaxation_time_s: Option<f64>) -> Result<Self, UnitError> {
+        let scale = VoltageScale::new(mu_pa, eps_r, thickness_m)?;
+        scale.kilovolts("the voltage of E = 1", 1.0)?;
+        if let Some(tau) = relaxation_time_s.filter(|t| !(t.is_finite() && *t > 0.0)) {
+            return Err(UnitError::NotPositive {
+                what: "relaxation time (s)",
+                text: Num(tau).to_string(),
+            });
+        }
+        let units = Units {
+            mu_pa,
+            thickness_m,
+            eps_r,
+            relaxation_time_s,
+        };
+        let energy = units.energy_j();
+        if !(energy.is_finite() && energy > 0.0) {
+            return Err(UnitError::NotPositive {
+                what: "energy scale mu h^3 (J)",
+                text: Num(energy).to_string(),
+            });
+        }
+        Ok(units)
+    }
+
+    /// The voltage scale of these units.
+    pub fn voltage(&self) -> VoltageScale {
+        VoltageScale {
+            mu_pa: self.mu_pa,
+            eps_r: self.eps_r,
+            thickness_m: self.thickness_m,
+        }
+    }
+
+    /// The field of E = 1 in V/m: sqrt(mu / (eps_r eps_0)).
+    pub fn field_v_per_m(&self) -> f64 {
+        self.mu_pa.sqrt() / (self.eps_r * VACUUM_PERMITTIVITY).sqrt()
+    }
+
+    /// The energy of the model's unit in J: mu h^3.
+    fn energy_j(&self) -> f64 {
+        self.mu_pa * self.thickness_m.powi(3)
+    }
+
+    /// The model's value of `value` in `unit`; `None` for a time without a relaxation time.
+    pub fn to_model(&self, value: f64, unit: &Unit) -> Option<f64> {
+        let si = unit.si(value);
+        Some(match unit.dimension {
+            Dimension::Stress => si / self.mu_pa,
+            Dimension::Length => si / self.thickness_m,
+            Dimension::Time => si / self.relaxation_time_s?,
+            Dimension::Voltage => si / self.voltage().volts(1.0),
+            Dimension::Field => si / self.field_v_per_m(),
+            Dimension::Temperature => BOLTZMANN * si / self.energy_j(),
+        })
+    }
+
+    /// The voltage of the field `e` in kV.
+    pub fn kilovolts(&self, e: f64) -> f64 {
+        1e-3 * self.voltage().volts(e)
+    }
+
+    /// The field `e` in MV/m (a nominal field V/h for a nominal `e`).
+    pub fn megavolts_per_metre(&self, e: f64) -> f64 {
+        1e-6 * e * self.field_v_per_m()
+    }
+
+    /// The time `t` in s; `None` without a relaxation time.
+    pub fn seconds(&self, t: f64) -> Option<f64> {
+        self.relaxation_time_s.map(|tau| t * tau)
     }
 }
 

@@ -212,7 +212,20 @@ fn run_metadata(scene: &Scene) -> BTreeMap<String, String> {
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))
+    .chain(p.units.iter().flat_map(numbers))
     .collect()
+}
+
+/// The numeric fields of `record` (a struct of numbers and optional numbers) as metadata entries,
+/// the null ones left out.
+fn numbers(record: impl serde::Serialize) -> Vec<(String, String)> {
+    match serde_json::to_value(record) {
+        Ok(serde_json::Value::Object(m)) => m
+            .into_iter()
+            .filter_map(|(k, v)| v.as_f64().map(|x| (k, Num(x).to_string())))
+            .collect(),
+        _ => Vec::new(),
+    }
 }
 
 /// The [`META_END`] record of a summary (or of a run that failed with `error`).
@@ -244,6 +257,7 @@ fn end_metadata(ending: Result<&Summary, &str>) -> BTreeMap<String, String> {
             m.insert("t_final".to_string(), Num(s.t_final).to_string());
             m.insert("e_final".to_string(), Num(s.e_final).to_string());
             m.insert("wall_seconds".to_string(), Num(s.wall_seconds).to_string());
+            m.extend(s.physical.iter().flat_map(numbers));
         }
         Err(error) => {
             m.insert("status".to_string(), "failed".to_string());

@@ -21,14 +21,17 @@ use thiserror::Error;
 
 use crate::diagnostics::{amplitude, max_growth_rate, mean, pattern, thermal_amplitude, Diagnostics, Pattern};
 use crate::engine::{Advance, Flow, Grid, Limits, Noise, SchemeError, Skips, Stepper, DT_MIN};
+use crate::io::units::Units;
 use crate::model::threshold::Branch;
 use crate::model::{Film, ModelError};
 use crate::number::Num;
 
 pub mod failure;
+mod physical;
 mod problem;
 pub mod resolution;
 pub use failure::{Failure, Mechanism};
+pub use physical::Physical;
 pub use problem::{Fluctuations, Initial, Problem, DEFAULT_MAX_STEPS};
 pub use resolution::Resolution;
 
@@ -156,6 +159,12 @@ pub struct Summary {
     pub t_onset: Option<f64>,
     /// first output E at which the largest linear growth rate turns positive
     pub e_linear_onset: Option<f64>,
+    /// the scene's `[units]`, if it has them
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub units: Option<Units>,
+    /// the results in those units
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub physical: Option<Physical>,
     /// wall-clock seconds, from before the set-up to the summary
     pub wall_seconds: f64,
     /// of which the set-up: the rayon pool's first use, the transform plans, the initial field
@@ -289,10 +298,8 @@ pub fn run_until(
     }
     let (status, reason) = ending;
     let resolution = seen.resolution(problem);
-    let Seen {
-        series, onsets, watch
-    } = seen;
-    Ok(Summary {
+    let Seen { series, onsets, watch } = seen;
+    let mut summary = Summary {
         name: problem.name.clone(),
         status,
         reason,
@@ -306,6 +313,8 @@ pub fn run_until(
         e_onset: onsets.amplitude.map(|o| o.1),
         t_onset: onsets.amplitude.map(|o| o.0),
         e_linear_onset: onsets.linear,
+        units: problem.units,
+        physical: None,
         wall_seconds: start.elapsed().as_secs_f64(),
         setup_seconds,
         step_seconds: stepping.as_secs_f64(),
@@ -315,7 +324,9 @@ pub fn run_until(
         e_step_bound: e_bound,
         bounded_steps: st.bounded(),
         series,
-    })
+    };
+    summary.physical = problem.units.map(|u| Physical::of(&u, &summary));
+    Ok(summary)
 }
 
 /// How a run stands: completed so far, or how and why it ended.

@@ -3,6 +3,7 @@
 
 use crate::engine::fft::Strategy;
 use crate::engine::{lookup, takes_noise, Grid, SchemeError, SchemeInfo, StepSize};
+use crate::io::units::Units;
 use crate::model::Film;
 use crate::protocol::Voltage;
 
@@ -70,6 +71,8 @@ pub struct Problem {
     pub every: f64,
     /// attempts (accepted + rejected steps) after which the run ends `failed`
     pub max_steps: u64,
+    /// the physical units the scene was written in (`[units]`), in which the summary reports too
+    pub units: Option<Units>,
 }
 
 /// Default of [`Problem::max_steps`] (scene key `time.max_steps`).

@@ -40,16 +40,16 @@ fn end<'de, A: SeqAccess<'de>>(mut seq: A, taken: usize, expected: &dyn Expected
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Exactly<T, const N: usize>(pub [T; N]);
 
-impl<'de, T: Deserialize<'de> + Copy + Default, const N: usize> Deserialize<'de> for Exactly<T, N> {
+impl<'de, T: Deserialize<'de> + Default, const N: usize> Deserialize<'de> for Exactly<T, N> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         struct Entries<T, const N: usize>(PhantomData<T>);
-        impl<'de, T: Deserialize<'de> + Copy + Default, const N: usize> Visitor<'de> for Entries<T, N> {
+        impl<'de, T: Deserialize<'de> + Default, const N: usize> Visitor<'de> for Entries<T, N> {
             type Value = Exactly<T, N>;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                 write!(f, "an array of exactly {N} entries")
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
-                let mut entries = [T::default(); N];
+                let mut entries: [T; N] = std::array::from_fn(|_| T::default());
                 for (k, e) in entries.iter_mut().enumerate() {
                     *e = entry(&mut seq, k, &self)?;
                 }

@@ -15,6 +15,7 @@ use crate::engine::{
     default_for, lookup_for, takes_noise, Buffers, Grid, GridError, SchemeError, SchemeInfo, StepSize,
 };
 use crate::io::toml::{parse as parse_toml, TomlError};
+use crate::io::units::Dimension;
 use crate::model::{Closure, Film, Material};
 use crate::number::Num;
 use crate::protocol::Voltage;
@@ -22,7 +23,9 @@ use crate::run::{Fluctuations, Initial, Problem, DEFAULT_MAX_STEPS};
 
 mod entries;
 mod initial_state;
+mod units;
 use entries::{Exactly, Mode};
+use units::{Convert, Dimensional, UnitsSection};
 
 /// A scene of `scenarios/`, embedded in the binary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -139,6 +142,8 @@ struct SceneFile {
     output: OutputSection,
     #[serde(default)]
     fluctuations: FluctuationsSection,
+    #[serde(default)]
+    units: UnitsSection,
 }
 
 #[derive(Debug, Deserialize)]
@@ -149,18 +154,19 @@ struct FilmSection {
     stretch: Option<Exactly<f64, 2>>,
     kappa: Option<f64>,
     closure: Option<String>,
-    dead_load: Option<f64>,
+    /// nominal stress over mu, or a stress with a unit
+    dead_load: Option<Dimensional>,
     lambda1: Option<f64>,
     beta: Option<f64>,
-    /// the dielectric strength, in the units of E
-    breakdown_field: Option<f64>,
+    /// the dielectric strength (a true field), in the units of E or with a unit
+    breakdown_field: Option<Dimensional>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct GridSection {
     n: Exactly<i64, 2>,
-    length: Exactly<f64, 2>,
+    length: Exactly<Dimensional, 2>,
     /// transform strategy (`transposed`, `strided`, `packed`, with `/bBLOCK`, `/serial`); default: fastest
     fft: Option<String>,
 }
@@ -176,18 +182,18 @@ struct InitialSection {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct VoltageSection {
-    points: Vec<Exactly<f64, 2>>,
+    points: Vec<Exactly<Dimensional, 2>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TimeSection {
     scheme: Option<String>,
-    dt: Option<f64>,
+    dt: Option<Dimensional>,
     tolerance: Option<f64>,
     /// first trial step of adaptive runs
-    dt_initial: Option<f64>,
-    t_end: f64,
+    dt_initial: Option<Dimensional>,
+    t_end: Dimensional,
     runaway_lambda3: Option<f64>,
     /// attempts (accepted + rejected steps) allowed; also bounds the fixed-step and output counts
     max_steps: Option<i64>,
@@ -198,7 +204,7 @@ struct TimeSection {
 #[serde(deny_unknown_fields)]
 struct FluctuationsSection {
     /// T >= 0 (default 0: no noise)
-    temperature: Option<f64>,
+    temperature: Option<Dimensional>,
     /// default: initial.seed + 1
     seed: Option<u64>,
 }
@@ -206,7 +212,7 @@ struct FluctuationsSection {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct OutputSection {
-    every: Option<f64>,
+    every: Option<Dimensional>,
     summary: Option<PathBuf>,
     mcap: Option<PathBuf>,
 }
@@ -348,19 +354,21 @@ impl SceneFile {
     /// The problem, one validator per section; the grid after the time section, whose scheme
     /// the memory estimate needs.
     fn validate(&self, memory: Limit) -> Result<Problem, SceneError> {
-        let (film, beta) = self.film.validate()?;
-        let breakdown_field = self
-            .film
-            .breakdown_field
+        let units = self.units.validate()?;
+        let convert = Convert(units);
+        let (film, beta) = self.film.validate(&convert)?;
+        let breakdown_field = convert
+            .option("film.breakdown_field", &self.film.breakdown_field, Dimension::Field)?
             .map(|e| positive("film.breakdown_field", e))
             .transpose()?;
-        let time = self.time.validate()?;
+        let time = self.time.validate(&convert)?;
         let initial = self.initial.validate()?;
-        let fluctuations = self.fluctuations.validate(&time, initial.seed)?;
+        let fluctuations = self.fluctuations.validate(&convert, &time, initial.seed)?;
         let noise = fluctuations.temperature > 0.0;
-        let (grid, fft) = self.grid.validate(&time.scheme.buffers, noise, memory)?;
-        let voltage = self.voltage.validate()?;
-        let every = positive("output.every", self.output.every.unwrap_or(time.t_end / 100.0))?;
+        let (grid, fft) = self.grid.validate(&convert, &time.scheme.buffers, noise, memory)?;
+        let voltage = self.voltage.validate(&convert)?;
+        let every = convert.option("output.every", &self.output.every, Dimension::Time)?;
+        let every = positive("output.every", every.unwrap_or(time.t_end / 100.0))?;
         within("output.every", "outputs", time.t_end, every, time.max_steps)?;
         // the stiffest term of the operator, 2 beta |k|^4 at the corner of the grid, is a number
         let [dx, dy] = grid.spacing();
@@ -392,6 +400,7 @@ impl SceneFile {
             breakdown_field,
             every,
             max_steps: time.max_steps,
+            units,
         };
         // the one check across sections: the initial state against the model
         initial_state::check(&problem)?;
@@ -401,14 +410,14 @@ impl SceneFile {
 
 impl FilmSection {
     /// The film and beta.
-    fn validate(&self) -> Result<(Film, f64), SceneError> {
+    fn validate(&self, convert: &Convert) -> Result<(Film, f64), SceneError> {
         let material: Material = self
             .material
             .parse()
             .map_err(|e| invalid("film.material", format!("{e}")))?;
         let film = match self.kind.as_str() {
             "constrained" => self.constrained(material)?,
-            "unconstrained" => self.unconstrained(material)?,
+            "unconstrained" => self.unconstrained(material, convert)?,
             other => {
                 return Err(invalid(
                     "film.kind",
@@ -439,10 +448,12 @@ impl FilmSection {
         Film::constrained(material, l1, l2, kappa).map_err(|e| invalid("film", e.to_string()))
     }
 
-    fn unconstrained(&self, material: Material) -> Result<Film, SceneError> {
+    fn unconstrained(&self, material: Material, convert: &Convert) -> Result<Film, SceneError> {
         not_for("unconstrained", "film.stretch", self.stretch.is_some())?;
         not_for("unconstrained", "film.kappa", self.kappa.is_some())?;
-        let load = self.dead_load.unwrap_or(0.0);
+        let load = convert
+            .option("film.dead_load", &self.dead_load, Dimension::Stress)?
+            .unwrap_or(0.0);
         if !load.is_finite() {
             return Err(invalid("film.dead_load", format!("must be finite (got {})", Num(load))));
         }
@@ -474,7 +485,13 @@ impl GridSection {
     /// The grid and the transform strategy it forces, if any. A run of `n` points with a scheme
     /// holding `buffers`, recorded, with thermal `noise` or without, must fit in `memory`: checked
     /// before the grid is made.
-    fn validate(&self, buffers: &Buffers, noise: bool, memory: Limit) -> Result<(Grid, Option<Strategy>), SceneError> {
+    fn validate(
+        &self,
+        convert: &Convert,
+        buffers: &Buffers,
+        noise: bool,
+        memory: Limit,
+    ) -> Result<(Grid, Option<Strategy>), SceneError> {
         let Exactly([nx, ny]) = self.n;
         let (Ok(x), Ok(y)) = (usize::try_from(nx), usize::try_from(ny)) else {
             return Err(invalid(
@@ -485,7 +502,9 @@ impl GridSection {
         memory
             .check(estimate([x, y], buffers, true, noise))
             .map_err(|e| invalid("grid.n", format!("a run on [{nx}, {ny}] points {e}: lower grid.n")))?;
-        let Exactly([lx, ly]) = self.length;
+        let Exactly([lx, ly]) = &self.length;
+        let lx = convert.value("grid.length", lx, &[Dimension::Length])?;
+        let ly = convert.value("grid.length", ly, &[Dimension::Length])?;
         let grid = Grid::new([x, y], [lx, ly]).map_err(|e| match e {
             GridError::BadLength { .. } => invalid("grid.length", e.to_string()),
             GridError::NoPoints { .. } | GridError::TooLarge { .. } => invalid("grid.n", e.to_string()),
@@ -564,8 +583,10 @@ fn scheme_invalid(e: SchemeError) -> SceneError {
 impl FluctuationsSection {
     /// The fluctuations, checked against the validated `[time]` section (which must be able to
     /// take them when T > 0); the seed defaults to `initial_seed + 1`.
-    fn validate(&self, time: &Time, initial_seed: u64) -> Result<Fluctuations, SceneError> {
-        let temperature = self.temperature.unwrap_or(0.0);
+    fn validate(&self, convert: &Convert, time: &Time, initial_seed: u64) -> Result<Fluctuations, SceneError> {
+        let temperature = convert
+            .option("fluctuations.temperature", &self.temperature, Dimension::Temperature)?
+            .unwrap_or(0.0);
         if !(temperature.is_finite() && temperature >= 0.0) {
             return Err(invalid(
                 "fluctuations.temperature",
@@ -583,8 +604,18 @@ impl FluctuationsSection {
 }
 
 impl VoltageSection {
-    fn validate(&self) -> Result<Voltage, SceneError> {
-        let points: Vec<(f64, f64)> = self.points.iter().map(|&Exactly([t, e])| (t, e)).collect();
+    /// The protocol; a point's time may be a time and its value a voltage or a nominal field.
+    fn validate(&self, convert: &Convert) -> Result<Voltage, SceneError> {
+        let points = self
+            .points
+            .iter()
+            .map(|Exactly([t, e])| {
+                Ok((
+                    convert.value("voltage.points", t, &[Dimension::Time])?,
+                    convert.value("voltage.points", e, &[Dimension::Voltage, Dimension::Field])?,
+                ))
+            })
+            .collect::<Result<Vec<(f64, f64)>, SceneError>>()?;
         Voltage::new(points).map_err(|e| invalid("voltage.points", e.to_string()))
     }
 }
@@ -599,14 +630,19 @@ struct Time {
 }
 
 impl TimeSection {
-    fn validate(&self) -> Result<Time, SceneError> {
-        let t_end = positive("time.t_end", self.t_end)?;
+    fn validate(&self, convert: &Convert) -> Result<Time, SceneError> {
+        let t_end = positive(
+            "time.t_end",
+            convert.value("time.t_end", &self.t_end, &[Dimension::Time])?,
+        )?;
+        let dt = convert.option("time.dt", &self.dt, Dimension::Time)?;
+        let dt_initial = convert.option("time.dt_initial", &self.dt_initial, Dimension::Time)?;
         let max_steps = match self.max_steps {
             None => DEFAULT_MAX_STEPS,
             Some(n) if n >= 1 => n as u64,
             Some(n) => return Err(invalid("time.max_steps", format!("must be >= 1 (got {n})"))),
         };
-        let step = match (self.dt, self.tolerance) {
+        let step = match (dt, self.tolerance) {
             (Some(dt), None) => {
                 let dt = positive("time.dt", dt)?;
                 within("time.dt", "steps", t_end, dt, max_steps)?;
@@ -626,7 +662,7 @@ impl TimeSection {
                 }
                 StepSize::Adaptive {
                     tolerance,
-                    initial: positive("time.dt_initial", self.dt_initial.unwrap_or(1e-3 * t_end))?,
+                    initial: positive("time.dt_initial", dt_initial.unwrap_or(1e-3 * t_end))?,
                 }
             }
             _ => return Err(invalid("time.dt", "give exactly one of time.dt and time.tolerance")),

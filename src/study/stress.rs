@@ -138,6 +138,7 @@ pub fn case(film: Film, e: f64, beta: f64, dt: f64, grid: &Grid, steps: usize) -
         breakdown_field: None,
         every: dt,
         max_steps: DEFAULT_MAX_STEPS,
+        units: None,
     };
     let mut report = Case {
         film: describe(&film),
