@@ -66,7 +66,9 @@ macro_rules! examples {
 /// undeformed thickness; stresses and loads (dead load s, traction s2) are nominal, in units of the
 /// shear modulus mu, and every material is normalised to mu = 2 W'(3) = 1; stretches lambda1,
 /// lambda2 are in plane, lambda3 through the thickness. In simulations lengths are in film
-/// thicknesses and time in units of the relaxation time eta/mu.
+/// thicknesses and time in units of the relaxation time eta/mu; a scene with a [units] section
+/// (mu, thickness, eps_r, relaxation_time) takes values in kV, MV/m, mm, kPa, s and K and reports
+/// its results in kV and s too.
 #[derive(Debug, Parser)]
 #[command(
     name = "thinning",
@@ -229,7 +231,8 @@ enum Command {
     ///
     /// Evolves the thickness stretch lambda3(X1, X2) on a periodic grid by the gradient flow of the
     /// film energy, d lambda3/dt = -dPsi/dlambda3, while the field E(t) follows the scene's voltage
-    /// protocol; lengths in film thicknesses, time in units of the relaxation time eta/mu. Prints
+    /// protocol; lengths in film thicknesses, time in units of the relaxation time eta/mu, or a
+    /// scene's [units] (kV, mm, kPa, s, K: docs/simulator.md, "Physical units"). Prints
     /// how the run ended, E_c, the onset, the pattern and how the film failed (or, with --json,
     /// the summary). Ctrl-C (or SIGTERM, SIGHUP) stops within one step and finishes the
     /// recording, exit code 130 (143, 129); a second signal exits at once. A run that fails
