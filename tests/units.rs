@@ -55,41 +55,30 @@ every = "0.5 s"
 temperature = "300 K"
 "#;
 
-/// [`PHYSICAL`] with every value converted in the test: lengths over h, times over tau, voltages
-/// V/h sqrt(eps_r eps_0/mu), the temperature k_B T/(mu h^3).
+/// The `[units]` section of [`PHYSICAL`].
+const UNITS_BLOCK: &str = "[units]\nmu = \"40 kPa\"\nthickness = \"1 mm\"\neps_r = 4.7\nrelaxation_time = \"0.5 s\"\n";
+
+/// [`PHYSICAL`] without its units, every value converted in the test: lengths over h, times over
+/// tau, voltages V/h sqrt(eps_r eps_0/mu), the temperature k_B T/(mu h^3).
 fn twin() -> String {
     let e = |v: f64| e_of_field(v / H);
-    format!(
-        r#"
-name = "physical"
-[film]
-kind = "constrained"
-material = "neo-hookean"
-stretch = [1.0, 1.0]
-kappa = 2.0
-beta = 5e-6
-[grid]
-n = [32, 32]
-length = [{l:?}, {l:?}]
-[voltage]
-points = [[0.0, {e0:?}], [{t1:?}, {e1:?}]]
-[time]
-scheme = "euler"
-dt = {dt:?}
-t_end = {t1:?}
-[output]
-every = {every:?}
-[fluctuations]
-temperature = {temp:?}
-"#,
-        l = 4e-3 / H,
-        e0 = e(20e3),
-        e1 = e(30e3),
-        t1 = 50.0 / TAU,
-        dt = 0.01 / TAU,
-        every = 0.5 / TAU,
-        temp = K_B * 300.0 / (MU * H.powi(3)),
-    )
+    let replacements = [
+        (UNITS_BLOCK.to_string(), String::new()),
+        ("\"4 mm\"".to_string(), format!("{:?}", 4e-3 / H)),
+        ("\"0 s\"".to_string(), "0.0".to_string()),
+        ("\"50 s\"".to_string(), format!("{:?}", 50.0 / TAU)),
+        ("\"20 kV\"".to_string(), format!("{:?}", e(20e3))),
+        ("\"30 kV\"".to_string(), format!("{:?}", e(30e3))),
+        ("\"0.01 s\"".to_string(), format!("{:?}", 0.01 / TAU)),
+        ("\"0.5 s\"".to_string(), format!("{:?}", 0.5 / TAU)),
+        ("\"300 K\"".to_string(), format!("{:?}", K_B * 300.0 / (MU * H.powi(3)))),
+    ];
+    let text = replacements.iter().fold(PHYSICAL.to_string(), |t, (from, to)| {
+        assert!(t.contains(from.as_str()), "{from}");
+        t.replace(from.as_str(), to)
+    });
+    assert!(!text.contains(" s\"") && !text.contains("kV"), "{text}");
+    text
 }
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
@@ -265,10 +254,8 @@ fn bad_units_are_refused_naming_the_key() {
         r#"units.relaxation_time="5 mm""#,
         &["units.relaxation_time", "is a length"],
     );
-    let block = "[units]\nmu = \"40 kPa\"\nthickness = \"1 mm\"\neps_r = 4.7\nrelaxation_time = \"0.5 s\"\n";
-    assert!(PHYSICAL.contains(block));
     let no_units = dir.join("no-units.toml");
-    std::fs::write(&no_units, PHYSICAL.replace(block, "")).unwrap();
+    std::fs::write(&no_units, PHYSICAL.replace(UNITS_BLOCK, "")).unwrap();
     fails(
         2,
         &["run", no_units.to_str().unwrap(), "--quiet"],
