@@ -14,6 +14,7 @@ use thinning::paper::figures::{
 use super::error::CliError;
 use super::parse::{csv_target, list, material_set, plot_target, CsvTarget, List, MaterialSet, PlotTarget};
 use super::paths::{self, Named, Overwrite};
+use super::scale::ScaleArgs;
 
 /// Where the curve goes, and how finely it is sampled.
 #[derive(Debug, Args)]
@@ -56,6 +57,8 @@ pub(crate) enum CurveCommand {
         #[arg(long, value_name = "S,...", default_value = "0.5,1,2,3", value_parser = list, allow_hyphen_values = true)]
         dead_load: List,
         #[command(flatten)]
+        scale: ScaleArgs,
+        #[command(flatten)]
         output: CurveOutput,
     },
     /// Supplementary figure: E0(lambda2) and E_c(lambda2) at fixed lambda1, and their crossings.
@@ -70,6 +73,8 @@ pub(crate) enum CurveCommand {
         /// Traction s2 along X2 (over mu).
         #[arg(long, value_name = "S2", default_value_t = 0.0, allow_hyphen_values = true)]
         traction: f64,
+        #[command(flatten)]
+        scale: ScaleArgs,
         #[command(flatten)]
         output: CurveOutput,
     },
@@ -141,27 +146,35 @@ fn figure(which: &CurveCommand) -> Result<(Figure, &CurveOutput), CliError> {
         CurveCommand::PullinDeadload {
             material,
             dead_load,
+            scale,
             output,
         } => (
-            pullin_deadload(*material, &dead_load.0, output.points as usize)?,
+            pullin_deadload(*material, &dead_load.0, output.points as usize, scale.units()?)?,
             output,
         ),
         CurveCommand::PullinFixedLambda1 {
             material,
             lambda1,
             traction,
+            scale,
             output,
         } => (
-            pullin_fixed_lambda1(*material, &lambda1.0, *traction, output.points as usize)?,
+            pullin_fixed_lambda1(*material, &lambda1.0, *traction, output.points as usize, scale.units()?)?,
             output,
         ),
     })
 }
 
-/// One line per marker, or per curve's minimum where a figure has no markers.
+/// One line per marker, or per curve's minimum where a figure has no markers; fields in kV
+/// and branches by their loads in kPa where the figure is in physical units.
 fn summarise(figure: &Figure, out: &mut dyn Write) -> Result<(), CliError> {
     writeln!(out, "{}", figure.title)?;
     let x = figure.x_name;
+    let (v, unit) = if figure.units.is_some() {
+        ("V", " kV")
+    } else {
+        ("E", "")
+    };
     if figure.markers.is_empty() {
         for c in &figure.curves {
             let quantity = match c.kind {
@@ -171,7 +184,8 @@ fn summarise(figure: &Figure, out: &mut dyn Write) -> Result<(), CliError> {
                 CurveKind::Data => "data",
             };
             if let Some(&(l, e)) = c.points.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
-                writeln!(out, "  {}: lowest {quantity} = {e:.4} at {x} = {l:.3}", c.param)?;
+                let branch = figure.branch_name(&c.param);
+                writeln!(out, "  {branch}: lowest {quantity} = {e:.4}{unit} at {x} = {l:.3}")?;
             }
         }
     }
@@ -180,7 +194,13 @@ fn summarise(figure: &Figure, out: &mut dyn Write) -> Result<(), CliError> {
             MarkerKind::Crossing => "crossing E0 = E_c",
             MarkerKind::Hessian => "Hessian peak of E0",
         };
-        writeln!(out, "  {}: {what} at {x} = {:.6}, E = {:.6}", m.param, m.lambda, m.e)?;
+        writeln!(
+            out,
+            "  {}: {what} at {x} = {:.6}, {v} = {:.6}{unit}",
+            figure.branch_name(&m.param),
+            m.lambda,
+            m.e
+        )?;
     }
     Ok(())
 }

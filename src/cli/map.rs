@@ -12,11 +12,13 @@ use thinning::model::material::syntaxes;
 use thinning::model::{Direction, Material, Mechanism};
 use thinning::number::Num;
 use thinning::paper::theory::{direction_name, FailureMap, ThresholdMap};
+use thinning::paper::units::field_in;
 
 use super::error::CliError;
 use super::film::{refuse, ClosureKind, FilmKind};
 use super::parse::{material_family, plot_target, span, PlotTarget, Span};
 use super::paths::{self, Overwrite};
+use super::scale::ScaleArgs;
 
 /// Arguments of `thinning map`.
 #[derive(Debug, Args)]
@@ -53,6 +55,8 @@ pub(crate) struct MapArgs {
     #[arg(long, value_name = "FILE.png|FILE.svg", value_parser = plot_target)]
     plot: Option<PlotTarget>,
     #[command(flatten)]
+    scale: ScaleArgs,
+    #[command(flatten)]
     overwrite: Overwrite,
 }
 
@@ -83,12 +87,14 @@ fn constrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
         Num(c),
         Num(d)
     );
+    let units = args.scale.units()?;
     let (map, notes) = paths::csv_and_plot(
         &args.out,
         args.plot.as_ref(),
         args.overwrite,
         || {
             ThresholdMap::constrained(&material, (a, b), (c, d), args.points as usize, args.kappa)
+                .map(|m| m.in_units(units))
                 .map_err(|e| CliError::model_at(&at, e))
         },
         |m, csv| write_threshold_map(m, csv),
@@ -98,11 +104,12 @@ fn constrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let (lo, hi) = map.points.iter().fold((&map.points[0], &map.points[0]), |(lo, hi), p| {
         (if p.e_c < lo.e_c { p } else { lo }, if p.e_c > hi.e_c { p } else { hi })
     });
+    let (v, unit) = if units.is_some() { ("V_c", " kV") } else { ("E_c", "") };
     for (what, p) in [("lowest", lo), ("highest", hi)] {
         writeln!(
             out,
-            "  {what} E_c = {:.6} at lambda1 = {}, lambda2 = {} (direction {})",
-            p.e_c,
+            "  {what} {v} = {:.6}{unit} at lambda1 = {}, lambda2 = {} (direction {})",
+            field_in(units, p.e_c),
             Num(p.lambda1),
             Num(p.lambda2),
             direction_name(p.direction)
@@ -145,6 +152,7 @@ fn unconstrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
     };
     let at = format!("--material {} --dead-load {}..{}", args.material, Num(s0), Num(s1));
     let title = format!("Failure of an unconstrained equibiaxial film, {}", args.material);
+    let units = args.scale.units()?;
     let (map, notes) = paths::csv_and_plot(
         &args.out,
         args.plot.as_ref(),
@@ -158,6 +166,7 @@ fn unconstrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 (family.range.0, family.range.1),
                 args.points as usize,
             )
+            .map(|m| m.in_units(units))
             .map_err(|e| CliError::model_at(&at, e))
         },
         |m, csv| write_failure_map(m, csv),

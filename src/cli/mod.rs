@@ -21,6 +21,7 @@ mod paths;
 mod precursor;
 mod render;
 mod run;
+mod scale;
 mod scenes;
 mod signals;
 mod stress;

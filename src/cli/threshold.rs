@@ -4,56 +4,26 @@ use std::io::Write;
 
 use clap::Args;
 use serde::Serialize;
-use thinning::io::units::{parse_length, parse_pressure, VoltageScale};
+use thinning::io::units::VoltageScale;
 use thinning::model::{constrained_onset, Branch, Closure, ConstrainedOnset, Direction, UnconstrainedOnset};
 use thinning::number::Num;
 
 use super::error::CliError;
 use super::film::{ClosureKind, FilmArgs, FilmKind};
 use super::parse::Pair;
+use super::scale::ScaleArgs;
 
 /// Arguments of `thinning threshold`.
 #[derive(Debug, Args)]
+#[command(mut_arg("mu", |a| a.help("Shear modulus with unit (Pa, kPa, MPa), e.g. 20.5kPa; with --eps-r and --thickness adds V_c in kV.")))]
 pub(crate) struct ThresholdArgs {
     #[command(flatten)]
     film: FilmArgs,
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
-    /// Shear modulus with unit (Pa, kPa, MPa), e.g. 20.5kPa; with --eps-r and --thickness adds V_c in kV.
-    #[arg(long, value_name = "MU", value_parser = parse_pressure, allow_hyphen_values = true)]
-    mu: Option<f64>,
-    /// Relative permittivity of the elastomer, e.g. 4.7.
-    #[arg(long = "eps-r", value_name = "EPS_R", allow_hyphen_values = true)]
-    eps_r: Option<f64>,
-    /// Undeformed thickness with unit (m, mm, um, µm), e.g. 0.5mm.
-    #[arg(long, value_name = "H", value_parser = parse_length, allow_hyphen_values = true)]
-    thickness: Option<f64>,
-}
-
-impl ThresholdArgs {
-    /// The voltage scale, if --mu, --eps-r and --thickness are all given; an error naming the
-    /// missing ones if only some are.
-    fn scale(&self) -> Result<Option<VoltageScale>, CliError> {
-        match (self.mu, self.eps_r, self.thickness) {
-            (None, None, None) => Ok(None),
-            (Some(mu), Some(eps_r), Some(h)) => Ok(Some(VoltageScale::new(mu, eps_r, h)?)),
-            (mu, eps_r, h) => {
-                let missing: Vec<&str> = [
-                    (mu.is_none(), "--mu"),
-                    (eps_r.is_none(), "--eps-r"),
-                    (h.is_none(), "--thickness"),
-                ]
-                .into_iter()
-                .filter_map(|(m, flag)| m.then_some(flag))
-                .collect();
-                Err(CliError::Usage(format!(
-                    "--mu, --eps-r and --thickness go together for dimensional output: missing {}",
-                    missing.join(", ")
-                )))
-            }
-        }
-    }
+    #[command(flatten)]
+    scale: ScaleArgs,
 }
 
 #[derive(Serialize)]
@@ -86,7 +56,7 @@ struct UnconstrainedReport {
 
 /// Run `thinning threshold`.
 pub(crate) fn run(args: &ThresholdArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let scale = args.scale()?;
+    let scale = args.scale.scale()?;
     match args.film.film {
         FilmKind::Constrained => constrained(args, scale, out),
         FilmKind::Unconstrained => unconstrained(args, scale, out),

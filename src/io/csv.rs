@@ -11,20 +11,25 @@
 //! `curve` is `ec-normalised`, `e0` or `ec` for curve samples and `crossing` or `hessian` for
 //! markers; `param` names the sibling (material spec, dead load `s=`, or `lambda1=`); `lambda` is
 //! the loading stretch (lambda2 for fixed-lambda1); `e` the dimensionless field (E_c / sqrt(2/3)
-//! for `ec-normalised`). Numbers are written in Rust's shortest round-trip form.
+//! for `ec-normalised`). A figure in physical units ([`FigureUnits`]) names its columns by their
+//! units instead: `voltage_kv` for `e`, and `dead_load_kpa` for `param` where each branch is a dead
+//! load (`curve,dead_load_kpa,lambda,voltage_kv`). Numbers are written in Rust's shortest
+//! round-trip form.
 //!
 //! The linear theory's figures ([`crate::paper::theory`]) have a table each: the dispersion
 //! relation `k,sigma`, the landscape `e,lambda3,grad,psi`, the threshold map
 //! `lambda1,lambda2,e_c,direction` and the failure map
-//! `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian`. Fields are quoted by [`field`] and
-//! split back by [`records`].
+//! `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian`; a map in physical units writes its fields
+//! in kV and its dead loads in kPa, the columns named so (`v_c_kv`, `dead_load_kpa`, `v_failure_kv`,
+//! `v_hessian_kv`). Fields are quoted by [`field`] and split back by [`records`].
 
 use std::io::{self, Write};
 
-use crate::paper::figures::Figure;
+use crate::paper::figures::{Figure, FigureUnits};
 use crate::paper::theory::{direction_name, FailureMap, Landscape, ThresholdMap};
+use crate::paper::units::{field_in, load_in};
 
-/// The header line.
+/// The header line of a dimensionless figure.
 pub const HEADER: &str = "curve,param,lambda,e";
 
 /// Quote a field if it holds a comma, a quote or a line break (RFC 4180).
@@ -91,7 +96,10 @@ pub fn records(text: &str) -> Result<Vec<Vec<String>>, UnclosedQuote> {
 
 /// Write `figure` as CSV; returns the number of data rows written.
 pub fn write_figure<W: Write>(figure: &Figure, mut out: W) -> io::Result<usize> {
-    writeln!(out, "{HEADER}")?;
+    match figure.units {
+        None => writeln!(out, "{HEADER}")?,
+        Some(FigureUnits { param, value, .. }) => writeln!(out, "curve,{param},lambda,{value}")?,
+    }
     let mut rows = 0;
     for c in &figure.curves {
         let param = field(&c.param);
@@ -134,16 +142,18 @@ pub fn write_landscape<W: Write>(landscape: &Landscape, mut out: W) -> io::Resul
     Ok(rows)
 }
 
-/// A [`ThresholdMap`] as CSV `lambda1,lambda2,e_c,direction`; the number of rows.
+/// A [`ThresholdMap`] as CSV `lambda1,lambda2,e_c,direction` (`v_c_kv` for `e_c` in physical
+/// units); the number of rows.
 pub fn write_threshold_map<W: Write>(map: &ThresholdMap, mut out: W) -> io::Result<usize> {
-    writeln!(out, "lambda1,lambda2,e_c,direction")?;
+    let threshold = if map.units.is_some() { "v_c_kv" } else { "e_c" };
+    writeln!(out, "lambda1,lambda2,{threshold},direction")?;
     for p in &map.points {
         writeln!(
             out,
             "{},{},{},{}",
             p.lambda1,
             p.lambda2,
-            p.e_c,
+            field_in(map.units, p.e_c),
             direction_name(p.direction)
         )?;
     }
@@ -152,16 +162,26 @@ pub fn write_threshold_map<W: Write>(map: &ThresholdMap, mut out: W) -> io::Resu
 }
 
 /// A [`FailureMap`] as CSV `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian` (empty cells where there is
-/// no onset or no Hessian peak); the number of rows.
+/// no onset or no Hessian peak; in physical units `dead_load_kpa,PARAMETER,v_failure_kv,mechanism,v_c_kv,v_hessian_kv`);
+/// the number of rows.
 pub fn write_failure_map<W: Write>(map: &FailureMap, mut out: W) -> io::Result<usize> {
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-    writeln!(out, "dead_load,{},e_failure,mechanism,e_c,e_hessian", map.parameter)?;
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| field_in(map.units, v).to_string());
+    let [load, failure, threshold, hessian] = if map.units.is_some() {
+        ["dead_load_kpa", "v_failure_kv", "v_c_kv", "v_hessian_kv"]
+    } else {
+        ["dead_load", "e_failure", "e_c", "e_hessian"]
+    };
+    writeln!(
+        out,
+        "{load},{},{failure},mechanism,{threshold},{hessian}",
+        map.parameter
+    )?;
     for p in &map.points {
         let mechanism = p.onset.map_or("", |o| o.mechanism.name());
         writeln!(
             out,
             "{},{},{},{mechanism},{},{}",
-            p.dead_load,
+            load_in(map.units, p.dead_load),
             p.parameter,
             opt(p.e_failure()),
             opt(p.onset.map(|o| o.e_c)),
@@ -213,6 +233,7 @@ mod tests {
                 lambda: 2.0,
                 e: 0.5,
             }],
+            units: None,
         };
         let mut buf = Vec::new();
         assert_eq!(write_figure(&fig, &mut buf).unwrap(), 3);

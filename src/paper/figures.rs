@@ -5,14 +5,19 @@
 //!   E_c curve (4.1), their first crossings and the Hessian peaks;
 //! - [`pullin_fixed_lambda1`]: the supplementary figure, E0(lambda2) and E_c(lambda2) at fixed lambda1.
 //!
+//! The pull-in figures come dimensionless, or given [`PhysicalUnits`] in kV with their loads in
+//! kPa ([`FigureUnits`]): the same figure, its fields and loads scaled and relabelled.
+//!
 //! The helpers that frame a pull-in figure (its stretch window, markers and headroom) serve the
 //! figure of a calibration too (`crate::report::fit_figure`).
 
 use serde::Serialize;
 
+use super::units::PhysicalUnits;
 use crate::model::{
     ec_uniaxial_creasing, Branch, Closure, Material, ModelError, ModelWarning, Result, UnconstrainedOnset,
 };
+use crate::number::Num;
 
 /// sqrt(2/3), the neo-Hookean E_c without pre-stretch: the normalisation of Fig. 4.
 const SQRT_TWO_THIRDS: f64 = 0.816_496_580_927_726;
@@ -120,6 +125,72 @@ pub struct Figure {
     pub curves: Vec<Curve>,
     /// crossings and Hessian points
     pub markers: Vec<Marker>,
+    /// the physical units of the fields and loads; none where they are dimensionless
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub units: Option<FigureUnits>,
+}
+
+/// What a figure in physical units holds: fields in kV (curve points, markers, the vertical
+/// range), branch parameters that are loads in kPa, and the names of their CSV columns.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FigureUnits {
+    /// the column of the branch parameters: [`DEAD_LOAD_KPA`] where each is a dead load in kPa,
+    /// else `param`
+    pub param: &'static str,
+    /// the column of the fields: [`VOLTAGE_KV`]
+    pub value: &'static str,
+    /// the factors the fields and loads were scaled by
+    #[serde(flatten)]
+    pub factors: PhysicalUnits,
+}
+
+/// The column of a figure's voltages in kV.
+pub const VOLTAGE_KV: &str = "voltage_kv";
+/// The column of a figure's branch parameter where it is an equibiaxial dead load in kPa.
+pub const DEAD_LOAD_KPA: &str = "dead_load_kpa";
+
+impl Figure {
+    /// The figure in `units`, if any: every field (curve points, markers, the vertical range)
+    /// in kV, the vertical axis relabelled; `param` names the column of the branch parameters
+    /// (the builder writes them in kPa where they are loads).
+    fn in_units(mut self, units: Option<PhysicalUnits>, param: &'static str) -> Self {
+        let Some(u) = units else {
+            return self;
+        };
+        for c in &mut self.curves {
+            for p in &mut c.points {
+                p.1 = u.kv(p.1);
+            }
+        }
+        for m in &mut self.markers {
+            m.e = u.kv(m.e);
+        }
+        self.y_range = (u.kv(self.y_range.0), u.kv(self.y_range.1));
+        self.y_label = "voltage V (kV)";
+        self.units = Some(FigureUnits {
+            param,
+            value: VOLTAGE_KV,
+            factors: u,
+        });
+        self
+    }
+
+    /// The branch `param` as a summary names it: `S = 10.25 kPa` where it is a dead load in kPa.
+    pub fn branch_name(&self, param: &str) -> String {
+        match self.units {
+            Some(u) if u.param == DEAD_LOAD_KPA => format!("S = {param} kPa"),
+            _ => param.to_string(),
+        }
+    }
+}
+
+/// A load `s` named `name` (`s`, `s2`) as a legend or title writes it: `s = 0.5`, or in kPa
+/// `S = 10.25 kPa` (the name capitalised, as stresses are).
+fn load_text(name: &str, s: f64, units: Option<PhysicalUnits>) -> String {
+    match units {
+        None => format!("{name} = {s}"),
+        Some(u) => format!("{} = {} kPa", name.to_uppercase(), Num(u.kpa(s))),
+    }
 }
 
 /// A figure needs at least one branch (or material).
@@ -237,18 +308,26 @@ pub fn creasing_uniaxial(materials: &[Material], points: usize) -> Result<Figure
         y_range: ((lo - pad).max(0.0), hi + pad),
         curves,
         markers: Vec::new(),
+        units: None,
     })
 }
 
 /// Fig. 5: for each equibiaxial dead load s, the branch E0(lambda) (4.2), its first crossing with
 /// the E_c curve (4.1) and its Hessian peak, if any; one E_c curve (it does not depend on s).
-pub fn pullin_deadload(material: Material, dead_loads: &[f64], points: usize) -> Result<Figure> {
+/// In `units`, the branches' parameters are their dead loads in kPa (column [`DEAD_LOAD_KPA`]).
+pub fn pullin_deadload(
+    material: Material,
+    dead_loads: &[f64],
+    points: usize,
+    units: Option<PhysicalUnits>,
+) -> Result<Figure> {
     at_least_one("number of dead loads", dead_loads)?;
     let branches = dead_loads
         .iter()
         .map(|&s| {
             let b = Branch::new(material, Closure::Equibiaxial { dead_load: s })?;
-            Ok((format!("s={s}"), format!("E0, s = {s}"), b, b.onset()?))
+            let param = units.map_or(format!("s={s}"), |u| u.kpa(s).to_string());
+            Ok((param, format!("E0, {}", load_text("s", s, units)), b, b.onset()?))
         })
         .collect::<Result<Vec<_>>>()?;
     let (lo, hi) = stretch_window(branches.iter().map(|(_, _, _, o)| o));
@@ -285,12 +364,21 @@ pub fn pullin_deadload(material: Material, dead_loads: &[f64], points: usize) ->
         y_range: (0.0, HEADROOM * highest(&markers, hi)),
         curves,
         markers,
-    })
+        units: None,
+    }
+    .in_units(units, DEAD_LOAD_KPA))
 }
 
 /// Supplementary figure: for each fixed lambda1 (traction s2 along X2), the branch E0(lambda2),
-/// the E_c curve (4.1) along it, their first crossing and the Hessian peak, if any.
-pub fn pullin_fixed_lambda1(material: Material, lambda1s: &[f64], traction: f64, points: usize) -> Result<Figure> {
+/// the E_c curve (4.1) along it, their first crossing and the Hessian peak, if any. In `units`,
+/// the title gives the traction in kPa.
+pub fn pullin_fixed_lambda1(
+    material: Material,
+    lambda1s: &[f64],
+    traction: f64,
+    points: usize,
+    units: Option<PhysicalUnits>,
+) -> Result<Figure> {
     at_least_one("number of lambda1 values", lambda1s)?;
     let branches = lambda1s
         .iter()
@@ -323,7 +411,10 @@ pub fn pullin_fixed_lambda1(material: Material, lambda1s: &[f64], traction: f64,
     let markers = markers(branches.iter().map(|(p, _, _, o)| (p, o)));
     let hi = hi.min(last_stretch(&curves));
     Ok(Figure {
-        title: format!("Pull-in at fixed λ1, traction s2 = {traction}, {material} (SM)"),
+        title: format!(
+            "Pull-in at fixed λ1, traction {}, {material} (SM)",
+            load_text("s2", traction, units)
+        ),
         x_name: "lambda2",
         x_label: "in-plane stretch λ2",
         y_label: "E = √(ε/μ) V/h",
@@ -331,7 +422,9 @@ pub fn pullin_fixed_lambda1(material: Material, lambda1s: &[f64], traction: f64,
         y_range: (0.0, HEADROOM * highest(&markers, hi)),
         curves,
         markers,
-    })
+        units: None,
+    }
+    .in_units(units, "param"))
 }
 
 /// E0 along a branch, exactly 0 at its unloaded stretch (where rounding could make E0^2 < 0).

@@ -8,8 +8,13 @@
 //!   (lambda1, lambda2) grid, CSV `lambda1,lambda2,e_c,direction`;
 //! - [`FailureMap`]: the failure field and mechanism of an unconstrained equibiaxial film over
 //!   (dead load, material parameter), CSV `dead_load,PARAMETER,e_failure,mechanism,e_c,e_hessian`.
+//!
+//! A map given [`PhysicalUnits`] keeps its dimensionless points and is written and drawn with its
+//! fields in kV and its dead loads in kPa ([`field_in`](super::units::field_in),
+//! [`load_in`](super::units::load_in)).
 
 use super::figures::linspace;
+use super::units::PhysicalUnits;
 use crate::model::stability::{energy_along, Linearisation};
 use crate::model::{
     constrained_onset, Branch, Closure, Direction, Film, Material, Mechanism, ModelError, Precursor, Result,
@@ -196,6 +201,8 @@ pub struct ThresholdMap {
     pub lambda2: Vec<f64>,
     /// the points, index j * lambda1.len() + i for (`lambda1[i]`, `lambda2[j]`)
     pub points: Vec<MapPoint>,
+    /// the units E_c is written and drawn in (kV); none: dimensionless
+    pub units: Option<PhysicalUnits>,
 }
 
 impl ThresholdMap {
@@ -230,7 +237,13 @@ impl ThresholdMap {
             lambda1: l1,
             lambda2: l2,
             points: out,
+            units: None,
         })
+    }
+
+    /// The map written and drawn in `units` (E_c in kV), or dimensionless with none.
+    pub fn in_units(self, units: Option<PhysicalUnits>) -> Self {
+        Self { units, ..self }
     }
 }
 
@@ -269,6 +282,8 @@ pub struct FailureMap {
     pub parameters: Vec<f64>,
     /// index j * dead_load.len() + i for (`dead_load[i]`, `parameters[j]`)
     pub points: Vec<FailurePoint>,
+    /// the units fields and dead loads are written and drawn in (kV, kPa); none: dimensionless
+    pub units: Option<PhysicalUnits>,
 }
 
 impl FailureMap {
@@ -312,6 +327,13 @@ impl FailureMap {
             dead_load: loads,
             parameters: params,
             points: out,
+            units: None,
         })
+    }
+
+    /// The map written and drawn in `units` (fields in kV, dead loads in kPa), or dimensionless
+    /// with none.
+    pub fn in_units(self, units: Option<PhysicalUnits>) -> Self {
+        Self { units, ..self }
     }
 }

@@ -55,6 +55,7 @@ pub fn fitted_branches(fit: &Fit, data: &Data, points: usize) -> Result<Figure> 
         y_range: (0.0, HEADROOM * highest(&markers, hi).max(highest_point)),
         curves,
         markers,
+        units: None,
     })
 }
 

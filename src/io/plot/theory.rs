@@ -23,6 +23,7 @@ use crate::io::colormap::Colormap;
 use crate::model::Mechanism;
 use crate::model::{Direction, Shape};
 use crate::paper::theory::{FailureMap, Landscape, PrecursorFigure, ThresholdMap, PRECURSOR_WAVELENGTHS};
+use crate::paper::units::{field_in, load_in};
 
 /// Cells per side of the precursor's field panel.
 const FIELD_CELLS: usize = 160;
@@ -181,7 +182,7 @@ pub fn render_map(map: &ThresholdMap, path: &Path, format: PlotFormat) -> Result
 }
 
 fn draw_map<DB: DrawingBackend>(map: &ThresholdMap, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
-    let values: Vec<f64> = map.points.iter().map(|p| p.e_c).collect();
+    let values: Vec<f64> = map.points.iter().map(|p| field_in(map.units, p.e_c)).collect();
     let axes = (&map.lambda1[..], &map.lambda2[..]);
     heatmap(
         root,
@@ -189,7 +190,7 @@ fn draw_map<DB: DrawingBackend>(map: &ThresholdMap, root: &DrawingArea<DB, Shift
         axes,
         ("pre-stretch λ1", "pre-stretch λ2"),
         &values,
-        "E_c",
+        if map.units.is_some() { "V_c (kV)" } else { "E_c" },
         |c| {
             let (l1, l2) = axes;
             let (x, y) = ((l1[0], l1[l1.len() - 1]), (l2[0], l2[l2.len() - 1]));
@@ -266,16 +267,26 @@ pub fn render_failure_map(map: &FailureMap, path: &Path, format: PlotFormat) -> 
 }
 
 fn draw_failure_map<DB: DrawingBackend>(map: &FailureMap, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
-    let values: Vec<f64> = map.points.iter().map(|p| p.e_failure().unwrap_or(f64::NAN)).collect();
-    let axes = (&map.dead_load[..], &map.parameters[..]);
-    let labels = ("dead load s", map.parameter.as_str());
+    let values: Vec<f64> = map
+        .points
+        .iter()
+        .map(|p| p.e_failure().map_or(f64::NAN, |e| field_in(map.units, e)))
+        .collect();
+    let loads: Vec<f64> = map.dead_load.iter().map(|&s| load_in(map.units, s)).collect();
+    let axes = (&loads[..], &map.parameters[..]);
+    let (load_label, bar_label) = if map.units.is_some() {
+        ("dead load S (kPa)", "V at failure (kV)")
+    } else {
+        ("dead load s", "E at failure")
+    };
+    let labels = (load_label, map.parameter.as_str());
     let title = format!("{} (×: snap-through first)", map.title);
-    heatmap(root, &title, axes, labels, &values, "E at failure", |c| {
+    heatmap(root, &title, axes, labels, &values, bar_label, |c| {
         let snap: Vec<(f64, f64)> = map
             .points
             .iter()
             .filter(|p| p.onset.is_some_and(|o| o.mechanism == Mechanism::SnapThrough))
-            .map(|p| (p.dead_load, p.parameter))
+            .map(|p| (load_in(map.units, p.dead_load), p.parameter))
             .collect();
         if snap.is_empty() {
             return Ok(());
