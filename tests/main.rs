@@ -12,6 +12,7 @@ mod docs;
 mod export;
 mod failure;
 mod fft_scene;
+mod figures_kv;
 mod fit;
 mod flow_skips;
 mod fluctuations;
