@@ -15,7 +15,7 @@ use super::scale::ScaleArgs;
 
 /// Arguments of `thinning threshold`.
 #[derive(Debug, Args)]
-#[command(mut_arg("mu", |a| a.help("Shear modulus with unit (Pa, kPa, MPa), e.g. 20.5kPa; with --eps-r and --thickness adds V_c in kV.")))]
+#[command(mut_arg("mu", |a| a.help("Shear modulus with unit (Pa, kPa, MPa), e.g. 20.5kPa; with --eps-r and --thickness adds V_c in kV")))]
 pub(crate) struct ThresholdArgs {
     #[command(flatten)]
     film: FilmArgs,

@@ -520,6 +520,38 @@ mod tests {
         assert_eq!(creasing_uniaxial_warnings(&all).len(), 1);
     }
 
+    /// In units, a pull-in figure is the dimensionless one with every field times kV per unit
+    /// field and its dead loads in kPa; with none it is the same figure.
+    #[test]
+    fn a_figure_in_units_scales_its_fields_and_writes_its_loads_in_kilopascals() {
+        let units = PhysicalUnits {
+            kv_per_e: 2.5,
+            kpa_per_s: 20.5,
+        };
+        let plain = pullin_deadload(Material::NeoHookean, &[0.5], 20, None).unwrap();
+        let kv = pullin_deadload(Material::NeoHookean, &[0.5], 20, Some(units)).unwrap();
+        assert_eq!(plain.clone().in_units(None, DEAD_LOAD_KPA), plain);
+        assert_eq!(plain.units, None);
+        assert_eq!(kv.units.map(|u| (u.param, u.value)), Some((DEAD_LOAD_KPA, VOLTAGE_KV)));
+        assert_eq!(
+            (kv.curves[0].param.as_str(), kv.curves[0].legend.as_str()),
+            ("10.25", "E0, S = 10.25 kPa")
+        );
+        assert_eq!(
+            (kv.branch_name("10.25"), plain.branch_name("s=0.5")),
+            ("S = 10.25 kPa".to_string(), "s=0.5".to_string())
+        );
+        for (a, b) in plain.curves.iter().zip(&kv.curves) {
+            for (p, q) in a.points.iter().zip(&b.points) {
+                assert_eq!((q.0, q.1), (p.0, 2.5 * p.1));
+            }
+        }
+        for (a, b) in plain.markers.iter().zip(&kv.markers) {
+            assert_eq!((b.lambda, b.e), (a.lambda, 2.5 * a.e));
+        }
+        assert_eq!(kv.y_range.1, 2.5 * plain.y_range.1);
+    }
+
     /// JSON (`thinning curve --json`) and CSV name every kind alike.
     #[test]
     fn kinds_serialise_as_their_csv_names() {
