@@ -73,10 +73,10 @@ fn recorded(path: &Path) -> (Vec<GridField>, Vec<Stats>) {
 }
 
 /// An `.npy` file parsed: its descr, its shape and its data.
-struct Npy {
-    descr: String,
-    shape: Vec<usize>,
-    data: Vec<u8>,
+pub(crate) struct Npy {
+    pub(crate) descr: String,
+    pub(crate) shape: Vec<usize>,
+    pub(crate) data: Vec<u8>,
 }
 
 /// Parse an `.npy` (version 1.0): magic, header length, the dict's three keys, data at a
@@ -105,7 +105,7 @@ fn parse_npy(bytes: &[u8]) -> Npy {
 }
 
 /// The entries of the zip at `path`, each stored (not compressed), parsed as `.npy`.
-fn npz_entries(path: &Path) -> BTreeMap<String, Npy> {
+pub(crate) fn npz_entries(path: &Path) -> BTreeMap<String, Npy> {
     let mut zip = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
     let mut entries = BTreeMap::new();
     for i in 0..zip.len() {
@@ -118,7 +118,7 @@ fn npz_entries(path: &Path) -> BTreeMap<String, Npy> {
     entries
 }
 
-fn f64s(data: &[u8]) -> Vec<f64> {
+pub(crate) fn f64s(data: &[u8]) -> Vec<f64> {
     data.chunks_exact(8)
         .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
         .collect()
@@ -209,7 +209,7 @@ fn attribute<'a>(node: roxmltree::Node<'a, 'a>, tag: &str, name: &str) -> &'a st
 }
 
 /// The text of the `DataArray` named `name`.
-fn array<'a>(doc: &'a roxmltree::Document<'a>, name: &str) -> (roxmltree::Node<'a, 'a>, &'a str) {
+pub(crate) fn array<'a>(doc: &'a roxmltree::Document<'a>, name: &str) -> (roxmltree::Node<'a, 'a>, &'a str) {
     let node = doc
         .descendants()
         .find(|n| n.has_tag_name("DataArray") && n.attribute("Name") == Some(name))

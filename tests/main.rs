@@ -35,5 +35,6 @@ mod stress;
 mod sweep;
 mod sweep_plot;
 mod thresholds;
+mod units_outputs;
 mod verdicts;
 mod work_precision;

@@ -74,16 +74,36 @@ const COLUMNS: [(&str, usize); 9] = [
     ("wall s", 0),
 ];
 
+/// The column of the failure voltage in kV, after `e_failure`, in the table of a scene with units.
+const FAILURE_KV: (&str, usize) = ("V_failure kV", 14);
+
+/// Where [`FAILURE_KV`] goes among [`COLUMNS`]: after `e_failure`.
+fn failure_kv_at() -> usize {
+    1 + COLUMNS
+        .iter()
+        .position(|c| c.0 == "e_failure")
+        .expect("a column of the table")
+}
+
+/// The table's columns: [`COLUMNS`], with [`FAILURE_KV`] where the scene has units.
+fn columns(units: bool) -> Vec<(&'static str, usize)> {
+    let mut columns = COLUMNS.to_vec();
+    if units {
+        columns.insert(failure_kv_at(), FAILURE_KV);
+    }
+    columns
+}
+
 /// One line of the table: each cell padded to its column's width.
-fn line(cells: [String; 9]) -> String {
-    let padded = cells.iter().zip(COLUMNS).map(|(c, (_, w))| format!("{c:<w$}"));
+fn line(cells: &[String], columns: &[(&str, usize)]) -> String {
+    let padded = cells.iter().zip(columns).map(|(c, &(_, w))| format!("{c:<w$}"));
     padded.collect::<String>().trim_end().to_string()
 }
 
-/// The table's line of `row`.
+/// The table's line of `row` (with its failure voltage in kV where it has physical values).
 fn row_line(row: &Row) -> String {
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{:.4}", Num(x)));
-    line([
+    let mut cells = vec![
         format!("{} x {}", row.grid[0], row.grid[1]),
         row.status.to_string(),
         row.mechanism.to_string(),
@@ -93,7 +113,11 @@ fn row_line(row: &Row) -> String {
         resolved(row),
         row.steps.to_string(),
         format!("{:.2}", Num(row.wall_seconds)),
-    ])
+    ];
+    if let Some(physical) = &row.physical {
+        cells.insert(failure_kv_at(), opt(physical.v_failure_kv));
+    }
+    line(&cells, &columns(row.physical.is_some()))
 }
 
 /// Whether the row's grid resolves the fastest mode, with its points per wavelength.
@@ -206,7 +230,9 @@ pub(crate) fn run(args: &ConvergeArgs, out: &mut dyn Write) -> Result<u8, CliErr
         .map_err(|e| grids_error(args, scene_n, e))?;
     if !args.json {
         writeln!(out, "{}", header(&study, &scene.problem))?;
-        writeln!(out, "{}", line(COLUMNS.map(|(name, _)| name.to_string())))?;
+        let columns = columns(scene.problem.units.is_some());
+        let names: Vec<String> = columns.iter().map(|(name, _)| name.to_string()).collect();
+        writeln!(out, "{}", line(&names, &columns))?;
     }
     let ended = run_grids(&study, &problems, args.json, out)?;
     let convergence = Convergence::new(&study.sweep.scene, ended.rows, study.grids.len());

@@ -131,6 +131,11 @@ impl<W: Write + Seek> Npz<W> {
         values.iter().try_for_each(|v| out.write_all(&v.to_le_bytes()))
     }
 
+    /// The entry `NAME.npy` of a 0-d `<f8` array holding `value` (`float(archive[NAME])`).
+    pub fn f64(&mut self, name: &str, value: f64) -> std::io::Result<()> {
+        self.array(name, Dtype::F64, &[])?.write_all(&value.to_le_bytes())
+    }
+
     /// The entry `NAME.npy` of a 0-d `<UN` array holding `text` (N its code points, at least
     /// one: numpy's own for the empty string), so that `str(archive[NAME])` is `text`.
     pub fn text(&mut self, name: &str, text: &str) -> std::io::Result<()> {

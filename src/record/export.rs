@@ -8,13 +8,17 @@
 //!
 //! - npz ([`npz`]): arrays `t`, `e` (`<f8`, one per output), `lambda3` (`<f4`, shape
 //!   `[outputs, ny, nx]`, so `lambda3[k]` is output k with rows along X2) and `scene` (the scene
-//!   TOML with its overrides, a 0-d `<UN` array: `str(archive["scene"])` is the text). The
+//!   TOML with its overrides, a 0-d `<UN` array: `str(archive["scene"])` is the text). When the
+//!   scene has `[units]` ([`units_of`]), also `v_kv` (the voltage of each e, kV) and `t_s` (each
+//!   t in s, with a relaxation time), `<f8` one per output, and 0-d `<f8` `mu_pa`,
+//!   `thickness_m`, `eps_r` (and `relaxation_time_s`). The
 //!   recording is read twice, first to count the outputs (the `.npy` header gives the shape
 //!   before the data), then to copy the fields; the archive is written to a temporary file beside
 //!   its place and moved there whole.
 //! - vti ([`vti`]): `DIR/NAME_00000.vti`, ... one VTK ImageData per output (point data
 //!   `lambda3`, `Spacing` the grid spacing in film thicknesses, field data `TimeValue` = t and
-//!   `E`), then `DIR/NAME.pvd` listing them with timestep = t; each file written whole.
+//!   `E`, and with units `V_kV` and `t_s`), then `DIR/NAME.pvd` listing them with timestep = t;
+//!   each file written whole.
 
 use std::io::Write as _;
 use std::ops::ControlFlow;
@@ -23,9 +27,12 @@ use std::path::{Path, PathBuf};
 use super::messages::{decode_grid, decode_stats, GridField, Stats, FIELD, GRID_ORIGIN};
 use super::reader::{read, scene_source, Ending, Item, Provenance};
 use super::{RecordError, TOPIC_GRID, TOPIC_STATS};
+use crate::engine::memory::Limit;
 use crate::io::atomic::{create_dirs, create_parent, write_atomic, Staged};
 use crate::io::npy::{Dtype, Npz};
+use crate::io::units::Units;
 use crate::io::vtk::{collection, image_data, Image};
+use crate::scene::Scene;
 
 /// One output of a recording.
 #[derive(Clone, Copy, Debug)]
@@ -161,6 +168,36 @@ fn exported(path: &Path, outputs: &Outputs, ending: Ending, files: Vec<PathBuf>)
     }
 }
 
+/// The `[units]` of a recording's scene `scene` (its text, overrides applied), none without.
+/// The scene is validated as a run of it is, within any memory (it ran); one that does not
+/// validate (written for another version, say) has none.
+pub fn units_of(scene: &str) -> Option<Units> {
+    let any = Limit {
+        bytes: u64::MAX,
+        source: "the memory of the machine that recorded the run",
+    };
+    Scene::parse_within(scene, &[], any).ok()?.problem.units
+}
+
+/// The physical arrays of an npz of outputs at times `t` and fields `e` in `units`.
+fn physical_arrays<W: std::io::Write + std::io::Seek>(
+    archive: &mut Npz<W>,
+    units: &Units,
+    t: &[f64],
+    e: &[f64],
+) -> std::io::Result<()> {
+    if let Some(tau) = units.relaxation_time_s {
+        archive.f64s("t_s", &t.iter().map(|&t| t * tau).collect::<Vec<_>>())?;
+    }
+    archive.f64s("v_kv", &e.iter().map(|&e| units.kilovolts(e)).collect::<Vec<_>>())?;
+    archive.f64("mu_pa", units.mu_pa)?;
+    archive.f64("thickness_m", units.thickness_m)?;
+    archive.f64("eps_r", units.eps_r)?;
+    units
+        .relaxation_time_s
+        .map_or(Ok(()), |tau| archive.f64("relaxation_time_s", tau))
+}
+
 /// Export the recording at `path` to the numpy archive `out` (replaced if it exists; its
 /// directory is created).
 pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
@@ -183,6 +220,9 @@ pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
     archive.f64s("t", &t).map_err(io)?;
     archive.f64s("e", &e).map_err(io)?;
     archive.text("scene", &scene).map_err(io)?;
+    if let Some(units) = units_of(&scene) {
+        physical_arrays(&mut archive, &units, &t, &e).map_err(io)?;
+    }
     let data = archive.array(FIELD, Dtype::F32, &[count, ny, nx]).map_err(io)?;
     let (again, _) = frames(path, count, |f| {
         f.field
@@ -220,11 +260,18 @@ pub fn vti(path: &Path, dir: &Path, name: &str) -> Result<Exported, RecordError>
         move |source| RecordError::Io { path, source }
     };
     create_dirs(dir).map_err(io(dir))?;
+    // a recording without its scene (cut short before it) still exports, without units
+    let units = scene_source(path).ok().and_then(|scene| units_of(&scene));
     let mut series = Vec::new();
     let mut files = Vec::new();
     let mut text = String::new();
     let (outputs, ending) = frames(path, usize::MAX, |f| {
         let file = vti_name(name, f.index);
+        let mut scalars = vec![("E", f.stats.e)];
+        if let Some(units) = &units {
+            scalars.push(("V_kV", units.kilovolts(f.stats.e)));
+            scalars.extend(units.seconds(f.stats.t).map(|t| ("t_s", t)));
+        }
         let image = Image {
             n: f.field.n,
             spacing: f.field.cell_size,
@@ -232,7 +279,7 @@ pub fn vti(path: &Path, dir: &Path, name: &str) -> Result<Exported, RecordError>
             name: FIELD,
             values: &f.field.values,
             time: f.stats.t,
-            scalars: &[("E", f.stats.e)],
+            scalars: &scalars,
         };
         image_data(&image, &mut text);
         let target = dir.join(&file);

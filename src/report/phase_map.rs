@@ -3,10 +3,13 @@
 //!
 //! - The coordinates ([`Coordinate`]) are axis keys, or components of list-valued ones:
 //!   `film.stretch[0]` is lambda1 of `film.stretch = [lambda1, lambda2]`, `voltage.points[1][0]` the
-//!   time of the protocol's second point; x and y may be two components of one axis.
+//!   time of the protocol's second point; x and y may be two components of one axis. A value
+//!   written with a unit (`"40 kPa"`, `voltage.points[1][0]` of `["50 s", "30 kV"]`) is its
+//!   number in the unit written, the axis labelled with the unit (`film.dead_load (kPa)`); the
+//!   values of one coordinate are all in one unit, or all plain numbers.
 //! - The colour ([`Colour`]) is a column: categorical (`status`, `mechanism`, `pattern_kind`, `resolved`; the
-//!   categories present, in alphabetical order), numeric (the others), or the ratio of two numeric
-//!   columns (`e_onset/e_c`). An empty field, or a ratio with one, is no value.
+//!   categories present, in alphabetical order), numeric (the others, and the physical columns of
+//!   a sweep with units, `v_failure_kv`), or the ratio of two numeric columns (`e_onset/e_c`). An empty field, or a ratio with one, is no value.
 //! - Each cell is centred on its run's (x, y) and reaches halfway to the neighbouring values
 //!   along each axis, so cells tile a non-uniform axis too; on a logarithmic axis halfway is the
 //!   geometric mean. The outer cells are as wide as the gap to their one neighbour, mirrored; a
@@ -16,7 +19,9 @@ use thiserror::Error;
 
 use super::results::Results;
 use super::sweep_dir::COLUMNS;
+use crate::io::units::read_quantity;
 use crate::number::Num;
+use crate::run::Physical;
 use crate::study::sweep::{toml_text, Sweep};
 
 /// The categorical columns of the results table; the rest of [`COLUMNS`] are numbers.
@@ -48,6 +53,22 @@ pub enum PhaseMapError {
         value: String,
         /// the coordinates the sweep has, comma-separated
         allowed: String,
+    },
+    /// a coordinate whose values are in two units (or a unit and a plain number)
+    #[error("{role} key '{key}' is in {first} in run {first_run} but in {other} in run {other_run}: write the axis's values in one unit")]
+    MixedUnits {
+        /// `x` or `y`
+        role: &'static str,
+        /// as given
+        key: String,
+        /// the first run's unit (`kPa`, or `plain numbers`)
+        first: String,
+        /// that run
+        first_run: usize,
+        /// the first other unit
+        other: String,
+        /// its run
+        other_run: usize,
     },
     /// a value that a logarithmic axis cannot show
     #[error("{role} key '{key}' is {} in run {run}: a logarithmic axis needs values > 0", Num(*value))]
@@ -98,9 +119,11 @@ pub enum PhaseMapError {
     Empty,
 }
 
-/// The numeric columns of the results table.
+/// The numeric columns of the results table: those of [`COLUMNS`] that are not categories, then
+/// the physical ones of a sweep with units ([`Physical::KEYS`]).
 fn numeric_columns() -> Vec<&'static str> {
-    COLUMNS.into_iter().filter(|c| !CATEGORICAL.contains(c)).collect()
+    let plain = COLUMNS.into_iter().filter(|c| !CATEGORICAL.contains(c));
+    plain.chain(Physical::KEYS).collect()
 }
 
 /// One coordinate of a phase map: an axis key and the indices into its (nested) list values.
@@ -131,21 +154,28 @@ impl Coordinate {
         })
     }
 
-    /// The number this coordinate picks out of an axis value: the indexed component, an integer
-    /// or a float.
-    fn number(&self, value: &toml::Value) -> Option<f64> {
+    /// The number this coordinate picks out of an axis value (the indexed component: an integer,
+    /// a float, or a string of a number and a unit) and its unit, if it has one.
+    fn number(&self, value: &toml::Value) -> Option<(f64, Option<&'static str>)> {
         let leaf = self
             .indices
             .iter()
             .try_fold(value, |v, &i| v.as_array().and_then(|a| a.get(i)))?;
-        leaf.as_float().or_else(|| leaf.as_integer().map(|i| i as f64))
+        match leaf {
+            toml::Value::Float(x) => Some((*x, None)),
+            toml::Value::Integer(i) => Some((*i as f64, None)),
+            toml::Value::String(text) => read_quantity(text).ok().map(|(x, unit)| (x, Some(unit.name))),
+            _ => None,
+        }
     }
 }
 
-/// The coordinates of a value: itself if a number, else its components', `[I]` appended.
+/// The coordinates of a value: itself if a number (or a number with a unit), else its
+/// components', `[I]` appended.
 fn leaves(prefix: String, value: &toml::Value, out: &mut Vec<String>) {
     match value {
         toml::Value::Integer(_) | toml::Value::Float(_) => out.push(prefix),
+        toml::Value::String(text) if read_quantity(text).is_ok() => out.push(prefix),
         toml::Value::Array(items) => {
             for (i, item) in items.iter().enumerate() {
                 leaves(format!("{prefix}[{i}]"), item, out);
@@ -259,7 +289,8 @@ pub struct Cell {
 pub struct PhaseMap {
     /// `scene: colour column`
     pub title: String,
-    /// the coordinates' keys as given
+    /// the coordinates' keys as given, each with its values' unit where they have one
+    /// (`film.dead_load (kPa)`)
     pub labels: (String, String),
     /// the colour column's name
     pub colour: String,
@@ -278,8 +309,8 @@ impl PhaseMap {
             return Err(PhaseMapError::Empty);
         }
         let colour = Colour::parse(&selection.colour)?;
-        let xs = coordinate(sweep, results, "x", &selection.x, selection.log_x)?;
-        let ys = coordinate(sweep, results, "y", &selection.y, selection.log_y)?;
+        let (xs, x_label) = coordinate(sweep, results, "x", &selection.x, selection.log_x)?;
+        let (ys, y_label) = coordinate(sweep, results, "y", &selection.y, selection.log_y)?;
         let (shades, scale) = shades(results, &colour)?;
         let (x_edges, y_edges) = (Edges::new(&xs, selection.log_x), Edges::new(&ys, selection.log_y));
         let mut cells: Vec<Cell> = Vec::with_capacity(shades.len());
@@ -298,7 +329,7 @@ impl PhaseMap {
         }
         Ok(Self {
             title: format!("{}: {}", sweep.scene, colour.label()),
-            labels: (selection.x.clone(), selection.y.clone()),
+            labels: (x_label, y_label),
             colour: colour.label(),
             log: (selection.log_x, selection.log_y),
             cells,
@@ -307,14 +338,15 @@ impl PhaseMap {
     }
 }
 
-/// The values of coordinate `text` in each row of `results`.
+/// The values of coordinate `text` in each row of `results`, and its label: `text`, with the
+/// values' unit where they have one. Values in two units are an error naming them.
 fn coordinate(
     sweep: &Sweep,
     results: &Results,
     role: &'static str,
     text: &str,
     log: bool,
-) -> Result<Vec<f64>, PhaseMapError> {
+) -> Result<(Vec<f64>, String), PhaseMapError> {
     let unknown = || PhaseMapError::UnknownKey {
         role,
         key: text.to_string(),
@@ -322,29 +354,44 @@ fn coordinate(
     };
     let c = Coordinate::parse(text).ok_or_else(unknown)?;
     let axis = sweep.axes.iter().position(|a| a.key == c.key).ok_or_else(unknown)?;
-    results
-        .rows
-        .iter()
-        .map(|&(run, _)| {
-            let value = &sweep.axes[axis].values[sweep.digits(run)[axis]];
-            let x = c.number(value).ok_or_else(|| PhaseMapError::NotANumber {
+    let mut first: Option<(usize, Option<&str>)> = None;
+    let mut values = Vec::with_capacity(results.rows.len());
+    for &(run, _) in &results.rows {
+        let value = &sweep.axes[axis].values[sweep.digits(run)[axis]];
+        let (x, unit) = c.number(value).ok_or_else(|| PhaseMapError::NotANumber {
+            role,
+            key: text.to_string(),
+            run,
+            value: format!("{} = {}", c.key, toml_text(value)),
+            allowed: allowed(sweep),
+        })?;
+        let &mut (first_run, first_unit) = first.get_or_insert((run, unit));
+        if unit != first_unit {
+            let name = |u: Option<&str>| u.unwrap_or("plain numbers").to_string();
+            return Err(PhaseMapError::MixedUnits {
+                role,
+                key: text.to_string(),
+                first: name(first_unit),
+                first_run,
+                other: name(unit),
+                other_run: run,
+            });
+        }
+        if log && x <= 0.0 {
+            return Err(PhaseMapError::NotPositive {
                 role,
                 key: text.to_string(),
                 run,
-                value: format!("{} = {}", c.key, toml_text(value)),
-                allowed: allowed(sweep),
-            })?;
-            if log && x <= 0.0 {
-                return Err(PhaseMapError::NotPositive {
-                    role,
-                    key: text.to_string(),
-                    run,
-                    value: x,
-                });
-            }
-            Ok(x)
-        })
-        .collect()
+                value: x,
+            });
+        }
+        values.push(x);
+    }
+    let label = match first.and_then(|(_, unit)| unit) {
+        Some(unit) => format!("{text} ({unit})"),
+        None => text.to_string(),
+    };
+    Ok((values, label))
 }
 
 /// Each row's shade, and the scale of them all.
@@ -487,7 +534,14 @@ mod tests {
         let at = |t: &str| Coordinate::parse(t).unwrap().number(&value);
         assert_eq!(
             (at("k[0]"), at("k[1]"), at("k[2]"), at("k")),
-            (Some(1.5), Some(2.0), None, None)
+            (Some((1.5, None)), Some((2.0, None)), None, None)
+        );
+        // a number with a unit is its number in that unit; other strings are not numbers
+        let point = toml::Value::Array(vec!["50 s".into(), "30 kV".into(), "thirty".into()]);
+        let at = |t: &str| Coordinate::parse(t).unwrap().number(&point);
+        assert_eq!(
+            (at("p[0]"), at("p[1]"), at("p[2]")),
+            (Some((50.0, Some("s"))), Some((30.0, Some("kV"))), None)
         );
     }
 
@@ -498,6 +552,10 @@ mod tests {
             Colour::Category("pattern_kind".into())
         );
         assert_eq!(Colour::parse("e_onset").unwrap(), Colour::Number("e_onset".into()));
+        assert_eq!(
+            Colour::parse("v_failure_kv").unwrap(),
+            Colour::Number("v_failure_kv".into())
+        );
         assert_eq!(
             Colour::parse("e_onset/e_c").unwrap(),
             Colour::Ratio("e_onset".into(), "e_c".into())

@@ -1,14 +1,17 @@
 //! A sweep's results table, `DIR/results.csv` ([`crate::report::sweep_dir`] writes it), read back: the
-//! header checked against the sweep (`index`, one column per axis key, then [`COLUMNS`]), each
-//! row's fields as written (an empty field is null).
+//! header checked against the sweep (`index`, one column per axis key, then [`COLUMNS`], then the
+//! physical columns [`Physical::KEYS`] where the runs have units), each row's fields as written (an
+//! empty field is null).
 
 use std::io;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::sweep_dir::{COLUMNS, RESULTS_FILE};
+use super::sweep_dir::{physical_columns, COLUMNS, RESULTS_FILE};
 use crate::io::csv::records;
+#[cfg(doc)]
+use crate::run::Physical;
 use crate::study::sweep::Sweep;
 
 /// A results table that cannot be read as the sweep's.
@@ -43,7 +46,7 @@ pub enum ResultsError {
 /// The rows of a results table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Results {
-    /// the column names: `index`, the axes' keys, [`COLUMNS`]
+    /// the column names: `index`, the axes' keys, [`COLUMNS`] (and [`Physical::KEYS`])
     pub columns: Vec<String>,
     /// one row per run, in the file's order: the run's index and its fields (the `index` field
     /// included, in column order)
@@ -67,8 +70,8 @@ impl Results {
     }
 
     /// The table `text` (of the file `path`) of `sweep`: its header is `index`, the sweep's axis
-    /// keys in order, then [`COLUMNS`]; every row has that many fields and a whole-number index
-    /// below the sweep's number of runs.
+    /// keys in order, then [`COLUMNS`], with or without [`Physical::KEYS`] after them; every row
+    /// has that many fields and a whole-number index below the sweep's number of runs.
     pub fn parse(text: &str, sweep: &Sweep, path: PathBuf) -> Result<Self, ResultsError> {
         let malformed = |line: usize, message: String| ResultsError::Malformed {
             path: path.clone(),
@@ -76,22 +79,26 @@ impl Results {
             message,
         };
         let mut lines = records(text).map_err(|e| malformed(e.line, e.to_string()))?.into_iter();
-        let columns: Vec<String> = std::iter::once("index")
-            .chain(sweep.axes.iter().map(|a| a.key.as_str()))
-            .chain(COLUMNS)
-            .map(str::to_string)
-            .collect();
+        let columns = |physical: bool| -> Vec<String> {
+            std::iter::once("index")
+                .chain(sweep.axes.iter().map(|a| a.key.as_str()))
+                .chain(COLUMNS)
+                .chain(physical_columns(physical).iter().copied())
+                .map(str::to_string)
+                .collect()
+        };
         let header = lines.next().unwrap_or_default();
-        if header != columns {
+        let Some(columns) = [columns(false), columns(true)].into_iter().find(|c| *c == header) else {
             return Err(malformed(
                 1,
                 format!(
-                    "the header is '{}', the sweep's table has '{}'",
+                    "the header is '{}', the sweep's table has '{}' (and {} where its runs have units)",
                     header.join(","),
-                    columns.join(",")
+                    columns(false).join(","),
+                    physical_columns(true).join(",")
                 ),
             ));
-        }
+        };
         let mut rows = Vec::new();
         for (k, fields) in lines.enumerate() {
             // records skip blank lines: the line number is the record's, counting the header

@@ -6,8 +6,9 @@
 //!   `{"index", "overrides": {KEY: VALUE, ...}, "summary": {...}}` with the axes' values in axis
 //!   order and the run's whole summary ([`crate::run::Summary`]);
 //! - `DIR/results.csv`: one row per run present, in index order, columns `index`, one per axis
-//!   key (the value as TOML, e.g. `[1.25, 1.0]`), then [`COLUMNS`]; an empty cell for null,
-//!   numbers in Rust's shortest round-trip form;
+//!   key (the value as TOML, e.g. `[1.25, 1.0]`), then [`COLUMNS`], then, when a run's summary
+//!   has them (a scene with `[units]`), the physical columns [`Physical::KEYS`] (kV, MV/m, s); an
+//!   empty cell for null, numbers in Rust's shortest round-trip form;
 //! - `DIR/sweep.lock`: the directory's advisory lock ([`DirLock`]), held shared by every
 //!   process running the sweep, exclusively by the one that writes `sweep.toml`;
 //! - `DIR/runs/NNNNN.lock`: the claim of a run in progress ([`DirLock::claim`]), locked by the
@@ -28,7 +29,7 @@ use serde::{Deserialize, Serialize, Serializer};
 use thiserror::Error;
 
 use crate::io::csv::field;
-use crate::run::Summary;
+use crate::run::{Physical, Summary};
 use crate::study::sweep::{toml_text, Sweep};
 
 /// The sweep file of a sweep's directory.
@@ -120,6 +121,8 @@ pub struct SummaryColumns {
     pub resolved: Option<bool>,
     /// the final pattern
     pub pattern: PatternColumns,
+    /// the results in physical units (a scene with `[units]`), the columns [`Physical::KEYS`]
+    pub physical: Option<Physical>,
     /// accepted steps
     pub steps: u64,
     /// wall-clock seconds
@@ -266,11 +269,14 @@ fn expected_overrides(sweep: &Sweep, run: usize) -> serde_json::Map<String, serd
 }
 
 /// Write the results table of `runs` (files of `sweep`'s runs, in index order); the rows written.
+/// The physical columns follow [`COLUMNS`] when any run has them (empty cells in a run without).
 pub fn write_results<W: Write>(sweep: &Sweep, runs: &[RunFile], mut out: W) -> io::Result<usize> {
+    let physical = runs.iter().any(|r| r.summary.physical.is_some());
     let keys = sweep.axes.iter().map(|a| field(&a.key));
     let header: Vec<String> = std::iter::once("index".to_string())
         .chain(keys)
         .chain(COLUMNS.iter().map(|c| c.to_string()))
+        .chain(physical_columns(physical).iter().map(|c| c.to_string()))
         .collect();
     writeln!(out, "{}", header.join(","))?;
     for run in runs {
@@ -278,9 +284,11 @@ pub fn write_results<W: Write>(sweep: &Sweep, runs: &[RunFile], mut out: W) -> i
             .overrides(run.index)
             .into_iter()
             .map(|(_, v)| field(&toml_text(v)));
+        let units = run.summary.physical.unwrap_or_default().values();
         let cells: Vec<String> = std::iter::once(run.index.to_string())
             .chain(values)
             .chain(columns(&run.summary))
+            .chain(units.iter().take(physical_columns(physical).len()).map(|&x| number(x)))
             .collect();
         writeln!(out, "{}", cells.join(","))?;
     }
@@ -288,9 +296,22 @@ pub fn write_results<W: Write>(sweep: &Sweep, runs: &[RunFile], mut out: W) -> i
     Ok(runs.len())
 }
 
+/// The physical columns of a table: [`Physical::KEYS`] where it has them, else none.
+pub fn physical_columns(present: bool) -> &'static [&'static str] {
+    if present {
+        &Physical::KEYS
+    } else {
+        &[]
+    }
+}
+
+/// A number's cell: Rust's shortest round-trip form, empty for null.
+fn number(x: Option<f64>) -> String {
+    x.map_or(String::new(), |x| x.to_string())
+}
+
 /// The cells of [`COLUMNS`] of a summary.
 fn columns(s: &SummaryColumns) -> [String; 13] {
-    let number = |x: Option<f64>| x.map_or(String::new(), |x| x.to_string());
     [
         field(&s.status),
         field(&s.mechanism),

@@ -47,7 +47,7 @@ use thiserror::Error;
 
 use crate::engine::memory::Limit;
 use crate::number::Num;
-use crate::run::{Mechanism, Problem, Status, Summary};
+use crate::run::{Mechanism, Physical, Problem, Status, Summary};
 use crate::scene::{Scene, SceneError};
 use crate::study::sweep::{Axis, Sweep};
 
@@ -229,6 +229,10 @@ pub struct Row {
     pub steps: u64,
     /// wall-clock seconds of the run
     pub wall_seconds: f64,
+    /// the run's results in physical units, as its summary has them (a scene with `[units]`;
+    /// absent without)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub physical: Option<Physical>,
 }
 
 impl Row {
@@ -246,6 +250,7 @@ impl Row {
             points_per_wavelength: summary.resolution.points_per_wavelength,
             steps: summary.steps,
             wall_seconds: summary.wall_seconds,
+            physical: summary.physical,
         }
     }
 }
@@ -469,6 +474,7 @@ mod tests {
             points_per_wavelength: Some(8.0),
             steps: 1000,
             wall_seconds: 1.0,
+            physical: None,
         }
     }
 
