@@ -21,14 +21,15 @@ pub(crate) struct PlotArgs {
     /// The sweep's directory (with sweep.toml and results.csv)
     #[arg(value_name = "DIR")]
     dir: PathBuf,
-    /// Horizontal coordinate: an axis key, or a component of a list-valued one (film.stretch[0])
+    /// Horizontal coordinate: an axis key, or a component of a list-valued one (film.stretch[0]);
+    /// values written with a unit ("40 kPa") are their numbers in it, the unit in the label
     #[arg(long, value_name = "KEY")]
     x: String,
     /// Vertical coordinate, as --x
     #[arg(long, value_name = "KEY")]
     y: String,
     /// Colour by this column of results.csv: pattern_kind, mechanism, status, resolved (categories), a
-    /// numeric column, or a ratio of two (e_onset/e_c)
+    /// numeric column (with units also v_failure_kv, t_failure_s, ...), or a ratio of two (e_onset/e_c)
     #[arg(long, value_name = "COLUMN", default_value = "pattern_kind")]
     color: String,
     /// A logarithmic horizontal axis
