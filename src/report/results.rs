@@ -133,3 +133,35 @@ impl Results {
         self.columns.iter().position(|c| c == name)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::sweep::SweepFile;
+
+    const BASE: &str = "index,film.beta,status,mechanism,e_c,e_onset,e_linear_onset,e_failure,e_fold,\
+                        pattern_kind,anisotropy,wavelength,resolved,steps,wall_seconds";
+    const ROW: &str = "1,2,runaway,snap-through,0.2,,,0.3,0.3,none,1,2,true,9,0.1";
+
+    fn sweep() -> Sweep {
+        let file = SweepFile::parse("scene = \"s\"\n[[axis]]\nkey = \"film.beta\"\nvalues = [1, 2]\n").unwrap();
+        file.with_scene(String::new(), None).unwrap()
+    }
+
+    #[test]
+    fn the_table_is_read_with_or_without_the_physical_columns_but_not_with_some() {
+        let plain = Results::parse(&format!("{BASE}\n{ROW}\n"), &sweep(), PathBuf::new()).unwrap();
+        assert_eq!((plain.columns.len(), plain.column("v_failure_kv")), (15, None));
+        let units = format!(
+            "{BASE},{}\n{ROW},6.2,6.2,,,9.3,9.1,9.3,9.6\n",
+            physical_columns(true).join(",")
+        );
+        let with = Results::parse(&units, &sweep(), PathBuf::new()).unwrap();
+        assert_eq!(with.column("v_failure_kv"), Some(19));
+        assert_eq!(with.rows[0].1[19], "9.3");
+        let some = format!("{BASE},v_c_kv\n{ROW},6.2\n");
+        let e = Results::parse(&some, &sweep(), PathBuf::new()).unwrap_err().to_string();
+        assert!(e.contains("line 1: the header is"), "{e}");
+        assert!(e.contains("(and v_c_kv,e_c_mv_per_m,v_onset_kv"), "{e}");
+    }
+}

@@ -284,11 +284,11 @@ pub fn write_results<W: Write>(sweep: &Sweep, runs: &[RunFile], mut out: W) -> i
             .overrides(run.index)
             .into_iter()
             .map(|(_, v)| field(&toml_text(v)));
-        let units = run.summary.physical.unwrap_or_default().values();
+        let units = physical.then(|| run.summary.physical.unwrap_or_default().values().map(number));
         let cells: Vec<String> = std::iter::once(run.index.to_string())
             .chain(values)
             .chain(columns(&run.summary))
-            .chain(units.iter().take(physical_columns(physical).len()).map(|&x| number(x)))
+            .chain(units.into_iter().flatten())
             .collect();
         writeln!(out, "{}", cells.join(","))?;
     }
@@ -511,6 +511,42 @@ mod tests {
     fn sweep() -> Sweep {
         let file = SweepFile::parse("scene = \"s\"\n[[axis]]\nkey = \"film.beta\"\nvalues = [1, 2]\n").unwrap();
         file.with_scene(String::new(), None).unwrap()
+    }
+
+    /// The file of run `index` of [`sweep`] with `physical` (JSON) in its summary, if given.
+    fn run_file(index: usize, physical: Option<&str>) -> RunFile {
+        let physical = physical.map_or(String::new(), |p| format!(r#", "physical": {p}"#));
+        let text = format!(
+            r#"{{"index": {index}, "overrides": {{"film.beta": {}}}, "summary": {{"status": "runaway",
+            "mechanism": "snap-through", "e_c": 0.25, "e_onset": null, "e_linear_onset": null,
+            "e_failure": 0.5, "e_fold": 0.5, "resolved": true, "pattern": {{"kind": "none",
+            "anisotropy": null, "wavelength": null}}, "steps": 3, "wall_seconds": 0.5{physical}}}}}"#,
+            index + 1
+        );
+        serde_json::from_str(&text).unwrap()
+    }
+
+    #[test]
+    fn the_physical_columns_follow_when_a_run_has_them_and_are_empty_in_one_without() {
+        let plain = [run_file(0, None), run_file(1, None)];
+        let mut out = Vec::new();
+        write_results(&sweep(), &plain, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.starts_with("index,film.beta,status,"), "{text}");
+        assert!(text.lines().next().unwrap().ends_with(",steps,wall_seconds"), "{text}");
+        let physical = r#"{"v_c_kv": 7.5, "e_c_mv_per_m": 7.5, "v_onset_kv": null, "t_onset_s": null,
+            "v_failure_kv": 15.0, "t_failure_s": 2.5, "v_final_kv": 15.0, "t_final_s": null}"#;
+        let runs = [run_file(0, Some(physical)), run_file(1, None)];
+        let mut out = Vec::new();
+        write_results(&sweep(), &runs, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(
+            lines[0].ends_with(&format!(",wall_seconds,{}", Physical::KEYS.join(","))),
+            "{text}"
+        );
+        assert!(lines[1].ends_with(",0.5,7.5,7.5,,,15,2.5,15,"), "{text}");
+        assert!(lines[2].ends_with(",0.5,,,,,,,,"), "{text}");
     }
 
     #[test]
