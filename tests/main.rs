@@ -37,5 +37,6 @@ mod sweep;
 mod sweep_plot;
 mod thresholds;
 mod units;
+mod units_outputs;
 mod verdicts;
 mod work_precision;

@@ -6,8 +6,9 @@
 //!   `{"index", "overrides": {KEY: VALUE, ...}, "summary": {...}}` with the axes' values in axis
 //!   order and the run's whole summary ([`crate::run::Summary`]);
 //! - `DIR/results.csv`: one row per run present, in index order, columns `index`, one per axis
-//!   key (the value as TOML, e.g. `[1.25, 1.0]`), then [`COLUMNS`]; an empty cell for null,
-//!   numbers in Rust's shortest round-trip form;
+//!   key (the value as TOML, e.g. `[1.25, 1.0]`), then [`COLUMNS`], then, when a run's summary
+//!   has them (a scene with `[units]`), the physical columns [`Physical::KEYS`] (kV, MV/m, s); an
+//!   empty cell for null, numbers in Rust's shortest round-trip form;
 //! - `DIR/sweep.lock`: the directory's advisory lock ([`DirLock`]), held shared by every
 //!   process running the sweep, exclusively by the one that writes `sweep.toml`;
 //! - `DIR/runs/NNNNN.lock`: the claim of a run in progress ([`DirLock::claim`]), locked by the
@@ -28,7 +29,7 @@ use serde::{Deserialize, Serialize, Serializer};
 use thiserror::Error;
 
 use crate::io::csv::field;
-use crate::run::Summary;
+use crate::run::{Physical, Summary};
 use crate::study::sweep::{toml_text, Sweep};
 
 /// The sweep file of a sweep's directory.
@@ -120,6 +121,8 @@ pub struct SummaryColumns {
     pub resolved: Option<bool>,
     /// the final pattern
     pub pattern: PatternColumns,
+    /// the results in physical units (a scene with `[units]`), the columns [`Physical::KEYS`]
+    pub physical: Option<Physical>,
     /// accepted steps
     pub steps: u64,
     /// wall-clock seconds
@@ -266,11 +269,14 @@ fn expected_overrides(sweep: &Sweep, run: usize) -> serde_json::Map<String, serd
 }
 
 /// Write the results table of `runs` (files of `sweep`'s runs, in index order); the rows written.
+/// The physical columns follow [`COLUMNS`] when any run has them (empty cells in a run without).
 pub fn write_results<W: Write>(sweep: &Sweep, runs: &[RunFile], mut out: W) -> io::Result<usize> {
+    let physical = runs.iter().any(|r| r.summary.physical.is_some());
     let keys = sweep.axes.iter().map(|a| field(&a.key));
     let header: Vec<String> = std::iter::once("index".to_string())
         .chain(keys)
         .chain(COLUMNS.iter().map(|c| c.to_string()))
+        .chain(physical_columns(physical).iter().map(|c| c.to_string()))
         .collect();
     writeln!(out, "{}", header.join(","))?;
     for run in runs {
@@ -278,9 +284,11 @@ pub fn write_results<W: Write>(sweep: &Sweep, runs: &[RunFile], mut out: W) -> i
             .overrides(run.index)
             .into_iter()
             .map(|(_, v)| field(&toml_text(v)));
+        let units = physical.then(|| run.summary.physical.unwrap_or_default().values().map(number));
         let cells: Vec<String> = std::iter::once(run.index.to_string())
             .chain(values)
             .chain(columns(&run.summary))
+            .chain(units.into_iter().flatten())
             .collect();
         writeln!(out, "{}", cells.join(","))?;
     }
@@ -288,9 +296,22 @@ pub fn write_results<W: Write>(sweep: &Sweep, runs: &[RunFile], mut out: W) -> i
     Ok(runs.len())
 }
 
+/// The physical columns of a table: [`Physical::KEYS`] where it has them, else none.
+pub fn physical_columns(present: bool) -> &'static [&'static str] {
+    if present {
+        &Physical::KEYS
+    } else {
+        &[]
+    }
+}
+
+/// A number's cell: Rust's shortest round-trip form, empty for null.
+fn number(x: Option<f64>) -> String {
+    x.map_or(String::new(), |x| x.to_string())
+}
+
 /// The cells of [`COLUMNS`] of a summary.
 fn columns(s: &SummaryColumns) -> [String; 13] {
-    let number = |x: Option<f64>| x.map_or(String::new(), |x| x.to_string());
     [
         field(&s.status),
         field(&s.mechanism),
@@ -490,6 +511,42 @@ mod tests {
     fn sweep() -> Sweep {
         let file = SweepFile::parse("scene = \"s\"\n[[axis]]\nkey = \"film.beta\"\nvalues = [1, 2]\n").unwrap();
         file.with_scene(String::new(), None).unwrap()
+    }
+
+    /// The file of run `index` of [`sweep`] with `physical` (JSON) in its summary, if given.
+    fn run_file(index: usize, physical: Option<&str>) -> RunFile {
+        let physical = physical.map_or(String::new(), |p| format!(r#", "physical": {p}"#));
+        let text = format!(
+            r#"{{"index": {index}, "overrides": {{"film.beta": {}}}, "summary": {{"status": "runaway",
+            "mechanism": "snap-through", "e_c": 0.25, "e_onset": null, "e_linear_onset": null,
+            "e_failure": 0.5, "e_fold": 0.5, "resolved": true, "pattern": {{"kind": "none",
+            "anisotropy": null, "wavelength": null}}, "steps": 3, "wall_seconds": 0.5{physical}}}}}"#,
+            index + 1
+        );
+        serde_json::from_str(&text).unwrap()
+    }
+
+    #[test]
+    fn the_physical_columns_follow_when_a_run_has_them_and_are_empty_in_one_without() {
+        let plain = [run_file(0, None), run_file(1, None)];
+        let mut out = Vec::new();
+        write_results(&sweep(), &plain, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.starts_with("index,film.beta,status,"), "{text}");
+        assert!(text.lines().next().unwrap().ends_with(",steps,wall_seconds"), "{text}");
+        let physical = r#"{"v_c_kv": 7.5, "e_c_mv_per_m": 7.5, "v_onset_kv": null, "t_onset_s": null,
+            "v_failure_kv": 15.0, "t_failure_s": 2.5, "v_final_kv": 15.0, "t_final_s": null}"#;
+        let runs = [run_file(0, Some(physical)), run_file(1, None)];
+        let mut out = Vec::new();
+        write_results(&sweep(), &runs, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(
+            lines[0].ends_with(&format!(",wall_seconds,{}", Physical::KEYS.join(","))),
+            "{text}"
+        );
+        assert!(lines[1].ends_with(",0.5,7.5,7.5,,,15,2.5,15,"), "{text}");
+        assert!(lines[2].ends_with(",0.5,,,,,,,,"), "{text}");
     }
 
     #[test]
