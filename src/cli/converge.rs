@@ -16,6 +16,7 @@ use thinning::run::{Problem, RunError, Status, Summary};
 use thinning::study::converge::{comparisons, disagreements, ConvergeError, Convergence, Row, Study};
 use thinning::study::sweep::execute;
 
+use super::run::opt;
 use super::{signals, CliError};
 
 /// Arguments of `thinning converge`.
@@ -102,7 +103,6 @@ fn line(cells: &[String], columns: &[(&str, usize)]) -> String {
 
 /// The table's line of `row` (with its failure voltage in kV where it has physical values).
 fn row_line(row: &Row) -> String {
-    let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{:.4}", Num(x)));
     let mut cells = vec![
         format!("{} x {}", row.grid[0], row.grid[1]),
         row.status.to_string(),

@@ -292,7 +292,6 @@ fn report(
         writeln!(out, "{json}")?;
         return Ok(());
     }
-    let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{:.4}", Num(x)));
     writeln!(
         out,
         "scene      {}  ({} steps, {} rejected, {:.2} s: set-up {:.3}, steps {:.3}, outputs {:.3})",
@@ -315,25 +314,7 @@ fn report(
         Num(summary.e_final),
         beside.kilovolts(summary.e_final)
     )?;
-    let nominal = summary.units.zip(summary.e_c).map_or(String::new(), |(u, e)| {
-        format!(", nominal field {:.3} MV/m", Num(u.megavolts_per_metre(e)))
-    });
-    let e_c = summary.e_c.map_or(String::new(), |e| beside.kilovolts(e));
-    writeln!(out, "E_c        {} (model){e_c}{nominal}", opt(summary.e_c))?;
-    let onset = summary.e_onset.zip(summary.t_onset).map_or(String::new(), |(e, t)| {
-        let at = beside.seconds(t);
-        format!(
-            "{}{}",
-            beside.kilovolts(e),
-            if at.is_empty() { at } else { format!(" at t{at}") }
-        )
-    });
-    writeln!(
-        out,
-        "onset      E = {}{onset} (amplitude), {} (linear growth on this grid)",
-        opt(summary.e_onset),
-        opt(summary.e_linear_onset)
-    )?;
+    thresholds(summary, beside, out)?;
     writeln!(
         out,
         "pattern    {:?}, anisotropy {}, wavelength {}",
@@ -367,6 +348,35 @@ fn report(
     if let Some((p, n)) = recording {
         writeln!(out, "recording  {} ({n} outputs)", p.display())?;
     }
+    Ok(())
+}
+
+/// `v` to four decimals, `-` for none, as the reports print a field.
+pub(super) fn opt(v: Option<f64>) -> String {
+    v.map_or("-".to_string(), |x| format!("{:.4}", Num(x)))
+}
+
+/// The report's E_c and onset lines, with kV, MV/m and s beside E and t in a scene's units.
+fn thresholds(summary: &Summary, beside: Beside, out: &mut dyn Write) -> std::io::Result<()> {
+    let nominal = summary.units.zip(summary.e_c).map_or(String::new(), |(u, e)| {
+        format!(", nominal field {:.3} MV/m", Num(u.megavolts_per_metre(e)))
+    });
+    let e_c = summary.e_c.map_or(String::new(), |e| beside.kilovolts(e));
+    writeln!(out, "E_c        {} (model){e_c}{nominal}", opt(summary.e_c))?;
+    let onset = summary.e_onset.zip(summary.t_onset).map_or(String::new(), |(e, t)| {
+        let at = beside.seconds(t);
+        format!(
+            "{}{}",
+            beside.kilovolts(e),
+            if at.is_empty() { at } else { format!(" at t{at}") }
+        )
+    });
+    writeln!(
+        out,
+        "onset      E = {}{onset} (amplitude), {} (linear growth on this grid)",
+        opt(summary.e_onset),
+        opt(summary.e_linear_onset)
+    )?;
     Ok(())
 }
 

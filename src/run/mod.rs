@@ -297,36 +297,33 @@ pub fn run_until(
         }
     }
     let (status, reason) = ending;
-    let resolution = seen.resolution(problem);
-    let Seen { series, onsets, watch } = seen;
-    let mut summary = Summary {
+    let summary = Summary {
         name: problem.name.clone(),
         status,
         reason,
-        failure: watch.failure(),
-        resolution,
+        failure: seen.watch.failure(),
+        resolution: seen.resolution(problem),
         steps: st.steps(),
         rejected_steps: st.rejected(),
         t_final: st.time(),
         e_final: st.field_strength(),
         e_c,
-        e_onset: onsets.amplitude.map(|o| o.1),
-        t_onset: onsets.amplitude.map(|o| o.0),
-        e_linear_onset: onsets.linear,
+        e_onset: seen.onsets.amplitude.map(|o| o.1),
+        t_onset: seen.onsets.amplitude.map(|o| o.0),
+        e_linear_onset: seen.onsets.linear,
         units: problem.units,
         physical: None,
         wall_seconds: start.elapsed().as_secs_f64(),
         setup_seconds,
         step_seconds: stepping.as_secs_f64(),
-        pattern: pattern(&problem.grid, st.spectrum(), onsets.amplitude.is_some()),
+        pattern: pattern(&problem.grid, st.spectrum(), seen.onsets.amplitude.is_some()),
         scheme: problem.scheme.name.to_string(),
         transforms_per_evaluation: transforms,
         e_step_bound: e_bound,
         bounded_steps: st.bounded(),
-        series,
+        series: seen.series,
     };
-    summary.physical = problem.units.map(|u| Physical::of(&u, &summary));
-    Ok(summary)
+    Ok(summary.with_physical())
 }
 
 /// How a run stands: completed so far, or how and why it ended.

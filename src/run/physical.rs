@@ -29,6 +29,14 @@ pub struct Physical {
     pub t_final_s: Option<f64>,
 }
 
+impl Summary {
+    /// The summary with its `physical` results, in its `units` (none without them).
+    pub fn with_physical(mut self) -> Self {
+        self.physical = self.units.map(|u| Physical::of(&u, &self));
+        self
+    }
+}
+
 impl Physical {
     /// The fields' names, in order, as serialised (the summary's keys, the columns of a table).
     pub const KEYS: [&'static str; 8] = [
