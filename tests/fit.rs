@@ -481,3 +481,54 @@ fn the_sample_data_set_gives_back_the_papers_fit() {
         assert!((value - t).abs() < 3.0 * stderr, "{name} = {value} ± {stderr}");
     }
 }
+
+/// The rows of a sample CSV of docs/ past its header comments and column line, split at commas.
+fn sample_rows(name: &str) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(format!("docs/{name}")).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+/// docs/fit-vhb.csv is docs/fit-wlc-gent.csv in kPa and kV for mu = 40 kPa, eps_r = 4.7,
+/// h = 1 mm (dead_load_kpa = 40 s, voltage_kv = e h sqrt(mu / (eps_r eps0)) / 1e3, 31.0032 kV per
+/// unit of e), and the fit gives back mu = 40 kPa with b = -5, jm = 65 within its errors; the
+/// JSON's `mu` is the fitted mu as a unit string, absent for dimensionless data.
+#[test]
+fn the_physical_sample_gives_back_mu_and_the_papers_fit() {
+    let kv_per_e = 1e-3 * (40e3_f64 / (4.7 * 8.8541878128e-12)).sqrt() / 1e3;
+    assert!((kv_per_e - 31.0032).abs() < 1e-4, "{kv_per_e}");
+    let (physical, dimensionless) = (sample_rows("fit-vhb.csv"), sample_rows("fit-wlc-gent.csv"));
+    assert_eq!(physical.len(), 40);
+    for (p, d) in physical.iter().zip(&dimensionless) {
+        let [lambda, kpa, kv] = p[..] else { panic!("{p:?}") };
+        let [s, l, e] = d[..] else { panic!("{d:?}") };
+        assert_eq!((lambda, kpa), (l, 40.0 * s));
+        assert!((kv - kv_per_e * e).abs() <= 5e-7, "{kv} kV for e = {e}");
+    }
+    let args = [
+        "fit",
+        "wlc-gent",
+        "--data",
+        "docs/fit-vhb.csv",
+        "--closure",
+        "equibiaxial",
+        "--eps-r",
+        "4.7",
+        "--thickness",
+        "1mm",
+        "--json",
+    ];
+    let v = json(&args);
+    for (name, t) in [("b", -5.0), ("jm", 65.0), ("mu", 40.0)] {
+        let p = &v["parameters"][name];
+        let (value, stderr) = (p["value"].as_f64().unwrap(), p["stderr"].as_f64().unwrap());
+        assert!((value - t).abs() < 3.0 * stderr, "{name} = {value} ± {stderr}");
+    }
+    let mu = v["parameters"]["mu"]["value"].as_f64().unwrap();
+    assert_eq!(v["mu"], format!("{mu} kPa"));
+    assert!((mu - 40.0).abs() < 0.1, "mu = {mu} kPa");
+    assert!(json(&sample_fit(&["--json"])).get("mu").is_none());
+}

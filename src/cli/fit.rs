@@ -95,7 +95,8 @@ struct FailureReport {
     voltage_kv: Option<f64>,
 }
 
-/// The JSON report: `material` reads back as `--material`; mu (physical data) in kPa.
+/// The JSON report: `material` reads back as `--material`, and `mu` (physical data only) as a
+/// scene's `[units] mu`, e.g. `"40.04 kPa"`; the parameters' mu is in kPa too.
 #[derive(Serialize)]
 struct Report {
     family: &'static str,
@@ -103,6 +104,8 @@ struct Report {
     #[serde(skip_serializing_if = "Option::is_none")]
     lambda1: Option<f64>,
     material: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mu: Option<String>,
     parameters: BTreeMap<&'static str, ParameterReport>,
     rms_residual: f64,
     residual_unit: &'static str,
@@ -184,6 +187,7 @@ fn report(args: &FitArgs, fitted: &Fit, data: &Data, failures: &[Failure]) -> Re
         },
         lambda1: args.lambda1,
         material: fitted.material.to_string(),
+        mu: fitted.mu_pa.map(|mu| format!("{} kPa", Num(mu * 1e-3))),
         parameters: fitted
             .parameters
             .iter()
