@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
 use crate::common::{adaptive_scene, fails, onset_fields, run_text, scene_text};
-use thinning::model::Linearisation;
+use thinning::model::{constrained_onset, Closure, Film, Linearisation};
 use thinning::run::{run, Frame, Mechanism, Problem, Status, Summary};
 use thinning::scene::{Scene, SceneError, DEFAULT_SCENE};
 
@@ -417,6 +417,85 @@ fn pullin_deadload_thins_locally_within_3_percent_of_ec_resolved() {
     assert!((s.e_c.unwrap() - 0.2127).abs() < 5e-5, "E_c {:?}", s.e_c);
     assert_eq!(s.status, Status::Completed);
     assert_localised_within_3_percent(&s, &v);
+    assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");
+    assert_eq!(s.pattern.wavevector[1], 0.0);
+}
+
+/// V = E h sqrt(mu / (eps_r eps0)) in kV for the vhb scenes' `[units]` (mu = 40.04087685259228
+/// kPa, h = 1 mm, eps_r = 4.7), written out from the formula.
+fn vhb_kilovolts(e: f64) -> f64 {
+    let (mu, h, eps_r, eps0): (f64, f64, f64, f64) = (40.04087685259228e3, 1e-3, 4.7, 8.8541878128e-12);
+    e * h * (mu / (eps_r * eps0)).sqrt() / 1e3
+}
+
+/// A vhb scene's failure in physical units: V_c from the model's `e_c` by the formula, the summary's
+/// `physical` the same conversions, the failure within 3% above V_c, and on the scene's ramp
+/// `v0 + rate t` (kV, kV/s) at its time in seconds (half the flow's time: eta/mu = 0.5 s). Returns
+/// (V_c, V_failure, t_failure in s).
+fn assert_vhb_failure(e_c: f64, s: &Summary, v: &Verdict, (v0, rate): (f64, f64)) -> (f64, f64, f64) {
+    let units = s.units.unwrap();
+    assert!(
+        (units.mu_pa - 40e3).abs() < 0.1e3 && units.eps_r == 4.7 && units.thickness_m == 1e-3,
+        "{units:?}"
+    );
+    let vc = vhb_kilovolts(e_c);
+    let p = s.physical.unwrap();
+    let (vf, tf) = (p.v_failure_kv.unwrap(), p.t_failure_s.unwrap());
+    assert!((p.v_c_kv.unwrap() - vc).abs() <= 1e-9 * vc, "{p:?}, V_c {vc}");
+    assert!((vf - vhb_kilovolts(v.e_failure.unwrap())).abs() <= 1e-9 * vf, "{p:?}");
+    assert!(vc < vf && vf <= 1.03 * vc, "failure at {vf} kV, V_c {vc} kV");
+    assert!((tf - 0.5 * s.failure.t_failure.unwrap()).abs() <= 1e-12 * tf, "{p:?}");
+    assert!(
+        (vf - (v0 + rate * tf)).abs() <= 1e-9 * vf,
+        "{vf} kV at {tf} s off the ramp"
+    );
+    (vc, vf, tf)
+}
+
+/// vhb-creasing (a 1 mm VHB-like film, mu = 40 kPa, eps_r = 4.7, on a rigid substrate at 300 K,
+/// ramped at 0.1 kV/s from 20 kV): runs away by localised thinning within 3% of V_c = 24.87 kV,
+/// after 56 s, in circular spots; resolved. 300 K is k_B T / (mu h^3).
+#[test]
+fn vhb_creasing_thins_locally_within_3_percent_of_vc_after_56_seconds() {
+    let (problem, s, v) = judged("vhb-creasing", &[]);
+    let t = 1.380649e-23 * 300.0 / (40.04087685259228e3 * 1e-9);
+    assert!((problem.fluctuations.temperature - t).abs() <= 1e-12 * t);
+    assert_eq!(s.status, Status::Runaway);
+    assert_localised_within_3_percent(&s, &v);
+    let Film::Constrained { material, kappa, .. } = problem.film else {
+        panic!("{:?}", problem.film)
+    };
+    let e_c = constrained_onset(&material, 1.0, 1.0, Some(kappa)).unwrap().e_c;
+    let (vc, _, tf) = assert_vhb_failure(e_c, &s, &v, (20.0, 0.1));
+    assert!((vc - 24.87).abs() < 5e-3, "V_c {vc} kV");
+    assert!((tf - 56.0).abs() < 0.5, "failure after {tf} s");
+    assert_eq!(format!("{:?}", s.pattern.kind), "Spots");
+}
+
+/// vhb-deadload (vhb-creasing's film free under an equibiaxial dead load of 80 kPa, no Hessian
+/// peak; V_c = 6.605 kV, as `thinning fit` predicts at 80 kPa for docs/fit-vhb.csv): localised
+/// thinning within 3% of V_c on the ramp 6.4 kV + 1.8 kV/s t, stripes whose crests run along X2,
+/// completed at the lock; resolved.
+#[test]
+fn vhb_deadload_thins_locally_within_3_percent_of_vc_resolved() {
+    let (problem, s, v) = judged("vhb-deadload", &[]);
+    let Film::Unconstrained {
+        closure: Closure::Equibiaxial { dead_load },
+        ..
+    } = problem.film
+    else {
+        panic!("{:?}", problem.film)
+    };
+    assert!(
+        (dead_load * 40.04087685259228e3 - 80e3).abs() <= 1e-9 * 80e3,
+        "s = {dead_load}"
+    );
+    let (e_c, e_h) = onset_fields(&problem.film);
+    assert!(e_h.is_none());
+    assert_eq!(s.status, Status::Completed);
+    assert_localised_within_3_percent(&s, &v);
+    let (vc, _, _) = assert_vhb_failure(e_c, &s, &v, (6.4, 1.8));
+    assert!((vc - 6.605).abs() < 5e-4, "V_c {vc} kV");
     assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");
     assert_eq!(s.pattern.wavevector[1], 0.0);
 }

@@ -40,7 +40,7 @@ pub struct BuiltIn {
 
 /// The scenes of `scenarios/`, embedded so that a command can name one from any directory; the
 /// first is the default.
-pub const BUILT_IN: [BuiltIn; 7] = [
+pub const BUILT_IN: [BuiltIn; 9] = [
     BuiltIn {
         name: "creasing-spots",
         description: "constrained film ramped through E_c with thermal fluctuations: runaway, localised thinning within 3% of E_c, circular spots, resolved",
@@ -78,6 +78,18 @@ pub const BUILT_IN: [BuiltIn; 7] = [
         description:
             "free WLC-Gent film under dead load s = 2, no Hessian peak: localised thinning within 3% of E_c = 0.2127, stripes whose crests run along X2, completed at the lock; resolved",
         text: include_str!("../../scenarios/pullin-deadload.toml"),
+    },
+    BuiltIn {
+        name: "vhb-creasing",
+        description:
+            "1 mm VHB-like film in physical units (mu = 40 kPa, eps_r = 4.7) on a rigid substrate, 300 K, ramped at 0.1 kV/s from 20 kV: runaway, localised thinning within 3% of V_c = 24.87 kV after 56 s, circular spots, resolved",
+        text: include_str!("../../scenarios/vhb-creasing.toml"),
+    },
+    BuiltIn {
+        name: "vhb-deadload",
+        description:
+            "vhb-creasing's film free under an equibiaxial dead load of 80 kPa, no Hessian peak: localised thinning within 3% of V_c = 6.605 kV, stripes whose crests run along X2, completed at the lock; resolved",
+        text: include_str!("../../scenarios/vhb-deadload.toml"),
     },
 ];
 
