@@ -215,6 +215,10 @@ fn the_summary_json_and_report_carry_kilovolts_and_seconds() {
         report.contains("units      mu = 40 kPa, h = 1 mm, eps_r = 4.7, eta/mu = 0.5 s"),
         "{report}"
     );
+    let wavelength = j["pattern"]["wavelength"].as_f64().unwrap();
+    let pattern = report.lines().find(|l| l.starts_with("pattern")).unwrap();
+    // lengths are in thicknesses of 1 mm
+    assert!(pattern.ends_with(&format!("= {wavelength:.4} mm")), "{pattern}");
     let unitless = json(&["run", "creasing-below", "--json", "--quiet", "--set", "time.t_end=1.0"]);
     assert!(unitless.get("units").is_none() && unitless.get("physical").is_none());
 }

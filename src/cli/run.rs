@@ -317,10 +317,14 @@ fn report(
     thresholds(summary, beside, out)?;
     writeln!(
         out,
-        "pattern    {:?}, anisotropy {}, wavelength {}",
+        "pattern    {:?}, anisotropy {}, wavelength {}{}",
         summary.pattern.kind,
         opt(summary.pattern.anisotropy),
-        opt(summary.pattern.wavelength)
+        opt(summary.pattern.wavelength),
+        summary
+            .pattern
+            .wavelength
+            .map_or(String::new(), |l| beside.millimetres(l))
     )?;
     let f = &summary.failure;
     writeln!(
@@ -474,6 +478,12 @@ impl Beside {
     pub(super) fn kilovolts(&self, e: f64) -> String {
         self.0
             .map_or(String::new(), |u| format!(" = {:.3} kV", Num(u.kilovolts(e))))
+    }
+
+    /// ` = 0.186 mm` for the length `l` in film thicknesses.
+    pub(super) fn millimetres(&self, l: f64) -> String {
+        self.0
+            .map_or(String::new(), |u| format!(" = {:.4} mm", Num(1e3 * l * u.thickness_m)))
     }
 
     /// ` = 30.000 s` for the time `t`.
