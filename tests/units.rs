@@ -209,16 +209,21 @@ fn the_summary_json_and_report_carry_kilovolts_and_seconds() {
     assert_eq!(j["units"]["mu_pa"].as_f64(), Some(MU));
     let report = crate::common::ok(&["run", path.to_str().unwrap(), "--quiet"]);
     let line = report.lines().find(|l| l.starts_with("failure")).unwrap();
-    assert!(line.contains(&format!("= {kv:.3} kV")), "{line}");
-    assert!(line.contains(&format!("= {s:.3} s")), "{line}");
+    assert!(line.contains(&format!("({kv:.3} kV)")), "{line}");
+    assert!(line.contains(&format!("({s:.3} s)")), "{line}");
     assert!(
         report.contains("units      mu = 40 kPa, h = 1 mm, eps_r = 4.7, eta/mu = 0.5 s"),
         "{report}"
     );
     let wavelength = j["pattern"]["wavelength"].as_f64().unwrap();
     let pattern = report.lines().find(|l| l.starts_with("pattern")).unwrap();
-    // lengths are in thicknesses of 1 mm
-    assert!(pattern.ends_with(&format!("= {wavelength:.4} mm")), "{pattern}");
+    // lengths are in thicknesses of 1 mm, given in mm from a millimetre up and in µm below
+    let given = if wavelength >= 1.0 {
+        format!("({wavelength:.3} mm)")
+    } else {
+        format!("({:.1} µm)", 1e3 * wavelength)
+    };
+    assert!(pattern.ends_with(&given), "{pattern}");
     let unitless = json(&["run", "creasing-below", "--json", "--quiet", "--set", "time.t_end=1.0"]);
     assert!(unitless.get("units").is_none() && unitless.get("physical").is_none());
 }
@@ -287,4 +292,61 @@ fn bad_units_are_refused_naming_the_key() {
         &["run", no_tau_path.to_str().unwrap(), "--quiet"],
         &["'50 s' is a time", "needs relaxation_time"],
     );
+}
+
+#[test]
+fn a_recording_carries_the_units_and_inspect_reports_the_failure_in_kv_and_s() {
+    let dir = scratch("units-recording");
+    let scene = dir.join("physical.toml");
+    std::fs::write(&scene, PHYSICAL).unwrap();
+    let mcap = dir.join("physical.mcap");
+    let (scene, mcap) = (scene.to_str().unwrap(), mcap.to_str().unwrap());
+    let summary = json(&["run", scene, "--json", "--quiet", "--mcap", mcap]);
+    let i = json(&["inspect", mcap, "--json"]);
+    let number = |v: &serde_json::Value| v.as_str().unwrap().parse::<f64>().unwrap();
+    assert_eq!(number(&i["run"]["mu_pa"]), MU);
+    assert_eq!(number(&i["run"]["thickness_m"]), H);
+    assert_eq!(number(&i["run"]["relaxation_time_s"]), TAU);
+    for key in ["v_c_kv", "v_failure_kv", "t_failure_s", "v_final_kv", "t_final_s"] {
+        let (recorded, summarised) = (number(&i["end"][key]), summary["physical"][key].as_f64().unwrap());
+        assert!(
+            close(recorded, summarised, 1e-12),
+            "{key}: {recorded} against {summarised}"
+        );
+    }
+    let text = crate::common::ok(&["inspect", mcap]);
+    let kv = summary["physical"]["v_failure_kv"].as_f64().unwrap();
+    let line = text.lines().find(|l| l.starts_with("failure")).unwrap();
+    assert!(line.contains(&format!("({kv:.3} kV)")), "{line}");
+    assert!(
+        text.contains("units      mu = 40 kPa, h = 1 mm, eps_r = 4.7, eta/mu = 0.5 s"),
+        "{text}"
+    );
+}
+
+#[test]
+fn an_error_about_a_converted_value_quotes_what_was_written() {
+    let dir = scratch("units-written");
+    let path = dir.join("physical.toml");
+    std::fs::write(&path, PHYSICAL).unwrap();
+    let path = path.to_str().unwrap();
+    // -0.01 s over tau = 0.5 s is -0.02 of the flow's time
+    fails(
+        2,
+        &["run", path, "--quiet", "--set", r#"time.dt="-0.01 s""#],
+        &["time.dt", "(got -0.02)", "written '-0.01 s'"],
+    );
+    fails(
+        2,
+        &["run", path, "--quiet", "--set", r#"fluctuations.temperature="-3 K""#],
+        &["fluctuations.temperature", "written '-3 K'"],
+    );
+}
+
+#[test]
+fn the_micro_sign_and_the_greek_mu_are_both_micrometres() {
+    let parse = |set: &str| Scene::parse(PHYSICAL, &[set.to_string()]).unwrap().problem.grid.length;
+    // 4000 um across a 1 mm film is 4 thicknesses, written with U+00B5 and with U+03BC
+    assert_eq!(parse("grid.length=[\"4000 \u{b5}m\", \"4 mm\"]"), [4.0, 4.0]);
+    assert_eq!(parse("grid.length=[\"4000 \u{3bc}m\", \"4 mm\"]"), [4.0, 4.0]);
 }

@@ -314,17 +314,14 @@ fn report(
         Num(summary.e_final),
         beside.kilovolts(summary.e_final)
     )?;
-    thresholds(summary, beside, out)?;
+    thresholds(summary, out)?;
     writeln!(
         out,
         "pattern    {:?}, anisotropy {}, wavelength {}{}",
         summary.pattern.kind,
         opt(summary.pattern.anisotropy),
         opt(summary.pattern.wavelength),
-        summary
-            .pattern
-            .wavelength
-            .map_or(String::new(), |l| beside.millimetres(l))
+        summary.pattern.wavelength.map_or(String::new(), |l| beside.length(l))
     )?;
     let f = &summary.failure;
     writeln!(
@@ -361,23 +358,25 @@ pub(super) fn opt(v: Option<f64>) -> String {
 }
 
 /// The report's E_c and onset lines, with kV, MV/m and s beside E and t in a scene's units.
-fn thresholds(summary: &Summary, beside: Beside, out: &mut dyn Write) -> std::io::Result<()> {
-    let nominal = summary.units.zip(summary.e_c).map_or(String::new(), |(u, e)| {
-        format!(", nominal field {:.3} MV/m", Num(u.megavolts_per_metre(e)))
-    });
-    let e_c = summary.e_c.map_or(String::new(), |e| beside.kilovolts(e));
-    writeln!(out, "E_c        {} (model){e_c}{nominal}", opt(summary.e_c))?;
-    let onset = summary.e_onset.zip(summary.t_onset).map_or(String::new(), |(e, t)| {
-        let at = beside.seconds(t);
+fn thresholds(summary: &Summary, out: &mut dyn Write) -> std::io::Result<()> {
+    let v_c = summary.units.zip(summary.e_c).map_or(String::new(), |(u, e)| {
         format!(
-            "{}{}",
-            beside.kilovolts(e),
-            if at.is_empty() { at } else { format!(" at t{at}") }
+            ": V_c = {:.3} kV, nominal field {:.3} MV/m",
+            Num(u.kilovolts(e)),
+            Num(u.megavolts_per_metre(e))
         )
     });
+    writeln!(out, "E_c        {} (model){v_c}", opt(summary.e_c))?;
+    let onset = summary
+        .units
+        .zip(summary.e_onset.zip(summary.t_onset))
+        .map_or(String::new(), |(u, (e, t))| {
+            let at = u.seconds(t).map_or(String::new(), |s| format!(" at {:.3} s", Num(s)));
+            format!("; {:.3} kV{at}", Num(u.kilovolts(e)))
+        });
     writeln!(
         out,
-        "onset      E = {}{onset} (amplitude), {} (linear growth on this grid)",
+        "onset      E = {} (amplitude{onset}), {} (linear growth on this grid)",
         opt(summary.e_onset),
         opt(summary.e_linear_onset)
     )?;
@@ -474,23 +473,29 @@ pub(super) fn failure(mechanism: impl std::fmt::Display, at: Option<(f64, f64)>,
 pub(super) struct Beside(pub(super) Option<Units>);
 
 impl Beside {
-    /// ` = 26.000 kV` for the field `e`.
+    /// ` (26.000 kV)` for the field `e`.
     pub(super) fn kilovolts(&self, e: f64) -> String {
         self.0
-            .map_or(String::new(), |u| format!(" = {:.3} kV", Num(u.kilovolts(e))))
+            .map_or(String::new(), |u| format!(" ({:.3} kV)", Num(u.kilovolts(e))))
     }
 
-    /// ` = 0.186 mm` for the length `l` in film thicknesses.
-    pub(super) fn millimetres(&self, l: f64) -> String {
-        self.0
-            .map_or(String::new(), |u| format!(" = {:.4} mm", Num(1e3 * l * u.thickness_m)))
+    /// ` (185.8 µm)` or ` (2.145 mm)` for the length `l` in film thicknesses.
+    pub(super) fn length(&self, l: f64) -> String {
+        self.0.map_or(String::new(), |u| {
+            let mm = 1e3 * l * u.thickness_m;
+            if mm < 1.0 {
+                format!(" ({:.1} µm)", Num(1e3 * mm))
+            } else {
+                format!(" ({:.3} mm)", Num(mm))
+            }
+        })
     }
 
-    /// ` = 30.000 s` for the time `t`.
+    /// ` (30.000 s)` for the time `t`.
     pub(super) fn seconds(&self, t: f64) -> String {
         self.0
             .and_then(|u| u.seconds(t))
-            .map_or(String::new(), |s| format!(" = {:.3} s", Num(s)))
+            .map_or(String::new(), |s| format!(" ({:.3} s)", Num(s)))
     }
 }
 

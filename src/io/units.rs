@@ -84,6 +84,8 @@ pub const UNITS: &[Unit] = &[
     unit("mm", Dimension::Length, 1.0, -3),
     unit("um", Dimension::Length, 1.0, -6),
     unit("µm", Dimension::Length, 1.0, -6),
+    // the Greek mu, which looks the same as the micro sign above
+    unit("\u{3bc}m", Dimension::Length, 1.0, -6),
     unit("s", Dimension::Time, 1.0, 0),
     unit("ms", Dimension::Time, 1.0, -3),
     unit("min", Dimension::Time, 60.0, 0),
@@ -94,6 +96,7 @@ pub const UNITS: &[Unit] = &[
     unit("MV/m", Dimension::Field, 1.0, 6),
     unit("V/um", Dimension::Field, 1.0, 6),
     unit("V/µm", Dimension::Field, 1.0, 6),
+    unit("V/\u{3bc}m", Dimension::Field, 1.0, 6),
     unit("K", Dimension::Temperature, 1.0, 0),
 ];
 

@@ -364,21 +364,25 @@ fn located_in(text: &str, e: TomlError) -> TomlError {
 
 impl SceneFile {
     /// The problem, one validator per section; the grid after the time section, whose scheme
-    /// the memory estimate needs.
+    /// the memory estimate needs. An error about a value written with a unit quotes it.
     fn validate(&self, memory: Limit) -> Result<Problem, SceneError> {
-        let units = self.units.validate()?;
-        let convert = Convert(units);
-        let (film, beta) = self.film.validate(&convert)?;
+        let convert = Convert::new(self.units.validate()?);
+        self.problem(&convert, memory).map_err(|e| convert.as_written(e))
+    }
+
+    /// [`SceneFile::validate`], the values with units converted by `convert`.
+    fn problem(&self, convert: &Convert, memory: Limit) -> Result<Problem, SceneError> {
+        let (film, beta) = self.film.validate(convert)?;
         let breakdown_field = convert
             .option("film.breakdown_field", &self.film.breakdown_field, Dimension::Field)?
             .map(|e| positive("film.breakdown_field", e))
             .transpose()?;
-        let time = self.time.validate(&convert)?;
+        let time = self.time.validate(convert)?;
         let initial = self.initial.validate()?;
-        let fluctuations = self.fluctuations.validate(&convert, &time, initial.seed)?;
+        let fluctuations = self.fluctuations.validate(convert, &time, initial.seed)?;
         let noise = fluctuations.temperature > 0.0;
-        let (grid, fft) = self.grid.validate(&convert, &time.scheme.buffers, noise, memory)?;
-        let voltage = self.voltage.validate(&convert)?;
+        let (grid, fft) = self.grid.validate(convert, &time.scheme.buffers, noise, memory)?;
+        let voltage = self.voltage.validate(convert)?;
         let every = convert.option("output.every", &self.output.every, Dimension::Time)?;
         let every = positive("output.every", every.unwrap_or(time.t_end / 100.0))?;
         within("output.every", "outputs", time.t_end, every, time.max_steps)?;
@@ -412,7 +416,7 @@ impl SceneFile {
             breakdown_field,
             every,
             max_steps: time.max_steps,
-            units,
+            units: convert.units(),
         };
         // the one check across sections: the initial state against the model
         initial_state::check(&problem)?;

@@ -2,6 +2,7 @@
 //! `points = [["0 s", "20 kV"], ...]`, each turned into the model's dimensionless number once, at
 //! validation ([`Units::to_model`]). A plain number keeps its dimensionless meaning.
 
+use std::cell::RefCell;
 use std::fmt;
 
 use serde::de::{self, Visitor};
@@ -151,17 +152,64 @@ impl UnitsSection {
             .as_deref()
             .map(|t| si_of("units.relaxation_time", t, Dimension::Time))
             .transpose()?;
-        Units::new(mu_pa, thickness_m, eps_r, tau)
-            .map(Some)
-            .map_err(|e| invalid("units", e.to_string()))
+        Units::new(mu_pa, thickness_m, eps_r, tau).map(Some).map_err(|_| {
+            invalid(
+                "units",
+                format!(
+                    "mu = '{mu}', thickness = '{thickness}' and eps_r = {} make a voltage or an energy \
+                     (mu h^3) of the model that is not a finite, non-zero number in SI",
+                    crate::number::Num(eps_r)
+                ),
+            )
+        })
     }
 }
 
-/// How a scene's dimensional values become the model's: through its units, if it has them.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Convert(pub(super) Option<Units>);
+/// How a scene's dimensional values become the model's: through its units, if it has them. It
+/// keeps what was written at each key it converted, for the errors about the converted values.
+#[derive(Debug)]
+pub(super) struct Convert {
+    units: Option<Units>,
+    written: RefCell<Vec<(String, String)>>,
+}
 
 impl Convert {
+    /// A converter through `units`.
+    pub(super) fn new(units: Option<Units>) -> Self {
+        Convert {
+            units,
+            written: RefCell::new(Vec::new()),
+        }
+    }
+
+    /// The units it converts through.
+    pub(super) fn units(&self) -> Option<Units> {
+        self.units
+    }
+
+    /// `error`, which may be about a value converted from a unit, with what was written there:
+    /// `must be finite and > 0 (got -0.02)` is then followed by `; written "-0.01 s"`.
+    pub(super) fn as_written(&self, error: SceneError) -> SceneError {
+        match error {
+            SceneError::Invalid { key, message } => {
+                let texts: Vec<String> = self
+                    .written
+                    .borrow()
+                    .iter()
+                    .filter(|(k, _)| *k == key)
+                    .map(|(_, t)| format!("'{t}'"))
+                    .collect();
+                let message = if texts.is_empty() || message.contains(texts[0].as_str()) {
+                    message
+                } else {
+                    format!("{message}; written {}", texts.join(", "))
+                };
+                SceneError::Invalid { key, message }
+            }
+            other => other,
+        }
+    }
+
     /// The model's value of `value` at `key`, which measures one of `dimensions`.
     pub(super) fn value(&self, key: &str, value: &Dimensional, dimensions: &[Dimension]) -> Result<f64, SceneError> {
         let text = match value {
@@ -169,7 +217,8 @@ impl Convert {
             Dimensional::Text(text) => text,
         };
         let (number, unit) = read(key, text, dimensions)?;
-        let Some(units) = &self.0 else {
+        self.written.borrow_mut().push((key.to_string(), text.clone()));
+        let Some(units) = &self.units else {
             return Err(invalid(
                 key,
                 format!("'{text}' has a unit: a scene with units needs a [units] section with mu, thickness and eps_r"),
