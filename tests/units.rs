@@ -350,3 +350,36 @@ fn the_micro_sign_and_the_greek_mu_are_both_micrometres() {
     assert_eq!(parse("grid.length=[\"4000 \u{b5}m\", \"4 mm\"]"), [4.0, 4.0]);
     assert_eq!(parse("grid.length=[\"4000 \u{3bc}m\", \"4 mm\"]"), [4.0, 4.0]);
 }
+
+/// `fit --json`'s `material` and `mu` go into a scene as they are: vhb-creasing holds them, and its
+/// units read the fitted mu back.
+#[test]
+fn the_fits_material_and_mu_are_the_vhb_scenes_as_written() {
+    let data = format!("{}/docs/fit-vhb.csv", env!("CARGO_MANIFEST_DIR"));
+    let fit = json(&[
+        "fit",
+        "wlc-gent",
+        "--data",
+        &data,
+        "--closure",
+        "equibiaxial",
+        "--eps-r",
+        "4.7",
+        "--thickness",
+        "1mm",
+        "--json",
+    ]);
+    let (material, mu) = (fit["material"].as_str().unwrap(), fit["mu"].as_str().unwrap());
+    for name in ["vhb-creasing", "vhb-deadload"] {
+        let text = thinning::scene::built_in(name).unwrap();
+        assert!(text.contains(&format!("material = \"{material}\"")), "{name}");
+        assert!(text.contains(&format!("mu = \"{mu}\"")), "{name}");
+        let units = Scene::parse(text, &[]).unwrap().problem.units.unwrap();
+        let fitted_kpa = fit["parameters"]["mu"]["value"].as_f64().unwrap();
+        assert!(
+            close(units.mu_pa, 1e3 * fitted_kpa, 1e-12),
+            "{name}: {} Pa",
+            units.mu_pa
+        );
+    }
+}
