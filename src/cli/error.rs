@@ -10,6 +10,7 @@ use thinning::io::units::UnitError;
 use thinning::model::ModelError;
 use thinning::record::RecordError;
 use thinning::report::fit_data::FitDataError;
+use thinning::report::linear::LinearError;
 use thiserror::Error;
 
 /// Anything a subcommand can fail with.
@@ -178,6 +179,14 @@ impl CliError {
     /// A model error with the flags that led to it.
     pub(crate) fn model_at(at: impl Into<String>, source: ModelError) -> Self {
         CliError::ModelAt { at: at.into(), source }
+    }
+
+    /// A linear-theory report's error, the model's naming the flags `at` that led there.
+    pub(crate) fn linear_at(at: impl Into<String>, source: LinearError) -> Self {
+        match source {
+            LinearError::Model(e) | LinearError::LongWave(e) => CliError::model_at(at, e),
+            LinearError::Unit(e) => e.into(),
+        }
     }
 
     /// `errors` as one error: the only one, or [`CliError::All`]. `errors` must not be empty.

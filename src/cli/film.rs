@@ -29,16 +29,6 @@ pub(crate) enum ClosureKind {
     FixedLambda1,
 }
 
-impl ClosureKind {
-    /// The name on the command line.
-    pub(crate) fn name(self) -> &'static str {
-        match self {
-            ClosureKind::Equibiaxial => "equibiaxial",
-            ClosureKind::FixedLambda1 => "fixed-lambda1",
-        }
-    }
-}
-
 /// The flags of one film.
 #[derive(Debug, Args)]
 pub(crate) struct FilmArgs {

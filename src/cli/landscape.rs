@@ -9,12 +9,12 @@ use thinning::io::csv::write_landscape;
 use thinning::io::plot::theory::render_landscape;
 use thinning::number::Num;
 use thinning::paper::theory::{direction_name, Landscape};
+use thinning::report::linear::DEFAULT_KAPPA;
 
 use super::error::CliError;
 use super::film::FilmArgs;
 use super::parse::{list, plot_target, List, PlotTarget};
 use super::paths::{self, Overwrite};
-use super::precursor::DEFAULT_KAPPA;
 
 /// Arguments of `thinning landscape`.
 #[derive(Debug, Args)]

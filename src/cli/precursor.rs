@@ -6,21 +6,17 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use serde::Serialize;
 use thinning::io::csv::write_dispersion;
 use thinning::io::plot::theory::render_precursor;
-use thinning::model::long_wave::{long_wave_onset, CONSTRAINED_FIELD_CAP};
-use thinning::model::Precursor;
+use thinning::model::long_wave::CONSTRAINED_FIELD_CAP;
 use thinning::number::Num;
+use thinning::report::linear::{precursor_report, LinearError, PrecursorReport, DEFAULT_KAPPA};
 use thinning::paper::theory::{direction_name, PrecursorFigure};
 
 use super::error::CliError;
-use super::film::{FilmArgs, FilmKind};
+use super::film::FilmArgs;
 use super::parse::{plot_target, PlotTarget};
 use super::paths::{self, Named, Overwrite};
-
-/// The bulk modulus over mu of a constrained film without --kappa: the paper's figures'.
-pub(crate) const DEFAULT_KAPPA: f64 = 1000.0;
 
 /// Arguments of `thinning precursor`.
 #[derive(Debug, Args)]
@@ -49,19 +45,6 @@ pub(crate) struct PrecursorArgs {
     overwrite: Overwrite,
 }
 
-#[derive(Serialize)]
-struct Report {
-    film: &'static str,
-    material: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    kappa: Option<f64>,
-    beta: f64,
-    /// the lowest field at which a mode with k h <= 1 grows, for this film and beta
-    long_wave_onset: Option<f64>,
-    #[serde(flatten)]
-    precursor: Precursor,
-}
-
 /// Run `thinning precursor`.
 pub(crate) fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let beta = args.beta.unwrap_or(0.0);
@@ -86,19 +69,11 @@ pub(crate) fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliEr
     .flatten()
     .collect();
     paths::check_outputs(&files, &[], args.overwrite)?;
-    let precursor = Precursor::new(&film, args.e, args.beta)
-        .map_err(|e| CliError::model_at(format!("{at} --e {}", Num(args.e)), e))?;
-    let long_wave_onset =
-        long_wave_onset(&film, beta).map_err(|e| CliError::model_at(format!("{at} --beta {}", Num(beta)), e))?;
-    let constrained = args.film.film == FilmKind::Constrained;
-    let report = Report {
-        film: if constrained { "constrained" } else { "unconstrained" },
-        material: args.film.material.to_string(),
-        kappa: constrained.then(|| args.film.kappa.unwrap_or(DEFAULT_KAPPA)),
-        beta,
-        long_wave_onset,
-        precursor,
-    };
+    let report = precursor_report(&film, args.e, args.beta).map_err(|e| match e {
+        LinearError::LongWave(e) => CliError::model_at(format!("{at} --beta {}", Num(beta)), e),
+        e => CliError::linear_at(format!("{at} --e {}", Num(args.e)), e),
+    })?;
+    let precursor = report.precursor;
     let figure = PrecursorFigure {
         title: format!("Failure precursor, {} film, {at}, E = {}", report.film, Num(args.e)),
         precursor,
@@ -126,7 +101,7 @@ pub(crate) fn run(args: &PrecursorArgs, out: &mut dyn Write) -> Result<(), CliEr
     Ok(())
 }
 
-fn describe(r: &Report, at: &str, out: &mut dyn Write) -> Result<(), CliError> {
+fn describe(r: &PrecursorReport, at: &str, out: &mut dyn Write) -> Result<(), CliError> {
     let p = &r.precursor;
     let opt = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.6}"));
     writeln!(out, "{} film, {at}, beta = {}", r.film, r.beta)?;
@@ -173,7 +148,7 @@ fn describe(r: &Report, at: &str, out: &mut dyn Write) -> Result<(), CliError> {
 
 /// The long-wave onset in a line, and a line when the precursor itself is shorter than 2 pi
 /// thicknesses (its fastest wavelength for beta > 0, its neutral one for beta = 0).
-fn describe_long_wave(r: &Report, out: &mut dyn Write) -> Result<(), CliError> {
+fn describe_long_wave(r: &PrecursorReport, out: &mut dyn Write) -> Result<(), CliError> {
     let p = &r.precursor;
     let range = "long-wave range (k h <= 1, wavelengths of 2 pi thicknesses and more)";
     match r.long_wave_onset {

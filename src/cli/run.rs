@@ -19,15 +19,16 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use thinning::engine::{Grid, Skips};
+use thinning::engine::Grid;
 use thinning::io::atomic::write_atomic;
 use thinning::io::file_kind;
 use thinning::io::units::Units;
 use thinning::number::Num;
 use thinning::record::reader::scene_source;
+use thinning::record::session::{run_recorded, RecordedRun};
 use thinning::record::Recorder;
 use thinning::run::resolution::RESOLVED_POINTS;
-use thinning::run::{run_until, Frame, Problem, Resolution, RunError, Status, Summary};
+use thinning::run::{Frame, Problem, Resolution, Status, Summary};
 use thinning::scene::{built_in, Scene, DEFAULT_SCENE};
 
 use super::paths::{self, Named, Overwrite};
@@ -157,19 +158,13 @@ pub(crate) fn parse_scene(spec: &Path, sets: &[String]) -> Result<Scene, CliErro
 }
 
 /// Run `problem` with a progress bar (unless `quiet` or off a terminal), each output handed to
-/// `recorder`; the run's result, and whether the recorder stopped it (a recording that could
-/// not be written).
-fn simulate(
-    problem: &Problem,
-    mut recorder: Option<&mut Recorder>,
-    quiet: bool,
-) -> Result<(Result<Summary, RunError>, bool), CliError> {
+/// `recorder`, which is finished however the run ends.
+fn simulate(problem: &Problem, recorder: Option<Recorder>, quiet: bool) -> Result<RecordedRun, CliError> {
     let bar = progress(problem.t_end, quiet);
     // run on a worker of our own pool: jobs injected from outside a rayon pool allocate in its
     // queue (tests/alloc.rs), inside it the step loop allocates nothing
     let pool = rayon::ThreadPoolBuilder::new().build()?;
-    let mut recording_failed = false;
-    let result = pool.install(|| {
+    let run = pool.install(|| {
         let observer = &mut |f: &Frame<'_>| {
             if let Some(b) = &bar {
                 let t = f.output.diagnostics.t;
@@ -177,34 +172,15 @@ fn simulate(
                 b.set_prefix(format!("{:.2}/{}", Num(t), Num(problem.t_end)));
                 b.set_message(describe(f));
             }
-            // a signal reaches the run through `interrupted`, asked before every step
-            let recorded = recorder.as_mut().map_or(ControlFlow::Continue(()), |r| r.observe(f));
-            recording_failed |= recorded.is_break();
-            recorded
+            ControlFlow::Continue(())
         };
-        run_until(problem, Skips::default(), observer, &signals::interrupted)
+        // a signal reaches the run through `interrupted`, asked before every step
+        run_recorded(problem, recorder, observer, &signals::interrupted)
     });
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    Ok((result, recording_failed))
-}
-
-/// Finish the recording, whatever happened to the run, saying how it ended; its outputs, or
-/// `None` with the error pushed onto `errors`.
-fn finish_recording(
-    recorder: Option<Recorder>,
-    result: &Result<Summary, RunError>,
-    errors: &mut Vec<CliError>,
-) -> Option<u64> {
-    let failure = result.as_ref().err().map(ToString::to_string);
-    let recorded = recorder
-        .map(|r| r.finish(result.as_ref().map_err(|_| failure.as_deref().unwrap_or_default())))
-        .transpose();
-    recorded.unwrap_or_else(|e| {
-        errors.push(CliError::from(e));
-        None
-    })
+    Ok(run)
 }
 
 /// Write the summary `json` to `path` where there is one; the path written, or `None` with the
@@ -234,28 +210,23 @@ pub(crate) fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let summary_path = args.summary.clone().or(from_scene(&scene.summary));
     let mcap_path = args.mcap.clone().or(from_scene(&scene.mcap));
     check_paths(args, summary_path.as_deref(), mcap_path.as_deref())?;
-    let mut recorder = mcap_path
+    let recorder = mcap_path
         .as_deref()
         .map(|p| Recorder::create(p, &scene, args.overwrite.overwrite))
         .transpose()?;
-    let (result, recording_failed) = simulate(&scene.problem, recorder.as_mut(), args.quiet)?;
+    let RecordedRun { result, recorded } = simulate(&scene.problem, recorder, args.quiet)?;
     let mut errors = Vec::new();
-    let recorded = finish_recording(recorder, &result, &mut errors);
-    let mut summary = match result {
+    let recorded = recorded.unwrap_or_else(|e| {
+        errors.push(CliError::from(e));
+        None
+    });
+    let summary = match result {
         Ok(summary) => summary,
         Err(e) => {
             errors.insert(0, e.into());
             return Err(CliError::all(errors));
         }
     };
-    if recording_failed {
-        // the recorder stopped the run: no signal, no physics
-        summary.status = Status::Failed;
-        summary.reason = Some(match errors.first() {
-            Some(e) => format!("the recording could not be written: {e}"),
-            None => "the recording could not be written".to_string(),
-        });
-    }
     if !args.quiet {
         if let Some(w) = unresolved_warning(&summary.resolution, &scene.problem.grid) {
             eprintln!("{w}");

@@ -3,10 +3,10 @@
 use std::io::Write;
 
 use clap::Args;
-use serde::Serialize;
 use thinning::io::units::{parse_length, parse_pressure, VoltageScale};
-use thinning::model::{constrained_onset, Branch, Closure, ConstrainedOnset, Direction, UnconstrainedOnset};
+use thinning::model::{Closure, Direction};
 use thinning::number::Num;
+use thinning::report::linear::{constrained_threshold, unconstrained_threshold};
 
 use super::error::CliError;
 use super::film::{ClosureKind, FilmArgs, FilmKind};
@@ -56,34 +56,6 @@ impl ThresholdArgs {
     }
 }
 
-#[derive(Serialize)]
-struct ConstrainedReport {
-    film: &'static str,
-    material: String,
-    kappa: Option<f64>,
-    #[serde(flatten)]
-    onset: ConstrainedOnset,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    v_c_kv: Option<f64>,
-}
-
-#[derive(Serialize)]
-struct UnconstrainedReport {
-    film: &'static str,
-    material: String,
-    closure: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    dead_load: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    traction: Option<f64>,
-    #[serde(flatten)]
-    onset: UnconstrainedOnset,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    v_c_kv: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    v_hessian_kv: Option<f64>,
-}
-
 /// Run `thinning threshold`.
 pub(crate) fn run(args: &ThresholdArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let scale = args.scale()?;
@@ -99,15 +71,9 @@ fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn 
         Some(k) => format!("--stretch {},{} --kappa {}", Num(l1), Num(l2), Num(k)),
         None => format!("--stretch {},{}", Num(l1), Num(l2)),
     };
-    let onset =
-        constrained_onset(&args.film.material, l1, l2, args.film.kappa).map_err(|e| CliError::model_at(at, e))?;
-    let report = ConstrainedReport {
-        film: "constrained",
-        material: args.film.material.to_string(),
-        kappa: args.film.kappa,
-        onset,
-        v_c_kv: scale.map(|s| s.kilovolts("V_c", onset.e_c)).transpose()?,
-    };
+    let report = constrained_threshold(&args.film.material, (l1, l2), args.film.kappa, scale)
+        .map_err(|e| CliError::linear_at(at, e))?;
+    let onset = report.onset;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
         return Ok(());
@@ -135,26 +101,8 @@ fn constrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn 
 
 fn unconstrained(args: &ThresholdArgs, scale: Option<VoltageScale>, out: &mut dyn Write) -> Result<(), CliError> {
     let (kind, closure, at) = args.film.closure()?;
-    let onset = Branch::new(args.film.material, closure)
-        .and_then(|b| b.onset())
-        .map_err(|e| CliError::model_at(at, e))?;
-    let (dead_load, traction) = match closure {
-        Closure::Equibiaxial { dead_load } => (Some(dead_load), None),
-        Closure::FixedLambda1 { traction, .. } => (None, Some(traction)),
-    };
-    let report = UnconstrainedReport {
-        film: "unconstrained",
-        material: args.film.material.to_string(),
-        closure: kind.name(),
-        dead_load,
-        traction,
-        onset,
-        v_c_kv: scale.map(|s| s.kilovolts("V_c", onset.e_c)).transpose()?,
-        v_hessian_kv: scale
-            .zip(onset.e_hessian)
-            .map(|(s, e)| s.kilovolts("V_hessian", e))
-            .transpose()?,
-    };
+    let report = unconstrained_threshold(args.film.material, closure, scale).map_err(|e| CliError::linear_at(at, e))?;
+    let onset = report.onset;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
         return Ok(());

@@ -16,13 +16,14 @@
 //!   `lambda3`, `Spacing` the grid spacing in film thicknesses, field data `TimeValue` = t and
 //!   `E`), then `DIR/NAME.pvd` listing them with timestep = t; each file written whole.
 
+use std::collections::BTreeMap;
 use std::io::Write as _;
-use std::ops::ControlFlow;
+use std::ops::{ControlFlow, Range};
 use std::path::{Path, PathBuf};
 
 use super::messages::{decode_grid, decode_stats, GridField, Stats, FIELD, GRID_ORIGIN};
 use super::reader::{read, scene_source, Ending, Item, Provenance};
-use super::{RecordError, TOPIC_GRID, TOPIC_STATS};
+use super::{RecordError, META_END, TOPIC_GRID, TOPIC_STATS};
 use crate::io::atomic::{create_dirs, create_parent, write_atomic, Staged};
 use crate::io::npy::{Dtype, Npz};
 use crate::io::vtk::{collection, image_data, Image};
@@ -55,12 +56,13 @@ pub struct Exported {
     pub ending: Ending,
 }
 
-/// The outputs read so far, and the grid they share.
+/// The outputs read so far, the grid they share, and how the run ended if the recording says.
 #[derive(Default)]
 struct Outputs {
     count: usize,
     grid: Option<([usize; 2], [f64; 2])>,
     t_range: Option<[f64; 2]>,
+    end: Option<BTreeMap<String, String>>,
 }
 
 /// Call `visit` with each output of the recording at `path` (at most `limit`), in order: each
@@ -121,6 +123,10 @@ fn frames(
                     stats: s,
                     field: &field,
                 })
+            }
+            Item::Metadata { name, metadata } if name == META_END => {
+                outputs.end = Some(metadata.clone());
+                Ok(())
             }
             _ => Ok(()),
         });
@@ -204,6 +210,50 @@ pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
         .map_err(io)?;
     staged.commit(file).map_err(io)?;
     Ok(done)
+}
+
+/// A recording's outputs in memory, as [`npz`] exports them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loaded {
+    /// t of each output read
+    pub t: Vec<f64>,
+    /// E of each output read
+    pub e: Vec<f64>,
+    /// grid points along X1, X2 (none without an output)
+    pub n: [usize; 2],
+    /// the fields of the outputs kept, one after the other, each `[ny, nx]` row-major
+    pub lambda3: Vec<f32>,
+    /// the outputs whose fields are in `lambda3` (those asked for that the recording has)
+    pub kept: Range<usize>,
+    /// the record of how the run ended (`None`: the recording is unfinished)
+    pub end: Option<BTreeMap<String, String>>,
+    /// how the read ended: finished, or unfinished up to the last whole chunk
+    pub ending: Ending,
+}
+
+/// Read the recording at `path`, keeping the fields of the outputs in `keep` (`0..0`: none,
+/// `0..usize::MAX`: all). A corrupt recording is an error, as is an MCAP file that
+/// is not a thinning recording; an unfinished one reads up to its last whole chunk.
+pub fn load(path: &Path, keep: Range<usize>) -> Result<Loaded, RecordError> {
+    let (mut t, mut e, mut lambda3) = (Vec::new(), Vec::new(), Vec::new());
+    let (outputs, ending) = frames(path, usize::MAX, |f| {
+        t.push(f.stats.t);
+        e.push(f.stats.e);
+        if keep.contains(&f.index) {
+            lambda3.extend_from_slice(&f.field.values);
+        }
+        Ok(())
+    })?;
+    ending.check(path, outputs.count as u64)?;
+    Ok(Loaded {
+        t,
+        e,
+        n: outputs.grid.map_or([0, 0], |(n, _)| n),
+        lambda3,
+        kept: keep.start.min(outputs.count)..keep.end.min(outputs.count),
+        end: outputs.end,
+        ending,
+    })
 }
 
 /// The name of output `index`'s file in a series `name`: `NAME_00000.vti` (five digits, more

@@ -6,10 +6,12 @@
 //!   [`phase_map_plot`], its plot;
 //! - [`work_precision`]: a work-precision ladder as CSV and as a log-log plot;
 //! - [`fit_data`]: the measured points of a material calibration, read from CSV;
-//! - [`fit_figure`]: a calibration's data beside its fitted branches, as a figure.
+//! - [`fit_figure`]: a calibration's data beside its fitted branches, as a figure;
+//! - [`linear`]: the linear theory's reports of one film: its threshold, its precursor at a field.
 
 pub mod fit_data;
 pub mod fit_figure;
+pub mod linear;
 pub mod phase_map;
 pub mod phase_map_plot;
 pub mod results;
