@@ -38,6 +38,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+/// The crate's version (`thinning --version`, the recordings' metadata, `thinning.__version__`).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 pub mod diagnostics;
 pub mod engine;
 pub mod io;

@@ -10,8 +10,8 @@ use thinning::io::csv::write_dispersion;
 use thinning::io::plot::theory::render_precursor;
 use thinning::model::long_wave::CONSTRAINED_FIELD_CAP;
 use thinning::number::Num;
-use thinning::report::linear::{precursor_report, LinearError, PrecursorReport, DEFAULT_KAPPA};
 use thinning::paper::theory::{direction_name, PrecursorFigure};
+use thinning::report::linear::{precursor_report, LinearError, PrecursorReport, DEFAULT_KAPPA};
 
 use super::error::CliError;
 use super::film::FilmArgs;

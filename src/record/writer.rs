@@ -198,7 +198,7 @@ fn run_metadata(scene: &Scene) -> BTreeMap<String, String> {
     };
     let e_c = p.film.threshold().map_or("none".to_string(), |e| Num(e).to_string());
     [
-        ("version", env!("CARGO_PKG_VERSION").to_string()),
+        ("version", crate::VERSION.to_string()),
         ("name", p.name.clone()),
         ("seed", p.initial.seed.to_string()),
         ("grid", format!("{}x{}", p.grid.n[0], p.grid.n[1])),
@@ -327,7 +327,7 @@ fn begin(
         .compression(Some(Compression::Zstd))
         .compression_threads(0)
         .chunk_size(None)
-        .library(format!("thinning {}", env!("CARGO_PKG_VERSION")))
+        .library(format!("thinning {}", crate::VERSION))
         .create(BufWriter::new(file))
         .map_err(&merr)?;
     // The attachment and the run record first: each closes the open chunk, and a chunk closed
