@@ -12,7 +12,9 @@ import thinning
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 # 1. The loading data: E measured along four equibiaxial dead-load branches (dead_load,lambda,e).
-data = np.genfromtxt(ROOT / "docs" / "fit-wlc-gent.csv", delimiter=",", names=True, comments="#")
+lines = [l for l in (ROOT / "docs" / "fit-wlc-gent.csv").read_text().splitlines() if not l.startswith("#")]
+columns = np.loadtxt(lines[1:], delimiter=",", unpack=True)
+data = dict(zip(lines[0].split(","), columns))
 loads = sorted(set(data["dead_load"]))
 
 
@@ -43,7 +45,7 @@ print(f"E_c = {onset['e_c']:.4f} ({onset['v_c_kv']:.2f} kV), first failure: {ons
 
 # 3. A run, watched: the amplitude of lambda3 at each output, as a notebook would draw it.
 amplitudes = []
-summary = thinning.run("creasing-spots", set={"grid.n": [64, 64], "time.t_end": 20.0},
+summary = thinning.run("creasing-spots", set={"grid.n": [64, 64]},
                        callback=lambda t, e, field: amplitudes.append(field.std()))
 print(f"{summary['status']} at t = {summary['t_final']}, pattern {summary['pattern']['kind']}, "
       f"{len(amplitudes)} outputs, amplitude {amplitudes[0]:.2e} -> {amplitudes[-1]:.2e}")
@@ -58,7 +60,7 @@ except ImportError:
     print("matplotlib is not installed: no plot")
 else:
     recording = ROOT / "target" / "notebook.mcap"
-    thinning.run("creasing-spots", set={"grid.n": [64, 64], "time.t_end": 20.0}, mcap=recording, overwrite=True)
+    thinning.run("creasing-spots", set={"grid.n": [64, 64]}, mcap=recording, overwrite=True)
     frames = thinning.Recording(recording)
     plt.imshow(frames.field(-1), origin="lower", cmap="viridis")
     plt.colorbar(label="lambda3")
