@@ -18,6 +18,7 @@ mod fluctuations;
 mod growth;
 mod layers;
 mod linear_theory;
+mod loaded;
 mod long_wave;
 mod memory;
 mod no_minimiser;

@@ -1,6 +1,7 @@
 """Type stubs of `thinning`: the engine of the `thinning` command from Python."""
 
 import os
+import pathlib
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -106,7 +107,7 @@ class Recording:
     def summary(self) -> Optional[Dict[str, str]]:
         """The end record, or None for an unfinished recording."""
     @property
-    def path(self) -> str:
+    def path(self) -> pathlib.Path:
         """The recording's file."""
     def __len__(self) -> int: ...
 

@@ -8,7 +8,7 @@ interleaved rounds, least and median of each:
   recording exported as `.npz` (every array read).
 
 Usage, from the repository root with the module installed and the binary built:
-    python python/bench.py [--rounds 7] [--bin target/release/thinning]
+    python python/benches/read_and_run.py [--rounds 7] [--bin target/release/thinning]
 """
 
 import argparse

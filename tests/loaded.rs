@@ -1,0 +1,98 @@
+//! A recording read into memory (`record::export::load`, what the Python module's `Recording`
+//! reads): the grids and stats the reader yields message by message, the fields of the outputs
+//! asked for, the end record; an unfinished recording up to its last whole chunk, a corrupt one
+//! refused.
+
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+use crate::common::{ok, scratch};
+use thinning::record::export::load;
+use thinning::record::messages::{decode_grid, decode_stats, GridField, Stats};
+use thinning::record::reader::Ending;
+use thinning::record::{read, Item, RecordError, TOPIC_GRID, TOPIC_STATS};
+
+/// A 20 x 12 run to t = 3, an output every 0.25 (13 outputs), recorded to `dir`/run.mcap.
+fn recording(dir: &Path) -> PathBuf {
+    let rec = dir.join("run.mcap");
+    ok(&[
+        "run",
+        "--quiet",
+        "--mcap",
+        rec.to_str().unwrap(),
+        "--set",
+        "grid.n=[20,12]",
+        "--set",
+        "time.t_end=3.0",
+    ]);
+    rec
+}
+
+/// The grids and stats of a recording, message by message through the reader.
+fn messages(path: &Path) -> (Vec<GridField>, Vec<Stats>) {
+    let (mut grids, mut stats) = (Vec::new(), Vec::new());
+    read(path, |item| {
+        match item {
+            Item::Message { topic, data, .. } if topic == TOPIC_GRID => grids.push(decode_grid(data).unwrap()),
+            Item::Message { topic, data, .. } if topic == TOPIC_STATS => stats.push(decode_stats(data).unwrap()),
+            _ => {}
+        }
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    (grids, stats)
+}
+
+#[test]
+fn a_loaded_recording_holds_its_messages_and_the_fields_asked_for() {
+    let dir = scratch("loaded-whole");
+    let rec = recording(&dir);
+    let (grids, stats) = messages(&rec);
+    assert_eq!(grids.len(), 13);
+    let all = load(&rec, 0..usize::MAX).unwrap();
+    assert_eq!(all.t, stats.iter().map(|s| s.t).collect::<Vec<_>>());
+    assert_eq!(all.e, stats.iter().map(|s| s.e).collect::<Vec<_>>());
+    assert_eq!(
+        (all.n, all.kept.clone(), all.ending.clone()),
+        ([20, 12], 0..13, Ending::Finished)
+    );
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let concatenated: Vec<f32> = grids.iter().flat_map(|g| g.values.iter().copied()).collect();
+    assert_eq!(bits(&all.lambda3), bits(&concatenated));
+    let end = all.end.as_ref().expect("a finished run's end record");
+    assert_eq!((end["status"].as_str(), end["t_final"].as_str()), ("completed", "3"));
+
+    let some = load(&rec, 4..6).unwrap();
+    assert_eq!((some.kept, some.t.len()), (4..6, 13));
+    assert_eq!(bits(&some.lambda3), bits(&concatenated[4 * 240..6 * 240]));
+    let none = load(&rec, 0..0).unwrap();
+    assert!(none.lambda3.is_empty() && none.t == all.t && none.end == all.end);
+    // asked past the end: what there is
+    assert_eq!(load(&rec, 12..20).unwrap().kept, 12..13);
+}
+
+#[test]
+fn an_unfinished_recording_loads_to_its_last_whole_chunk_and_a_corrupt_one_is_refused() {
+    let dir = scratch("loaded-cut");
+    let rec = recording(&dir);
+    let data = std::fs::read(&rec).unwrap();
+    let whole = load(&rec, 0..usize::MAX).unwrap();
+
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &data[..data.len() / 2]).unwrap();
+    let part = load(&cut, 0..usize::MAX).unwrap();
+    let k = part.t.len();
+    assert!(0 < k && k < 13, "{k} outputs");
+    assert!(matches!(part.ending, Ending::Unfinished { .. }) && part.end.is_none());
+    assert_eq!(part.lambda3, whole.lambda3[..k * 240]);
+
+    let mut damaged = data.clone();
+    let middle = damaged.len() / 2;
+    damaged[middle..middle + 64].fill(0);
+    let bad = dir.join("bad.mcap");
+    std::fs::write(&bad, &damaged).unwrap();
+    match load(&bad, 0..usize::MAX) {
+        Err(RecordError::Corrupt { path, .. }) => assert_eq!(path, bad),
+        other => panic!("a corrupt recording loaded: {other:?}"),
+    }
+}
