@@ -85,19 +85,25 @@ def test_an_exception_in_the_callback_is_raised_after_the_run(tmp_path):
 
 def test_keyboard_interrupt_stops_a_long_run_within_a_second(tmp_path):
     mcap = tmp_path / "long.mcap"
-    timer = threading.Timer(0.5, _thread.interrupt_main)
-    start = time.monotonic()
+    interrupted = []
+
+    def interrupt():
+        interrupted.append(time.monotonic())
+        _thread.interrupt_main()
+
+    # below the threshold at a constant field: the run would go on for minutes
+    timer = threading.Timer(0.5, interrupt)
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            thinning.run("creasing-spots", set={"grid.n": [64, 64], "time.t_end": 1e5}, mcap=mcap)
+            thinning.run("creasing-below", set={"grid.n": [64, 64], "time.t_end": 1e4}, mcap=mcap)
     finally:
         timer.cancel()
-    stopped = time.monotonic() - start
-    assert stopped < 1.5, f"stopped {stopped - 0.5:.3f} s after the interrupt"
+    stopped = time.monotonic() - interrupted[0]
+    assert stopped < 1.0, f"stopped {stopped:.3f} s after the interrupt"
     rec = thinning.Recording(mcap)
     assert rec.status == "interrupted"
-    assert len(rec) >= 1 and rec.times[-1] < 1e5
+    assert len(rec) >= 2 and 0.0 < rec.times[-1] < 1e4
 
 
 def test_bad_scenes_raise_scene_error_naming_the_key():

@@ -150,7 +150,8 @@ def run(scene="creasing-spots", set=None, mcap=None, overwrite=False, progress=F
     ``scene``: a built-in name (``scenes()``), a path, or TOML text. ``set``: a dict of dotted
     keys, ``{"grid.n": [64, 64], "time.t_end": 10.0}``, as ``--set`` (bad ones raise SceneError
     naming the key). ``mcap``: record the run there (else where the scene's ``output.mcap``
-    says; ``overwrite`` replaces an existing file). ``callback(t, e, field)`` is called at every
+    says; ``overwrite`` replaces an existing file; the scene's ``output.summary`` is not written:
+    the summary is what this returns). ``callback(t, e, field)`` is called at every
     ``every``-th output (default each) with lambda3 as a float64 array ``(ny, nx)``; returning
     False stops the run (status ``interrupted``). ``progress`` prints t and E at each output on
     stderr. The GIL is released while the run steps; Ctrl-C stops it before its next step,
