@@ -23,7 +23,8 @@ import numpy as np
 
 import thinning
 
-RUN = ["creasing-spots", {"grid.n": [128, 128]}, ["--set", "grid.n=[128,128]"]]
+# 2000 euler steps at 128^2 below the threshold: a run of a few seconds that ends the same each time
+RUN = ["creasing-below", {"time.t_end": 40.0}, ["--set", "time.t_end=40.0"]]
 # 100 outputs of 256^2: t = 0, 0.25, ..., 24.75 (below the threshold all along)
 RECORD = {"grid.n": [256, 256], "time.t_end": 24.75}
 
