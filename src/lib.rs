@@ -13,8 +13,9 @@
 //! validated into a problem), [`study`] (run time against error, stress sweeps, the transform
 //! timing harness, parameter sweeps, the calibration of a material), [`report`] (the studies'
 //! files: a sweep's directory and phase maps, work-precision ladders, calibration data and
-//! figures), [`record`] (MCAP recordings of runs, read back and rendered); the command line is
-//! the binary's (`src/cli`).
+//! figures; the linear theory's reports of one film), [`record`] (MCAP recordings of runs, read
+//! back and rendered; a run with its recorder); above them all, the command line (the binary's
+//! `src/cli`) and the Python module (`python/`).
 //!
 //! # Example
 //!

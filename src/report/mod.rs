@@ -1,4 +1,5 @@
-//! The files of the studies ([`crate::study`]), read and written in the formats of [`crate::io`]:
+//! The files and reports of the studies ([`crate::study`]) and of the linear theory, read and
+//! written in the formats of [`crate::io`]:
 //!
 //! - [`sweep_dir`]: a sweep's directory: its runs' files and the results table;
 //! - [`results`]: that results table read back;
