@@ -1,4 +1,5 @@
-//! The files of the studies ([`crate::study`]), read and written in the formats of [`crate::io`]:
+//! The files and reports of the studies ([`crate::study`]) and of the linear theory, read and
+//! written in the formats of [`crate::io`]:
 //!
 //! - [`sweep_dir`]: a sweep's directory: its runs' files and the results table;
 //! - [`results`]: that results table read back;
@@ -6,10 +7,12 @@
 //!   [`phase_map_plot`], its plot;
 //! - [`work_precision`]: a work-precision ladder as CSV and as a log-log plot;
 //! - [`fit_data`]: the measured points of a material calibration, read from CSV;
-//! - [`fit_figure`]: a calibration's data beside its fitted branches, as a figure.
+//! - [`fit_figure`]: a calibration's data beside its fitted branches, as a figure;
+//! - [`linear`]: the linear theory's reports of one film: its threshold, its precursor at a field.
 
 pub mod fit_data;
 pub mod fit_figure;
+pub mod linear;
 pub mod phase_map;
 pub mod phase_map_plot;
 pub mod results;
