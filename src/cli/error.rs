@@ -11,6 +11,7 @@ use thinning::model::ModelError;
 use thinning::record::RecordError;
 use thinning::report::fit_data::FitDataError;
 use thinning::report::linear::LinearError;
+use thinning::report::sweep_run::SweepRunError;
 use thiserror::Error;
 
 /// Anything a subcommand can fail with.
@@ -173,6 +174,22 @@ pub(crate) enum CliError {
     /// each reported on its own line ([`CliError::each`]); never empty.
     #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("; "))]
     All(Vec<CliError>),
+}
+
+impl From<SweepRunError> for CliError {
+    /// The error of a sweep run into its directory, as the command's own.
+    fn from(e: SweepRunError) -> Self {
+        match e {
+            SweepRunError::ReadSweep { path, source } => CliError::ReadSweep { path, source },
+            SweepRunError::OutputDir { path, source } => CliError::OutputDir { path, source },
+            e @ SweepRunError::OtherSweep { .. } => CliError::Usage(e.to_string()),
+            SweepRunError::Write { path, source } => CliError::Write { path, source },
+            SweepRunError::Json(e) => CliError::Json(e),
+            SweepRunError::RunAt { run, source } => CliError::RunAt { run, source },
+            SweepRunError::Sweep(e) => CliError::Sweep(e),
+            SweepRunError::Dir(e) => CliError::SweepDir(e),
+        }
+    }
 }
 
 impl CliError {

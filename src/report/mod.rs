@@ -2,6 +2,7 @@
 //! written in the formats of [`crate::io`]:
 //!
 //! - [`sweep_dir`]: a sweep's directory: its runs' files and the results table;
+//! - [`sweep_run`]: a sweep run into that directory, resumable, its runs several at once;
 //! - [`results`]: that results table read back;
 //! - [`phase_map`]: a sweep's runs over two coordinates, coloured by a column of the table, and
 //!   [`phase_map_plot`], its plot;
@@ -17,4 +18,5 @@ pub mod phase_map;
 pub mod phase_map_plot;
 pub mod results;
 pub mod sweep_dir;
+pub mod sweep_run;
 pub mod work_precision;

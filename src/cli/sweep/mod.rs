@@ -11,16 +11,15 @@ mod run;
 mod slurm;
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use clap::{Args, Subcommand};
 use rayon::ThreadPoolBuilder;
 use thinning::engine::memory::{bytes, Limit};
-use thinning::io::atomic::{create_dirs, write_atomic};
-use thinning::report::sweep_dir::{run_path, DirLock, RunFile, LOCK_FILE, RUNS_DIR, SWEEP_FILE};
+use thinning::report::sweep_dir::{run_path, DirLock, RunFile, LOCK_FILE};
+use thinning::report::sweep_run;
 use thinning::run::Status;
-use thinning::scene::built_in;
-use thinning::study::sweep::{Sweep, SweepFile};
+use thinning::study::sweep::Sweep;
 
 use super::CliError;
 
@@ -91,26 +90,10 @@ pub(crate) fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<u8, CliError>
     }
 }
 
-/// The sweep of the file `path`, its scene resolved: the inline `scene_text`, else a scene
-/// file at `scene` relative to the sweep file's directory, else the built-in scene of that name;
-/// its runs counted, within `max_runs` (`--max-runs`) where given, else the file's own limit.
+/// The sweep of the file `path` ([`thinning::report::sweep_run::load`]), a scene file beside it
+/// read as `thinning run` reads one; its runs within `max_runs` (`--max-runs`) where given.
 fn load(path: &Path, max_runs: Option<usize>) -> Result<Sweep, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|source| CliError::ReadSweep {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let file = SweepFile::parse(&text).map_err(|e| e.in_file(path))?;
-    let scene_text = match &file.scene_text {
-        Some(text) => text.clone(),
-        None => {
-            let beside = path.parent().unwrap_or(Path::new("")).join(&file.scene);
-            match built_in(&file.scene) {
-                Some(text) if !beside.is_file() => text.to_string(),
-                _ => super::run::scene_text(&beside)?,
-            }
-        }
-    };
-    Ok(file.with_scene(scene_text, max_runs)?)
+    sweep_run::load(path, max_runs, &super::run::scene_text)
 }
 
 /// The share of `memory` that each of `jobs` runs at once may use.
@@ -141,47 +124,16 @@ fn validate(sweep: &Sweep, memory: Limit, jobs: usize, cores: usize) -> Result<L
     Ok(share)
 }
 
-/// Make the sweep's directory `dir` (with runs/) ready for `sweep`, under its lock (held, shared,
-/// until the returned lock is dropped): its sweep.toml written, or, where there is one, the
-/// same sweep (else an error: the directory holds another sweep's runs). The definition is
-/// settled under the lock, so of two sweeps started into one directory at once the second is
-/// refused before it runs anything, and the processes of one sweep hold it side by side.
+/// Make the sweep's directory `dir` ready for `sweep` under its lock
+/// ([`thinning::report::sweep_run::prepare`]), warning on stderr where it cannot be locked.
 fn prepare(dir: &Path, sweep: &Sweep, sweep_path: &Path) -> Result<DirLock, CliError> {
-    let unwritable = |path: PathBuf| move |source| CliError::OutputDir { path, source };
-    create_dirs(&dir.join(RUNS_DIR)).map_err(unwritable(dir.join(RUNS_DIR)))?;
-    let lock = DirLock::take(dir)?;
-    if let Some(e) = lock.unlocked() {
+    sweep_run::prepare(dir, (sweep, sweep_path), &super::run::scene_text, &mut |e| {
         eprintln!(
             "warning: '{}' cannot be locked ({e}): sweeps started into '{}' at the same time are not kept apart",
             dir.join(LOCK_FILE).display(),
             dir.display()
         );
-    }
-    settle(dir, sweep, sweep_path)?;
-    lock.share()?;
-    Ok(lock)
-}
-
-/// Write DIR/sweep.toml, or check that the one there is `sweep`'s (the caller holds the lock).
-fn settle(dir: &Path, sweep: &Sweep, sweep_path: &Path) -> Result<(), CliError> {
-    let file = dir.join(SWEEP_FILE);
-    if file.exists() {
-        let there = load(&file, sweep.max_runs)?;
-        if let Some(part) = there.differs_from(sweep) {
-            return Err(CliError::Usage(format!(
-                "--out '{}' holds another sweep: its {SWEEP_FILE} is not the sweep of '{}' \
-                 (its {part} differs); give another directory",
-                dir.display(),
-                sweep_path.display()
-            )));
-        }
-        return Ok(());
-    }
-    let text = format!(
-        "# the sweep of this directory's runs, its scene inline (written by `thinning sweep`)\n{}",
-        sweep.to_toml()
-    );
-    write_atomic(&file, text.as_bytes()).map_err(|source| CliError::Write { path: file, source })
+    })
 }
 
 /// Name the runs of `present` (of `of` runs) that ended `failed` on stderr; the exit code: 1

@@ -25,20 +25,14 @@
 //! says so); a run the library refused in its middle writes no file and makes the exit code 1.
 
 use std::io::{IsTerminal, Write};
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, PoisonError};
 use std::time::Duration;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use thinning::engine::memory::Limit;
-use thinning::io::atomic::write_atomic;
-use thinning::report::sweep_dir::{
-    read_run, read_runs, run_json, run_path, write_results, Claim, Claimed, DirLock, Found, RESULTS_FILE,
-};
-use thinning::run::{Problem, Status};
-use thinning::study::sweep::{execute, threads_per_run, Shard, Sweep};
+use thinning::report::sweep_dir::{read_runs, run_path, write_results, RESULTS_FILE};
+use thinning::report::sweep_run::{self, Place, Step, SweepRunError, Tally};
+use thinning::study::sweep::{threads_per_run, Shard, Sweep};
 
 use super::super::paths::{self, Named};
 use super::super::{memory, signals, CliError};
@@ -142,165 +136,42 @@ fn progress(runs: usize, quiet: bool) -> Option<ProgressBar> {
     Some(bar)
 }
 
-/// What the runs of this process came to.
-#[derive(Default)]
-struct Tally {
-    /// runs that ended and wrote their file
-    written: usize,
-    /// of which ended `failed`
-    failed: usize,
-    /// runs whose file another process wrote while this one ran
-    elsewhere: usize,
-    /// runs that wrote no file (refused in their middle, or the file could not be written)
-    errors: Vec<CliError>,
-}
-
-impl Tally {
-    /// Count a run that `ended` (its status and wall time, or why it wrote no file), naming it
-    /// on stderr where `log`; whether to go on (not after a file that cannot be written: the
-    /// next one would not be either).
-    fn count(
-        &mut self,
-        index: usize,
-        ended: Result<(Status, f64), CliError>,
-        pending: usize,
-        log: bool,
-    ) -> ControlFlow<()> {
-        if log {
-            let what = match &ended {
-                Ok((status, seconds)) => format!("{status} in {seconds:.1} s"),
-                Err(_) => "not written".to_string(),
-            };
-            let k = self.written + self.errors.len() + 1;
-            eprintln!("run {index:05} {what} ({k} of {pending})");
-        }
-        match ended {
-            Ok((status, _)) => {
-                self.written += 1;
-                self.failed += usize::from(status == Status::Failed);
-                ControlFlow::Continue(())
-            }
-            Err(e @ CliError::Write { .. }) => {
-                self.errors.push(e);
-                ControlFlow::Break(())
-            }
-            Err(e) => {
-                self.errors.push(e);
-                ControlFlow::Continue(())
-            }
-        }
-    }
-}
-
-/// What the workers found of the runs they came to, besides the runs they ran.
-#[derive(Default)]
-struct Skipped {
-    /// runs another process was running
-    busy: Vec<usize>,
-    /// runs whose file another process had written
-    elsewhere: usize,
-    /// the first run that could not be claimed or made; no run starts after it
-    error: Option<CliError>,
-}
-
-/// Where a pass over the runs reads and writes: the sweep, its directory and its lock, and each
-/// run's share of the memory.
-struct Place<'a> {
-    dir: &'a Path,
-    sweep: &'a Sweep,
-    lock: &'a DirLock,
-    memory: Limit,
-}
-
-impl Place<'_> {
-    /// The problem of run `run` and its claim, if this process is to run it: not while another
-    /// process runs it (noted in `skipped`, or, where `wait`, waited for), nor once its file is
-    /// there.
-    fn start(&self, run: usize, wait: bool, skipped: &Mutex<Skipped>) -> Option<(Problem, Claim)> {
-        let skipped = || skipped.lock().unwrap_or_else(PoisonError::into_inner);
-        if skipped().error.is_some() {
-            return None;
-        }
-        let made = self.claim(run, wait).and_then(|claimed| match claimed {
-            Claimed::Mine(claim) => Ok(Some((self.sweep.problem(run, self.memory)?, claim))),
-            Claimed::Busy => {
-                skipped().busy.push(run);
-                Ok(None)
-            }
-            Claimed::Done(_) => {
-                skipped().elsewhere += 1;
-                Ok(None)
-            }
-        });
-        made.unwrap_or_else(|e| {
-            skipped().error.get_or_insert(e);
-            None
-        })
-    }
-
-    /// The claim of run `run`; where `wait`, none is busy: it is tried again every 0.1 s until
-    /// its process lets go of it (or a signal arrives).
-    fn claim(&self, run: usize, wait: bool) -> Result<Claimed, CliError> {
-        loop {
-            match self.lock.claim(self.dir, self.sweep, run)? {
-                Claimed::Busy if wait && !signals::interrupted() => std::thread::sleep(Duration::from_millis(100)),
-                claimed => return Ok(claimed),
-            }
-        }
-    }
-}
-
-/// Run `pending`, `jobs` at once on `threads` threads each, writing each run's file into the
-/// sweep's directory as it ends; a run stopped by a signal keeps nothing. The runs another
-/// process is running are skipped, then waited for, and run where their file is not there when
-/// their process lets go of them.
+/// Run `pending` ([`Place::execute_runs`]), showing a bar over them or, where there is none and
+/// not `quiet`, a line per ended run on stderr (a log, e.g. Slurm's).
 fn execute_runs(
     place: &Place,
     pending: &[usize],
-    (jobs, threads): (usize, usize),
+    jobs_threads: (usize, usize),
     quiet: bool,
 ) -> Result<Tally, CliError> {
     let bar = progress(pending.len(), quiet);
-    // one line per ended run where there is no bar (a log, e.g. Slurm's)
     let log = bar.is_none() && !quiet;
-    let mut tally = Tally::default();
-    let mut todo = pending.to_vec();
-    for wait in [false, true] {
-        let skipped = Mutex::new(Skipped::default());
-        let start = |run| place.start(run, wait, &skipped);
-        // the claim of each run is let go of once its file is written, or it wrote none
-        execute(
-            &todo,
-            (jobs, threads),
-            &signals::interrupted,
-            &start,
-            &mut |index, result, _claim| {
-                let ended = match result {
-                    // stopped by a signal: nothing of it is kept
-                    Ok(summary) if summary.status == Status::Interrupted => return ControlFlow::Continue(()),
-                    Ok(summary) => write_run(place.dir, place.sweep, index, &summary)
-                        .map(|()| (summary.status, summary.wall_seconds)),
-                    Err(e) => Err(CliError::RunAt { run: index, source: e }),
-                };
-                let go_on = tally.count(index, ended, pending.len(), log);
+    let tally = place.execute_runs(
+        pending,
+        jobs_threads,
+        &signals::interrupted,
+        &mut |step, tally| match step {
+            Step::Ended { index, written } => {
+                if log {
+                    let what = match written {
+                        Some((status, seconds)) => format!("{status} in {seconds:.1} s"),
+                        None => "not written".to_string(),
+                    };
+                    let k = tally.written + tally.errors.len();
+                    eprintln!("run {index:05} {what} ({k} of {})", pending.len());
+                }
                 if let Some(b) = &bar {
                     b.inc(1);
                     b.set_message(format!("{} failed", tally.failed + tally.errors.len()));
                 }
-                go_on
-            },
-        )?;
-        let skipped = skipped.into_inner().unwrap_or_else(|e| e.into_inner());
-        tally.elsewhere += skipped.elsewhere;
-        if let Some(b) = &bar {
-            b.inc(skipped.elsewhere as u64);
-        }
-        tally.errors.extend(skipped.error);
-        todo = skipped.busy;
-        if todo.is_empty() || signals::interrupted() || !tally.errors.is_empty() {
-            break;
-        }
-    }
+            }
+            Step::Elsewhere(n) => {
+                if let Some(b) = &bar {
+                    b.inc(n as u64);
+                }
+            }
+        },
+    )?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -371,21 +242,10 @@ pub(crate) fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     finish(tally.errors, code)
 }
 
-/// The runs of `mine` without their file in `dir`, or whose file does not parse (named once on
-/// stderr: the rerun replaces it).
+/// The runs of `mine` not done ([`sweep_run::not_done`]), those whose file does not parse named
+/// once on stderr (the rerun replaces it).
 fn not_done(dir: &Path, sweep: &Sweep, mine: &[usize]) -> Result<Vec<usize>, CliError> {
-    let mut pending = Vec::new();
-    let mut broken = Vec::new();
-    for &run in mine {
-        match read_run(dir, sweep, run)? {
-            Found::Present(_) => {}
-            Found::Missing => pending.push(run),
-            Found::Broken(message) => {
-                pending.push(run);
-                broken.push((run, message));
-            }
-        }
-    }
+    let sweep_run::NotDone { pending, broken } = sweep_run::not_done(dir, sweep, mine)?;
     if let Some((first, message)) = broken.first() {
         let runs: Vec<usize> = broken.iter().map(|b| b.0).collect();
         eprintln!(
@@ -398,19 +258,12 @@ fn not_done(dir: &Path, sweep: &Sweep, mine: &[usize]) -> Result<Vec<usize>, Cli
 }
 
 /// The exit `code`, or the errors of the runs that wrote no file.
-fn finish(errors: Vec<CliError>, code: u8) -> Result<u8, CliError> {
+fn finish(errors: Vec<SweepRunError>, code: u8) -> Result<u8, CliError> {
     if errors.is_empty() {
         Ok(code)
     } else {
-        Err(CliError::all(errors))
+        Err(CliError::all(errors.into_iter().map(CliError::from).collect()))
     }
-}
-
-/// Write the file of run `index`, ended with `summary`.
-fn write_run(dir: &Path, sweep: &Sweep, index: usize, summary: &thinning::run::Summary) -> Result<(), CliError> {
-    let path = run_path(dir, index);
-    let json = run_json(sweep, index, summary)?;
-    write_atomic(&path, json.as_bytes()).map_err(|source| CliError::Write { path, source })
 }
 
 #[cfg(test)]
