@@ -1,12 +1,14 @@
 //! `import thinning`: the library from Python. The native part, `thinning._thinning`: the linear
 //! theory's reports and the runs as the CLI's JSON text (the package's `__init__.py` parses it,
 //! so that the dicts are the CLI's `--json` output to the bit, non-finite numbers as `None`),
-//! the fields of a run and of a recording as numpy arrays, and the errors as exceptions.
+//! the fields of a run and of a recording as numpy arrays, sweeps run into their directories, and
+//! the errors as exceptions.
 
 mod linear;
 mod recording;
 mod results;
 mod run;
+mod sweep;
 
 use std::fmt::Display;
 
@@ -71,6 +73,7 @@ fn _thinning(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::scenes, m)?)?;
     m.add_function(wrap_pyfunction!(run::scene_text, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(results::read_results, m)?)?;
     m.add_class::<recording::Recording>()?;
     Ok(())

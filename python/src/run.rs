@@ -1,8 +1,8 @@
 //! `scenes`, `scene_text` and `run`: a scene parsed as `thinning run` parses it, run on a pool of
 //! its own with the GIL released, recorded where asked, each output handed to a Python callback.
 //!
-//! Ctrl-C: the run steps on a worker of the pool while the calling (main) thread waits for it,
-//! taking the GIL every [`SIGNAL_POLL`] to let Python's signal handlers run
+//! Ctrl-C: the run steps on a worker of the pool while the calling (main) thread waits for it
+//! ([`waiting`]), taking the GIL every [`SIGNAL_POLL`] to let Python's signal handlers run
 //! (`Python::check_signals`); a KeyboardInterrupt (or any exception a handler raises) stops the
 //! run before its next step, the recording is finished, and then the exception is raised.
 
@@ -50,8 +50,9 @@ pub(crate) fn scene_text(name: &str) -> PyResult<&'static str> {
 
 /// The exception that stops the run, if any: the first one kept.
 #[derive(Default)]
-struct Stop {
-    asked: AtomicBool,
+pub(crate) struct Stop {
+    /// whether one was raised: the work stops before its next step
+    pub(crate) asked: AtomicBool,
     error: Mutex<Option<PyErr>>,
 }
 
@@ -64,9 +65,33 @@ impl Stop {
         self.asked.store(true, Ordering::SeqCst);
     }
 
-    fn taken(&self) -> Option<PyErr> {
+    pub(crate) fn taken(&self) -> Option<PyErr> {
         self.error.lock().unwrap_or_else(PoisonError::into_inner).take()
     }
+}
+
+/// Do `work` on a thread of its own while this one (without the GIL) waits for it, taking the
+/// GIL every [`SIGNAL_POLL`] to let Python's signal handlers run; an exception they raise is
+/// kept in `stop`, which `work` is to heed.
+pub(crate) fn waiting<T: Send>(stop: &Stop, work: impl FnOnce() -> T + Send) -> T {
+    let (done, wait) = channel();
+    std::thread::scope(|s| {
+        s.spawn(move || {
+            // a closed channel: the waiting thread is gone, and nobody wants the result
+            let _ = done.send(work());
+        });
+        loop {
+            match wait.recv_timeout(SIGNAL_POLL) {
+                Ok(result) => return result,
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(e) = Python::with_gil(|py| py.check_signals()) {
+                        stop.raise(e);
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => panic!("the worker ended without a result"),
+            }
+        }
+    })
 }
 
 /// Hand output `f` to `callback(t, e, field)`, `field` a float64 array `(ny, nx)`; `False` from it
@@ -119,11 +144,11 @@ pub(crate) fn run(
         .map_err(recording_error)?;
     let stop = Stop::default();
     let pool = rayon::ThreadPoolBuilder::new().build().map_err(runtime_error)?;
+    let (problem, stop) = (&scene.problem, &stop);
     let RecordedRun { result, recorded } = py.allow_threads(|| {
-        let (done, wait) = channel();
-        let (problem, stop) = (&scene.problem, &stop);
-        pool.in_place_scope(|s| {
-            s.spawn(move |_| {
+        waiting(stop, move || {
+            // on a worker of the pool: the run's parallel work stays in it
+            pool.install(move || {
                 let mut seen = 0usize;
                 let observer = &mut |f: &Frame<'_>| {
                     seen += 1;
@@ -133,20 +158,8 @@ pub(crate) fn run(
                     }
                 };
                 let interrupted = || stop.asked.load(Ordering::SeqCst);
-                // a closed channel: the waiting thread is gone, and nobody wants the result
-                let _ = done.send(run_recorded(problem, recorder, observer, &interrupted));
-            });
-            loop {
-                match wait.recv_timeout(SIGNAL_POLL) {
-                    Ok(run) => return run,
-                    Err(RecvTimeoutError::Timeout) => {
-                        if let Err(e) = Python::with_gil(|py| py.check_signals()) {
-                            stop.raise(e);
-                        }
-                    }
-                    Err(RecvTimeoutError::Disconnected) => panic!("the run's worker ended without a result"),
-                }
-            }
+                run_recorded(problem, recorder, observer, &interrupted)
+            })
         })
     });
     if let Some(e) = stop.taken() {

@@ -1,8 +1,8 @@
 """Catastrophic thinning of dielectric elastomer films, from Python.
 
 The linear theory (``threshold``, ``table``, ``precursor``, ``curve``), the built-in scenes
-(``scenes``, ``scene_text``), runs (``run``) and their recordings (``Recording``), and sweeps'
-results (``read_results``): the engine of the ``thinning`` command, called in-process. The dicts
+(``scenes``, ``scene_text``), runs (``run``) and their recordings (``Recording``), and sweeps
+and their results (``sweep``, ``read_results``): the engine of the ``thinning`` command, called in-process. The dicts
 returned are the command's ``--json`` output (numbers that are not finite are ``None``, as
 ``null`` there); the series of a run and the fields are numpy arrays.
 """
@@ -27,6 +27,7 @@ __all__ = [
     "scene_text",
     "run",
     "Recording",
+    "sweep",
     "read_results",
 ]
 
@@ -182,6 +183,22 @@ def _column(values):
         return _np.asarray([_np.nan if v == "" else float(v) for v in values], dtype=_np.float64)
     except ValueError:
         return list(values)
+
+
+def sweep(sweep_file, out, jobs=None):
+    """Run the sweep of the file ``sweep_file`` into the directory ``out``, as ``thinning sweep
+    SWEEP --out OUT --jobs J`` does (the directory's lock; the runs whose file is there are not
+    run again; ``results.csv`` written atomically once every run is); ``jobs`` runs at once
+    (default 1), each on its share of the cores. Returns ``read_results(out)``.
+
+    A bad sweep or scene raises SceneError naming the key (and the file); a file that cannot
+    be read or written, OSError; a run that fails in its middle, RuntimeError (after the table
+    is written). The GIL is released while the runs step; Ctrl-C stops the runs in progress
+    before their next step (they write nothing: calling again resumes) and raises
+    KeyboardInterrupt. No run's memory is checked (as ``run``, unlike the command).
+    """
+    _thinning.sweep(_os.fspath(sweep_file), _os.fspath(out), None if jobs is None else int(jobs))
+    return read_results(out)
 
 
 def read_results(dir):
