@@ -10,8 +10,7 @@ use std::sync::atomic::Ordering;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use thinning::engine::memory::Limit;
-use thinning::io::atomic::write_atomic;
-use thinning::report::sweep_dir::{read_runs, write_results, SweepDirError, RESULTS_FILE};
+use thinning::report::sweep_dir::{read_runs, SweepDirError, RESULTS_FILE};
 use thinning::report::sweep_run::{self, Place, SweepRunError};
 use thinning::scene::{built_in, BUILT_IN};
 use thinning::study::sweep::{threads_per_run, Sweep};
@@ -95,11 +94,7 @@ fn run_sweep(file: &Path, dir: &Path, jobs: usize, stop: &Stop) -> Result<(), Fa
         return Ok(());
     }
     let runs = read_runs(dir, &sweep, all).map_err(SweepRunError::Dir)?;
-    let results = dir.join(RESULTS_FILE);
-    let mut csv = Vec::new();
-    write_results(&sweep, &runs.present, &mut csv)
-        .and_then(|_| write_atomic(&results, &csv))
-        .map_err(|source| SweepRunError::Write { path: results, source })?;
+    sweep_run::write_table(&dir.join(RESULTS_FILE), &sweep, &runs.present)?;
     match tally.errors.into_iter().next() {
         Some(e) => Err(e.into()),
         None => Ok(()),

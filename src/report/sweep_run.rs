@@ -2,7 +2,7 @@
 //! ([`load`]), the directory made ready under its lock ([`prepare`]), the runs not done found
 //! ([`not_done`]), then each run claimed, run unless another process runs it or its file is
 //! there, and its file written (atomically) as it ends ([`Place::execute_runs`]); a run stopped
-//! by `interrupted` keeps nothing. What each ended run came to is handed to the caller's
+//! by `interrupted` keeps nothing; then the results table, written atomically ([`write_table`]). What each ended run came to is handed to the caller's
 //! `progress` (a bar, a log line): nothing is printed here.
 
 use std::ops::ControlFlow;
@@ -16,7 +16,8 @@ use thiserror::Error;
 use crate::engine::memory::Limit;
 use crate::io::atomic::{create_dirs, write_atomic};
 use crate::report::sweep_dir::{
-    read_run, run_json, run_path, Claim, Claimed, DirLock, Found, SweepDirError, RUNS_DIR, SWEEP_FILE,
+    read_run, run_json, run_path, write_results, Claim, Claimed, DirLock, Found, RunFile, SweepDirError, RUNS_DIR,
+    SWEEP_FILE,
 };
 use crate::run::{Problem, RunError, Status, Summary};
 use crate::scene::built_in;
@@ -356,4 +357,44 @@ fn settle<E: From<SweepRunError>>(
         sweep.to_toml()
     );
     write_atomic(&file, text.as_bytes()).map_err(|source| SweepRunError::Write { path: file, source }.into())
+}
+
+/// Write the results table `path` of `sweep` from the runs `present` ([`write_results`]) at
+/// once, replacing the file whole; its rows.
+pub fn write_table(path: &Path, sweep: &Sweep, present: &[RunFile]) -> Result<usize, SweepRunError> {
+    let mut csv = Vec::new();
+    let written = write_results(sweep, present, &mut csv).and_then(|rows| write_atomic(path, &csv).map(|()| rows));
+    written.map_err(|source| SweepRunError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_table_is_written_whole_or_names_its_file() {
+        let file =
+            SweepFile::parse("scene = \"creasing-spots\"\n[[axis]]\nkey = \"film.beta\"\nvalues = [1e-3]\n").unwrap();
+        let sweep = file
+            .with_scene(built_in("creasing-spots").unwrap().to_string(), None)
+            .unwrap();
+        let dir = std::env::temp_dir().join(format!("thinning-sweep-run-{}", std::process::id()));
+        create_dirs(&dir).unwrap();
+        let path = dir.join("results.csv");
+        assert_eq!(write_table(&path, &sweep, &[]).unwrap(), 0);
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.starts_with("index,film.beta,status,"), "{text}");
+        let missing = dir.join("no-such-dir").join("results.csv");
+        let e = write_table(&missing, &sweep, &[]).unwrap_err();
+        assert!(matches!(e, SweepRunError::Write { .. }), "{e:?}");
+        assert!(
+            e.to_string()
+                .starts_with(&format!("cannot write '{}': ", missing.display())),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

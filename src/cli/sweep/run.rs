@@ -30,7 +30,7 @@ use std::time::Duration;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use thinning::report::sweep_dir::{read_runs, run_path, write_results, RESULTS_FILE};
+use thinning::report::sweep_dir::{read_runs, run_path, RESULTS_FILE};
 use thinning::report::sweep_run::{self, Place, Step, SweepRunError, Tally};
 use thinning::study::sweep::{threads_per_run, Shard, Sweep};
 
@@ -232,7 +232,7 @@ pub(crate) fn run(args: &RunArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     }
     let runs = read_runs(dir, &sweep, mine.iter().copied())?;
     if shard.is_whole() {
-        let rows = paths::write_csv(&results, |csv| write_results(&sweep, &runs.present, csv))?;
+        let rows = sweep_run::write_table(&results, &sweep, &runs.present)?;
         writeln!(out, "results    {} ({rows} rows)", results.display())?;
         if !runs.missing.is_empty() && tally.errors.is_empty() {
             writeln!(out, "missing    runs {}", ranges(&runs.missing))?;
