@@ -260,6 +260,11 @@ fn bad_units_are_refused_naming_the_key() {
     bad(r#"units.mu="40 psi""#, &["units.mu", "unknown unit 'psi'"]);
     bad("units.eps_r=-4.7", &["units.eps_r", "must be finite and > 0"]);
     bad(
+        r#"film.kappa="5 kPa""#,
+        &["film.kappa", "is dimensionless and takes a plain number"],
+    );
+    bad("units.mu=40000", &["units.mu", "takes a number with a unit"]);
+    bad(
         r#"units.relaxation_time="5 mm""#,
         &["units.relaxation_time", "is a length"],
     );

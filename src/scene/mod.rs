@@ -342,7 +342,8 @@ impl Scene {
         }
         let source =
             toml::to_string(&tree).map_err(|e| SceneError::Parse(Box::new(TomlError::unlocated(e.to_string()))))?;
-        let file: SceneFile = parse_toml(&source).map_err(|e| SceneError::Parse(Box::new(located_in(text, e))))?;
+        let file: SceneFile =
+            parse_toml(&source).map_err(|e| SceneError::Parse(Box::new(units::hint(located_in(text, e)))))?;
         let problem = file.validate(memory)?;
         Ok(Scene {
             problem,

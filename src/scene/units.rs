@@ -8,6 +8,7 @@ use std::fmt;
 use serde::de::{self, Visitor};
 use serde::{Deserialize, Deserializer};
 
+use crate::io::toml::TomlError;
 use crate::io::units::{read_quantity, Dimension, Units, Unreadable};
 
 use super::{invalid, SceneError};
@@ -49,6 +50,23 @@ impl<'de> Deserialize<'de> for Dimensional {
             }
         }
         deserializer.deserialize_any(Either)
+    }
+}
+
+/// `e`, a type error of a scene, with what the key takes where a unit is the likely slip: a string
+/// at a key of a plain number (only the keys of [`Dimensional`] take units), or a plain number at
+/// a `[units]` entry that needs one.
+pub(super) fn hint(e: TomlError) -> TomlError {
+    let why = if e.message.starts_with("invalid type: string") && e.message.ends_with("expected f64") {
+        format!(": {} is dimensionless and takes a plain number, without a unit", e.key)
+    } else if e.key.starts_with("units.") && e.message.ends_with("expected a string") {
+        format!(": {} takes a number with a unit, e.g. \"40 kPa\" or \"1 mm\"", e.key)
+    } else {
+        return e;
+    };
+    TomlError {
+        message: format!("{}{why}", e.message),
+        ..e
     }
 }
 
