@@ -58,7 +58,7 @@ fn export(rec: &Path, format: &str, out: &Path) -> String {
 }
 
 /// The grids and stats of a recording, through the library's reader.
-fn recorded(path: &Path) -> (Vec<GridField>, Vec<Stats>) {
+pub(crate) fn recorded(path: &Path) -> (Vec<GridField>, Vec<Stats>) {
     let (mut grids, mut stats) = (Vec::new(), Vec::new());
     read(path, |item| {
         match item {

@@ -3,14 +3,13 @@
 //! asked for, the end record; an unfinished recording up to its last whole chunk, a corrupt one
 //! refused.
 
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use crate::common::{ok, scratch};
+use crate::export::recorded;
 use thinning::record::export::load;
-use thinning::record::messages::{decode_grid, decode_stats, GridField, Stats};
 use thinning::record::reader::Ending;
-use thinning::record::{read, Item, RecordError, TOPIC_GRID, TOPIC_STATS};
+use thinning::record::RecordError;
 
 /// A 20 x 12 run to t = 3, an output every 0.25 (13 outputs), recorded to `dir`/run.mcap.
 fn recording(dir: &Path) -> PathBuf {
@@ -28,26 +27,11 @@ fn recording(dir: &Path) -> PathBuf {
     rec
 }
 
-/// The grids and stats of a recording, message by message through the reader.
-fn messages(path: &Path) -> (Vec<GridField>, Vec<Stats>) {
-    let (mut grids, mut stats) = (Vec::new(), Vec::new());
-    read(path, |item| {
-        match item {
-            Item::Message { topic, data, .. } if topic == TOPIC_GRID => grids.push(decode_grid(data).unwrap()),
-            Item::Message { topic, data, .. } if topic == TOPIC_STATS => stats.push(decode_stats(data).unwrap()),
-            _ => {}
-        }
-        ControlFlow::Continue(())
-    })
-    .unwrap();
-    (grids, stats)
-}
-
 #[test]
 fn a_loaded_recording_holds_its_messages_and_the_fields_asked_for() {
     let dir = scratch("loaded-whole");
     let rec = recording(&dir);
-    let (grids, stats) = messages(&rec);
+    let (grids, stats) = recorded(&rec);
     assert_eq!(grids.len(), 13);
     let all = load(&rec, 0..usize::MAX).unwrap();
     assert_eq!(all.t, stats.iter().map(|s| s.t).collect::<Vec<_>>());

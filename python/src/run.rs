@@ -16,7 +16,7 @@ use std::time::Duration;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use thinning::record::session::{run_recorded, RecordedRun};
+use thinning::record::recorded::{run_recorded, RecordedRun};
 use thinning::record::Recorder;
 use thinning::run::Frame;
 use thinning::scene::{built_in, Scene, BUILT_IN};

@@ -11,7 +11,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def cli():
     binary = pathlib.Path(os.environ.get("THINNING_BIN", ROOT / "target" / "release" / "thinning"))
     if not binary.is_file():

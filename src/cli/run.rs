@@ -25,7 +25,7 @@ use thinning::io::file_kind;
 use thinning::io::units::Units;
 use thinning::number::Num;
 use thinning::record::reader::scene_source;
-use thinning::record::session::{run_recorded, RecordedRun};
+use thinning::record::recorded::{run_recorded, RecordedRun};
 use thinning::record::Recorder;
 use thinning::run::resolution::RESOLVED_POINTS;
 use thinning::run::{Frame, Problem, Resolution, Status, Summary};

@@ -20,7 +20,7 @@
 //!
 //! Reading ([`reader`]) streams the file record by record with memory bounded by one chunk, and
 //! reads a file without its footer (a killed run) up to its last complete chunk.
-//! [`session`] runs a problem with its recorder.
+//! [`recorded`] runs a problem with its recorder.
 //! [`export`] writes a recording's outputs for numpy (`.npz`) and ParaView (`.vti`, `.pvd`).
 //! [`layout`](mod@layout) fits a Foxglove layout to a recording (the camera on its grid, colours
 //! over its lambda3 range).
@@ -31,8 +31,8 @@ pub mod inspect;
 pub mod layout;
 pub mod messages;
 pub mod reader;
+pub mod recorded;
 pub mod render;
-pub mod session;
 pub mod writer;
 
 use std::path::PathBuf;
