@@ -7,24 +7,46 @@ use std::path::{Path, PathBuf};
 
 use crate::common::{ok, scratch};
 use crate::export::recorded;
-use thinning::record::export::load;
+use thinning::record::export::{load, load_within};
+use thinning::record::messages::{decode_grid, decode_stats};
 use thinning::record::reader::Ending;
 use thinning::record::RecordError;
 
 /// A 20 x 12 run to t = 3, an output every 0.25 (13 outputs), recorded to `dir`/run.mcap.
 fn recording(dir: &Path) -> PathBuf {
+    recording_of(dir, "[20,12]", "3.0")
+}
+
+/// A run on a grid of `n` points to `t_end`, an output every 0.25, recorded to `dir`/run.mcap.
+fn recording_of(dir: &Path, n: &str, t_end: &str) -> PathBuf {
     let rec = dir.join("run.mcap");
+    let (n, t_end) = (format!("grid.n={n}"), format!("time.t_end={t_end}"));
     ok(&[
         "run",
         "--quiet",
         "--mcap",
         rec.to_str().unwrap(),
         "--set",
-        "grid.n=[20,12]",
+        &n,
         "--set",
-        "time.t_end=3.0",
+        &t_end,
     ]);
     rec
+}
+
+/// The `/lambda3` values and `/stats` t of every output, as mcap's own reader (a different
+/// implementation from ours: whole file in memory, chunks one at a time) yields them.
+fn by_mcap(bytes: &[u8]) -> (Vec<f32>, Vec<f64>) {
+    let (mut values, mut t) = (Vec::new(), Vec::new());
+    for message in mcap::MessageStream::new(bytes).unwrap() {
+        let message = message.unwrap();
+        match message.channel.topic.as_str() {
+            "/lambda3" => values.extend(decode_grid(&message.data).unwrap().values),
+            "/stats" => t.push(decode_stats(&message.data).unwrap().t),
+            _ => {}
+        }
+    }
+    (values, t)
 }
 
 #[test]
@@ -79,4 +101,47 @@ fn an_unfinished_recording_loads_to_its_last_whole_chunk_and_a_corrupt_one_is_re
         Err(RecordError::Corrupt { path, .. }) => assert_eq!(path, bad),
         other => panic!("a corrupt recording loaded: {other:?}"),
     }
+}
+
+#[test]
+fn a_recording_read_in_many_batches_equals_mcaps_own_reading_and_its_damage_is_placed() {
+    let dir = scratch("loaded-batches");
+    // 61 outputs of 128^2: 61 chunks of 112 KiB decompressed, read in batches of 0.5 to 2 MiB
+    let rec = recording_of(&dir, "[128,128]", "15.0");
+    let bytes = std::fs::read(&rec).unwrap();
+    let (values, t) = by_mcap(&bytes);
+    let all = load(&rec, 0..usize::MAX).unwrap();
+    assert_eq!((all.t.len(), &all.t), (61, &t));
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&all.lambda3), bits(&values));
+
+    // chunk k holds output k: zeros in chunk 40's compressed data stop the read there
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a finished file has a summary");
+    let chunk = &summary.chunk_indexes[40];
+    let mut damaged = bytes.clone();
+    let inside = chunk.chunk_start_offset as usize + 200;
+    damaged[inside..inside + 64].fill(0);
+    let bad = dir.join("bad.mcap");
+    std::fs::write(&bad, &damaged).unwrap();
+    match load(&bad, 0..usize::MAX) {
+        Err(RecordError::Corrupt { offset, outputs, .. }) => {
+            assert_eq!((offset, outputs), (chunk.chunk_start_offset, 40))
+        }
+        other => panic!("a corrupt recording loaded: {other:?}"),
+    }
+}
+
+#[test]
+fn fields_are_kept_whole_within_the_budget_and_not_at_all_past_it() {
+    let dir = scratch("loaded-budget");
+    let rec = recording(&dir);
+    let whole = load(&rec, 0..usize::MAX).unwrap();
+    // 13 outputs of 240 values
+    let fits = load_within(&rec, 13 * 240).unwrap();
+    assert_eq!((fits.kept.clone(), fits.lambda3.len()), (0..13, 13 * 240));
+    assert_eq!(fits.lambda3, whole.lambda3);
+    let over = load_within(&rec, 13 * 240 - 1).unwrap();
+    assert_eq!((over.kept, over.lambda3.len(), over.t), (0..0, 0, whole.t));
 }

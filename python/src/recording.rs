@@ -1,8 +1,10 @@
 //! `Recording(path)`: a recording's outputs as numpy arrays, read by the library's reader
-//! ([`thinning::record::export::load`], what `thinning export --format npz` writes). The times,
-//! fields E, scene and end record are read when it opens; the fields on the first use of
-//! `.fields` (all of them, kept) or one at a time with `.field(i)` (read again each call until
-//! `.fields` has been used).
+//! ([`thinning::record::export::load`], what `thinning export --format npz` writes). Opening
+//! reads the whole recording once: the times, fields E, scene and end record, and the fields
+//! when they total at most [`FIELDS_AT_OPEN`] values (then kept: `.fields` and `.field(i)`
+//! cost nothing more). The fields of a larger recording are read on the first use of `.fields`
+//! (all of them, kept) or one at a time by `.field(i)` (read again each call until `.fields`
+//! has been used).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -10,10 +12,13 @@ use std::path::PathBuf;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
-use thinning::record::export::load;
+use thinning::record::export::{load, load_within};
 use thinning::record::reader::scene_source;
 
 use crate::recording_error;
+
+/// The most field values (float32, 4 bytes each: 1 GiB) a recording's opening reads and keeps.
+const FIELDS_AT_OPEN: usize = 1 << 28;
 
 /// A recording of a run (MCAP), read with the library's reader: an unfinished one up to its
 /// last whole chunk, a corrupt one (or a file that is not a thinning recording) raises
@@ -36,9 +41,19 @@ impl Recording {
         let (scene, loaded) = py
             .allow_threads(|| {
                 let scene = scene_source(&path)?;
-                load(&path, 0..0).map(|l| (scene, l))
+                load_within(&path, FIELDS_AT_OPEN).map(|l| (scene, l))
             })
             .map_err(recording_error)?;
+        let [nx, ny] = loaded.n;
+        let count = loaded.t.len();
+        let fields = match loaded.kept.len() == count {
+            true => Some(
+                PyArray1::from_vec(py, loaded.lambda3)
+                    .reshape([count, ny, nx])?
+                    .unbind(),
+            ),
+            false => None,
+        };
         Ok(Recording {
             path,
             t: loaded.t,
@@ -46,7 +61,7 @@ impl Recording {
             n: loaded.n,
             scene,
             end: loaded.end,
-            fields: None,
+            fields,
         })
     }
 
@@ -62,7 +77,8 @@ impl Recording {
         PyArray1::from_slice(py, &self.e)
     }
 
-    /// Every output's lambda3, float32 `(outputs, ny, nx)`: read whole on first use, then kept.
+    /// Every output's lambda3, float32 `(outputs, ny, nx)`: read when the recording opened if they
+    /// total at most 1 GiB, else on first use, then kept.
     #[getter]
     fn fields<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f32>>> {
         if let Some(f) = &self.fields {

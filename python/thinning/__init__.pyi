@@ -82,8 +82,9 @@ def run(
 
 class Recording:
     """A recording of a run, read with the library's reader (unfinished: up to its last whole
-    chunk; corrupt: RecordingError). Times, E, scene and end record are read on opening; the
-    fields on first use of `fields` (all, then kept) or one by one with `field(i)`."""
+    chunk; corrupt: RecordingError). Opening reads the whole recording once: times, E, scene,
+    end record, and the fields when they total at most 1 GiB (then kept). A larger recording's
+    fields are read on first use of `fields` (all, then kept) or one by one with `field(i)`."""
 
     def __init__(self, path: Path) -> None: ...
     @property

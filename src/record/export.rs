@@ -25,7 +25,7 @@ use std::io::Write as _;
 use std::ops::{ControlFlow, Range};
 use std::path::{Path, PathBuf};
 
-use super::messages::{decode_grid, decode_stats, GridField, Stats, FIELD, GRID_ORIGIN};
+use super::messages::{decode_grid_into, decode_stats, GridField, Stats, FIELD, GRID_ORIGIN};
 use super::reader::{read, scene_source, Ending, Item, Provenance};
 use super::{RecordError, META_END, TOPIC_GRID, TOPIC_STATS};
 use crate::engine::memory::Limit;
@@ -87,6 +87,11 @@ fn frames(
     let mut stats_read = 0;
     let mut provenance = Provenance::default();
     let mut error = None;
+    let mut field = GridField {
+        n: [0, 0],
+        cell_size: [0.0, 0.0],
+        values: Vec::new(),
+    };
     let ending = read(path, |item| {
         let step = provenance.see(&item, path).and_then(|()| match item {
             Item::Message { topic, log_time, data } if topic == TOPIC_STATS => {
@@ -97,7 +102,7 @@ fn frames(
             }
             Item::Message { topic, log_time, data } if topic == TOPIC_GRID => {
                 let k = outputs.count;
-                let field = decode_grid(data).map_err(|e| e.at(path, k as u64, log_time))?;
+                decode_grid_into(data.clone(), &mut field).map_err(|e| e.at(path, k as u64, log_time))?;
                 let grid = (field.n, field.cell_size);
                 if *outputs.grid.get_or_insert(grid) != grid {
                     let (n, cell) = outputs.grid.expect("set above");
@@ -275,12 +280,26 @@ pub struct Loaded {
 /// `0..usize::MAX`: all). A corrupt recording is an error, as is an MCAP file that
 /// is not a thinning recording; an unfinished one reads up to its last whole chunk.
 pub fn load(path: &Path, keep: Range<usize>) -> Result<Loaded, RecordError> {
+    load_kept(path, keep, usize::MAX)
+}
+
+/// Read the recording at `path` as [`load`] does, keeping every output's field if they total at
+/// most `max_values` values, none otherwise (`kept` is then empty).
+pub fn load_within(path: &Path, max_values: usize) -> Result<Loaded, RecordError> {
+    load_kept(path, 0..usize::MAX, max_values)
+}
+
+fn load_kept(path: &Path, mut keep: Range<usize>, max_values: usize) -> Result<Loaded, RecordError> {
     let (mut t, mut e, mut lambda3) = (Vec::new(), Vec::new(), Vec::new());
     let (outputs, ending) = frames(path, usize::MAX, |f| {
         t.push(f.stats.t);
         e.push(f.stats.e);
         if keep.contains(&f.index) {
-            lambda3.extend_from_slice(&f.field.values);
+            if lambda3.len() + f.field.values.len() > max_values {
+                (keep, lambda3) = (0..0, Vec::new());
+            } else {
+                lambda3.extend_from_slice(&f.field.values);
+            }
         }
         Ok(())
     })?;

@@ -225,17 +225,30 @@ impl BadMessage {
 /// the grid's extent finite. The values themselves are not checked (NaN is a value a field can
 /// hold; renderings show it as the lowest colour).
 pub fn decode_grid(data: &[u8]) -> Result<GridField, BadMessage> {
+    let mut field = GridField {
+        n: [0, 0],
+        cell_size: [0.0, 0.0],
+        values: Vec::new(),
+    };
+    decode_grid_into(Bytes::copy_from_slice(data), &mut field)?;
+    Ok(field)
+}
+
+/// Decode a `/lambda3` message as [`decode_grid`] does, into `field` (its buffer reused: a
+/// recording's grids are all one size); the message's `data` is read in place.
+pub fn decode_grid_into(data: Bytes, field: &mut GridField) -> Result<(), BadMessage> {
     let bad = |message: String| BadMessage::new(super::TOPIC_GRID, message);
     let grid = Grid::decode(data).map_err(|e| bad(format!("not a foxglove.Grid: {e}")))?;
     check_grid_fields(&grid.fields).map_err(bad)?;
-    let n = grid_shape(&grid).map_err(bad)?;
-    let cell_size = grid_cell_size(&grid, n).map_err(bad)?;
-    let values = grid
-        .data
-        .chunks_exact(4)
-        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        .collect();
-    Ok(GridField { n, cell_size, values })
+    field.n = grid_shape(&grid).map_err(bad)?;
+    field.cell_size = grid_cell_size(&grid, field.n).map_err(bad)?;
+    field.values.clear();
+    field.values.extend(
+        grid.data
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+    );
+    Ok(())
 }
 
 /// The fields of a `/lambda3` grid: exactly one, [`FIELD`], `FLOAT32` at offset 0.

@@ -1,4 +1,5 @@
-//! Streaming reads: the file record by record, from the start, with memory bounded by one chunk.
+//! Streaming reads: the file record by record, from the start, with memory bounded by a batch of
+//! chunks ([`BATCH_BYTES`] decompressed, or one chunk when larger).
 //!
 //! Built on mcap's sans-io [`LinearReader`], which needs neither the summary section nor the
 //! footer: a file whose writer was killed reads up to its last complete chunk and the read ends
@@ -12,7 +13,9 @@ use std::fs::File;
 use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
 use std::path::Path;
+use std::sync::{Mutex, PoisonError};
 
+use foxglove::bytes::Bytes;
 use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
@@ -42,8 +45,9 @@ pub enum Item<'a> {
         topic: &'a str,
         /// log time, ns
         log_time: u64,
-        /// the encoded message
-        data: &'a [u8],
+        /// the encoded message, a shared slice of the chunk it came in (decoding it from this
+        /// `Bytes` can keep slices of it instead of copies)
+        data: &'a Bytes,
     },
     /// An attachment.
     Attachment {
@@ -290,6 +294,7 @@ impl Section {
     fn take(
         &mut self,
         record: Record<'_>,
+        chunk: Option<&Bytes>,
         visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>,
     ) -> Result<ControlFlow<()>, String> {
         if self.in_summary {
@@ -306,7 +311,11 @@ impl Section {
                 Some(ch) => visit(Item::Message {
                     topic: &ch.topic,
                     log_time: header.log_time,
-                    data: &data,
+                    // a message of a chunk borrows the chunk's bytes
+                    data: &match chunk {
+                        Some(chunk) => chunk.slice_ref(&data),
+                        None => Bytes::from(data.into_owned()),
+                    },
                 }),
                 None => return Err(format!("message on unknown channel {}", header.channel_id)),
             },
@@ -365,41 +374,314 @@ impl Section {
     }
 }
 
+/// A batch's decompressed bytes at most (one chunk when larger): the chunks of a batch are
+/// decompressed and checked side by side, then their records visited in file order.
+const BATCH_BYTES: u64 = 2 << 20;
+
+/// The first batch's bytes: a read that stops early (at the scene, say) decompresses little;
+/// each batch doubles the last, up to [`BATCH_BYTES`].
+const FIRST_BATCH_BYTES: u64 = 512 << 10;
+
+/// A record read but not yet visited: a chunk (in the batch's slot of that index), or any other
+/// record.
+enum Pending {
+    Chunk(usize),
+    Other {
+        /// where the record starts in the file
+        offset: u64,
+        record: Record<'static>,
+    },
+}
+
+/// A chunk of a batch, its buffers kept from batch to batch.
+struct Slot {
+    /// where the chunk record starts in the file
+    offset: u64,
+    header: mcap::records::ChunkHeader,
+    compressed: Vec<u8>,
+    /// its records, once unpacked
+    records: Vec<u8>,
+    unpacked: Result<(), String>,
+}
+
+impl Slot {
+    /// Decompress the chunk into `records` and check it against its CRC (when it has one).
+    fn unpack(&mut self, zstd: &mut Option<zstd::bulk::Decompressor<'static>>) {
+        self.unpacked = self.try_unpack(zstd);
+    }
+
+    fn try_unpack(&mut self, zstd: &mut Option<zstd::bulk::Decompressor<'static>>) -> Result<(), String> {
+        let header = &self.header;
+        let size = usize::try_from(header.uncompressed_size)
+            .ok()
+            .filter(|&n| n <= RECORD_LIMIT)
+            .ok_or_else(|| {
+                format!(
+                    "a chunk of {} bytes decompressed, over the limit of {RECORD_LIMIT}",
+                    header.uncompressed_size
+                )
+            })?;
+        self.records.clear();
+        match header.compression.as_str() {
+            "" => self.records.extend_from_slice(&self.compressed),
+            "zstd" => {
+                self.records.reserve(size);
+                let zstd = match zstd {
+                    Some(z) => z,
+                    None => zstd.insert(zstd::bulk::Decompressor::new().map_err(|e| format!("zstd: {e}"))?),
+                };
+                zstd.decompress_to_buffer(&self.compressed, &mut self.records)
+                    .map_err(|e| format!("zstd: {e}"))?;
+            }
+            other => return Err(format!("unsupported compression '{other}'")),
+        }
+        if self.records.len() != size {
+            return Err(format!(
+                "a chunk of {} bytes decompressed, its header says {size}",
+                self.records.len()
+            ));
+        }
+        let crc = crc32fast::hash(&self.records);
+        if header.uncompressed_crc != 0 && crc != header.uncompressed_crc {
+            return Err(format!(
+                "chunk CRC {crc:#010x} where its header says {:#010x}",
+                header.uncompressed_crc
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The records read ahead of `visit`, and the bytes their chunks hold decompressed.
+struct Batch {
+    pending: Vec<Pending>,
+    slots: Vec<Slot>,
+    /// slots in use
+    used: usize,
+    bytes: u64,
+}
+
+impl Batch {
+    fn new() -> Self {
+        Self {
+            pending: Vec::new(),
+            slots: Vec::new(),
+            used: 0,
+            bytes: 0,
+        }
+    }
+
+    /// Add `record` (at `offset`). Message indexes are left out: the read does not use them.
+    fn push(&mut self, record: Record<'_>, offset: u64) {
+        let (header, data) = match record {
+            Record::Chunk { header, data } => (header, data),
+            Record::MessageIndex(_) => return,
+            other => {
+                let record = other.into_owned();
+                return self.pending.push(Pending::Other { offset, record });
+            }
+        };
+        self.bytes += header.uncompressed_size;
+        if self.used == self.slots.len() {
+            self.slots.push(Slot {
+                offset,
+                header,
+                compressed: data.into_owned(),
+                records: Vec::new(),
+                unpacked: Ok(()),
+            });
+        } else {
+            let slot = &mut self.slots[self.used];
+            (slot.offset, slot.header) = (offset, header);
+            slot.compressed.clear();
+            slot.compressed.extend_from_slice(&data);
+        }
+        self.pending.push(Pending::Chunk(self.used));
+        self.used += 1;
+    }
+
+    /// The batch's chunks to unpack, shared by the threads that unpack them.
+    fn work(&mut self) -> Mutex<std::slice::IterMut<'_, Slot>> {
+        Mutex::new(self.slots[..self.used].iter_mut())
+    }
+
+    /// Hand every record of the (unpacked) batch to `section` in file order, and empty the
+    /// batch. `Some` ending when a record is damaged (everything before it visited) or `visit`
+    /// stops.
+    fn visit(&mut self, section: &mut Section, visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>) -> Option<Ending> {
+        (self.used, self.bytes) = (0, 0);
+        for p in std::mem::take(&mut self.pending) {
+            let (offset, flow) = match p {
+                Pending::Chunk(i) => {
+                    let slot = &mut self.slots[i];
+                    let flow = slot.unpacked.clone().and_then(|()| {
+                        let records = Bytes::from(std::mem::take(&mut slot.records));
+                        let flow = chunk_records(&records, section, visit);
+                        // the buffer is reused unless a visitor kept a slice of it
+                        slot.records = records.try_into_mut().map(Vec::from).unwrap_or_default();
+                        flow
+                    });
+                    (slot.offset, flow)
+                }
+                Pending::Other { offset, record } => (offset, section.take(record, None, visit)),
+            };
+            match flow {
+                Ok(ControlFlow::Continue(())) => {}
+                Ok(ControlFlow::Break(())) => return Some(Ending::Stopped),
+                Err(reason) => return Some(Ending::Corrupt { offset, reason }),
+            }
+        }
+        None
+    }
+}
+
+/// Two batches in flight: `ready` (unpacked, to be visited next) and `next` (being read).
+struct Pipeline {
+    ready: Batch,
+    next: Batch,
+    /// the decompressed bytes at which `next` is full
+    budget: u64,
+}
+
+impl Pipeline {
+    fn new() -> Self {
+        Self {
+            ready: Batch::new(),
+            next: Batch::new(),
+            budget: FIRST_BATCH_BYTES,
+        }
+    }
+
+    /// Take `record`; visit what is due: the batch before when `next` is full (while `next`
+    /// decompresses), or `record` itself when nothing is waiting before it.
+    fn push(
+        &mut self,
+        record: Record<'_>,
+        offset: u64,
+        section: &mut Section,
+        visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>,
+    ) -> Option<Ending> {
+        self.next.push(record, offset);
+        if self.ready.pending.is_empty() && self.next.used == 0 {
+            return self.next.visit(section, visit);
+        }
+        if self.next.bytes < self.budget {
+            return None;
+        }
+        self.budget = (self.budget * 2).min(BATCH_BYTES);
+        self.advance(section, visit)
+    }
+
+    /// Unpack `next` on a second thread while `ready` is visited on this one, which then helps
+    /// with what is left; `next` is then the batch ready.
+    fn advance(
+        &mut self,
+        section: &mut Section,
+        visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>,
+    ) -> Option<Ending> {
+        let (ready, next) = (&mut self.ready, &mut self.next);
+        let work = next.work();
+        let ending = std::thread::scope(|s| {
+            let unpacking = s.spawn(|| unpack(&work));
+            let ending = ready.visit(section, visit);
+            unpack(&work);
+            if let Err(panic) = unpacking.join() {
+                std::panic::resume_unwind(panic);
+            }
+            ending
+        });
+        std::mem::swap(&mut self.ready, &mut self.next);
+        ending
+    }
+
+    /// Visit everything still in flight, in order.
+    fn finish(&mut self, section: &mut Section, visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>) -> Option<Ending> {
+        self.advance(section, visit)
+            .or_else(|| self.ready.visit(section, visit))
+    }
+}
+
+/// Unpack the slots of `work` until none is left.
+fn unpack(work: &Mutex<std::slice::IterMut<'_, Slot>>) {
+    let mut zstd = None;
+    loop {
+        let slot = work.lock().unwrap_or_else(PoisonError::into_inner).next();
+        match slot {
+            Some(slot) => slot.unpack(&mut zstd),
+            None => return,
+        }
+    }
+}
+
+/// Hand each record of a decompressed chunk (opcode, u64 length, body) to `section`.
+fn chunk_records(
+    chunk: &Bytes,
+    section: &mut Section,
+    visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>,
+) -> Result<ControlFlow<()>, String> {
+    let mut bytes = &chunk[..];
+    while !bytes.is_empty() {
+        let (opcode, len) = match bytes {
+            [opcode, len @ ..] if len.len() >= 8 => {
+                (*opcode, u64::from_le_bytes(len[..8].try_into().expect("8 bytes")))
+            }
+            _ => return Err(format!("{} bytes at a chunk's end, not a record", bytes.len())),
+        };
+        let body = usize::try_from(len)
+            .ok()
+            .and_then(|len| bytes.get(9..9usize.checked_add(len)?))
+            .ok_or_else(|| format!("a record of {len} bytes runs past its chunk's end"))?;
+        let record = mcap::parse_record(opcode, body).map_err(|e| e.to_string())?;
+        if section.take(record, Some(chunk), visit)?.is_break() {
+            return Ok(ControlFlow::Break(()));
+        }
+        bytes = &bytes[9 + body.len()..];
+    }
+    Ok(ControlFlow::Continue(()))
+}
+
 /// Read `path` from the start, calling `visit` with each channel, message, attachment and
 /// metadata record of its data section until the end or until `visit` breaks.
 ///
+/// Chunks are read ahead in batches ([`BATCH_BYTES`] decompressed at most): a batch's chunks are
+/// decompressed and checked on a second thread while the batch before is visited on this one
+/// (which then helps), and `visit` still sees every record in file order.
 /// A file that does not start as an MCAP is an error; one that breaks off later is read up to
 /// there and ends [`Ending::Unfinished`], one damaged later up to the damage, [`Ending::Corrupt`].
 pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> Result<Ending, RecordError> {
     let mut feed = Feed::open(path)?;
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
-            .with_prevalidate_chunk_crcs(true)
+            .with_emit_chunks(true)
             .with_record_length_limit(RECORD_LIMIT),
     );
     let mut section = Section::default();
-    while let Some(event) = reader.next_event() {
-        let (opcode, data) = match event {
-            Ok(LinearReadEvent::ReadRequest(n)) => {
+    let mut pipeline = Pipeline::new();
+    let ending = loop {
+        let (opcode, data) = match reader.next_event() {
+            None => break None,
+            Some(Ok(LinearReadEvent::ReadRequest(n))) => {
                 feed.request(&mut reader, n)?;
                 continue;
             }
-            Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
-            Err(e) => return feed.failed(e, section.started),
+            Some(Ok(LinearReadEvent::Record { opcode, data })) => (opcode, data),
+            Some(Err(e)) => break Some(feed.failed(e, section.started)?),
         };
         section.started = true;
         feed.after_record = true;
         let record = match mcap::parse_record(opcode, data) {
             Ok(r) => r,
-            Err(e) => return Ok(feed.corrupt(e.to_string())),
+            Err(e) => break Some(feed.corrupt(e.to_string())),
         };
-        match section.take(record, &mut visit) {
-            Ok(ControlFlow::Continue(())) => {}
-            Ok(ControlFlow::Break(())) => return Ok(Ending::Stopped),
-            Err(reason) => return Ok(feed.corrupt(reason)),
+        if let Some(ending) = pipeline.push(record, feed.at, &mut section, &mut visit) {
+            return Ok(ending);
         }
-    }
-    Ok(section.ending())
+    };
+    // what was read before the end (or the damage) is visited first
+    Ok(pipeline
+        .finish(&mut section, &mut visit)
+        .or(ending)
+        .unwrap_or_else(|| section.ending()))
 }
 
 /// The scene TOML attached to a recording (read up to its [`META_RUN`] record, which follows

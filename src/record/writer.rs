@@ -325,6 +325,7 @@ fn begin(
     // one chunk per output (flushed by hand below), compressed on the writer thread itself
     let mut writer = WriteOptions::new()
         .compression(Some(Compression::Zstd))
+        .compression_level(1)
         .compression_threads(0)
         .chunk_size(None)
         .library(format!("thinning {}", crate::VERSION))
