@@ -21,6 +21,7 @@ mod layers;
 mod linear_theory;
 mod loaded;
 mod long_wave;
+mod materials_formula;
 mod memory;
 mod no_minimiser;
 mod outputs;
