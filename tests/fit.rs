@@ -1,8 +1,9 @@
-//! `thinning fit` and the calibration behind it: synthetic data from known parameters are
-//! recovered (exactly without noise, within their standard errors with seeded noise, whose spread
-//! over many draws the standard errors predict), data that cannot determine a parameter are
-//! refused naming it, bad CSV is refused naming file, line, row and column, and the JSON's
-//! `material` reads back as `--material`.
+//! `thinning fit` and the calibration behind it: synthetic data from known parameters (their
+//! fields the roots of the film's equilibrium, solved here apart from the library) are recovered
+//! (exactly without noise, within their standard errors with seeded noise, whose spread over many
+//! draws the standard errors predict), data that cannot determine a parameter are refused naming
+//! it, bad CSV is refused naming file, line, row and column, and the JSON's `material` reads back
+//! as `--material`.
 
 use std::path::Path;
 
@@ -14,10 +15,60 @@ use thinning::model::{Branch, Material};
 use thinning::study::fit::{fit, Data, Family, Fit, FitError, Loading, Point, Units};
 
 use crate::common::{fails, json, ok, scratch};
+use crate::materials_formula::typed_w1;
+
+/// d phi/d lambda of the homogeneous film of docs/model.md (3.4) at loading stretch `lambda`,
+/// field `e` and load `s`, with W' of the typed forms (tests/materials_formula.rs), derived here
+/// apart from the library's kinematics:
+/// - equibiaxial, lambda1 = lambda2 = lambda, lambda3 = lambda^-2: I = 2 lambda^2 + lambda^-4,
+///   j = lambda^2, phi = W(I) - e^2 lambda^4/2 - 2 s lambda, so
+///   d phi/d lambda = 4 W'(I) (lambda - lambda^-5) - 2 e^2 lambda^3 - 2 s;
+/// - fixed lambda1 = l1, loading stretch lambda2 = lambda: I = l1^2 + lambda^2 + (l1 lambda)^-2,
+///   j = l1 lambda, phi = W(I) - e^2 l1^2 lambda^2/2 - s1 l1 - s lambda, so
+///   d phi/d lambda = 2 W'(I) (lambda - l1^-2 lambda^-3) - e^2 l1^2 lambda - s.
+fn equilibrium(material: &Material, loading: Loading, s: f64, lambda: f64, e: f64) -> f64 {
+    match loading {
+        Loading::Equibiaxial => {
+            let i = 2.0 * lambda * lambda + lambda.powi(-4);
+            4.0 * typed_w1(material, i) * (lambda - lambda.powi(-5)) - 2.0 * e * e * lambda.powi(3) - 2.0 * s
+        }
+        Loading::FixedLambda1 { lambda1: l1 } => {
+            let i = l1 * l1 + lambda * lambda + (l1 * lambda).powi(-2);
+            2.0 * typed_w1(material, i) * (lambda - (l1 * l1 * lambda.powi(3)).recip()) - e * e * l1 * l1 * lambda - s
+        }
+    }
+}
+
+/// The field that holds the film at loading stretch `lambda` under load `s` (its E0): the root in
+/// e of [`equilibrium`], by bisection to the last bit. d phi/d lambda falls as e grows, from a
+/// positive value at e = 0 above the unloaded stretch.
+fn field_at(material: &Material, loading: Loading, s: f64, lambda: f64) -> f64 {
+    let f = |e: f64| equilibrium(material, loading, s, lambda, e);
+    assert!(
+        f(0.0) > 0.0,
+        "{material}: lambda = {lambda} lies below its unloaded stretch at load {s}"
+    );
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while f(hi) > 0.0 {
+        (lo, hi) = (hi, 2.0 * hi);
+    }
+    loop {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            return mid;
+        }
+        if f(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+}
 
 /// `count` points per load on the branch of `material`, from 2% above the unloaded stretch up to
-/// the branch's predicted failure (the window of Fig. 5's measurements), each with Gaussian noise
-/// of `noise = (standard deviation, seed)`, if given.
+/// the branch's predicted failure (the window of Fig. 5's measurements; where the points lie comes
+/// from the library's branch, the field at each from [`field_at`]), each with Gaussian noise of
+/// `noise = (standard deviation, seed)`, if given.
 fn synthetic(
     material: Material,
     loading: Loading,
@@ -35,11 +86,10 @@ fn synthetic(
         let start = 1.02 * onset.lambda_unloaded;
         for k in 0..count {
             let lambda = start + (end - start) * (k + 1) as f64 / count as f64;
-            let e = branch.e0(lambda).unwrap().unwrap();
             points.push(Point {
                 load: s,
                 stretch: lambda,
-                value: e + normal.sample(&mut rng),
+                value: field_at(&material, loading, s, lambda) + normal.sample(&mut rng),
             });
         }
     }
@@ -100,6 +150,26 @@ fn noise_free_data_are_recovered_to_1e_6() {
     }
 }
 
+/// The library's branch field E0 (4.2), and its fixed-lambda1 counterpart, is the root of the
+/// equilibrium solved apart ([`field_at`]) at every stretch of every case's data, to 1e-13
+/// relative: the fit inverts the same E0, so this is what its recovery of the truths rests on.
+#[test]
+fn the_branch_field_is_the_root_of_the_equilibrium() {
+    for (_, material, loading, loads) in cases() {
+        for p in synthetic(material, loading, &loads, 12, None) {
+            let branch = Branch::new(material, loading.closure(p.load)).unwrap();
+            let e0 = branch.e0(p.stretch).unwrap().unwrap();
+            assert!(
+                (e0 - p.value).abs() <= 1e-13 * p.value,
+                "{material} {loading:?} load {} at lambda = {}: E0 = {e0}, root {}",
+                p.load,
+                p.stretch,
+                p.value
+            );
+        }
+    }
+}
+
 /// Physical data (kV, loads in kPa) recover mu with the material: V = h sqrt(mu/eps) E0 at
 /// s = load/mu.
 #[test]
@@ -131,27 +201,33 @@ fn physical_data_recover_mu_too() {
     assert!((f.mu_pa.unwrap() - mu).abs() < 1e-6 * mu);
 }
 
-/// With noise of standard deviation 0.003, the truth lies within 3 standard errors, and over
-/// 60 seeds the spread of the fitted values is the linearised standard error (within 25%).
+/// How many of `z` exceed `bound` in magnitude.
+fn beyond(z: &[f64], bound: f64) -> usize {
+    z.iter().filter(|z| z.abs() > bound).count()
+}
+
+/// With noise of standard deviation 0.003, over 60 seeds: the spread of the fitted values is the
+/// linearised standard error (within 25%), and z = (fitted - truth) / stderr is distributed as
+/// the standard errors claim. z is close to Student's t with 38 degrees of freedom (40 points, 2
+/// parameters, the noise estimated from the residual), which exceeds 3 in 0.47% of draws: among
+/// the 120 estimates of 60 draws some |z| > 3 in 43% of seed sets, so "every truth within 3
+/// standard errors" would be a statement about the seeds, not the fit (these seeds' largest |z|
+/// is 2.86). Asserted per parameter instead: at most 9 of 60 |z| > 2 (expected 3.2; 10 or more
+/// in 0.11% of seed sets), at most 2 |z| > 3 (expected 0.28; 3 or more in 0.30%), and no |z| > 5
+/// (0.16% over 120 estimates: a fit gone to another minimum, not noise).
 #[test]
 fn standard_errors_predict_the_spread_over_noisy_draws() {
     let material = Material::wlc_gent(-3.7, 58.0).unwrap();
     let t = truth(&material);
     let draws = 60;
     let mut values = vec![Vec::new(); 2];
+    let mut z = vec![Vec::new(); 2];
     let mut stderr_sum = [0.0; 2];
     for seed in 0..draws {
         let points = synthetic(material, EQUIBIAXIAL, &[0.5, 1.0, 2.0, 3.0], 10, Some((0.003, seed)));
         let f = fitted(family("wlc-gent"), EQUIBIAXIAL, points).unwrap();
         for (k, p) in f.parameters.iter().enumerate() {
-            assert!(
-                (p.value - t[k]).abs() < 4.0 * p.stderr,
-                "seed {seed}: {} = {} ± {} (truth {})",
-                p.name,
-                p.value,
-                p.stderr,
-                t[k]
-            );
+            z[k].push((p.value - t[k]) / p.stderr);
             values[k].push(p.value);
             stderr_sum[k] += p.stderr;
         }
@@ -159,6 +235,12 @@ fn standard_errors_predict_the_spread_over_noisy_draws() {
         assert!((f.rms_residual / 0.003 - 1.0).abs() < 0.35, "rms {}", f.rms_residual);
     }
     for k in 0..2 {
+        let counts = [beyond(&z[k], 2.0), beyond(&z[k], 3.0), beyond(&z[k], 5.0)];
+        assert!(
+            counts[0] <= 9 && counts[1] <= 2 && counts[2] == 0,
+            "parameter {k}: |z| beyond 2, 3, 5 standard errors in {counts:?} of {draws} draws: {:?}",
+            z[k]
+        );
         let mean = values[k].iter().sum::<f64>() / draws as f64;
         let spread = (values[k].iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (draws - 1) as f64).sqrt();
         let stderr = stderr_sum[k] / draws as f64;
@@ -171,7 +253,7 @@ fn standard_errors_predict_the_spread_over_noisy_draws() {
 }
 
 /// Twelve points per load from lambda = 1.05 (or 2% above the unloaded stretch) to `top` on the
-/// branches of `material`, with noise of standard deviation 1e-3 (seed `seed`).
+/// branches of `material` (the field at each from [`field_at`]), with noise of standard deviation 1e-3 (seed `seed`).
 fn near_the_reference(material: Material, loads: &[f64], top: f64, seed: u64) -> Vec<Point> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let normal = Normal::new(0.0, 1e-3).unwrap();
@@ -184,7 +266,7 @@ fn near_the_reference(material: Material, loads: &[f64], top: f64, seed: u64) ->
             points.push(Point {
                 load: s,
                 stretch: lambda,
-                value: branch.e0(lambda).unwrap().unwrap() + normal.sample(&mut rng),
+                value: field_at(&material, EQUIBIAXIAL, s, lambda) + normal.sample(&mut rng),
             });
         }
     }
