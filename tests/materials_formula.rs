@@ -28,11 +28,11 @@ const ULPS: f64 = 8.0;
 
 /// A typed value and the size of the terms a direct evaluation of its form cancels (0: none).
 #[derive(Clone, Copy, Debug)]
-pub struct Typed {
+struct Typed {
     /// the value
-    pub value: f64,
+    value: f64,
     /// the size of the cancelled terms
-    pub cancelled: f64,
+    cancelled: f64,
 }
 
 const fn exact(value: f64) -> Typed {
@@ -41,7 +41,7 @@ const fn exact(value: f64) -> Typed {
 
 /// The material's [W, W', W'', W'''] at x = I - 3, typed from docs/model.md section 2.
 /// A match on the library's variants: a new material does not compile until it has its form here.
-pub fn typed(material: &Material, x: f64) -> [Typed; 4] {
+fn typed(material: &Material, x: f64) -> [Typed; 4] {
     match *material {
         Material::NeoHookean => [exact(0.5 * x), exact(0.5), exact(0.0), exact(0.0)],
         Material::ArrudaBoyce { n, .. } => arruda_boyce(n, x),
@@ -50,7 +50,7 @@ pub fn typed(material: &Material, x: f64) -> [Typed; 4] {
     }
 }
 
-/// W'(I) of the typed form.
+/// W'(I) of the typed form (the fit's synthetic data take it).
 pub fn typed_w1(material: &Material, i: f64) -> f64 {
     typed(material, i - 3.0)[1].value
 }
