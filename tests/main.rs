@@ -5,6 +5,7 @@
 mod common;
 
 mod bench_fft;
+mod check_flow;
 mod cli;
 mod converge;
 mod derivatives;
