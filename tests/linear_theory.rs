@@ -14,19 +14,6 @@ use crate::common::{json, ok, scratch};
 
 const SQRT_TWO_THIRDS: f64 = 0.816_496_580_927_726;
 
-/// Run `thinning ARGS --out FILE.csv` in a scratch directory `name`; the CSV's lines.
-fn csv_lines(name: &str, args: &[&str]) -> Vec<String> {
-    let csv = scratch(name).join("out.csv");
-    let mut all: Vec<&str> = args.to_vec();
-    all.extend(["--out", csv.to_str().unwrap()]);
-    ok(&all);
-    std::fs::read_to_string(&csv)
-        .unwrap()
-        .lines()
-        .map(String::from)
-        .collect()
-}
-
 fn constrained(l1: f64, l2: f64, kappa: f64) -> Film {
     Film::constrained(Material::NeoHookean, l1, l2, kappa).unwrap()
 }
@@ -148,68 +135,6 @@ fn precursor_shapes_follow_the_direction() {
             assert!((shape.field(dir, k, along.0, along.1) - 1.0).abs() < 1e-15);
         }
     }
-}
-
-/// The pinned JSON fields of `thinning precursor`.
-#[test]
-fn precursor_json_has_the_pinned_fields() {
-    let v = json(&[
-        "precursor",
-        "--film",
-        "constrained",
-        "--stretch",
-        "2,1",
-        "--kappa",
-        "1000",
-        "--e",
-        "0.6",
-        "--beta",
-        "1e-4",
-        "--json",
-    ]);
-    for key in [
-        "e",
-        "e_c",
-        "lambda3",
-        "phi2",
-        "a1",
-        "a2",
-        "direction",
-        "neutral_wavenumber",
-        "neutral_wavelength",
-        "shape",
-        "fastest_wavenumber",
-        "fastest_growth_rate",
-        "paper_omega",
-    ] {
-        assert!(v.get(key).is_some(), "{key} missing: {v}");
-    }
-    assert_eq!(v["direction"], "x2");
-    assert_eq!(v["shape"], "cosine");
-    let below = json(&[
-        "precursor",
-        "--film",
-        "constrained",
-        "--stretch",
-        "1,1",
-        "--e",
-        "0.5",
-        "--json",
-    ]);
-    assert!(below["neutral_wavenumber"].is_null() && below["shape"].is_null() && below["paper_omega"].is_null());
-    assert!(below.get("fastest_wavenumber").is_none());
-    let free = json(&[
-        "precursor",
-        "--film",
-        "unconstrained",
-        "--closure",
-        "equibiaxial",
-        "--e",
-        "0.684",
-        "--json",
-    ]);
-    assert_eq!(free["shape"], "bessel-j0");
-    assert!(free["paper_omega"].is_null());
 }
 
 /// A run at fixed E above E_c with beta > 0, from equal small amplitudes in every mode, grows
@@ -351,8 +276,8 @@ fn landscape_is_convex_below_and_falls_above_the_threshold() {
     }
 }
 
-/// The map against (4.1) for a nearly incompressible neo-Hookean film, and the direction rule;
-/// its CSV through the command.
+/// The map against (4.1) for a nearly incompressible neo-Hookean film, and the direction rule
+/// (its CSV through the command: tests/linear_values).
 #[test]
 fn map_follows_the_threshold_formula_and_the_direction_rule() {
     let m = Material::NeoHookean;
@@ -373,48 +298,6 @@ fn map_follows_the_threshold_formula_and_the_direction_rule() {
             assert_eq!(p.direction, rule, "{p:?}");
         }
     }
-    let lines = csv_lines(
-        "linear-map",
-        &[
-            "map",
-            "--film",
-            "constrained",
-            "--lambda1",
-            "1..2",
-            "--lambda2",
-            "1..2",
-            "--points",
-            "3",
-        ],
-    );
-    assert_eq!(lines[0], "lambda1,lambda2,e_c,direction");
-    assert_eq!(lines.len(), 10);
-    assert!(lines.iter().any(|l| l == "2,1,0.408248290463863,x2"));
-    assert!(lines.iter().any(|l| l == "1,1.5,0.5443310539518174,x1"));
-}
-
-/// `thinning landscape` writes the pinned columns, one row per field and sample.
-#[test]
-fn landscape_csv_has_the_pinned_columns() {
-    let lines = csv_lines(
-        "linear-landscape",
-        &[
-            "landscape",
-            "--film",
-            "constrained",
-            "--stretch",
-            "1,1",
-            "--kappa",
-            "1000",
-            "--e",
-            "0.6,1.0",
-            "--points",
-            "5",
-        ],
-    );
-    assert_eq!(lines[0], "e,lambda3,grad,psi");
-    assert_eq!(lines.len(), 1 + 2 * 25);
-    assert!(lines[1].starts_with("0.6,") && lines[26].starts_with("1,"));
 }
 
 /// The unconstrained map is the onset of each branch: the pull-in of Table 1 for a Gent film that
@@ -452,24 +335,6 @@ fn failure_map_is_the_onset_of_each_branch() {
     // s = 1 fails by snap-through, s = 0 by catastrophic thinning (Fig. 5)
     assert_eq!(map.points[0].onset.unwrap().mechanism, Mechanism::CatastrophicThinning);
     assert_eq!(map.points[1].onset.unwrap().mechanism, Mechanism::SnapThrough);
-    let lines = csv_lines(
-        "linear-failure-map",
-        &[
-            "map",
-            "--film",
-            "unconstrained",
-            "--closure",
-            "equibiaxial",
-            "--material",
-            "gent:jm=20..40",
-            "--dead-load",
-            "0..1",
-            "--points",
-            "2",
-        ],
-    );
-    assert_eq!(lines[0], "dead_load,jm,e_failure,mechanism,e_c,e_hessian");
-    assert_eq!(lines.len(), 5);
 }
 
 /// Every command's plot is written, as PNG and as SVG, below and above E_c.

@@ -19,6 +19,7 @@ mod fluctuations;
 mod growth;
 mod layers;
 mod linear_theory;
+mod linear_values;
 mod loaded;
 mod long_wave;
 mod memory;

@@ -166,3 +166,21 @@ pub fn small_recording(dir: &Path, t_end: f64) -> PathBuf {
     ]);
     good
 }
+
+/// The root of `f` on [lo, hi] by bisection, f(lo) and f(hi) of opposite signs.
+pub fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    let f_lo = f(lo);
+    assert!(f_lo * f(hi) < 0.0, "no bracket [{lo}, {hi}]");
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid == lo || mid == hi {
+            break;
+        }
+        if (f(mid) < 0.0) == (f_lo < 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
