@@ -208,8 +208,9 @@ impl Constrained {
     /// from twice the incompressible 1/(l1 l2) (where the bulk term makes d phi / d lambda3 > 0).
     pub fn state(&self, e: f64) -> f64 {
         let f = |x: f64| self.dphi(x, e);
-        let (lo, hi) = first_change(f, 2.0 / (self.l1 * self.l2), 0.999, |x| x > 1e-3).expect("a homogeneous state");
-        bisect(f, hi, lo)
+        let (above, below) =
+            first_change(f, 2.0 / (self.l1 * self.l2), 0.999, |x| x > 1e-3).expect("a homogeneous state");
+        bisect(f, below, above)
     }
 
     /// E_c of the compressible film: the unstable a vanishes at the homogeneous state of the same E.

@@ -293,10 +293,10 @@ fn landscape(name: &str, args: &[&str]) -> Surface {
     s
 }
 
-/// Every row of `thinning landscape --out` is psi = phi + a g^2 of (3.1) with (3.2)-(3.3)
-/// evaluated here, a of each field's own unstable direction; its axes are the fields' homogeneous
-/// states widened by sqrt(2 / phi'') each side (at least half the state), joined, and the
-/// gradient from 0 to 1 / sqrt(max |a|), both evenly sampled.
+/// Every row of `thinning landscape --out`, for each of the four materials, is psi = phi + a g^2
+/// of (3.1) with (3.2)-(3.3) evaluated here, a of each field's own unstable direction; its axes are
+/// the fields' homogeneous states widened by sqrt(2 / phi'') each side (at least half the state),
+/// joined, and the gradient from 0 to 1 / sqrt(max |a|), both evenly sampled.
 #[test]
 fn landscape_csv_is_the_energy_density_at_every_row() {
     for (film, spec, fields) in [
@@ -319,6 +319,26 @@ fn landscape_csv_is_the_energy_density_at_every_row() {
             },
             ["1.5,1", "20", "gent:jm=20"],
             [0.3, 0.7],
+        ),
+        (
+            Constrained {
+                m: Mat::WlcGent { b: -5.0, jm: 65.0 },
+                l1: 1.0,
+                l2: 1.2,
+                kappa: 100.0,
+            },
+            ["1,1.2", "100", "wlc-gent:b=-5,jm=65"],
+            [0.4, 0.9],
+        ),
+        (
+            Constrained {
+                m: Mat::ArrudaBoyce { n: 3.0 },
+                l1: 1.2,
+                l2: 1.2,
+                kappa: 30.0,
+            },
+            ["1.2,1.2", "30", "arruda-boyce:n=3"],
+            [0.5, 0.8],
         ),
     ] {
         let e_list = format!("{},{}", fields[0], fields[1]);
