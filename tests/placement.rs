@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::common::{names_in, scene_text, scratch};
+use crate::common::{names_in, scene_text, scratch, skip_or_fail};
 use serde_json::Value;
 use thinning::record::{inspect, RecordError, Recorder};
 use thinning::run::run;
@@ -117,32 +117,45 @@ fn a_target_that_appears_during_the_run_is_kept_without_overwrite() {
     assert_eq!(i.outputs as usize, summary.series.len());
 }
 
-/// `unshare` with a user and a mount namespace of its own, running the shell `script` with the
-/// arguments `args` (`$0`, `$1`, ...).
-fn unshared(script: &str) -> Command {
+/// The namespaces `unshare` may make for a tmpfs of our own: a user and a mount namespace
+/// (unprivileged, where user namespaces are allowed), else a mount namespace alone (root with
+/// CAP_SYS_ADMIN, as in a container that refuses user namespaces).
+const NAMESPACES: [&[&str]; 2] = [&["--user", "--map-root-user", "--mount"], &["--mount"]];
+
+/// `unshare` with the namespaces `namespaces`, running the shell `script` with the arguments
+/// `args` (`$0`, `$1`, ...).
+fn unshared(namespaces: &[&str], script: &str) -> Command {
     let mut cmd = Command::new("unshare");
-    cmd.args(["--user", "--map-root-user", "--mount", "sh", "-c", script]);
+    cmd.args(namespaces).args(["sh", "-c", script]);
     cmd
 }
 
-/// Whether a tmpfs can be mounted in a namespace of our own (`unshare` is installed and user
-/// namespaces are allowed), tried on the fresh directory `dir`; if not, why.
-fn tmpfs_mounts(dir: &Path) -> Result<(), String> {
-    match unshared(r#"mount -t tmpfs -o size=64k tmpfs "$0""#).arg(dir).output() {
-        Ok(out) if out.status.success() => Ok(()),
-        Ok(out) => Err(format!(
-            "mounting a tmpfs in a user namespace failed ({}): {}",
-            out.status,
-            String::from_utf8_lossy(&out.stderr).trim()
-        )),
-        Err(e) => Err(format!("unshare cannot be run: {e}")),
+/// The first of [`NAMESPACES`] in which a tmpfs can be mounted, tried on the fresh directory
+/// `dir`; if none, why each failed.
+fn tmpfs_mounts(dir: &Path) -> Result<&'static [&'static str], String> {
+    let mut why = Vec::new();
+    for namespaces in NAMESPACES {
+        match unshared(namespaces, r#"mount -t tmpfs -o size=64k tmpfs "$0""#)
+            .arg(dir)
+            .output()
+        {
+            Ok(out) if out.status.success() => return Ok(namespaces),
+            Ok(out) => why.push(format!(
+                "unshare {} failed to mount a tmpfs ({}): {}",
+                namespaces.join(" "),
+                out.status,
+                String::from_utf8_lossy(&out.stderr).trim()
+            )),
+            Err(e) => return Err(format!("unshare cannot be run: {e}")),
+        }
     }
+    Err(why.join("; "))
 }
 
-/// `thinning run ARGS` with `dir` a fresh 256 KiB tmpfs (in a user and mount namespace of its
+/// `thinning run ARGS` with `dir` a fresh 256 KiB tmpfs (in the namespaces `namespaces` of its
 /// own), followed on stdout by the names in it after the run; its partial recordings are copied
 /// to the directory above it before the tmpfs goes.
-fn run_on_a_tiny_disk(dir: &Path, args: &[&str]) -> Output {
+fn run_on_a_tiny_disk(namespaces: &[&str], dir: &Path, args: &[&str]) -> Output {
     let script = r#"mount -t tmpfs -o size=256k tmpfs "$1" || exit 99
 shift
 "$@"
@@ -150,7 +163,7 @@ code=$?
 echo "files:" $(ls -A "$0")
 cp "$0"/*.partial-* "$0/.."
 exit $code"#;
-    unshared(script)
+    unshared(namespaces, script)
         .arg(dir)
         .arg(dir)
         .arg(env!("CARGO_BIN_EXE_thinning"))
@@ -165,16 +178,20 @@ exit $code"#;
 /// report and exits 1; the error says which file and that the disk is full; the target is not
 /// there: the partial file holds what was written, ends with its last whole chunk and reads as
 /// unfinished (not corrupt). With the summary on the same disk, its error is reported too;
-/// elsewhere it is written. Skipped, with a note, where no tmpfs can be mounted.
+/// elsewhere it is written. Skipped, with a note, where no tmpfs can be mounted (failed under
+/// CI=true).
 #[test]
 fn a_full_disk_stops_the_run_and_says_so_after_the_report() {
     let dir = scratch("placement-full");
     let disk = dir.join("disk");
     std::fs::create_dir(&disk).unwrap();
-    if let Err(why) = tmpfs_mounts(&disk) {
-        eprintln!("note: the full-disk test is skipped: {why}");
-        return;
-    }
+    let namespaces = match tmpfs_mounts(&disk) {
+        Ok(namespaces) => namespaces,
+        Err(why) => {
+            skip_or_fail(&format!("the full-disk test needs a tmpfs: {why}"));
+            return;
+        }
+    };
     let rec = disk.join("run.mcap");
     let (on_disk, elsewhere) = (disk.join("summary.json"), dir.join("summary.json"));
     for summary in [&elsewhere, &on_disk] {
@@ -187,7 +204,7 @@ fn a_full_disk_stops_the_run_and_says_so_after_the_report() {
             "--summary",
             summary.to_str().unwrap(),
         ]);
-        let out = run_on_a_tiny_disk(&disk, &args);
+        let out = run_on_a_tiny_disk(namespaces, &disk, &args);
         let (stdout, stderr) = (
             String::from_utf8_lossy(&out.stdout),
             String::from_utf8_lossy(&out.stderr),

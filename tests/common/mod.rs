@@ -166,3 +166,14 @@ pub fn small_recording(dir: &Path, t_end: f64) -> PathBuf {
     ]);
     good
 }
+
+/// A test that cannot make its environment (`why` says what is missing): under `CI=true` it
+/// fails with the reason, since a skip would read there as a pass; elsewhere it notes the skip
+/// on stderr and the caller returns.
+pub fn skip_or_fail(why: &str) {
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "CI=true and the test cannot run: {why}"
+    );
+    eprintln!("note: skipped: {why}");
+}
