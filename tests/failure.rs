@@ -6,7 +6,8 @@ use std::ops::ControlFlow;
 use thinning::run::{run, Mechanism, Status, Summary};
 use thinning::scene::Scene;
 
-use crate::common::{fails, json, ok, onset_fields, run_text, scene_text, UNREGULARISED_PULLIN};
+use crate::common::closed_form::{bisect, free_neo_hookean_e_h};
+use crate::common::{fails, json, ok, run_text, scene_text, UNREGULARISED_PULLIN};
 
 fn summary(name: &str, sets: &[&str]) -> Summary {
     run_text(&scene_text(name), sets)
@@ -112,7 +113,8 @@ fn history(name: &str, sets: &[&str]) -> (Summary, Vec<(f64, f64, f64, f64)>) {
 
 /// creasing-no-minimiser at 48^2, held at 1.05 E_c, localises by grid-scale thinning before
 /// it runs away: the event is the first output whose field, measured here, has its thinnest
-/// point at half the mean or its RMS at 5% of the mean, earlier than the runaway.
+/// point at half the mean or its RMS at 5% of the mean, earlier than the runaway; its E is the
+/// protocol's at that output's time, and the report says both.
 #[test]
 fn grid_scale_thinning_localises_before_the_runaway() {
     let (s, seen) = history("creasing-no-minimiser", &["grid.n=[48,48]"]);
@@ -124,17 +126,19 @@ fn grid_scale_thinning_localises_before_the_runaway() {
         .unwrap();
     assert_eq!(s.failure.t_failure, Some(first.0));
     assert!(first.0 < s.t_final, "event {} at the runaway {}", first.0, s.t_final);
+    let voltage = Scene::parse(&scene_text("creasing-no-minimiser"), &[])
+        .unwrap()
+        .problem
+        .voltage;
+    let e = voltage.at(first.0);
+    assert_eq!(s.failure.e_failure, Some(e));
     let report = ok(&["run", "creasing-no-minimiser", "--set", "grid.n=[48,48]", "--quiet"]);
-    let line = format!(
-        "\nfailure    localised-thinning at E = {:.4}, t = {:.3}\n",
-        s.failure.e_failure.unwrap(),
-        first.0
-    );
+    let line = format!("\nfailure    localised-thinning at E = {e:.4}, t = {:.3}\n", first.0);
     assert!(report.contains(&line), "{line} not in {report}");
 }
 
 /// pullin-snap without regularisation ([`UNREGULARISED_PULLIN`]) at 64^2 passes the fold at
-/// E_h: the homogeneous state, there at one output, is
+/// E_h (the closed form sqrt(3)/2 2^(-1/3)): the homogeneous state, there at one output, is
 /// gone at the next (within the ramp's 0.12 / 40 x 0.25 = 7.5e-4 of E_h), while the film is
 /// homogeneous to round-off: a snap-through there, the fold's E; the film then thins
 /// homogeneously until it runs away later.
@@ -144,9 +148,7 @@ fn pullin_snap_fails_by_snap_through_at_the_fold() {
         "pullin-snap",
         &[&UNREGULARISED_PULLIN[..], &["grid.n=[64,64]"]].concat(),
     );
-    let eh = onset_fields(&Scene::parse(&scene_text("pullin-snap"), &[]).unwrap().problem.film)
-        .1
-        .unwrap();
+    let eh = free_neo_hookean_e_h();
     let f = s.failure;
     assert_eq!(f.mechanism, Mechanism::SnapThrough);
     let e = f.e_failure.unwrap();
@@ -172,10 +174,27 @@ fn a_film_that_does_not_fail_has_no_mechanism() {
     assert!(report.contains("\nfailure    none\n"), "{report}");
 }
 
-/// A Gent film (J_m = 10), unconstrained, ramped 0.5 -> 1.2 past its Hessian peak E_h = 0.7118:
-/// the homogeneous state jumps from lambda3^0 ~ 0.57 to the stiffened branch at ~ 0.24, and the
-/// film follows it and stays there to t_end. The run completes, and the snap is its failure
-/// event, at the output where lambda3^0 jumps (within the ramp's 0.7 / 40 x 0.25 = 4.4e-3 of E_h).
+/// The Hessian peak of a free Gent film (`jm`) under an equibiaxial field without dead load, solved
+/// here: the first maximum of E0^2 = (lambda^-2 - lambda^-8) / (1 - (I - 3)/Jm) as lambda grows
+/// from 1 ((4.2) with Gent's W' = 1/(2 (1 - (I - 3)/Jm)), I = 2 lambda^2 + lambda^-4), where the
+/// numerator of its derivative, (8 lambda^-9 - 2 lambda^-3) (Jm - I + 3) + (lambda^-2 - lambda^-8)
+/// I'(lambda), turns negative.
+fn free_gent_e_h(jm: f64) -> f64 {
+    let i = |l: f64| 2.0 * l * l + l.powi(-4);
+    let slope = |l: f64| {
+        (8.0 * l.powi(-9) - 2.0 * l.powi(-3)) * (jm - i(l) + 3.0)
+            + (l.powi(-2) - l.powi(-8)) * (4.0 * l - 4.0 * l.powi(-5))
+    };
+    let past = (1..).map(|k| 1.0 + 0.01 * k as f64).find(|&l| slope(l) < 0.0).unwrap();
+    let l = bisect(slope, past - 0.01, past);
+    ((l.powi(-2) - l.powi(-8)) / (1.0 - (i(l) - 3.0) / jm)).sqrt()
+}
+
+/// A Gent film (J_m = 10), unconstrained, ramped 0.5 -> 1.2 past its Hessian peak E_h
+/// ([`free_gent_e_h`]: 0.7118 at lambda3^0 = 0.572): the homogeneous state jumps from
+/// lambda3^0 ~ 0.57 to the stiffened branch at ~ 0.24, and the film follows it and stays there to
+/// t_end. The run completes, and the snap is its failure event, at the output where lambda3^0
+/// jumps (within the ramp's 0.7 / 40 x 0.25 = 4.4e-3 of E_h).
 #[test]
 fn a_snap_onto_a_stiffened_branch_is_a_failure_of_a_completed_run() {
     let s = summary(
@@ -195,7 +214,8 @@ fn a_snap_onto_a_stiffened_branch_is_a_failure_of_a_completed_run() {
     assert_eq!(f.mechanism, Mechanism::SnapThrough);
     let e = f.e_failure.unwrap();
     assert_eq!(f.e_fold, Some(e));
-    assert!(e > 0.7118 && e <= 0.7118 + 4.4e-3, "{e}");
+    let eh = free_gent_e_h(10.0);
+    assert!(e > eh && e <= eh + 4.4e-3, "{e}, E_h {eh}");
     let k = s.series.iter().position(|o| o.diagnostics.e == e).unwrap();
     let (l0, l1) = (
         s.series[k - 1].lambda3_homogeneous.unwrap(),

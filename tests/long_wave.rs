@@ -7,25 +7,8 @@ use thinning::model::long_wave::long_wave_onset;
 use thinning::model::stability::Linearisation;
 use thinning::model::{Closure, Film, Material, ModelError};
 
+use crate::common::closed_form::bisect;
 use crate::common::{json, ok};
-
-/// The root of `f` on [lo, hi] by bisection, f(lo) and f(hi) of opposite signs.
-fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let f_lo = f(lo);
-    assert!(f_lo * f(hi) < 0.0, "no bracket [{lo}, {hi}]");
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid == lo || mid == hi {
-            break;
-        }
-        if (f(mid) < 0.0) == (f_lo < 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
 
 /// The free neo-Hookean equibiaxial film without dead load, in u = lambda3^3 at its homogeneous
 /// state: E^2 = lambda3 - lambda3^4 (d phi / d lambda3 = 0 of (3.4)), phi'' = 4 - 1/u through the

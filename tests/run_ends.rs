@@ -5,9 +5,10 @@ use std::cell::Cell;
 use std::ops::ControlFlow;
 
 use thinning::engine::{SchemeError, Skips, StepSize};
-use thinning::run::{run, run_until, RunError, Status, Summary};
+use thinning::run::{run, run_until, RunError, Status, Summary, FOLD_RESOLUTION};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
+use crate::common::closed_form::{free_neo_hookean_e_c, free_neo_hookean_e_h, free_neo_hookean_lambda3};
 use crate::common::{adaptive_scene, scene_text, scratch, thinning, UNREGULARISED_PULLIN};
 
 fn scene(text: &str, sets: &[&str]) -> Scene {
@@ -118,9 +119,11 @@ fn a_collapsed_step_size_fails_and_is_no_runaway() {
 /// with its dt = 1e-2. With dt = 1e3 (cut to one
 /// step an output, 0.25, before the E bound) a stabilised step would lag the drift past the fold,
 /// and a runaway threshold that followed the thinning field down would never be crossed (the run
-/// would end `completed` at E = 0.72). Both run away below 0.1 x the last homogeneous lambda3
-/// (0.644 at E = 0.687); dt = 1e3 runs as substeps of 3.74e-5 / 0.003 = 0.0125 and stops at
-/// E = 0.69892 (measured: 1.9e-4 apart).
+/// would end `completed` at E = 0.72). Both run away below 0.1 x the homogeneous lambda3 of the
+/// last output on the branch (the last ramp value at or below E_h; lambda3 solved here from
+/// E^2 = lambda3 - lambda3^4: 0.644 at E = 0.687) with the E bound (E_h - E_c) / FOLD_RESOLUTION
+/// of the closed forms (3.74e-5); dt = 1e3 runs as substeps of 3.74e-5 / 0.003 = 0.0125 and
+/// stops at E = 0.69892 (measured: 1.9e-4 apart).
 #[test]
 fn a_huge_dt_near_the_fold_runs_away_like_the_scenes_dt() {
     let text = scene_text("pullin-snap");
@@ -132,11 +135,26 @@ fn a_huge_dt_near_the_fold_runs_away_like_the_scenes_dt() {
         &text,
         &[&UNREGULARISED_PULLIN[..], &["grid.n=[64,64]", "time.dt=1e3"]].concat(),
     ));
+    let problem = &scene(&text, &UNREGULARISED_PULLIN).problem;
+    let e_h = free_neo_hookean_e_h();
+    let on_branch = (0..)
+        .map(|k| problem.voltage.at(k as f64 * problem.every))
+        .take_while(|&e| e <= e_h)
+        .last()
+        .unwrap();
+    let below = format!(
+        "min lambda3 fell below {:.4}",
+        0.1 * free_neo_hookean_lambda3(on_branch)
+    );
+    let bound = (e_h - free_neo_hookean_e_c()) / FOLD_RESOLUTION;
     for s in [&fine, &huge] {
         assert_eq!(s.status, Status::Runaway);
-        assert_eq!(s.reason.as_deref(), Some("min lambda3 fell below 0.0644"));
-        let bound = s.e_step_bound.unwrap();
-        assert!((bound - 3.74e-5).abs() < 1e-7, "{bound}");
+        assert_eq!(s.reason.as_deref(), Some(below.as_str()));
+        let got = s.e_step_bound.unwrap();
+        assert!(
+            (got - bound).abs() < 1e-12 * bound,
+            "{got}, (E_h - E_c) / 200 = {bound}"
+        );
     }
     assert_eq!(fine.bounded_steps, 0);
     // every accepted step is cut to the bound but those that grow back after a rejection, at

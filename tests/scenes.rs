@@ -4,6 +4,7 @@
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
+use crate::common::closed_form::{free_neo_hookean_e_c, free_neo_hookean_e_h};
 use crate::common::{adaptive_scene, fails, onset_fields, run_text, scene_text};
 use thinning::model::{constrained_onset, Closure, Film, Linearisation};
 use thinning::run::{run, Frame, Mechanism, Problem, Status, Summary};
@@ -278,16 +279,10 @@ fn assert_summary_says(s: &Summary, v: &Verdict) {
     assert_eq!(r.resolution_field, Some(v.e_reference));
 }
 
-/// E_c and the Hessian peak E_h of an unconstrained film, from the model (`thinning threshold`).
-fn pullin_fields(problem: &Problem) -> (f64, f64) {
-    let (e_c, e_h) = onset_fields(&problem.film);
-    (e_c, e_h.unwrap())
-}
-
-/// The step in E between two outputs on a ramp of `rate` per unit time: a fold is seen at the
-/// first output past it, within this of the fold's field.
-fn output_step(problem: &Problem, rate: f64) -> f64 {
-    rate * problem.every
+/// E_c and the Hessian peak E_h of pullin-snap's and pullin-thermal's film, the free neo-Hookean
+/// film without dead load, in closed form (Table 1: 0.680 and 0.687).
+fn pullin_fields() -> (f64, f64) {
+    (free_neo_hookean_e_c(), free_neo_hookean_e_h())
 }
 
 /// The showcase onset: the failure by localised thinning within 3% of E_c (and above it).
@@ -361,35 +356,45 @@ fn creasing_no_minimiser_runs_away_at_the_grid_scale_unresolved() {
     assert!(!v.resolved && v.points_per_wavelength.is_none(), "{v:?}");
 }
 
-/// A snap-through at the fold: the first output past E_h, with the ramp's `rate`, is the failure,
-/// and the grid resolves the fastest mode at the last state on the branch.
-fn assert_snaps_at_the_fold(problem: &Problem, v: &Verdict, rate: f64) {
-    let (_, eh) = pullin_fields(problem);
-    let e = v.e_failure.unwrap();
+/// A snap-through at the fold: the failure is the first output whose E on the scene's protocol
+/// lies past E_h (the output before it on the branch, at or below E_h), the fold's output; the
+/// run goes on past it to its runaway; the grid resolves the fastest mode at the last state on
+/// the branch.
+fn assert_snaps_at_the_fold(problem: &Problem, s: &Summary, v: &Verdict) {
+    let (_, eh) = pullin_fields();
+    let k = (0..)
+        .find(|&k| problem.voltage.at(k as f64 * problem.every) > eh)
+        .unwrap();
+    let (before, t) = ((k - 1) as f64 * problem.every, k as f64 * problem.every);
+    let (e, t_failure) = (v.e_failure.unwrap(), s.failure.t_failure.unwrap());
     assert_eq!(v.mechanism, Mechanism::SnapThrough, "{v:?}");
     assert_eq!(v.e_fold, Some(e));
     assert!(
-        eh <= e && e <= eh + output_step(problem, rate) + 1e-12,
-        "snap at {e}, E_h {eh}"
+        (t_failure - t).abs() <= 1e-9 * t && e == problem.voltage.at(t_failure),
+        "snap at E = {e}, t = {t_failure}; E_h {eh} is passed at t = {t}, E = {}",
+        problem.voltage.at(t)
     );
+    assert!(problem.voltage.at(before) <= eh && eh < e, "E_h {eh}, snap at {e}");
+    assert!(s.t_final > t_failure, "runaway at t = {} not after the snap", s.t_final);
     assert!(v.resolved, "{v:?}");
 }
 
 /// pullin-snap (free neo-Hookean film, beta = 1e-6, E_h = 0.68736, ramp 0.001 per unit time from
-/// E = 0.68): a snap-through at the fold, then the run away; resolved.
+/// E = 0.68, outputs every 0.1): a snap-through at the fold, at the first output past E_h, then
+/// the run away; resolved.
 #[test]
 fn pullin_snap_snaps_through_at_the_fold_resolved() {
     let (problem, s, v) = judged("pullin-snap", &[]);
     assert_eq!(s.status, Status::Runaway);
-    assert_snaps_at_the_fold(&problem, &v, 0.001);
+    assert_snaps_at_the_fold(&problem, &s, &v);
 }
 
 /// pullin-thermal (pullin-snap's film with thermal fluctuations): localised thinning between
 /// E_c = 0.6799 and E_h = 0.6874, before any fold; resolved (7.3 points per fastest wavelength).
 #[test]
 fn pullin_thermal_thins_locally_below_the_hessian_peak_resolved() {
-    let (problem, s, v) = judged("pullin-thermal", &[]);
-    let (ec, eh) = pullin_fields(&problem);
+    let (_, s, v) = judged("pullin-thermal", &[]);
+    let (ec, eh) = pullin_fields();
     assert_eq!(s.status, Status::Runaway);
     assert_eq!((v.mechanism, v.e_fold), (Mechanism::LocalisedThinning, None), "{v:?}");
     let e = v.e_failure.unwrap();
@@ -403,7 +408,7 @@ fn pullin_thermal_thins_locally_below_the_hessian_peak_resolved() {
 fn pullin_thermal_without_fluctuations_snaps_through_at_the_fold() {
     let (problem, s, v) = judged("pullin-thermal", &["fluctuations.temperature=0"]);
     assert_eq!(s.status, Status::Runaway);
-    assert_snaps_at_the_fold(&problem, &v, 0.001);
+    assert_snaps_at_the_fold(&problem, &s, &v);
 }
 
 /// pullin-deadload (WLC-Gent b = -5, Jm = 65, dead load 2: E_c = 0.2127, no Hessian peak): fails

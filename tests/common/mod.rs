@@ -14,6 +14,8 @@ use thinning::protocol::Voltage;
 use thinning::run::{run, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
+pub mod closed_form;
+
 /// Run the built `thinning` binary with `args`, capturing its output, without the caller's
 /// `THINNING_MEMORY_LIMIT` (the memory estimates are checked against the machine's).
 pub fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {
