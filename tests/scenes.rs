@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
-use crate::common::closed_form::{free_neo_hookean_e_c, free_neo_hookean_e_h};
+use crate::common::closed_form::{bisect, free_neo_hookean_e_c, free_neo_hookean_e_h, ConstrainedNeoHookean};
 use crate::common::{adaptive_scene, fails, onset_fields, run_text, scene_text};
 use thinning::model::{constrained_onset, Closure, Film, Linearisation};
 use thinning::run::{run, Frame, Mechanism, Problem, Status, Summary};
@@ -294,16 +294,38 @@ fn assert_localised_within_3_percent(s: &Summary, v: &Verdict) {
     assert!(v.resolved, "{v:?}");
 }
 
-/// creasing-spots (E_c = 0.8019 for kappa = 2) runs away by localised thinning within 3% of
-/// E_c, in circular spots (anisotropy <k2^2>/<k1^2> near 1), resolved (6.5 points per fastest
+/// creasing-spots (E_c = 0.8019 for kappa = 2, solved here as [`ConstrainedNeoHookean`]) runs
+/// away by localised thinning within 3% of E_c, after the fastest mode first grows (its linear
+/// onset, the first output past a^2 / (2 beta) = phi'', 0.8147, solved here), in circular spots (anisotropy <k2^2>/<k1^2> near 1), resolved (6.5 points per fastest
 /// wavelength at 128^2).
 #[test]
 fn creasing_spots_runs_away_in_resolved_spots_within_3_percent_of_ec() {
-    let (_, s, v) = judged("creasing-spots", &[]);
+    let (problem, s, v) = judged("creasing-spots", &[]);
     assert_eq!(s.status, Status::Runaway);
     assert_localised_within_3_percent(&s, &v);
-    let onset = s.e_onset.unwrap();
-    assert!(onset <= 1.03 * s.e_c.unwrap(), "onset {onset}");
+    let Film::Constrained { kappa, .. } = problem.film else {
+        panic!("{:?}", problem.film)
+    };
+    let film = ConstrainedNeoHookean { kappa };
+    let (e_c, e_lin) = (film.e_c(), film.linear_onset(problem.beta));
+    assert!((s.e_c.unwrap() - e_c).abs() < 1e-9, "E_c {:?}, {e_c}", s.e_c);
+    // the first output at or past the continuum's onset: the output before it lies below
+    let linear = s.e_linear_onset.unwrap();
+    let at = s
+        .series
+        .iter()
+        .find(|o| o.diagnostics.e == linear)
+        .unwrap()
+        .diagnostics
+        .t;
+    let before = problem.voltage.at(at - problem.every);
+    assert!(
+        before < e_lin && e_lin <= linear,
+        "linear onset {linear}, {e_lin}, before {before}"
+    );
+    let (onset, e) = (s.e_onset.unwrap(), v.e_failure.unwrap());
+    assert!(linear <= onset && onset <= e, "onset {onset}, failure {e}");
+    assert!(e_lin < e && e <= 1.03 * e_c, "failure {e}, E_lin {e_lin}, E_c {e_c}");
     assert_eq!(format!("{:?}", s.pattern.kind), "Spots");
     let a = s.pattern.anisotropy.unwrap();
     assert!((0.5..=2.0).contains(&a), "anisotropy {a}");
@@ -324,7 +346,8 @@ fn creasing_stripes_runs_away_in_resolved_stripes_along_x1_within_3_percent_of_e
 
 /// creasing-below at 0.95 E_c: nothing fails, nothing is unstable (a > 0), and the seeded mode
 /// (2, 0) of wavelength 16 / 2 = 8 is the final pattern and decays at the linear-theory rate
-/// s = phi'' + 2 a k^2 (3.630), slowed by the first-order scheme's stabilisation to
+/// s = phi'' + 2 a k^2 (3.630; phi'', a and E_c of the constrained neo-Hookean film evaluated
+/// here, [`ConstrainedNeoHookean`], and the model's linearisation checked against them), slowed by the first-order scheme's stabilisation to
 /// s / (1 + dt Lambda) per unit time: between 0.9 s and s at dt s = 0.07.
 #[test]
 fn creasing_below_completes_and_its_seeded_mode_decays_at_the_linear_rate() {
@@ -333,10 +356,20 @@ fn creasing_below_completes_and_its_seeded_mode_decays_at_the_linear_rate() {
     assert_eq!((v.mechanism, v.e_failure), (Mechanism::None, None));
     assert!(v.resolved && v.points_per_wavelength.is_none(), "{v:?}");
     assert_eq!(s.pattern.wavelength, Some(8.0));
-    let lin = Linearisation::at(&problem.film, v.e_reference).unwrap();
+    let Film::Constrained { kappa, .. } = problem.film else {
+        panic!("{:?}", problem.film)
+    };
+    let (film, e) = (ConstrainedNeoHookean { kappa }, v.e_reference);
+    assert!((e - 0.95 * film.e_c()).abs() < 1e-5, "E = {e}, E_c {}", film.e_c());
+    let x = film.lambda3(e);
+    let (phi2, a) = (film.phi2(x, e), film.a(x, e));
+    let lin = Linearisation::at(&problem.film, e).unwrap();
+    assert!(
+        (lin.phi2 - phi2).abs() < 1e-9 * phi2 && (lin.a1 - a).abs() < 1e-9 * a && a > 0.0,
+        "{lin:?}: phi'' {phi2}, a {a} at lambda3 = {x}"
+    );
     let k = 2.0 * PI / 8.0;
-    let rate = lin.phi2 + 2.0 * lin.a1 * k * k;
-    assert!(lin.a1 > 0.0 && (rate - 3.630).abs() < 1e-3, "{lin:?}");
+    let rate = phi2 + 2.0 * a * k * k;
     let (first, last) = (&s.series[5], s.series.last().unwrap());
     let measured =
         (first.diagnostics.amplitude / last.diagnostics.amplitude).ln() / (last.diagnostics.t - first.diagnostics.t);
@@ -411,7 +444,23 @@ fn pullin_thermal_without_fluctuations_snaps_through_at_the_fold() {
     assert_snaps_at_the_fold(&problem, &s, &v);
 }
 
-/// pullin-deadload (WLC-Gent b = -5, Jm = 65, dead load 2: E_c = 0.2127, no Hessian peak): fails
+/// The onset E_c of a free WLC-Gent film (`b`, `jm`) under the equibiaxial dead load `s`, solved
+/// here: the first crossing of E0^2 = 2 (lambda^-2 - lambda^-8) W'(I) - s lambda^-3 (4.2) with
+/// E_c(lambda)^2 = (4/3) W'(I) / lambda^2 (4.1) as lambda grows from 1, with W' of docs/model.md's
+/// WLC-Gent W by hand: W'(I) = (1/2) Jm^2 / ((Jm - u) (Jm + B u / (1 + B))), u = I - 3.
+fn free_wlc_gent_e_c(b: f64, jm: f64, s: f64) -> f64 {
+    let w1 = |l: f64| {
+        let u = 2.0 * l * l + l.powi(-4) - 3.0;
+        0.5 * jm * jm / ((jm - u) * (jm + b * u / (1.0 + b)))
+    };
+    let e_c2 = |l: f64| 4.0 / 3.0 * w1(l) / (l * l);
+    let gap = |l: f64| 2.0 * (l.powi(-2) - l.powi(-8)) * w1(l) - s * l.powi(-3) - e_c2(l);
+    let past = (1..).map(|k| 1.0 + 1e-3 * k as f64).find(|&l| gap(l) >= 0.0).unwrap();
+    e_c2(bisect(gap, past - 1e-3, past)).sqrt()
+}
+
+/// pullin-deadload (WLC-Gent b = -5, Jm = 65, dead load 2: E_c = 0.2127 ([`free_wlc_gent_e_c`]),
+/// no Hessian peak): fails
 /// by localised thinning within 3% of E_c, in stripes whose wavevector lies along X1 (the strip
 /// is narrower than any unstable wavelength across), resolved; the lock stops the thinning and the
 /// run completes.
@@ -419,7 +468,8 @@ fn pullin_thermal_without_fluctuations_snaps_through_at_the_fold() {
 fn pullin_deadload_thins_locally_within_3_percent_of_ec_resolved() {
     let (problem, s, v) = judged("pullin-deadload", &[]);
     assert!(onset_fields(&problem.film).1.is_none());
-    assert!((s.e_c.unwrap() - 0.2127).abs() < 5e-5, "E_c {:?}", s.e_c);
+    let e_c = free_wlc_gent_e_c(-5.0, 65.0, 2.0);
+    assert!((s.e_c.unwrap() - e_c).abs() < 1e-9, "E_c {:?}, {e_c}", s.e_c);
     assert_eq!(s.status, Status::Completed);
     assert_localised_within_3_percent(&s, &v);
     assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");

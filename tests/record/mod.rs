@@ -477,7 +477,9 @@ fn inspect_reports_topics_counts_ranges_and_the_ending() {
     );
     let e = v["e_range"].as_array().unwrap();
     assert!((e[0].as_f64().unwrap() - 0.70).abs() < 1e-12);
-    assert!((e[1].as_f64().unwrap() - 0.7925).abs() < 1e-12);
+    // creasing-spots' ramp [[0, 0.70], [10, 0.79], [50, 0.84]] at the last output, t = 12
+    let e_12 = 0.79 + (0.84 - 0.79) * (12.0 - 10.0) / (50.0 - 10.0);
+    assert!((e[1].as_f64().unwrap() - e_12).abs() < 1e-12);
     let text = ok(&["inspect", rec_s]);
     for needle in [
         "finished",
