@@ -14,6 +14,9 @@ use thinning::protocol::Voltage;
 use thinning::run::{run, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
+pub mod closed_form;
+pub use closed_form::bisect;
+
 /// Run the built `thinning` binary with `args`, capturing its output, without the caller's
 /// `THINNING_MEMORY_LIMIT` (the memory estimates are checked against the machine's).
 pub fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {
@@ -167,20 +170,13 @@ pub fn small_recording(dir: &Path, t_end: f64) -> PathBuf {
     good
 }
 
-/// The root of `f` on [lo, hi] by bisection, f(lo) and f(hi) of opposite signs.
-pub fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let f_lo = f(lo);
-    assert!(f_lo * f(hi) < 0.0, "no bracket [{lo}, {hi}]");
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid == lo || mid == hi {
-            break;
-        }
-        if (f(mid) < 0.0) == (f_lo < 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
+/// A test that cannot make its environment (`why` says what is missing): under `CI=true` it
+/// fails with the reason, since a skip would read there as a pass; elsewhere it notes the skip
+/// on stderr and the caller returns.
+pub fn skip_or_fail(why: &str) {
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "CI=true and the test cannot run: {why}"
+    );
+    eprintln!("note: skipped: {why}");
 }
