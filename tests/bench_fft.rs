@@ -32,12 +32,13 @@ fn json_has_one_row_per_strategy_size_and_thread_count() {
         let n = r["n"].as_u64().unwrap();
         let threads = r["threads"].as_u64().unwrap();
         let subject = r["subject"].as_str().unwrap().to_string();
-        let (q1, median, q3) = (
+        let (least, q1, median, q3) = (
+            r["least"].as_f64().unwrap(),
             r["q1"].as_f64().unwrap(),
             r["median"].as_f64().unwrap(),
             r["q3"].as_f64().unwrap(),
         );
-        assert!(0.0 < q1 && q1 <= median && median <= q3, "{r}");
+        assert!(0.0 < least && least <= q1 && q1 <= median && median <= q3, "{r}");
         assert!(r["reps"].as_u64().unwrap() >= 1, "{r}");
         assert!(cases.insert((n, threads, subject)), "duplicate row {r}");
     }

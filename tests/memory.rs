@@ -226,3 +226,16 @@ fn frames_beyond_the_memory_are_refused_before_the_first_is_drawn() {
     );
     assert_eq!(code, Some(0), "{err}");
 }
+
+#[test]
+fn a_small_command_measures_small_while_this_process_is_large() {
+    // 256 MiB touched here: a child forked from this process would carry it as its high-water mark
+    let held = vec![1u8; 256 << 20];
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_thinning"));
+    cmd.arg("--version");
+    let (code, peak) = crate::common::peak_rss(&mut cmd);
+    assert_eq!(code, Some(0));
+    let mib = peak / f64::from(1 << 20);
+    assert!(mib < 64.0, "peak RSS of `thinning --version`: {mib:.0} MiB");
+    assert_eq!(held.iter().map(|&b| usize::from(b)).sum::<usize>(), 256 << 20);
+}

@@ -4,7 +4,8 @@
 //! thread count and timed in interleaved rounds (one sample of every subject on every pool per
 //! round, so the machine's load falls on all of them alike). A sample is the mean
 //! over enough back-to-back pairs (forward then inverse, unnormalised, on the plan's own
-//! buffers) to last `min_sample`; the table gives the median over rounds and the quartiles.
+//! buffers) to last `min_sample`; the table gives the least over rounds (noise on a shared
+//! machine only adds time), the median and the quartiles.
 //! The input is refreshed before every sample; within a sample it grows by N^2 per pair, which
 //! costs nothing (no denormals, and inf/NaN run at full speed on x86 SIMD).
 
@@ -80,6 +81,9 @@ pub struct Timing {
     /// what was timed (serialised as its label)
     #[serde(serialize_with = "serialize_label")]
     pub subject: Subject,
+    /// the least seconds per pair over the rounds: on a shared machine noise only adds time, so
+    /// the least round is the closest to what the code itself costs
+    pub least: f64,
     /// median seconds per pair
     pub median: f64,
     /// first quartile
@@ -91,9 +95,9 @@ pub struct Timing {
 }
 
 impl Timing {
-    /// GFLOP/s at the median, counting [`flops_per_pair`].
+    /// GFLOP/s at the least time, counting [`flops_per_pair`].
     pub fn gflops(&self) -> f64 {
-        flops_per_pair(self.n, self.n) / self.median * 1e-9
+        flops_per_pair(self.n, self.n) / self.least * 1e-9
     }
 }
 
@@ -333,6 +337,7 @@ pub fn pair_table(
                     n,
                     threads: t,
                     subject: *s,
+                    least: v[0],
                     median: quantile(v, 0.5),
                     q1: quantile(v, 0.25),
                     q3: quantile(v, 0.75),

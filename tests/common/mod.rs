@@ -28,11 +28,62 @@ pub fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {
         .unwrap()
 }
 
+/// GNU time, which measures a command's peak RSS from a process of its own (see [`peak_rss`]).
+const GNU_TIME: &str = "/usr/bin/time";
+
 /// Run `cmd` (its output discarded) to its end: its exit code (`None`: ended by a signal) and
-/// its peak RSS in bytes. The child is reaped by wait4, which returns its own rusage
-/// (RUSAGE_CHILDREN would mix in the other tests' children).
-#[allow(clippy::zombie_processes)]
+/// its peak RSS in bytes.
+///
+/// Measured by GNU time, which forks the command from its own small process: a child forked
+/// from this test process would inherit the process's high-water mark (Linux carries the
+/// parent's peak RSS across fork and exec into the child's `ru_maxrss`), and this process holds
+/// whatever the tests running beside it allocated. Without GNU time (a failure under `CI=true`,
+/// where `.ci/run` installs it) the child's own wait4 rusage stands in, an upper bound.
 pub fn peak_rss(cmd: &mut Command) -> (Option<i32>, f64) {
+    if !Path::new(GNU_TIME).exists() {
+        skip_or_fail("GNU time (/usr/bin/time) is not installed: peak RSS falls back to wait4's, an upper bound");
+        return peak_rss_by_wait4(cmd);
+    }
+    static REPORTS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = REPORTS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    let report = std::env::temp_dir().join(format!("thinning-peak-rss-{}-{k}", std::process::id()));
+    let mut timed = Command::new(GNU_TIME);
+    timed
+        .args(["-f", "%M", "-q", "-o"])
+        .arg(&report)
+        .arg(cmd.get_program())
+        .args(cmd.get_args());
+    for (key, value) in cmd.get_envs() {
+        match value {
+            Some(value) => timed.env(key, value),
+            None => timed.env_remove(key),
+        };
+    }
+    if let Some(dir) = cmd.get_current_dir() {
+        timed.current_dir(dir);
+    }
+    let status = timed
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .expect("GNU time starts");
+    let text = std::fs::read_to_string(&report).expect("GNU time's report");
+    std::fs::remove_file(&report).ok();
+    let kib: f64 = text
+        .trim()
+        .lines()
+        .last()
+        .and_then(|l| l.trim().parse().ok())
+        .unwrap_or_else(|| panic!("GNU time wrote {text:?}"));
+    // GNU time exits with the command's code, or 128 + the signal that ended it
+    let code = status.code().filter(|&c| c < 128);
+    (code, kib * 1024.0)
+}
+
+/// [`peak_rss`] by wait4 on the child: its own rusage, which carries this process's high-water
+/// mark at the fork (an upper bound of the child's peak).
+#[allow(clippy::zombie_processes)]
+fn peak_rss_by_wait4(cmd: &mut Command) -> (Option<i32>, f64) {
     let child = cmd
         .stdout(Stdio::null())
         .stderr(Stdio::null())

@@ -1,5 +1,5 @@
-//! `thinning bench fft`: the transform-pair table of [`thinning::study::fft_timing`] (medians of
-//! interleaved rounds, no criterion), printed in seconds per pair with GFLOP/s, the speedup over
+//! `thinning bench fft`: the transform-pair table of [`thinning::study::fft_timing`] (the least
+//! and the median of interleaved rounds, no criterion), printed in seconds per pair with GFLOP/s, the speedup over
 //! one thread, the ratio to our fastest pair and, with `--fftw`, to FFTW's; the solver's steps
 //! (`--steps`) are rows in the same units, so that those ratios are a step's cost in pair-times;
 //! with `--json`, the table as JSON.
@@ -40,7 +40,7 @@ pub(crate) struct FftArgs {
     /// Strategies (KERNEL[/bBLOCK][/serial]), comma-separated; default: every kernel at a few blocks
     #[arg(long, value_delimiter = ',', long_help = strategies_help())]
     strategies: Vec<Strategy>,
-    /// Interleaved rounds per (N, threads); the table gives the median and quartiles over them
+    /// Interleaved rounds per (N, threads); the table gives the least, the median and the quartiles over them
     #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u64).range(1..=10000))]
     rounds: u64,
     /// Shortest sample, in milliseconds (back-to-back pairs are timed together up to this)
@@ -129,39 +129,42 @@ fn step_rows(names: &[String]) -> Result<Vec<Subject>, CliError> {
 fn print(table: &Table, out: &mut dyn Write) -> Result<(), CliError> {
     writeln!(
         out,
-        "# 2D real pair (r2c + c2r, f64), N x N; median of {} interleaved rounds [quartiles]; \
-         GFLOP/s at 2 x 2.5 N^2 log2(N^2) per pair; a `SCHEME step` row is one solver step \
-         (s/step), its / best and / fftw the step in pair-times",
+        "# 2D real pair (r2c + c2r, f64), N x N; the least and the median of {} interleaved rounds \
+         [quartiles]; GFLOP/s and the ratios at the least (noise on a shared machine only adds \
+         time: the least round is the closest to the code's own cost, the median and quartiles \
+         show the noise); GFLOP/s at 2 x 2.5 N^2 log2(N^2) per pair; a `SCHEME step` row is one \
+         solver step (s/step), its / best and / fftw the step in pair-times",
         table.rounds
     )?;
     writeln!(
         out,
-        "{:>5} {:>3} {:<22} {:>11} {:>23} {:>7} {:>8} {:>8} {:>8}",
-        "N", "thr", "strategy", "s/pair", "[q1, q3]", "GFLOP/s", "x 1 thr", "/ best", "/ fftw"
+        "{:>5} {:>3} {:<22} {:>11} {:>11} {:>23} {:>7} {:>8} {:>8} {:>8}",
+        "N", "thr", "strategy", "least s", "median s", "[q1, q3]", "GFLOP/s", "x 1 thr", "/ best", "/ fftw"
     )?;
     for r in &table.rows {
         let speedup = table
             .get(r.n, 1, r.subject)
             .filter(|_| r.threads != 1)
-            .map(|one| format!("{:.2}", one.median / r.median))
+            .map(|one| format!("{:.2}", one.least / r.least))
             .unwrap_or_else(|| "-".to_string());
-        let ratio = |to: Option<f64>| to.map_or_else(|| "-".to_string(), |t| format!("{:.2}", r.median / t));
+        let ratio = |to: Option<f64>| to.map_or_else(|| "-".to_string(), |t| format!("{:.2}", r.least / t));
         let here = || table.rows.iter().filter(|f| f.n == r.n && f.threads == r.threads);
         let best = here()
             .filter(|f| matches!(f.subject, Subject::Ours(_)))
-            .map(|f| f.median)
+            .map(|f| f.least)
             .min_by(f64::total_cmp);
-        let fftw = here().find(|f| f.subject.is_fftw()).map(|f| f.median);
+        let fftw = here().find(|f| f.subject.is_fftw()).map(|f| f.least);
         let gflops = match r.subject {
             Subject::Step(_) => "-".to_string(),
             _ => format!("{:.2}", r.gflops()),
         };
         writeln!(
             out,
-            "{:>5} {:>3} {:<22} {:>11.4e} [{:>9.3e}, {:>9.3e}] {:>7} {:>8} {:>8} {:>8}",
+            "{:>5} {:>3} {:<22} {:>11.4e} {:>11.4e} [{:>9.3e}, {:>9.3e}] {:>7} {:>8} {:>8} {:>8}",
             r.n,
             r.threads,
             r.subject.label(),
+            r.least,
             r.median,
             r.q1,
             r.q3,
