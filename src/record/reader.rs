@@ -1,5 +1,5 @@
 //! Streaming reads: the file record by record, from the start, with memory bounded by a batch of
-//! chunks ([`BATCH_BYTES`] decompressed, or one chunk when larger).
+//! chunks (2 MiB decompressed, or one chunk when larger).
 //!
 //! Built on mcap's sans-io [`LinearReader`], which needs neither the summary section nor the
 //! footer: a file whose writer was killed reads up to its last complete chunk and the read ends
@@ -643,7 +643,7 @@ fn chunk_records(
 /// Read `path` from the start, calling `visit` with each channel, message, attachment and
 /// metadata record of its data section until the end or until `visit` breaks.
 ///
-/// Chunks are read ahead in batches ([`BATCH_BYTES`] decompressed at most): a batch's chunks are
+/// Chunks are read ahead in batches (2 MiB decompressed at most): a batch's chunks are
 /// decompressed and checked on a second thread while the batch before is visited on this one
 /// (which then helps), and `visit` still sees every record in file order.
 /// A file that does not start as an MCAP is an error; one that breaks off later is read up to
