@@ -15,10 +15,10 @@ use thinning::model::{Branch, Material};
 use thinning::study::fit::{fit, Data, Family, Fit, FitError, Loading, Point, Units};
 
 use crate::common::{fails, json, ok, scratch};
-use crate::materials_formula::typed_w1;
+use crate::typed::material::Mat;
 
 /// d phi/d lambda of the homogeneous film of docs/model.md (3.4) at loading stretch `lambda`,
-/// field `e` and load `s`, with W' of the typed forms (tests/materials_formula.rs), derived here
+/// field `e` and load `s`, with W' of the typed forms ([`crate::typed::material`]), derived here
 /// apart from the library's kinematics:
 /// - equibiaxial, lambda1 = lambda2 = lambda, lambda3 = lambda^-2: I = 2 lambda^2 + lambda^-4,
 ///   j = lambda^2, phi = W(I) - e^2 lambda^4/2 - 2 s lambda, so
@@ -30,11 +30,13 @@ fn equilibrium(material: &Material, loading: Loading, s: f64, lambda: f64, e: f6
     match loading {
         Loading::Equibiaxial => {
             let i = 2.0 * lambda * lambda + lambda.powi(-4);
-            4.0 * typed_w1(material, i) * (lambda - lambda.powi(-5)) - 2.0 * e * e * lambda.powi(3) - 2.0 * s
+            4.0 * Mat::from(material).w1(i) * (lambda - lambda.powi(-5)) - 2.0 * e * e * lambda.powi(3) - 2.0 * s
         }
         Loading::FixedLambda1 { lambda1: l1 } => {
             let i = l1 * l1 + lambda * lambda + (l1 * lambda).powi(-2);
-            2.0 * typed_w1(material, i) * (lambda - (l1 * l1 * lambda.powi(3)).recip()) - e * e * l1 * l1 * lambda - s
+            2.0 * Mat::from(material).w1(i) * (lambda - (l1 * l1 * lambda.powi(3)).recip())
+                - e * e * l1 * l1 * lambda
+                - s
         }
     }
 }

@@ -40,6 +40,7 @@ mod stress;
 mod sweep;
 mod sweep_plot;
 mod thresholds;
+mod typed;
 mod units;
 mod units_outputs;
 mod verdicts;

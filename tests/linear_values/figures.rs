@@ -2,8 +2,9 @@
 //! their formulas and the branches solved here.
 
 use crate::common::{json, ok};
+use crate::typed::material::Mat;
 
-use super::model::{ec_41, Free, Mat};
+use super::model::{ec_41, Free};
 use super::{close, f, num};
 
 /// `thinning curve ... --out -`: the rows as (curve, param, lambda, e).

@@ -1,97 +1,12 @@
 //! The model of docs/model.md typed out apart from src/, for the values the linear-theory commands
-//! print: the materials' W, W', W'' (section 2), the constrained film's phi and a_i (3.2)-(3.3), the
-//! free equibiaxial film's branch (4.2) with its phi'' and a (3.4)-(3.5), E_c (4.1) and sigma(k)
-//! (5.2). Derivatives are written out by hand; roots come by bisection on a scanned bracket, the
-//! fastest mode by golden section, none of them through the library.
+//! print: on the materials' W, W', W'' of section 2 ([`crate::typed::material`]), the constrained
+//! film's phi and a_i (3.2)-(3.3), the free equibiaxial film's branch (4.2) with its phi'' and a
+//! (3.4)-(3.5), E_c (4.1) and sigma(k) (5.2). Derivatives are written out by hand; roots come by
+//! bisection on a scanned bracket, the fastest mode by golden section, none of them through the
+//! library.
 
 use crate::common::bisect;
-
-/// A material of docs/model.md section 2, normalised to mu = 2 W'(3) = 1.
-#[derive(Clone, Copy, Debug)]
-pub enum Mat {
-    NeoHookean,
-    Gent { jm: f64 },
-    WlcGent { b: f64, jm: f64 },
-    ArrudaBoyce { n: f64 },
-}
-
-impl Mat {
-    /// W(I)/mu of the table in section 2.
-    pub fn w(self, i: f64) -> f64 {
-        let x = i - 3.0;
-        match self {
-            Mat::NeoHookean => x / 2.0,
-            Mat::Gent { jm } => -jm / 2.0 * (1.0 - x / jm).ln(),
-            Mat::WlcGent { b, jm } => {
-                0.5 * (1.0 + b) / (1.0 + 2.0 * b) * jm * (b / (1.0 + b) * x / (jm - x) + jm / (jm - x)).ln()
-            }
-            Mat::ArrudaBoyce { n } => {
-                let c = [
-                    0.5,
-                    1.0 / (20.0 * n),
-                    11.0 / (1050.0 * n * n),
-                    19.0 / (7000.0 * n.powi(3)),
-                ];
-                let c4 = 519.0 / (673_750.0 * n.powi(4));
-                let terms = c[0] * x + c[1] * (i.powi(2) - 9.0) + c[2] * (i.powi(3) - 27.0);
-                ab_c0(n) * (terms + c[3] * (i.powi(4) - 81.0) + c4 * (i.powi(5) - 243.0))
-            }
-        }
-    }
-
-    /// W'(I), differentiated by hand.
-    pub fn w1(self, i: f64) -> f64 {
-        let x = i - 3.0;
-        match self {
-            Mat::NeoHookean => 0.5,
-            Mat::Gent { jm } => 0.5 / (1.0 - x / jm),
-            // W = (1/2) (1+b)/(1+2b) jm ln(u), u = (c x + jm)/(jm - x), c = b/(1+b):
-            // u'/u = jm (1+2b)/(1+b) / ((jm - x)(c x + jm))
-            Mat::WlcGent { b, jm } => 0.5 * jm * jm / ((jm - x) * (b / (1.0 + b) * x + jm)),
-            Mat::ArrudaBoyce { n } => {
-                let t =
-                    0.5 + i / (10.0 * n) + 33.0 * i * i / (1050.0 * n * n) + 76.0 * i.powi(3) / (7000.0 * n.powi(3));
-                ab_c0(n) * (t + 2595.0 * i.powi(4) / (673_750.0 * n.powi(4)))
-            }
-        }
-    }
-
-    /// W''(I), differentiated by hand.
-    pub fn w2(self, i: f64) -> f64 {
-        let x = i - 3.0;
-        match self {
-            Mat::NeoHookean => 0.0,
-            Mat::Gent { jm } => 0.5 / jm / (1.0 - x / jm).powi(2),
-            Mat::WlcGent { b, jm } => {
-                let c = b / (1.0 + b);
-                let d = (jm - x) * (c * x + jm);
-                let dd = -(c * x + jm) + c * (jm - x);
-                -0.5 * jm * jm * dd / (d * d)
-            }
-            Mat::ArrudaBoyce { n } => {
-                let t = 1.0 / (10.0 * n) + 66.0 * i / (1050.0 * n * n) + 228.0 * i * i / (7000.0 * n.powi(3));
-                ab_c0(n) * (t + 10_380.0 * i.powi(3) / (673_750.0 * n.powi(4)))
-            }
-        }
-    }
-
-    /// Whether I is inside the material's domain (below the lock of Gent and WLC-Gent).
-    pub fn admits(self, i: f64) -> bool {
-        match self {
-            Mat::Gent { jm } | Mat::WlcGent { jm, .. } => i - 3.0 < jm,
-            Mat::NeoHookean | Mat::ArrudaBoyce { .. } => true,
-        }
-    }
-}
-
-/// c0 of the five-term Arruda-Boyce series: 2 W'(3) = 1.
-fn ab_c0(n: f64) -> f64 {
-    1.0 / (1.0
-        + 3.0 / (5.0 * n)
-        + 99.0 / (175.0 * n * n)
-        + 513.0 / (875.0 * n.powi(3))
-        + 42_039.0 / (67_375.0 * n.powi(4)))
-}
+use crate::typed::material::Mat;
 
 /// (4.1): E_c = (2/sqrt 3) sqrt(W'(I)) / max(lambda1, lambda2) of an incompressible film.
 pub fn ec_41(m: Mat, l1: f64, l2: f64) -> f64 {

@@ -2,8 +2,9 @@
 //! model evaluated here.
 
 use crate::common::{bisect, json};
+use crate::typed::material::Mat;
 
-use super::model::{first_change, golden_max, sigma, Constrained, Free, Mat};
+use super::model::{first_change, golden_max, sigma, Constrained, Free};
 use super::{close, csv, f, num};
 
 /// The film of a precursor case, as the test models it.

@@ -2,8 +2,9 @@
 //! the roots and branches solved here.
 
 use crate::common::json;
+use crate::typed::material::Mat;
 
-use super::model::{ec_41, Constrained, Free, Mat};
+use super::model::{ec_41, Constrained, Free};
 use super::{close, csv, f, num};
 
 /// `thinning map --film constrained --out`: the grid evenly spaced, each E_c (4.1) evaluated here
