@@ -5,7 +5,7 @@ use std::collections::HashSet;
 use std::path::Path;
 use std::process::Output;
 
-use crate::common::{fails, json, names_in, ok, scene_text, scratch, thinning};
+use crate::common::{equibiaxial, fails, json, names_in, ok, scene_text, scratch, thinning};
 use serde_json::Value;
 
 fn num(v: &Value, key: &str) -> f64 {
@@ -273,14 +273,7 @@ fn constrained_with_kappa_is_the_compressible_root() {
 /// Table 1: E_c = sqrt(2)/3^(2/3) at lambda = 3^(1/6); Hessian sqrt(3)/2 2^(-1/3) at 2^(1/3).
 #[test]
 fn equibiaxial_json_matches_table_one() {
-    let v = json(&[
-        "threshold",
-        "--film",
-        "unconstrained",
-        "--closure",
-        "equibiaxial",
-        "--json",
-    ]);
+    let v = json(&equibiaxial("threshold", &["--json"]));
     assert!(
         (num(&v, "e_c") - 2f64.sqrt() / 3f64.powf(2.0 / 3.0)).abs() < 1e-9,
         "{v}"

@@ -4,7 +4,7 @@
 
 use serde_json::Value;
 
-use crate::common::{fails, json, ok, scratch};
+use crate::common::{equibiaxial, fails, json, ok, scratch};
 
 /// The film of every test: mu = 20.5 kPa, eps_r = 4.7, h = 0.5 mm.
 const SCALE: [&str; 6] = ["--mu", "20.5kPa", "--eps-r", "4.7", "--thickness", "0.5mm"];
@@ -108,18 +108,8 @@ fn dead_load_figure_markers_are_the_threshold_voltages_of_their_loads() {
             .find(|&&s| (s * MU_KPA - kpa).abs() < 1e-12 * kpa)
             .unwrap_or_else(|| panic!("{kpa} kPa is none of the loads"));
         let load = s.to_string();
-        let threshold = json(&scaled(&[
-            "threshold",
-            "--film",
-            "unconstrained",
-            "--closure",
-            "equibiaxial",
-            "--material",
-            "wlc-gent:b=-5,jm=65",
-            "--dead-load",
-            &load,
-            "--json",
-        ]));
+        let args = ["--material", "wlc-gent:b=-5,jm=65", "--dead-load", &load, "--json"];
+        let threshold = json(&scaled(&equibiaxial("threshold", &args)));
         assert_threshold_voltage(m, &threshold);
     }
 }

@@ -14,7 +14,7 @@ use thinning::io::units::VoltageScale;
 use thinning::model::{Branch, Material};
 use thinning::study::fit::{fit, Data, Family, Fit, FitError, Loading, Point, Units};
 
-use crate::common::{fails, json, ok, scratch};
+use crate::common::{bisect, fails, json, ok, scratch};
 use crate::typed::material::Mat;
 
 /// d phi/d lambda of the homogeneous film of docs/model.md (3.4) at loading stretch `lambda`,
@@ -54,17 +54,7 @@ fn field_at(material: &Material, loading: Loading, s: f64, lambda: f64) -> f64 {
     while f(hi) > 0.0 {
         (lo, hi) = (hi, 2.0 * hi);
     }
-    loop {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            return mid;
-        }
-        if f(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    bisect(f, lo, hi)
 }
 
 /// `count` points per load on the branch of `material`, from 2% above the unloaded stretch up to

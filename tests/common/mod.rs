@@ -14,6 +14,12 @@ use thinning::protocol::Voltage;
 use thinning::run::{run, Summary};
 use thinning::scene::{Scene, DEFAULT_SCENE};
 
+/// The arguments of `thinning VERB` on the free film with the equibiaxial closure, then `extra`.
+pub fn equibiaxial<'a>(verb: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let free = [verb, "--film", "unconstrained", "--closure", "equibiaxial"];
+    [&free[..], extra].concat()
+}
+
 /// Run the built `thinning` binary with `args`, capturing its output, without the caller's
 /// `THINNING_MEMORY_LIMIT` (the memory estimates are checked against the machine's).
 pub fn thinning<S: AsRef<OsStr>>(args: &[S]) -> Output {

@@ -300,64 +300,21 @@ fn landscape(name: &str, args: &[&str]) -> Surface {
 /// joined, and the gradient from 0 to 1 / sqrt(max |a|), both evenly sampled.
 #[test]
 fn landscape_csv_is_the_energy_density_at_every_row() {
-    for (film, spec, fields) in [
-        (
-            Constrained {
-                m: Mat::NeoHookean,
-                l1: 1.0,
-                l2: 1.0,
-                kappa: 1000.0,
-            },
-            ["1,1", "1000", "neo-hookean"],
-            [0.6, 1.0],
-        ),
-        (
-            Constrained {
-                m: Mat::Gent { jm: 20.0 },
-                l1: 1.5,
-                l2: 1.0,
-                kappa: 20.0,
-            },
-            ["1.5,1", "20", "gent:jm=20"],
-            [0.3, 0.7],
-        ),
-        (
-            Constrained {
-                m: Mat::WlcGent { b: -5.0, jm: 65.0 },
-                l1: 1.0,
-                l2: 1.2,
-                kappa: 100.0,
-            },
-            ["1,1.2", "100", "wlc-gent:b=-5,jm=65"],
-            [0.4, 0.9],
-        ),
-        (
-            Constrained {
-                m: Mat::ArrudaBoyce { n: 3.0 },
-                l1: 1.2,
-                l2: 1.2,
-                kappa: 30.0,
-            },
-            ["1.2,1.2", "30", "arruda-boyce:n=3"],
-            [0.5, 0.8],
-        ),
+    let (wlc, ab) = (Mat::WlcGent { b: -5.0, jm: 65.0 }, Mat::ArrudaBoyce { n: 3.0 });
+    for (m, spec, [l1, l2], kappa, fields) in [
+        (Mat::NeoHookean, "neo-hookean", [1.0, 1.0], 1000.0, [0.6, 1.0]),
+        (Mat::Gent { jm: 20.0 }, "gent:jm=20", [1.5, 1.0], 20.0, [0.3, 0.7]),
+        (wlc, "wlc-gent:b=-5,jm=65", [1.0, 1.2], 100.0, [0.4, 0.9]),
+        (ab, "arruda-boyce:n=3", [1.2, 1.2], 30.0, [0.5, 0.8]),
     ] {
+        let film = Constrained { m, l1, l2, kappa };
+        let (stretch, k) = (format!("{l1},{l2}"), kappa.to_string());
         let e_list = format!("{},{}", fields[0], fields[1]);
-        let args = [
-            "landscape",
-            "--film",
-            "constrained",
-            "--stretch",
-            spec[0],
-            "--kappa",
-            spec[1],
-            "--material",
-            spec[2],
-        ];
+        let args = ["--stretch", &stretch, "--kappa", &k, "--material", spec, "--e", &e_list];
         let n = 7;
         let sf = landscape(
             "linear-values-landscape",
-            &[&args[..], &["--e", &e_list, "--points", "7"]].concat(),
+            &[&["landscape", "--film", "constrained"][..], &args, &["--points", "7"]].concat(),
         );
         assert_eq!(
             (sf.fields.as_slice(), sf.lambda3.len(), sf.grad.len()),

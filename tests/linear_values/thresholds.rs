@@ -1,7 +1,7 @@
 //! `thinning map` (constrained and free films) and `thinning threshold --json` against (4.1) and
 //! the roots and branches solved here.
 
-use crate::common::json;
+use crate::common::{equibiaxial, json};
 use crate::typed::material::Mat;
 
 use super::model::{ec_41, Constrained, Free};
@@ -73,19 +73,8 @@ fn failure_map_is_each_branch_solved_here() {
         ("gent:jm=20..40", "jm", (20.0, 40.0)),
         ("wlc-gent:b=-5,jm=40..80", "jm", (40.0, 80.0)),
     ] {
-        let args = [
-            "map",
-            "--film",
-            "unconstrained",
-            "--closure",
-            "equibiaxial",
-            "--material",
-            spec,
-        ];
-        let (header, rows) = csv(
-            "linear-values-failure",
-            &[&args[..], &["--dead-load", "0..1", "--points", "3"]].concat(),
-        );
+        let args = ["--material", spec, "--dead-load", "0..1", "--points", "3"];
+        let (header, rows) = csv("linear-values-failure", &equibiaxial("map", &args));
         assert_eq!(header, format!("dead_load,{family},e_failure,mechanism,e_c,e_hessian"));
         assert_eq!(rows.len(), 9);
         let mut mechanisms = Vec::new();
@@ -153,18 +142,10 @@ fn threshold_json_is_the_root_solved_here() {
         (Mat::Gent { jm: 97.0 }, "gent:jm=97", 0.0),
     ] {
         let load = s.to_string();
-        let v = json(&[
+        let v = json(&equibiaxial(
             "threshold",
-            "--film",
-            "unconstrained",
-            "--closure",
-            "equibiaxial",
-            "--material",
-            spec,
-            "--dead-load",
-            &load,
-            "--json",
-        ]);
+            &["--material", spec, "--dead-load", &load, "--json"],
+        ));
         let fr = Free { m, s };
         let ((l_c, e_c), (l_h, e_h)) = (fr.crossing(), fr.peak().unwrap());
         close(num(&v, "e_c"), e_c, 1e-10, "E_c");

@@ -1,7 +1,7 @@
 //! The command line against hostile values: negative numbers after a flag, numbers far from 1 in
 //! messages, inputs that are not regular files, thread counts far above the cores, full disks.
 
-use crate::common::{ok, scratch, thinning};
+use crate::common::{equibiaxial, ok, scratch, thinning};
 
 /// A negative number after a flag that takes a value is that flag's value, refused naming the
 /// flag (exit code 2) where it is not allowed, never an "unexpected argument".
@@ -134,21 +134,9 @@ fn negative_values_are_refused_naming_their_flag() {
 fn negative_dead_loads_are_compression() {
     let dir = scratch("reliability-negative-loads");
     let csv = dir.join("map.csv");
-    ok(&[
-        "map",
-        "--film",
-        "unconstrained",
-        "--closure",
-        "equibiaxial",
-        "--material",
-        "gent:jm=20..40",
-        "--dead-load",
-        "-5..1",
-        "--points",
-        "2",
-        "--out",
-        csv.to_str().unwrap(),
-    ]);
+    let out = csv.to_str().unwrap();
+    let args = ["--material", "gent:jm=20..40", "--dead-load", "-5..1", "--points", "2"];
+    ok(&equibiaxial("map", &[&args[..], &["--out", out]].concat()));
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.lines().nth(1).unwrap().starts_with("-5,20,"), "{text}");
 }
