@@ -14,11 +14,11 @@ use thinning::io::units::VoltageScale;
 use thinning::model::{Branch, Material};
 use thinning::study::fit::{fit, Data, Family, Fit, FitError, Loading, Point, Units};
 
-use crate::common::{fails, json, ok, scratch};
-use crate::materials_formula::typed_w1;
+use crate::common::{bisect, fails, json, ok, scratch};
+use crate::typed::material::Mat;
 
 /// d phi/d lambda of the homogeneous film of docs/model.md (3.4) at loading stretch `lambda`,
-/// field `e` and load `s`, with W' of the typed forms (tests/materials_formula.rs), derived here
+/// field `e` and load `s`, with W' of the typed forms ([`crate::typed::material`]), derived here
 /// apart from the library's kinematics:
 /// - equibiaxial, lambda1 = lambda2 = lambda, lambda3 = lambda^-2: I = 2 lambda^2 + lambda^-4,
 ///   j = lambda^2, phi = W(I) - e^2 lambda^4/2 - 2 s lambda, so
@@ -30,11 +30,13 @@ fn equilibrium(material: &Material, loading: Loading, s: f64, lambda: f64, e: f6
     match loading {
         Loading::Equibiaxial => {
             let i = 2.0 * lambda * lambda + lambda.powi(-4);
-            4.0 * typed_w1(material, i) * (lambda - lambda.powi(-5)) - 2.0 * e * e * lambda.powi(3) - 2.0 * s
+            4.0 * Mat::from(material).w1(i) * (lambda - lambda.powi(-5)) - 2.0 * e * e * lambda.powi(3) - 2.0 * s
         }
         Loading::FixedLambda1 { lambda1: l1 } => {
             let i = l1 * l1 + lambda * lambda + (l1 * lambda).powi(-2);
-            2.0 * typed_w1(material, i) * (lambda - (l1 * l1 * lambda.powi(3)).recip()) - e * e * l1 * l1 * lambda - s
+            2.0 * Mat::from(material).w1(i) * (lambda - (l1 * l1 * lambda.powi(3)).recip())
+                - e * e * l1 * l1 * lambda
+                - s
         }
     }
 }
@@ -52,17 +54,7 @@ fn field_at(material: &Material, loading: Loading, s: f64, lambda: f64) -> f64 {
     while f(hi) > 0.0 {
         (lo, hi) = (hi, 2.0 * hi);
     }
-    loop {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            return mid;
-        }
-        if f(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    bisect(f, lo, hi)
 }
 
 /// `count` points per load on the branch of `material`, from 2% above the unloaded stretch up to
