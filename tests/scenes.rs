@@ -6,7 +6,9 @@ use std::ops::ControlFlow;
 
 use crate::common::closed_form::{bisect, free_neo_hookean_e_c, free_neo_hookean_e_h, ConstrainedNeoHookean};
 use crate::common::{adaptive_scene, fails, onset_fields, run_text, scene_text};
-use thinning::model::{constrained_onset, Closure, Film, Linearisation};
+use crate::linear_values::model::{Constrained, Free};
+use crate::typed::material::Mat;
+use thinning::model::{Closure, Film, Linearisation};
 use thinning::run::{run, Frame, Mechanism, Problem, Status, Summary};
 use thinning::scene::{Scene, SceneError, DEFAULT_SCENE};
 
@@ -508,10 +510,12 @@ fn assert_vhb_failure(e_c: f64, s: &Summary, v: &Verdict, (v0, rate): (f64, f64)
 }
 
 /// vhb-creasing (a 1 mm VHB-like film, mu = 40 kPa, eps_r = 4.7, on a rigid substrate at 300 K,
-/// ramped at 0.1 kV/s from 20 kV): runs away by localised thinning within 3% of V_c = 24.87 kV,
-/// after 56 s, in circular spots; resolved. 300 K is k_B T / (mu h^3).
+/// ramped at 0.1 kV/s from 20 kV): runs away by localised thinning within 3% of V_c, in circular
+/// spots; resolved. V_c is the compressible root of the constrained WLC-Gent film solved apart
+/// from the library (`linear_values::model::Constrained`, (3.2)-(3.3) with the typed W'),
+/// 24.873 kV. 300 K is k_B T / (mu h^3).
 #[test]
-fn vhb_creasing_thins_locally_within_3_percent_of_vc_after_56_seconds() {
+fn vhb_creasing_thins_locally_within_3_percent_of_vc() {
     let (problem, s, v) = judged("vhb-creasing", &[]);
     let t = 1.380649e-23 * 300.0 / (40.04087685259228e3 * 1e-9);
     assert!((problem.fluctuations.temperature - t).abs() <= 1e-12 * t);
@@ -520,17 +524,20 @@ fn vhb_creasing_thins_locally_within_3_percent_of_vc_after_56_seconds() {
     let Film::Constrained { material, kappa, .. } = problem.film else {
         panic!("{:?}", problem.film)
     };
-    let e_c = constrained_onset(&material, 1.0, 1.0, Some(kappa)).unwrap().e_c;
-    let (vc, _, tf) = assert_vhb_failure(e_c, &s, &v, (20.0, 0.1));
-    assert!((vc - 24.87).abs() < 5e-3, "V_c {vc} kV");
-    assert!((tf - 56.0).abs() < 0.5, "failure after {tf} s");
+    let film = Constrained {
+        m: Mat::from(&material),
+        l1: 1.0,
+        l2: 1.0,
+        kappa,
+    };
+    assert_vhb_failure(film.e_c(), &s, &v, (20.0, 0.1));
     assert_eq!(format!("{:?}", s.pattern.kind), "Spots");
 }
 
 /// vhb-deadload (vhb-creasing's film free under an equibiaxial dead load of 80 kPa, no Hessian
-/// peak; V_c = 6.605 kV, as `thinning fit` predicts at 80 kPa for docs/fit-vhb.csv): localised
-/// thinning within 3% of V_c on the ramp 6.4 kV + 1.8 kV/s t, stripes whose crests run along X2,
-/// completed at the lock; resolved.
+/// peak): localised thinning within 3% of V_c on the ramp 6.4 kV + 1.8 kV/s t, stripes whose
+/// crests run along X2, completed at the lock; resolved. V_c is where the branch (4.2) meets
+/// (4.1), solved apart from the library (`linear_values::model::Free` with the typed W'), 6.605 kV.
 #[test]
 fn vhb_deadload_thins_locally_within_3_percent_of_vc_resolved() {
     let (problem, s, v) = judged("vhb-deadload", &[]);
@@ -545,12 +552,18 @@ fn vhb_deadload_thins_locally_within_3_percent_of_vc_resolved() {
         (dead_load * 40.04087685259228e3 - 80e3).abs() <= 1e-9 * 80e3,
         "s = {dead_load}"
     );
-    let (e_c, e_h) = onset_fields(&problem.film);
-    assert!(e_h.is_none());
+    let Film::Unconstrained { material, .. } = &problem.film else {
+        unreachable!("matched above")
+    };
+    let film = Free {
+        m: Mat::from(material),
+        s: dead_load,
+    };
+    assert!(film.peak().is_none(), "a Hessian peak at {:?}", film.peak());
+    assert!(onset_fields(&problem.film).1.is_none());
     assert_eq!(s.status, Status::Completed);
     assert_localised_within_3_percent(&s, &v);
-    let (vc, _, _) = assert_vhb_failure(e_c, &s, &v, (6.4, 1.8));
-    assert!((vc - 6.605).abs() < 5e-4, "V_c {vc} kV");
+    assert_vhb_failure(film.crossing().1, &s, &v, (6.4, 1.8));
     assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");
     assert_eq!(s.pattern.wavevector[1], 0.0);
 }

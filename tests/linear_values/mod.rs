@@ -11,7 +11,7 @@
 //! (`precursor::fastest`), about sqrt(eps) relative.
 
 mod figures;
-mod model;
+pub mod model;
 mod precursor;
 mod thresholds;
 
