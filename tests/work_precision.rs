@@ -2,6 +2,7 @@
 //! orders of euler and sbdf2), the plot (a valid PNG), the onset column, and exit code 2 naming
 //! the bad value for bad input.
 
+use crate::common::closed_form::ConstrainedNeoHookean;
 use crate::common::{scratch, thinning, DETERMINISTIC};
 use std::path::Path;
 
@@ -127,7 +128,12 @@ fn csv_has_every_rung_and_the_measured_orders_of_euler_and_sbdf2() {
 fn onset_error_is_measured_when_the_film_creases_before_t_end() {
     // creasing-spots (deterministic) on 64 x 64 grows from round-off once E passes 0.88 (t = 36) and crosses the
     // amplitude threshold near E = 0.92 (t = 44.5); the onset is interpolated between outputs.
-    // Measured: reference 0.92158, sbdf2 0.93344 at dt 0.125 and 0.92583 at dt 0.0625.
+    // Measured: reference 0.92158, sbdf2 0.93344 at dt 0.125 and 0.92583 at dt 0.0625. What the test
+    // holds to: each onset lies past the continuum linear onset of this film (kappa 2, beta 2e-4,
+    // where a = -sqrt(2 beta phi''), solved in the test) and no later than the ramp's E at t_end,
+    // 0.70 + 0.005 t (DETERMINISTIC's voltage points).
+    let linear = ConstrainedNeoHookean { kappa: 2.0 }.linear_onset(2e-4);
+    let e_end = 0.70 + (1.0 - 0.70) / 60.0 * 47.0;
     let dir = scratch("work-precision-onset");
     let d = dir.to_str().unwrap();
     let mut args = vec!["bench", "work-precision", "creasing-spots"];
@@ -157,7 +163,10 @@ fn onset_error_is_measured_when_the_film_creases_before_t_end() {
     for r in &rows {
         let onset: f64 = r[e].parse().unwrap();
         let error: f64 = r[err].parse().unwrap();
-        assert!((0.915..0.94).contains(&onset), "{r:?}");
+        assert!(
+            linear < onset && onset <= e_end,
+            "{r:?}: linear onset {linear}, E at t_end {e_end}"
+        );
         assert!((0.0..0.02).contains(&error), "{r:?}");
         errors.push(error);
     }
