@@ -333,13 +333,41 @@ fn creasing_spots_runs_away_in_resolved_spots_within_3_percent_of_ec() {
     assert!((0.5..=2.0).contains(&a), "anisotropy {a}");
 }
 
-/// creasing-stripes (lambda1 = 1.5, E_c = 0.5585) runs away by localised thinning within 3% of
-/// E_c, in stripes whose wavevector lies along X2 (crests along X1), resolved.
+/// creasing-stripes (lambda1 = 1.5, E_c = 0.5585 solved here as
+/// [`linear_values::model::Constrained`](Constrained)) runs away by localised thinning within 3%
+/// of E_c and past the continuum's linear onset (a2^2 / (2 beta) = phi'' at the homogeneous
+/// state, solved here), in stripes whose wavevector lies along X2 (crests along X1), resolved.
 #[test]
 fn creasing_stripes_runs_away_in_resolved_stripes_along_x1_within_3_percent_of_ec() {
-    let (_, s, v) = judged("creasing-stripes", &[]);
+    let (problem, s, v) = judged("creasing-stripes", &[]);
     assert_eq!(s.status, Status::Runaway);
     assert_localised_within_3_percent(&s, &v);
+    let Film::Constrained {
+        material,
+        lambda1,
+        lambda2,
+        kappa,
+        ..
+    } = problem.film
+    else {
+        panic!("{:?}", problem.film)
+    };
+    let film = Constrained {
+        m: Mat::from(&material),
+        l1: lambda1,
+        l2: lambda2,
+        kappa,
+    };
+    let e_c = film.e_c();
+    assert!((s.e_c.unwrap() - e_c).abs() < 1e-9, "E_c {:?}, {e_c}", s.e_c);
+    let sigma_max = |e: f64| {
+        let x = film.state(e);
+        let a = film.unstable(film.a(x, e)).min(0.0);
+        a * a / (2.0 * problem.beta) - film.phi2(x, e)
+    };
+    let e_lin = bisect(sigma_max, e_c, 1.2 * e_c);
+    let e = v.e_failure.unwrap();
+    assert!(e_lin < e && e <= 1.03 * e_c, "failure {e}, E_lin {e_lin}, E_c {e_c}");
     assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");
     let [k1, k2] = s.pattern.wavevector;
     assert!(k2.abs() > 10.0 * k1.abs(), "wavevector [{k1}, {k2}] not along X2");
