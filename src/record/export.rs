@@ -42,8 +42,12 @@ struct Frame<'a> {
     index: usize,
     /// its `/stats` message (t, E and the other diagnostics)
     stats: &'a Stats,
-    /// its `/lambda3` grid
-    field: &'a GridField,
+    /// its `/lambda3` grid's points along X1, X2
+    n: [usize; 2],
+    /// and spacings along X1, X2
+    cell_size: [f64; 2],
+    /// and values, `[ny, nx]` row-major
+    values: &'a [f32],
 }
 
 /// What an export read and wrote.
@@ -63,24 +67,27 @@ pub struct Exported {
     pub ending: Ending,
 }
 
-/// The outputs read so far, the grid they share, and how the run ended if the recording says.
+/// The outputs read so far, the grid they share, how the run ended if the recording says, and
+/// the values of the outputs the visitor kept, one after another.
 #[derive(Default)]
 struct Outputs {
     count: usize,
+    kept: Vec<f32>,
     grid: Option<([usize; 2], [f64; 2])>,
     t_range: Option<[f64; 2]>,
     end: Option<BTreeMap<String, String>>,
 }
 
 /// Call `visit` with each output of the recording at `path` (at most `limit`), in order: each
-/// `/lambda3` message with the `/stats` message of its log time. A grid whose size or spacing
+/// `/lambda3` message with the `/stats` message of its log time; an output `visit` returns true
+/// for has its values kept in [`Outputs::kept`] (decoded there in place). A grid whose size or spacing
 /// differs from the first one's is [`RecordError::Decode`], a grid without its stats
 /// [`RecordError::Missing`], an MCAP that is not a thinning recording
 /// [`RecordError::NotThinning`].
 fn frames(
     path: &Path,
     limit: usize,
-    mut visit: impl FnMut(Frame<'_>) -> Result<(), RecordError>,
+    mut visit: impl FnMut(Frame<'_>) -> Result<bool, RecordError>,
 ) -> Result<(Outputs, Ending), RecordError> {
     let mut outputs = Outputs::default();
     let mut stats: Option<(u64, Stats)> = None;
@@ -92,6 +99,8 @@ fn frames(
         cell_size: [0.0, 0.0],
         values: Vec::new(),
     };
+    // the values at the front of field.values that are kept
+    let mut kept = 0;
     let ending = read(path, |item| {
         let step = provenance.see(&item, path).and_then(|()| match item {
             Item::Message { topic, log_time, data } if topic == TOPIC_STATS => {
@@ -102,7 +111,7 @@ fn frames(
             }
             Item::Message { topic, log_time, data } if topic == TOPIC_GRID => {
                 let k = outputs.count;
-                decode_grid_into(data.clone(), &mut field).map_err(|e| e.at(path, k as u64, log_time))?;
+                decode_grid_into(data.clone(), &mut field, kept).map_err(|e| e.at(path, k as u64, log_time))?;
                 let grid = (field.n, field.cell_size);
                 if *outputs.grid.get_or_insert(grid) != grid {
                     let (n, cell) = outputs.grid.expect("set above");
@@ -130,11 +139,17 @@ fn frames(
                 let [lo, hi] = outputs.t_range.get_or_insert([s.t, s.t]);
                 (*lo, *hi) = (lo.min(s.t), hi.max(s.t));
                 outputs.count += 1;
-                visit(Frame {
+                let frame = Frame {
                     index: k,
                     stats: s,
-                    field: &field,
-                })
+                    n: field.n,
+                    cell_size: field.cell_size,
+                    values: &field.values[kept..],
+                };
+                if visit(frame)? {
+                    kept = field.values.len();
+                }
+                Ok(())
             }
             Item::Metadata { name, metadata } if name == META_END => {
                 outputs.end = Some(metadata.clone());
@@ -151,6 +166,8 @@ fn frames(
             }
         }
     })?;
+    field.values.truncate(kept);
+    outputs.kept = field.values;
     match error {
         Some(e) => Err(e),
         None => Ok((outputs, ending)),
@@ -217,7 +234,7 @@ pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
     let (outputs, ending) = frames(path, usize::MAX, |f| {
         t.push(f.stats.t);
         e.push(f.stats.e);
-        Ok(())
+        Ok(false)
     })?;
     let done = exported(path, &outputs, ending, vec![out.to_path_buf()])?;
     let ([nx, ny], count) = (done.n, done.outputs);
@@ -236,11 +253,11 @@ pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
     }
     let data = archive.array(FIELD, Dtype::F32, &[count, ny, nx]).map_err(io)?;
     let (again, _) = frames(path, count, |f| {
-        f.field
-            .values
+        f.values
             .iter()
             .try_for_each(|v| data.write_all(&v.to_le_bytes()))
             .map_err(io)
+            .map(|()| false)
     })?;
     if again.count != count {
         return Err(RecordError::Changed {
@@ -290,25 +307,25 @@ pub fn load_within(path: &Path, max_values: usize) -> Result<Loaded, RecordError
 }
 
 fn load_kept(path: &Path, mut keep: Range<usize>, max_values: usize) -> Result<Loaded, RecordError> {
-    let (mut t, mut e, mut lambda3) = (Vec::new(), Vec::new(), Vec::new());
-    let (outputs, ending) = frames(path, usize::MAX, |f| {
+    let (mut t, mut e) = (Vec::new(), Vec::new());
+    let (mut values, mut over) = (0, false);
+    let (mut outputs, ending) = frames(path, usize::MAX, |f| {
         t.push(f.stats.t);
         e.push(f.stats.e);
-        if keep.contains(&f.index) {
-            if lambda3.len() + f.field.values.len() > max_values {
-                (keep, lambda3) = (0..0, Vec::new());
-            } else {
-                lambda3.extend_from_slice(&f.field.values);
-            }
-        }
-        Ok(())
+        let kept = keep.contains(&f.index) && !over;
+        values += if kept { f.values.len() } else { 0 };
+        over |= values > max_values;
+        Ok(kept && !over)
     })?;
     ending.check(path, outputs.count as u64)?;
+    if over {
+        (keep, outputs.kept) = (0..0, Vec::new());
+    }
     Ok(Loaded {
         t,
         e,
         n: outputs.grid.map_or([0, 0], |(n, _)| n),
-        lambda3,
+        lambda3: outputs.kept,
         kept: keep.start.min(outputs.count)..keep.end.min(outputs.count),
         end: outputs.end,
         ending,
@@ -342,11 +359,11 @@ pub fn vti(path: &Path, dir: &Path, name: &str) -> Result<Exported, RecordError>
             scalars.extend(units.seconds(f.stats.t).map(|t| ("t_s", t)));
         }
         let image = Image {
-            n: f.field.n,
-            spacing: f.field.cell_size,
+            n: f.n,
+            spacing: f.cell_size,
             origin: GRID_ORIGIN,
             name: FIELD,
-            values: &f.field.values,
+            values: f.values,
             time: f.stats.t,
             scalars: &scalars,
         };
@@ -355,7 +372,7 @@ pub fn vti(path: &Path, dir: &Path, name: &str) -> Result<Exported, RecordError>
         write_atomic(&target, text.as_bytes()).map_err(io(&target))?;
         files.push(target);
         series.push((f.stats.t, file));
-        Ok(())
+        Ok(false)
     })?;
     // nothing is listed when there is nothing to export
     let mut done = exported(path, &outputs, ending, files)?;

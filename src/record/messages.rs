@@ -230,19 +230,21 @@ pub fn decode_grid(data: &[u8]) -> Result<GridField, BadMessage> {
         cell_size: [0.0, 0.0],
         values: Vec::new(),
     };
-    decode_grid_into(Bytes::copy_from_slice(data), &mut field)?;
+    decode_grid_into(Bytes::copy_from_slice(data), &mut field, 0)?;
     Ok(field)
 }
 
-/// Decode a `/lambda3` message as [`decode_grid`] does, into `field` (its buffer reused: a
-/// recording's grids are all one size); the message's `data` is read in place.
-pub fn decode_grid_into(data: Bytes, field: &mut GridField) -> Result<(), BadMessage> {
+/// Decode a `/lambda3` message as [`decode_grid`] does, into `field`, its values after the first
+/// `start` of `field.values` (which are kept: a reader keeping several grids decodes each in
+/// place after the last; a recording's grids are all one size, so the buffer is reused); the
+/// message's `data` is read in place.
+pub fn decode_grid_into(data: Bytes, field: &mut GridField, start: usize) -> Result<(), BadMessage> {
     let bad = |message: String| BadMessage::new(super::TOPIC_GRID, message);
     let grid = Grid::decode(data).map_err(|e| bad(format!("not a foxglove.Grid: {e}")))?;
     check_grid_fields(&grid.fields).map_err(bad)?;
     field.n = grid_shape(&grid).map_err(bad)?;
     field.cell_size = grid_cell_size(&grid, field.n).map_err(bad)?;
-    field.values.clear();
+    field.values.truncate(start);
     field.values.extend(
         grid.data
             .chunks_exact(4)
