@@ -78,6 +78,29 @@ struct Outputs {
     end: Option<BTreeMap<String, String>>,
 }
 
+impl Outputs {
+    /// Check that `field`, the output after the `count` read so far, at `log_time`, has the first
+    /// output's size and spacing (noting them at the first).
+    fn same_grid(&mut self, field: &GridField, path: &Path, log_time: u64) -> Result<(), RecordError> {
+        let grid = (field.n, field.cell_size);
+        let (n, cell) = *self.grid.get_or_insert(grid);
+        if (n, cell) == grid {
+            return Ok(());
+        }
+        let k = self.count;
+        Err(RecordError::Decode {
+            path: path.to_path_buf(),
+            topic: TOPIC_GRID,
+            index: k as u64,
+            log_time,
+            message: format!(
+                "a grid of {:?} points of {:?} after {k} outputs of {n:?} points of {cell:?}",
+                field.n, field.cell_size
+            ),
+        })
+    }
+}
+
 /// Call `visit` with each output of the recording at `path` (at most `limit`), in order: each
 /// `/lambda3` message with the `/stats` message of its log time; an output `visit` returns true
 /// for has its values kept in [`Outputs::kept`] (decoded there in place). A grid whose size or spacing
@@ -112,21 +135,7 @@ fn frames(
             Item::Message { topic, log_time, data } if topic == TOPIC_GRID => {
                 let k = outputs.count;
                 decode_grid_into(data.clone(), &mut field, kept).map_err(|e| e.at(path, k as u64, log_time))?;
-                let grid = (field.n, field.cell_size);
-                if *outputs.grid.get_or_insert(grid) != grid {
-                    let (n, cell) = outputs.grid.expect("set above");
-                    let message = format!(
-                        "a grid of {:?} points of {:?} after {k} outputs of {n:?} points of {cell:?}",
-                        field.n, field.cell_size
-                    );
-                    return Err(RecordError::Decode {
-                        path: path.to_path_buf(),
-                        topic: TOPIC_GRID,
-                        index: k as u64,
-                        log_time,
-                        message,
-                    });
-                }
+                outputs.same_grid(&field, path, log_time)?;
                 let s = match &stats {
                     Some((t, s)) if *t == log_time => s,
                     _ => {
