@@ -14,7 +14,7 @@ use thinning::io::units::VoltageScale;
 use thinning::model::{Branch, Material};
 use thinning::study::fit::{fit, Data, Family, Fit, FitError, Loading, Point, Units};
 
-use crate::common::{bisect, fails, json, ok, scratch};
+use crate::common::{bisect, fails, json, ok, scratch, vhb_fit};
 use crate::typed::material::Mat;
 
 /// d phi/d lambda of the homogeneous film of docs/model.md (3.4) at loading stretch `lambda`,
@@ -582,20 +582,7 @@ fn the_physical_sample_gives_back_mu_and_the_papers_fit() {
         assert_eq!((lambda, kpa), (l, 40.0 * s));
         assert!((kv - kv_per_e * e).abs() <= 5e-7, "{kv} kV for e = {e}");
     }
-    let args = [
-        "fit",
-        "wlc-gent",
-        "--data",
-        "docs/fit-vhb.csv",
-        "--closure",
-        "equibiaxial",
-        "--eps-r",
-        "4.7",
-        "--thickness",
-        "1mm",
-        "--json",
-    ];
-    let v = json(&args);
+    let v = vhb_fit();
     for (name, t) in [("b", -5.0), ("jm", 65.0), ("mu", 40.0)] {
         let p = &v["parameters"][name];
         let (value, stderr) = (p["value"].as_f64().unwrap(), p["stderr"].as_f64().unwrap());

@@ -558,7 +558,9 @@ fn vhb_creasing_thins_locally_within_3_percent_of_vc() {
         l2: 1.0,
         kappa,
     };
-    assert_vhb_failure(film.e_c(), &s, &v, (20.0, 0.1));
+    let (vc, _, _) = assert_vhb_failure(film.e_c(), &s, &v, (20.0, 0.1));
+    // the V_c its description gives
+    assert_eq!(format!("{vc:.2}"), "24.87");
     assert_eq!(format!("{:?}", s.pattern.kind), "Spots");
 }
 
@@ -591,7 +593,9 @@ fn vhb_deadload_thins_locally_within_3_percent_of_vc_resolved() {
     assert!(onset_fields(&problem.film).1.is_none());
     assert_eq!(s.status, Status::Completed);
     assert_localised_within_3_percent(&s, &v);
-    assert_vhb_failure(film.crossing().1, &s, &v, (6.4, 1.8));
+    let (vc, _, _) = assert_vhb_failure(film.crossing().1, &s, &v, (6.4, 1.8));
+    // the V_c its description gives
+    assert_eq!(format!("{vc:.3}"), "6.605");
     assert_eq!(format!("{:?}", s.pattern.kind), "Stripes");
     assert_eq!(s.pattern.wavevector[1], 0.0);
 }

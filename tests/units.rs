@@ -8,7 +8,7 @@ use thinning::model::{Closure, Film, Material};
 use thinning::run::Summary;
 use thinning::scene::Scene;
 
-use crate::common::{fails, json, run_text, scratch};
+use crate::common::{fails, json, run_text, scratch, vhb_fit};
 
 /// eps_0 (F/m, CODATA 2018) and k_B (J/K, exact), written out apart from the library's.
 const EPS0: f64 = 8.8541878128e-12;
@@ -360,20 +360,7 @@ fn the_micro_sign_and_the_greek_mu_are_both_micrometres() {
 /// units read the fitted mu back.
 #[test]
 fn the_fits_material_and_mu_are_the_vhb_scenes_as_written() {
-    let data = format!("{}/docs/fit-vhb.csv", env!("CARGO_MANIFEST_DIR"));
-    let fit = json(&[
-        "fit",
-        "wlc-gent",
-        "--data",
-        &data,
-        "--closure",
-        "equibiaxial",
-        "--eps-r",
-        "4.7",
-        "--thickness",
-        "1mm",
-        "--json",
-    ]);
+    let fit = vhb_fit();
     let (material, mu) = (fit["material"].as_str().unwrap(), fit["mu"].as_str().unwrap());
     for name in ["vhb-creasing", "vhb-deadload"] {
         let text = thinning::scene::built_in(name).unwrap();

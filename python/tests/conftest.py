@@ -1,10 +1,13 @@
 """The built `thinning` binary (THINNING_BIN, else target/release/thinning of the repository) that
 the module's results are checked against, run as the CLI runs."""
 
+import _thread
 import json
 import os
 import pathlib
 import subprocess
+import threading
+import time
 
 import pytest
 
@@ -40,3 +43,22 @@ def assert_close(ours, theirs, rel=1e-12, path=""):
         assert abs(ours - theirs) <= rel * max(1.0, abs(theirs)), f"{path}: {ours} != {theirs}"
     else:
         assert ours == theirs, f"{path}: {ours!r} != {theirs!r}"
+
+
+def seconds_to_stop_after_ctrl_c(call, after=0.5):
+    """Run `call()`, a Ctrl-C (KeyboardInterrupt from a timer thread) sent `after` seconds in; it must
+    raise KeyboardInterrupt. The seconds from the interrupt to the raise."""
+    interrupted = []
+
+    def interrupt():
+        interrupted.append(time.monotonic())
+        _thread.interrupt_main()
+
+    timer = threading.Timer(after, interrupt)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+    finally:
+        timer.cancel()
+    return time.monotonic() - interrupted[0]

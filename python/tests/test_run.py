@@ -1,14 +1,11 @@
 """run: the summary and series of `run --json`, the callback, Ctrl-C, bad scenes."""
 
-import _thread
-import threading
-import time
 
 import numpy as np
 import pytest
 
 import thinning
-from conftest import assert_close
+from conftest import assert_close, seconds_to_stop_after_ctrl_c
 
 SMALL = {"grid.n": [32, 32], "time.t_end": 4.0}
 FLAGS = ["--set", "grid.n=[32,32]", "--set", "time.t_end=4.0"]
@@ -85,21 +82,9 @@ def test_an_exception_in_the_callback_is_raised_after_the_run(tmp_path):
 
 def test_keyboard_interrupt_stops_a_long_run_within_a_second(tmp_path):
     mcap = tmp_path / "long.mcap"
-    interrupted = []
-
-    def interrupt():
-        interrupted.append(time.monotonic())
-        _thread.interrupt_main()
-
     # below the threshold at a constant field: the run would go on for minutes
-    timer = threading.Timer(0.5, interrupt)
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            thinning.run("creasing-below", set={"grid.n": [64, 64], "time.t_end": 1e4}, mcap=mcap)
-    finally:
-        timer.cancel()
-    stopped = time.monotonic() - interrupted[0]
+    stopped = seconds_to_stop_after_ctrl_c(
+        lambda: thinning.run("creasing-below", set={"grid.n": [64, 64], "time.t_end": 1e4}, mcap=mcap))
     assert stopped < 1.0, f"stopped {stopped:.3f} s after the interrupt"
     rec = thinning.Recording(mcap)
     assert rec.status == "interrupted"

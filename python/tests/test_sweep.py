@@ -1,16 +1,14 @@
 """sweep: a sweep run into its directory as `thinning sweep` runs it, resumed, stopped by Ctrl-C."""
 
-import _thread
 import csv
 import os
 import pathlib
 import subprocess
-import threading
-import time
 
 import pytest
 
 import thinning
+from conftest import seconds_to_stop_after_ctrl_c
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SWEEP = ROOT / "scenarios" / "sweeps" / "ci-small.toml"
@@ -73,20 +71,7 @@ def test_ctrl_c_stops_a_sweep_within_a_second_and_writes_nothing(tmp_path):
     long.write_text('scene = "creasing-below"\n\n[set]\n"grid.n" = [64, 64]\n"time.t_end" = 1e4\n\n'
                     '[[axis]]\nkey = "film.beta"\nvalues = [1e-3, 2e-3]\n')
     out = tmp_path / "out"
-    interrupted = []
-
-    def interrupt():
-        interrupted.append(time.monotonic())
-        _thread.interrupt_main()
-
-    timer = threading.Timer(0.5, interrupt)
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            thinning.sweep(long, out)
-    finally:
-        timer.cancel()
-    stopped = time.monotonic() - interrupted[0]
+    stopped = seconds_to_stop_after_ctrl_c(lambda: thinning.sweep(long, out))
     assert stopped < 1.0, f"stopped {stopped:.3f} s after the interrupt"
     assert runs(out) == {}
     assert not (out / "results.csv").exists()

@@ -117,11 +117,7 @@ fn frames(
     let mut stats_read = 0;
     let mut provenance = Provenance::default();
     let mut error = None;
-    let mut field = GridField {
-        n: [0, 0],
-        cell_size: [0.0, 0.0],
-        values: Vec::new(),
-    };
+    let mut field = GridField::default();
     // the values at the front of field.values that are kept
     let mut kept = 0;
     let ending = read(path, |item| {

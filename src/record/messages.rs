@@ -80,7 +80,7 @@ fn timestamp(log_time: u64) -> Timestamp {
 pub type Stats = Diagnostics;
 
 /// The `/lambda3` grid as read back.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct GridField {
     /// points along X1, X2
     pub n: [usize; 2],
@@ -225,11 +225,7 @@ impl BadMessage {
 /// the grid's extent finite. The values themselves are not checked (NaN is a value a field can
 /// hold; renderings show it as the lowest colour).
 pub fn decode_grid(data: &[u8]) -> Result<GridField, BadMessage> {
-    let mut field = GridField {
-        n: [0, 0],
-        cell_size: [0.0, 0.0],
-        values: Vec::new(),
-    };
+    let mut field = GridField::default();
     decode_grid_into(Bytes::copy_from_slice(data), &mut field, 0)?;
     Ok(field)
 }

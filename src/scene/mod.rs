@@ -82,7 +82,7 @@ pub const BUILT_IN: [BuiltIn; 9] = [
     BuiltIn {
         name: "vhb-creasing",
         description:
-            "1 mm VHB-like film in physical units (mu = 40 kPa, eps_r = 4.7) on a rigid substrate, 300 K, ramped at 0.1 kV/s from 20 kV: runaway, localised thinning within 3% of V_c = 24.87 kV after 56 s, circular spots, resolved",
+            "1 mm VHB-like film in physical units (mu = 40 kPa, eps_r = 4.7) on a rigid substrate, 300 K, ramped at 0.1 kV/s from 20 kV: runaway, localised thinning within 3% of V_c = 24.87 kV, circular spots, resolved",
         text: include_str!("../../scenarios/vhb-creasing.toml"),
     },
     BuiltIn {

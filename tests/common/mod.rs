@@ -108,6 +108,25 @@ fn peak_rss_by_wait4(cmd: &mut Command) -> (Option<i32>, f64) {
     (code, usage.ru_maxrss as f64 * 1024.0)
 }
 
+/// `thinning fit wlc-gent` of the shipped loading data in physical units (docs/fit-vhb.csv, the
+/// equibiaxial closure, eps_r 4.7, a 1 mm film), its JSON: the fit the vhb scenes take their
+/// material and mu from.
+pub fn vhb_fit() -> serde_json::Value {
+    json(&[
+        "fit",
+        "wlc-gent",
+        "--data",
+        "docs/fit-vhb.csv",
+        "--closure",
+        "equibiaxial",
+        "--eps-r",
+        "4.7",
+        "--thickness",
+        "1mm",
+        "--json",
+    ])
+}
+
 /// Run, expect success, return stdout.
 pub fn ok<S: AsRef<OsStr> + Debug>(args: &[S]) -> String {
     let out = thinning(args);
