@@ -9,8 +9,8 @@ use crate::common::{ok, scratch};
 use crate::export::recorded;
 use thinning::record::export::{load, load_within};
 use thinning::record::messages::{decode_grid, decode_stats};
-use thinning::record::reader::Ending;
-use thinning::record::RecordError;
+use thinning::record::reader::{summarised_count, Ending};
+use thinning::record::{inspect, RecordError, TOPIC_GRID};
 
 /// A 20 x 12 run to t = 3, an output every 0.25 (13 outputs), recorded to `dir`/run.mcap.
 fn recording(dir: &Path) -> PathBuf {
@@ -114,23 +114,42 @@ fn a_recording_read_in_many_batches_equals_mcaps_own_reading_and_its_damage_is_p
     assert_eq!((all.t.len(), &all.t), (61, &t));
     let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&all.lambda3), bits(&values));
+    // the summary's count, by which the loader makes room for the fields, is the outputs';
+    // a file without its summary has none
+    assert_eq!(summarised_count(&rec, TOPIC_GRID), Some(61));
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() - 100]).unwrap();
+    assert_eq!(summarised_count(&cut, TOPIC_GRID), None);
 
-    // chunk k holds output k: zeros in chunk 40's compressed data stop the read there
+    // chunk 2k holds output k's stats and grid, chunk 2k + 1 its image: zeros in chunk 80's
+    // compressed data stop the read there, after 40 outputs
     let summary = mcap::Summary::read(&bytes)
         .unwrap()
         .expect("a finished file has a summary");
-    let chunk = &summary.chunk_indexes[40];
-    let mut damaged = bytes.clone();
-    let inside = chunk.chunk_start_offset as usize + 200;
-    damaged[inside..inside + 64].fill(0);
-    let bad = dir.join("bad.mcap");
-    std::fs::write(&bad, &damaged).unwrap();
+    let damage = |k: usize| {
+        let chunk = &summary.chunk_indexes[k];
+        let mut damaged = bytes.clone();
+        let inside = chunk.chunk_start_offset as usize + 200.min(chunk.compressed_size as usize / 2);
+        damaged[inside..inside + 16].fill(0);
+        let bad = dir.join(format!("bad-{k}.mcap"));
+        std::fs::write(&bad, &damaged).unwrap();
+        (bad, chunk.chunk_start_offset)
+    };
+    let (bad, offset) = damage(80);
     match load(&bad, 0..usize::MAX) {
-        Err(RecordError::Corrupt { offset, outputs, .. }) => {
-            assert_eq!((offset, outputs), (chunk.chunk_start_offset, 40))
-        }
+        Err(RecordError::Corrupt {
+            offset: at, outputs, ..
+        }) => assert_eq!((at, outputs), (offset, 40)),
         other => panic!("a corrupt recording loaded: {other:?}"),
     }
+    // the fields' reader leaves the images' chunks compressed: damage in one is not its concern,
+    // while inspect, which reads every message, places it
+    let (bad, offset) = damage(81);
+    let fields = load(&bad, 0..usize::MAX).unwrap();
+    assert_eq!(bits(&fields.lambda3), bits(&values));
+    let seen = inspect(&bad).unwrap();
+    assert_eq!(seen.corrupt.map(|c| c.offset), Some(offset));
+    assert_eq!(seen.outputs, 41);
 }
 
 #[test]

@@ -26,8 +26,8 @@ use std::ops::{ControlFlow, Range};
 use std::path::{Path, PathBuf};
 
 use super::messages::{decode_grid_into, decode_stats, GridField, Stats, FIELD, GRID_ORIGIN};
-use super::reader::{read, scene_source, Ending, Item, Provenance};
-use super::{RecordError, META_END, TOPIC_GRID, TOPIC_STATS};
+use super::reader::{read_skipping, scene_source, summarised_count, Ending, Item, Provenance};
+use super::{RecordError, META_END, TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS};
 use crate::engine::memory::Limit;
 use crate::io::atomic::{create_dirs, create_parent, write_atomic, Staged};
 use crate::io::npy::{Dtype, Npz};
@@ -101,15 +101,21 @@ impl Outputs {
     }
 }
 
+/// The most values [`frames`] reserves room for: a count from a summary section that is wrong
+/// costs no more address space than this (and no memory, as the room is never touched).
+const RESERVE_LIMIT: usize = 1 << 28;
+
 /// Call `visit` with each output of the recording at `path` (at most `limit`), in order: each
 /// `/lambda3` message with the `/stats` message of its log time; an output `visit` returns true
 /// for has its values kept in [`Outputs::kept`] (decoded there in place). A grid whose size or spacing
 /// differs from the first one's is [`RecordError::Decode`], a grid without its stats
 /// [`RecordError::Missing`], an MCAP that is not a thinning recording
-/// [`RecordError::NotThinning`].
+/// [`RecordError::NotThinning`]. Room for `reserve` outputs' values (at most [`RESERVE_LIMIT`])
+/// is made in [`Outputs::kept`] at the first output, so that keeping them never moves it.
 fn frames(
     path: &Path,
     limit: usize,
+    reserve: usize,
     mut visit: impl FnMut(Frame<'_>) -> Result<bool, RecordError>,
 ) -> Result<(Outputs, Ending), RecordError> {
     let mut outputs = Outputs::default();
@@ -120,7 +126,7 @@ fn frames(
     let mut field = GridField::default();
     // the values at the front of field.values that are kept
     let mut kept = 0;
-    let ending = read(path, |item| {
+    let ending = read_skipping(path, &[TOPIC_IMAGE], |item| {
         let step = provenance.see(&item, path).and_then(|()| match item {
             Item::Message { topic, log_time, data } if topic == TOPIC_STATS => {
                 stats_read += 1;
@@ -131,6 +137,10 @@ fn frames(
             Item::Message { topic, log_time, data } if topic == TOPIC_GRID => {
                 let k = outputs.count;
                 decode_grid_into(data.clone(), &mut field, kept).map_err(|e| e.at(path, k as u64, log_time))?;
+                if k == 0 {
+                    let values = reserve.saturating_mul(field.values.len()).min(RESERVE_LIMIT);
+                    field.values.reserve_exact(values);
+                }
                 outputs.same_grid(&field, path, log_time)?;
                 let s = match &stats {
                     Some((t, s)) if *t == log_time => s,
@@ -236,7 +246,7 @@ fn physical_arrays<W: std::io::Write + std::io::Seek>(
 pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
     let scene = scene_source(path)?;
     let (mut t, mut e) = (Vec::new(), Vec::new());
-    let (outputs, ending) = frames(path, usize::MAX, |f| {
+    let (outputs, ending) = frames(path, usize::MAX, 0, |f| {
         t.push(f.stats.t);
         e.push(f.stats.e);
         Ok(false)
@@ -257,7 +267,7 @@ pub fn npz(path: &Path, out: &Path) -> Result<Exported, RecordError> {
         physical_arrays(&mut archive, &units, &t, &e).map_err(io)?;
     }
     let data = archive.array(FIELD, Dtype::F32, &[count, ny, nx]).map_err(io)?;
-    let (again, _) = frames(path, count, |f| {
+    let (again, _) = frames(path, count, 0, |f| {
         f.values
             .iter()
             .try_for_each(|v| data.write_all(&v.to_le_bytes()))
@@ -314,7 +324,10 @@ pub fn load_within(path: &Path, max_values: usize) -> Result<Loaded, RecordError
 fn load_kept(path: &Path, mut keep: Range<usize>, max_values: usize) -> Result<Loaded, RecordError> {
     let (mut t, mut e) = (Vec::new(), Vec::new());
     let (mut values, mut over) = (0, false);
-    let (mut outputs, ending) = frames(path, usize::MAX, |f| {
+    // room for the kept outputs the summary section counts, if the file has one
+    let summarised = summarised_count(path, TOPIC_GRID).map_or(0, |n| usize::try_from(n).unwrap_or(usize::MAX));
+    let reserve = summarised.min(keep.end).saturating_sub(keep.start);
+    let (mut outputs, ending) = frames(path, usize::MAX, reserve, |f| {
         t.push(f.stats.t);
         e.push(f.stats.e);
         let kept = keep.contains(&f.index) && !over;
@@ -356,7 +369,7 @@ pub fn vti(path: &Path, dir: &Path, name: &str) -> Result<Exported, RecordError>
     let mut series = Vec::new();
     let mut files = Vec::new();
     let mut text = String::new();
-    let (outputs, ending) = frames(path, usize::MAX, |f| {
+    let (outputs, ending) = frames(path, usize::MAX, 0, |f| {
         let file = vti_name(name, f.index);
         let mut scalars = vec![("E", f.stats.e)];
         if let Some(units) = &units {

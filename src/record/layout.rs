@@ -16,7 +16,7 @@ use std::path::Path;
 use serde_json::{json, Value};
 
 use super::messages::{decode_grid, decode_stats, grid_rectangle, FIELD, FRAME_ID};
-use super::reader::{read, Ending, Item, Provenance};
+use super::reader::{read_skipping, Ending, Item, Provenance};
 use super::{RecordError, TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS};
 
 /// The camera's vertical field of view, degrees (Foxglove's default).
@@ -54,7 +54,7 @@ pub fn fit(path: &Path) -> Result<Fit, RecordError> {
     let mut outputs = 0;
     let mut bad = None;
     let mut provenance = Provenance::default();
-    let ending = read(path, |item| {
+    let ending = read_skipping(path, &[TOPIC_IMAGE], |item| {
         if let Err(e) = provenance.see(&item, path) {
             bad = Some(e);
             return ControlFlow::Break(());

@@ -240,12 +240,12 @@ pub fn decode_grid_into(data: Bytes, field: &mut GridField, start: usize) -> Res
     check_grid_fields(&grid.fields).map_err(bad)?;
     field.n = grid_shape(&grid).map_err(bad)?;
     field.cell_size = grid_cell_size(&grid, field.n).map_err(bad)?;
-    field.values.truncate(start);
-    field.values.extend(
-        grid.data
-            .chunks_exact(4)
-            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-    );
+    // the values written over zeros: a loop over two slices of known length, which the compiler
+    // turns into wide loads and stores (an extend from the bytes' iterator goes value by value)
+    field.values.resize(start + grid.data.len() / 4, 0.0);
+    for (v, b) in field.values[start..].iter_mut().zip(grid.data.chunks_exact(4)) {
+        *v = f32::from_le_bytes(b.try_into().expect("4 bytes"));
+    }
     Ok(())
 }
 

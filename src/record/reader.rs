@@ -17,7 +17,9 @@ use std::sync::{Mutex, PoisonError};
 
 use foxglove::bytes::Bytes;
 use mcap::records::Record;
-use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use mcap::sans_io::{
+    LinearReadEvent, LinearReader, LinearReaderOptions, SummaryReadEvent, SummaryReader, SummaryReaderOptions,
+};
 
 use super::{RecordError, META_RUN};
 use crate::io::file_kind;
@@ -174,6 +176,8 @@ impl Provenance {
 
 struct ChannelInfo {
     topic: String,
+    /// its messages are left out of the read
+    skipped: bool,
     schema_id: u16,
     encoding: String,
     metadata: BTreeMap<String, String>,
@@ -280,7 +284,11 @@ fn io_error(path: &Path, source: std::io::Error) -> RecordError {
 /// The data section read so far: the schemas and channels met, and whether the summary
 /// section and the footer were reached.
 #[derive(Default)]
-struct Section {
+struct Section<'s> {
+    /// topics whose messages are left out
+    skip: &'s [&'s str],
+    /// the header names thinning as the writer: every channel is in the first chunk
+    ours: bool,
     schemas: HashMap<u16, String>,
     channels: HashMap<u16, ChannelInfo>,
     started: bool,
@@ -288,7 +296,7 @@ struct Section {
     footer: bool,
 }
 
-impl Section {
+impl Section<'_> {
     /// Take one record, handing `visit` what it is to see; a message on a channel not met is
     /// the error (the reason the record is damaged).
     fn take(
@@ -306,8 +314,13 @@ impl Section {
                 self.schemas.insert(header.id, header.name);
                 ControlFlow::Continue(())
             }
+            Record::Header(h) => {
+                self.ours = h.library.starts_with("thinning ");
+                ControlFlow::Continue(())
+            }
             Record::Channel(c) => self.channel(c, visit),
             Record::Message { header, data } => match self.channels.get(&header.channel_id) {
+                Some(ch) if ch.skipped => ControlFlow::Continue(()),
                 Some(ch) => visit(Item::Message {
                     topic: &ch.topic,
                     log_time: header.log_time,
@@ -347,6 +360,7 @@ impl Section {
         visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>,
     ) -> ControlFlow<()> {
         let info = ChannelInfo {
+            skipped: self.skip.contains(&c.topic.as_str()),
             topic: c.topic,
             schema_id: c.schema_id,
             encoding: c.message_encoding,
@@ -360,6 +374,13 @@ impl Section {
         });
         self.channels.insert(c.id, info);
         flow
+    }
+
+    /// May a chunk with messages on `channel` be left unread, as far as that channel goes? Only
+    /// in a recording of ours, where a chunk defines no channel a later chunk needs, and only on
+    /// a channel met whose topic is skipped.
+    fn skips(&self, channel: u16) -> bool {
+        self.ours && self.channels.get(&channel).is_some_and(|c| c.skipped)
     }
 
     /// How a read that reached the end of what it was given ended.
@@ -402,12 +423,29 @@ struct Slot {
     /// its records, once unpacked
     records: Vec<u8>,
     unpacked: Result<(), String>,
+    /// whether the message indexes after the chunk name only skipped channels (`None` before
+    /// the first); a skipped chunk is neither decompressed nor checked
+    skip: Option<bool>,
 }
 
 impl Slot {
-    /// Decompress the chunk into `records` and check it against its CRC (when it has one).
+    /// The bytes the chunk will hold in memory: compressed if skipped, decompressed otherwise.
+    fn held(&self) -> u64 {
+        match self.skip {
+            Some(true) => self.compressed.len() as u64,
+            _ => self.header.uncompressed_size,
+        }
+    }
+
+    /// Decompress the chunk into `records` and check it against its CRC (when it has one);
+    /// a skipped chunk has no records.
     fn unpack(&mut self, zstd: &mut Option<zstd::bulk::Decompressor<'static>>) {
-        self.unpacked = self.try_unpack(zstd);
+        self.unpacked = if self.skip == Some(true) {
+            self.records.clear();
+            Ok(())
+        } else {
+            self.try_unpack(zstd)
+        };
     }
 
     fn try_unpack(&mut self, zstd: &mut Option<zstd::bulk::Decompressor<'static>>) -> Result<(), String> {
@@ -471,11 +509,10 @@ impl Batch {
         }
     }
 
-    /// Add `record` (at `offset`). Message indexes are left out: the read does not use them.
+    /// Add `record` (at `offset`).
     fn push(&mut self, record: Record<'_>, offset: u64) {
         let (header, data) = match record {
             Record::Chunk { header, data } => (header, data),
-            Record::MessageIndex(_) => return,
             other => {
                 let record = other.into_owned();
                 return self.pending.push(Pending::Other { offset, record });
@@ -489,15 +526,28 @@ impl Batch {
                 compressed: data.into_owned(),
                 records: Vec::new(),
                 unpacked: Ok(()),
+                skip: None,
             });
         } else {
             let slot = &mut self.slots[self.used];
-            (slot.offset, slot.header) = (offset, header);
+            (slot.offset, slot.header, slot.skip) = (offset, header, None);
             slot.compressed.clear();
             slot.compressed.extend_from_slice(&data);
         }
         self.pending.push(Pending::Chunk(self.used));
         self.used += 1;
+    }
+
+    /// Note a message index of the chunk just added (they follow it), on a channel whose
+    /// messages are `skipped` or not.
+    fn index(&mut self, skipped: bool) {
+        let Some(&Pending::Chunk(i)) = self.pending.last() else {
+            return;
+        };
+        let slot = &mut self.slots[i];
+        self.bytes -= slot.held();
+        slot.skip = Some(slot.skip.unwrap_or(true) && skipped);
+        self.bytes += slot.held();
     }
 
     /// The batch's chunks to unpack, shared by the threads that unpack them.
@@ -553,7 +603,9 @@ impl Pipeline {
     }
 
     /// Take `record`; visit what is due: the batch before when `next` is full (while `next`
-    /// decompresses), or `record` itself when nothing is waiting before it.
+    /// decompresses), or `record` itself when nothing is waiting before it. A message index
+    /// only marks its chunk (the last added) as skipped or not; a full batch is sent on at the
+    /// next record after, so that its last chunk's indexes are in.
     fn push(
         &mut self,
         record: Record<'_>,
@@ -561,15 +613,21 @@ impl Pipeline {
         section: &mut Section,
         visit: &mut impl FnMut(Item<'_>) -> ControlFlow<()>,
     ) -> Option<Ending> {
+        if let Record::MessageIndex(index) = &record {
+            self.next.index(section.skips(index.channel_id));
+            return None;
+        }
+        if self.next.bytes >= self.budget {
+            self.budget = (self.budget * 2).min(BATCH_BYTES);
+            if let Some(ending) = self.advance(section, visit) {
+                return Some(ending);
+            }
+        }
         self.next.push(record, offset);
         if self.ready.pending.is_empty() && self.next.used == 0 {
             return self.next.visit(section, visit);
         }
-        if self.next.bytes < self.budget {
-            return None;
-        }
-        self.budget = (self.budget * 2).min(BATCH_BYTES);
-        self.advance(section, visit)
+        None
     }
 
     /// Unpack `next` on a second thread while `ready` is visited on this one, which then helps
@@ -648,14 +706,29 @@ fn chunk_records(
 /// (which then helps), and `visit` still sees every record in file order.
 /// A file that does not start as an MCAP is an error; one that breaks off later is read up to
 /// there and ends [`Ending::Unfinished`], one damaged later up to the damage, [`Ending::Corrupt`].
-pub fn read(path: &Path, mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> Result<Ending, RecordError> {
+pub fn read(path: &Path, visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> Result<Ending, RecordError> {
+    read_skipping(path, &[], visit)
+}
+
+/// [`read`], leaving out the messages on the topics `skip`. In a recording of ours, a chunk
+/// whose message indexes name only channels of those topics (met in an earlier batch) is
+/// neither decompressed nor checked: damage there is not seen. Our recorder writes each
+/// output's image in a chunk of its own, so that a reader of the fields skips it.
+pub fn read_skipping(
+    path: &Path,
+    skip: &[&str],
+    mut visit: impl FnMut(Item<'_>) -> ControlFlow<()>,
+) -> Result<Ending, RecordError> {
     let mut feed = Feed::open(path)?;
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_emit_chunks(true)
             .with_record_length_limit(RECORD_LIMIT),
     );
-    let mut section = Section::default();
+    let mut section = Section {
+        skip,
+        ..Section::default()
+    };
     let mut pipeline = Pipeline::new();
     let ending = loop {
         let (opcode, data) = match reader.next_event() {
@@ -716,4 +789,30 @@ pub fn scene_source(path: &Path) -> Result<String, RecordError> {
         path: path.to_path_buf(),
         what: format!("scene attachment '{}'", super::SCENE_ATTACHMENT),
     })
+}
+
+/// How many messages on `topic` the summary section of the recording at `path` counts, if it is
+/// a regular file that has one with statistics. A hint (to make room for them), read from the
+/// file's end and not checked against its data section, which [`read`] checks record by record.
+pub fn summarised_count(path: &Path, topic: &str) -> Option<u64> {
+    if !std::fs::metadata(path).ok()?.is_file() {
+        return None;
+    }
+    let mut file = File::open(path).ok()?;
+    let options = SummaryReaderOptions::default()
+        .with_file_size(file.metadata().ok()?.len())
+        .with_record_length_limit(RECORD_LIMIT);
+    let mut reader = SummaryReader::new_with_options(options);
+    while let Some(event) = reader.next_event() {
+        match event.ok()? {
+            SummaryReadEvent::ReadRequest(n) => {
+                let got = file.read(reader.insert(n)).ok()?;
+                reader.notify_read(got);
+            }
+            SummaryReadEvent::SeekRequest(to) => reader.notify_seeked(file.seek(to).ok()?),
+        }
+    }
+    let summary = reader.finish()?;
+    let (id, _) = summary.channels.iter().find(|(_, c)| c.topic == topic)?;
+    summary.stats?.channel_message_counts.get(id).copied()
 }

@@ -22,8 +22,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::messages::{decode_grid, decode_stats, GridField, Stats};
-use super::reader::{read, Ending, Item, Provenance};
-use super::{RecordError, META_RANGE, TOPIC_GRID, TOPIC_STATS};
+use super::reader::{read_skipping, Ending, Item, Provenance};
+use super::{RecordError, META_RANGE, TOPIC_GRID, TOPIC_IMAGE, TOPIC_STATS};
 use crate::engine::memory::Limit;
 use crate::io::atomic::{create_parent, write_atomic, Staged};
 use crate::io::colormap::{Colormap, LEVELS};
@@ -492,7 +492,7 @@ pub fn render(path: &Path, target: &RenderTarget, options: &RenderOptions) -> Re
     };
     let mut error = None;
     let mut provenance = Provenance::default();
-    let ending = read(path, |item| {
+    let ending = read_skipping(path, &[TOPIC_IMAGE], |item| {
         match provenance.see(&item, path).and_then(|()| reading.item(&mut r, item)) {
             Ok(()) => ControlFlow::Continue(()),
             Err(e) => {

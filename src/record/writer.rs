@@ -3,8 +3,9 @@
 //! The solver's side ([`Recorder::observe`]) only copies lambda3 into an f32 buffer (recycled from
 //! the writer thread once written) and sends it down a bounded queue of `QUEUE` (one) outputs:
 //! when the writer falls behind the solver waits, so nothing is ever dropped. The writer thread
-//! builds the three messages of the output, writes them as one zstd chunk and flushes it to the
-//! file.
+//! builds the three messages of the output and writes them as two zstd chunks, each flushed to
+//! the file: the stats and the grid, then the image (a reader of the fields leaves the image's
+//! chunk compressed, [`super::reader::read_skipping`]).
 //!
 //! The file is written under its own name beside the target, [`partial_path`]
 //! (`run.partial-1234.mcap` for `run.mcap`: it says what it is and still opens as MCAP), and
@@ -506,7 +507,8 @@ impl WriterThread {
         let _ = self.whole.file.set_len(self.whole.at);
     }
 
-    /// The three messages of one output, as one chunk flushed to the file.
+    /// The three messages of one output, as two chunks flushed to the file: the stats and the
+    /// grid, then the image.
     fn write(&mut self, out: &Output, sequence: u32, buf: &mut Vec<u8>) -> Result<(), RecordError> {
         let merr = mcap_err(&self.path);
         let time = log_time(out.t);
@@ -526,6 +528,8 @@ impl WriterThread {
         self.writer
             .write_to_known_channel(&header(self.channels.grid), buf)
             .map_err(&merr)?;
+        self.writer.flush().map_err(&merr)?;
+        self.whole.mark().map_err(io_err(&self.path))?;
         encode_image(self.n, &out.values, &self.map, time, buf);
         self.writer
             .write_to_known_channel(&header(self.channels.image), buf)

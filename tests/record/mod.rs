@@ -247,11 +247,27 @@ fn the_timeline_starts_at_the_first_output() {
         starts.iter().all(|&t| t >= first && t > 0),
         "chunks start at {starts:?}, the first output at {first}"
     );
-    // one chunk per output, each holding exactly its output's messages
-    let want: Vec<u64> = summary.series.iter().map(|o| log_time(o.diagnostics.t)).collect();
+    // two chunks per output, each holding only its output's messages: the stats and the grid,
+    // then the image (which a reader of the fields leaves compressed)
+    let times: Vec<u64> = summary.series.iter().map(|o| log_time(o.diagnostics.t)).collect();
+    let want: Vec<u64> = times.iter().flat_map(|&t| [t, t]).collect();
     assert_eq!(starts, want);
     let ends: Vec<u64> = s.chunk_indexes.iter().map(|i| i.message_end_time).collect();
     assert_eq!(ends, want);
+    for (k, chunk) in s.chunk_indexes.iter().enumerate() {
+        let mut topics: Vec<&str> = chunk
+            .message_index_offsets
+            .keys()
+            .map(|id| s.channels[id].topic.as_str())
+            .collect();
+        topics.sort_unstable();
+        let want = if k % 2 == 0 {
+            vec![TOPIC_GRID, TOPIC_STATS]
+        } else {
+            vec![TOPIC_IMAGE]
+        };
+        assert_eq!(topics, want, "chunk {k}");
+    }
     let stats = s.stats.expect("the summary has statistics");
     assert_eq!(stats.message_start_time, first);
     assert_eq!(stats.message_end_time, *want.last().unwrap());
@@ -298,9 +314,11 @@ fn a_truncated_recording_reads_up_to_its_last_complete_chunk() {
         let (c, ending) = contents(&cut);
         assert!(matches!(ending, Ending::Unfinished { .. }), "{frac}: {ending:?}");
         let k = c.on(TOPIC_GRID).len();
-        // whole outputs only: every topic has the same count, a prefix of the full file's
+        // whole outputs only, a prefix of the full file's: each output's stats with its grid;
+        // the last one's image, in a chunk of its own after them, may be cut off
         assert_eq!(c.on(TOPIC_STATS).len(), k, "{frac}");
-        assert_eq!(c.on(TOPIC_IMAGE).len(), k, "{frac}");
+        let images = c.on(TOPIC_IMAGE).len();
+        assert!(images == k || images + 1 == k, "{frac}: {images} images of {k} outputs");
         assert_eq!(c.messages[..], full.messages[..c.messages.len()], "{frac}");
         assert_fields_match(&c, &fields[..k], [32, 32], scene.problem.grid.spacing());
         let i = inspect(&cut).unwrap();
@@ -344,8 +362,8 @@ fn a_truncated_recording_reads_up_to_its_last_complete_chunk() {
         torn_cuts += 1;
     }
     assert!(torn_cuts >= 2, "only {torn_cuts} cuts fell inside a chunk's data");
-    // one chunk per output: as the cut moves through the file, outputs become readable one at a
-    // time, and all of them before the summary section
+    // as the cut moves through the file, outputs become readable one at a time, and all of them
+    // before the summary section
     let n = summary.series.len();
     let cut = dir.join("sweep.mcap");
     let mut counts = Vec::new();
