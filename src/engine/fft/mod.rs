@@ -343,7 +343,9 @@ impl Fft2 {
     /// 3. per spectrum row: the forwards' last stage into `spec[0]` (of field 3 plus i b times of
     ///    field 1) and `spec[2]`, then [`Stages::spectra_out`] on them.
     ///
-    /// `spec[1]` is the kernel's scratch. `packed` transforms the pair's spectrum 1 on its own
+    /// `spec[1]` is the kernel's scratch, and so are `fields[1..4]` for `transposed`, which keeps
+    /// those fields in rows of its own, a block at a time: after the call only `fields[0]` is
+    /// sure to hold its values. `packed` transforms the pair's spectrum 1 on its own
     /// (i a spectrum 0, and spectrum 0 + i b spectrum 1 after the forwards, by
     /// [`Derivative::row_in`] and [`Derivative::row_out`]): its transforms do the operations of [`Self::inverse`] and
     /// [`Self::forward`] in the same order on every value, the same spectra bit for bit.

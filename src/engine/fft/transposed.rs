@@ -8,7 +8,10 @@
 //! block's columns of the spectra gathered (the transpose) and c2r into the fields, the
 //! pointwise work, r2c of the block and the transpose back into the same columns of the spectra;
 //! the column FFTs of the spectra's rows. The spectra are read and written in place, the parts of
-//! the middle pass each on their own columns, so no `[ny, nc]` buffer is needed.
+//! the middle pass each on their own columns, so no `[ny, nc]` buffer is needed. Of the four
+//! fields only field 0 is written whole: fields 1 to 3 live one block at a time in the part's
+//! own rows (`Scratch::fields`), which stay in cache, so they never cross memory (at 1024^2 each
+//! would be 8 MiB written, and as much read for ownership, per evaluation).
 //!
 //! The derivative pair of [`Stages`] shares its column transforms: the column inverse of
 //! i a(m1) times a spectrum row is i a(m1) times the row's column inverse, so field 1's half
@@ -51,6 +54,8 @@ struct Scratch {
     band: Vec<Complex64>,
     /// the same for field 1 of the derivative pair ([`Stages`])
     pair: Vec<Complex64>,
+    /// fields 1, 2, 3 of a block of field rows, `[block, nx]` each, one after another
+    fields: Vec<f64>,
 }
 
 /// The two spectra `[nc, ny]` shared by the parts of the field-row pass of
@@ -173,6 +178,7 @@ impl Transposed {
                     fft: vec![Complex64::default(); scratch_len],
                     band: vec![Complex64::default(); block.max(1) * nc],
                     pair: vec![Complex64::default(); block.max(1) * nc],
+                    fields: vec![0.0; 3 * block.max(1) * nx],
                 })
                 .collect(),
         }
@@ -223,11 +229,15 @@ impl Pair for Transposed {
             }
         });
         let columns = Columns::new([&mut *a, &mut *c], nc, ny);
-        split_each(fields, nx, &mut self.scratch, &|part, y_first, fields, s| {
-            for (j, [f0, f1, f2, f3]) in chunks_each(fields, block * nx).enumerate() {
+        // fields 1 to 3 are the part's own rows (the module doc)
+        let [f0, ..] = fields;
+        split_each([f0], nx, &mut self.scratch, &|part, y_first, [f0], s| {
+            for (j, f0) in f0.chunks_mut(block * nx).enumerate() {
                 let y0 = y_first + j * block;
                 let len = f0.len() / nx * nc;
                 let (band, pair) = (&mut s.band[..len], &mut s.pair[..len]);
+                let mut own = s.fields.chunks_exact_mut(block * nx).map(|f| &mut f[..f0.len()]);
+                let [f1, f2, f3] = std::array::from_fn(|_| own.next().expect("three fields"));
                 // SAFETY: the columns y0.. of this block are this part's field rows
                 unsafe { columns.gather_pair(y0, band, pair, d) };
                 rows.inverse(band, f0, &mut s.fft);
