@@ -18,6 +18,11 @@
 //! by point) and with the block loop this CPU runs ([`Lanes::detect`]), N = 128..1024,
 //! interleaved step by step as above; the table gives each step's median and their ratio
 //! (`cargo bench --bench step -- pass`).
+//!
+//! And `memory/2t`: the machine's bandwidth against which a step's bytes are weighed, a triad
+//! a = b + s c over three fields of N x N f64 on 2 threads, N = 128..2048 (in cache at the
+//! small N, from memory at the large); criterion's throughput counts the 24 N^2 bytes read and
+//! written, not the write-allocate reads of a (`cargo bench --bench step -- memory`).
 
 use std::collections::BTreeMap;
 use std::sync::Mutex;
@@ -434,5 +439,36 @@ fn staged_table(threads: usize) {
     }
 }
 
-criterion_group!(benches, steps, fluctuations, pass, staged);
+/// Grid edges of the bandwidth group.
+const MEMORY_SIZES: [usize; 5] = [128, 256, 512, 1024, 2048];
+
+/// The triad of `memory/2t` (see the module doc).
+fn memory(c: &mut Criterion) {
+    use rayon::prelude::*;
+    let mut group = c.benchmark_group("memory/2t");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    for n in MEMORY_SIZES {
+        let len = n * n;
+        let (b, c) = (vec![1.0f64; len], vec![2.0f64; len]);
+        let mut a = vec![0.0f64; len];
+        group.throughput(criterion::Throughput::Bytes(24 * len as u64));
+        group.bench_function(BenchmarkId::new("triad", n), |bench| {
+            bench.iter(|| {
+                pool.install(|| {
+                    a.par_chunks_mut(4096)
+                        .zip(b.par_chunks(4096).zip(c.par_chunks(4096)))
+                        .for_each(|(a, (b, c))| {
+                            for ((a, b), c) in a.iter_mut().zip(b).zip(c) {
+                                *a = b + 0.5 * c;
+                            }
+                        })
+                });
+                black_box(&a);
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, steps, fluctuations, pass, staged, memory);
 criterion_main!(benches);
