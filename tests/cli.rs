@@ -753,6 +753,78 @@ fn curve_out_dash_writes_the_csv_to_stdout() {
     assert_eq!(std::fs::read_to_string(&csv).unwrap(), stdout);
 }
 
+/// `map` (both films) and `landscape` with `--out -` write the CSV, and nothing else, to stdout
+/// (the summary to stderr), the same bytes as `--out FILE`, and create no file named `-`.
+#[test]
+fn map_and_landscape_out_dash_write_the_csv_to_stdout() {
+    let runs: [&[&str]; 3] = [
+        &[
+            "map",
+            "--film",
+            "constrained",
+            "--lambda1",
+            "1..2",
+            "--lambda2",
+            "1..2",
+            "--points",
+            "4",
+        ],
+        &[
+            "map",
+            "--film",
+            "unconstrained",
+            "--material",
+            "gent:jm=20..40",
+            "--dead-load",
+            "0..2",
+            "--points",
+            "3",
+        ],
+        &[
+            "landscape",
+            "--film",
+            "constrained",
+            "--stretch",
+            "1,1",
+            "--e",
+            "0.6,1",
+            "--points",
+            "9",
+        ],
+    ];
+    for (k, args) in runs.iter().enumerate() {
+        let dir = scratch(&format!("cli-out-dash-{k}"));
+        let out = thinning_in(&dir, &[args, &["--out", "-"][..]].concat());
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        let rows = stdout.lines().count() - 1;
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert!(
+            stderr.contains(&format!("wrote {rows} rows to stdout")),
+            "{args:?}: {stderr}"
+        );
+        assert!(
+            rows > 0 && stderr.lines().count() > 1,
+            "{args:?}: no summary on stderr: {stderr}"
+        );
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "{args:?} wrote a file");
+        let csv = dir.join("out.csv");
+        let report = ok(&[args, &["--out", csv.to_str().unwrap()][..]].concat());
+        assert_eq!(std::fs::read_to_string(&csv).unwrap(), stdout, "{args:?}");
+        // the summary is the same, but for where the rows went
+        let to_file = format!("wrote {rows} rows to {}", csv.display());
+        assert_eq!(
+            report.replace(&to_file, &format!("wrote {rows} rows to stdout")),
+            stderr,
+            "{args:?}"
+        );
+    }
+}
+
 /// `curve ... --json` holds the figure's curves and markers with the CSV's values, bit for bit;
 /// `--json` with `--out -` is bad input (both would go to stdout).
 #[test]

@@ -2,7 +2,6 @@
 //! along the unstable direction over (lambda3, |grad lambda3|), one field each (the paper's Fig. 6).
 
 use std::io::Write;
-use std::path::PathBuf;
 
 use clap::Args;
 use thinning::io::csv::write_landscape;
@@ -13,7 +12,7 @@ use thinning::report::linear::DEFAULT_KAPPA;
 
 use super::error::CliError;
 use super::film::FilmArgs;
-use super::parse::{list, plot_target, List, PlotTarget};
+use super::parse::{csv_target, list, plot_target, CsvTarget, List, PlotTarget};
 use super::paths::{self, Overwrite};
 
 /// Arguments of `thinning landscape`.
@@ -24,9 +23,9 @@ pub(crate) struct LandscapeArgs {
     /// The fields E, one panel each.
     #[arg(long, value_name = "E1,E2,...", value_parser = list, allow_hyphen_values = true)]
     e: List,
-    /// CSV file to write (e,lambda3,grad,psi).
-    #[arg(long, value_name = "FILE.csv")]
-    out: PathBuf,
+    /// CSV file to write (e,lambda3,grad,psi); `-` writes it to stdout (the summary to stderr).
+    #[arg(long, value_name = "FILE.csv", value_parser = csv_target)]
+    out: CsvTarget,
     /// Also plot to this file (.png or .svg): one shaded contour panel per field.
     #[arg(long, value_name = "FILE.png|FILE.svg", value_parser = plot_target)]
     plot: Option<PlotTarget>,
@@ -52,12 +51,14 @@ pub(crate) fn run(args: &LandscapeArgs, out: &mut dyn Write) -> Result<(), CliEr
     let title = format!("Energy landscape ψ/μ = φ(λ3) + a(λ3) |∇λ3|², {at} (Fig. 6)");
     let (landscape, notes) = paths::csv_and_plot(
         &args.out,
+        out,
         args.plot.as_ref(),
         args.overwrite,
         || Landscape::new(title, &film, fields, args.points as usize).map_err(|e| CliError::model_at(&at_fields, e)),
         |l, csv| write_landscape(l, csv),
         |l, t| render_landscape(l, &t.path, t.format),
     )?;
+    let out = &mut *paths::summary_to(&args.out, out);
     writeln!(out, "{at}: E_c = {:.6}", landscape.e_c)?;
     let (n, g_max) = (landscape.lambda3.len(), landscape.grad[landscape.grad.len() - 1]);
     for p in &landscape.panels {

@@ -3,7 +3,6 @@
 //! mechanism ([`thinning::model::UnconstrainedOnset`]) over (dead load, material parameter).
 
 use std::io::Write;
-use std::path::PathBuf;
 
 use clap::Args;
 use thinning::io::csv::{write_failure_map, write_threshold_map};
@@ -16,7 +15,7 @@ use thinning::paper::units::field_in;
 
 use super::error::CliError;
 use super::film::{refuse, ClosureKind, FilmKind};
-use super::parse::{material_family, plot_target, span, PlotTarget, Span};
+use super::parse::{csv_target, material_family, plot_target, span, CsvTarget, PlotTarget, Span};
 use super::paths::{self, Overwrite};
 use super::scale::ScaleArgs;
 
@@ -48,9 +47,9 @@ pub(crate) struct MapArgs {
     /// Bulk modulus over mu of a constrained film (omit for the incompressible formula (4.1)).
     #[arg(long, value_name = "K", allow_hyphen_values = true)]
     kappa: Option<f64>,
-    /// CSV file to write (lambda1,lambda2,e_c,direction).
-    #[arg(long, value_name = "FILE.csv")]
-    out: PathBuf,
+    /// CSV file to write (lambda1,lambda2,e_c,direction); `-` writes it to stdout (the summary to stderr).
+    #[arg(long, value_name = "FILE.csv", value_parser = csv_target)]
+    out: CsvTarget,
     /// Also plot to this file (.png or .svg): the E_c heatmap with the regions of stripes and spots.
     #[arg(long, value_name = "FILE.png|FILE.svg", value_parser = plot_target)]
     plot: Option<PlotTarget>,
@@ -90,6 +89,7 @@ fn constrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let units = args.scale.units()?;
     let (map, notes) = paths::csv_and_plot(
         &args.out,
+        out,
         args.plot.as_ref(),
         args.overwrite,
         || {
@@ -100,6 +100,7 @@ fn constrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
         |m, csv| write_threshold_map(m, csv),
         |m, t| render_map(m, &t.path, t.format),
     )?;
+    let out = &mut *paths::summary_to(&args.out, out);
     writeln!(out, "{}", map.title)?;
     let (lo, hi) = map.points.iter().fold((&map.points[0], &map.points[0]), |(lo, hi), p| {
         (if p.e_c < lo.e_c { p } else { lo }, if p.e_c > hi.e_c { p } else { hi })
@@ -155,6 +156,7 @@ fn unconstrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let units = args.scale.units()?;
     let (map, notes) = paths::csv_and_plot(
         &args.out,
+        out,
         args.plot.as_ref(),
         args.overwrite,
         || {
@@ -172,6 +174,7 @@ fn unconstrained(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
         |m, csv| write_failure_map(m, csv),
         |m, t| render_failure_map(m, &t.path, t.format),
     )?;
+    let out = &mut *paths::summary_to(&args.out, out);
     writeln!(out, "{}", map.title)?;
     let count = |m: Mechanism| {
         map.points

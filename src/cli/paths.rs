@@ -7,6 +7,7 @@
 //! resolved and relative paths are taken from the working directory ([`place`]); for files that
 //! exist, also when they share device and inode (hard links).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -14,7 +15,7 @@ use thinning::io::atomic::{check_writable, create_parent, write_atomic};
 
 use thinning::io::plot::PlotError;
 
-use super::parse::PlotTarget;
+use super::parse::{CsvTarget, PlotTarget};
 use super::CliError;
 
 /// A file of a command, with what named it: a flag (`--mcap`), a scene key (`output.summary`),
@@ -192,27 +193,51 @@ pub(crate) fn write_csv(
 }
 
 /// Check a CSV `out` and a `plot` (the flags `--out`, `--plot`; replaced if they exist only with
-/// `overwrite`), then make the figure (`compute`), write its CSV (`fill`, which returns its rows)
-/// and its plot (`draw`): the figure, and one line per file written for the summary.
+/// `overwrite`), then make the figure (`compute`), write its CSV (`fill`, which returns its rows;
+/// to `stdout` for `--out -`) and its plot (`draw`): the figure, and one line per file written
+/// for the summary.
 pub(crate) fn csv_and_plot<T>(
-    out: &Path,
+    out: &CsvTarget,
+    stdout: &mut dyn Write,
     plot: Option<&PlotTarget>,
     overwrite: Overwrite,
     compute: impl FnOnce() -> Result<T, CliError>,
     fill: impl FnOnce(&T, &mut Vec<u8>) -> std::io::Result<usize>,
     draw: impl FnOnce(&T, &PlotTarget) -> Result<(), PlotError>,
 ) -> Result<(T, Vec<String>), CliError> {
-    let mut files = vec![Named::new("--out", out)];
+    let mut files: Vec<Named<'_>> = match out {
+        CsvTarget::File(path) => vec![Named::new("--out", path)],
+        CsvTarget::Stdout => Vec::new(),
+    };
     files.extend(plot.map(|p| Named::new("--plot", &p.path)));
     check_outputs(&files, &[], overwrite)?;
     let figure = compute()?;
-    let rows = write_csv(out, |csv| fill(&figure, csv))?;
-    let mut notes = vec![format!("wrote {rows} rows to {}", out.display())];
+    let mut notes = vec![match out {
+        CsvTarget::File(path) => {
+            let rows = write_csv(path, |csv| fill(&figure, csv))?;
+            format!("wrote {rows} rows to {}", path.display())
+        }
+        CsvTarget::Stdout => {
+            let mut csv = Vec::new();
+            let rows = fill(&figure, &mut csv)?;
+            stdout.write_all(&csv)?;
+            format!("wrote {rows} rows to stdout")
+        }
+    }];
     if let Some(target) = plot {
         draw(&figure, target)?;
         notes.push(format!("wrote plot {}", target.path.display()));
     }
     Ok((figure, notes))
+}
+
+/// Where a command's summary goes: `stdout`, or stderr when stdout carries the CSV (`--out -`),
+/// so that stdout holds the data and nothing else.
+pub(crate) fn summary_to<'a>(csv: &CsvTarget, stdout: &'a mut dyn Write) -> Box<dyn Write + 'a> {
+    match csv {
+        CsvTarget::Stdout => Box::new(std::io::stderr()),
+        CsvTarget::File(_) => Box::new(stdout),
+    }
 }
 
 /// The existing files in the directory of a frame `pattern` (one `%d` or `%0Nd` in its file
