@@ -757,42 +757,7 @@ fn curve_out_dash_writes_the_csv_to_stdout() {
 /// (the summary to stderr), the same bytes as `--out FILE`, and create no file named `-`.
 #[test]
 fn map_and_landscape_out_dash_write_the_csv_to_stdout() {
-    let runs: [&[&str]; 3] = [
-        &[
-            "map",
-            "--film",
-            "constrained",
-            "--lambda1",
-            "1..2",
-            "--lambda2",
-            "1..2",
-            "--points",
-            "4",
-        ],
-        &[
-            "map",
-            "--film",
-            "unconstrained",
-            "--material",
-            "gent:jm=20..40",
-            "--dead-load",
-            "0..2",
-            "--points",
-            "3",
-        ],
-        &[
-            "landscape",
-            "--film",
-            "constrained",
-            "--stretch",
-            "1,1",
-            "--e",
-            "0.6,1",
-            "--points",
-            "9",
-        ],
-    ];
-    for (k, args) in runs.iter().enumerate() {
+    for (k, args) in crate::common::CSV_COMMANDS.iter().enumerate() {
         let dir = scratch(&format!("cli-out-dash-{k}"));
         let out = thinning_in(&dir, &[args, &["--out", "-"][..]].concat());
         assert!(

@@ -341,7 +341,7 @@ fn failure_map_is_the_onset_of_each_branch() {
 #[test]
 fn plots_are_written() {
     let dir = scratch("linear-plots");
-    let runs: [&[&str]; 6] = [
+    let precursors: [&[&str]; 3] = [
         &["precursor", "--film", "constrained", "--stretch", "2,1", "--e", "0.6"],
         &[
             "precursor",
@@ -357,41 +357,9 @@ fn plots_are_written() {
             "1e-3",
         ],
         &["precursor", "--film", "constrained", "--stretch", "1,1", "--e", "0.5"],
-        &[
-            "landscape",
-            "--film",
-            "constrained",
-            "--stretch",
-            "1,1",
-            "--e",
-            "0.6,1",
-            "--points",
-            "9",
-        ],
-        &[
-            "map",
-            "--film",
-            "unconstrained",
-            "--material",
-            "gent:jm=20..40",
-            "--dead-load",
-            "0..2",
-            "--points",
-            "3",
-        ],
-        &[
-            "map",
-            "--film",
-            "constrained",
-            "--lambda1",
-            "1..2",
-            "--lambda2",
-            "1..2",
-            "--points",
-            "4",
-        ],
     ];
-    for (k, args) in runs.iter().enumerate() {
+    let runs = precursors.iter().chain(&crate::common::CSV_COMMANDS);
+    for (k, args) in runs.enumerate() {
         for ext in ["png", "svg"] {
             let plot = dir.join(format!("{k}.{ext}"));
             let mut all: Vec<String> = args.iter().map(|s| s.to_string()).collect();

@@ -175,6 +175,44 @@ pub fn names_in(dir: &Path) -> Vec<String> {
     v
 }
 
+/// Small runs of the commands that write a CSV to `--out`: `map` of either film and
+/// `landscape`.
+pub const CSV_COMMANDS: [&[&str]; 3] = [
+    &[
+        "map",
+        "--film",
+        "constrained",
+        "--lambda1",
+        "1..2",
+        "--lambda2",
+        "1..2",
+        "--points",
+        "4",
+    ],
+    &[
+        "map",
+        "--film",
+        "unconstrained",
+        "--material",
+        "gent:jm=20..40",
+        "--dead-load",
+        "0..2",
+        "--points",
+        "3",
+    ],
+    &[
+        "landscape",
+        "--film",
+        "constrained",
+        "--stretch",
+        "1,1",
+        "--e",
+        "0.6,1",
+        "--points",
+        "9",
+    ],
+];
+
 /// Overrides that give the default scene the deterministic run the tests' numbers were measured
 /// on: no fluctuations, beta = 2e-4 on 16 x 16 thicknesses, ramp 0.70 -> 1.0 over t = 60,
 /// outputs every 0.5 (its onset near E = 0.92 at 64^2).
