@@ -67,6 +67,10 @@ fn scene_file(path: &Path) -> Result<String, Failed> {
 
 /// Run the sweep of `file` into `dir`, `jobs` at once, until `stop` is asked.
 fn run_sweep(file: &Path, dir: &Path, jobs: usize, stop: &Stop) -> Result<(), Failed> {
+    // the CLI's rule, checked before anything is written: RAYON_NUM_THREADS, else a Slurm job's
+    // SLURM_CPUS_PER_TASK, else the machine's
+    let cores = thinning::study::sweep::cores(&|name| std::env::var(name).ok())
+        .map_err(|e| Failed(PyValueError::new_err(e.to_string())))?;
     let sweep: Sweep = sweep_run::load(file, None, &scene_file)?;
     sweep.validate(UNLIMITED).map_err(SweepRunError::Sweep)?;
     let lock = sweep_run::prepare(dir, (&sweep, file), &scene_file, &mut |_| {})?;
@@ -80,7 +84,6 @@ fn run_sweep(file: &Path, dir: &Path, jobs: usize, stop: &Stop) -> Result<(), Fa
         lock: &lock,
         memory: UNLIMITED,
     };
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let interrupted = || stop.asked.load(Ordering::SeqCst);
     let tally = place
         .execute_runs(

@@ -76,3 +76,19 @@ def test_ctrl_c_stops_a_sweep_within_a_second_and_writes_nothing(tmp_path):
     assert runs(out) == {}
     assert not (out / "results.csv").exists()
     assert (out / "sweep.toml").is_file()
+
+
+def test_the_cores_are_counted_as_the_cli_counts_them(tmp_path, monkeypatch):
+    """A Slurm job's SLURM_CPUS_PER_TASK is read as the command reads it: a bad one is the same
+    error, raised before anything is written."""
+    monkeypatch.delenv("RAYON_NUM_THREADS", raising=False)
+    monkeypatch.setenv("SLURM_CPUS_PER_TASK", "two")
+    with pytest.raises(ValueError, match="SLURM_CPUS_PER_TASK='two'") as raised:
+        thinning.sweep(SWEEP, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+    binary = os.environ.get("THINNING_BIN", str(ROOT / "target" / "release" / "thinning"))
+    done = subprocess.run([binary, "sweep", str(SWEEP), "--out", str(tmp_path / "cli")], capture_output=True, text=True)
+    assert done.returncode == 2
+    assert str(raised.value) in done.stderr
+    monkeypatch.setenv("SLURM_CPUS_PER_TASK", "1")
+    assert len(thinning.sweep(SWEEP, tmp_path / "one")["status"]) == 4

@@ -189,7 +189,9 @@ def sweep(sweep_file, out, jobs=None):
     """Run the sweep of the file ``sweep_file`` into the directory ``out``, as ``thinning sweep
     SWEEP --out OUT --jobs J`` does (the directory's lock; the runs whose file is there are not
     run again; ``results.csv`` written atomically once every run is); ``jobs`` runs at once
-    (default 1), each on its share of the cores. Returns ``read_results(out)``.
+    (default 1), each on its share of the cores, counted as the command counts them
+    (RAYON_NUM_THREADS, else a Slurm job's SLURM_CPUS_PER_TASK, else the machine's; a bad
+    SLURM_CPUS_PER_TASK raises ValueError). Returns ``read_results(out)``.
 
     A bad sweep or scene raises SceneError naming the key (and the file); a file that cannot
     be read or written, OSError; a run that fails in its middle, RuntimeError (after the table

@@ -116,7 +116,9 @@ def sweep(
     sweep_file: Path, out: Path, jobs: Optional[int] = None
 ) -> Union[Dict[str, Union[npt.NDArray[np.float64], List[str]]], Any]:
     """Run the sweep of ``sweep_file`` into ``out`` as ``thinning sweep`` does (resuming the runs
-    written); ``read_results(out)``. Ctrl-C raises KeyboardInterrupt, ``out`` left resumable."""
+    written), ``jobs`` runs at once (1 by default) sharing the cores as the CLI does
+    (RAYON_NUM_THREADS, else a Slurm job's SLURM_CPUS_PER_TASK, else the machine's);
+    ``read_results(out)``. Ctrl-C raises KeyboardInterrupt, ``out`` left resumable."""
 
 def read_results(dir: Path) -> Union[Dict[str, Union[npt.NDArray[np.float64], List[str]]], Any]:
     """A sweep's results table: a dict column -> values (a pandas DataFrame with pandas)."""

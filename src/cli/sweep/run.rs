@@ -97,23 +97,10 @@ pub(super) fn max_runs(v: &str) -> Result<usize, String> {
     }
 }
 
-/// The cores a sweep shares out: RAYON_NUM_THREADS (a number >= 1), else SLURM_CPUS_PER_TASK,
-/// else the threads this process may run on.
+/// The cores a sweep shares out ([`thinning::study::sweep::cores`]); a bad SLURM_CPUS_PER_TASK is
+/// bad input.
 pub(super) fn cores(var: &dyn Fn(&str) -> Option<String>) -> Result<usize, CliError> {
-    if let Some(n) = var("RAYON_NUM_THREADS").and_then(|v| v.trim().parse::<usize>().ok()) {
-        if n >= 1 {
-            return Ok(n);
-        }
-    }
-    if let Some(v) = var("SLURM_CPUS_PER_TASK") {
-        return match v.trim().parse::<usize>() {
-            Ok(n) if n >= 1 => Ok(n),
-            _ => Err(CliError::Usage(format!(
-                "SLURM_CPUS_PER_TASK='{v}': expected a whole number >= 1"
-            ))),
-        };
-    }
-    Ok(std::thread::available_parallelism().map_or(1, |n| n.get()))
+    thinning::study::sweep::cores(var).map_err(|e| CliError::Usage(e.to_string()))
 }
 
 pub(super) fn env(name: &str) -> Option<String> {
@@ -293,19 +280,5 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains(ARRAY_COUNT), "{e}");
-    }
-
-    #[test]
-    fn the_cores_come_from_rayon_then_slurm_then_the_machine() {
-        assert_eq!(
-            cores(&vars(&[("RAYON_NUM_THREADS", "3"), ("SLURM_CPUS_PER_TASK", "5")])).unwrap(),
-            3
-        );
-        assert_eq!(
-            cores(&vars(&[("RAYON_NUM_THREADS", "0"), ("SLURM_CPUS_PER_TASK", "5")])).unwrap(),
-            5
-        );
-        assert!(cores(&vars(&[("SLURM_CPUS_PER_TASK", "two")])).is_err());
-        assert!(cores(&vars(&[])).unwrap() >= 1);
     }
 }

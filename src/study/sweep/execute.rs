@@ -17,6 +17,32 @@ use rayon::{ThreadPool, ThreadPoolBuildError, ThreadPoolBuilder};
 use crate::engine::Skips;
 use crate::run::{run_until, Problem, RunError, Summary};
 
+/// A `SLURM_CPUS_PER_TASK` that is not a whole number >= 1.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("SLURM_CPUS_PER_TASK='{value}': expected a whole number >= 1")]
+pub struct BadCores {
+    /// the variable's value
+    pub value: String,
+}
+
+/// The cores a sweep shares out, from the environment `var` reads: RAYON_NUM_THREADS (a number
+/// of at least 1), else SLURM_CPUS_PER_TASK (a batch job's allotment, which the machine's count
+/// would oversubscribe), else the threads this process may run on.
+pub fn cores(var: &dyn Fn(&str) -> Option<String>) -> Result<usize, BadCores> {
+    if let Some(n) = var("RAYON_NUM_THREADS").and_then(|v| v.trim().parse::<usize>().ok()) {
+        if n >= 1 {
+            return Ok(n);
+        }
+    }
+    if let Some(value) = var("SLURM_CPUS_PER_TASK") {
+        return match value.trim().parse::<usize>() {
+            Ok(n) if n >= 1 => Ok(n),
+            _ => Err(BadCores { value }),
+        };
+    }
+    Ok(std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
 /// The threads of each of `jobs` runs at once on `cores`: an equal share, at least one.
 pub fn threads_per_run(cores: usize, jobs: usize) -> usize {
     (cores / jobs.max(1)).max(1)
@@ -102,6 +128,27 @@ mod tests {
     #[test]
     fn the_share_of_the_cores_is_at_least_one() {
         assert_eq!(threads_per_run(8, 1), 8);
+    }
+
+    #[test]
+    fn the_cores_come_from_rayon_then_slurm_then_the_machine() {
+        let vars = |pairs: &'static [(&'static str, &'static str)]| {
+            move |name: &str| pairs.iter().find(|(k, _)| *k == name).map(|(_, v)| v.to_string())
+        };
+        assert_eq!(
+            cores(&vars(&[("RAYON_NUM_THREADS", "3"), ("SLURM_CPUS_PER_TASK", "5")])),
+            Ok(3)
+        );
+        assert_eq!(
+            cores(&vars(&[("RAYON_NUM_THREADS", "0"), ("SLURM_CPUS_PER_TASK", "5")])),
+            Ok(5)
+        );
+        let bad = cores(&vars(&[("SLURM_CPUS_PER_TASK", "two")])).unwrap_err();
+        assert_eq!(
+            bad.to_string(),
+            "SLURM_CPUS_PER_TASK='two': expected a whole number >= 1"
+        );
+        assert!(cores(&vars(&[])).unwrap() >= 1);
         assert_eq!(threads_per_run(8, 3), 2);
         assert_eq!(threads_per_run(2, 4), 1);
         assert_eq!(threads_per_run(2, 0), 2);

@@ -59,7 +59,7 @@
 mod execute;
 mod shard;
 
-pub use execute::{execute, threads_per_run};
+pub use execute::{cores, execute, threads_per_run, BadCores};
 pub use shard::{Shard, ShardError};
 
 use rayon::prelude::*;
