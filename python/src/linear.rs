@@ -148,7 +148,7 @@ fn scale(mu: Option<Quantity>, eps_r: Option<f64>, thickness: Option<Quantity>) 
         }
         _ => Err(value_error(
             "",
-            "mu, eps_r and thickness go together for the threshold voltage in kV",
+            "mu, eps_r and thickness go together for voltages in kV",
         )),
     }
 }
@@ -250,17 +250,22 @@ fn columns<'py>(py: Python<'py>, figure: &Figure) -> PyResult<Bound<'py, PyDict>
         e.push(m.e);
     }
     let out = PyDict::new(py);
+    // the CSV's column names: in kV and kPa where the figure is in physical units
+    let (param_name, value_name) = figure.units.map_or(("param", "e"), |u| (u.param, u.value));
     out.set_item("curve", kind)?;
-    out.set_item("param", param)?;
+    out.set_item(param_name, param)?;
     out.set_item("lambda", lambda.into_pyarray(py))?;
-    out.set_item("e", e.into_pyarray(py))?;
+    out.set_item(value_name, e.into_pyarray(py))?;
     out.set_item("title", &figure.title)?;
     Ok(out)
 }
 
-/// The data of one of the paper's figures, as `thinning curve NAME`'s CSV.
+/// The data of one of the paper's figures, as `thinning curve NAME`'s CSV (in kV and kPa with
+/// `mu`, `eps_r` and `thickness`, as `--mu`, `--eps-r` and `--thickness` give it).
 #[pyfunction]
-#[pyo3(signature = (name, materials=None, dead_load=None, lambda1=None, traction=0.0, points=1000))]
+#[pyo3(signature = (name, materials=None, dead_load=None, lambda1=None, traction=0.0, points=1000,
+                    mu=None, eps_r=None, thickness=None))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn curve<'py>(
     py: Python<'py>,
     name: &str,
@@ -269,7 +274,14 @@ pub(crate) fn curve<'py>(
     lambda1: Option<Vec<f64>>,
     traction: f64,
     points: usize,
+    mu: Option<Quantity>,
+    eps_r: Option<f64>,
+    thickness: Option<Quantity>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let units = scale(mu, eps_r, thickness)?
+        .map(|s| s.figure_units())
+        .transpose()
+        .map_err(|e| value_error("", e))?;
     let parse = |specs: Vec<String>| -> PyResult<Vec<Material>> {
         specs
             .iter()
@@ -285,6 +297,12 @@ pub(crate) fn curve<'py>(
     };
     let figure = match name {
         "creasing-uniaxial" => {
+            if units.is_some() {
+                return Err(value_error(
+                    "",
+                    "mu, eps_r and thickness do not apply to creasing-uniaxial (E_c / sqrt(2/3) has no unit)",
+                ));
+            }
             let specs = materials.unwrap_or_else(|| (2..=7).map(|n| format!("arruda-boyce:n={n}")).collect());
             creasing_uniaxial(&parse(specs)?, points)
         }
@@ -292,14 +310,14 @@ pub(crate) fn curve<'py>(
             one(materials, "wlc-gent:b=-5,jm=65")?,
             &dead_load.unwrap_or_else(|| vec![0.5, 1.0, 2.0, 3.0]),
             points,
-            None,
+            units,
         ),
         "pullin-fixed-lambda1" => pullin_fixed_lambda1(
             one(materials, "neo-hookean")?,
             &lambda1.unwrap_or_else(|| vec![1.5, 2.0, 3.0]),
             traction,
             points,
-            None,
+            units,
         ),
         other => {
             return Err(value_error(

@@ -91,3 +91,23 @@ def test_bad_film_input_names_the_argument():
         thinning.threshold("constrained", mu="40kPa")
     with pytest.raises(ValueError, match="beta=-1 is not allowed"):
         thinning.precursor("constrained", 0.5, beta=-1.0)
+
+
+def test_curve_in_kilovolts_is_the_cli_csv(cli):
+    units = ["--mu", "20.5kPa", "--eps-r", "4.7", "--thickness", "0.5mm"]
+    csv = cli("curve", "pullin-deadload", "--dead-load", "0.5,2", "--points", "50", *units, "--out", "-",
+              json_out=False)
+    rows = [line.split(",") for line in io.StringIO(csv).read().splitlines()]
+    assert rows[0] == ["curve", "dead_load_kpa", "lambda", "voltage_kv"]
+    ours = thinning.curve("pullin-deadload", dead_load=[0.5, 2.0], points=50, mu="20.5kPa", eps_r=4.7,
+                          thickness="0.5mm")
+    assert ours["dead_load_kpa"] == [r[1] for r in rows[1:]]
+    assert np.array_equal(ours["voltage_kv"], np.array([float(r[3]) for r in rows[1:]]))
+    plain = thinning.curve("pullin-deadload", dead_load=[0.5, 2.0], points=50)
+    # 0.5 mm of a 20.5 kPa, eps_r 4.7 film: V = E h sqrt(mu / (eps_r eps_0))
+    kv_per_e = 1e-3 * 0.5e-3 * np.sqrt(20.5e3 / (4.7 * 8.8541878128e-12))
+    assert np.allclose(ours["voltage_kv"], plain["e"] * kv_per_e, rtol=1e-9, atol=0)
+    with pytest.raises(ValueError, match="do not apply to creasing-uniaxial"):
+        thinning.curve("creasing-uniaxial", mu="20.5kPa", eps_r=4.7, thickness="0.5mm")
+    with pytest.raises(ValueError, match="go together"):
+        thinning.curve("pullin-deadload", mu="20.5kPa")

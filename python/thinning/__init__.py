@@ -77,18 +77,21 @@ def precursor(film, e, material="neo-hookean", stretch=None, kappa=None, closure
     return _json.loads(text)
 
 
-def curve(name, materials=None, dead_load=None, lambda1=None, traction=0.0, points=1000):
+def curve(name, materials=None, dead_load=None, lambda1=None, traction=0.0, points=1000, **units):
     """The data of one of the paper's figures (``thinning curve NAME``): a dict of the CSV's
     columns, ``curve`` and ``param`` (lists of str), ``lambda`` and ``e`` (float64 arrays), and
     ``title``.
 
     ``name``: ``"creasing-uniaxial"`` (``materials``: a list of specs, default Arruda-Boyce
     n = 2..7), ``"pullin-deadload"`` (one material, ``dead_load`` a list) or
-    ``"pullin-fixed-lambda1"`` (one material, ``lambda1`` a list, ``traction``).
+    ``"pullin-fixed-lambda1"`` (one material, ``lambda1`` a list, ``traction``). With ``mu``,
+    ``eps_r`` and ``thickness`` (as ``threshold`` takes them) the pull-in figures are in kV and
+    kPa, under the CSV's column names (``voltage_kv``; ``dead_load_kpa`` for the dead loads).
     """
     if isinstance(materials, str):
         materials = [materials]
-    return _thinning.curve(name, materials, _floats(dead_load), _floats(lambda1), float(traction), int(points))
+    return _thinning.curve(name, materials, _floats(dead_load), _floats(lambda1), float(traction), int(points),
+                           **_units(units))
 
 
 def _floats(values):

@@ -58,9 +58,15 @@ def curve(
     lambda1: Union[None, float, Sequence[float]] = None,
     traction: float = 0.0,
     points: int = 1000,
+    *,
+    mu: Optional[Quantity] = None,
+    eps_r: Optional[float] = None,
+    thickness: Optional[Quantity] = None,
 ) -> Dict[str, Any]:
     """One of the paper's figures as the columns of `thinning curve NAME`'s CSV: `curve`, `param`
-    (lists of str), `lambda`, `e` (float64 arrays) and `title`."""
+    (lists of str), `lambda`, `e` (float64 arrays) and `title`; with `mu`, `eps_r` and
+    `thickness` the pull-in figures in kV and kPa (`voltage_kv`, and `dead_load_kpa` for the
+    dead loads)."""
 
 def scenes() -> Dict[str, str]:
     """The built-in scenes: name -> what each shows."""

@@ -48,12 +48,6 @@ impl ScaleArgs {
     /// The factors a figure or a map is drawn with in kV and kPa, if the scale is given: kV per
     /// unit field (an error naming the inputs where even that overflows) and kPa per unit stress.
     pub(crate) fn units(&self) -> Result<Option<PhysicalUnits>, CliError> {
-        let Some(scale) = self.scale()? else {
-            return Ok(None);
-        };
-        Ok(Some(PhysicalUnits {
-            kv_per_e: scale.kilovolts("the voltage of E = 1", 1.0)?,
-            kpa_per_s: 1e-3 * scale.mu_pa,
-        }))
+        Ok(self.scale()?.map(|s| s.figure_units()).transpose()?)
     }
 }

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::number::Num;
+use crate::paper::units::PhysicalUnits;
 
 /// Vacuum permittivity eps_0 in F/m (CODATA 2018).
 pub const VACUUM_PERMITTIVITY: f64 = 8.854_187_812_8e-12;
@@ -277,6 +278,16 @@ impl VoltageScale {
                 scale: *self,
             })
         }
+    }
+
+    /// The factors a figure or a map is drawn with in kV and kPa: kV per unit field (an error
+    /// naming the inputs where even that is not a finite, non-zero number) and kPa per unit
+    /// stress.
+    pub fn figure_units(&self) -> Result<PhysicalUnits, UnitError> {
+        Ok(PhysicalUnits {
+            kv_per_e: self.kilovolts("the voltage of E = 1", 1.0)?,
+            kpa_per_s: 1e-3 * self.mu_pa,
+        })
     }
 }
 
