@@ -146,10 +146,23 @@ fn scale(mu: Option<Quantity>, eps_r: Option<f64>, thickness: Option<Quantity>) 
                 .map(Some)
                 .map_err(|e| value_error("", e))
         }
-        _ => Err(value_error(
-            "",
-            "mu, eps_r and thickness go together for voltages in kV",
-        )),
+        (mu, eps_r, h) => {
+            let missing: Vec<&str> = [
+                (mu.is_none(), "mu"),
+                (eps_r.is_none(), "eps_r"),
+                (h.is_none(), "thickness"),
+            ]
+            .into_iter()
+            .filter_map(|(m, name)| m.then_some(name))
+            .collect();
+            Err(value_error(
+                "",
+                format!(
+                    "mu, eps_r and thickness go together for voltages in kV: missing {}",
+                    missing.join(", ")
+                ),
+            ))
+        }
     }
 }
 
@@ -232,7 +245,8 @@ pub(crate) fn precursor(
 }
 
 /// A figure's curves and markers as `thinning curve`'s CSV columns: `curve` and `param` lists
-/// of strings, `lambda` and `e` float64 arrays.
+/// of strings, `lambda` and `e` float64 arrays (`dead_load_kpa` or `param`, and `voltage_kv`,
+/// for a figure in physical units).
 fn columns<'py>(py: Python<'py>, figure: &Figure) -> PyResult<Bound<'py, PyDict>> {
     let (mut kind, mut param, mut lambda, mut e) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for c in &figure.curves {

@@ -45,8 +45,8 @@ impl ScaleArgs {
         }
     }
 
-    /// The factors a figure or a map is drawn with in kV and kPa, if the scale is given: kV per
-    /// unit field (an error naming the inputs where even that overflows) and kPa per unit stress.
+    /// The factors a figure or a map is drawn with in kV and kPa, if the scale is given
+    /// ([`VoltageScale::figure_units`]).
     pub(crate) fn units(&self) -> Result<Option<PhysicalUnits>, CliError> {
         Ok(self.scale()?.map(|s| s.figure_units()).transpose()?)
     }

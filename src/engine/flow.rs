@@ -373,7 +373,8 @@ impl Flow {
     /// [`Self::gradients`], [`Self::pointwise`] and [`Self::assemble`] in the transforms' three
     /// stages ([`Fft2::evaluate`]), on a two-dimensional grid: u^/N, D1 u^/N, D2 u^/N staged in
     /// `g_hat` and the two buffers (D1 u^/N made from u^/N by the transforms, [`Stages`]), their
-    /// inverses into u, g1, g2, the pointwise pass on each block of field rows, the forwards of r
+    /// inverses into u, g1, g2 (the `transposed` kernel keeps g1, g2 and r in rows of its own,
+    /// so only u is written here), the pointwise pass on each block of field rows, the forwards of r
     /// plus the D1 flux's term into `g_hat` and of a2 g2 into the second buffer, G^ assembled row
     /// by row. The energy is summed per chunk of [`ROWS_PER_TASK`] rows as in the
     /// separate pass, and the chunks' sums with compensation, in the order of the rows (another

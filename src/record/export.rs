@@ -101,8 +101,9 @@ impl Outputs {
     }
 }
 
-/// The most values [`frames`] reserves room for: a count from a summary section that is wrong
-/// costs no more address space than this (and no memory, as the room is never touched).
+/// The most values [`frames`] reserves room for (more, and the values grow as they come, as
+/// without a count): a count from a summary section that is wrong costs no more address space
+/// than this (and no memory, as the room is never touched).
 const RESERVE_LIMIT: usize = 1 << 28;
 
 /// Call `visit` with each output of the recording at `path` (at most `limit`), in order: each
@@ -110,8 +111,9 @@ const RESERVE_LIMIT: usize = 1 << 28;
 /// for has its values kept in [`Outputs::kept`] (decoded there in place). A grid whose size or spacing
 /// differs from the first one's is [`RecordError::Decode`], a grid without its stats
 /// [`RecordError::Missing`], an MCAP that is not a thinning recording
-/// [`RecordError::NotThinning`]. Room for `reserve` outputs' values (at most [`RESERVE_LIMIT`])
-/// is made in [`Outputs::kept`] at the first output, so that keeping them never moves it.
+/// [`RecordError::NotThinning`]. Room for `reserve` outputs' values (if at most
+/// [`RESERVE_LIMIT`]) is made in [`Outputs::kept`] at the first output, so that keeping them
+/// never moves it.
 fn frames(
     path: &Path,
     limit: usize,
@@ -137,9 +139,10 @@ fn frames(
             Item::Message { topic, log_time, data } if topic == TOPIC_GRID => {
                 let k = outputs.count;
                 decode_grid_into(data.clone(), &mut field, kept).map_err(|e| e.at(path, k as u64, log_time))?;
-                if k == 0 {
-                    let values = reserve.saturating_mul(field.values.len()).min(RESERVE_LIMIT);
-                    field.values.reserve_exact(values);
+                // a room the allocator refuses (no overcommit) is left to growth as it goes
+                let values = reserve.saturating_mul(field.values.len());
+                if k == 0 && values <= RESERVE_LIMIT {
+                    let _ = field.values.try_reserve_exact(values);
                 }
                 outputs.same_grid(&field, path, log_time)?;
                 let s = match &stats {

@@ -3,7 +3,8 @@
 //! A [`Recorder`] is an observer the CLI registers with [`crate::run::run`]: at every output it
 //! copies lambda3 (as f32) and the diagnostics into a bounded queue, and a writer thread encodes,
 //! colours, compresses (zstd, one thread: rayon keeps the cores) and writes them. Each output time
-//! is one chunk, flushed to the file as soon as it is written, so a killed run leaves every output
+//! is two chunks (its stats and grid, then its image, which the readers of fields skip), each
+//! flushed to the file as soon as it is written, so a killed run leaves every output
 //! but the last few readable in the recording's partial file; a finished one is moved into place
 //! whole (see [`writer`]). [`Recorder::finish`] writes how the run ended and the summary
 //! section; its error is the caller's to report.

@@ -490,7 +490,8 @@ impl Slot {
     }
 }
 
-/// The records read ahead of `visit`, and the bytes their chunks hold decompressed.
+/// The records read ahead of `visit`, and the bytes their chunks will hold (decompressed, or
+/// compressed when skipped; a damaged size saturates rather than overflows).
 struct Batch {
     pending: Vec<Pending>,
     slots: Vec<Slot>,
@@ -518,7 +519,7 @@ impl Batch {
                 return self.pending.push(Pending::Other { offset, record });
             }
         };
-        self.bytes += header.uncompressed_size;
+        self.bytes = self.bytes.saturating_add(header.uncompressed_size);
         if self.used == self.slots.len() {
             self.slots.push(Slot {
                 offset,
@@ -545,9 +546,9 @@ impl Batch {
             return;
         };
         let slot = &mut self.slots[i];
-        self.bytes -= slot.held();
+        self.bytes = self.bytes.saturating_sub(slot.held());
         slot.skip = Some(slot.skip.unwrap_or(true) && skipped);
-        self.bytes += slot.held();
+        self.bytes = self.bytes.saturating_add(slot.held());
     }
 
     /// The batch's chunks to unpack, shared by the threads that unpack them.
@@ -711,8 +712,9 @@ pub fn read(path: &Path, visit: impl FnMut(Item<'_>) -> ControlFlow<()>) -> Resu
 }
 
 /// [`read`], leaving out the messages on the topics `skip`. In a recording of ours, a chunk
-/// whose message indexes name only channels of those topics (met in an earlier batch) is
-/// neither decompressed nor checked: damage there is not seen. Our recorder writes each
+/// whose message indexes name only channels of those topics is neither decompressed nor
+/// checked: damage there is not seen. A channel counts once its record has been visited, which
+/// is two batches behind the reading (the first ~1.5 MiB of such chunks are still unpacked). Our recorder writes each
 /// output's image in a chunk of its own, so that a reader of the fields skips it.
 pub fn read_skipping(
     path: &Path,

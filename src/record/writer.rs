@@ -323,7 +323,7 @@ fn begin(
 ) -> Result<(Writer<BufWriter<File>>, Channels, WholeEnd), RecordError> {
     let merr = mcap_err(path);
     let mut whole = WholeEnd::new(&file).map_err(io_err(path))?;
-    // one chunk per output (flushed by hand below), compressed on the writer thread itself
+    // two chunks per output (flushed by hand below), compressed on the writer thread itself
     let mut writer = WriteOptions::new()
         .compression(Some(Compression::Zstd))
         .compression_level(1)
@@ -335,7 +335,7 @@ fn begin(
     // The attachment and the run record first: each closes the open chunk, and a chunk closed
     // before any message is indexed with message_start_time 0 (Foxglove then starts its
     // timeline in 1970). The schemas and channels then open the first chunk, which the first
-    // output's messages join and close: every chunk starts at an output's log time.
+    // output's stats and grid join and close: every chunk starts at an output's log time.
     write_scene_records(&mut writer, scene).map_err(&merr)?;
     // no chunk is open yet: this only hands the records so far to the file
     writer.flush().map_err(&merr)?;

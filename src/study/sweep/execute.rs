@@ -128,6 +128,9 @@ mod tests {
     #[test]
     fn the_share_of_the_cores_is_at_least_one() {
         assert_eq!(threads_per_run(8, 1), 8);
+        assert_eq!(threads_per_run(8, 3), 2);
+        assert_eq!(threads_per_run(2, 4), 1);
+        assert_eq!(threads_per_run(2, 0), 2);
     }
 
     #[test]
@@ -149,9 +152,6 @@ mod tests {
             "SLURM_CPUS_PER_TASK='two': expected a whole number >= 1"
         );
         assert!(cores(&vars(&[])).unwrap() >= 1);
-        assert_eq!(threads_per_run(8, 3), 2);
-        assert_eq!(threads_per_run(2, 4), 1);
-        assert_eq!(threads_per_run(2, 0), 2);
     }
 
     const BETAS: [f64; 4] = [1e-4, 2e-4, 3e-4, 4e-4];
