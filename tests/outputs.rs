@@ -53,33 +53,11 @@ fn figures_refuse_an_existing_csv_or_plot() {
     let dir = scratch("outputs-figures");
     let (csv, plot) = (file(&dir, "f.csv"), file(&dir, "f.svg"));
     let outputs = [("--out", Path::new(&csv)), ("--plot", Path::new(&plot))];
-    let figures: [&[&str]; 4] = [
+    let others: [&[&str]; 2] = [
         &["curve", "pullin-deadload", "--dead-load", "1", "--points", "20"],
         &["precursor", "--film", "constrained", "--stretch", "1,1", "--e", "0.9"],
-        &[
-            "landscape",
-            "--film",
-            "constrained",
-            "--stretch",
-            "1,1",
-            "--e",
-            "0.7",
-            "--points",
-            "5",
-        ],
-        &[
-            "map",
-            "--film",
-            "constrained",
-            "--lambda1",
-            "1..2",
-            "--lambda2",
-            "1..2",
-            "--points",
-            "3",
-        ],
     ];
-    for figure in figures {
+    for figure in others.iter().chain(&crate::common::CSV_COMMANDS) {
         let mut args = figure.to_vec();
         args.extend(["--out", &csv, "--plot", &plot]);
         each_refused_then_replaced(&args, &outputs);

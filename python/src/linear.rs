@@ -135,35 +135,12 @@ fn linear_error(at: &str, e: LinearError) -> PyErr {
     }
 }
 
-/// The voltage scale of `mu`, `eps_r` and `thickness`, if all three are given.
+/// The voltage scale of `mu`, `eps_r` and `thickness`, if all three are given; an error naming
+/// the missing ones if only some are.
 fn scale(mu: Option<Quantity>, eps_r: Option<f64>, thickness: Option<Quantity>) -> PyResult<Option<VoltageScale>> {
-    match (mu, eps_r, thickness) {
-        (None, None, None) => Ok(None),
-        (Some(mu), Some(eps_r), Some(h)) => {
-            let mu = mu.value("mu", parse_pressure)?;
-            let h = h.value("thickness", parse_length)?;
-            VoltageScale::new(mu, eps_r, h)
-                .map(Some)
-                .map_err(|e| value_error("", e))
-        }
-        (mu, eps_r, h) => {
-            let missing: Vec<&str> = [
-                (mu.is_none(), "mu"),
-                (eps_r.is_none(), "eps_r"),
-                (h.is_none(), "thickness"),
-            ]
-            .into_iter()
-            .filter_map(|(m, name)| m.then_some(name))
-            .collect();
-            Err(value_error(
-                "",
-                format!(
-                    "mu, eps_r and thickness go together for voltages in kV: missing {}",
-                    missing.join(", ")
-                ),
-            ))
-        }
-    }
+    let mu = mu.map(|q| q.value("mu", parse_pressure)).transpose()?;
+    let h = thickness.map(|q| q.value("thickness", parse_length)).transpose()?;
+    VoltageScale::from_parts(mu, eps_r, h, ["mu", "eps_r", "thickness"]).map_err(|e| value_error("", e))
 }
 
 /// The onset of catastrophic thinning of one film, as `thinning threshold --json` (JSON text).

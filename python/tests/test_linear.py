@@ -109,5 +109,5 @@ def test_curve_in_kilovolts_is_the_cli_csv(cli):
     assert np.allclose(ours["voltage_kv"], plain["e"] * kv_per_e, rtol=1e-9, atol=0)
     with pytest.raises(ValueError, match="do not apply to creasing-uniaxial"):
         thinning.curve("creasing-uniaxial", mu="20.5kPa", eps_r=4.7, thickness="0.5mm")
-    with pytest.raises(ValueError, match="go together for voltages in kV: missing eps_r, thickness"):
+    with pytest.raises(ValueError, match="mu, eps_r and thickness go together for dimensional output: missing eps_r, thickness"):
         thinning.curve("pullin-deadload", mu="20.5kPa")

@@ -2,7 +2,7 @@
 //! and loads into kV and kPa (MODEL 1), one definition for every command that takes it.
 
 use clap::Args;
-use thinning::io::units::{parse_length, parse_pressure, VoltageScale};
+use thinning::io::units::{parse_length, parse_pressure, UnitError, VoltageScale};
 use thinning::paper::units::PhysicalUnits;
 
 use super::error::CliError;
@@ -25,24 +25,11 @@ impl ScaleArgs {
     /// The voltage scale, if --mu, --eps-r and --thickness are all given; an error naming the
     /// missing ones if only some are.
     pub(crate) fn scale(&self) -> Result<Option<VoltageScale>, CliError> {
-        match (self.mu, self.eps_r, self.thickness) {
-            (None, None, None) => Ok(None),
-            (Some(mu), Some(eps_r), Some(h)) => Ok(Some(VoltageScale::new(mu, eps_r, h)?)),
-            (mu, eps_r, h) => {
-                let missing: Vec<&str> = [
-                    (mu.is_none(), "--mu"),
-                    (eps_r.is_none(), "--eps-r"),
-                    (h.is_none(), "--thickness"),
-                ]
-                .into_iter()
-                .filter_map(|(m, flag)| m.then_some(flag))
-                .collect();
-                Err(CliError::Usage(format!(
-                    "--mu, --eps-r and --thickness go together for dimensional output: missing {}",
-                    missing.join(", ")
-                )))
-            }
-        }
+        let names = ["--mu", "--eps-r", "--thickness"];
+        VoltageScale::from_parts(self.mu, self.eps_r, self.thickness, names).map_err(|e| match e {
+            UnitError::Incomplete { .. } => CliError::Usage(e.to_string()),
+            e => e.into(),
+        })
     }
 
     /// The factors a figure or a map is drawn with in kV and kPa, if the scale is given

@@ -161,6 +161,14 @@ pub enum UnitError {
     /// A quantity that must be finite and > 0.
     #[error("{what} '{text}' must be finite and > 0")]
     NotPositive { what: &'static str, text: String },
+    /// Some of the three inputs of a voltage scale, not all.
+    #[error("{} go together for dimensional output: missing {}", names_of(names), missing.join(", "))]
+    Incomplete {
+        /// the inputs' names as the caller spells them (flags, keyword arguments)
+        names: [&'static str; 3],
+        /// those not given
+        missing: Vec<&'static str>,
+    },
     /// A voltage that overflows (or underflows to zero) with these inputs.
     #[error(
         "{quantity} = {} V is not a finite, non-zero voltage: --mu {} Pa, --eps-r {} and --thickness {} m \
@@ -237,7 +245,35 @@ pub struct VoltageScale {
     pub thickness_m: f64,
 }
 
+/// "a, b and c".
+fn names_of(names: &[&'static str; 3]) -> String {
+    format!("{}, {} and {}", names[0], names[1], names[2])
+}
+
 impl VoltageScale {
+    /// The scale of `mu_pa`, `eps_r` and `thickness_m` if all three are given, none if none is;
+    /// [`UnitError::Incomplete`] naming the missing ones by `names` (mu, eps_r, thickness in the
+    /// caller's spelling) otherwise.
+    pub fn from_parts(
+        mu_pa: Option<f64>,
+        eps_r: Option<f64>,
+        thickness_m: Option<f64>,
+        names: [&'static str; 3],
+    ) -> Result<Option<Self>, UnitError> {
+        match (mu_pa, eps_r, thickness_m) {
+            (None, None, None) => Ok(None),
+            (Some(mu), Some(eps_r), Some(h)) => Self::new(mu, eps_r, h).map(Some),
+            (mu, eps_r, h) => Err(UnitError::Incomplete {
+                names,
+                missing: [mu.is_none(), eps_r.is_none(), h.is_none()]
+                    .into_iter()
+                    .zip(names)
+                    .filter_map(|(m, name)| m.then_some(name))
+                    .collect(),
+            }),
+        }
+    }
+
     /// A scale from SI values; `eps_r` must be finite and > 0 (the others come parsed and checked).
     pub fn new(mu_pa: f64, eps_r: f64, thickness_m: f64) -> Result<Self, UnitError> {
         for (what, v) in [
