@@ -19,6 +19,11 @@
 //! interleaved step by step as above; the table gives each step's median and their ratio
 //! (`cargo bench --bench step -- pass`).
 //!
+//! And `tabulated/2t`: euler with the pointwise pass from the closed forms and from their
+//! piecewise polynomials (`model::table`, [`Skips::tabulated_closure`]), N = 128..1024 on 2
+//! threads, interleaved step by step; the table gives each step's median and their ratio
+//! (`cargo bench --bench step -- tabulated`).
+//!
 //! And `memory/2t`: the machine's bandwidth against which a step's bytes are weighed, a triad
 //! a = b + s c over three fields of N x N f64 on 2 threads, N = 128..2048 (in cache at the
 //! small N, from memory at the large); criterion's throughput counts the 24 N^2 bytes read and
@@ -62,12 +67,7 @@ fn median(id: &str) -> f64 {
 /// The bench problem on `n` x `n` points stepped by `scheme`, with thermal fluctuations at
 /// `temperature` if it is > 0.
 fn stepper(scheme: &str, n: usize, temperature: f64) -> Stepper {
-    stepper_with(scheme, n, temperature, Lanes::detect())
-}
-
-/// [`stepper`] with its pointwise pass in the loop `lanes`.
-fn stepper_with(scheme: &str, n: usize, temperature: f64, lanes: Lanes) -> Stepper {
-    let flow = step_problem::flow(n, Strategy::fastest_for(n, n), lanes);
+    let flow = step_problem::flow(n, Strategy::fastest_for(n, n), Lanes::detect());
     step_problem::stepper(flow, scheme, temperature)
 }
 
@@ -104,12 +104,7 @@ fn bench_steps(
 /// A stepper of `scheme` on `n` points at `temperature`, built on `pool` and past its first
 /// step (which builds the scheme's factors).
 fn warmed(pool: &rayon::ThreadPool, scheme: &str, n: usize, temperature: f64) -> Stepper {
-    warmed_with(pool, scheme, n, temperature, Lanes::detect())
-}
-
-/// [`warmed`] with its pointwise pass in the loop `lanes`.
-fn warmed_with(pool: &rayon::ThreadPool, scheme: &str, n: usize, temperature: f64, lanes: Lanes) -> Stepper {
-    warmed_on(pool, || stepper_with(scheme, n, temperature, lanes))
+    warmed_on(pool, || stepper(scheme, n, temperature))
 }
 
 /// The stepper `make` builds on `pool`, past its first step.
@@ -296,8 +291,17 @@ fn pass(c: &mut Criterion) {
             .measurement_time(Duration::from_secs(2));
         let id = |lanes: Lanes, n: usize| format!("pass/{threads}t/{lanes:?}/{n}");
         for n in SIZES {
-            let mut reference = warmed_with(&pool, "euler", n, 0.0, Lanes::Scalar);
-            let mut blocks = warmed_with(&pool, "euler", n, 0.0, fast);
+            // the closed forms in both: the block loop's tables agree to round-off only
+            let closed = |lanes: Lanes| {
+                let skips = Skips {
+                    tabulated_closure: false,
+                    ..Skips::default()
+                };
+                let strategy = Strategy::fastest_for(n, n);
+                let flow = Flow::with(step_problem::film(), 2e-4, step_problem::grid(n), strategy, skips);
+                warmed_on(&pool, || step_problem::stepper(flow.with_lanes(lanes), "euler", 0.0))
+            };
+            let (mut reference, mut blocks) = (closed(Lanes::Scalar), closed(fast));
             alternately(
                 &mut group,
                 &pool,
@@ -439,6 +443,53 @@ fn staged_table(threads: usize) {
     }
 }
 
+/// Euler with the pointwise pass from the closed forms and from their tables
+/// ([`Skips::tabulated_closure`]), interleaved step by step, checked to step the same state to
+/// round-off, and the table of their medians.
+fn tabulated(c: &mut Criterion) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let mut group = c.benchmark_group("tabulated/2t");
+    group
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(2));
+    let id = |tabulated: bool, n: usize| format!("tabulated/2t/{tabulated}/{n}");
+    for n in SIZES {
+        let make = |tabulated: bool| {
+            let skips = Skips {
+                tabulated_closure: tabulated,
+                ..Skips::default()
+            };
+            let strategy = Strategy::fastest_for(n, n);
+            let flow = Flow::with(step_problem::film(), 2e-4, step_problem::grid(n), strategy, skips);
+            step_problem::stepper(flow, "euler", 0.0)
+        };
+        let mut closed = warmed_on(&pool, || make(false));
+        let mut tables = warmed_on(&pool, || make(true));
+        alternately(
+            &mut group,
+            &pool,
+            BenchmarkId::new("euler closed forms then tables", n),
+            [&mut closed, &mut tables],
+            [id(false, n), id(true, n)],
+        );
+        let (a, b) = (closed.spectrum(), tables.spectrum());
+        let worst = a.iter().zip(b).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+        let largest = a.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        assert!(
+            worst <= 1e-12 * largest,
+            "the two passes step apart: {worst:e} of {largest:e}"
+        );
+    }
+    group.finish();
+    println!("\neuler with the closed forms and with their tables, 2 threads (medians of this run's samples)");
+    println!("{:>5} {:>12} {:>12} {:>8}", "N", "closed s", "tables s", "ratio");
+    for n in SIZES {
+        let (closed, tables) = (median(&id(false, n)), median(&id(true, n)));
+        println!("{n:>5} {closed:>12.4e} {tables:>12.4e} {:>8.3}", closed / tables);
+    }
+}
+
 /// Grid edges of the bandwidth group.
 const MEMORY_SIZES: [usize; 5] = [128, 256, 512, 1024, 2048];
 
@@ -470,5 +521,5 @@ fn memory(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, steps, fluctuations, pass, staged, memory);
+criterion_group!(benches, steps, fluctuations, pass, tabulated, staged, memory);
 criterion_main!(benches);

@@ -2,7 +2,9 @@
 //! ([`Skips`]): one-dimensional grids run 4 transforms per evaluation instead of 6 with no D2
 //! derivative and no a2 flux; equal pre-stretch computes one gradient coefficient per point.
 //! Both shortcuts drop terms that are exactly zero (D2 on ny = 1) or exactly equal (a2 = a1, the
-//! same operations on the same operands), so the runs agree bit for bit.
+//! same operations on the same operands), so the runs agree bit for bit. The tabulated closure
+//! (the film's densities as piecewise polynomials) rounds differently from the closed forms: the
+//! runs agree to round-off.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -15,12 +17,17 @@ use thinning::protocol::Voltage;
 /// `steps` fixed steps of `scheme` from noise around the homogeneous state on a ramp through
 /// the onset; the final spectrum and the transforms per evaluation.
 fn run(film: Film, grid: &Grid, skips: Skips, scheme: &str, steps: usize) -> (Vec<Complex64>, usize) {
+    run_from(film, grid, skips, scheme, steps, 1e-2)
+}
+
+/// [`run`] from noise of amplitude `noise`.
+fn run_from(film: Film, grid: &Grid, skips: Skips, scheme: &str, steps: usize, noise: f64) -> (Vec<Complex64>, usize) {
     let dt = 1e-2;
     let voltage = Voltage::new(vec![(0.0, 0.7), (steps as f64 * dt, 0.9)]).unwrap();
     let l3 = film.homogeneous_lambda3(voltage.at(0.0)).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let u0: Vec<f64> = (0..grid.len())
-        .map(|_| l3 + 1e-2 * (2.0 * rng.gen::<f64>() - 1.0))
+        .map(|_| l3 + noise * (2.0 * rng.gen::<f64>() - 1.0))
         .collect();
     let strategy = Strategy::fastest_for(grid.n[0], grid.n[1]);
     let flow = Flow::with(film, 1e-3, grid.clone(), strategy, skips);
@@ -78,4 +85,35 @@ fn equal_prestretch_computes_one_coefficient_with_the_same_result() {
     // unequal stretches do not take the shortcut
     let film = Film::constrained(Material::NeoHookean, 1.2, 1.0, 2.0).unwrap();
     assert!(!film.pointwise(0.8).equal_coefficients());
+}
+
+#[test]
+fn the_tabulated_closure_steps_the_state_of_the_closed_forms_to_round_off() {
+    // small noise, so that the blocks' values lie inside a piece and the tables are used
+    let films = [
+        Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap(),
+        Film::constrained(Material::arruda_boyce(3.0).unwrap(), 1.3, 0.8, 2.0).unwrap(),
+    ];
+    let grid = Grid::new([64, 64], [8.0, 8.0]).unwrap();
+    let off = Skips {
+        tabulated_closure: false,
+        ..all_on()
+    };
+    for film in films {
+        for scheme in ["euler", "etdrk4"] {
+            let (tables, _) = run_from(film, &grid, all_on(), scheme, 40, 1e-4);
+            let (closed, _) = run_from(film, &grid, off, scheme, 40, 1e-4);
+            let largest = closed.iter().map(|c| c.norm()).fold(0.0, f64::max);
+            let worst = tables
+                .iter()
+                .zip(&closed)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(worst <= 1e-12 * largest, "{film:?} {scheme}: {worst:e} of {largest:e}");
+            if thinning::engine::Lanes::detect().fuses() {
+                // the tables were used: they round differently
+                assert!(worst > 0.0, "{film:?} {scheme}: the tables were not used");
+            }
+        }
+    }
 }

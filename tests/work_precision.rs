@@ -128,12 +128,15 @@ fn csv_has_every_rung_and_the_measured_orders_of_euler_and_sbdf2() {
 fn onset_error_is_measured_when_the_film_creases_before_t_end() {
     // creasing-spots (deterministic) on 64 x 64 grows from round-off once E passes 0.88 (t = 36) and crosses the
     // amplitude threshold near E = 0.92 (t = 44.5); the onset is interpolated between outputs.
-    // Measured: reference 0.92158, sbdf2 0.93344 at dt 0.125 and 0.92583 at dt 0.0625. What the test
-    // holds to: each onset lies past the continuum linear onset of this film (kappa 2, beta 2e-4,
-    // where a = -sqrt(2 beta phi''), solved in the test) and no later than the ramp's E at t_end,
-    // 0.70 + 0.005 t (DETERMINISTIC's voltage points).
+    // Measured: reference 0.92193, sbdf2 0.93563 at dt 0.125 and 0.92638 at dt 0.0625 (with the
+    // closed forms instead of their tables, whose round-off seeds the growth differently: 0.92179,
+    // 0.93457 and 0.92616). t_end = 47.5 leaves the coarse run's onset (t = 47.1) room before it,
+    // and ends before the reference runs away (t = 47.8). What the test holds to: each onset lies
+    // past the continuum linear onset of this film (kappa 2, beta 2e-4, where a = -sqrt(2 beta
+    // phi''), solved in the test) and no later than the ramp's E at t_end, 0.70 + 0.005 t
+    // (DETERMINISTIC's voltage points).
     let linear = ConstrainedNeoHookean { kappa: 2.0 }.linear_onset(2e-4);
-    let e_end = 0.70 + (1.0 - 0.70) / 60.0 * 47.0;
+    let e_end = 0.70 + (1.0 - 0.70) / 60.0 * 47.5;
     let dir = scratch("work-precision-onset");
     let d = dir.to_str().unwrap();
     let mut args = vec!["bench", "work-precision", "creasing-spots"];
@@ -142,7 +145,7 @@ fn onset_error_is_measured_when_the_film_creases_before_t_end() {
         "--set",
         "grid.n=[64,64]",
         "--set",
-        "time.t_end=47",
+        "time.t_end=47.5",
         "--schemes",
         "sbdf2",
         "--dt",

@@ -46,12 +46,13 @@ use super::bounds::Bounds;
 use super::fft::{plus_times_i, times_i, Derivative, Fft2, Stages, Strategy};
 use super::grid::Grid;
 use super::pass::{Lanes, Pass, Reduce};
+use crate::model::table::Table;
 use crate::model::{Film, ModelError, Pointwise};
 
 /// Work a run leaves out where its result does not need it. The defaults skip; a field set to
 /// `false` turns its skip off and does the general case, which `tests/skips.rs`,
 /// `tests/flow_skips.rs` and `tests/staged.rs` use to show that the result is the same. The flow
-/// reads `one_dimensional`, `equal_coefficients` and `separate_passes`; the run
+/// reads `one_dimensional`, `equal_coefficients`, `separate_passes` and `tabulated_closure`; the run
 /// ([`crate::run::run_with`]) reads `diagnostics_at_outputs_only`.
 ///
 /// Other work is skipped without a switch: MCAP is encoded only by the recorder, an observer the
@@ -76,6 +77,12 @@ pub struct Skips {
     /// are the same bit for bit with `packed`, to round-off with `transposed` (which shares the
     /// derivative pair's column transforms, [`Stages`]); the energy's sum runs in another order.
     pub separate_passes: bool,
+    /// The pointwise pass from the piecewise polynomials of a [`Table`] (a few FMAs a value)
+    /// on every block of points inside one of its pieces, where the loop has FMA
+    /// ([`Lanes::fuses`]); elsewhere the closed forms. Turned off, the closed forms everywhere:
+    /// r, the fluxes and the bounds agree with the tabulated ones to 1e-13 of each value's scale
+    /// (`model::table`), not bit for bit.
+    pub tabulated_closure: bool,
 }
 
 impl Default for Skips {
@@ -85,6 +92,7 @@ impl Default for Skips {
             equal_coefficients: true,
             diagnostics_at_outputs_only: true,
             separate_passes: true,
+            tabulated_closure: true,
         }
     }
 }
@@ -107,6 +115,8 @@ pub struct Flow {
     fft: Fft2,
     /// the loop of the pointwise pass
     lanes: Lanes,
+    /// the film's densities as piecewise polynomials ([`Skips::tabulated_closure`])
+    table: Option<Table>,
     /// ny > 1
     two_d: bool,
     /// the evaluation runs in the transforms' stages ([`Skips::separate_passes`])
@@ -200,6 +210,7 @@ impl Flow {
             r: field(),
             fft,
             lanes: Lanes::detect(),
+            table: skips.tabulated_closure.then(|| Table::new(film)),
         }
     }
 
@@ -350,6 +361,7 @@ impl Flow {
     fn pointwise(&mut self, e: f64, reduce: Reduce) -> Result<(Bounds, f64), ModelError> {
         Pass {
             kernel: self.kernel(e),
+            table: self.table.as_ref(),
             lanes: self.lanes,
             two_d: self.two_d,
             reduce,
@@ -384,6 +396,7 @@ impl Flow {
             grid: &self.grid,
             u_hat,
             kernel: self.kernel(e),
+            table: self.table.as_ref(),
             lanes: self.lanes,
             reduce,
             parts: &self.parts,
@@ -468,6 +481,7 @@ struct Staged<'a> {
     grid: &'a Grid,
     u_hat: &'a [Complex64],
     kernel: Pointwise,
+    table: Option<&'a Table>,
     lanes: Lanes,
     reduce: Reduce,
     parts: &'a [Mutex<Result<(Bounds, Compensated), ModelError>>],
@@ -497,6 +511,7 @@ impl Stages for Staged<'_> {
             let Ok((b, s)) = *acc else { return };
             let pass = Pass {
                 kernel: self.kernel,
+                table: self.table,
                 lanes: self.lanes,
                 two_d: true,
                 reduce: self.reduce,

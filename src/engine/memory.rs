@@ -14,6 +14,7 @@
 //! | thermal noise ([`super::noise`]): xi^ (and the step before's, with a previous state), the scheme's noise weights | 16m (32m) + 8m n |
 //! | wavenumbers: the problem's grid, the evaluator's copy, the operator's k^2  | 5 x 8 (nx/2 + 1 + ny) |
 //! | the transforms' plans (twiddle factors), forward and inverse               | 2 x 16 (nx/2 + ny) |
+//! | the room for the pointwise pass's tables ([`crate::model::table`])         | [`Table::bytes`], 1 MiB |
 //! | a recording: three f32 copies of the field queued for its writer and one encoded output | 16p |
 //! | the binary, its libraries, thread stacks and the allocator's slack         | [`OVERHEAD`]     |
 //!
@@ -24,6 +25,7 @@
 use thiserror::Error;
 
 use super::scheme::Buffers;
+use crate::model::table::Table;
 
 /// The binary, its libraries and thread stacks (about 6 MB at 16^2) with room for the
 /// allocator's slack and the transforms' per-thread scratch, bytes.
@@ -58,6 +60,7 @@ pub fn estimate(n: [usize; 2], buffers: &Buffers, recording: bool, noise: bool) 
         factor.checked_mul(factors)?,
         wavenumbers,
         plans,
+        Table::bytes() as u64,
         recorded,
         OVERHEAD,
     ]
@@ -132,13 +135,13 @@ mod tests {
     /// The module doc's count at 1024^2: euler 12 field-sized arrays, sbdf2 14.5, etdrk4 15 (a
     /// spectrum is 513/512 of a field), a recording 2 more, thermal noise 1 more (2 for sbdf2,
     /// 1.5 for etdrk4),
-    /// plus the overhead, the wavenumbers and the plans.
+    /// plus the overhead, the wavenumbers, the plans and the tables.
     #[test]
     fn counts_the_documented_arrays() {
         let field = 8.0 * 1024.0 * 1024.0;
         let with = |scheme: &str, recording: bool, noise: bool| {
             let b = estimate([1024, 1024], &lookup(scheme).unwrap().buffers, recording, noise).unwrap();
-            (b - OVERHEAD) as f64 / field
+            (b - OVERHEAD - Table::bytes() as u64) as f64 / field
         };
         let arrays = |scheme: &str, recording: bool| with(scheme, recording, false);
         assert!((with("euler", false, true) - arrays("euler", false) - 1.0).abs() < 0.01);

@@ -3,7 +3,11 @@
 //! and what `Reduce` asks for: the [`Bounds`] (without them the second derivatives, which only
 //! the bounds take, are left out of the closed forms) and, at output times, the sum of psi.
 //!
-//! Two loops compute it, with the same result bit for bit:
+//! The densities come from the closed forms or, in the block loops with FMA on blocks whose
+//! values lie inside one piece, from the film's piecewise polynomials ([`Table`],
+//! [`crate::model::table`]): the same values to 1e-13 of their scale, not bit for bit. From the
+//! closed forms ([`super::flow::Skips::tabulated_closure`] off, or the baseline loop), two loops
+//! compute it with the same result bit for bit:
 //! - [`Lanes::Scalar`], the reference: point by point through [`Pointwise::density`], which
 //!   leaves the points the closed forms do not take to the jets (and their typed errors);
 //! - [`Lanes::Baseline`], [`Lanes::Avx2`] and [`Lanes::Avx512`]: blocks of [`BLOCK`] points, the
@@ -24,6 +28,7 @@
 use rayon::prelude::*;
 
 use super::bounds::Bounds;
+use crate::model::table::Table;
 use crate::model::{Density, ModelError, Pointwise, Roots, Visit};
 
 /// Points per block of the block loops: small enough that the block's eight work rows stay in L1
@@ -86,6 +91,11 @@ impl Lanes {
             .unwrap_or(Lanes::Baseline)
     }
 
+    /// Is the loop compiled with fused multiply-adds (the Horner steps of a [`Table`])?
+    pub fn fuses(self) -> bool {
+        matches!(self, Lanes::Avx2 | Lanes::Avx512)
+    }
+
     /// Does this CPU have every feature the loop is compiled with?
     pub fn runs_here(self) -> bool {
         #[cfg(target_arch = "x86_64")]
@@ -106,6 +116,9 @@ impl Lanes {
 /// The pass over one state: the kernel, the loop and the fields (`[ny, nx]` in standard layout).
 pub(super) struct Pass<'a> {
     pub kernel: Pointwise,
+    /// the kernel's densities as piecewise polynomials, for the blocks inside one of their pieces
+    /// (block loops with FMA only: [`Lanes::fuses`])
+    pub table: Option<&'a Table>,
     /// must run here ([`Lanes::runs_here`])
     pub lanes: Lanes,
     /// the a2 terms take g2 (else g2 = 0: a one-dimensional grid with its skip on)
@@ -139,9 +152,9 @@ impl Visit for Pass<'_> {
         roots: impl Fn(f64) -> Roots + Copy + Send + Sync,
         closed: impl Fn(f64, Roots) -> (Density, bool) + Copy + Send + Sync,
     ) -> Self::Output {
-        let kernel_pair = (roots, closed);
         let Pass {
             kernel,
+            table,
             lanes,
             two_d,
             reduce,
@@ -151,6 +164,12 @@ impl Visit for Pass<'_> {
             g1,
             g2,
         } = self;
+        let (e, equal) = (kernel.field(), kernel.equal_coefficients());
+        let table = table.filter(|_| lanes.fuses()).map(|table| Tabulated {
+            table,
+            e2: e * e,
+            equal,
+        });
         r.par_chunks_mut(chunk)
             .zip(u.par_chunks(chunk))
             .zip(g1.par_chunks_mut(chunk))
@@ -166,7 +185,7 @@ impl Visit for Pass<'_> {
                 for start in (0..u.len()).step_by(BLOCK) {
                     let mut block = points.range(start, (start + BLOCK).min(u.len()));
                     let p = block.reborrow();
-                    if !dispatch(lanes, kernel_pair, two_d, reduce, p, &mut rows, &mut acc) {
+                    if !dispatch(lanes, (roots, closed, table), two_d, reduce, p, &mut rows, &mut acc) {
                         reference(&kernel, two_d, reduce, block, &mut acc)?;
                     }
                 }
@@ -177,6 +196,16 @@ impl Visit for Pass<'_> {
                 |(b1, s1), (b2, s2)| Ok((b1.merge(b2), s1 + s2)),
             )
     }
+}
+
+/// The film's table as a pass uses it: at the pass's field, a2 from a1's polynomials if `equal`.
+#[derive(Clone, Copy)]
+struct Tabulated<'a> {
+    table: &'a Table,
+    /// E^2
+    e2: f64,
+    /// a2 = a1 ([`Pointwise::equal_coefficients`] of the pass's kernel)
+    equal: bool,
 }
 
 /// The fields at a run of points.
@@ -269,13 +298,15 @@ fn reference(kernel: &Pointwise, two_d: bool, reduce: Reduce, p: Points<'_>, acc
     Ok(())
 }
 
-/// [`block`] compiled for `lanes` (not [`Lanes::Scalar`]), reducing what `reduce` asks.
+/// [`block`] compiled for `lanes` (not [`Lanes::Scalar`]), reducing what `reduce` asks, with the
+/// densities of `kernel` (as [`block`] takes them).
 #[inline(always)]
 fn dispatch(
     lanes: Lanes,
     kernel: (
         impl Fn(f64) -> Roots + Copy,
         impl Fn(f64, Roots) -> (Density, bool) + Copy,
+        Option<Tabulated<'_>>,
     ),
     two_d: bool,
     reduce: Reduce,
@@ -316,6 +347,7 @@ fn block_avx2<const BOUNDS: bool, const ENERGY: bool>(
     kernel: (
         impl Fn(f64) -> Roots + Copy,
         impl Fn(f64, Roots) -> (Density, bool) + Copy,
+        Option<Tabulated<'_>>,
     ),
     two_d: bool,
     p: Points<'_>,
@@ -332,6 +364,7 @@ fn block_avx512<const BOUNDS: bool, const ENERGY: bool>(
     kernel: (
         impl Fn(f64) -> Roots + Copy,
         impl Fn(f64, Roots) -> (Density, bool) + Copy,
+        Option<Tabulated<'_>>,
     ),
     two_d: bool,
     p: Points<'_>,
@@ -342,14 +375,18 @@ fn block_avx512<const BOUNDS: bool, const ENERGY: bool>(
 }
 
 /// The block loop over `p` (at most [`BLOCK`] points), with the bounds if `BOUNDS` and psi if
-/// `ENERGY`, in the work rows `rows` (each written before it is read): false, with only r
-/// written, if the closed forms do not take every point. Without `BOUNDS` the second
-/// derivatives of the closed forms feed nothing and the compiler leaves them out.
+/// `ENERGY`, in the work rows `rows` (each written before it is read). `kernel` is the closed
+/// forms' roots and kernel ([`Visit`]) and the film's table with the pass's E^2, if the loop
+/// uses one: the densities come from the table's piece holding the block's values if there is
+/// one, else from the closed forms. False, with only r written, if the closed forms do not take
+/// every point. Without `BOUNDS` the second derivatives feed nothing and the compiler leaves
+/// them out.
 #[inline(always)]
 fn block<const BOUNDS: bool, const ENERGY: bool>(
     kernel: (
         impl Fn(f64) -> Roots + Copy,
         impl Fn(f64, Roots) -> (Density, bool) + Copy,
+        Option<Tabulated<'_>>,
     ),
     two_d: bool,
     p: Points<'_>,
@@ -357,18 +394,69 @@ fn block<const BOUNDS: bool, const ENERGY: bool>(
     acc: &mut Sums,
 ) -> bool {
     let n = p.u.len();
-    let (u, r, g1, g2) = (p.u, &mut p.r[..n], &mut p.g1[..n], &mut p.g2[..n]);
-    let (roots, closed) = kernel;
+    let u = p.u;
+    let (roots, closed, table) = kernel;
     let [flux1, flux2, s_need, a1_need, a2_need, psi, root0, root1] = rows;
+    let work = [flux1, flux2, s_need, a1_need, a2_need, psi];
+    if let Some(Tabulated { table, e2, equal }) = table {
+        let (lo, hi) = (fold(f64::INFINITY, u, f64::min), fold(f64::NEG_INFINITY, u, f64::max));
+        if let Some(piece) = table.piece(lo, hi) {
+            let polynomials = piece.at(e2);
+            // the closures inline into the caller, compiled with its target features (FMA)
+            return if equal {
+                finish::<BOUNDS, ENERGY>(
+                    two_d,
+                    p,
+                    work,
+                    acc,
+                    #[inline(always)]
+                    |k| (polynomials.density::<true>(u[k]), true),
+                )
+            } else {
+                finish::<BOUNDS, ENERGY>(
+                    two_d,
+                    p,
+                    work,
+                    acc,
+                    #[inline(always)]
+                    |k| (polynomials.density::<false>(u[k]), true),
+                )
+            };
+        }
+    }
     let (root0, root1) = (&mut root0[..n], &mut root1[..n]);
     for k in 0..n {
         [root0[k], root1[k]] = roots(u[k]);
     }
+    let (root0, root1) = (&*root0, &*root1);
+    finish::<BOUNDS, ENERGY>(
+        two_d,
+        p,
+        work,
+        acc,
+        #[inline(always)]
+        |k| closed(u[k], [root0[k], root1[k]]),
+    )
+}
+
+/// The rest of [`block`] with the density of point k from `density(k)` (and whether the closed
+/// forms take it): r, the fluxes and the reductions, in the work rows `rows`.
+#[inline(always)]
+fn finish<const BOUNDS: bool, const ENERGY: bool>(
+    two_d: bool,
+    p: Points<'_>,
+    rows: [&mut [f64; BLOCK]; 6],
+    acc: &mut Sums,
+    density: impl Fn(usize) -> (Density, bool),
+) -> bool {
+    let n = p.u.len();
+    let (u, r, g1, g2) = (p.u, &mut p.r[..n], &mut p.g1[..n], &mut p.g2[..n]);
+    let [flux1, flux2, s_need, a1_need, a2_need, psi] = rows;
     let (flux1, flux2, s_need) = (&mut flux1[..n], &mut flux2[..n], &mut s_need[..n]);
     let (a1_need, a2_need, psi) = (&mut a1_need[..n], &mut a2_need[..n], &mut psi[..n]);
     let mut taken = true;
     for k in 0..n {
-        let (d, takes) = closed(u[k], [root0[k], root1[k]]);
+        let (d, takes) = density(k);
         taken &= takes;
         let q = point(&d, g1[k], if two_d { g2[k] } else { 0.0 });
         r[k] = q.r;
@@ -489,9 +577,23 @@ mod tests {
         chunk: usize,
         f: &mut Fields,
     ) -> Result<(Bounds, f64), ModelError> {
+        run_with(film, None, lanes, two_d, reduce, chunk, f)
+    }
+
+    /// [`run`] with the densities from `table` where it has a piece.
+    fn run_with(
+        film: &Film,
+        table: Option<&Table>,
+        lanes: Lanes,
+        two_d: bool,
+        reduce: Reduce,
+        chunk: usize,
+        f: &mut Fields,
+    ) -> Result<(Bounds, f64), ModelError> {
         let [u, r, g1, g2] = f;
         Pass {
             kernel: film.pointwise(0.6),
+            table,
             lanes,
             two_d,
             reduce,
@@ -541,6 +643,51 @@ mod tests {
         }
     }
 
+    /// With a table, every block loop with FMA gives the reference's r, fluxes, bounds and
+    /// energy to 1e-12 of each one's largest magnitude, on every film, in 1D and 2D, over a field
+    /// whose blocks each lie inside a piece (lambda3 = 0.8 -/+ 0.002) but for one whose values
+    /// span pieces of both families (a block the closed forms do), and it does use the table.
+    #[test]
+    fn tabulated_blocks_agree_with_the_reference() {
+        let narrow = || {
+            let mut f = fields(400, &[]);
+            for (k, u) in f[0].iter_mut().enumerate() {
+                *u = 0.8 + 0.004 * ((k * 37 % 101) as f64 / 101.0 - 0.5);
+            }
+            f[0][130] = 0.9;
+            f
+        };
+        let close = |got: &[f64], want: &[f64], what: &str| {
+            let scale = want.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+            for (g, w) in got.iter().zip(want) {
+                assert!((g - w).abs() <= 1e-12 * scale, "{what}: {g} vs {w} (scale {scale})");
+            }
+        };
+        for film in films() {
+            for two_d in [true, false] {
+                let mut want = narrow();
+                let reference = run(&film, Lanes::Scalar, two_d, Reduce::BoundsAndEnergy, 160, &mut want).unwrap();
+                for l in block_loops().into_iter().filter(|l| l.fuses()) {
+                    let table = Table::new(film);
+                    let mut got = narrow();
+                    let (b, psi) =
+                        run_with(&film, Some(&table), l, two_d, Reduce::BoundsAndEnergy, 160, &mut got).unwrap();
+                    assert!(table.made() >= 1, "{film:?} {l:?}: no piece made");
+                    let what = format!("{film:?} {l:?} two_d {two_d}");
+                    for (g, w) in got.iter().zip(&want) {
+                        close(g, w, &what);
+                    }
+                    let (rb, rpsi) = reference;
+                    close(
+                        &[b.s_need, b.a1_need, b.a2_need, b.min_u, b.max_u, psi],
+                        &[rb.s_need, rb.a1_need, rb.a2_need, rb.min_u, rb.max_u, rpsi],
+                        &what,
+                    );
+                }
+            }
+        }
+    }
+
     /// A point outside the film's domain is the reference's typed error in every loop.
     #[test]
     fn every_loop_gives_the_reference_error() {
@@ -575,7 +722,7 @@ mod tests {
                 .map(|k| {
                     dispatch(
                         self.0,
-                        (roots, closed),
+                        (roots, closed, None),
                         true,
                         self.1,
                         points.range(k * BLOCK, (k + 1) * BLOCK),

@@ -10,6 +10,7 @@ pub mod material;
 pub mod pointwise;
 pub mod roots;
 pub mod stability;
+pub mod table;
 pub mod threshold;
 
 pub use error::{ModelError, ModelWarning, Result};

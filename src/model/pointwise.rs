@@ -168,6 +168,11 @@ impl Film {
 }
 
 impl Pointwise {
+    /// The field E.
+    pub fn field(&self) -> f64 {
+        self.e
+    }
+
     /// Does the film have a2 = a1 identically? Then [`Pointwise::density`] computes one.
     pub fn equal_coefficients(&self) -> bool {
         self.equal
