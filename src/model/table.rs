@@ -209,10 +209,17 @@ impl Piece {
     #[inline(always)]
     pub fn at(&self, e2: f64) -> Polynomials {
         let [c0, c1] = &self.coeffs;
+        // loops, not closures: the caller's target features (FMA) reach them when inlined
+        let mut coeffs = [[0.0; COEFFS]; VALUES];
+        for ((c, c0), c1) in coeffs.iter_mut().zip(c0).zip(c1) {
+            for ((c, c0), c1) in c.iter_mut().zip(c0).zip(c1) {
+                *c = c1.mul_add(e2, *c0);
+            }
+        }
         Polynomials {
             centre: self.centre,
             scale: self.scale,
-            coeffs: std::array::from_fn(|v| std::array::from_fn(|k| c1[v][k].mul_add(e2, c0[v][k]))),
+            coeffs,
         }
     }
 }
@@ -223,17 +230,22 @@ impl Polynomials {
     #[inline(always)]
     pub fn density<const EQUAL: bool>(&self, x: f64) -> Density {
         let t = (x - self.centre) * self.scale;
+        let a1 = self.jet(3, t);
+        Density {
+            phi: self.jet(0, t),
+            a1,
+            a2: if EQUAL { a1 } else { self.jet(6, t) },
+        }
+    }
+
+    /// Values `k`, `k + 1`, `k + 2` at `t` as a jet.
+    #[inline(always)]
+    fn jet(&self, k: usize, t: f64) -> Jet {
         let c = &self.coeffs;
-        let jet = |k: usize| Jet {
+        Jet {
             v: horner(&c[k], t),
             d: horner(&c[k + 1], t),
             dd: horner(&c[k + 2], t),
-        };
-        let a1 = jet(3);
-        Density {
-            phi: jet(0),
-            a1,
-            a2: if EQUAL { a1 } else { jet(6) },
         }
     }
 }
@@ -307,10 +319,14 @@ fn monomials(series: &[f64]) -> [f64; COEFFS] {
 }
 
 /// The polynomial with coefficients `c` (highest power first) at `t`, by Horner with fused
-/// multiply-adds.
+/// multiply-adds (a loop, not a closure, so that a caller's target features reach it).
 #[inline(always)]
 fn horner(c: &[f64; COEFFS], t: f64) -> f64 {
-    c[1..].iter().fold(c[0], |v, &a| v.mul_add(t, a))
+    let mut v = c[0];
+    for a in &c[1..] {
+        v = v.mul_add(t, *a);
+    }
+    v
 }
 
 #[cfg(test)]
