@@ -71,6 +71,14 @@ fn stepper(scheme: &str, n: usize, temperature: f64) -> Stepper {
     step_problem::stepper(flow, scheme, temperature)
 }
 
+/// Euler on the bench problem on `n` x `n` points with `skips`, its pointwise pass in the loop
+/// `lanes`, without thermal fluctuations.
+fn euler_with(n: usize, skips: Skips, lanes: Lanes) -> Stepper {
+    let strategy = Strategy::fastest_for(n, n);
+    let flow = Flow::with(step_problem::film(), 2e-4, step_problem::grid(n), strategy, skips);
+    step_problem::stepper(flow.with_lanes(lanes), "euler", 0.0)
+}
+
 /// Times `st`'s steps under `id` (and records every sample) on `pool`; a rejected step would be
 /// timed as part of one step, so there must be none.
 fn bench_steps(
@@ -292,15 +300,11 @@ fn pass(c: &mut Criterion) {
         let id = |lanes: Lanes, n: usize| format!("pass/{threads}t/{lanes:?}/{n}");
         for n in SIZES {
             // the closed forms in both: the block loop's tables agree to round-off only
-            let closed = |lanes: Lanes| {
-                let skips = Skips {
-                    tabulated_closure: false,
-                    ..Skips::default()
-                };
-                let strategy = Strategy::fastest_for(n, n);
-                let flow = Flow::with(step_problem::film(), 2e-4, step_problem::grid(n), strategy, skips);
-                warmed_on(&pool, || step_problem::stepper(flow.with_lanes(lanes), "euler", 0.0))
+            let skips = Skips {
+                tabulated_closure: false,
+                ..Skips::default()
             };
+            let closed = |lanes: Lanes| warmed_on(&pool, || euler_with(n, skips, lanes));
             let (mut reference, mut blocks) = (closed(Lanes::Scalar), closed(fast));
             alternately(
                 &mut group,
@@ -460,12 +464,9 @@ fn tabulated(c: &mut Criterion) {
                 tabulated_closure: tabulated,
                 ..Skips::default()
             };
-            let strategy = Strategy::fastest_for(n, n);
-            let flow = Flow::with(step_problem::film(), 2e-4, step_problem::grid(n), strategy, skips);
-            step_problem::stepper(flow, "euler", 0.0)
+            warmed_on(&pool, || euler_with(n, skips, Lanes::detect()))
         };
-        let mut closed = warmed_on(&pool, || make(false));
-        let mut tables = warmed_on(&pool, || make(true));
+        let (mut closed, mut tables) = (make(false), make(true));
         alternately(
             &mut group,
             &pool,

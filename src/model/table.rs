@@ -8,7 +8,7 @@
 //! take a division, an inverse cube root and the material's derivatives.
 //!
 //! *Pieces.* lambda3 in [[`LOWEST`], [`HIGHEST`]) is cut by its bits: the exponent and the top
-//! [`BITS`] bits of the mantissa name a piece, 64 an octave, each of relative width 1/128 to
+//! six bits of the mantissa name a piece, 64 an octave, each of relative width 1/128 to
 //! 1/64. A second family is the first moved by half a piece, so that a block of values spanning
 //! at most half a piece lies inside one piece of one family ([`Table::piece`]). A piece is made
 //! the first time a block asks for it and kept for the table's life (the run): its coefficients
@@ -18,12 +18,13 @@
 //!
 //! *Where the tables are not used.* A piece is made only if the closed forms take all of it and
 //! both polynomials agree with them, at 9 points spread over the piece including its ends, to
-//! [`TOLERANCE`] of each value's jet scale there ([`jet_scales`]). Ibar and I are each unimodal
-//! in lambda3 (one minimum), so a material's domain I - 3 < Jm holds on the whole piece when it
-//! holds at its ends. Pieces next to a lock (where Gent's W' has its pole), lambda3 outside
-//! [[`LOWEST`], [`HIGHEST`]), and blocks whose values span two pieces of both families (a field
-//! varying by more than about half a percent within a block) are left to the closed forms: the
-//! pass asks for a piece per block and takes the closed forms when there is none.
+//! [`TOLERANCE`] of each value's jet scale there (s = |f| + |f'| x + |f''| x^2 for f, s / x for
+//! f', s / x^2 for f''). Ibar and I are each unimodal in lambda3 (one minimum), so a material's
+//! domain I - 3 < Jm holds on the whole piece when it holds at its ends. Pieces next to a lock
+//! (where Gent's W' has its pole), lambda3 outside [[`LOWEST`], [`HIGHEST`]), and blocks whose
+//! values span two pieces of both families (a field varying by more than about half a percent
+//! within a block) are left to the closed forms: the pass asks for a piece per block and takes
+//! the closed forms when there is none.
 //!
 //! The convergence behind [`DEGREE`]: each value is analytic in lambda3 away from lambda3 = 0
 //! (and the lock), so its Chebyshev series on a piece of relative half-width h converges like
