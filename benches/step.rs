@@ -475,10 +475,15 @@ fn tabulated(c: &mut Criterion) {
             [id(false, n), id(true, n)],
         );
         let (a, b) = (closed.spectrum(), tables.spectrum());
-        let worst = a.iter().zip(b).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
-        let largest = a.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        // the modes but the mean (1e4 times the others, whose noise is 1e-4) to the largest
+        let worst = a[1..]
+            .iter()
+            .zip(&b[1..])
+            .map(|(x, y)| (x - y).norm())
+            .fold(0.0, f64::max);
+        let largest = a[1..].iter().map(|x| x.norm()).fold(0.0, f64::max);
         assert!(
-            worst <= 1e-12 * largest,
+            worst <= 1e-11 * largest,
             "the two passes step apart: {worst:e} of {largest:e}"
         );
     }

@@ -76,9 +76,10 @@ fn equal_prestretch_computes_one_coefficient_with_the_same_result() {
             equal_coefficients: false,
             ..all_on()
         };
-        for scheme in ["euler", "etdrk2"] {
-            let (fast, _) = run(film, &grid, all_on(), scheme, 40);
-            let (full, _) = run(film, &grid, off, scheme, 40);
+        // noise 1e-4 as well, so that the blocks lie in pieces of the tables
+        for (scheme, noise) in [("euler", 1e-2), ("etdrk2", 1e-2), ("euler", 1e-4)] {
+            let (fast, _) = run_from(film, &grid, all_on(), scheme, 40, noise);
+            let (full, _) = run_from(film, &grid, off, scheme, 40, noise);
             assert_eq!(fast, full, "{material} {scheme}: shared coefficient changed the result");
         }
     }
@@ -103,13 +104,16 @@ fn the_tabulated_closure_steps_the_state_of_the_closed_forms_to_round_off() {
         for scheme in ["euler", "etdrk4"] {
             let (tables, _) = run_from(film, &grid, all_on(), scheme, 40, 1e-4);
             let (closed, _) = run_from(film, &grid, off, scheme, 40, 1e-4);
-            let largest = closed.iter().map(|c| c.norm()).fold(0.0, f64::max);
-            let worst = tables
+            // the mean mode (1e4 times the others) to itself, the others to the largest of them
+            let mean = (tables[0] - closed[0]).norm() / closed[0].norm();
+            let largest = closed[1..].iter().map(|c| c.norm()).fold(0.0, f64::max);
+            let worst = tables[1..]
                 .iter()
-                .zip(&closed)
+                .zip(&closed[1..])
                 .map(|(a, b)| (a - b).norm())
                 .fold(0.0, f64::max);
-            assert!(worst <= 1e-12 * largest, "{film:?} {scheme}: {worst:e} of {largest:e}");
+            assert!(mean <= 1e-14, "{film:?} {scheme}: the mean mode to {mean:e}");
+            assert!(worst <= 1e-11 * largest, "{film:?} {scheme}: {worst:e} of {largest:e}");
             if thinning::engine::Lanes::detect().fuses() {
                 // the tables were used: they round differently
                 assert!(worst > 0.0, "{film:?} {scheme}: the tables were not used");

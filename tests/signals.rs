@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 
 use crate::common::scratch;
 use serde_json::Value;
-use thinning::record::{read, Item, TOPIC_GRID};
+use thinning::record::{read, Item, TOPIC_GRID, TOPIC_IMAGE};
 
 /// A recording run that would go on for many minutes (5e6 steps): held below E_c, outputs every
 /// 5 steps; it replaces existing files.
@@ -271,7 +271,15 @@ fn sigkill_keeps_the_previous_recording_and_leaves_a_readable_partial_file() {
     let n = i["outputs"].as_u64().unwrap() as usize;
     assert!(n >= seen, "{n} outputs after the kill, {seen} before");
     for topic in i["topics"].as_array().unwrap() {
-        assert_eq!(topic["messages"].as_u64().unwrap() as usize, n, "{topic}");
+        let messages = topic["messages"].as_u64().unwrap() as usize;
+        // an output is two chunks, its image the second: a kill between them leaves the last
+        // output without its image
+        let whole = if topic["topic"] == TOPIC_IMAGE {
+            [n, n - 1]
+        } else {
+            [n, n]
+        };
+        assert!(whole.contains(&messages), "{topic}: {messages} messages, {n} outputs");
     }
     let text = Command::new(env!("CARGO_BIN_EXE_thinning"))
         .args(["inspect", rec.to_str().unwrap()])

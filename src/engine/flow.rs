@@ -76,6 +76,8 @@ pub struct Skips {
     /// Turned off, each transform runs on its own between separate passes. G^ and the bounds
     /// are the same bit for bit with `packed`, to round-off with `transposed` (which shares the
     /// derivative pair's column transforms, [`Stages`]); the energy's sum runs in another order.
+    /// With the tabulated closure, `packed` too only to round-off where the two cut the points
+    /// into different blocks (a block takes the closed forms or a piece of the table as a whole).
     pub separate_passes: bool,
     /// The pointwise pass from the piecewise polynomials of a [`Table`] (a few FMAs a value)
     /// on every block of points inside one of its pieces, where the loop has FMA
@@ -210,7 +212,9 @@ impl Flow {
             r: field(),
             fft,
             lanes: Lanes::detect(),
-            table: skips.tabulated_closure.then(|| Table::new(film)),
+            table: skips
+                .tabulated_closure
+                .then(|| Table::new(film, skips.equal_coefficients)),
         }
     }
 

@@ -28,7 +28,7 @@
 use rayon::prelude::*;
 
 use super::bounds::Bounds;
-use crate::model::table::Table;
+use crate::model::table::{Polynomials, Table};
 use crate::model::{Density, ModelError, Pointwise, Roots, Visit};
 
 /// Points per block of the block loops: small enough that the block's eight work rows stay in L1
@@ -399,28 +399,15 @@ fn block<const BOUNDS: bool, const ENERGY: bool>(
     let [flux1, flux2, s_need, a1_need, a2_need, psi, root0, root1] = rows;
     let work = [flux1, flux2, s_need, a1_need, a2_need, psi];
     if let Some(Tabulated { table, e2, equal }) = table {
+        // min and max pass over NaN: a block with one is left to the closed forms (and the
+        // reference's typed error)
         let (lo, hi) = (fold(f64::INFINITY, u, f64::min), fold(f64::NEG_INFINITY, u, f64::max));
-        if let Some(piece) = table.piece(lo, hi) {
+        if let Some(piece) = table.piece(lo, hi).filter(|_| !any_nan(u)) {
             let polynomials = piece.at(e2);
-            // the closures inline into the caller, compiled with its target features (FMA)
             return if equal {
-                finish::<BOUNDS, ENERGY>(
-                    two_d,
-                    p,
-                    work,
-                    acc,
-                    #[inline(always)]
-                    |k| (polynomials.density::<true>(u[k]), true),
-                )
+                tabulated::<BOUNDS, ENERGY, true>(&polynomials, two_d, p, work, acc)
             } else {
-                finish::<BOUNDS, ENERGY>(
-                    two_d,
-                    p,
-                    work,
-                    acc,
-                    #[inline(always)]
-                    |k| (polynomials.density::<false>(u[k]), true),
-                )
+                tabulated::<BOUNDS, ENERGY, false>(&polynomials, two_d, p, work, acc)
             };
         }
     }
@@ -437,6 +424,42 @@ fn block<const BOUNDS: bool, const ENERGY: bool>(
         #[inline(always)]
         |k| closed(u[k], [root0[k], root1[k]]),
     )
+}
+
+/// [`finish`] with the densities from `polynomials` (a2 = a1 if `EQUAL`).
+#[inline(always)]
+fn tabulated<const BOUNDS: bool, const ENERGY: bool, const EQUAL: bool>(
+    polynomials: &Polynomials,
+    two_d: bool,
+    p: Points<'_>,
+    rows: [&mut [f64; BLOCK]; 6],
+    acc: &mut Sums,
+) -> bool {
+    let u = p.u;
+    // the closure inlines into the caller, compiled with its target features (FMA)
+    finish::<BOUNDS, ENERGY>(
+        two_d,
+        p,
+        rows,
+        acc,
+        #[inline(always)]
+        |k| (polynomials.density::<EQUAL>(u[k]), true),
+    )
+}
+
+/// Is any of `v` NaN? (x != x only for NaN; or-ed in four lanes, in a form the compiler
+/// vectorises.)
+#[inline(always)]
+fn any_nan(v: &[f64]) -> bool {
+    let mut lanes = [false; 4];
+    let quads = v.chunks_exact(4);
+    let rest = quads.remainder();
+    for quad in quads {
+        for (lane, x) in lanes.iter_mut().zip(quad) {
+            *lane |= x.is_nan();
+        }
+    }
+    lanes.iter().any(|l| *l) || rest.iter().any(|x| x.is_nan())
 }
 
 /// The rest of [`block`] with the density of point k from `density(k)` (and whether the closed
@@ -643,20 +666,35 @@ mod tests {
         }
     }
 
+    /// 400 points of lambda3 within 0.002 of `centre` (and gradients), so that blocks lie inside
+    /// a piece of one family or the other, with the points of `odd` set to the given values.
+    fn narrow(centre: f64, odd: &[(usize, f64)]) -> Fields {
+        let mut f = fields(400, &[]);
+        for (k, u) in f[0].iter_mut().enumerate() {
+            *u = centre + 0.004 * ((k * 37 % 101) as f64 / 101.0 - 0.5);
+        }
+        for &(k, v) in odd {
+            f[0][k] = v;
+        }
+        f
+    }
+
+    /// The block loops with FMA, which use a table: on an x86-64 CPU with AVX2 and FMA, one at
+    /// least.
+    fn fusing_loops() -> Vec<Lanes> {
+        let loops: Vec<Lanes> = block_loops().into_iter().filter(|l| l.fuses()).collect();
+        assert_eq!(loops.is_empty(), !Lanes::detect().fuses());
+        loops
+    }
+
     /// With a table, every block loop with FMA gives the reference's r, fluxes, bounds and
-    /// energy to 1e-12 of each one's largest magnitude, on every film, in 1D and 2D, over a field
-    /// whose blocks each lie inside a piece (lambda3 = 0.8 -/+ 0.002) but for one whose values
-    /// span pieces of both families (a block the closed forms do), and it does use the table.
+    /// energy to 1e-12 of each one's largest magnitude, on every film, in 1D and 2D, over fields
+    /// whose blocks each lie inside a piece: inside a piece of the first family (lambda3 = 0.8),
+    /// across the first family's ends (51/64, in the second family's pieces) and across an
+    /// octave (1); with one block whose values span pieces of both families (the closed forms
+    /// do it); and it does use the table.
     #[test]
     fn tabulated_blocks_agree_with_the_reference() {
-        let narrow = || {
-            let mut f = fields(400, &[]);
-            for (k, u) in f[0].iter_mut().enumerate() {
-                *u = 0.8 + 0.004 * ((k * 37 % 101) as f64 / 101.0 - 0.5);
-            }
-            f[0][130] = 0.9;
-            f
-        };
         let close = |got: &[f64], want: &[f64], what: &str| {
             let scale = want.iter().fold(0.0f64, |m, w| m.max(w.abs()));
             for (g, w) in got.iter().zip(want) {
@@ -664,16 +702,20 @@ mod tests {
             }
         };
         for film in films() {
-            for two_d in [true, false] {
-                let mut want = narrow();
+            for (two_d, centre) in [true, false]
+                .into_iter()
+                .flat_map(|d| [0.8, 51.0 / 64.0, 1.0].map(|c| (d, c)))
+            {
+                let field = || narrow(centre, &[(130, 1.1 * centre)]);
+                let mut want = field();
                 let reference = run(&film, Lanes::Scalar, two_d, Reduce::BoundsAndEnergy, 160, &mut want).unwrap();
-                for l in block_loops().into_iter().filter(|l| l.fuses()) {
-                    let table = Table::new(film);
-                    let mut got = narrow();
+                for l in fusing_loops() {
+                    let table = Table::new(film, true);
+                    let mut got = field();
                     let (b, psi) =
                         run_with(&film, Some(&table), l, two_d, Reduce::BoundsAndEnergy, 160, &mut got).unwrap();
                     assert!(table.made() >= 1, "{film:?} {l:?}: no piece made");
-                    let what = format!("{film:?} {l:?} two_d {two_d}");
+                    let what = format!("{film:?} {l:?} two_d {two_d} about {centre}");
                     for (g, w) in got.iter().zip(&want) {
                         close(g, w, &what);
                     }
@@ -688,19 +730,31 @@ mod tests {
         }
     }
 
-    /// A point outside the film's domain is the reference's typed error in every loop.
+    /// A point outside the film's domain, or NaN, is the reference's typed error in every loop,
+    /// with and without a table (a NaN among values inside a piece too).
     #[test]
     fn every_loop_gives_the_reference_error() {
         let film = Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap();
-        let bad = || fields(400, &[(200, -0.5)]);
-        let want = run(&film, Lanes::Scalar, true, Reduce::Bounds, 160, &mut bad()).unwrap_err();
-        assert!(want.to_string().contains("-0.5"), "{want}");
-        for l in std::iter::once(Lanes::Scalar).chain(block_loops()) {
-            for reduce in [Reduce::Nothing, Reduce::Bounds, Reduce::BoundsAndEnergy] {
-                let got = run(&film, l, true, reduce, 160, &mut bad()).unwrap_err();
-                assert_eq!(got.to_string(), want.to_string(), "{l:?} {reduce:?}");
+        let table = Table::new(film, true);
+        for (odd, shown) in [(-0.5, "-0.5"), (f64::NAN, "NaN")] {
+            let bad = || narrow(0.8, &[(200, odd)]);
+            let want = run(&film, Lanes::Scalar, true, Reduce::Bounds, 160, &mut bad()).unwrap_err();
+            assert!(want.to_string().contains(shown), "{want}");
+            for l in std::iter::once(Lanes::Scalar).chain(block_loops()) {
+                for reduce in [Reduce::Nothing, Reduce::Bounds, Reduce::BoundsAndEnergy] {
+                    for t in [None, Some(&table)] {
+                        let got = run_with(&film, t, l, true, reduce, 160, &mut bad()).unwrap_err();
+                        assert_eq!(
+                            got.to_string(),
+                            want.to_string(),
+                            "{l:?} {reduce:?} table {}",
+                            t.is_some()
+                        );
+                    }
+                }
             }
         }
+        assert!(table.made() >= 1 || !Lanes::detect().fuses(), "the table was used");
     }
 
     /// The blocks of [`block`] a loop takes, over fields in the closed forms' domain.

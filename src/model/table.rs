@@ -17,7 +17,7 @@
 //! The room for every piece is made with the table, so that making one allocates nothing.
 //!
 //! *Where the tables are not used.* A piece is made only if the closed forms take all of it and
-//! both polynomials agree with them, at 9 points spread over the piece including its ends, to
+//! both polynomials agree with them, at 8 points spread over the piece including its ends, to
 //! [`TOLERANCE`] of each value's jet scale there (s = |f| + |f'| x + |f''| x^2 for f, s / x for
 //! f', s / x^2 for f''). Ibar and I are each unimodal in lambda3 (one minimum), so a material's
 //! domain I - 3 < Jm holds on the whole piece when it holds at its ends. Pieces next to a lock
@@ -32,9 +32,9 @@
 
 use std::sync::OnceLock;
 
-use super::film::Density;
-use super::film::Film;
+use super::film::{Density, Film};
 use super::jet::Jet;
+use super::pointwise::Pointwise;
 
 /// The degree of each polynomial.
 pub const DEGREE: usize = 6;
@@ -54,6 +54,9 @@ pub const HIGHEST: f64 = 16.0;
 /// Pieces per family: 8 octaves of 2^[`BITS`].
 const PIECES: usize = 8 << BITS;
 
+// the pieces end at HIGHEST
+const _: () = assert!(HIGHEST == LOWEST * (1u64 << (PIECES >> BITS)) as f64);
+
 /// The shift that leaves a value's exponent and top [`BITS`] mantissa bits.
 const SHIFT: u32 = 52 - BITS;
 
@@ -61,8 +64,8 @@ const SHIFT: u32 = 52 - BITS;
 const HALF: u64 = 1 << (SHIFT - 1);
 
 /// The largest difference from the closed forms a piece may have at its check points, relative
-/// to the largest magnitude of the value there. The property test asks 1e-13 everywhere on a
-/// piece; checking to a fifth of that leaves room for the points between.
+/// to each value's jet scale there (the module doc). The property test asks 1e-13 everywhere on a
+/// piece; checking to 0.6 of that leaves room for the points between.
 pub const TOLERANCE: f64 = 6e-14;
 
 /// The values a piece tabulates, in the order of [`Piece`]'s coefficients.
@@ -71,6 +74,8 @@ const VALUES: usize = 9;
 /// The densities of one film, tabulated piece by piece as blocks ask.
 pub struct Table {
     film: Film,
+    /// a2 from the shortcut a2 = a1 where the film has it ([`Pointwise::without_shortcut`] if not)
+    shortcut: bool,
     /// `2 * PIECES` pieces, the first family then the second; `None` where not tabulated
     pieces: Vec<OnceLock<Option<Piece>>>,
 }
@@ -96,17 +101,14 @@ pub struct Polynomials {
 }
 
 impl Table {
-    /// The table of `film`, with room for every piece and none made yet.
-    pub fn new(film: Film) -> Self {
+    /// The table of `film`, with room for every piece and none made yet; a2 from the closed
+    /// forms' shortcut a2 = a1 if `shortcut` (else as for any film, [`Pointwise::without_shortcut`]).
+    pub fn new(film: Film, shortcut: bool) -> Self {
         Self {
             film,
+            shortcut,
             pieces: (0..2 * PIECES).map(|_| OnceLock::new()).collect(),
         }
-    }
-
-    /// The film tabulated.
-    pub fn film(&self) -> &Film {
-        &self.film
     }
 
     /// Bytes of the room for the pieces.
@@ -132,10 +134,18 @@ impl Table {
         self.pieces.iter().filter(|p| matches!(p.get(), Some(Some(_)))).count()
     }
 
+    /// The closed forms at E = 0 and at E = 1, with or without the shortcut.
+    fn kernels(&self) -> [Pointwise; 2] {
+        [0.0, 1.0].map(|e| match self.film.pointwise(e) {
+            k if self.shortcut => k,
+            k => k.without_shortcut(),
+        })
+    }
+
     /// Piece `index` of `family` (made now if it was not), if tabulated.
     fn get(&self, family: usize, index: usize) -> Option<&Piece> {
         self.pieces[family * PIECES + index]
-            .get_or_init(|| Piece::new(&self.film, family, index))
+            .get_or_init(|| Piece::new(&self.kernels(), family, index))
             .as_ref()
     }
 }
@@ -157,15 +167,22 @@ fn ends(family: usize, index: usize) -> (f64, f64) {
 }
 
 impl Piece {
-    /// Piece `index` of `family` of `film`'s densities, if the closed forms take it and the
-    /// polynomials hold to [`TOLERANCE`] (the module doc).
-    fn new(film: &Film, family: usize, index: usize) -> Option<Self> {
+    /// Piece `index` of `family` of the densities whose closed forms at E = 0 and E = 1 are
+    /// `kernels`, if the closed forms take it and the polynomials hold to [`TOLERANCE`] (the
+    /// module doc).
+    fn new(kernels: &[Pointwise; 2], family: usize, index: usize) -> Option<Self> {
         let (lo, hi) = ends(family, index);
         let (centre, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-        let (off, on) = (film.pointwise(0.0), film.pointwise(1.0));
-        // D0 and D1 at t, with the jet scales of D0 and of D1
+        let [off, on] = kernels;
+        // D0 and D1 at t (the piece's ends exactly at t = -1 and 1)
         let at = |t: f64| {
-            let x = centre + half * t;
+            let x = if t == -1.0 {
+                lo
+            } else if t == 1.0 {
+                hi
+            } else {
+                centre + half * t
+            };
             let d0 = values(&off.closed_form(x)?);
             let d1 = values(&on.closed_form(x)?);
             Some([d0, std::array::from_fn(|v| d1[v] - d0[v])])
@@ -193,7 +210,7 @@ impl Piece {
     }
 
     /// Do both polynomials agree with `closed` (D0 and D1 at t) to [`TOLERANCE`] at the
-    /// piece's ends and 7 points between ([`Chebyshev::checks`]), in units of [`jet_scales`]?
+    /// piece's ends and 6 points between ([`Chebyshev::checks`]), in units of [`jet_scales`]?
     fn holds(&self, closed: &impl Fn(f64) -> Option<[[f64; VALUES]; 2]>) -> bool {
         chebyshev().checks.iter().all(|&t| {
             let Some(want) = closed(t) else { return false };
@@ -227,7 +244,7 @@ impl Piece {
 
 impl Polynomials {
     /// phi, a1, a2 with their lambda3-derivatives at `x` (inside the piece); with `EQUAL`, a2 is
-    /// a1 (for a film with a2 = a1 identically, [`super::Pointwise::equal_coefficients`]).
+    /// a1 (for a film with a2 = a1 identically, [`Pointwise::equal_coefficients`]).
     #[inline(always)]
     pub fn density<const EQUAL: bool>(&self, x: f64) -> Density {
         let t = (x - self.centre) * self.scale;
@@ -265,11 +282,12 @@ fn jet_scales(values: &[f64; VALUES], x: f64) -> [f64; VALUES] {
 
 /// The points and weights of a piece's interpolation, the same for every piece.
 struct Chebyshev {
-    /// t_j = cos(pi (j + 1/2) / 8), the Chebyshev points of [-1, 1]
+    /// t_j = cos(pi (j + 1/2) / (DEGREE + 1)), the Chebyshev points of [-1, 1]
     nodes: [f64; COEFFS],
     /// the series from the values at the nodes: c_k = sum_j transform[k][j] f(t_j)
     transform: [[f64; COEFFS]; COEFFS],
-    /// cos(pi j / 8), j = 0..=8: where the polynomials are checked (the ends among them)
+    /// cos(pi j / (DEGREE + 1)), j = 0..=DEGREE + 1: where the polynomials are checked (the
+    /// ends among them)
     checks: [f64; COEFFS + 1],
 }
 
@@ -335,39 +353,41 @@ mod tests {
     use super::*;
     use crate::model::{Closure, Film, Material};
 
-    /// A film of each geometry, with each material, equal and unequal stretches.
-    fn films() -> Vec<(Film, f64)> {
+    /// A film of each geometry, with each material, equal and unequal stretches, a field, and
+    /// whether every piece over lambda3 in [0.2, 3] is tabulated (all but the film whose lock is
+    /// near lambda3 = 0.2).
+    fn films() -> Vec<(Film, f64, bool)> {
         let gent = Material::gent(40.0).unwrap();
+        let wlc = |b, jm| Material::wlc_gent(b, jm).unwrap();
+        let fixed = Closure::FixedLambda1 {
+            lambda1: 1.2,
+            traction: 0.1,
+        };
+        let equibiaxial = |dead_load| Closure::Equibiaxial { dead_load };
         vec![
-            (Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap(), 0.76),
-            (Film::constrained(Material::NeoHookean, 1.5, 1.0, 2.0).unwrap(), 0.5),
+            (
+                Film::constrained(Material::NeoHookean, 1.0, 1.0, 2.0).unwrap(),
+                0.76,
+                true,
+            ),
+            (
+                Film::constrained(Material::NeoHookean, 1.5, 1.0, 2.0).unwrap(),
+                0.5,
+                true,
+            ),
             (
                 Film::constrained(Material::arruda_boyce(3.0).unwrap(), 1.3, 0.8, 10.0).unwrap(),
                 0.6,
+                true,
             ),
-            (Film::constrained(gent, 1.4, 1.4, 2.0).unwrap(), 0.9),
+            (Film::constrained(gent, 1.4, 1.4, 2.0).unwrap(), 0.9, true),
+            (Film::constrained(wlc(-5.0, 65.0), 1.1, 0.9, 2.0).unwrap(), 0.7, true),
+            (Film::unconstrained(gent, equibiaxial(0.2)).unwrap(), 0.3, true),
+            (Film::unconstrained(wlc(2.0, 30.0), fixed).unwrap(), 0.2, false),
             (
-                Film::constrained(Material::wlc_gent(-5.0, 65.0).unwrap(), 1.1, 0.9, 2.0).unwrap(),
-                0.7,
-            ),
-            (
-                Film::unconstrained(gent, Closure::Equibiaxial { dead_load: 0.2 }).unwrap(),
-                0.3,
-            ),
-            (
-                Film::unconstrained(
-                    Material::wlc_gent(2.0, 30.0).unwrap(),
-                    Closure::FixedLambda1 {
-                        lambda1: 1.2,
-                        traction: 0.1,
-                    },
-                )
-                .unwrap(),
-                0.2,
-            ),
-            (
-                Film::unconstrained(Material::NeoHookean, Closure::Equibiaxial { dead_load: 0.0 }).unwrap(),
+                Film::unconstrained(Material::NeoHookean, equibiaxial(0.0)).unwrap(),
                 0.68,
+                true,
             ),
         ]
     }
@@ -416,9 +436,23 @@ mod tests {
             mid.0 > lo && mid.0 < hi,
             "family 1 straddles family 0's ends: {mid:?} vs {lo} {hi}"
         );
-        for x in [0.0, -1.0, f64::NAN, f64::INFINITY, LOWEST * 0.99, HIGHEST] {
-            assert!(key(x, 0) >= PIECES, "{x} has no piece");
+        for x in [
+            0.0,
+            -0.0,
+            -1.0,
+            f64::NAN,
+            -f64::NAN,
+            f64::INFINITY,
+            1e-310,
+            1e-3,
+            HIGHEST,
+            1e300,
+        ] {
+            for family in 0..2 {
+                assert!(key(x, family) >= PIECES, "{x} has no piece in family {family}");
+            }
         }
+        assert!(key(LOWEST * 0.99, 0) >= PIECES && key(HIGHEST * 0.999, 0) < PIECES);
     }
 
     /// Over lambda3 in [0.2, 3] (every thickness a run meets short of failure) and at three
@@ -426,11 +460,11 @@ mod tests {
     /// 1e-13 of the scale of its terms at 200 points a piece (the jet scale of D0 plus E^2 that
     /// of D1, [`jet_scales`]: the closed forms' own round-off is relative to it where their
     /// elastic and electric parts cancel); and pieces are made over all of it but next to a
-    /// lock.
+    /// lock (nine tenths of them at least there).
     #[test]
     fn tabulated_values_agree_with_the_closed_forms() {
-        for (film, e) in films() {
-            let table = Table::new(film);
+        for (film, e, every) in films() {
+            let table = Table::new(film, true);
             let (off, on) = (film.pointwise(0.0), film.pointwise(1.0));
             let (mut made, mut asked, mut worst) = (0, 0, 0.0f64);
             let first = key(0.2, 0);
@@ -460,9 +494,8 @@ mod tests {
                 }
             }
             assert!(worst <= 1e-13, "{film:?} at E = {e}: worst {worst:e}");
-            let locks = film.material().lock_excess().is_some();
             assert!(
-                made == asked || (locks && made * 10 >= asked * 7),
+                made == asked || (!every && made * 10 >= asked * 9),
                 "{film:?}: {made} of {asked} pieces tabulated, worst {worst:e}"
             );
         }
