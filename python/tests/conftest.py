@@ -6,6 +6,7 @@ import json
 import os
 import pathlib
 import subprocess
+import signal
 import threading
 import time
 
@@ -47,13 +48,18 @@ def assert_close(ours, theirs, rel=1e-12, path=""):
 
 def seconds_to_stop_after_ctrl_c(call, after=0.5):
     """Run `call()`, a Ctrl-C (KeyboardInterrupt from a timer thread) sent `after` seconds in; it must
-    raise KeyboardInterrupt. The seconds from the interrupt to the raise."""
+    raise KeyboardInterrupt. The seconds from the interrupt to the raise.
+
+    Python's own SIGINT handler is installed for the call: a process started with SIGINT ignored
+    (a background job of a non-interactive shell) has none, and `interrupt_main` then does
+    nothing."""
     interrupted = []
 
     def interrupt():
         interrupted.append(time.monotonic())
         _thread.interrupt_main()
 
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(after, interrupt)
     timer.start()
     try:
@@ -61,4 +67,5 @@ def seconds_to_stop_after_ctrl_c(call, after=0.5):
             call()
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, before)
     return time.monotonic() - interrupted[0]
