@@ -405,9 +405,9 @@ fn block<const BOUNDS: bool, const ENERGY: bool>(
         if let Some(piece) = table.piece(lo, hi).filter(|_| !any_nan(u)) {
             let polynomials = piece.at(e2);
             return if equal {
-                tabulated::<BOUNDS, ENERGY, true>(&polynomials, two_d, p, work, acc)
+                tabulated::<BOUNDS, ENERGY, true>(&polynomials, (lo, hi), two_d, p, work, acc)
             } else {
-                tabulated::<BOUNDS, ENERGY, false>(&polynomials, two_d, p, work, acc)
+                tabulated::<BOUNDS, ENERGY, false>(&polynomials, (lo, hi), two_d, p, work, acc)
             };
         }
     }
@@ -421,6 +421,7 @@ fn block<const BOUNDS: bool, const ENERGY: bool>(
         p,
         work,
         acc,
+        None,
         #[inline(always)]
         |k| closed(u[k], [root0[k], root1[k]]),
     )
@@ -430,6 +431,7 @@ fn block<const BOUNDS: bool, const ENERGY: bool>(
 #[inline(always)]
 fn tabulated<const BOUNDS: bool, const ENERGY: bool, const EQUAL: bool>(
     polynomials: &Polynomials,
+    range: (f64, f64),
     two_d: bool,
     p: Points<'_>,
     rows: [&mut [f64; BLOCK]; 6],
@@ -442,6 +444,7 @@ fn tabulated<const BOUNDS: bool, const ENERGY: bool, const EQUAL: bool>(
         p,
         rows,
         acc,
+        Some(range),
         #[inline(always)]
         |k| (polynomials.density::<EQUAL>(u[k]), true),
     )
@@ -463,13 +466,15 @@ fn any_nan(v: &[f64]) -> bool {
 }
 
 /// The rest of [`block`] with the density of point k from `density(k)` (and whether the closed
-/// forms take it): r, the fluxes and the reductions, in the work rows `rows`.
+/// forms take it) and the block's least and greatest value if known (`range`): r, the fluxes
+/// and the reductions, in the work rows `rows`.
 #[inline(always)]
 fn finish<const BOUNDS: bool, const ENERGY: bool>(
     two_d: bool,
     p: Points<'_>,
     rows: [&mut [f64; BLOCK]; 6],
     acc: &mut Sums,
+    range: Option<(f64, f64)>,
     density: impl Fn(usize) -> (Density, bool),
 ) -> bool {
     let n = p.u.len();
@@ -504,8 +509,10 @@ fn finish<const BOUNDS: bool, const ENERGY: bool>(
         b.s_need = fold(b.s_need, s_need, f64::max);
         b.a1_need = fold(b.a1_need, a1_need, f64::max);
         b.a2_need = fold(b.a2_need, a2_need, f64::max);
-        b.min_u = fold(b.min_u, u, f64::min);
-        b.max_u = fold(b.max_u, u, f64::max);
+        let (lo, hi) =
+            range.unwrap_or_else(|| (fold(f64::INFINITY, u, f64::min), fold(f64::NEG_INFINITY, u, f64::max)));
+        b.min_u = b.min_u.min(lo);
+        b.max_u = b.max_u.max(hi);
     }
     if ENERGY {
         for q in psi.iter() {

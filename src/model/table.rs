@@ -130,7 +130,8 @@ impl Table {
     }
 
     /// How many pieces are tabulated so far.
-    pub fn made(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn made(&self) -> usize {
         self.pieces.iter().filter(|p| matches!(p.get(), Some(Some(_)))).count()
     }
 
